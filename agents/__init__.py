@@ -1,0 +1,1 @@
+"""Scripted controllers (static decoupling, dynamic decoupling, Lyapunov) with SB3's ``predict`` interface."""

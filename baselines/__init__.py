@@ -1,0 +1,1 @@
+"""Baselines: PPO training and evaluation, benchmarks, figures and the ``mobile-envs`` command line."""

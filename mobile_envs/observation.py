@@ -1,0 +1,98 @@
+"""The observation's layout: one flat vector in the robot frame, readable by name.
+
+Every vector quantity is expressed in the mobile frame, R(θ)ᵀ v, so the observation does
+not depend on where the reference lies in the world. ``e`` = R(θ)ᵀ (h^d − O_m) is the
+position error of O_m, e_θ = θ^d − θ the heading error (wrapped to (−π, π]).
+
+====  =========================  =======  ============================================
+Num   Name                       Unit     Meaning
+====  =========================  =======  ============================================
+0     position_error_x           m        e_x, reference ahead of O_m when > 0
+1     position_error_y           m        e_y, reference to the left when > 0
+2     heading_error_sin          –        sin e_θ
+3     heading_error_cos          –        cos e_θ
+4     reference_velocity_x       m/s      R(θ)ᵀ ḣ^d, x
+5     reference_velocity_y       m/s      R(θ)ᵀ ḣ^d, y
+6     reference_acceleration_x   m/s²     R(θ)ᵀ ḧ^d, x
+7     reference_acceleration_y   m/s²     R(θ)ᵀ ḧ^d, y
+8     reference_speed            m/s      V^d
+9     reference_yaw_rate         rad/s    ω^d
+10    speed                      m/s      V of O_m, measured
+11    yaw_rate                   rad/s    ω, measured
+12    steering_angle             rad      β (tricycle only), measured
+====  =========================  =======  ============================================
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+Array = np.ndarray
+
+COMMON_FIELDS: tuple[tuple[str, str], ...] = (
+    ("position_error_x", "m"),
+    ("position_error_y", "m"),
+    ("heading_error_sin", "1"),
+    ("heading_error_cos", "1"),
+    ("reference_velocity_x", "m/s"),
+    ("reference_velocity_y", "m/s"),
+    ("reference_acceleration_x", "m/s^2"),
+    ("reference_acceleration_y", "m/s^2"),
+    ("reference_speed", "m/s"),
+    ("reference_yaw_rate", "rad/s"),
+    ("speed", "m/s"),
+    ("yaw_rate", "rad/s"),
+)
+ROBOT_FIELDS: dict[str, tuple[tuple[str, str], ...]] = {
+    "diff_drive": COMMON_FIELDS,
+    "tricycle": COMMON_FIELDS + (("steering_angle", "rad"),),
+}
+
+
+class ObservationLayout:
+    """Names and units of a robot's observation entries, and access by name.
+
+    >>> layout = ObservationLayout("diff_drive")
+    >>> layout.index("speed")
+    10
+    """
+
+    def __init__(self, robot: str) -> None:
+        if robot not in ROBOT_FIELDS:
+            raise ValueError(f"robot must be one of {sorted(ROBOT_FIELDS)}, got {robot!r}")
+        self.robot = robot
+        self.names: tuple[str, ...] = tuple(name for name, _ in ROBOT_FIELDS[robot])
+        self.units: tuple[str, ...] = tuple(unit for _, unit in ROBOT_FIELDS[robot])
+        self._index = {name: i for i, name in enumerate(self.names)}
+
+    def __len__(self) -> int:
+        return len(self.names)
+
+    def index(self, name: str) -> int:
+        """Position of the entry called ``name``."""
+        if name not in self._index:
+            raise ValueError(f"observation has no entry {name!r}; entries are {list(self.names)}")
+        return self._index[name]
+
+    def unpack(self, observation: Array) -> dict[str, Array]:
+        """Entries by name from an observation of shape (k,) or a batch (N, k), as float64."""
+        obs = np.asarray(observation, dtype=np.float64)
+        if obs.shape[-1:] != (len(self),) or obs.ndim not in (1, 2):
+            raise ValueError(
+                f"observation must have shape ({len(self)},) or (N, {len(self)}) for the {self.robot} robot, "
+                f"got {obs.shape}"
+            )
+        return {name: obs[..., i] for i, name in enumerate(self.names)}
+
+    def heading_error(self, observation: Array) -> Array:
+        """e_θ = atan2(sin e_θ, cos e_θ) [rad] from the observation."""
+        fields = self.unpack(observation)
+        return np.arctan2(fields["heading_error_sin"], fields["heading_error_cos"])
+
+    def pack(self, **fields: Array) -> Array:
+        """The (N, k) float32 observation from entries given by name (all are required)."""
+        missing = sorted(set(self.names) - set(fields))
+        extra = sorted(set(fields) - set(self.names))
+        if missing or extra:
+            raise ValueError(f"pack needs exactly {list(self.names)}; missing {missing}, unknown {extra}")
+        return np.stack([fields[name] for name in self.names], axis=-1).astype(np.float32)

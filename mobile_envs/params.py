@@ -1,0 +1,118 @@
+"""Robot parameters: frozen, validated dataclasses in SI units.
+
+A field holds a float for one robot, or an array of shape (N,) for a batch of robots that
+differ only in that parameter (the vector env's nominal parameters when the model error is
+drawn per sub-env). The kinematic functions broadcast either form.
+
+The default sizes are those suggested in MATH.md (the report gives none). The default
+actuator limits are generous enough that none of the report's scenarios saturates them
+(the report's Simulink model had no limits); the ``actuator-saturation`` benchmark scenario
+lowers them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any, TypeVar
+
+import numpy as np
+
+from mobile_envs.validation import check_known_keys
+
+P = TypeVar("P", "DiffDriveParams", "TricycleParams")
+
+# Fields scaled by (1 + model_error) in the controller's (nominal) model: the wheel radius
+# and the track. For the tricycle the "track" is the rear axle, which its IKM does not use.
+_SCALED_BY_MODEL_ERROR = {
+    "DiffDriveParams": ("wheel_radius", "half_track"),
+    "TricycleParams": ("wheel_radius", "rear_half_axle"),
+}
+
+
+def _validate(params: Any, upper: dict[str, float] | None = None) -> None:
+    upper = upper or {}
+    for field in dataclasses.fields(params):
+        value = getattr(params, field.name)
+        array = np.asarray(value, dtype=np.float64)
+        unit = field.metadata.get("unit", "")
+        high = upper.get(field.name, math.inf)
+        bound = f"in (0, {high:g}) {unit}" if math.isfinite(high) else f"> 0 {unit}"
+        if array.ndim > 1 or not np.all(np.isfinite(array)) or not np.all(array > 0):
+            raise ValueError(f"{field.name} must be {bound}, got {value!r}")
+        if not np.all(array < high):
+            raise ValueError(f"{field.name} must be {bound}, got {value!r}")
+        object.__setattr__(params, field.name, float(array) if array.ndim == 0 else array)
+
+
+def _field(default: float, unit: str) -> Any:
+    return dataclasses.field(default=default, metadata={"unit": unit})
+
+
+@dataclass(frozen=True)
+class DiffDriveParams:
+    """Type (2,0) differential-drive robot.
+
+    Attributes:
+        wheel_radius: r [m].
+        half_track: L, half the distance between the two fixed wheels (l = 2L) [m].
+        max_wheel_speed: bound on |φ̇1|, |φ̇2| [rad/s].
+    """
+
+    wheel_radius: float = _field(0.05, "m")
+    half_track: float = _field(0.2, "m")
+    max_wheel_speed: float = _field(500.0, "rad/s")
+
+    def __post_init__(self) -> None:
+        _validate(self)
+
+
+@dataclass(frozen=True)
+class TricycleParams:
+    """Type (1,1) tricycle: one front wheel, driven and steered; two passive rear wheels.
+
+    Attributes:
+        wheel_radius: r of the steerable front wheel [m].
+        wheelbase: L, distance from O_m (middle of the rear axle) to the front wheel [m].
+        rear_half_axle: a, distance of each rear wheel from O_m [m].
+        max_drive_speed: bound on |φ̇3| [rad/s].
+        max_steering_angle: the steering stops, |β| <= this, below π/2 [rad].
+        max_steering_rate: bound on |β̇| [rad/s].
+    """
+
+    wheel_radius: float = _field(0.1, "m")
+    wheelbase: float = _field(0.4, "m")
+    rear_half_axle: float = _field(0.2, "m")
+    max_drive_speed: float = _field(300.0, "rad/s")
+    max_steering_angle: float = _field(1.4, "rad")
+    max_steering_rate: float = _field(40.0, "rad/s")
+
+    def __post_init__(self) -> None:
+        _validate(self, upper={"max_steering_angle": math.pi / 2})
+
+
+def params_class(robot: str) -> type:
+    """The parameter class of a robot name (``"diff_drive"`` or ``"tricycle"``)."""
+    classes = {"diff_drive": DiffDriveParams, "tricycle": TricycleParams}
+    if robot not in classes:
+        raise ValueError(f"robot must be one of {sorted(classes)}, got {robot!r}")
+    return classes[robot]
+
+
+def make_params(cls: type[P], overrides: dict[str, Any]) -> P:
+    """Build ``cls`` from keyword overrides, refusing unknown keys."""
+    check_known_keys(f"{cls.__name__} parameters", overrides, [f.name for f in dataclasses.fields(cls)])
+    return cls(**overrides)
+
+
+def with_model_error(params: P, model_error: float | np.ndarray) -> P:
+    """The controller's nominal parameters: wheel radius and track times (1 + model_error).
+
+    MATH.md, "Model error": the report's "+10 % error in the IKM" means the IKM's wheel
+    radius and track are 10 % larger than the real robot's. ``model_error`` may be an array
+    of shape (N,) (one error per robot), which gives array-valued fields.
+    """
+    factor = 1.0 + np.asarray(model_error, dtype=np.float64)
+    changes = {name: getattr(params, name) * factor for name in _SCALED_BY_MODEL_ERROR[type(params).__name__]}
+    return dataclasses.replace(params, **changes)
