@@ -19,6 +19,7 @@ for _id, _single, _vector in zip(
     ENV_IDS,
     ("mobile_envs.envs:DiffDriveEnv", "mobile_envs.envs:TricycleEnv"),
     ("mobile_envs.envs:DiffDriveVectorEnv", "mobile_envs.envs:TricycleVectorEnv"),
+    strict=True,
 ):
     if _id not in registry:
         register(id=_id, entry_point=_single, vector_entry_point=_vector)

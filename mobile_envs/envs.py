@@ -7,7 +7,7 @@ and episode end live once, in ``mobile_envs.task``.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
@@ -32,7 +32,7 @@ class TrackingEnv(gym.Env):
     """Shared single-env shell; ``DiffDriveEnv`` and ``TricycleEnv`` choose the robot."""
 
     robot: str = ""
-    metadata = {"render_modes": RENDER_MODES, "render_fps": RENDER_FPS}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": RENDER_MODES, "render_fps": RENDER_FPS}
 
     def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
         self.render_mode = _check_render_mode(render_mode, RENDER_MODES)
@@ -55,7 +55,9 @@ class TrackingEnv(gym.Env):
     def _info(self) -> dict[str, Any]:
         return {key: value[0] for key, value in self.task.info().items()}
 
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         self.task.reset([self.np_random], np.arange(1), options)
         if self._renderer is not None:
@@ -108,7 +110,11 @@ class TrackingVectorEnv(VectorEnv):
     """
 
     robot: str = ""
-    metadata = {"render_modes": ["rgb_array"], "render_fps": RENDER_FPS, "autoreset_mode": AutoresetMode.NEXT_STEP}
+    metadata: ClassVar[dict[str, Any]] = {
+        "render_modes": ["rgb_array"],
+        "render_fps": RENDER_FPS,
+        "autoreset_mode": AutoresetMode.NEXT_STEP,
+    }
 
     def __init__(
         self,
@@ -150,7 +156,9 @@ class TrackingVectorEnv(VectorEnv):
             info[f"_{key}"] = mask
         return info
 
-    def reset(self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+    def reset(
+        self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         if seed is not None:
             seeds = [seed + i for i in range(self.num_envs)] if isinstance(seed, int) else list(seed)
             if len(seeds) != self.num_envs:
@@ -175,7 +183,9 @@ class TrackingVectorEnv(VectorEnv):
         info = self._info()
         if self.autoreset_mode == AutoresetMode.SAME_STEP and done.any():
             rows = np.flatnonzero(done)
-            info["final_obs"] = np.array([observation[i] if done[i] else None for i in range(self.num_envs)], dtype=object)
+            info["final_obs"] = np.array(
+                [observation[i] if done[i] else None for i in range(self.num_envs)], dtype=object
+            )
             info["final_info"] = {key: value.copy() for key, value in info.items()}
             info["_final_obs"] = info["_final_info"] = done.copy()
             self.task.reset(self._rngs, rows)
@@ -262,14 +272,26 @@ _TRICYCLE_ACTIONS = """
 
 class DiffDriveEnv(TrackingEnv):
     robot = "diff_drive"
-    __doc__ = _DOC.format(title="type (2,0) differential-drive", action_table=_DIFF_DRIVE_ACTIONS, size=12,
-                          steer_option="", id="DiffDrive-v0", params="DiffDriveParams")
+    __doc__ = _DOC.format(
+        title="type (2,0) differential-drive",
+        action_table=_DIFF_DRIVE_ACTIONS,
+        size=12,
+        steer_option="",
+        id="DiffDrive-v0",
+        params="DiffDriveParams",
+    )
 
 
 class TricycleEnv(TrackingEnv):
     robot = "tricycle"
-    __doc__ = _DOC.format(title="type (1,1) tricycle", action_table=_TRICYCLE_ACTIONS, size=13,
-                          steer_option=', "steering_angle": β', id="Tricycle-v0", params="TricycleParams")
+    __doc__ = _DOC.format(
+        title="type (1,1) tricycle",
+        action_table=_TRICYCLE_ACTIONS,
+        size=13,
+        steer_option=', "steering_angle": β',
+        id="Tricycle-v0",
+        params="TricycleParams",
+    )
 
 
 class DiffDriveVectorEnv(TrackingVectorEnv):

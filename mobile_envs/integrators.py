@@ -42,4 +42,3 @@ INTEGRATORS: dict[str, Callable[..., Array]] = {"rk4": rk4_step, "euler": euler_
 def get_integrator(name: str) -> Callable[..., Array]:
     """The step function called ``name`` (``"rk4"`` or ``"euler"``)."""
     return INTEGRATORS[check_choice("integrator", name, INTEGRATORS)]
-

@@ -40,9 +40,7 @@ def diff_drive_ikm(speed: Array, yaw_rate: Array, params: DiffDriveParams) -> Ar
     return np.stack([right, left], axis=-1)
 
 
-def tricycle_dkm(
-    drive_speed: Array, steering_angle: Array, params: TricycleParams
-) -> tuple[Array, Array]:
+def tricycle_dkm(drive_speed: Array, steering_angle: Array, params: TricycleParams) -> tuple[Array, Array]:
     """(φ̇3 [rad/s], β [rad]), each shape (N,) -> (V [m/s], ω [rad/s])."""
     rim_speed = params.wheel_radius * drive_speed
     return rim_speed * np.cos(steering_angle), rim_speed * np.sin(steering_angle) / params.wheelbase

@@ -45,7 +45,7 @@ COMMON_FIELDS: tuple[tuple[str, str], ...] = (
 )
 ROBOT_FIELDS: dict[str, tuple[tuple[str, str], ...]] = {
     "diff_drive": COMMON_FIELDS,
-    "tricycle": COMMON_FIELDS + (("steering_angle", "rad"),),
+    "tricycle": (*COMMON_FIELDS, ("steering_angle", "rad")),
 }
 
 

@@ -162,11 +162,13 @@ class Circle(Reference):
 class FigureEight(Reference):
     """Lemniscate of Gerono: h^d = c + A (sin φ, sin φ cos φ), φ = Ω t.
 
-    ḣ^d = A Ω (cos φ, cos 2φ) never vanishes (cos φ = 0 gives cos 2φ = −1), so θ^d, V^d and
-    ω^d follow from ``path_state``. Peak speed √2 A Ω.
+    ḣ^d = A Ω (cos φ, cos 2φ) never vanishes: its norm is least, A Ω √7 / 4, at cos²φ = 3/8,
+    so θ^d, V^d and ω^d follow from ``path_state``. Peak speed √2 A Ω.
     """
 
-    def __init__(self, half_width: float = 2.0, angular_speed: float = 0.25, center: tuple[float, float] = (0.0, 0.0)) -> None:
+    def __init__(
+        self, half_width: float = 2.0, angular_speed: float = 0.25, center: tuple[float, float] = (0.0, 0.0)
+    ) -> None:
         self.half_width = check_positive("half_width", half_width, "m")
         self.angular_speed = check_positive("angular_speed", angular_speed, "rad/s")
         self.center = np.asarray(center, dtype=np.float64)
@@ -195,7 +197,9 @@ class Line(Reference):
         position = self.start + (self.speed * t)[:, None] * direction
         velocity = np.broadcast_to(self.speed * direction, position.shape).copy()
         zeros = np.zeros_like(t)
-        return ReferenceState(position, velocity, np.zeros_like(position), zeros + self.heading, zeros + self.speed, zeros)
+        return ReferenceState(
+            position, velocity, np.zeros_like(position), zeros + self.heading, zeros + self.speed, zeros
+        )
 
 
 class RandomReference(Reference):

@@ -123,7 +123,7 @@ class TrackingTask:
         self.trajectory_name = trajectory if isinstance(trajectory, str) else type(trajectory).__name__
         self.dt = check_range("dt", dt, 0.0, 1.0, "s", low_inclusive=False)
         self.episode_seconds = check_positive("episode_seconds", episode_seconds, "s")
-        self.max_steps = max(1, int(round(self.episode_seconds / self.dt)))
+        self.max_steps = max(1, round(self.episode_seconds / self.dt))
         self.model_error = check_range("model_error", model_error, -0.5, 0.5, low_inclusive=False, high_inclusive=False)
         self.randomize_model_error = _error_range(randomize_model_error)
         if self.randomize_model_error is not None and self.model_error != 0.0:
@@ -220,7 +220,9 @@ class TrackingTask:
             if array.size == self._action_high.size and self.num_envs == 1:
                 array = array.reshape(shape)
             else:
-                raise ValueError(f"action must have shape {shape[1:] if self.num_envs == 1 else shape}, got {array.shape}")
+                raise ValueError(
+                    f"action must have shape {shape[1:] if self.num_envs == 1 else shape}, got {array.shape}"
+                )
         if not np.all(np.isfinite(array)):
             raise ValueError(
                 f"action must be finite ({', '.join(self.robot.action_names)} in "
@@ -286,7 +288,9 @@ def _error_range(value: float | tuple[float, float] | None) -> tuple[float, floa
     if np.isscalar(value):
         half = check_range("randomize_model_error", value, 0.0, 0.5, high_inclusive=False)
         return (-half, half)
-    low, high = (check_range("randomize_model_error", v, -0.5, 0.5, low_inclusive=False, high_inclusive=False) for v in value)
+    low, high = (
+        check_range("randomize_model_error", v, -0.5, 0.5, low_inclusive=False, high_inclusive=False) for v in value
+    )
     if low > high:
         raise ValueError(f"randomize_model_error must be (low, high) with low <= high in (-0.5, 0.5), got {value!r}")
     return (low, high)
@@ -310,5 +314,7 @@ def _pose_option(value: Any, count: int) -> Array:
     if pose.shape == (3,):
         pose = np.tile(pose, (count, 1))
     if pose.shape != (count, 3) or not np.all(np.isfinite(pose)):
-        raise ValueError(f"reset option pose must be finite (x [m], y [m], theta [rad]) of shape (3,) or ({count}, 3), got {value!r}")
+        raise ValueError(
+            f"reset option pose must be finite (x [m], y [m], theta [rad]) of shape (3,) or ({count}, 3), got {value!r}"
+        )
     return pose.copy()

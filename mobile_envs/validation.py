@@ -43,9 +43,7 @@ def check_range(
     if not (above and below):
         left = "[" if low_inclusive else "("
         right = "]" if high_inclusive else ")"
-        raise ValueError(
-            f"{name} must be in {left}{low:g}, {high:g}{right}{_unit(unit)}, got {value!r}"
-        )
+        raise ValueError(f"{name} must be in {left}{low:g}, {high:g}{right}{_unit(unit)}, got {value!r}")
     return number
 
 

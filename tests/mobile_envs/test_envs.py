@@ -1,0 +1,361 @@
+"""The Gymnasium envs: API checks over the registry, known answers, vector = singles, bad input."""
+
+from __future__ import annotations
+
+import math
+import pickle
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env as gym_check_env
+
+import mobile_envs
+
+ENV_IDS = sorted(env_id for env_id in gym.registry if env_id.startswith("mobile_envs/"))
+# Two hints of the checkers are design choices, documented in the env: actions are in physical
+# units (wheel speeds in rad/s), and entries that depend on the reference (its speed, its
+# acceleration) or on the distance to it have no finite bound. Every other warning fails.
+NORMALIZED_ACTION_HINT = r".*(symmetric and normalized|normalized action space|infinity).*"
+RANDOM = {
+    "trajectory": "random",
+    "initial_error": (0.3, 0.5),
+    "randomize_model_error": 0.1,
+    "observation_noise": 0.01,
+    "max_position_error": 50.0,
+}
+
+
+def make(env_id: str, **kwargs):
+    return gym.make(env_id, **kwargs)
+
+
+def make_vec(env_id: str, num_envs: int, **kwargs):
+    return gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point", **kwargs)
+
+
+def actions_for(env_id: str, steps: int, num: int) -> np.ndarray:
+    """A fixed, varied command sequence (seeded) inside the actuator limits."""
+    rng = np.random.default_rng(123)
+    scale = np.array([25.0, 3.0]) if "Tricycle" in env_id else np.array([25.0, 25.0])
+    return (rng.uniform(-0.2, 1.0, size=(steps, num, 2)) * scale).astype(np.float32)
+
+
+def test_registry_holds_both_robots():
+    assert ENV_IDS == sorted(mobile_envs.ENV_IDS)
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_gymnasium_env_checker_passes(env_id):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the checker's warnings count as failures
+        warnings.filterwarnings("ignore", message=NORMALIZED_ACTION_HINT)
+        gym_check_env(make(env_id).unwrapped, skip_render_check=True)
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_stable_baselines3_env_checker_passes(env_id):
+    from stable_baselines3.common.env_checker import check_env
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        warnings.filterwarnings("ignore", message=NORMALIZED_ACTION_HINT)
+        check_env(make(env_id).unwrapped, warn=True)
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_seed_circle_start_observation_and_info(env_id):
+    env = make(env_id)
+    obs, info = env.reset(seed=0)
+    fields = env.unwrapped.task.layout.unpack(obs)
+    # O_m = (2, 0) heading π on the circle at (2, 0) where θ^d = π/2: e = 0, e_θ = −π/2;
+    # ḣ^d = (0, 1) and ḧ^d = (−0.5, 0) in the world are (0, −1) and (0.5, 0) in the robot frame.
+    expected = {
+        "position_error_x": 0.0,
+        "position_error_y": 0.0,
+        "heading_error_sin": -1.0,
+        "heading_error_cos": 0.0,
+        "reference_velocity_x": 0.0,
+        "reference_velocity_y": -1.0,
+        "reference_acceleration_x": 0.5,
+        "reference_acceleration_y": 0.0,
+        "reference_speed": 1.0,
+        "reference_yaw_rate": 0.5,
+        "speed": 0.0,
+        "yaw_rate": 0.0,
+    }
+    for name, value in expected.items():
+        assert fields[name] == pytest.approx(value, abs=1e-6), name
+    np.testing.assert_allclose(info["pose"], [2.0, 0.0, math.pi])
+    np.testing.assert_allclose(info["reference_pose"], [2.0, 0.0, math.pi / 2])
+    assert info["heading_error"] == pytest.approx(-math.pi / 2)
+    assert info["time"] == 0.0
+    assert obs.dtype == np.float32 and obs in env.observation_space
+
+
+def test_straight_drive_is_measured_at_r_phi_dot():
+    env = make("mobile_envs/DiffDrive-v0")
+    env.reset(seed=0, options={"pose": (0.0, 0.0, 0.0)})
+    for _ in range(100):
+        obs, *_, info = env.step(np.array([20.0, 20.0], dtype=np.float32))
+    fields = env.unwrapped.task.layout.unpack(obs)
+    assert fields["speed"] == pytest.approx(1.0) and fields["yaw_rate"] == pytest.approx(0.0)
+    np.testing.assert_allclose(info["pose"], [1.0, 0.0, 0.0], atol=1e-12)
+    assert info["time"] == pytest.approx(1.0)
+
+
+def test_tricycle_yaw_rate_is_v_tan_beta_over_l():
+    env = make("mobile_envs/Tricycle-v0")
+    obs, _ = env.reset(seed=0, options={"pose": (0.0, 0.0, 0.0), "steering_angle": 0.25})
+    assert env.unwrapped.task.layout.unpack(obs)["steering_angle"] == pytest.approx(0.25)
+    obs, *_ = env.step(np.array([10.0, 0.0], dtype=np.float32))
+    fields = env.unwrapped.task.layout.unpack(obs)
+    speed = 0.1 * 10.0 * math.cos(0.25)
+    assert fields["speed"] == pytest.approx(speed, rel=1e-6)
+    assert fields["yaw_rate"] == pytest.approx(speed * math.tan(0.25) / 0.4, rel=1e-6)
+
+
+def test_standing_still_terminates_when_the_circle_is_2_m_away():
+    """The chord 4 sin(t/4) from (2, 0) exceeds max_position_error = 2 m at t = 4 asin(1/2)."""
+    env = make("mobile_envs/DiffDrive-v0")
+    env.reset(seed=0)
+    rewards = []
+    rewards, terminated, truncated = [], False, False
+    while not (terminated or truncated):
+        _, reward, terminated, truncated, _ = env.step(np.zeros(2, dtype=np.float32))
+        rewards.append(reward)
+    assert len(rewards) == math.ceil(4 * math.asin(0.5) / 0.01)
+    assert not truncated
+    # Far from the reference the position term 0.6 exp(−‖e‖/0.1) vanishes; only the heading
+    # term, at most 0.4, is left.
+    assert max(rewards[-50:]) < 0.4 + 1e-6
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_reward_is_bounded_and_perfect_tracking_scores_one(env_id):
+    env = make(env_id, trajectory="line")
+    env.reset(seed=0)
+    # On the line at its own pose: driving at V = 1 m/s straight keeps e = 0, e_θ = 0.
+    command = np.array([20.0, 20.0] if "DiffDrive" in env_id else [10.0, 0.0], dtype=np.float32)
+    _, reward, *_ = env.step(command)
+    high = env.action_space.high
+    assert reward == pytest.approx(1.0 - 0.05 * np.mean((command / high) ** 2), abs=1e-9)
+    _, reward, *_ = env.step(env.action_space.high)
+    assert -0.05 <= reward <= 1.0
+
+
+def test_episode_truncates_after_episode_seconds():
+    env = make("mobile_envs/DiffDrive-v0", episode_seconds=0.5, trajectory="line")
+    env.reset(seed=0)
+    for step in range(1, 51):
+        *_, terminated, truncated, _ = env.step(np.array([20.0, 20.0], dtype=np.float32))
+        assert not terminated
+        assert truncated == (step == 50)
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_model_error_changes_what_controllers_read_not_the_plant(env_id):
+    exact, wrong = make(env_id), make(env_id, model_error=0.1)
+    poses = []
+    for env in (exact, wrong):
+        env.reset(seed=3)
+        for action in actions_for(env_id, 50, 1):
+            *_, info = env.step(action[0])
+        poses.append(info["pose"])
+    np.testing.assert_array_equal(poses[0], poses[1])
+    true, nominal = exact.unwrapped.task.params, wrong.unwrapped.nominal_params
+    assert nominal.wheel_radius == pytest.approx(1.1 * true.wheel_radius)
+    assert exact.unwrapped.nominal_params == true
+
+
+def test_randomized_model_error_is_drawn_per_reset_within_range():
+    env = make("mobile_envs/DiffDrive-v0", randomize_model_error=(-0.1, 0.05))
+    radii = []
+    for seed in range(20):
+        env.reset(seed=seed)
+        radii.append(env.unwrapped.nominal_params.wheel_radius / 0.05 - 1.0)
+    assert min(radii) >= -0.1 and max(radii) <= 0.05 and np.std(radii) > 0.01
+
+
+def rollout_single(env_id: str, seed: int, actions: np.ndarray, **kwargs):
+    env = make(env_id, **kwargs)
+    obs, info = env.reset(seed=seed)
+    observations, poses, rewards = [obs], [info["pose"]], []
+    for action in actions:
+        obs, reward, terminated, truncated, info = env.step(action)
+        observations.append(obs)
+        poses.append(info["pose"])
+        rewards.append(reward)
+        assert not (terminated or truncated)
+    return np.array(observations), np.array(poses), np.array(rewards)
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_vector_env_of_8_equals_8_single_envs_with_the_same_seeds(env_id):
+    steps, num = 200, 8
+    actions = actions_for(env_id, steps, num)
+    envs = make_vec(env_id, num, **RANDOM)
+    obs, info = envs.reset(seed=10)
+    observations, poses, rewards = [obs], [info["pose"]], []
+    for action in actions:
+        obs, reward, terminated, truncated, info = envs.step(action)
+        assert not (terminated.any() or truncated.any())
+        observations.append(obs)
+        poses.append(info["pose"])
+        rewards.append(reward)
+    observations, poses, rewards = np.array(observations), np.array(poses), np.array(rewards)
+    for i in range(num):
+        single = rollout_single(env_id, 10 + i, actions[:, i], **RANDOM)
+        np.testing.assert_array_equal(observations[:, i], single[0])
+        np.testing.assert_array_equal(poses[:, i], single[1])
+        np.testing.assert_array_equal(rewards[:, i], single[2])
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_same_seed_gives_bit_identical_rollouts(env_id):
+    actions = actions_for(env_id, 100, 1)[:, 0]
+    first, second = (rollout_single(env_id, 5, actions, **RANDOM) for _ in range(2))
+    for a, b in zip(first, second, strict=True):
+        np.testing.assert_array_equal(a, b)
+    other = rollout_single(env_id, 6, actions, **RANDOM)
+    assert not np.array_equal(first[1], other[1])
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_envs_pickle_and_continue_identically(env_id):
+    env = make(env_id, **RANDOM)
+    env.reset(seed=1)
+    actions = actions_for(env_id, 20, 1)[:, 0]
+    for action in actions[:10]:
+        env.step(action)
+    clone = pickle.loads(pickle.dumps(env))
+    for action in actions[10:]:
+        a, b = env.step(action), clone.step(action)
+        np.testing.assert_array_equal(a[0], b[0])
+    vec = make_vec(env_id, 4, **RANDOM)
+    vec.reset(seed=2)
+    vec_clone = pickle.loads(pickle.dumps(vec))
+    action = actions_for(env_id, 1, 4)[0]
+    np.testing.assert_array_equal(vec.step(action)[0], vec_clone.step(action)[0])
+
+
+def test_vector_next_step_autoreset_matches_a_reset_single_env():
+    env_id, kwargs = "mobile_envs/DiffDrive-v0", {"episode_seconds": 0.05, **RANDOM}
+    envs = make_vec(env_id, 2, **kwargs)
+    envs.reset(seed=0)
+    action = np.full((2, 2), 15.0, dtype=np.float32)
+    for _ in range(5):
+        obs, reward, terminated, truncated, _ = envs.step(action)
+    assert truncated.all()
+    obs, reward, terminated, truncated, info = envs.step(action)  # the reset step
+    np.testing.assert_array_equal(reward, 0.0)
+    assert not terminated.any() and not truncated.any()
+    single = make(env_id, **kwargs)
+    single.reset(seed=1)
+    for _ in range(5):
+        single.step(action[1])
+    second_obs, _ = single.reset()  # the generator continues, as in the vector env
+    np.testing.assert_array_equal(obs[1], second_obs)
+    assert info["time"][1] == 0.0
+
+
+def test_vector_same_step_autoreset_returns_the_final_observation():
+    envs = make_vec("mobile_envs/DiffDrive-v0", 3, episode_seconds=0.05, autoreset_mode="SameStep")
+    envs.reset(seed=0)
+    for _ in range(5):
+        obs, _, _, truncated, info = envs.step(np.full((3, 2), 15.0, dtype=np.float32))
+    assert truncated.all() and info["_final_obs"].all()
+    assert info["final_obs"][0].shape == (12,)
+    assert not np.array_equal(info["final_obs"][0], obs[0])
+    np.testing.assert_array_equal(info["time"], 0.0)
+    np.testing.assert_allclose(info["final_info"]["time"], 0.05)
+
+
+def test_vector_env_spaces_and_randomized_nominal_params():
+    envs = make_vec("mobile_envs/Tricycle-v0", 16, randomize_model_error=0.1)
+    obs, _ = envs.reset(seed=0)
+    assert obs.shape == (16, 13) and envs.single_action_space.shape == (2,)
+    radius = envs.unwrapped.nominal_params.wheel_radius
+    assert radius.shape == (16,) and np.all(np.abs(radius / 0.1 - 1.0) <= 0.1) and np.std(radius) > 0
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"dt": -0.01}, r"dt must be in \(0, 1\] s, got -0.01"),
+        ({"dt": 0.0}, r"dt must be in \(0, 1\] s, got 0.0"),
+        ({"episode_seconds": 0}, r"episode_seconds must be > 0 s, got 0"),
+        ({"trajectory": "square"}, r"trajectory must be one of .* got 'square'"),
+        ({"model_error": 0.7}, r"model_error must be in \(-0.5, 0.5\), got 0.7"),
+        ({"randomize_model_error": 0.6}, r"randomize_model_error must be in \[0, 0.5\), got 0.6"),
+        ({"model_error": 0.1, "randomize_model_error": 0.1}, r"not both"),
+        ({"observation_noise": -1.0}, r"observation_noise must be in \[0, inf\), got -1.0"),
+        ({"initial_error": (0.1,)}, r"initial_error must be \(position \[m\], heading \[rad\]\)"),
+        ({"initial_error": (0.1, 4.0)}, r"initial_error\[1\] \(heading\) must be in \[0, 3.14159\] rad, got 4.0"),
+        ({"max_position_error": 0.0}, r"max_position_error must be > 0 m"),
+        ({"integrator": "rk5"}, r"integrator must be one of \['rk4', 'euler'\]"),
+        ({"wheel_radius": -0.05}, r"wheel_radius must be > 0 m, got -0.05"),
+        ({"wheelbase": 0.4}, r"unknown keyword\(s\) \['wheelbase'\]; valid keys are .*'half_track'"),
+        ({"episode_second": 5}, r"unknown keyword\(s\) \['episode_second'\]; valid keys are .*'episode_seconds'"),
+        ({"render_mode": "ascii"}, r"render_mode must be one of \['human', 'rgb_array'\], got 'ascii'"),
+    ],
+)
+def test_invalid_keywords_raise_value_errors_naming_them(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        make("mobile_envs/DiffDrive-v0", **kwargs)
+
+
+def test_invalid_tricycle_parameter():
+    with pytest.raises(ValueError, match=r"max_steering_angle must be in \(0, 1.5708\) rad, got 1.6"):
+        make("mobile_envs/Tricycle-v0", max_steering_angle=1.6)
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_non_finite_actions_raise(env_id, bad):
+    env = make(env_id)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"action must be finite .* rad/s\), got"):
+        env.step(np.array([bad, 1.0], dtype=np.float32))
+
+
+def test_wrong_action_shape_raises():
+    envs = make_vec("mobile_envs/DiffDrive-v0", 4)
+    envs.reset(seed=0)
+    with pytest.raises(ValueError, match=r"action must have shape \(4, 2\), got \(2,\)"):
+        envs.step(np.zeros(2))
+
+
+def test_out_of_range_actions_saturate_and_are_flagged():
+    env = make("mobile_envs/DiffDrive-v0", max_wheel_speed=30.0)
+    env.reset(seed=0, options={"pose": (0.0, 0.0, 0.0)})
+    obs, *_, info = env.step(np.array([100.0, 100.0], dtype=np.float32))
+    assert info["saturated"]
+    assert env.unwrapped.task.layout.unpack(obs)["speed"] == pytest.approx(0.05 * 30.0)
+
+
+@pytest.mark.parametrize(
+    ("options", "message"),
+    [
+        ({"pose": (1.0, 2.0)}, r"reset option pose must be finite \(x \[m\], y \[m\], theta \[rad\]\)"),
+        ({"pose": (1.0, math.nan, 0.0)}, r"reset option pose must be finite"),
+        ({"start": (0, 0, 0)}, r"unknown reset option\(s\) \['start'\]"),
+        ({"steering_angle": 0.1}, r"steering_angle is for the tricycle only"),
+    ],
+)
+def test_invalid_reset_options(options, message):
+    env = make("mobile_envs/DiffDrive-v0")
+    with pytest.raises(ValueError, match=message):
+        env.reset(seed=0, options=options)
+
+
+def test_tricycle_reset_steering_beyond_stops():
+    env = make("mobile_envs/Tricycle-v0")
+    with pytest.raises(ValueError, match=r"steering_angle must be in \[-1.4, 1.4\] rad, got 2.0"):
+        env.reset(seed=0, options={"steering_angle": 2.0})
+
+
+def test_invalid_num_envs():
+    with pytest.raises(ValueError, match=r"num_envs must be an integer >= 1, got 0"):
+        make_vec("mobile_envs/DiffDrive-v0", 0)
