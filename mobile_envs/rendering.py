@@ -1,0 +1,240 @@
+"""Top-view rendering of one sub-env with pygame (imported lazily, only when rendering).
+
+The frame shows, in the world frame with equal scales on both axes and a 1 m grid:
+
+- the reference path h^d(t) over the episode (grey) and the current reference point (red);
+- the robot's trace: the positions of O_m recorded since the episode started (blue);
+- the robot, drawn with its TRUE parameters (``task.params``; drawing is not a policy):
+  differential drive: a disc of radius L (half track) with the two wheels at ±L on the
+  axle; tricycle: the rear axle with its two passive wheels at ±a and the steerable front
+  wheel at the wheelbase L ahead of O_m, turned by the steering angle β = state[row, 3].
+  A wheel is a rectangle of length 2r (its diameter) in the wheel's plane.
+
+The view is fitted once per episode to the reference path (with a margin) and grows, until
+the next episode, whenever the robot would leave it. An episode change is seen either by
+``reset()`` or by the step counter of the drawn row going back (the vector env's autoreset).
+
+``render_mode="rgb_array"`` draws off-screen (no window; ``SDL_VIDEODRIVER=dummy`` is set
+when no display is configured) and returns an (H, W, 3) uint8 array; ``"human"`` opens a
+window and paces it at ``fps`` frames per second.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+import numpy as np
+from gymnasium.error import DependencyNotInstalled
+
+from mobile_envs.references import Reference
+from mobile_envs.validation import check_choice
+
+Array = np.ndarray
+
+RENDER_MODES = ("human", "rgb_array")
+PATH_SAMPLES = 400  # points of the drawn reference path
+VIEW_MARGIN = 0.5  # [m] around the reference path
+MIN_VIEW = 1.0  # [m] smallest side of the view (a reference that stands still)
+GRID_STEP = 1.0  # [m]
+
+BACKGROUND = (250, 250, 248)
+GRID = (226, 226, 222)
+PATH = (150, 150, 150)
+TRACE = (40, 110, 220)
+REFERENCE_POINT = (220, 40, 40)
+BODY = (255, 190, 60)
+OUTLINE = (60, 60, 60)
+WHEEL = (30, 30, 30)
+TEXT = (40, 40, 40)
+
+
+class Renderer:
+    """Draws sub-env ``row`` of a ``TrackingTask`` (see the module docstring).
+
+    Args:
+        task: the ``TrackingTask`` to draw (read only).
+        row: which sub-env to draw.
+        render_mode: ``"rgb_array"`` or ``"human"``.
+        fps: frame rate of the ``"human"`` window [1/s].
+        size: (width, height) of the frame [px].
+    """
+
+    def __init__(
+        self,
+        task: Any,
+        row: int = 0,
+        render_mode: str = "rgb_array",
+        fps: float = 50,
+        size: tuple[int, int] = (600, 600),
+    ) -> None:
+        check_choice("render_mode", render_mode, RENDER_MODES)
+        if not 0 <= row < task.num_envs:
+            raise ValueError(f"row must be in [0, {task.num_envs - 1}] (the sub-env to draw), got {row!r}")
+        self.task, self.row, self.render_mode, self.fps = task, int(row), render_mode, fps
+        self.size = (int(size[0]), int(size[1]))
+        if render_mode == "rgb_array" and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+            os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+        os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
+        try:
+            import pygame
+        except ImportError as error:
+            raise DependencyNotInstalled('pygame is not installed, run `pip install "mobile-envs[render]"`') from error
+        self._pygame = pygame
+        pygame.font.init()
+        self._font = pygame.font.Font(None, 22)
+        self._surface = pygame.Surface(self.size)
+        self._window: Any = None
+        self._clock: Any = None
+        self.trace: list[tuple[float, float]] = []
+        self._last_step = -1
+        self._path: Array | None = None
+        self._bounds: Array | None = None  # (x_min, y_min, x_max, y_max) [m]
+        self._origin = np.zeros(2)  # world point [m] at the bottom-left pixel
+        self._scale = 1.0  # [px/m]
+
+    # -- episode life -------------------------------------------------------------------------
+    def reset(self) -> None:
+        """Forget the trace and the view: a new episode starts."""
+        self.trace = []
+        self._last_step = -1
+        self._path = None
+        self._bounds = None
+
+    def record(self) -> None:
+        """Append the current position of O_m to the trace (called after every reset and step)."""
+        step = int(self.task.steps[self.row])
+        if step < self._last_step:  # the row was reset without reset() (autoreset)
+            self.reset()
+        elif step == self._last_step:
+            return
+        self._last_step = step
+        x, y = self.task.state[self.row, :2]
+        self.trace.append((float(x), float(y)))
+
+    # -- geometry -------------------------------------------------------------------------------
+    def reference_path(self) -> Array:
+        """h^d(t) of the drawn row at ``PATH_SAMPLES`` times over the episode, shape (PATH_SAMPLES, 2) [m]."""
+        times = np.linspace(0.0, self.task.max_steps * self.task.dt, PATH_SAMPLES)
+        reference = self.task.reference
+        if type(reference).batch is Reference.batch:
+            # A deterministic reference is the same for every row and broadcasts over t.
+            return np.asarray(reference.evaluate(times).position, dtype=np.float64)
+        # A per-row (random) reference: evaluate all N rows at each time and keep this row.
+        n = self.task.num_envs
+        return np.array([reference.evaluate(np.full(n, t)).position[self.row] for t in times])
+
+    def _fit_view(self, pose: Array, reference_point: Array) -> None:
+        """Set the world-to-pixel map (origin, scale); grow the view to keep the robot in."""
+        if self._path is None:
+            self._path = self.reference_path()
+            self._bounds = np.concatenate([self._path.min(axis=0) - VIEW_MARGIN, self._path.max(axis=0) + VIEW_MARGIN])
+        reach = self._robot_reach()
+        points = np.vstack([pose[None, :2] - reach, pose[None, :2] + reach, reference_point[None]])
+        low = np.minimum(self._bounds[:2], points.min(axis=0))
+        high = np.maximum(self._bounds[2:], points.max(axis=0))
+        self._bounds = np.concatenate([low, high])
+        span = np.maximum(high - low, MIN_VIEW)
+        width, height = self.size
+        self._scale = min(width / span[0], height / span[1])
+        self._origin = (low + high) / 2.0 - np.array([width, height]) / (2.0 * self._scale)
+
+    def world_to_pixel(self, points: Array) -> list[tuple[float, float]]:
+        """World points (k, 2) [m] -> pixel coordinates (u right, v down) in the last frame drawn."""
+        pixels = (np.atleast_2d(points) - self._origin) * self._scale
+        return [(float(u), float(self.size[1] - v)) for u, v in pixels]
+
+    def _robot_reach(self) -> float:
+        """Radius [m] around O_m that holds the whole drawn robot."""
+        params = self.task.params
+        if self.task.robot.name == "tricycle":
+            return float(np.max(params.wheelbase + params.wheel_radius + params.rear_half_axle))
+        return float(np.max(params.half_track + params.wheel_radius))
+
+    # -- drawing --------------------------------------------------------------------------------
+    def draw(self) -> Array | None:
+        """Draw the current frame: an (H, W, 3) uint8 array for ``"rgb_array"``, None for ``"human"``."""
+        pygame = self._pygame
+        task, row = self.task, self.row
+        pose = np.array(task.state[row, :3], dtype=np.float64)
+        reference_point = np.asarray(task.reference_state().position[row], dtype=np.float64)
+        self._fit_view(pose, reference_point)
+        surface = self._surface
+        surface.fill(BACKGROUND)
+        self._draw_grid()
+        pygame.draw.lines(surface, PATH, False, self.world_to_pixel(self._path), 2)
+        if len(self.trace) > 1:
+            pygame.draw.lines(surface, TRACE, False, self.world_to_pixel(np.array(self.trace)), 2)
+        self._draw_robot(pose)
+        pygame.draw.circle(surface, REFERENCE_POINT, self.world_to_pixel(reference_point)[0], 5)
+        distance = np.hypot(*(reference_point - pose[:2]))
+        self._draw_text(
+            f"{task.robot.name}, {task.trajectory_name}   t = {task.steps[row] * task.dt:.2f} s   "
+            f"|h^d - O_m| = {distance:.3f} m"
+        )
+
+        if self.render_mode == "human":
+            if self._window is None:
+                pygame.display.init()
+                pygame.display.set_caption(f"mobile-envs: {task.robot.name} on {task.trajectory_name}")
+                self._window = pygame.display.set_mode(self.size)
+                self._clock = pygame.time.Clock()
+            pygame.event.pump()
+            self._window.blit(surface, (0, 0))
+            pygame.display.flip()
+            self._clock.tick(self.fps)
+            return None
+        return np.transpose(pygame.surfarray.array3d(surface), (1, 0, 2)).astype(np.uint8, copy=False)
+
+    def _draw_grid(self) -> None:
+        pygame, (width, height), origin, scale = self._pygame, self.size, self._origin, self._scale
+        x_max, y_max = origin + np.array([width, height]) / scale
+        for x in np.arange(np.ceil(origin[0] / GRID_STEP), np.floor(x_max / GRID_STEP) + 1) * GRID_STEP:
+            u = (x - origin[0]) * scale
+            pygame.draw.line(self._surface, GRID, (u, 0), (u, height))
+        for y in np.arange(np.ceil(origin[1] / GRID_STEP), np.floor(y_max / GRID_STEP) + 1) * GRID_STEP:
+            v = height - (y - origin[1]) * scale
+            pygame.draw.line(self._surface, GRID, (0, v), (width, v))
+
+    def _draw_robot(self, pose: Array) -> None:
+        """The body and wheels at pose (x, y, θ); robot-frame points p map to O_m + R(θ) p."""
+        pygame, surface, to_pixels = self._pygame, self._surface, self.world_to_pixel
+        x, y, heading = pose
+        rotation = np.array([[np.cos(heading), -np.sin(heading)], [np.sin(heading), np.cos(heading)]])
+
+        def world(points: Array) -> Array:
+            return np.array([x, y]) + np.atleast_2d(points) @ rotation.T
+
+        params = self.task.params
+        radius = float(np.max(params.wheel_radius))
+        if self.task.robot.name == "tricycle":
+            wheelbase, half_axle = float(np.max(params.wheelbase)), float(np.max(params.rear_half_axle))
+            steering = float(self.task.state[self.row, 3])
+            body = np.array([[-0.5 * radius, half_axle], [-0.5 * radius, -half_axle], [wheelbase, 0.0]])
+            pygame.draw.polygon(surface, BODY, to_pixels(world(body)))
+            pygame.draw.polygon(surface, OUTLINE, to_pixels(world(body)), 1)
+            pygame.draw.line(surface, OUTLINE, *to_pixels(world([[0.0, half_axle], [0.0, -half_axle]])), 2)
+            pygame.draw.line(surface, OUTLINE, *to_pixels(world([[0.0, 0.0], [wheelbase, 0.0]])), 2)
+            wheels = [((0.0, half_axle), 0.0), ((0.0, -half_axle), 0.0), ((wheelbase, 0.0), steering)]
+        else:
+            half_track = float(np.max(params.half_track))
+            pygame.draw.circle(surface, BODY, to_pixels(world([0.0, 0.0]))[0], half_track * self._scale)
+            pygame.draw.line(surface, OUTLINE, *to_pixels(world([[0.0, half_track], [0.0, -half_track]])), 2)
+            wheels = [((0.0, half_track), 0.0), ((0.0, -half_track), 0.0)]
+            nose = world([[0.0, 0.0], [0.8 * half_track, 0.0]])  # heading e_θ
+            pygame.draw.line(surface, OUTLINE, *to_pixels(nose), 2)
+        for centre, angle in wheels:
+            along = radius * np.array([np.cos(angle), np.sin(angle)])
+            across = 0.35 * radius * np.array([-np.sin(angle), np.cos(angle)])
+            corners = np.array(centre) + np.array([along + across, along - across, -along - across, -along + across])
+            pygame.draw.polygon(surface, WHEEL, to_pixels(world(corners)))
+        pygame.draw.circle(surface, OUTLINE, to_pixels(world([0.0, 0.0]))[0], 3)
+
+    def _draw_text(self, text: str) -> None:
+        self._surface.blit(self._font.render(text, True, TEXT), (8, 6))
+
+    def close(self) -> None:
+        """Close the window (if any); the renderer must not be used afterwards."""
+        if self._window is not None:
+            self._pygame.display.quit()
+            self._window = None
