@@ -150,6 +150,7 @@ class TrackingTask:
         self.yaw_rate = np.zeros(n)
         self.saturated = np.zeros(n, dtype=bool)
         self.last_action = np.zeros((n, self._action_high.size))
+        self._reference: ReferenceState | None = None
 
     # -- what controllers may read ---------------------------------------------------------
     @property
@@ -189,6 +190,7 @@ class TrackingTask:
         elif "steering_angle" in options:
             raise ValueError("the reset option steering_angle is for the tricycle only")
         self.steps[rows] = 0
+        self._reference = None
         self.speed[rows] = 0.0
         self.yaw_rate[rows] = 0.0
         self.saturated[rows] = False
@@ -204,6 +206,7 @@ class TrackingTask:
         self.speed, self.yaw_rate = self.robot.velocities(self.state, applied, self.params)
         self.last_action = applied
         self.steps += 1
+        self._reference = None
         reference = self.reference_state()
         error = reference.position - self.state[:, :2]
         heading_error = reference.heading - self.state[:, 2]
@@ -233,8 +236,10 @@ class TrackingTask:
 
     # -- what the policy sees ---------------------------------------------------------------
     def reference_state(self) -> ReferenceState:
-        """The reference at every episode's current time."""
-        return self.reference.evaluate(self.steps * self.dt)
+        """The reference at every episode's current time (evaluated once per step or reset)."""
+        if self._reference is None:
+            self._reference = self.reference.evaluate(self.steps * self.dt)
+        return self._reference
 
     def observe(self, rngs: Sequence[np.random.Generator]) -> Array:
         """The (N, k) float32 observation (see ``mobile_envs.observation``)."""
