@@ -1,0 +1,238 @@
+"""``mobile-envs bench``: env step speed as ratios to Gymnasium's own envs, measured in one process.
+
+Two measurements, each a ratio to a Gymnasium reference run in the same process:
+
+- single env: time per ``step`` of ``gym.make("mobile_envs/<Robot>-v0")`` (with the default
+  wrappers ``gym.make`` adds) over the time per step of ``gym.make("Pendulum-v1")``;
+  target ≤ 0.5×.
+- vector env: sub-env steps per second (num_envs × calls per second) of
+  ``gym.make_vec(..., vectorization_mode="vector_entry_point")`` over those of Gymnasium's
+  ``CartPoleVectorEnv`` (``gym.make_vec("CartPole-v1", ...)``) at the same N; target ≥ 2×
+  at N = 4096.
+
+Method (the machine is noisy): reference and ours are timed alternately in repeated rounds
+(the order flips every round) and the median over rounds is reported. Random actions of the
+right shape are drawn before the timed loop; resets happen outside it: our envs get
+``episode_seconds`` and ``max_position_error`` so large that no episode ends, Pendulum a
+``max_episode_steps`` as large. CartPoleVectorEnv autoresets its own sub-envs inside ``step``
+(as it does in training); that is part of the reference's cost. Garbage collection is off
+while a loop is timed.
+
+It also reports the cost of ``np.sin``/``np.cos`` in float64 vs float32 at N = 65536 (to
+decide whether a float32 mode is worth it) and the OPENBLAS_CORETYPE setting.
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import json
+import math
+import os
+import platform
+import statistics
+import time
+from collections.abc import Callable
+from typing import Any
+
+ROBOT_IDS = {"diff_drive": "mobile_envs/DiffDrive-v0", "tricycle": "mobile_envs/Tricycle-v0"}
+SIZES = (1, 256, 4096, 65536)
+QUICK_MAX_SIZE = 4096
+SINGLE_TARGET = 0.5  # our step time / Pendulum-v1's, at most
+VECTOR_TARGET = 2.0  # our sub-env steps/s / CartPoleVectorEnv's, at least
+VECTOR_TARGET_SIZE = 4096
+TRIG_SIZE = 65536
+VECTOR_STEP_BUDGET = 2_000_000  # sub-env steps per timed vector run (fewer calls at large N)
+NEVER = 1e9  # episode_seconds [s] and max_position_error [m] that no benchmark run reaches
+
+
+def configure(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--quick", action="store_true", help=f"fewer rounds and steps, N up to {QUICK_MAX_SIZE}")
+    parser.add_argument("--robots", nargs="+", choices=sorted(ROBOT_IDS), default=sorted(ROBOT_IDS))
+    parser.add_argument("--sizes", nargs="+", type=int, default=None, help=f"vector env sizes N (default {SIZES})")
+    parser.add_argument("--rounds", type=int, default=None, help="timed rounds per measurement (default 7, quick 3)")
+    parser.add_argument("--steps", type=int, default=None, help="steps per timed run (default 2000, quick 500)")
+    parser.add_argument("--json", metavar="PATH", default=None, help="also write the numbers to this JSON file")
+
+
+def run(args: argparse.Namespace) -> int:
+    rounds = args.rounds if args.rounds is not None else (3 if args.quick else 7)
+    steps = args.steps if args.steps is not None else (500 if args.quick else 2000)
+    sizes = args.sizes if args.sizes is not None else [n for n in SIZES if not args.quick or n <= QUICK_MAX_SIZE]
+    for name, value in (("--rounds", rounds), ("--steps", steps), *(("--sizes", n) for n in sizes)):
+        if value < 1:
+            raise ValueError(f"{name} must be >= 1, got {value}")
+
+    import numpy as np
+
+    import mobile_envs  # noqa: F401  (registers the env ids)
+
+    results: dict[str, Any] = {
+        "meta": {
+            "rounds": rounds,
+            "steps": steps,
+            "numpy": np.__version__,
+            "python": platform.python_version(),
+            "cpus": os.cpu_count(),
+            "OPENBLAS_CORETYPE": os.environ.get("OPENBLAS_CORETYPE"),
+        },
+        "single": {},
+        "vector": {},
+    }
+    print(f"mobile-envs bench: median of {rounds} interleaved rounds, {steps} steps per single-env run")
+    print(
+        f"numpy {np.__version__}, python {platform.python_version()}, {os.cpu_count()} cpus, "
+        f"OPENBLAS_CORETYPE={os.environ.get('OPENBLAS_CORETYPE')}"
+    )
+
+    print(f"\nsingle env, gym.make with default wrappers: time per step (target <= {SINGLE_TARGET}x Pendulum-v1)")
+    print(f"{'env':<26}{'ours [us]':>11}{'Pendulum [us]':>15}{'ratio':>8}  met")
+    for robot in args.robots:
+        row = bench_single(ROBOT_IDS[robot], rounds, steps)
+        results["single"][robot] = row
+        print(
+            f"{ROBOT_IDS[robot]:<26}{row['ours_us']:>11.1f}{row['reference_us']:>15.1f}{row['ratio']:>7.2f}x  "
+            f"{'yes' if row['met'] else 'NO'}"
+        )
+
+    print(
+        f"\nvector env, vector_entry_point: sub-env steps/s (target >= {VECTOR_TARGET}x CartPoleVectorEnv "
+        f"at N = {VECTOR_TARGET_SIZE})"
+    )
+    print(f"{'robot':<12}{'N':>7}{'calls':>7}{'ours [steps/s]':>16}{'CartPole [steps/s]':>20}{'ratio':>8}  met")
+    for robot in args.robots:
+        results["vector"][robot] = {}
+        for n in sizes:
+            row = bench_vector(ROBOT_IDS[robot], n, rounds, vector_calls(n, steps))
+            results["vector"][robot][str(n)] = row
+            met = "" if row["met"] is None else ("yes" if row["met"] else "NO")
+            print(
+                f"{robot:<12}{n:>7}{row['calls']:>7}{row['ours_steps_per_s']:>16.3g}"
+                f"{row['reference_steps_per_s']:>20.3g}{row['ratio']:>7.2f}x  {met}"
+            )
+
+    trig = bench_trig(TRIG_SIZE, rounds)
+    results["trig"] = trig
+    print(f"\nnp.sin / np.cos at N = {TRIG_SIZE}: float64 vs float32 [us per call]")
+    for name in ("sin", "cos"):
+        f64, f32 = trig[name]["float64_us"], trig[name]["float32_us"]
+        print(f"  np.{name}: float64 {f64:8.1f}   float32 {f32:8.1f}   float64/float32 {f64 / f32:5.2f}x")
+
+    if args.json:
+        with open(args.json, "w") as file:
+            json.dump(results, file, indent=2)
+        print(f"\nwrote {args.json}")
+    return 0
+
+
+def vector_calls(num_envs: int, steps: int) -> int:
+    """Calls to ``step`` per timed vector run: ``steps``, fewer at large N (at least 5)."""
+    return max(5, min(steps, VECTOR_STEP_BUDGET // num_envs))
+
+
+def interleaved_median(reference: Callable[[], float], ours: Callable[[], float], rounds: int) -> tuple[float, float]:
+    """Median seconds of ``reference()`` and ``ours()``, run alternately (order flipped each round)."""
+    times: dict[str, list[float]] = {"reference": [], "ours": []}
+    runs = [("reference", reference), ("ours", ours)]
+    for i in range(rounds):
+        for name, function in runs if i % 2 == 0 else runs[::-1]:
+            times[name].append(function())
+    return statistics.median(times["reference"]), statistics.median(times["ours"])
+
+
+def timed_steps(step: Callable[[Any], Any], actions: Any) -> float:
+    """Seconds spent calling ``step(action)`` for every action (garbage collection off)."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        start = time.perf_counter()
+        for action in actions:
+            step(action)
+        return time.perf_counter() - start
+    finally:
+        if enabled:
+            gc.enable()
+
+
+def random_actions(space: Any, count: int, seed: int) -> list[Any]:
+    """``count`` actions drawn from ``space`` (seeded) before timing."""
+    space.seed(seed)
+    return [space.sample() for _ in range(count)]
+
+
+def bench_single(env_id: str, rounds: int, steps: int) -> dict[str, Any]:
+    """Median µs per ``step`` of ``env_id`` and of Pendulum-v1, and their ratio."""
+    import gymnasium as gym
+
+    ours_env = gym.make(env_id, episode_seconds=NEVER, max_position_error=NEVER)
+    reference_env = gym.make("Pendulum-v1", max_episode_steps=10**9)
+    runs = []
+    for env, seed in ((reference_env, 0), (ours_env, 1)):
+        env.reset(seed=seed)
+        actions = random_actions(env.action_space, steps, seed)
+        timed_steps(env.step, actions[: min(steps, 50)])  # warm-up (and the env checker's first call)
+        runs.append(lambda env=env, actions=actions: timed_steps(env.step, actions) / len(actions))
+    reference, ours = interleaved_median(*runs, rounds)
+    ours_env.close()
+    reference_env.close()
+    ratio = ours / reference
+    return {
+        "ours_us": ours * 1e6,
+        "reference_us": reference * 1e6,
+        "ratio": ratio,
+        "target": SINGLE_TARGET,
+        "met": bool(ratio <= SINGLE_TARGET),
+    }
+
+
+def bench_vector(env_id: str, num_envs: int, rounds: int, calls: int) -> dict[str, Any]:
+    """Median sub-env steps per second of ``env_id`` and of CartPoleVectorEnv at N = ``num_envs``."""
+    import gymnasium as gym
+
+    ours_env = gym.make_vec(
+        env_id,
+        num_envs=num_envs,
+        vectorization_mode="vector_entry_point",
+        episode_seconds=NEVER,
+        max_position_error=NEVER,
+    )
+    reference_env = gym.make_vec("CartPole-v1", num_envs=num_envs, vectorization_mode="vector_entry_point")
+    runs = []
+    for env, seed in ((reference_env, 0), (ours_env, 1)):
+        env.reset(seed=seed)
+        actions = random_actions(env.action_space, calls, seed)
+        timed_steps(env.step, actions[: min(calls, 5)])  # warm-up
+        runs.append(lambda env=env, actions=actions: timed_steps(env.step, actions) / len(actions))
+    reference, ours = interleaved_median(*runs, rounds)
+    ours_env.close()
+    reference_env.close()
+    ratio = reference / ours  # (N / ours) / (N / reference)
+    met = bool(ratio >= VECTOR_TARGET) if num_envs == VECTOR_TARGET_SIZE else None
+    return {
+        "num_envs": num_envs,
+        "calls": calls,
+        "ours_steps_per_s": num_envs / ours,
+        "reference_steps_per_s": num_envs / reference,
+        "ratio": ratio,
+        "target": VECTOR_TARGET if num_envs == VECTOR_TARGET_SIZE else None,
+        "met": met,
+    }
+
+
+def bench_trig(size: int, rounds: int, repeats: int = 50) -> dict[str, dict[str, float]]:
+    """Median µs per call of np.sin and np.cos on ``size`` float64 and float32 values."""
+    import numpy as np
+
+    values = np.random.default_rng(0).uniform(-math.pi, math.pi, size)
+    results: dict[str, dict[str, float]] = {}
+    for name, function in (("sin", np.sin), ("cos", np.cos)):
+        runs = [_ufunc_run(function, values.astype(dtype), repeats) for dtype in (np.float64, np.float32)]
+        f64, f32 = interleaved_median(runs[0], runs[1], max(rounds, 3))
+        results[name] = {"float64_us": f64 * 1e6, "float32_us": f32 * 1e6, "ratio": f64 / f32}
+    return results
+
+
+def _ufunc_run(function: Any, values: Any, repeats: int) -> Callable[[], float]:
+    """A timed run of ``function(values, out=...)`` (no allocation), seconds per call."""
+    out = values.copy()
+    return lambda: timed_steps(lambda _: function(values, out=out), range(repeats)) / repeats
