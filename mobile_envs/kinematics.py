@@ -25,6 +25,14 @@ from mobile_envs.params import DiffDriveParams, TricycleParams
 Array = np.ndarray
 
 
+def columns(*values: Array) -> Array:
+    """Stack arrays of shape (N,) as the columns of an (N, k) array (cheaper than np.stack)."""
+    out = np.empty((len(values[0]), len(values)), dtype=np.result_type(*values))
+    for i, value in enumerate(values):
+        out[:, i] = value
+    return out
+
+
 def diff_drive_dkm(wheel_speeds: Array, params: DiffDriveParams) -> tuple[Array, Array]:
     """(φ̇1, φ̇2) [rad/s], shape (N, 2) -> (V [m/s], ω [rad/s]), each shape (N,)."""
     right, left = wheel_speeds[:, 0], wheel_speeds[:, 1]
@@ -37,7 +45,7 @@ def diff_drive_ikm(speed: Array, yaw_rate: Array, params: DiffDriveParams) -> Ar
     """(V [m/s], ω [rad/s]), each shape (N,) -> (φ̇1, φ̇2) [rad/s], shape (N, 2)."""
     right = (speed + params.half_track * yaw_rate) / params.wheel_radius
     left = (speed - params.half_track * yaw_rate) / params.wheel_radius
-    return np.stack([right, left], axis=-1)
+    return columns(right, left)
 
 
 def tricycle_dkm(drive_speed: Array, steering_angle: Array, params: TricycleParams) -> tuple[Array, Array]:
@@ -54,12 +62,12 @@ def tricycle_ikm(speed: Array, steering_angle: Array, params: TricycleParams) ->
 def tricycle_rear_wheel_speeds(speed: Array, yaw_rate: Array, params: TricycleParams) -> Array:
     """Passive rear wheels (1f, 2f) of the report's table 2.1: (V ∓ a ω) / r [rad/s], shape (N, 2)."""
     offset = params.rear_half_axle * yaw_rate
-    return np.stack([speed - offset, speed + offset], axis=-1) / params.wheel_radius
+    return columns(speed - offset, speed + offset) / params.wheel_radius
 
 
 def posture_rates(heading: Array, speed: Array, yaw_rate: Array) -> Array:
     """Posture model: (ẋ, ẏ, θ̇) = (V cos θ, V sin θ, ω), shape (N, 3)."""
-    return np.stack([speed * np.cos(heading), speed * np.sin(heading), yaw_rate], axis=-1)
+    return columns(speed * np.cos(heading), speed * np.sin(heading), yaw_rate)
 
 
 def wrap_angle(angle: Array) -> Array:

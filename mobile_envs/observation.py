@@ -95,4 +95,7 @@ class ObservationLayout:
         extra = sorted(set(fields) - set(self.names))
         if missing or extra:
             raise ValueError(f"pack needs exactly {list(self.names)}; missing {missing}, unknown {extra}")
-        return np.stack([fields[name] for name in self.names], axis=-1).astype(np.float32)
+        out = np.empty((len(fields[self.names[0]]), len(self)), dtype=np.float32)
+        for i, name in enumerate(self.names):
+            out[:, i] = fields[name]
+        return out

@@ -31,6 +31,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from mobile_envs.kinematics import columns
 from mobile_envs.validation import check_choice, check_finite, check_positive, check_range
 
 Array = np.ndarray
@@ -145,13 +146,15 @@ class Circle(Reference):
 
     def evaluate(self, t: Array) -> ReferenceState:
         s, s_dot, s_ddot = self._arc(np.asarray(t, dtype=np.float64))
-        radial = np.stack([np.cos(s), np.sin(s)], axis=-1)
-        tangent = np.stack([-radial[:, 1], radial[:, 0]], axis=-1)
-        position = self.center + self.radius * radial
-        velocity = (self.radius * s_dot)[:, None] * tangent
-        acceleration = (self.radius * s_ddot)[:, None] * tangent - (self.radius * s_dot * s_dot)[:, None] * radial
+        cos, sin = np.cos(s), np.sin(s)
+        r = self.radius
+        position = columns(self.center[0] + r * cos, self.center[1] + r * sin)
+        speed = r * s_dot
+        velocity = columns(-speed * sin, speed * cos)
+        tangential, radial = r * s_ddot, speed * s_dot
+        acceleration = columns(-tangential * sin - radial * cos, tangential * cos - radial * sin)
         heading = s + self.sign * (np.pi / 2.0)
-        return ReferenceState(position, velocity, acceleration, heading, self.sign * self.radius * s_dot, s_dot)
+        return ReferenceState(position, velocity, acceleration, heading, self.sign * speed, s_dot)
 
     def start_pose(self, num: int) -> Array:
         if self._start_pose is None:

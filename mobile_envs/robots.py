@@ -11,7 +11,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from mobile_envs.kinematics import diff_drive_dkm, posture_rates, tricycle_dkm
+from mobile_envs.kinematics import columns, diff_drive_dkm, posture_rates, tricycle_dkm
 from mobile_envs.params import DiffDriveParams, TricycleParams
 
 Array = np.ndarray
@@ -78,7 +78,7 @@ class Tricycle:
         steering = state[:, 3]
         limit = params.max_steering_angle
         rate = np.clip(clipped[:, 1], (-limit - steering) / dt, (limit - steering) / dt)
-        return np.stack([clipped[:, 0], rate], axis=-1)
+        return columns(clipped[:, 0], rate)
 
     @staticmethod
     def velocities(state: Array, action: Array, params: TricycleParams) -> tuple[Array, Array]:
@@ -89,8 +89,8 @@ class Tricycle:
     def derivative(cls, state: Array, action: Array, params: TricycleParams) -> Array:
         """ż = (V cos θ, V sin θ, V tan β / L, β̇), shape (N, 4) (report (2.14))."""
         speed, yaw_rate = cls.velocities(state, action, params)
-        rates = posture_rates(state[:, 2], speed, yaw_rate)
-        return np.concatenate([rates, action[:, 1:2]], axis=-1)
+        heading = state[:, 2]
+        return columns(speed * np.cos(heading), speed * np.sin(heading), yaw_rate, action[:, 1])
 
 
 ROBOTS: dict[str, type] = {robot.name: robot for robot in (DiffDrive, Tricycle)}

@@ -26,7 +26,7 @@ import numpy as np
 from gymnasium import spaces
 
 from mobile_envs.integrators import get_integrator
-from mobile_envs.kinematics import wrap_angle
+from mobile_envs.kinematics import columns, wrap_angle
 from mobile_envs.observation import ObservationLayout
 from mobile_envs.params import make_params, with_model_error
 from mobile_envs.references import Reference, ReferenceState, make_reference
@@ -65,11 +65,10 @@ def tracking_reward(position_error: Array, heading_error: Array, normalized_acti
     )
 
 
-def rotate_to_robot(vectors: Array, heading: Array) -> Array:
-    """R(θ)ᵀ v for world-frame vectors v of shape (N, 2)."""
-    cos, sin = np.cos(heading), np.sin(heading)
+def rotate_to_robot(vectors: Array, cos: Array, sin: Array) -> tuple[Array, Array]:
+    """The two components of R(θ)ᵀ v for world-frame vectors v (N, 2), given cos θ and sin θ."""
     x, y = vectors[:, 0], vectors[:, 1]
-    return np.stack([cos * x + sin * y, cos * y - sin * x], axis=-1)
+    return cos * x + sin * y, cos * y - sin * x
 
 
 class TrackingTask:
@@ -245,27 +244,28 @@ class TrackingTask:
         """The (N, k) float32 observation (see ``mobile_envs.observation``)."""
         reference = self.reference_state()
         heading = self.state[:, 2]
-        error = rotate_to_robot(reference.position - self.state[:, :2], heading)
+        cos, sin = np.cos(heading), np.sin(heading)
+        error_x, error_y = rotate_to_robot(reference.position - self.state[:, :2], cos, sin)
         heading_error = wrap_angle(reference.heading - heading)
         measured = {"speed": self.speed, "yaw_rate": self.yaw_rate}
         if self.robot.name == "tricycle":
             measured["steering_angle"] = self.state[:, 3]
         if self.observation_noise > 0.0:
             noise = np.stack([rng.normal(0.0, self.observation_noise, 3 + len(measured)) for rng in rngs])
-            error = error + noise[:, :2]
+            error_x, error_y = error_x + noise[:, 0], error_y + noise[:, 1]
             heading_error = heading_error + noise[:, 2]
             measured = {name: value + noise[:, 3 + i] for i, (name, value) in enumerate(measured.items())}
-        velocity = rotate_to_robot(reference.velocity, heading)
-        acceleration = rotate_to_robot(reference.acceleration, heading)
+        velocity_x, velocity_y = rotate_to_robot(reference.velocity, cos, sin)
+        acceleration_x, acceleration_y = rotate_to_robot(reference.acceleration, cos, sin)
         return self.layout.pack(
-            position_error_x=error[:, 0],
-            position_error_y=error[:, 1],
+            position_error_x=error_x,
+            position_error_y=error_y,
             heading_error_sin=np.sin(heading_error),
             heading_error_cos=np.cos(heading_error),
-            reference_velocity_x=velocity[:, 0],
-            reference_velocity_y=velocity[:, 1],
-            reference_acceleration_x=acceleration[:, 0],
-            reference_acceleration_y=acceleration[:, 1],
+            reference_velocity_x=velocity_x,
+            reference_velocity_y=velocity_y,
+            reference_acceleration_x=acceleration_x,
+            reference_acceleration_y=acceleration_y,
             reference_speed=reference.speed,
             reference_yaw_rate=reference.yaw_rate,
             **measured,
@@ -276,7 +276,7 @@ class TrackingTask:
         reference = self.reference_state()
         info = {
             "pose": self.state[:, :3].copy(),
-            "reference_pose": np.column_stack([reference.position, wrap_angle(reference.heading)]),
+            "reference_pose": columns(*reference.position.T, wrap_angle(reference.heading)),
             "position_error": reference.position - self.state[:, :2],
             "heading_error": wrap_angle(reference.heading - self.state[:, 2]),
             "time": self.steps * self.dt,
