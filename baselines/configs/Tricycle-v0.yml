@@ -1,0 +1,32 @@
+# PPO hyperparameters for mobile_envs/Tricycle-v0 (RL Zoo style; read by baselines.ppo.load_config).
+# The policy acts in [-1, 1]^2, mapped to (drive speed, steering rate) action_scale * a [rad/s] (the env allows +-300 drive, +-40 steering rate;
+# the seed circle needs ~10 rad/s drive). env_kwargs is the training distribution; evaluation uses the
+# seed circle with nominal parameters.
+mobile_envs/Tricycle-v0:
+  policy: MlpPolicy
+  n_envs: 16
+  n_timesteps: !!float 2e6
+  normalize: {norm_obs: true, norm_reward: false}
+  action_scale: [30.0, 5.0]           # drive wheel speed, steering rate half-ranges [rad/s]
+  env_kwargs:
+    trajectory: random                # random circles (radius, speed, direction) and smooth curves
+    episode_seconds: 10.0
+    initial_error: [0.3, 1.8]         # start-pose offset half-widths [m, rad]
+    randomize_model_error: 0.1        # +-10 % (nominal params only; PPO never reads them)
+  eval_freq: 100000
+  eval_seconds: 20.0
+  checkpoint_freq: 100000
+  position_penalty: 0.5             # training reward r - 0.5 |h^d - O_m| (dense; see sb3_vec_env)
+  n_steps: 256
+  batch_size: 512
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: !!float 3e-4
+  clip_range: 0.2
+  ent_coef: 0.0
+  max_grad_norm: 0.5
+  policy_kwargs:
+    net_arch: [64, 64]
+    activation_fn: tanh
+    log_std_init: -1.0

@@ -1,0 +1,71 @@
+"""``mobile-envs train``: train a PPO agent (stable-baselines3) on a mobile_envs env.
+
+    mobile-envs train --env mobile_envs/DiffDrive-v0 --algo ppo --timesteps 2000000 --seed 0 \\
+        --out runs/dd [--config FILE] [--n-envs K] [--tensorboard]
+    mobile-envs train --resume runs/dd          # after Ctrl-C or a kill: continue where it stopped
+
+Hyperparameters come from ``baselines/configs/<Name>-v0.yml`` unless ``--config`` is given;
+``--timesteps`` is the run's total budget (``--resume`` trains what is left of it). Ctrl-C
+saves a final checkpoint and exits with status 130. Only light modules are imported here;
+torch and stable-baselines3 load in ``run``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+ALGORITHMS = ("ppo",)
+
+
+def configure(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--env", help="env id, e.g. mobile_envs/DiffDrive-v0 (not needed with --resume)")
+    parser.add_argument("--algo", default="ppo", choices=ALGORITHMS, help="the algorithm (default: ppo)")
+    parser.add_argument("--timesteps", type=int, help="total timesteps of the run (default: the config's n_timesteps)")
+    parser.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
+    parser.add_argument("--config", help="hyperparameter YAML file (default: baselines/configs/<Name>-v0.yml)")
+    parser.add_argument("--out", help="run directory for checkpoints, best/final models and evaluations")
+    parser.add_argument("--resume", metavar="DIR", help="continue the run in DIR from its newest checkpoint")
+    parser.add_argument("--tensorboard", action="store_true", help="write TensorBoard logs (needs tensorboard)")
+    parser.add_argument("--n-envs", type=int, help="number of parallel sub-envs (default: the config's n_envs)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.resume is None and (args.env is None or args.out is None):
+        print("mobile-envs train: give --env and --out, or --resume DIR", file=sys.stderr)
+        return 2
+    if args.resume is not None and args.out is not None and args.out != args.resume:
+        print("mobile-envs train: --resume DIR writes into DIR; do not pass a different --out", file=sys.stderr)
+        return 2
+    for name in ("timesteps", "n_envs"):
+        value = getattr(args, name)
+        if value is not None and value < 1:
+            print(f"mobile-envs train: --{name.replace('_', '-')} must be >= 1, got {value}", file=sys.stderr)
+            return 2
+    import gymnasium as gym
+
+    from baselines.ppo import train
+
+    out = args.resume or args.out
+    try:
+        model, interrupted = train(
+            args.env,
+            out,
+            timesteps=args.timesteps,
+            seed=args.seed,
+            config_path=args.config,
+            resume=args.resume is not None,
+            tensorboard=args.tensorboard,
+            n_envs=args.n_envs,
+            progress_bar=not args.no_progress,
+        )
+    except (ValueError, FileNotFoundError, gym.error.DependencyNotInstalled) as error:
+        print(f"mobile-envs train: {error}", file=sys.stderr)
+        return 2
+    if interrupted:
+        print(f"interrupted at {model.num_timesteps} timesteps; checkpoint saved; continue with: "
+              f"mobile-envs train --resume {out}")
+        return 130
+    print(f"trained {model.num_timesteps} timesteps; models in {out} (final_model.zip, best_model.zip)")
+    return 0

@@ -1,0 +1,203 @@
+"""PPO baseline: tiny training runs, save/load, resume, shipped agents, bad input."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3")
+
+from baselines import ppo
+from baselines.sb3_vec_env import SB3VecEnv
+
+DIFF_DRIVE = "mobile_envs/DiffDrive-v0"
+TRICYCLE = "mobile_envs/Tricycle-v0"
+# Shipped agents on the seed circle (nominal, 5 s): measured RMS position error, see
+# /work/notes/ppo_training.md; the bound leaves a margin of about 2x.
+SHIPPED_BOUNDS = {"diff_drive": 0.15, "tricycle": 0.15}
+
+TINY = """
+{env_id}:
+  n_envs: 2
+  n_timesteps: 256
+  normalize: {normalize}
+  action_scale: {scale}
+  env_kwargs: {{trajectory: random, episode_seconds: 1.0, initial_error: [0.1, 0.5]}}
+  eval_freq: 64
+  eval_seconds: 0.5
+  checkpoint_freq: 64
+  n_steps: 16
+  batch_size: 16
+  n_epochs: 1
+  policy_kwargs: {{net_arch: [16]}}
+"""
+
+
+def tiny_config(tmp_path: Path, env_id: str = DIFF_DRIVE, normalize: str = "true", **extra: str) -> Path:
+    scale = "[60.0, 60.0]" if env_id == DIFF_DRIVE else "[30.0, 5.0]"
+    text = TINY.format(env_id=env_id, normalize=normalize, scale=scale)
+    text += "".join(f"  {key}: {value}\n" for key, value in extra.items())
+    path = tmp_path / "tiny.yml"
+    path.write_text(text)
+    return path
+
+
+def test_vec_env_gives_terminal_observation_and_truncation_flags():
+    env = SB3VecEnv(DIFF_DRIVE, 3, [60.0, 60.0], trajectory="seed-circle", episode_seconds=0.05)
+    env.seed(1)
+    first = env.reset()
+    assert first.shape == (3, 12)
+    for _ in range(5):  # 0.05 s at dt = 0.01: the 5th step truncates every sub-env
+        obs, reward, done, infos = env.step(np.zeros((3, 2)))
+        assert len(infos) == 3 and reward.shape == (3,)
+    assert done.all()
+    for info in infos:
+        assert info["TimeLimit.truncated"] is True
+        assert info["terminal_observation"].shape == (12,)
+        assert info["time"] == pytest.approx(0.05)
+    # the returned observation is the first of the new episode: the seed start, zero position error
+    np.testing.assert_allclose(obs[:, :2], 0.0, atol=1e-6)
+    assert not np.allclose(infos[0]["terminal_observation"][:2], 0.0)
+    names = env.get_attr("observation_names")
+    assert len(names) == 3 and names[0][:2] == ("position_error_x", "position_error_y")
+    assert env.env_is_wrapped(object, indices=[0, 2]) == [False, False]
+
+
+def test_vec_env_scales_actions_to_physical_units():
+    env = SB3VecEnv(DIFF_DRIVE, 1, [60.0, 60.0], trajectory="seed-circle")
+    env.reset()
+    env.step(np.array([[0.5, 0.5]]))
+    # both wheels at 0.5 x 60 rad/s: V = r phi = 0.05 m x 30 rad/s = 1.5 m/s, omega = 0
+    assert env.task.speed[0] == pytest.approx(1.5)
+    assert env.task.yaw_rate[0] == pytest.approx(0.0, abs=1e-12)
+    env.step(np.array([[3.0, -3.0]]))  # outside [-1, 1]: clipped to +-60 rad/s
+    assert env.task.yaw_rate[0] == pytest.approx(0.05 * 120 / 0.4)
+
+
+def test_tiny_training_saves_and_loads(tmp_path):
+    model, interrupted = ppo.train(DIFF_DRIVE, tmp_path / "run", seed=0, config_path=tiny_config(tmp_path))
+    assert not interrupted and model.num_timesteps == 256
+    final = tmp_path / "run" / "final_model.zip"
+    assert final.exists() and ppo.vecnormalize_path(final).exists()
+    assert (tmp_path / "run" / "best_model.zip").exists()
+    assert len(ppo.read_evaluations(tmp_path / "run")) == 4
+
+    env = ppo.make_env(DIFF_DRIVE)
+    agent = ppo.load_agent(final, env)
+    observation, _ = env.reset(seed=0)
+    action, state = agent.predict(observation)
+    assert state is None and action.shape == (2,) and action.dtype == np.float32
+    assert np.all(np.abs(action) <= 60.0) and env.action_space.contains(action)
+    # the same action as the raw policy on the normalised observation, times the scale
+    raw, _ = agent.model.predict(agent.normalizer.normalize_obs(observation[None]), deterministic=True)
+    np.testing.assert_allclose(action, 60.0 * np.clip(raw[0], -1, 1), rtol=1e-6)
+    batch, _ = agent.predict(np.stack([observation, observation]))
+    np.testing.assert_allclose(batch, [action, action], rtol=1e-6)
+
+    from stable_baselines3 import PPO
+
+    plain = PPO.load(final)
+    assert plain.observation_space.shape == (12,)
+    assert plain.mobile_envs["action_scale"] == [60.0, 60.0]
+
+
+def test_interrupted_run_resumes_with_its_step_count(tmp_path):
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class CtrlC(BaseCallback):
+        def _on_step(self) -> bool:
+            if self.num_timesteps >= 64:
+                raise KeyboardInterrupt
+            return True
+
+    run = tmp_path / "run"
+    config = tiny_config(tmp_path)
+    model, interrupted = ppo.train(DIFF_DRIVE, run, timesteps=160, config_path=config, callbacks=[CtrlC()])
+    assert interrupted and model.num_timesteps == 64
+    assert ppo.latest_checkpoint(run).name == "ppo_64_steps.zip"
+    assert not (run / "final_model.zip").exists()
+
+    from baselines.cli import main
+
+    assert main(["train", "--resume", str(run), "--no-progress"]) == 0
+    from stable_baselines3 import PPO
+
+    resumed = PPO.load(run / "final_model.zip")
+    assert resumed.num_timesteps == 64 + 96  # 96 = 160 - 64 = three rollouts of 2 x 16 steps
+    assert ppo.latest_checkpoint(run).name == "ppo_160_steps.zip"
+
+
+def test_resume_restores_vecnormalize_statistics(tmp_path):
+    import pickle
+
+    run = tmp_path / "run"
+    ppo.train(DIFF_DRIVE, run, timesteps=64, config_path=tiny_config(tmp_path))
+    with open(ppo.vecnormalize_path(ppo.latest_checkpoint(run)), "rb") as handle:
+        before = pickle.load(handle).obs_rms.count
+    model, _ = ppo.train(None, run, timesteps=128, resume=True)
+    after = model.get_vec_normalize_env().obs_rms.count
+    # continued from the saved statistics (not from scratch): + 2 reset observations + 64 steps
+    assert before == pytest.approx(2 + 64, abs=1e-3)
+    assert after == pytest.approx(before + 2 + 64)
+
+
+@pytest.mark.parametrize("robot", ["diff_drive", "tricycle"])
+def test_shipped_agent_tracks_the_seed_circle(robot):
+    env = ppo.make_env(ppo.ENV_IDS[robot], trajectory="seed-circle", episode_seconds=5.0)
+    agent = ppo.load_agent(None, env)
+    result = ppo.evaluate_episode(agent, env)
+    assert not result["terminated"] and result["steps"] == 500
+    assert result["rms_position_error"] < SHIPPED_BOUNDS[robot]
+
+
+def test_shipped_zip_loads_with_plain_ppo_load():
+    from stable_baselines3 import PPO
+
+    for robot, size in (("diff_drive", 12), ("tricycle", 13)):
+        model = PPO.load(ppo.pretrained_path(robot))
+        assert model.observation_space.shape == (size,)
+        assert ppo.pretrained_path(robot).stat().st_size < 400_000
+
+
+def test_missing_model_file(tmp_path):
+    with pytest.raises(FileNotFoundError, match=r"nowhere\.zip does not exist"):
+        ppo.load_agent(tmp_path / "nowhere.zip", ppo.make_env(DIFF_DRIVE))
+
+
+def test_corrupt_model_file(tmp_path):
+    path = tmp_path / "corrupt.zip"
+    path.write_bytes(np.random.default_rng(0).bytes(2048))
+    with pytest.raises(ValueError, match=r"corrupt.zip is not a readable stable-baselines3 PPO zip"):
+        ppo.load_agent(path, ppo.make_env(DIFF_DRIVE))
+
+
+def test_model_for_the_other_robot():
+    with pytest.raises(ValueError, match=r"trained for robot 'diff_drive' .* the env is 'tricycle'"):
+        ppo.load_agent(ppo.pretrained_path("diff_drive"), ppo.make_env(TRICYCLE))
+    with pytest.raises(ValueError, match=r"trained for robot 'tricycle' .* the env is 'diff_drive'"):
+        ppo.load_agent(ppo.pretrained_path("tricycle"), ppo.make_env(DIFF_DRIVE))
+
+
+def test_unknown_yaml_key(tmp_path):
+    path = tiny_config(tmp_path, learning_rat="0.001")
+    with pytest.raises(ValueError, match=r"tiny.yml: unknown key\(s\) \['learning_rat'\].*valid keys: .*learning_rate"):
+        ppo.load_config(path, DIFF_DRIVE)
+
+
+def test_unknown_policy_kwargs_key_and_bad_action_scale(tmp_path):
+    path = tiny_config(tmp_path)
+    path.write_text(path.read_text().replace("{net_arch: [16]}", "{net_arch: [16], layers: 2}"))
+    with pytest.raises(ValueError, match=r"unknown key\(s\) \['layers'\] in mobile_envs/DiffDrive-v0.policy_kwargs"):
+        ppo.load_config(path, DIFF_DRIVE)
+    path.write_text(path.read_text().replace("[60.0, 60.0]", "[600.0, 60.0]").replace(", layers: 2", ""))
+    with pytest.raises(ValueError, match=r"action_scale must be 2 physical half-ranges in \(0, limit\]"):
+        ppo.load_config(path, DIFF_DRIVE)
+
+
+def test_committed_configs_load():
+    for env_id in (DIFF_DRIVE, TRICYCLE):
+        config = ppo.load_config(ppo.default_config_path(env_id), env_id)
+        assert config.env_kwargs["trajectory"] == "random"
+        assert config.env_kwargs["randomize_model_error"] == 0.1
