@@ -22,7 +22,7 @@ Array = np.ndarray
 
 SETTLING_TOLERANCE = 0.01  # [m]
 STEADY_WINDOW = 5.0  # [s]
-MIN_OSCILLATION = 1e-9  # [m], below this a signal has no measurable frequency
+MIN_OSCILLATION = 1e-6  # [m]: an error spread below 1 µm is "no oscillation" (frequency NaN)
 
 
 def error_norm(error: Array) -> Array:
@@ -139,7 +139,7 @@ def sinusoid_fit(
     10 s window, useless at ω^d = 0.5 rad/s), while the fit recovers a clean sinusoid from
     half a period of data. ω is searched in [π/W, min(max_frequency, π/dt)] (half a period in
     the window up to the Nyquist rate). Returns (NaN, 0.0) when the error's spread in the
-    window is below 1e-9 m (no oscillation: frequency undefined), a NaN frequency when the
+    window is below 1e-6 m (no oscillation worth a frequency), a NaN frequency when the
     best fit is the slowest ω searched (a drift slower than the window resolves), and (NaN,
     NaN) for a window of fewer than 4 samples.
     """

@@ -1,0 +1,243 @@
+"""``mobile-envs evaluate``: run one controller on one env and print its tracking metrics.
+
+    mobile-envs evaluate --env mobile_envs/DiffDrive-v0 --controller lyapunov \\
+        --trajectory seed-circle --model-error 0.1 --episodes 3 --json out.json
+
+prints one row of metrics (``mobile_envs.metrics.episode_metrics``) per episode and their
+mean, and with ``--json PATH`` writes them (and, with ``--series``, every episode's time
+series). Episode j is seeded ``--seed + j``; ``--vector`` runs all episodes at once in the
+native vector env (same results, faster for many episodes).
+
+Errors: arguments argparse can check (unknown ``--controller``, a non-integer or < 1
+``--episodes``, a non-number) exit through ``parser.error`` (status 2, usage line). Values
+only the env or the model loader can judge (unknown ``--env`` or ``--trajectory``,
+``--model-error`` out of range, a missing or wrong ``--model`` file) print
+``mobile-envs evaluate: error: <message>`` to stderr and make ``run`` return 2.
+
+JSON: numbers as numbers; a settling time that never happened (inf) as the string ``"inf"``
+and an undefined metric (NaN, see ``mobile_envs.metrics``) as ``null``, so the file is strict
+JSON. It is written to a temporary file and renamed, so an interrupted run leaves no
+half-written file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+CONTROLLERS = ("static", "dynamic", "hybrid", "lyapunov", "ppo")
+DEFAULT_ENV = "mobile_envs/DiffDrive-v0"
+
+# (metric key, column header, format) of the printed table; the JSON holds every metric.
+TABLE_COLUMNS: tuple[tuple[str, str, str], ...] = (
+    ("rms_position_error", "rms e [m]", ".4f"),
+    ("final_position_error", "final e [m]", ".4f"),
+    ("settling_time", "settle [s]", ".2f"),
+    ("rms_point_error", "rms e_P' [m]", ".4f"),
+    ("point_settling_time", "settle_P' [s]", ".2f"),
+    ("final_heading_error", "e_th end [rad]", ".4f"),
+    ("steady_heading_error", "e_th 5s [rad]", ".4f"),
+    ("y_overshoot", "y over [m]", ".4f"),
+    ("oscillation_amplitude", "osc 5s [m]", ".4f"),
+    ("oscillation_frequency", "osc w [rad/s]", ".3f"),
+    ("normalized_control_effort", "effort [1]", ".4f"),
+    ("saturated_fraction", "sat [1]", ".3f"),
+    ("return", "return", ".1f"),
+    ("terminated", "lost", ".0f"),
+)
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}")
+    return value
+
+
+def configure(parser: argparse.ArgumentParser) -> None:
+    """The arguments of ``mobile-envs evaluate``."""
+    parser.add_argument("--env", default=DEFAULT_ENV, help=f"registered env id (default {DEFAULT_ENV})")
+    parser.add_argument("--controller", choices=CONTROLLERS, default="lyapunov", help="policy (default lyapunov)")
+    parser.add_argument("--trajectory", default="seed-circle", help="reference name (default seed-circle)")
+    parser.add_argument("--model-error", type=float, default=0.0, help="IKM model error ε in (-0.5, 0.5) (default 0)")
+    parser.add_argument("--episodes", type=_positive_int, default=1, help="number of episodes (default 1)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the first episode (default 0)")
+    parser.add_argument("--episode-seconds", type=float, default=None, help="episode length [s] (default 20)")
+    parser.add_argument("--observation-noise", type=float, default=0.0, help="observation noise std (default 0)")
+    parser.add_argument("--vector", action="store_true", help="run the episodes at once in the native vector env")
+    parser.add_argument("--model", default=None, help="PPO model zip for --controller ppo (default: the shipped one)")
+    parser.add_argument("--json", dest="json_path", default=None, metavar="PATH", help="write the metrics as JSON")
+    parser.add_argument("--series", action="store_true", help="with --json: include every episode's time series")
+
+
+def make_policy(name: str, env: Any, model: str | None = None, **gains: Any) -> Any:
+    """The policy called ``name`` (one of ``CONTROLLERS``) for ``env`` (single or native vector env).
+
+    Analytic controllers come from ``agents.make_controller(name, env, **gains)``; ``"ppo"``
+    loads ``baselines.ppo.load_agent(model, env)`` (``model=None``: the shipped agent).
+    ``model`` is refused for analytic controllers and ``gains`` for PPO, rather than ignored.
+    """
+    if name not in CONTROLLERS:
+        raise ValueError(f"controller must be one of {list(CONTROLLERS)}, got {name!r}")
+    if name == "ppo":
+        if gains:
+            raise ValueError(f"the ppo controller takes no gains, got {sorted(gains)}")
+        from baselines.ppo import load_agent
+
+        return load_agent(model, env)
+    if model is not None:
+        raise ValueError(f"a model file is only used with the ppo controller, not {name!r}; drop --model")
+    from agents import make_controller
+
+    return make_controller(name, env, **gains)
+
+
+def make_env(env_id: str, episodes: int, vector: bool, **env_kwargs: Any) -> Any:
+    """``gym.make(env_id)`` or, with ``vector``, the native vector env of ``episodes`` sub-envs."""
+    import gymnasium as gym
+
+    import mobile_envs
+
+    if env_id not in mobile_envs.ENV_IDS:
+        raise ValueError(f"env must be one of {list(mobile_envs.ENV_IDS)}, got {env_id!r}")
+    if vector:
+        return gym.make_vec(env_id, num_envs=episodes, vectorization_mode="vector_entry_point", **env_kwargs)
+    return gym.make(env_id, **env_kwargs)
+
+
+def evaluate(
+    env_id: str,
+    controller: str,
+    episodes: int = 1,
+    seed: int = 0,
+    vector: bool = False,
+    model: str | None = None,
+    **env_kwargs: Any,
+) -> tuple[list[Any], list[dict[str, float]]]:
+    """Run ``controller`` on ``env_id`` for ``episodes`` episodes; returns (episodes, their metrics)."""
+    from mobile_envs.metrics import episode_metrics
+    from mobile_envs.rollout import rollout
+
+    env = make_env(env_id, episodes, vector, **env_kwargs)
+    try:
+        policy = make_policy(controller, env, model)
+        recorded = rollout(env, policy, episodes=episodes, seed=seed)
+    finally:
+        env.close()
+    return recorded, [episode_metrics(episode) for episode in recorded]
+
+
+def mean_metrics(rows: Sequence[dict[str, float]]) -> dict[str, float]:
+    """Plain mean over episodes of every metric (inf if one episode never settled, NaN if one is undefined)."""
+    keys = [key for key in rows[0] if all(key in row for row in rows)]
+    return {key: math.fsum(row[key] for row in rows) / len(rows) for key in keys}
+
+
+def format_table(rows: Sequence[dict[str, float]], seeds: Sequence[int]) -> str:
+    """One line per episode plus the mean; columns of ``TABLE_COLUMNS`` that some row has."""
+    columns = [column for column in TABLE_COLUMNS if any(column[0] in row for row in rows)]
+    labels = [str(seed) for seed in seeds] + ["mean"]
+    table_rows = [*rows, mean_metrics(rows)]
+    lines = [
+        [label] + [_cell(row.get(key), fmt) for key, _, fmt in columns]
+        for label, row in zip(labels, table_rows, strict=True)
+    ]
+    header = ["seed"] + [title for _, title, _ in columns]
+    widths = [max(len(header[i]), *(len(line[i]) for line in lines)) for i in range(len(header))]
+    text = [" ".join(cell.rjust(width) for cell, width in zip(line, widths, strict=True)) for line in [header, *lines]]
+    text.insert(1, " ".join("-" * width for width in widths))
+    return "\n".join(text)
+
+
+def _cell(value: float | None, fmt: str) -> str:
+    if value is None:
+        return "-"
+    if math.isnan(value):
+        return "nan"
+    if math.isinf(value):
+        return "inf" if value > 0 else "-inf"
+    return format(value, fmt)
+
+
+def _json_value(value: Any) -> Any:
+    """Strict-JSON form: numpy to lists, inf to "inf", NaN to null."""
+    if isinstance(value, dict):
+        return {key: _json_value(item) for key, item in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_value(item) for item in value]
+    if hasattr(value, "tolist"):
+        return _json_value(value.tolist())
+    if isinstance(value, float):
+        if math.isnan(value):
+            return None
+        if math.isinf(value):
+            return "inf" if value > 0 else "-inf"
+    return value
+
+
+def _series(episode: Any) -> dict[str, Any]:
+    names = ("time", "pose", "reference_pose", "position_error", "heading_error", "steering_angle", "observations",
+             "actions", "rewards", "saturated", "controlled_point_error")
+    return {name: getattr(episode, name) for name in names if getattr(episode, name) is not None}
+
+
+def write_json(path: str | Path, document: dict[str, Any]) -> Path:
+    """Write ``document`` as strict JSON through a temporary file renamed into place."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    temporary = path.with_name(path.name + ".tmp")
+    with open(temporary, "w", encoding="utf-8") as handle:
+        json.dump(_json_value(document), handle, indent=1, allow_nan=False)
+    os.replace(temporary, path)
+    return path
+
+
+def run(args: argparse.Namespace) -> int:
+    """Evaluate, print the table, write the JSON if asked; 0 on success, 2 on a bad value."""
+    if args.series and args.json_path is None:
+        return _fail("--series needs --json PATH (the series go into the JSON file)")
+    env_kwargs: dict[str, Any] = {
+        "trajectory": args.trajectory,
+        "model_error": args.model_error,
+        "observation_noise": args.observation_noise,
+    }
+    if args.episode_seconds is not None:
+        env_kwargs["episode_seconds"] = args.episode_seconds
+    try:
+        episodes, rows = evaluate(args.env, args.controller, args.episodes, args.seed, args.vector, args.model,
+                                  **env_kwargs)
+    except (ValueError, FileNotFoundError) as error:
+        return _fail(str(error))
+    seeds = [episode.seed for episode in episodes]
+    print(f"{args.controller} on {args.env}, trajectory {args.trajectory}, model error {args.model_error:g}, "
+          f"observation noise {args.observation_noise:g}, {len(episodes)} episode(s) of {episodes[0].time[-1]:g} s max")
+    print(format_table(rows, seeds))
+    if args.json_path is not None:
+        document = {
+            "env": args.env,
+            "controller": args.controller,
+            "model": args.model,
+            "seed": args.seed,
+            "env_kwargs": env_kwargs,
+            "episodes": [
+                {"seed": seed, "metrics": row, **({"series": _series(episode)} if args.series else {})}
+                for seed, row, episode in zip(seeds, rows, episodes, strict=True)
+            ],
+            "mean": mean_metrics(rows),
+        }
+        print(f"wrote {write_json(args.json_path, document)}")
+    return 0
+
+
+def _fail(message: str) -> int:
+    print(f"mobile-envs evaluate: error: {message}", file=sys.stderr)
+    return 2
