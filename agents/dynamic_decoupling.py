@@ -1,0 +1,167 @@
+"""Dynamic decoupling (dynamic state feedback linearisation) of O_m, with a V integrator.
+
+MATH.md, h = O_m, the speed V a controller state integrated from V̇, and
+w = ḧ^d + K_d (ḣ^d − ḣ) + K_p (h^d − h) (so that ë + K_d ė + K_p e = 0):
+
+(2,0)  ḧ = V̇ e_θ + V ω e_⊥:            V̇ = w·e_θ,  ω = (w·e_⊥) / V
+(1,1)  ḧ = V̇ e_θ + (V²/L) tan β e_⊥:   V̇ = w·e_θ,  tan β = L (w·e_⊥) / V²
+(report (1.29), (1.31), (1.33)–(1.34) and (2.31) are wrong; these are MATH.md's).
+
+In the robot frame: R(θ)ᵀ (h^d − h) = e (the observation's position error), R(θ)ᵀ ḣ^d and
+R(θ)ᵀ ḧ^d are observed, and R(θ)ᵀ ḣ = (V_meas, 0) with V_meas the measured speed (the
+damping acts on the robot's true velocity; the integrator holds the commanded, nominal V).
+The integrator is advanced by one explicit Euler step per control period,
+V ← V + dt V̇, and the new V is the one commanded over the period. It is held within
+±V_max, the speed the actuators can give in the nominal model (r φ̇_max), against wind-up.
+The tricycle reaches its angle through the steering-rate loop of ``agents.steering``.
+
+The law is singular at V = 0. Choices (``start``):
+
+``"kick"`` (the report's): for the first ``kick_duration`` = 0.1 s of an episode an open-loop
+    command, V = V^d straight ahead (ω = 0; the tricycle steers to β = 0), then dynamic
+    decoupling with the integrator at that V.
+``"hybrid"`` (default, the report's proposal): static decoupling (``agents.static_decoupling``,
+    its K_p and d) until the measured speed is large enough, |V_meas| ≥ κ |V^d| with
+    κ = ``switch_fraction`` = 0.5 and V_meas of the same sign as V^d (moving along the
+    reference, not backing away from it: the static law backs up at the seed start); then
+    dynamic decoupling with the integrator initialised at the last commanded V, so V has
+    no jump. A row stays dynamic until its episode ends (the switch is one-way; a reference
+    with V^d = 0 from the start is tracked by the static law throughout).
+
+Away from the start, V may still pass near zero (the seed-stop reference: after the abrupt
+stop the robot brakes, overshoots the final point along its heading, and backs onto it, V
+changing sign on the way). There the divisions by V are guarded below v_min = ``min_speed``
+(0.05 m/s): ω = (w·e_⊥) V / max(V², v_min²) and tan β = L (w·e_⊥) / max(V², v_min²), which are
+the exact law for |V| ≥ v_min and fade the lateral acceleration V ω = (w·e_⊥) V²/v_min² to zero
+as the robot stops. A stopped robot cannot move O_m sideways, so the guard gives up the
+lateral correction at standstill (the longitudinal loop V̇ = w·e_θ still brings O_m onto the
+final point along its heading) instead of spinning without bound.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from agents.base import DEFAULT_OFFSET, Controller, robot_default
+from agents.static_decoupling import STATIC_GAINS, static_law
+from agents.steering import check_steering_gain, guarded_inverse, steering_rate
+from mobile_envs.validation import check_choice, check_positive, check_range
+
+Array = np.ndarray
+
+# The report's dynamic gains (K_p [1/s²], K_d [1/s]) (MATH.md).
+DYNAMIC_GAINS = {"diff_drive": (20.0, 10.0), "tricycle": (25.0, 10.0)}
+STARTS = ("hybrid", "kick")
+
+
+class DynamicDecoupling(Controller):
+    """Dynamic decoupling of O_m (MATH.md) with a kick or a static-to-dynamic hybrid start.
+
+    Args:
+        robot, nominal_params, dt, action_low, action_high: see ``Controller``.
+        kp, kd: K_p [1/s²], K_d [1/s] > 0; default the report's (20, 10) (2,0) / (25, 10) (1,1).
+        start: ``"hybrid"`` (default) or ``"kick"`` (see the module docstring).
+        static_kp, d: the hybrid's static phase, K_p [1/s] and offset [m] (defaults as
+            ``StaticDecoupling``).
+        switch_fraction: κ in (0, 1]: the hybrid switches once |V_meas| ≥ κ |V^d|.
+        kick_duration: the kick's open-loop time [s] (0.1 s, the report's).
+        min_speed: v_min > 0 [m/s] of the low-speed guard.
+        steering_gain: k_β of the tricycle's steering loop [1/s] (default 1/dt).
+    """
+
+    name = "hybrid"
+
+    def __init__(
+        self,
+        robot: str,
+        nominal_params: Any,
+        dt: float,
+        action_low: Array | None = None,
+        action_high: Array | None = None,
+        *,
+        kp: float | None = None,
+        kd: float | None = None,
+        start: str = "hybrid",
+        static_kp: float | None = None,
+        d: float = DEFAULT_OFFSET,
+        switch_fraction: float = 0.5,
+        kick_duration: float = 0.1,
+        min_speed: float = 0.05,
+        steering_gain: float | None = None,
+    ) -> None:
+        super().__init__(robot, nominal_params, dt, action_low, action_high)
+        default_kp, default_kd = DYNAMIC_GAINS[robot]
+        self.kp = check_positive("kp", default_kp if kp is None else kp, "1/s^2")
+        self.kd = check_positive("kd", default_kd if kd is None else kd, "1/s")
+        self.start = check_choice("start", start, STARTS)
+        self.static_kp = robot_default(robot, STATIC_GAINS, static_kp, "static_kp", "1/s")
+        self.d = check_positive("d (offset of the hybrid's static point P')", d, "m")
+        self.switch_fraction = check_range("switch_fraction", switch_fraction, 0.0, 1.0, low_inclusive=False)
+        self.kick_duration = check_range("kick_duration", kick_duration, 0.0, np.inf, "s", high_inclusive=False)
+        self.min_speed = check_positive("min_speed", min_speed, "m/s")
+        self.steering_gain = check_steering_gain(steering_gain, self.dt)
+        self.name = "hybrid" if self.start == "hybrid" else "dynamic"
+        self.speed = np.zeros(0)  # per row: the integrator V [m/s] (nominal model), the commanded V
+        self.dynamic = np.zeros(0, dtype=bool)  # per row: past the start phase
+        self.steps = np.zeros(0, dtype=np.int64)  # per row: control periods since the episode began
+
+    def reset_rows(self, rows: Array) -> None:
+        """New episodes in ``rows`` (bool, (N,)): V = 0, start phase, step count 0."""
+        if rows.shape[0] != self.speed.shape[0]:
+            self.speed = np.zeros(rows.shape[0])
+            self.dynamic = np.zeros(rows.shape[0], dtype=bool)
+            self.steps = np.zeros(rows.shape[0], dtype=np.int64)
+        self.speed[rows] = 0.0
+        self.dynamic[rows] = False
+        self.steps[rows] = 0
+
+    def _max_speed(self, params: Any) -> Array:
+        wheel_speed = params.max_wheel_speed if self.robot == "diff_drive" else params.max_drive_speed
+        return params.wheel_radius * wheel_speed
+
+    def law(self, fields: dict[str, Array], params: Any) -> tuple[Array, Array]:
+        reference_speed = fields["reference_speed"]
+        measured_speed = fields["speed"]
+        if self.start == "kick":
+            kicking = self.steps * self.dt < self.kick_duration - 1e-9
+            # Before the first dynamic step the integrator starts at the kick's V.
+            self.speed = np.where(~kicking & ~self.dynamic, reference_speed, self.speed)
+            self.dynamic |= ~kicking
+        else:
+            kicking = np.zeros_like(self.dynamic)
+            switching = (
+                ~self.dynamic
+                & (measured_speed * reference_speed > 0.0)
+                & (np.abs(measured_speed) >= self.switch_fraction * np.abs(reference_speed))
+            )
+            self.dynamic |= switching
+        self.steps += 1
+
+        # w = ḧ^d + K_d (ḣ^d − ḣ) + K_p (h^d − h), robot frame, ḣ = (V_meas, 0).
+        wx = fields["reference_acceleration_x"] + self.kd * (fields["reference_velocity_x"] - measured_speed)
+        wx = wx + self.kp * fields["position_error_x"]
+        wy = fields["reference_acceleration_y"] + self.kd * fields["reference_velocity_y"] + self.kp * fields["position_error_y"]
+        limit = self._max_speed(params)
+        speed = np.clip(self.speed + self.dt * wx, -limit, limit)
+
+        if self.robot == "diff_drive":
+            dynamic_command = guarded_inverse(wy, speed, self.min_speed)
+            kick_command = np.zeros_like(speed)
+        else:
+            beta_des = np.arctan(params.wheelbase * wy / np.maximum(speed * speed, self.min_speed**2))
+            measured = self.measured_steering(fields, params)
+            dynamic_command = self._steer(beta_des, measured, params)
+            kick_command = self._steer(np.zeros_like(speed), measured, params)
+
+        static_speed, static_command = static_law(self.robot, fields, params, self.static_kp, self.d)
+        speed = np.where(kicking, reference_speed, np.where(self.dynamic, speed, static_speed))
+        command = np.where(kicking, kick_command, np.where(self.dynamic, dynamic_command, static_command))
+        # The integrator holds the commanded V in every phase, so the switch has no jump in V.
+        self.speed = np.clip(speed, -limit, limit)
+        return speed, command
+
+    def _steer(self, beta_des: Array, measured: Array, params: Any) -> Array:
+        return steering_rate(beta_des, measured, self.steering_gain, params.max_steering_angle, params.max_steering_rate)
+
