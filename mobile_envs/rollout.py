@@ -116,13 +116,13 @@ class _Recorder:
         if self.has_steering:
             states["steering_angle"][index] = info["steering_angle"]
 
-    def record_point(self, index: int, policy: Any, info: dict[str, Any]) -> None:
-        if self.point_error is None:
-            self.point_error = np.zeros_like(self.states["position_error"])
-        pose = np.asarray(info["pose"], dtype=np.float64).reshape(-1, 3)
-        steering = np.asarray(info["steering_angle"], dtype=np.float64).reshape(-1) if self.has_steering else None
-        reference = np.asarray(info["reference_pose"], dtype=np.float64).reshape(-1, 3)
-        self.point_error[index] = reference[:, :2] - policy.controlled_point(pose, steering)
+    def record_points(self, policy: Any, filled: int) -> None:
+        """h^d − P' for the first ``filled`` time indices, from one ``controlled_point`` call on all their poses."""
+        pose = self.states["pose"][:filled].reshape(-1, 3)
+        steering = self.states["steering_angle"][:filled].reshape(-1) if self.has_steering else None
+        point = np.asarray(policy.controlled_point(pose, steering), dtype=np.float64).reshape(filled, -1, 2)
+        self.point_error = np.zeros_like(self.states["position_error"])
+        self.point_error[:filled] = self.states["reference_pose"][:filled, :, :2] - point
 
     def record_step(self, index: int, action: Array, reward: Array, info: dict[str, Any]) -> None:
         self.actions[index] = action
@@ -165,8 +165,11 @@ def rollout(
 
     Args:
         env: a mobile_envs single env or native vector env (NextStep autoreset).
-        policy: anything with SB3's ``predict``; if it also has ``controlled_point(pose (N, 3),
-            steering_angle (N,) or None) -> (N, 2)``, the error of that point is recorded.
+        policy: anything with SB3's ``predict``; if it also has ``controlled_point(pose (M, 3),
+            steering_angle (M,) or None) -> (M, 2)``, the error of that point is recorded. It
+            is called once per batch, after the run, on the poses of all recorded times
+            (M = (T+1) N rows), so P' must be a function of the pose, the steering angle and
+            fixed geometry (d, the wheelbase), as the static law's point is.
         episodes: how many episodes; default 1 for a single env and ``num_envs`` for a
             vector env. A vector env runs them in batches of ``num_envs`` (batch b reset
             with seed ``seed + b num_envs``, so episode j is always seeded ``seed + j``);
@@ -209,9 +212,6 @@ def _run_single(
 ) -> list[Episode]:
     observation, info = env.reset(seed=seed, options=options)
     recorder = _Recorder(horizon, 1, observation, info, high.size)
-    point = hasattr(policy, "controlled_point")
-    if point:
-        recorder.record_point(0, policy, info)
     state, terminated, steps = None, False, 0
     for t in range(horizon):
         action, state = policy.predict(observation, state=state, episode_start=np.array([t == 0]), deterministic=True)
@@ -219,11 +219,11 @@ def _run_single(
         observation, reward, terminated, truncated, info = env.step(action)
         recorder.record_step(t, action, reward, info)
         recorder.record_state(t + 1, observation, info)
-        if point:
-            recorder.record_point(t + 1, policy, info)
         steps = t + 1
         if terminated or truncated:
             break
+    if hasattr(policy, "controlled_point"):
+        recorder.record_points(policy, steps + 1)
     return [recorder.episode(0, steps, terminated, dt, high, seed)]
 
 
@@ -233,9 +233,6 @@ def _run_vector(
     num = env.num_envs
     observation, info = env.reset(seed=seed, options=options)
     recorder = _Recorder(horizon, num, observation, info, high.size)
-    point = hasattr(policy, "controlled_point")
-    if point:
-        recorder.record_point(0, policy, info)
     steps = np.full(num, horizon)  # the step at which each episode ended (horizon if it did not)
     terminated = np.zeros(num, dtype=bool)
     running = np.ones(num, dtype=bool)
@@ -249,8 +246,6 @@ def _run_vector(
         # Rows that have ended keep being written, but only [: steps + 1] is returned.
         recorder.record_step(t, action, reward, info)
         recorder.record_state(t + 1, observation, info)
-        if point:
-            recorder.record_point(t + 1, policy, info)
         ended = running & (term | trunc)
         if ended.any():
             steps[ended] = t + 1
@@ -262,4 +257,6 @@ def _run_vector(
         # observation is then the first of a new episode.
         episode_start = needs_reset
         needs_reset = term | trunc
+    if hasattr(policy, "controlled_point"):
+        recorder.record_points(policy, int(steps.max()) + 1)
     return [recorder.episode(i, int(steps[i]), bool(terminated[i]), dt, high, seed + i) for i in range(num)]

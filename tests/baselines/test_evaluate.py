@@ -146,3 +146,11 @@ def test_controllers_of_o_m_record_no_separate_point_error():
     (episode,) = rollout(env, evaluate_module.make_policy("lyapunov", env))
     assert episode.controlled_point_error is None
     assert not any("point" in key for key in episode_metrics(episode))
+
+
+def test_tricycle_static_point_error_at_reset_and_after_convergence():
+    """(1,1): P' = O_m + L e_θ + d n; at reset β = 0, θ = π, O_m = h^d = (2, 0): h^d − P' = (L + d, 0) = (0.55, 0)."""
+    env = gym.make_vec(TRICYCLE, num_envs=2, vectorization_mode="vector_entry_point", episode_seconds=4.0)
+    for episode in rollout(env, evaluate_module.make_policy("static", env)):
+        np.testing.assert_allclose(episode.controlled_point_error[0], [0.55, 0.0], atol=1e-12)
+        assert episode_metrics(episode)["final_point_error"] < 1e-3
