@@ -1,0 +1,236 @@
+"""``mobile-envs benchmark``: every controller on both robots over the suite; tables and figures.
+
+For each robot and scenario (``baselines.scenarios``) one native vector env runs all of the
+scenario's episodes side by side, and every controller is scored on it by the shared
+evaluation code (``mobile_envs.rollout`` and ``mobile_envs.metrics``), PPO included. Written
+to ``--out`` (default ``benchmark_results/``):
+
+- ``leaderboard.md``: RMS position error of O_m [m] (mean over episodes) per controller and
+  scenario, one table per robot, the best of each column in bold; then the same for the
+  RMS heading error [rad];
+- ``metrics.csv`` and ``metrics.json``: every metric of every (robot, scenario, controller),
+  mean over episodes (the JSON also holds each episode's metrics);
+- ``figures/``: for each robot and controller, the seed-circle trajectory (reference, O_m and
+  P') and the x, y, θ errors over time at nominal, +10 % and −10 % model error; and
+  ``rms_bars.png``, the RMS error per controller and scenario.
+
+Every run with the same arguments gives the same files (all seeds are fixed; the table
+carries no timestamps).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from baselines.scenarios import QUICK_SUITE, ROBOT_ENV_IDS, SEED, SUITE, SUITE_VERSION, Scenario
+
+CONTROLLERS = ("static", "dynamic", "hybrid", "lyapunov", "ppo")
+FIGURE_CASES = {"nominal": "seed-circle", "+10 %": "seed-circle+10%", "−10 %": "seed-circle-10%"}
+LEADERBOARD_METRICS = (
+    ("rms_position_error", "RMS position error of O_m [m]", 4),
+    ("rms_heading_error", "RMS heading error [rad]", 4),
+)
+DEFAULT_EPISODES = 8
+QUICK_EPISODES = 2
+
+
+def configure(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--out", default="benchmark_results", help="output folder (default: %(default)s)")
+    parser.add_argument(
+        "--episodes",
+        type=int,
+        default=None,
+        help=f"episodes of each stochastic scenario (default {DEFAULT_EPISODES}, {QUICK_EPISODES} with --quick)",
+    )
+    parser.add_argument(
+        "--quick", action="store_true", help="a short suite (seed circle ±10 %%, random) for smoke tests"
+    )
+    parser.add_argument(
+        "--controllers",
+        nargs="+",
+        default=list(CONTROLLERS),
+        choices=CONTROLLERS,
+        metavar="NAME",
+        help=f"controllers to run (default: all of {', '.join(CONTROLLERS)})",
+    )
+    parser.add_argument("--robots", nargs="+", default=list(ROBOT_ENV_IDS), choices=list(ROBOT_ENV_IDS))
+    parser.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def run(args: argparse.Namespace) -> int:
+    episodes = args.episodes if args.episodes is not None else (QUICK_EPISODES if args.quick else DEFAULT_EPISODES)
+    if episodes < 1:
+        raise SystemExit(f"mobile-envs benchmark: --episodes must be >= 1, got {episodes}")
+    start = time.perf_counter()
+    result = run_benchmark(
+        episodes=episodes,
+        suite=QUICK_SUITE if args.quick else SUITE,
+        controllers=args.controllers,
+        robots=args.robots,
+        progress=not args.no_progress,
+    )
+    paths = write_outputs(result, Path(args.out), figures=not args.no_figures)
+    print(render_leaderboard(result["rows"]))
+    print(f"wrote {len(paths)} files to {args.out}/ in {time.perf_counter() - start:.1f} s")
+    return 0
+
+
+def _progress(total: int, enabled: bool) -> Any:
+    if enabled:
+        try:
+            from tqdm import tqdm
+
+            return tqdm(total=total, unit="case", desc="benchmark")
+        except ImportError:
+            pass
+
+    class Silent:
+        def update(self, _: int = 1) -> None: ...
+        def set_postfix_str(self, _: str) -> None: ...
+        def close(self) -> None: ...
+
+    return Silent()
+
+
+def run_benchmark(
+    episodes: int = DEFAULT_EPISODES,
+    suite: Sequence[Scenario] = SUITE,
+    controllers: Sequence[str] = CONTROLLERS,
+    robots: Sequence[str] = tuple(ROBOT_ENV_IDS),
+    progress: bool = False,
+) -> dict[str, Any]:
+    """Run every (robot, scenario, controller); returns rows of mean metrics and the figure episodes."""
+    import gymnasium as gym
+    import numpy as np
+
+    import mobile_envs  # noqa: F401  (registers the envs)
+    from baselines.evaluate import make_policy
+    from mobile_envs.metrics import episode_metrics
+    from mobile_envs.rollout import rollout
+
+    rows: list[dict[str, Any]] = []
+    figure_episodes: dict[tuple[str, str, str], Any] = {}
+    bar = _progress(len(robots) * len(suite) * len(controllers), progress)
+    for robot in robots:
+        for item in suite:
+            count = item.episodes(episodes)
+            env = gym.make_vec(
+                ROBOT_ENV_IDS[robot], num_envs=count, vectorization_mode="vector_entry_point", **item.kwargs_for(robot)
+            )
+            for controller in controllers:
+                bar.set_postfix_str(f"{robot} {item.name} {controller}")
+                policy = make_policy(controller, env)
+                recorded = rollout(env, policy, episodes=count, seed=SEED)
+                per_episode = [episode_metrics(episode) for episode in recorded]
+                mean = {key: float(np.mean([m[key] for m in per_episode])) for key in per_episode[0]}
+                rows.append(
+                    {
+                        "robot": robot,
+                        "scenario": item.name,
+                        "controller": controller,
+                        "episodes": count,
+                        **mean,
+                        "per_episode": per_episode,
+                    }
+                )
+                if item.name in FIGURE_CASES.values():
+                    figure_episodes[(robot, controller, item.name)] = recorded[0]
+                bar.update(1)
+            env.close()
+    bar.close()
+    return {"suite": SUITE_VERSION, "seed": SEED, "episodes": episodes, "rows": rows, "figures": figure_episodes}
+
+
+def _cell(value: float, digits: int) -> str:
+    return "—" if value is None or not math.isfinite(value) else f"{value:.{digits}f}"
+
+
+def render_leaderboard(rows: Sequence[dict[str, Any]]) -> str:
+    """Markdown tables: controllers × scenarios, per robot and leaderboard metric; best in bold."""
+    lines: list[str] = []
+    robots = list(dict.fromkeys(row["robot"] for row in rows))
+    scenarios = list(dict.fromkeys(row["scenario"] for row in rows))
+    controllers = list(dict.fromkeys(row["controller"] for row in rows))
+    index = {(r["robot"], r["scenario"], r["controller"]): r for r in rows}
+    for metric, label, digits in LEADERBOARD_METRICS:
+        for robot in robots:
+            lines += [f"**{robot}**, {label} (mean over episodes; lower is better)", ""]
+            lines.append("| controller | " + " | ".join(scenarios) + " |")
+            lines.append("|---|" + "---|" * len(scenarios))
+            best = {}
+            for s in scenarios:
+                values = [index[(robot, s, c)].get(metric, math.nan) for c in controllers if (robot, s, c) in index]
+                finite = [v for v in values if math.isfinite(v)]
+                best[s] = min(finite) if finite else None
+            for c in controllers:
+                cells = []
+                for s in scenarios:
+                    value = index.get((robot, s, c), {}).get(metric, math.nan)
+                    text = _cell(value, digits)
+                    cells.append(f"**{text}**" if best[s] is not None and value == best[s] else text)
+                lines.append(f"| {c} | " + " | ".join(cells) + " |")
+            lines.append("")
+    return "\n".join(lines)
+
+
+def write_outputs(result: dict[str, Any], out: Path, figures: bool = True) -> list[Path]:
+    """Write the leaderboard, the CSV and JSON of metrics, and the figures into ``out``."""
+    out.mkdir(parents=True, exist_ok=True)
+    rows = result["rows"]
+    header = (
+        f"# Benchmark (suite {result['suite']}, seed {result['seed']}, {result['episodes']} episodes per "
+        "stochastic scenario)\n\nMade by `mobile-envs benchmark`; see `baselines/scenarios.py` for the suite.\n\n"
+    )
+    paths = [out / "leaderboard.md", out / "metrics.csv", out / "metrics.json"]
+    paths[0].write_text(header + render_leaderboard(rows))
+    keys = [k for k in rows[0] if k != "per_episode"]
+    extra = sorted({k for row in rows for k in row} - set(keys) - {"per_episode"})
+    with paths[1].open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=keys + extra, restval="")
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({k: v for k, v in row.items() if k != "per_episode"})
+    summary = {k: v for k, v in result.items() if k != "figures"}
+    paths[2].write_text(json.dumps(summary, indent=1, allow_nan=True) + "\n")
+    if figures:
+        paths += write_figures(result, out / "figures")
+    return paths
+
+
+def write_figures(result: dict[str, Any], folder: Path) -> list[Path]:
+    """The trajectory and error figures per robot and controller, and the RMS bar chart."""
+    from baselines.figures import plot_errors, plot_rms_bars, plot_trajectory
+
+    paths = []
+    episodes = result["figures"]
+    for robot, controller in dict.fromkeys((r, c) for r, c, _ in episodes):
+        nominal = episodes.get((robot, controller, FIGURE_CASES["nominal"]))
+        if nominal is not None:
+            paths.append(
+                plot_trajectory(
+                    nominal,
+                    f"{robot}, {controller}: seed circle, nominal",
+                    folder / f"{robot}_{controller}_trajectory.png",
+                )
+            )
+        cases = {
+            label: episodes[(robot, controller, name)]
+            for label, name in FIGURE_CASES.items()
+            if (robot, controller, name) in episodes
+        }
+        if cases:
+            paths.append(
+                plot_errors(
+                    cases, f"{robot}, {controller}: seed circle errors", folder / f"{robot}_{controller}_errors.png"
+                )
+            )
+    paths.append(plot_rms_bars(result["rows"], folder / "rms_bars.png"))
+    return paths

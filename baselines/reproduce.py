@@ -1,0 +1,562 @@
+"""``mobile-envs reproduce``: the report's quantitative claims, claim by claim, measured here.
+
+Every claim is measured on the seed scenario (MATH.md: R = 2 m, ω^d = 0.5 rad/s, dt = 0.01 s,
+start O_m = (2, 0), θ0 = π, d = 0.15 m, the report's gains) by the shared evaluation code
+(``mobile_envs.rollout``, ``mobile_envs.metrics``) and compared with the report's number. The
+verdict is computed from the measurement with the tolerance stated in the claim's check; the
+"why" line explains a claim that does not hold, or one that depends on the report's Simulink
+solver rather than on the law.
+
+Definitions used by the checks: "settles" = the error stays below 0.01 m (0.01 rad for a
+heading) to the end of the episode; "oscillation" = half the peak-to-peak of each world-frame
+error component over the last full period 2π/ω^d of a 40 s episode, the larger of x and y;
+"P'" = the static law's controlled point (its errors are those the report plots for the static
+law); "y overshoot" = ``mobile_envs.metrics.y_overshoot``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+ENV_IDS = {"diff_drive": "mobile_envs/DiffDrive-v0", "tricycle": "mobile_envs/Tricycle-v0"}
+ROBOT_TITLES = {"diff_drive": "(2,0)", "tricycle": "(1,1)"}
+RADIUS, ANGULAR_SPEED, OFFSET = 2.0, 0.5, 0.15  # [m], [rad/s], [m]
+PERIOD = 2 * math.pi / ANGULAR_SPEED  # [s]
+TOLERANCE = 0.01  # [m] and [rad]
+
+
+@dataclass
+class Claim:
+    """One row of the reproduction table."""
+
+    robot: str
+    law: str
+    claim: str
+    report: str
+    measured: str
+    holds: bool
+    why: str = ""
+
+    def verdict(self) -> str:
+        return "holds" if self.holds else "does not hold"
+
+
+def configure(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--out", default=None, help="write the markdown table to this file (default: print only)")
+    parser.add_argument("--robots", nargs="+", default=list(ENV_IDS), choices=list(ENV_IDS))
+
+
+def run(args: argparse.Namespace) -> int:
+    start = time.perf_counter()
+    claims = reproduce(args.robots)
+    table = render(claims)
+    print(table)
+    if args.out:
+        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.out).write_text(table + "\n")
+    held = sum(c.holds for c in claims)
+    print(f"{held} of {len(claims)} claims hold; measured in {time.perf_counter() - start:.1f} s")
+    return 0
+
+
+# -- running one case -------------------------------------------------------------------------
+def episode(
+    robot: str,
+    law: str,
+    seconds: float = 20.0,
+    gains: dict[str, Any] | None = None,
+    nominal_params: Any = None,
+    **env_kwargs: Any,
+) -> Any:
+    """One recorded episode of ``law`` ("static", "dynamic" (kick start), "hybrid", "lyapunov")."""
+    import gymnasium as gym
+
+    import mobile_envs  # noqa: F401
+    from agents import CONTROLLERS, make_controller
+    from mobile_envs.rollout import rollout
+
+    env = gym.make(ENV_IDS[robot], episode_seconds=seconds, **env_kwargs)
+    if nominal_params is None:
+        policy = make_controller(law, env, **(gains or {}))
+    else:  # a controller whose model the env cannot express (e.g. an IKM radius 15× too large)
+        factory = CONTROLLERS[law]
+        template = factory(env, **(gains or {}))
+        policy = type(template)(robot, nominal_params, env.unwrapped.task.dt, **_constructor_gains(law, gains))
+    return rollout(env, policy, episodes=1, seed=0)[0]
+
+
+def _constructor_gains(law: str, gains: dict[str, Any] | None) -> dict[str, Any]:
+    extra = {"dynamic": {"start": "kick"}, "hybrid": {"start": "hybrid"}}.get(law, {})
+    return {**extra, **(gains or {})}
+
+
+def point_error(ep: Any) -> np.ndarray:
+    """World-frame h^d − P' of the static law's controlled point."""
+    return ep.controlled_point_error
+
+
+def settling(ep: Any, error: np.ndarray, tolerance: float = TOLERANCE) -> float:
+    from mobile_envs.metrics import settling_time
+
+    return settling_time(ep.time, error, tolerance)
+
+
+def oscillation(ep: Any, error: np.ndarray) -> float:
+    from mobile_envs.metrics import oscillation_amplitude
+
+    return oscillation_amplitude(ep.time, error, PERIOD)
+
+
+def steady_heading(ep: Any) -> float:
+    from mobile_envs.metrics import steady_heading_error
+
+    return steady_heading_error(ep.time, ep.heading_error, PERIOD)
+
+
+def peak_y(ep: Any) -> float:
+    """The report's "the error in y overshoots to …": the peak |world-frame y error| of O_m [m]."""
+    return float(np.max(np.abs(ep.position_error[:, 1])))
+
+
+def stable(ep: Any, error: np.ndarray) -> bool:
+    """Tracking held: not terminated, finite, and the error below 1e-3 m at the end."""
+    return (not ep.terminated) and bool(np.all(np.isfinite(error))) and float(np.linalg.norm(error[-1])) < 1e-3
+
+
+def _s(value: float, unit: str, digits: int = 3) -> str:
+    return "never" if not math.isfinite(value) else f"{value:.{digits}g} {unit}"
+
+
+# -- the claims -------------------------------------------------------------------------------
+def static_claims(robot: str) -> list[Claim]:
+    title = ROBOT_TITLES[robot]
+    kp = 10.0 if robot == "diff_drive" else 5.0
+    claims: list[Claim] = []
+    nominal = episode(robot, "static")
+    error = point_error(nominal)
+    settle = settling(nominal, error)
+    x0 = error[0, 0]
+    x_overshoot = float(max(0.0, np.max(-np.sign(x0) * error[:, 0])))
+    claims.append(
+        Claim(
+            title,
+            "static",
+            f"K_p = {kp:g}: P' converges fast without overshoot" + (" (x within 1 s)" if robot == "diff_drive" else ""),
+            "settles within 1 s, no overshoot" if robot == "diff_drive" else "converges in a very short time",
+            f"P' settles in {_s(settle, 's')}; x overshoot {x_overshoot:.1e} m",
+            settle <= 1.0 and x_overshoot < 1e-3,
+            "" if settle <= 1.0 else "the sampled law converges as (1 − K_p dt)^k",
+        )
+    )
+    lateral = float(np.max(np.abs(error[int(1.0 / 0.01) :, 1])))
+    if robot == "diff_drive":
+        claims.append(
+            Claim(
+                title,
+                "static",
+                "P' y error negligible",
+                "of the order of 1e-11 m",
+                f"max |y error of P'| after 1 s: {lateral:.1e} m",
+                lateral < 1e-6,
+                "the report's continuous solver; sampled at dt = 0.01 s the reference moves during each period, "
+                "which leaves an O(dt²) error"
+                if lateral >= 1e-6
+                else "",
+            )
+        )
+    heading = steady_heading(nominal)
+    if robot == "diff_drive":
+        expected, report = math.asin(OFFSET / RADIUS), "constant ≈ 0.8 rad"
+        formula = "asin(d/R)"
+    else:
+        from mobile_envs.params import TricycleParams
+
+        wheelbase = TricycleParams().wheelbase
+        rear = math.sqrt(RADIUS**2 - wheelbase**2 - OFFSET**2)
+        expected = math.atan(wheelbase / rear) + math.atan(OFFSET / math.hypot(rear, wheelbase))
+        report, formula = "constant ≈ 0.14 rad", "atan(L/R_O) + atan(d/R_F)"
+    report_value = 0.8 if robot == "diff_drive" else 0.14
+    claims.append(
+        Claim(
+            title,
+            "static",
+            "heading error tends to a non-zero constant",
+            report,
+            f"{heading:.4f} rad; {formula} = {expected:.4f} rad",
+            abs(heading - report_value) < 0.1 * report_value,
+            "MATH.md: the steady heading error is asin(d/R) = 0.075 rad for d = 0.15 m, R = 2 m; the report's own "
+            "±10 % value, 0.08 rad, suggests 0.8 is a misprint of 0.08"
+            if robot == "diff_drive"
+            else "on the circle P', the front wheel and O_m turn about the centre (R_O = √(R² − L² − d²), R_F = √(R_O² + L²));"
+            " with MATH.md's suggested wheelbase L = 0.4 m this is 0.277 rad; 0.14 rad needs L ≈ 0.13 m (the report "
+            "gives no L)",
+        )
+    )
+    amplitudes, headings = [], []
+    for error_sign in (0.1, -0.1):
+        ep = episode(robot, "static", seconds=40.0, model_error=error_sign)
+        amplitudes.append(oscillation(ep, point_error(ep)))
+        headings.append(steady_heading(ep))
+    report_amplitude = 0.01 if robot == "diff_drive" else 0.02
+    claims.append(
+        Claim(
+            title,
+            "static",
+            "±10 % model error: P' oscillates about the reference",
+            f"±{report_amplitude:g} m",
+            f"+10 %: {amplitudes[0]:.4f} m, −10 %: {amplitudes[1]:.4f} m",
+            all(0.5 * report_amplitude <= a <= 1.5 * report_amplitude for a in amplitudes),
+            ""
+            if all(0.5 * report_amplitude <= a <= 1.5 * report_amplitude for a in amplitudes)
+            else "the residual is ε/(1+ε) V^d / K_p along the heading for the (2,0) robot; it scales with 1/K_p",
+        )
+    )
+    if robot == "diff_drive":
+        ok = all(abs(h - 0.08) < 0.15 * 0.08 for h in headings)
+        claims.append(
+            Claim(
+                title,
+                "static",
+                "±10 % model error: heading error constant",
+                "0.08 rad",
+                f"+10 %: {headings[0]:.4f} rad, −10 %: {headings[1]:.4f} rad (nominal {heading:.4f})",
+                ok,
+            )
+        )
+    else:
+        ok = all(abs(h - heading) < 0.1 * heading for h in headings)
+        claims.append(
+            Claim(
+                title,
+                "static",
+                "±10 % model error: heading error without noticeable difference from nominal",
+                "0.14 rad, as nominal",
+                f"+10 %: {headings[0]:.4f} rad, −10 %: {headings[1]:.4f} rad (nominal {heading:.4f}; within 10 %)",
+                ok,
+            )
+        )
+    claims += stop_claims(robot, kp)
+    if robot == "diff_drive":
+        claims += solver_claims()
+    return claims
+
+
+def stop_claims(robot: str, kp: float) -> list[Claim]:
+    """The abrupt stop at a final point (seed-stop: the circle stopped at t = 10 s)."""
+    title = ROBOT_TITLES[robot]
+    rows = []
+    for gain in (kp, kp / 2):
+        ep = episode(robot, "static", gains={"kp": gain}, trajectory="seed-stop")
+        final = ep.reference_pose[-1, :2]
+        after = ep.time >= 10.0
+        point = ep.reference_pose[:, :2] - point_error(ep)
+        beyond = float(np.max(np.linalg.norm(point[after] - final, axis=1)))
+        rows.append(
+            (gain, beyond, float(np.linalg.norm(point_error(ep)[-1])), float(np.linalg.norm(ep.position_error[-1])))
+        )
+    (k1, beyond1, p1, o1), (k2, beyond2, _, _) = rows
+    return [
+        Claim(
+            title,
+            "static",
+            "abrupt stop: the robot overshoots the final point, more for smaller K_p, and does not return",
+            "overshoot, larger for smaller K_p; cannot return",
+            f"K_p = {k1:g}: P' at most {beyond1:.1e} m from the point, final P' {p1:.1e} m, O_m {o1:.3f} m; "
+            f"K_p = {k2:g}: {beyond2:.1e} m",
+            beyond1 > 0.01 and beyond2 > beyond1,
+            "with ḣ^d = 0 from the stop on, ė = −K_p e: P' stops on the final point (O_m stays d behind it, which is "
+            "the only error left); the report's overshoot needs a lag that the kinematic law does not have",
+        )
+    ]
+
+
+def solver_claims() -> list[Claim]:
+    """K_p, ω^d and d limits of the sampled static law ((2,0)): MATH.md's K_p dt < 2."""
+    robot, title, claims = "diff_drive", "(2,0)", []
+    results = {}
+    for kp, dt in (
+        (100.0, 0.01),
+        (190.0, 0.01),
+        (210.0, 0.01),
+        (250.0, 0.01),
+        (300.0, 0.01),
+        (250.0, 0.001),
+        (300.0, 0.001),
+    ):
+        ep = episode(robot, "static", seconds=10.0 if dt == 0.01 else 3.0, gains={"kp": kp}, dt=dt)
+        results[(kp, dt)] = stable(ep, point_error(ep))
+
+    def works(kp: float, dt: float) -> str:
+        return "works" if results[(kp, dt)] else "fails"
+
+    claims.append(
+        Claim(
+            title,
+            "static",
+            "K_p from 5 to 100 works; up to 250 works; 300 fails within seconds",
+            "250 works, 300 fails",
+            f"dt = 0.01 s: K_p = 100 {works(100.0, 0.01)}, 190 {works(190.0, 0.01)}, 210 {works(210.0, 0.01)}, "
+            f"250 {works(250.0, 0.01)}; dt = 0.001 s: 250 {works(250.0, 0.001)}, 300 {works(300.0, 0.001)}",
+            results[(250.0, 0.01)] and not results[(300.0, 0.01)],
+            "solver, not law: sampled with a zero-order hold the error obeys e_{k+1} = (1 − K_p dt) e_k, stable for "
+            "K_p dt < 2 (K_p < 200 at dt = 0.01 s); with a finer step both 250 and 300 work",
+        )
+    )
+    speeds = {}
+    for angular_speed in (10.0, 14.0, 16.0, 19.0, 20.0):
+        from mobile_envs.references import SEED_START_POSE, Circle
+
+        reference = Circle(radius=RADIUS, angular_speed=angular_speed, start_pose=SEED_START_POSE)
+        ep = episode(robot, "static", seconds=5.0, trajectory=reference, max_wheel_speed=1e5)
+        speeds[angular_speed] = stable(ep, point_error(ep))
+    claims.append(
+        Claim(
+            title,
+            "static",
+            "ω^d > 19 rad/s makes the robot unable to follow",
+            "19 works, 20 fails",
+            ", ".join(f"{w:g} {'works' if ok else 'fails'}" for w, ok in speeds.items())
+            + " (rad/s; wheel limits lifted as in the report)",
+            speeds[19.0] and not speeds[20.0],
+            "solver, not law: the heading follows P' like a trailer, θ̇ = V^d sin(ψ − θ)/d, whose sampled form is stable "
+            "only for V^d dt / d < 2, i.e. ω^d < 2d/(R dt) = 15 rad/s at dt = 0.01 s",
+        )
+    )
+    offsets = {}
+    for offset in (0.003, 0.0045, 0.0055, 0.008):
+        ep = episode(robot, "static", seconds=10.0, gains={"d": offset})
+        offsets[offset] = stable(ep, point_error(ep))
+    claims.append(
+        Claim(
+            title,
+            "static",
+            "d < 0.005 m makes the tracking erratic",
+            "erratic below 0.005 m",
+            ", ".join(f"d = {d:g} m {'works' if ok else 'fails'}" for d, ok in offsets.items()),
+            not offsets[0.003] and not offsets[0.0045] and offsets[0.0055] and offsets[0.008],
+            "the same sampled heading loop: stable for d > V^d dt / 2 = 0.005 m at V^d = 1 m/s, dt = 0.01 s; the "
+            "report's threshold is the sampling's",
+        )
+    )
+    return claims
+
+
+def dynamic_claims(robot: str) -> list[Claim]:
+    title = ROBOT_TITLES[robot]
+    kp, kd = (20.0, 10.0) if robot == "diff_drive" else (25.0, 10.0)
+    claims = []
+    kick = episode(robot, "dynamic")
+    heading_settle = settling(kick, kick.heading_error)
+    x_settle = settling(kick, kick.position_error[:, 0])
+    overshoot = peak_y(kick)
+    within = 2.0 if robot == "diff_drive" else 3.0
+    claims.append(
+        Claim(
+            title,
+            "dynamic (kick)",
+            f"K_p = {kp:g}, K_d = {kd:g}: heading and position converge "
+            f"(θ within {within:g} s" + (", x within 2.5 s)" if robot == "diff_drive" else ")"),
+            "θ within 2 s, x within 2.5 s" if robot == "diff_drive" else "all errors below 3 s",
+            f"θ settles in {_s(heading_settle, 's')}, x in {_s(x_settle, 's')}, "
+            f"‖e‖ in {_s(settling(kick, kick.position_error), 's')}",
+            heading_settle <= within and (robot != "diff_drive" or x_settle <= 2.5),
+        )
+    )
+    claims.append(
+        Claim(
+            title,
+            "dynamic (kick)",
+            "the y error rises to a peak, then settles",
+            "0.16 m",
+            f"peak |y error| {overshoot:.3f} m",
+            0.5 * 0.16 <= overshoot <= 1.5 * 0.16,
+            ""
+            if 0.5 * 0.16 <= overshoot <= 1.5 * 0.16
+            else "the overshoot comes from the open-loop kick and the start (θ0 = π, a heading error of −π/2); the report's "
+            "kick values are not given, so this depends on the kick chosen here (V = V^d straight ahead for 0.1 s)",
+        )
+    )
+    hybrid = episode(robot, "hybrid")
+    claims.append(
+        Claim(
+            title,
+            "hybrid",
+            "handling V = 0 better than the kick reduces the start-up errors",
+            "expected (report, conclusions)",
+            f"RMS ‖e‖: kick {_rms(kick):.4f} m, hybrid {_rms(hybrid):.4f} m; peak |y error| kick {overshoot:.3f} m, "
+            f"hybrid {peak_y(hybrid):.3f} m",
+            _rms(hybrid) < _rms(kick),
+            "" if _rms(hybrid) < _rms(kick) else "the static start backs the robot up before it can switch",
+        )
+    )
+    amplitudes = []
+    for error_sign in (0.1, -0.1):
+        ep = episode(robot, "hybrid", seconds=40.0, model_error=error_sign)
+        amplitudes.append(oscillation(ep, ep.position_error))
+    lyapunov = [
+        oscillation(ep, ep.position_error)
+        for ep in (episode(robot, "lyapunov", seconds=40.0, model_error=e) for e in (0.1, -0.1))
+    ]
+    claims.append(
+        Claim(
+            title,
+            "dynamic",
+            "±10 % model error: robust, errors settle (to zero within 3 s)",
+            "robust, ≈ 0",
+            f"oscillation +10 %: {amplitudes[0]:.1e} m, −10 %: {amplitudes[1]:.1e} m",
+            max(amplitudes) < TOLERANCE,
+            ""
+            if max(amplitudes) < 1e-3
+            else "they settle to a small oscillation at ω^d, not to zero: the feed-forward "
+            "ḧ^d goes through the wrong model",
+        )
+    )
+    if robot == "tricycle":
+        from mobile_envs.params import TricycleParams
+
+        ep = episode(robot, "dynamic", seconds=20.0, nominal_params=TricycleParams(wheel_radius=1.5))
+        amplitude = oscillation(ep, ep.position_error)
+        claims.append(
+            Claim(
+                title,
+                "dynamic (kick)",
+                "robust even with a wheel radius of 1.5 m in the IKM",
+                "robust",
+                f"IKM radius 1.5 m (15×): final ‖e‖ {np.linalg.norm(ep.position_error[-1]):.1e} m, "
+                f"oscillation {amplitude:.1e} m",
+                float(np.linalg.norm(ep.position_error[-1])) < TOLERANCE,
+            )
+        )
+    claims.append(
+        Claim(
+            title,
+            "dynamic vs Lyapunov",
+            "under ±10 % the dynamic law is more robust than Lyapunov",
+            "dynamic more robust",
+            f"oscillation dynamic {max(amplitudes):.1e} m, Lyapunov {max(lyapunov):.1e} m",
+            max(amplitudes) < max(lyapunov),
+        )
+    )
+    return claims
+
+
+def _rms(ep: Any) -> float:
+    from mobile_envs.metrics import rms
+
+    return rms(ep.time, ep.position_error)
+
+
+def lyapunov_claims(robot: str) -> list[Claim]:
+    title = ROBOT_TITLES[robot]
+    nominal = episode(robot, "lyapunov")
+    x_settle, heading_settle = settling(nominal, nominal.position_error[:, 0]), settling(nominal, nominal.heading_error)
+    overshoot = peak_y(nominal)
+    claims = [
+        Claim(
+            title,
+            "lyapunov",
+            "K_x = 5.4, K_y = 11.3, K_θ = 44.8: x and θ converge within 1.5 s",
+            "1.5 s",
+            f"x settles in {_s(x_settle, 's')}, θ in {_s(heading_settle, 's')}",
+            x_settle <= 1.5 and heading_settle <= 1.5,
+            ""
+            if x_settle <= 1.5 and heading_settle <= 1.5
+            else "the tricycle must roll to turn: with V = V^d cos e_θ ≈ 0 at the start (e_θ = −π/2) and β at its stop, "
+            "it turns slowly; the report's Simulink model had no steering stop",
+        ),
+        Claim(
+            title,
+            "lyapunov",
+            "the y error rises to a peak, then settles",
+            "0.03 m",
+            f"peak |y error| {overshoot:.3f} m",
+            0.5 * 0.03 <= overshoot <= 1.5 * 0.03,
+            ""
+            if 0.5 * 0.03 <= overshoot <= 1.5 * 0.03
+            else "the overshoot depends on the start transient; here the robot turns on the spot first (K_θ e_θ) "
+            "and barely leaves the circle",
+        ),
+    ]
+    amplitudes, headings = [], []
+    for error_sign in (0.1, -0.1):
+        ep = episode(robot, "lyapunov", seconds=40.0, model_error=error_sign)
+        amplitudes.append(oscillation(ep, ep.position_error))
+        headings.append(steady_heading(ep))
+    predicted = ""
+    if robot == "diff_drive":
+        predicted = "; small-error steady state " + ", ".join(
+            f"{e:+.0%}: {lyapunov_steady_error(e):.4f} m" for e in (0.1, -0.1)
+        )
+    claims.append(
+        Claim(
+            title,
+            "lyapunov",
+            "±10 % model error: oscillations within 0.02 m",
+            "≤ 0.02 m",
+            f"+10 %: {amplitudes[0]:.4f} m, −10 %: {amplitudes[1]:.4f} m{predicted}",
+            max(amplitudes) <= 0.02,
+            ""
+            if max(amplitudes) <= 0.02
+            else "the errors are constant in the robot frame (so a sinusoid of amplitude "
+            "‖e‖ in the world): for (2,0), V = V_c/(1+ε), ω = ω_c give e_x = εV^d / (K_x + (1+ε)K_θ(ω^d)²/(K_y (V^d)²)), "
+            "e_y = −K_θ ω^d e_x / (K_y (V^d)²), ‖e‖ ≈ 0.034 m with the report's gains",
+        )
+    )
+    signs_ok = headings[0] > 0 > headings[1] and all(0.005 <= abs(h) <= 0.015 for h in headings)
+    claims.append(
+        Claim(
+            title,
+            "lyapunov",
+            "±10 % model error: constant heading error of +0.01 rad (+10 %), −0.01 rad (−10 %)",
+            "±0.01 rad",
+            f"+10 %: {headings[0]:+.4f} rad, −10 %: {headings[1]:+.4f} rad",
+            signs_ok,
+            ""
+            if signs_ok
+            else "the steady heading error is set by how the wrong model scales V and ω; see the "
+            "measured signs and sizes",
+        )
+    )
+    return claims
+
+
+def lyapunov_steady_error(model_error: float, kx: float = 5.4, ky: float = 11.3, ktheta: float = 44.8) -> float:
+    """‖e‖ [m] of the (2,0) Lyapunov law's steady state on the seed circle with model error ε.
+
+    Linearised, with V = V_c/(1+ε), ω = ω_c (MATH.md, model error), ė = 0 and ω = ω^d give
+    e_θ = ω^d e_x / V^d, e_y = −K_θ e_θ / (K_y V^d) and (1+ε) ω^d e_y + ε V^d − K_x e_x = 0.
+    """
+    speed = RADIUS * ANGULAR_SPEED
+    coupling = ktheta * ANGULAR_SPEED**2 / (ky * speed**2)
+    e_x = model_error * speed / (kx + (1 + model_error) * coupling)
+    e_y = -ktheta * ANGULAR_SPEED * e_x / (ky * speed**2)
+    return math.hypot(e_x, e_y)
+
+
+def reproduce(robots: list[str] | tuple[str, ...] = tuple(ENV_IDS)) -> list[Claim]:
+    """Measure every claim for ``robots``."""
+    claims: list[Claim] = []
+    sections: tuple[Callable[[str], list[Claim]], ...] = (static_claims, dynamic_claims, lyapunov_claims)
+    for robot in robots:
+        for section in sections:
+            claims += section(robot)
+    return claims
+
+
+def render(claims: list[Claim]) -> str:
+    """The claim-by-claim markdown table."""
+    lines = [
+        "| robot | law | claim | report | measured here | verdict | why |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for c in claims:
+        lines.append(f"| {c.robot} | {c.law} | {c.claim} | {c.report} | {c.measured} | {c.verdict()} | {c.why} |")
+    return "\n".join(lines)
