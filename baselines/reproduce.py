@@ -195,7 +195,8 @@ def static_claims(robot: str) -> list[Claim]:
             "MATH.md: the steady heading error is asin(d/R) = 0.075 rad for d = 0.15 m, R = 2 m; the report's own "
             "±10 % value, 0.08 rad, suggests 0.8 is a misprint of 0.08"
             if robot == "diff_drive"
-            else "on the circle P', the front wheel and O_m turn about the centre (R_O = √(R² − L² − d²), R_F = √(R_O² + L²));"
+            else "on the circle P', the front wheel and O_m turn about the centre "
+            "(R_O = √(R² − L² − d²), R_F = √(R_O² + L²));"
             " with MATH.md's suggested wheelbase L = 0.4 m this is 0.277 rad; 0.14 rad needs L ≈ 0.13 m (the report "
             "gives no L)",
         )
@@ -326,7 +327,8 @@ def solver_claims() -> list[Claim]:
             ", ".join(f"{w:g} {'works' if ok else 'fails'}" for w, ok in speeds.items())
             + " (rad/s; wheel limits lifted as in the report)",
             speeds[19.0] and not speeds[20.0],
-            "solver, not law: the heading follows P' like a trailer, θ̇ = V^d sin(ψ − θ)/d, whose sampled form is stable "
+            "solver, not law: the heading follows P' like a trailer, θ̇ = V^d sin(ψ − θ)/d, "
+            "whose sampled form is stable "
             "only for V^d dt / d < 2, i.e. ω^d < 2d/(R dt) = 15 rad/s at dt = 0.01 s",
         )
     )
@@ -380,7 +382,8 @@ def dynamic_claims(robot: str) -> list[Claim]:
             0.5 * 0.16 <= overshoot <= 1.5 * 0.16,
             ""
             if 0.5 * 0.16 <= overshoot <= 1.5 * 0.16
-            else "the overshoot comes from the open-loop kick and the start (θ0 = π, a heading error of −π/2); the report's "
+            else "the overshoot comes from the open-loop kick and the start (θ0 = π, a heading error of −π/2); "
+            "the report's "
             "kick values are not given, so this depends on the kick chosen here (V = V^d straight ahead for 0.1 s)",
         )
     )
@@ -469,7 +472,8 @@ def lyapunov_claims(robot: str) -> list[Claim]:
             x_settle <= 1.5 and heading_settle <= 1.5,
             ""
             if x_settle <= 1.5 and heading_settle <= 1.5
-            else "the tricycle must roll to turn: with V = V^d cos e_θ ≈ 0 at the start (e_θ = −π/2) and β at its stop, "
+            else "the tricycle must roll to turn: with V = V^d cos e_θ ≈ 0 at the start (e_θ = −π/2) "
+            "and β at its stop, "
             "it turns slowly; the report's Simulink model had no steering stop",
         ),
         Claim(
@@ -506,7 +510,8 @@ def lyapunov_claims(robot: str) -> list[Claim]:
             ""
             if max(amplitudes) <= 0.02
             else "the errors are constant in the robot frame (so a sinusoid of amplitude "
-            "‖e‖ in the world): for (2,0), V = V_c/(1+ε), ω = ω_c give e_x = εV^d / (K_x + (1+ε)K_θ(ω^d)²/(K_y (V^d)²)), "
+            "‖e‖ in the world): for (2,0), V = V_c/(1+ε), ω = ω_c give "
+        "e_x = εV^d / (K_x + (1+ε)K_θ(ω^d)²/(K_y (V^d)²)), "
             "e_y = −K_θ ω^d e_x / (K_y (V^d)²), ‖e‖ ≈ 0.034 m with the report's gains",
         )
     )
