@@ -1,8 +1,9 @@
 """``mobile-envs benchmark``: every controller on both robots over the suite; tables and figures.
 
-For each robot and scenario (``baselines.scenarios``) one native vector env runs all of the
-scenario's episodes side by side, and every controller is scored on it by the shared
-evaluation code (``mobile_envs.rollout`` and ``mobile_envs.metrics``), PPO included. Written
+For each robot and scenario (``baselines.scenarios``) one native vector env runs every
+controller's episodes side by side (controller c drives sub-envs c K … c K + K − 1, and every
+controller meets the same K seeds), and all are scored by the shared evaluation code
+(``mobile_envs.rollout`` and ``mobile_envs.metrics``), PPO included. Written
 to ``--out`` (default ``benchmark_results/``):
 
 - ``leaderboard.md``: RMS position error of O_m [m] (mean over episodes) per controller and
@@ -100,6 +101,44 @@ def _progress(total: int, enabled: bool) -> Any:
     return Silent()
 
 
+class ControllerMix:
+    """Several policies, each driving its own block of ``block`` consecutive sub-envs.
+
+    ``predict`` splits the batch by block and calls each policy on its rows;
+    ``controlled_point`` gives each block its own policy's point (O_m for policies that
+    control O_m itself), so the rollout records P' for the static law's rows only.
+    """
+
+    def __init__(self, policies: Sequence[Any], block: int) -> None:
+        self.policies, self.block = list(policies), block
+
+    def predict(
+        self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True
+    ) -> tuple[Any, None]:
+        import numpy as np
+
+        parts = []
+        for i, policy in enumerate(self.policies):
+            rows = slice(i * self.block, (i + 1) * self.block)
+            start = None if episode_start is None else episode_start[rows]
+            action, _ = policy.predict(observation[rows], episode_start=start, deterministic=deterministic)
+            parts.append(np.asarray(action, dtype=np.float64).reshape(self.block, -1))
+        return np.concatenate(parts), None
+
+    def controlled_point(self, pose: Any, steering_angle: Any) -> Any:
+        """P' per block; ``pose`` rows are time-major, so row j belongs to sub-env j mod N."""
+        import numpy as np
+
+        owner = (np.arange(len(pose)) % (self.block * len(self.policies))) // self.block
+        point = np.array(pose[:, :2], dtype=np.float64)
+        for i, policy in enumerate(self.policies):
+            mask = owner == i
+            if hasattr(policy, "controlled_point") and mask.any():
+                steering = None if steering_angle is None else steering_angle[mask]
+                point[mask] = policy.controlled_point(pose[mask], steering)
+        return point
+
+
 def run_benchmark(
     episodes: int = DEFAULT_EPISODES,
     suite: Sequence[Scenario] = SUITE,
@@ -118,33 +157,30 @@ def run_benchmark(
 
     rows: list[dict[str, Any]] = []
     figure_episodes: dict[tuple[str, str, str], Any] = {}
-    bar = _progress(len(robots) * len(suite) * len(controllers), progress)
+    bar = _progress(len(robots) * len(suite), progress)
     for robot in robots:
         for item in suite:
+            bar.set_postfix_str(f"{robot} {item.name}")
             count = item.episodes(episodes)
             env = gym.make_vec(
-                ROBOT_ENV_IDS[robot], num_envs=count, vectorization_mode="vector_entry_point", **item.kwargs_for(robot)
+                ROBOT_ENV_IDS[robot],
+                num_envs=count * len(controllers),
+                vectorization_mode="vector_entry_point",
+                **item.kwargs_for(robot),
             )
-            for controller in controllers:
-                bar.set_postfix_str(f"{robot} {item.name} {controller}")
-                policy = make_policy(controller, env)
-                recorded = rollout(env, policy, episodes=count, seed=SEED)
-                per_episode = [episode_metrics(episode) for episode in recorded]
+            mix = ControllerMix([make_policy(controller, env) for controller in controllers], count)
+            seeds = [SEED + j for _ in controllers for j in range(count)]
+            recorded = rollout(env, mix, seed=seeds)
+            for i, controller in enumerate(controllers):
+                mine = recorded[i * count : (i + 1) * count]
+                per_episode = [episode_metrics(episode) for episode in mine]
                 mean = {key: float(np.mean([m[key] for m in per_episode])) for key in per_episode[0]}
-                rows.append(
-                    {
-                        "robot": robot,
-                        "scenario": item.name,
-                        "controller": controller,
-                        "episodes": count,
-                        **mean,
-                        "per_episode": per_episode,
-                    }
-                )
+                row = {"robot": robot, "scenario": item.name, "controller": controller, "episodes": count}
+                rows.append({**row, **mean, "per_episode": per_episode})
                 if item.name in FIGURE_CASES.values():
-                    figure_episodes[(robot, controller, item.name)] = recorded[0]
-                bar.update(1)
+                    figure_episodes[(robot, controller, item.name)] = mine[0]
             env.close()
+            bar.update(1)
     bar.close()
     return {"suite": SUITE_VERSION, "seed": SEED, "episodes": episodes, "rows": rows, "figures": figure_episodes}
 
