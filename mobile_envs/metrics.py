@@ -91,21 +91,22 @@ def steady_heading_error(time: Array, heading_error: Array, window: float = STEA
     return float(np.arctan2(np.mean(np.sin(angles)), np.mean(np.cos(angles))))
 
 
-def y_overshoot(error: Array) -> float:
+def y_overshoot(error: Array, zero_band: float = 1e-9) -> float:
     """Peak overshoot of the world-frame y error [m].
 
-    With e_y = error[:, 1] and s the sign of its first non-zero sample, the y error "first
-    crosses zero" at the first later sample k0 with s e_y(t_k0) ≤ 0. The overshoot is
-    max_{k ≥ k0} |e_y(t_k)|, the largest |e_y| from that crossing to the end of the episode
-    (so a sustained oscillation after the crossing counts too). 0.0 if e_y never crosses zero
-    (or is identically zero): no overshoot. The report: "the error in y overshoots to 0.16 m
-    then settles".
+    With e_y = error[:, 1] and s the sign of its first sample with |e_y| > ``zero_band`` [m]
+    (the band keeps rounding noise, e.g. at a start on the reference, from setting the sign),
+    the y error "first crosses zero" at the first later sample k0 with s e_y(t_k0) ≤ 0. The
+    overshoot is max_{k ≥ k0} |e_y(t_k)|, the largest |e_y| from that crossing to the end of
+    the episode (so a sustained oscillation after the crossing counts too). 0.0 if e_y never
+    crosses zero, or never leaves the band: no overshoot. The report: "the error in y
+    overshoots to 0.16 m then settles".
     """
     y = np.asarray(error, dtype=np.float64)[:, 1]
-    nonzero = np.flatnonzero(y != 0.0)
-    if nonzero.size == 0:
+    outside = np.flatnonzero(np.abs(y) > zero_band)
+    if outside.size == 0:
         return 0.0
-    first = nonzero[0]
+    first = outside[0]
     crossed = np.flatnonzero(np.sign(y[first]) * y[first:] <= 0.0)
     if crossed.size == 0:
         return 0.0

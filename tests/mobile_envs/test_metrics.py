@@ -98,6 +98,11 @@ def test_y_overshoot_when_the_error_starts_at_zero():
     assert metrics.y_overshoot(planar(0.0 * t, y)) == pytest.approx(expected, rel=1e-4)
 
 
+def test_y_overshoot_ignores_rounding_noise_before_the_error_grows():
+    y = np.array([0.0, -1e-15, 0.01, 0.05, 0.02, -0.01, -0.03, -0.005, 0.001])
+    assert metrics.y_overshoot(planar(0.0 * y, y)) == pytest.approx(0.03)  # not the 0.05 before the crossing
+
+
 def test_y_overshoot_is_zero_without_a_crossing():
     t = times(10.0)
     assert metrics.y_overshoot(planar(0.0 * t, 0.3 * np.exp(-t))) == 0.0
