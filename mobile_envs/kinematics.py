@@ -71,5 +71,5 @@ def posture_rates(heading: Array, speed: Array, yaw_rate: Array) -> Array:
 
 
 def wrap_angle(angle: Array) -> Array:
-    """Wrap to (−π, π]."""
-    return np.pi - np.mod(np.pi - angle, 2.0 * np.pi)
+    """Wrap to (−π, π]: θ + 2π ⌊(π − θ) / 2π⌋ (floor is much cheaper than np.mod)."""
+    return angle + (2.0 * np.pi) * np.floor((np.pi - angle) / (2.0 * np.pi))
