@@ -20,6 +20,7 @@ values, never noisy); ``observations`` are what the policy saw (with noise, if a
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol
 
@@ -157,7 +158,7 @@ def rollout(
     env: gym.Env | gym.vector.VectorEnv,
     policy: Policy,
     episodes: int | None = None,
-    seed: int = 0,
+    seed: int | Sequence[int] = 0,
     options: dict[str, Any] | None = None,
     max_steps: int | None = None,
 ) -> list[Episode]:
@@ -174,7 +175,9 @@ def rollout(
             vector env. A vector env runs them in batches of ``num_envs`` (batch b reset
             with seed ``seed + b num_envs``, so episode j is always seeded ``seed + j``);
             the last batch's surplus sub-envs run but are not returned.
-        seed: seed of the first episode.
+        seed: seed of the first episode; or, for a vector env, one seed per sub-env (a list of
+            ``num_envs`` ints, one batch), so that several policies mixed in one vector env
+            can meet the same episodes.
         options: reset options (``{"pose": ..., "steering_angle": ...}``), used at every reset.
         max_steps: cut every episode after this many steps (default: the env's own limit,
             ``episode_seconds / dt``).
@@ -190,8 +193,15 @@ def rollout(
     horizon = task.max_steps if max_steps is None else max_steps
     if isinstance(horizon, bool) or not isinstance(horizon, (int, np.integer)) or horizon < 1:
         raise ValueError(f"max_steps must be an integer >= 1 or None, got {max_steps!r}")
+    if vector and isinstance(seed, Sequence):
+        seeds = [int(s) for s in seed]
+        if len(seeds) != env.num_envs or episodes != env.num_envs:
+            raise ValueError(f"a list of seeds needs one seed per sub-env ({env.num_envs}), got {len(seeds)}")
+        horizon = int(horizon)
+        action_high = np.asarray(task.action_space.high, dtype=np.float64)
+        return _run_vector(env, policy, seeds, options, horizon, task.dt, action_high)
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
-        raise ValueError(f"seed must be an integer, got {seed!r}")
+        raise ValueError(f"seed must be an integer (or, for a vector env, a list of num_envs ints), got {seed!r}")
     horizon, seed = int(horizon), int(seed)
     action_high = np.asarray(task.action_space.high, dtype=np.float64)
     run = _run_vector if vector else _run_single
@@ -228,10 +238,11 @@ def _run_single(
 
 
 def _run_vector(
-    env: gym.vector.VectorEnv, policy: Policy, seed: int, options: Any, horizon: int, dt: float, high: Array
+    env: gym.vector.VectorEnv, policy: Policy, seed: int | list[int], options: Any, horizon: int, dt: float, high: Array
 ) -> list[Episode]:
     num = env.num_envs
-    observation, info = env.reset(seed=seed, options=options)
+    seeds = list(seed) if isinstance(seed, list) else [seed + i for i in range(num)]
+    observation, info = env.reset(seed=seeds, options=options)
     recorder = _Recorder(horizon, num, observation, info, high.size)
     steps = np.full(num, horizon)  # the step at which each episode ended (horizon if it did not)
     terminated = np.zeros(num, dtype=bool)
@@ -259,4 +270,4 @@ def _run_vector(
         needs_reset = term | trunc
     if hasattr(policy, "controlled_point"):
         recorder.record_points(policy, int(steps.max()) + 1)
-    return [recorder.episode(i, int(steps[i]), bool(terminated[i]), dt, high, seed + i) for i in range(num)]
+    return [recorder.episode(i, int(steps[i]), bool(terminated[i]), dt, high, seeds[i]) for i in range(num)]

@@ -128,6 +128,16 @@ def test_vector_and_single_give_the_same_episodes_for_the_same_seeds(env_id):
     assert not np.allclose(single[0].observations, single[1].observations)
 
 
+def test_vector_env_takes_one_seed_per_sub_env():
+    env = make(num_envs=3, episode_seconds=0.3, observation_noise=0.01)
+    first, again, other = rollout(env, Constant([10.0, 9.0]), seed=[5, 5, 6])
+    assert [first.seed, again.seed, other.seed] == [5, 5, 6]
+    np.testing.assert_array_equal(first.observations, again.observations)
+    assert not np.array_equal(first.observations, other.observations)
+    with pytest.raises(ValueError, match=r"one seed per sub-env \(3\), got 2"):
+        rollout(env, Constant([10.0, 9.0]), seed=[1, 2])
+
+
 def test_vector_default_runs_num_envs_episodes_and_single_default_runs_one():
     assert len(rollout(make(episode_seconds=0.1), Constant([1.0, 1.0]))) == 1
     assert len(rollout(make(num_envs=3, episode_seconds=0.1), Constant([1.0, 1.0]))) == 3
