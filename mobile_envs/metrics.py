@@ -225,6 +225,7 @@ def episode_metrics(
     - ``duration`` [s], ``steps``, ``terminated`` (1.0 if the env ended it: tracking lost).
     - ``rms_position_error``, ``final_position_error`` [m]: of O_m (``rms``, ``final_error``).
     - ``settling_time`` [s]: of O_m to ``tolerance`` (inf if never).
+    - ``rms_heading_error`` [rad]: time-RMS of the wrapped e_θ (``rms``).
     - ``final_heading_error``, ``steady_heading_error`` [rad] (last ``steady_window`` s).
     - ``y_overshoot`` [m].
     - ``oscillation_amplitude`` [m]: half peak-to-peak over the last ``steady_window`` s.
@@ -248,6 +249,7 @@ def episode_metrics(
         "rms_position_error": rms(time, error),
         "final_position_error": final_error(error),
         "settling_time": settling_time(time, error, tolerance),
+        "rms_heading_error": rms(time, episode.heading_error),
         "final_heading_error": final_heading_error(episode.heading_error),
         "steady_heading_error": steady_heading_error(time, episode.heading_error, steady_window),
         "y_overshoot": y_overshoot(error),

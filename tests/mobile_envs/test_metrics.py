@@ -210,6 +210,8 @@ def test_episode_metrics_values():
     # ∫0^20 0.04 e^{-2t} dt / 20 = 0.02 (1 − e^{-40}) / 20
     assert result["rms_position_error"] == pytest.approx(math.sqrt(0.001), rel=1e-4)
     assert result["final_position_error"] == pytest.approx(0.2 * math.exp(-20.0))
+    # e_θ = 0.05 e^{-t}: ∫0^20 0.0025 e^{-2t} dt / 20 = 0.0025 / 40
+    assert result["rms_heading_error"] == pytest.approx(math.sqrt(0.0025 / 40.0), rel=1e-4)
     assert math.log(20.0) <= result["settling_time"] <= math.log(20.0) + DT
     assert math.log(10.0) / 2.0 <= result["point_settling_time"] <= math.log(10.0) / 2.0 + DT
     assert result["final_point_error"] == pytest.approx(0.1 * math.exp(-40.0))
