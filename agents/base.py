@@ -84,14 +84,20 @@ class Controller:
             )
         self.dt = check_positive("dt", dt, "s")
         self.layout = ObservationLayout(robot)
-        limits = [params.max_wheel_speed] * 2 if robot == "diff_drive" else [params.max_drive_speed, params.max_steering_rate]
-        high = [np.max(limit) for limit in limits] if action_high is None else action_high
-        self.action_high = np.asarray(high, dtype=np.float64).reshape(-1)
-        self.action_low = -self.action_high if action_low is None else np.asarray(action_low, dtype=np.float64).reshape(-1)
-        if self.action_high.shape != (2,) or self.action_low.shape != (2,) or not np.all(self.action_low < self.action_high):
+        if action_high is None:
+            if robot == "diff_drive":
+                limits = (params.max_wheel_speed, params.max_wheel_speed)
+            else:
+                limits = (params.max_drive_speed, params.max_steering_rate)
+            action_high = [np.max(limit) for limit in limits]
+        self.action_high = np.asarray(action_high, dtype=np.float64).reshape(-1)
+        low = -self.action_high if action_low is None else action_low
+        self.action_low = np.asarray(low, dtype=np.float64).reshape(-1)
+        high, low = self.action_high, self.action_low
+        if high.shape != (2,) or low.shape != (2,) or not np.all(low < high):
             raise ValueError(
-                f"action bounds must be two (low, high) pairs with low < high [rad/s], got low={self.action_low.tolist()}, "
-                f"high={self.action_high.tolist()}"
+                f"action bounds must be two (low, high) pairs with low < high [rad/s], got low={low.tolist()}, "
+                f"high={high.tolist()}"
             )
         self._rows = 0
 
@@ -100,9 +106,10 @@ class Controller:
     def from_env(cls, env: Any, **gains: Any) -> Controller:
         """The controller for ``env`` (``gym.make`` or ``gym.make_vec(..., "vector_entry_point")``).
 
-        Reads only ``env.unwrapped.nominal_params`` (live, at every ``predict``), the
-        control period, the robot's name and the action space; ``gains`` are the law's
-        keywords (defaults: the report's gains for the env's robot).
+        Reads only ``env.unwrapped.nominal_params`` (once; at every ``predict`` when the env
+        draws its model error at every reset, ``randomize_model_error``), the control period,
+        the robot's name and the action space; ``gains`` are the law's keywords (defaults:
+        the report's gains for the env's robot).
         """
         unwrapped = getattr(env, "unwrapped", env)
         task = getattr(unwrapped, "task", None)
@@ -128,12 +135,14 @@ class Controller:
             )
         if getattr(observation_space, "shape", None) != task.observation_space.shape:
             raise ValueError(
-                f"{cls.__name__} reads the observation {task.layout.names} of shape {task.observation_space.shape}, but the "
-                f"env's observation space is {observation_space}; remove the observation wrapper"
+                f"{cls.__name__} reads the observation {task.layout.names} of shape {task.observation_space.shape}, "
+                f"but the env's observation space is {observation_space}; remove the observation wrapper"
             )
+        # A model error drawn anew at every reset changes the nominal parameters: follow them.
+        live = task.randomize_model_error is not None
         return cls(
             task.robot.name,
-            lambda: unwrapped.nominal_params,
+            (lambda: unwrapped.nominal_params) if live else unwrapped.nominal_params,
             task.dt,
             action_low=expected.low.astype(np.float64),
             action_high=expected.high.astype(np.float64),
@@ -186,13 +195,18 @@ class Controller:
     def ikm(self, speed: Array, command: Array, fields: dict[str, Array], params: Any) -> Array:
         """Actuator commands from the law's (V, ω) or (V, β̇) through the nominal IKM, shape (N, 2).
 
-        The tricycle's φ̇3 = V / (r cos β) uses the measured β, clipped to the nominal
-        steering stops (< π/2, so cos β > 0 even for a noisy measurement).
+        The tricycle's φ̇3 = V / (r cos β̄) uses β̄, the steering angle at the middle of the
+        control period, β̄ = β + β̇ dt / 2 with the measured β and the commanded rate (both
+        limited to the nominal stops and rate limit): the plant's V = r φ̇3 cos β(t) then
+        averages V over the period to second order even while the wheel turns fast
+        (β̇ dt is up to 0.4 rad at the defaults). The stops are below π/2, so cos β̄ > 0.
         """
         if self.robot == "diff_drive":
             return diff_drive_ikm(speed, command, params)
-        steering = self.measured_steering(fields, params)
-        return np.stack([tricycle_ikm(speed, steering, params), command], axis=-1)
+        rate = np.clip(command, -params.max_steering_rate, params.max_steering_rate)
+        limit = params.max_steering_angle
+        middle = np.clip(self.measured_steering(fields, params) + 0.5 * self.dt * rate, -limit, limit)
+        return np.stack([tricycle_ikm(speed, middle, params), command], axis=-1)
 
     @staticmethod
     def measured_steering(fields: dict[str, Array], params: TricycleParams) -> Array:
@@ -203,8 +217,8 @@ class Controller:
     def _fields(self, obs: Array) -> dict[str, Array]:
         if obs.ndim not in (1, 2) or obs.shape[-1] != len(self.layout):
             raise ValueError(
-                f"observation must have shape ({len(self.layout)},) or (N, {len(self.layout)}) for the {self.robot} robot "
-                f"(entries {self.layout.names}), got {obs.shape}; pass the env's observation unchanged"
+                f"observation must have shape ({len(self.layout)},) or (N, {len(self.layout)}) for the {self.robot} "
+                f"robot (entries {self.layout.names}), got {obs.shape}; pass the env's observation unchanged"
             )
         if not np.all(np.isfinite(obs)):
             raise ValueError(f"observation must be finite, got {obs.tolist()}")

@@ -142,7 +142,8 @@ class DynamicDecoupling(Controller):
         # w = ḧ^d + K_d (ḣ^d − ḣ) + K_p (h^d − h), robot frame, ḣ = (V_meas, 0).
         wx = fields["reference_acceleration_x"] + self.kd * (fields["reference_velocity_x"] - measured_speed)
         wx = wx + self.kp * fields["position_error_x"]
-        wy = fields["reference_acceleration_y"] + self.kd * fields["reference_velocity_y"] + self.kp * fields["position_error_y"]
+        wy = fields["reference_acceleration_y"] + self.kd * fields["reference_velocity_y"]
+        wy = wy + self.kp * fields["position_error_y"]
         limit = self._max_speed(params)
         speed = np.clip(self.speed + self.dt * wx, -limit, limit)
 
@@ -152,8 +153,8 @@ class DynamicDecoupling(Controller):
         else:
             beta_des = np.arctan(params.wheelbase * wy / np.maximum(speed * speed, self.min_speed**2))
             measured = self.measured_steering(fields, params)
-            dynamic_command = self._steer(beta_des, measured, params)
-            kick_command = self._steer(np.zeros_like(speed), measured, params)
+            dynamic_command = steering_rate(beta_des, measured, self.steering_gain, params)
+            kick_command = steering_rate(np.zeros_like(speed), measured, self.steering_gain, params)
 
         static_speed, static_command = static_law(self.robot, fields, params, self.static_kp, self.d)
         speed = np.where(kicking, reference_speed, np.where(self.dynamic, speed, static_speed))
@@ -161,7 +162,3 @@ class DynamicDecoupling(Controller):
         # The integrator holds the commanded V in every phase, so the switch has no jump in V.
         self.speed = np.clip(speed, -limit, limit)
         return speed, command
-
-    def _steer(self, beta_des: Array, measured: Array, params: Any) -> Array:
-        return steering_rate(beta_des, measured, self.steering_gain, params.max_steering_angle, params.max_steering_rate)
-

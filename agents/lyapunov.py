@@ -83,4 +83,4 @@ class Lyapunov(Controller):
             return speed, yaw_rate
         beta_des = np.arctan(params.wheelbase * guarded_inverse(yaw_rate, speed, self.min_speed))
         measured = self.measured_steering(fields, params)
-        return speed, steering_rate(beta_des, measured, self.steering_gain, params.max_steering_angle, params.max_steering_rate)
+        return speed, steering_rate(beta_des, measured, self.steering_gain, params)

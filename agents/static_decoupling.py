@@ -70,9 +70,9 @@ class StaticDecoupling(Controller):
         """P' in the world frame, (N, 2): O_m + d e_θ (2,0), O_m + L e_θ + d n (1,1), nominal L."""
         pose = np.asarray(pose, dtype=np.float64).reshape(-1, 3)
         offset = self.point_offset(steering_angle, self.nominal_params, pose.shape[0])
-        heading = pose[:, 2]
-        cos, sin = np.cos(heading), np.sin(heading)
-        return pose[:, :2] + np.stack([cos * offset[:, 0] - sin * offset[:, 1], sin * offset[:, 0] + cos * offset[:, 1]], -1)
+        cos, sin = np.cos(pose[:, 2]), np.sin(pose[:, 2])
+        world = np.stack([cos * offset[:, 0] - sin * offset[:, 1], sin * offset[:, 0] + cos * offset[:, 1]], axis=-1)
+        return pose[:, :2] + world
 
     def point_offset(self, steering_angle: Array | None, params: Any, rows: int) -> Array:
         """P' − O_m in the robot frame, (N, 2): (d, 0) or (L + d cos β, d sin β)."""

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from mobile_envs.params import TricycleParams
 from mobile_envs.validation import check_range
 
 Array = np.ndarray
@@ -34,10 +35,10 @@ def check_steering_gain(steering_gain: float | None, dt: float) -> float:
     return float(steering_gain)
 
 
-def steering_rate(desired: Array, measured: Array, gain: float, max_angle: Array, max_rate: Array) -> Array:
-    """β̇ = clip(k_β (clip(β_des, ±β_max) − β), ±β̇_max) [rad/s], shape (N,)."""
-    target = np.clip(desired, -max_angle, max_angle)
-    return np.clip(gain * (target - measured), -max_rate, max_rate)
+def steering_rate(desired: Array, measured: Array, gain: float, params: TricycleParams) -> Array:
+    """β̇ = clip(k_β (clip(β_des, ±β_max) − β), ±β̇_max) [rad/s], shape (N,), nominal stops and rate limit."""
+    target = np.clip(desired, -params.max_steering_angle, params.max_steering_angle)
+    return np.clip(gain * (target - measured), -params.max_steering_rate, params.max_steering_rate)
 
 
 def guarded_inverse(value: Array, speed: Array, min_speed: float) -> Array:

@@ -1,0 +1,161 @@
+"""Dynamic decoupling (kick and hybrid starts) against the math, both robots."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from controller_runs import ANGULAR_SPEED, DT, ENV_IDS, RADIUS, dominant_frequency, run_episode
+
+import mobile_envs  # noqa: F401
+from agents import DynamicDecoupling
+from agents.steering import guarded_inverse
+
+GAINS = {"diff_drive": (20.0, 10.0), "tricycle": (25.0, 10.0)}  # the report's (K_p, K_d)
+
+
+@pytest.mark.parametrize("robot", ["diff_drive", "tricycle"])
+@pytest.mark.parametrize("law", ["hybrid", "dynamic"])
+def test_exact_parameters_drive_position_and_heading_errors_to_zero(robot, law):
+    """ë + K_d ė + K_p e = 0: slowest pole −2.76 (2,0), −5 (1,1) s⁻¹. The start transient
+    (< 0.5 m) has decayed by e^(−2.76 · 8) ≈ 3e-10 well before 10 s."""
+    log = run_episode(robot, law)
+    late = log.t >= 10.0
+    assert np.max(np.linalg.norm(log.e[late], axis=-1)) < 1e-6
+    assert np.max(np.abs(log.eth[late])) < 1e-6
+    assert np.max(np.abs(log.speed[late] - RADIUS * ANGULAR_SPEED)) < 1e-6
+
+
+def steady_error(robot: str, model_error: float) -> float:
+    """|e| of the steady robot-frame error with the model error, from the linear loop.
+
+    The plant gives V = V_c / (1 + ε) (the IKM's r is 1 + ε too large); the (2,0) robot's
+    ω = ω_c (r and L scale alike), the (1,1) robot's lateral acceleration V² tan β / L with
+    tan β = L w_⊥ / V_c². So in the robot frame ḧ = D w, D = diag(a, a) (2,0) or diag(a, a²)
+    (1,1), a = 1/(1 + ε). A robot-frame error e, constant while the frame turns at ω^d, has
+    world-frame ė = ω^d J e and ë = −ω^d² e, and ḧ = ḧ^d − ë with ḧ^d = (0, R ω^d²) (robot
+    frame, to first order in the heading error). With w = ḧ^d + K_d ė + K_p e:
+        (D (K_p I + K_d ω^d J) − ω^d² I) e = (I − D) (0, R ω^d²).
+    For (2,0) this is |e| = |ε| R ω^d² / |K_p − (1 + ε) ω^d² + i K_d ω^d|.
+    """
+    kp, kd = GAINS[robot]
+    a = 1.0 / (1.0 + model_error)
+    d = np.diag([a, a] if robot == "diff_drive" else [a, a * a])
+    rotation = np.array([[0.0, -1.0], [1.0, 0.0]])
+    w = ANGULAR_SPEED
+    matrix = d @ (kp * np.eye(2) + kd * w * rotation) - w * w * np.eye(2)
+    error = np.linalg.solve(matrix, (np.eye(2) - d) @ np.array([0.0, RADIUS * w * w]))
+    return float(np.linalg.norm(error))
+
+
+def test_steady_error_formula_reduces_to_the_closed_form_for_the_diff_drive():
+    kp, kd = GAINS["diff_drive"]
+    w, eps = ANGULAR_SPEED, 0.1
+    closed = eps * RADIUS * w * w / abs(kp - (1 + eps) * w * w + 1j * kd * w)
+    assert steady_error("diff_drive", eps) == pytest.approx(closed, rel=1e-12)
+
+
+@pytest.mark.parametrize("robot", ["diff_drive", "tricycle"])
+@pytest.mark.parametrize("model_error", [0.1, -0.1])
+def test_model_error_gives_a_world_frame_sinusoid_at_the_reference_rate(robot, model_error):
+    """Errors constant in the robot frame: ‖e‖ constant (the predicted |e|) and e_x, e_y
+    sinusoids at ω^d in the world frame; the heading error stays small."""
+    log = run_episode(robot, "hybrid", model_error=model_error)
+    late = log.t >= 10.0
+    magnitude = np.linalg.norm(log.e[late], axis=-1)
+    expected = steady_error(robot, model_error)
+    assert np.max(np.abs(magnitude - expected)) < 0.03 * expected
+    assert np.ptp(log.e[late, 0]) > expected  # the world-frame error does oscillate
+    frequency, bin_width = dominant_frequency(log.t, log.e[:, 0])
+    assert abs(frequency - ANGULAR_SPEED / (2.0 * np.pi)) <= bin_width
+    assert np.max(np.abs(log.eth[late])) < 1e-3
+
+
+def _trace(robot: str, start: str, steps: int):
+    env = gym.make(ENV_IDS[robot])
+    controller = DynamicDecoupling.from_env(env, start=start)
+    observation, _ = env.reset(seed=0)
+    dynamic, speed, measured, actions = [], [], [], []
+    for _ in range(steps):
+        measured.append(observation[10])
+        action, _ = controller.predict(observation)
+        dynamic.append(bool(controller.dynamic[0]))
+        speed.append(float(controller.speed[0]))
+        actions.append(action)
+        observation, *_ = env.step(action)
+    return np.array(dynamic), np.array(speed), np.array(measured), np.array(actions)
+
+
+@pytest.mark.parametrize("robot", ["diff_drive", "tricycle"])
+def test_hybrid_switches_once_moving_forwards_without_a_jump_in_speed(robot):
+    dynamic, speed, measured, _ = _trace(robot, "hybrid", 150)
+    switch = int(np.argmax(dynamic))
+    assert 0 < switch and dynamic[switch:].all()
+    # The static phase starts by backing up (|V| large, but against V^d): no switch then.
+    assert np.min(speed[:switch]) < -0.5
+    assert measured[switch] >= 0.5 * RADIUS * ANGULAR_SPEED
+    # The integrator starts at the last commanded V, so the switch step is one Euler step
+    # dt·V̇ like the ones after it; restarting at 0 or at V^d would jump by ≳ 0.5 m/s.
+    jumps = np.abs(np.diff(speed))
+    assert jumps[switch - 1] < 0.2
+    assert jumps[switch - 1] <= 2.0 * np.max(jumps[switch : switch + 5])
+
+
+def test_kick_is_the_reports_open_loop_command_for_0_1_s():
+    _, speed, _, actions = _trace("diff_drive", "kick", 12)
+    wheel_speed = RADIUS * ANGULAR_SPEED / 0.05  # V^d / r, straight ahead [rad/s]
+    np.testing.assert_allclose(actions[:10], wheel_speed, rtol=1e-6)
+    assert np.abs(actions[10, 0] - actions[10, 1]) > 1.0  # then the dynamic law turns
+    np.testing.assert_allclose(speed[:10], RADIUS * ANGULAR_SPEED)
+
+
+@pytest.mark.parametrize("robot", ["diff_drive", "tricycle"])
+def test_abrupt_stop_brakes_backs_onto_the_final_point_and_stays_finite(robot):
+    """At the stop ḣ^d and ḧ^d jump to 0: w = −K_d V e_θ + K_p (h^d − h) brakes along the
+    heading, the robot overshoots the final point, V changes sign and it backs onto it, all on
+    the tangent line. Along that line the sampled law is exactly the recursion
+    V_{k+1} = V_k + dt (−K_d V_k − K_p x_k), x_{k+1} = x_k + dt V_{k+1} (zero-order hold,
+    straight motion), whose peak overshoot is 0.0692 m for (2,0) (the continuous-time
+    x'' + K_d x' + K_p x = 0 would give 0.0762 m: K_d dt = 0.1 is not small)."""
+    log = run_episode(robot, "hybrid", trajectory="seed-stop")
+    after = log.t > 10.0
+    assert np.all(np.isfinite(log.action))
+    assert np.min(log.speed[after]) < -0.01  # it reverses
+    assert np.linalg.norm(log.e[-1]) < 1e-3
+    assert abs(log.speed[-1]) < 1e-3
+    kp, kd = GAINS[robot]
+    position, speed, peak = 0.0, RADIUS * ANGULAR_SPEED, 0.0
+    for _ in range(200):
+        speed = speed + DT * (-kd * speed - kp * position)
+        position = position + DT * speed
+        peak = max(peak, position)
+    tolerance = 1e-6 if robot == "diff_drive" else 0.05  # the tricycle's steering loop lags
+    assert np.max(np.linalg.norm(log.e[after], axis=-1)) == pytest.approx(peak, rel=tolerance)
+
+
+def test_low_speed_guard_is_the_law_above_v_min_and_fades_to_zero():
+    v_min = 0.05
+    speed = np.array([-1.0, -0.05, -0.01, 0.0, 0.01, 0.05, 2.0])
+    value = np.full_like(speed, 3.0)
+    guarded = guarded_inverse(value, speed, v_min)
+    np.testing.assert_allclose(guarded[[0, 1, 5, 6]], value[[0, 1, 5, 6]] / speed[[0, 1, 5, 6]])
+    np.testing.assert_allclose(guarded[[2, 3, 4]], value[[2, 3, 4]] * speed[[2, 3, 4]] / v_min**2)
+    assert guarded[3] == 0.0
+
+
+def test_integrator_resets_on_episode_start_rows_only():
+    env = gym.make_vec(ENV_IDS["diff_drive"], num_envs=3, vectorization_mode="vector_entry_point")
+    controller = DynamicDecoupling.from_env(env, start="kick")
+    observation, _ = env.reset(seed=0)
+    for _ in range(20):
+        action, _ = controller.predict(observation)
+        observation, *_ = env.step(action)
+    before = controller.speed.copy()
+    controller.predict(observation, episode_start=np.array([False, True, False]))
+    assert controller.steps.tolist() == [21, 1, 21]
+    assert controller.speed[1] == pytest.approx(RADIUS * ANGULAR_SPEED)  # kicking again
+    assert controller.speed[0] != before[0]  # integrating on
+    controller.reset()
+    controller.predict(observation)
+    assert controller.steps.tolist() == [1, 1, 1]
+    assert DT == env.unwrapped.task.dt
