@@ -150,14 +150,20 @@ class TrackingTask:
         self.saturated = np.zeros(n, dtype=bool)
         self.last_action = np.zeros((n, self._action_high.size))
         self._reference: ReferenceState | None = None
+        self._nominal: Any = None
 
     # -- what controllers may read ---------------------------------------------------------
     @property
     def nominal_params(self) -> Any:
-        """The controller's parameters: true wheel radius and track × (1 + ε) (MATH.md)."""
-        if self.randomize_model_error is None:
-            return with_model_error(self.params, self.model_error)
-        return with_model_error(self.params, self.errors if self.num_envs > 1 else float(self.errors[0]))
+        """The controller's parameters: true wheel radius and track × (1 + ε) (MATH.md).
+
+        Built once per draw of ε (at construction, and at every reset when it is randomized).
+        """
+        if self._nominal is None:
+            errors = self.errors.copy() if self.num_envs > 1 else float(self.errors[0])
+            drawn = self.randomize_model_error is not None
+            self._nominal = with_model_error(self.params, errors if drawn else self.model_error)
+        return self._nominal
 
     # -- episode life ---------------------------------------------------------------------
     def reset(self, rngs: Sequence[np.random.Generator], rows: Array, options: dict[str, Any] | None = None) -> None:
@@ -175,6 +181,7 @@ class TrackingTask:
             rng = rngs[row]
             if self.randomize_model_error is not None:
                 self.errors[row] = rng.uniform(*self.randomize_model_error)
+                self._nominal = None
             if self.initial_error is not None:
                 position, heading = self.initial_error
                 radius = position * np.sqrt(rng.random())
