@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import json
 import math
 import time
 from collections.abc import Sequence
@@ -40,6 +39,7 @@ LEADERBOARD_METRICS = (
 )
 DEFAULT_EPISODES = 8
 QUICK_EPISODES = 2
+QUICK_SECONDS = 10.0  # [s] episode length of --quick
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
@@ -51,7 +51,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
         help=f"episodes of each stochastic scenario (default {DEFAULT_EPISODES}, {QUICK_EPISODES} with --quick)",
     )
     parser.add_argument(
-        "--quick", action="store_true", help="a short suite (seed circle ±10 %%, random) for smoke tests"
+        "--quick", action="store_true", help="a short suite (seed circle ±10 %%, random; 10 s episodes) for smoke tests"
     )
     parser.add_argument(
         "--controllers",
@@ -77,6 +77,7 @@ def run(args: argparse.Namespace) -> int:
         controllers=args.controllers,
         robots=args.robots,
         progress=not args.no_progress,
+        episode_seconds=QUICK_SECONDS if args.quick else None,
     )
     paths = write_outputs(result, Path(args.out), figures=not args.no_figures)
     print(render_leaderboard(result["rows"]))
@@ -145,6 +146,7 @@ def run_benchmark(
     controllers: Sequence[str] = CONTROLLERS,
     robots: Sequence[str] = tuple(ROBOT_ENV_IDS),
     progress: bool = False,
+    episode_seconds: float | None = None,
 ) -> dict[str, Any]:
     """Run every (robot, scenario, controller); returns rows of mean metrics and the figure episodes."""
     import gymnasium as gym
@@ -166,7 +168,7 @@ def run_benchmark(
                 ROBOT_ENV_IDS[robot],
                 num_envs=count * len(controllers),
                 vectorization_mode="vector_entry_point",
-                **item.kwargs_for(robot),
+                **item.kwargs_for(robot, episode_seconds),
             )
             mix = ControllerMix([make_policy(controller, env) for controller in controllers], count)
             seeds = [SEED + j for _ in controllers for j in range(count)]
@@ -182,7 +184,8 @@ def run_benchmark(
             env.close()
             bar.update(1)
     bar.close()
-    return {"suite": SUITE_VERSION, "seed": SEED, "episodes": episodes, "rows": rows, "figures": figure_episodes}
+    suite_name = SUITE_VERSION if episode_seconds is None else f"{SUITE_VERSION} ({episode_seconds:g} s episodes)"
+    return {"suite": suite_name, "seed": SEED, "episodes": episodes, "rows": rows, "figures": figure_episodes}
 
 
 def _cell(value: float, digits: int) -> str:
@@ -218,7 +221,9 @@ def render_leaderboard(rows: Sequence[dict[str, Any]]) -> str:
 
 
 def write_outputs(result: dict[str, Any], out: Path, figures: bool = True) -> list[Path]:
-    """Write the leaderboard, the CSV and JSON of metrics, and the figures into ``out``."""
+    """Write the leaderboard, the CSV and JSON of metrics (strict JSON: inf as "inf"), and the figures."""
+    from baselines.evaluate import write_json
+
     out.mkdir(parents=True, exist_ok=True)
     rows = result["rows"]
     header = (
@@ -234,8 +239,7 @@ def write_outputs(result: dict[str, Any], out: Path, figures: bool = True) -> li
         writer.writeheader()
         for row in rows:
             writer.writerow({k: v for k, v in row.items() if k != "per_episode"})
-    summary = {k: v for k, v in result.items() if k != "figures"}
-    paths[2].write_text(json.dumps(summary, indent=1, allow_nan=True) + "\n")
+    write_json(paths[2], {k: v for k, v in result.items() if k != "figures"})
     if figures:
         paths += write_figures(result, out / "figures")
     return paths

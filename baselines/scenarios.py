@@ -49,9 +49,10 @@ class Scenario:
     stochastic: bool = False
     robot_kwargs: dict[str, dict[str, Any]] = field(default_factory=dict)
 
-    def kwargs_for(self, robot: str) -> dict[str, Any]:
-        """The env keywords of this scenario for ``robot``."""
-        return {"episode_seconds": EPISODE_SECONDS, **self.env_kwargs, **self.robot_kwargs.get(robot, {})}
+    def kwargs_for(self, robot: str, episode_seconds: float | None = None) -> dict[str, Any]:
+        """The env keywords of this scenario for ``robot`` (episodes of ``episode_seconds``, default 20 s)."""
+        seconds = EPISODE_SECONDS if episode_seconds is None else episode_seconds
+        return {"episode_seconds": seconds, **self.env_kwargs, **self.robot_kwargs.get(robot, {})}
 
     def episodes(self, requested: int) -> int:
         """Episodes to run: ``requested`` for a stochastic scenario, else 1."""

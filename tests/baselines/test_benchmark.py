@@ -1,0 +1,87 @@
+"""`mobile-envs benchmark --quick` end to end: files, numbers recomputed, figures, determinism."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from baselines import benchmark
+from baselines.cli import main
+from baselines.evaluate import make_policy
+from baselines.scenarios import QUICK_SUITE, ROBOT_ENV_IDS, SEED
+from mobile_envs.metrics import episode_metrics
+from mobile_envs.rollout import rollout
+
+
+@pytest.fixture(scope="module")
+def quick_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("benchmark")
+    assert main(["benchmark", "--quick", "--out", str(out), "--no-progress"]) == 0
+    return out
+
+
+def test_every_promised_file_exists(quick_run):
+    for name in ("leaderboard.md", "metrics.csv", "metrics.json", "figures/rms_bars.png"):
+        assert (quick_run / name).stat().st_size > 0, name
+    for robot in ROBOT_ENV_IDS:
+        for controller in benchmark.CONTROLLERS:
+            for kind in ("trajectory", "errors"):
+                assert (quick_run / "figures" / f"{robot}_{controller}_{kind}.png").is_file()
+    rows = json.loads((quick_run / "metrics.json").read_text())["rows"]
+    cases = {(r["robot"], r["scenario"], r["controller"]) for r in rows}
+    assert cases == {(r, s.name, c) for r in ROBOT_ENV_IDS for s in QUICK_SUITE for c in benchmark.CONTROLLERS}
+    header = (quick_run / "metrics.csv").read_text().splitlines()[0].split(",")
+    assert {"robot", "scenario", "controller", "rms_position_error", "rms_heading_error"} <= set(header)
+
+
+@pytest.mark.parametrize(("robot", "scenario", "controller"), [("tricycle", "seed-circle+10%", "lyapunov")])
+def test_a_cell_is_what_the_evaluation_computes(quick_run, robot, scenario, controller):
+    """Recompute one cell on its own env (one controller, no mixing) and compare."""
+    item = next(s for s in QUICK_SUITE if s.name == scenario)
+    env = gym.make(ROBOT_ENV_IDS[robot], **item.kwargs_for(robot, benchmark.QUICK_SECONDS))
+    (episode,) = rollout(env, make_policy(controller, env), episodes=1, seed=SEED)
+    expected = episode_metrics(episode)["rms_position_error"]
+    rows = json.loads((quick_run / "metrics.json").read_text())["rows"]
+    row = next(r for r in rows if (r["robot"], r["scenario"], r["controller"]) == (robot, scenario, controller))
+    assert row["rms_position_error"] == pytest.approx(expected, rel=1e-9)
+    leaderboard = (quick_run / "leaderboard.md").read_text()
+    table = leaderboard.split(f"**{robot}**, RMS position error")[1].split("\n\n")[1].splitlines()
+    column = table[0].split(" | ").index(scenario)
+    cells = next(row for row in table if row.startswith(f"| {controller} |")).split(" | ")
+    assert cells[column].strip("* |") == f"{expected:.4f}"
+
+
+def test_figures_are_real_images_with_content(quick_run):
+    from matplotlib.image import imread
+
+    for path in sorted((quick_run / "figures").glob("*.png")):
+        image = imread(path)
+        assert image.shape[:2] == (600, 800), path.name
+        pixels = image[..., :3].reshape(-1, 3)
+        assert pixels.std() > 0.05, path.name  # not a blank canvas
+        assert len(np.unique(np.round(pixels, 2), axis=0)) > 20, path.name
+        assert (pixels.min(axis=1) < 0.5).mean() > 0.005, path.name  # enough dark (drawn) pixels
+
+
+def test_the_same_seed_gives_the_same_table(quick_run, tmp_path):
+    assert main(["benchmark", "--quick", "--out", str(tmp_path), "--no-progress", "--no-figures"]) == 0
+    assert (tmp_path / "leaderboard.md").read_text() == (quick_run / "leaderboard.md").read_text()
+    assert (tmp_path / "metrics.json").read_text() == (quick_run / "metrics.json").read_text()
+
+
+def test_leaderboard_bolds_the_best_of_each_column():
+    rows = [
+        {"robot": "diff_drive", "scenario": "s", "controller": c, "rms_position_error": p, "rms_heading_error": h}
+        for c, p, h in (("a", 0.2, 0.1), ("b", 0.1, math.nan))
+    ]
+    text = benchmark.render_leaderboard(rows)
+    assert "| b | **0.1000** |" in text and "| a | 0.2000 |" in text and "| b | — |" in text
+
+
+def test_bad_episode_count_is_refused():
+    with pytest.raises(SystemExit, match="--episodes must be >= 1, got 0"):
+        main(["benchmark", "--episodes", "0", "--no-figures"])
