@@ -1,0 +1,46 @@
+"""`mobile-envs reproduce`: the table's form, an analytic check of one claim, and the full run (slow)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from baselines import reproduce
+from baselines.cli import main
+
+
+def test_lyapunov_steady_error_under_model_error_matches_the_simulation():
+    """The linearised steady state of the (2,0) Lyapunov law against a 40 s run with ±10 % model error."""
+    for error in (0.1, -0.1):
+        episode = reproduce.episode("diff_drive", "lyapunov", seconds=40.0, model_error=error)
+        last = episode.time >= 30.0
+        simulated = np.linalg.norm(episode.position_error[last], axis=1)
+        assert simulated.std() < 1e-4  # constant in the robot frame: a circle of fixed radius in the world
+        assert simulated.mean() == pytest.approx(reproduce.lyapunov_steady_error(error), rel=0.05)
+
+
+def test_static_heading_error_is_asin_d_over_r():
+    episode = reproduce.episode("diff_drive", "static")
+    assert reproduce.steady_heading(episode) == pytest.approx(math.asin(0.15 / 2.0), abs=1e-3)
+
+
+def test_render_gives_one_row_per_claim():
+    claims = [
+        reproduce.Claim("(2,0)", "static", "a claim", "1 m", "1.01 m", True),
+        reproduce.Claim("(1,1)", "lyapunov", "another", "2 s", "3 s", False, "because"),
+    ]
+    lines = reproduce.render(claims).splitlines()
+    assert lines[0].startswith("| robot | law | claim | report | measured here | verdict | why |")
+    assert lines[2] == "| (2,0) | static | a claim | 1 m | 1.01 m | holds |  |"
+    assert lines[3] == "| (1,1) | lyapunov | another | 2 s | 3 s | does not hold | because |"
+
+
+@pytest.mark.slow
+def test_full_reproduction_writes_the_table(tmp_path):
+    out = tmp_path / "reproduction.md"
+    assert main(["reproduce", "--out", str(out)]) == 0
+    text = out.read_text()
+    assert text.count("\n| (2,0) |") >= 10 and text.count("\n| (1,1) |") >= 8
+    assert "K_p dt < 2" in text  # the solver-dependent claims say so
