@@ -1,0 +1,197 @@
+"""The controllers' common interface: predict, construction from envs, SB3, bad input, finiteness."""
+
+from __future__ import annotations
+
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from controller_runs import ENV_IDS
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+import mobile_envs  # noqa: F401
+from agents import CONTROLLERS, DynamicDecoupling, Lyapunov, StaticDecoupling, make_controller
+from mobile_envs.params import DiffDriveParams, TricycleParams
+
+ROBOTS = ("diff_drive", "tricycle")
+LAWS = ("static", "dynamic", "hybrid", "lyapunov")
+CLASSES = {"static": StaticDecoupling, "dynamic": DynamicDecoupling, "hybrid": DynamicDecoupling,
+           "lyapunov": Lyapunov}
+PARAMS = {"diff_drive": DiffDriveParams(), "tricycle": TricycleParams()}
+SIZES = {"diff_drive": 12, "tricycle": 13}
+
+
+def _direct(robot: str, law: str):
+    extra = {"start": "kick"} if law == "dynamic" else {}
+    return CLASSES[law](robot, PARAMS[robot], 0.01, **extra)
+
+
+def test_registry_names_and_unknown_name():
+    assert sorted(CONTROLLERS) == sorted(LAWS)
+    env = gym.make(ENV_IDS["diff_drive"])
+    assert make_controller("dynamic", env).start == "kick"
+    assert make_controller("hybrid", env).start == "hybrid"
+    with pytest.raises(ValueError, match=r"controller must be one of \['dynamic', 'hybrid', 'lyapunov', 'static'\]"):
+        make_controller("pid", env)
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+@pytest.mark.parametrize("law", LAWS)
+def test_predict_shapes_dtype_bounds_and_batch_rows(robot, law):
+    env = gym.make(ENV_IDS[robot])
+    controller = make_controller(law, env)
+    observation, _ = env.reset(seed=0)
+    action, state = controller.predict(observation)
+    assert action.shape == (2,) and action.dtype == np.float32 and state is None
+    assert env.action_space.contains(action)
+    batch = np.stack([observation, observation * 0.5, observation * 2.0])
+    fresh = make_controller(law, env)
+    actions, _ = fresh.predict(batch, episode_start=np.ones(3, dtype=bool))
+    assert actions.shape == (3, 2) and actions.dtype == np.float32
+    for row in range(3):
+        single, _ = make_controller(law, env).predict(batch[row])
+        np.testing.assert_array_equal(actions[row], single)
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_from_env_reads_the_nominal_parameters(robot):
+    env = gym.make(ENV_IDS[robot], model_error=0.1)
+    controller = make_controller("lyapunov", env)
+    true = env.unwrapped.task.params
+    assert controller.nominal_params.wheel_radius == pytest.approx(1.1 * true.wheel_radius)
+    assert controller.dt == env.unwrapped.task.dt
+    # A model error drawn at every reset: the controller follows the current nominal parameters.
+    vector = gym.make_vec(ENV_IDS[robot], num_envs=4, vectorization_mode="vector_entry_point",
+                          randomize_model_error=0.2)
+    controller = make_controller("hybrid", vector)
+    vector.reset(seed=1)
+    first = controller.nominal_params.wheel_radius.copy()
+    vector.reset(seed=2)
+    assert first.shape == (4,)
+    assert not np.allclose(controller.nominal_params.wheel_radius, first)
+    np.testing.assert_array_equal(controller.nominal_params.wheel_radius, vector.unwrapped.nominal_params.wheel_radius)
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+@pytest.mark.parametrize("law", LAWS)
+def test_vector_env_of_64_matches_single_envs(robot, law):
+    """Sub-envs started from different poses; rows 0, 31, 63 against single envs with those poses."""
+    rng = np.random.default_rng(3)
+    poses = np.column_stack([2.0 + rng.uniform(-0.3, 0.3, 64), rng.uniform(-0.3, 0.3, 64),
+                             np.pi + rng.uniform(-1.0, 1.0, 64)])
+    vector = gym.make_vec(ENV_IDS[robot], num_envs=64, vectorization_mode="vector_entry_point")
+    controller = make_controller(law, vector)
+    observation, _ = vector.reset(seed=0, options={"pose": poses})
+    steps = 120
+    vector_actions = np.empty((steps, 64, 2), dtype=np.float32)
+    for k in range(steps):
+        vector_actions[k], _ = controller.predict(observation, episode_start=np.full(64, k == 0))
+        observation, *_ = vector.step(vector_actions[k])
+    for row in (0, 31, 63):
+        env = gym.make(ENV_IDS[robot])
+        single = make_controller(law, env)
+        observation, _ = env.reset(seed=row, options={"pose": poses[row]})
+        for k in range(steps):
+            action, _ = single.predict(observation)
+            np.testing.assert_allclose(action, vector_actions[k, row], rtol=1e-9, atol=1e-9)
+            observation, *_ = env.step(action)
+
+
+def test_evaluate_policy_resets_the_internal_state_between_episodes():
+    """SB3's evaluate_policy passes episode_start: both episodes from the same start are equal."""
+    from stable_baselines3.common.evaluation import evaluate_policy
+
+    env = gym.make(ENV_IDS["tricycle"], episode_seconds=1.0)
+    controller = make_controller("hybrid", env)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        rewards, lengths = evaluate_policy(controller, env, n_eval_episodes=2, return_episode_rewards=True)
+    assert lengths == [100, 100]
+    assert rewards[0] == pytest.approx(rewards[1], rel=1e-12)
+    # The same return as our own loop.
+    own = make_controller("hybrid", env)
+    observation, _ = env.reset()
+    total = 0.0
+    for _ in range(100):
+        action, _ = own.predict(observation)
+        observation, reward, *_ = env.step(action)
+        total += reward
+    assert rewards[0] == pytest.approx(total, rel=1e-6)
+
+
+@pytest.mark.parametrize(
+    ("law", "gains", "message"),
+    [
+        ("static", {"d": 0.0}, "d .* must be > 0"),
+        ("static", {"d": -0.1}, "d .* must be > 0"),
+        ("static", {"kp": 0.0}, "kp must be > 0"),
+        ("hybrid", {"kd": -1.0}, "kd must be > 0"),
+        ("hybrid", {"d": 0.0}, "d .* must be > 0"),
+        ("hybrid", {"start": "ramp"}, r"start must be one of \['hybrid', 'kick'\]"),
+        ("hybrid", {"switch_fraction": 0.0}, "switch_fraction must be in"),
+        ("hybrid", {"min_speed": 0.0}, "min_speed must be > 0"),
+        ("lyapunov", {"ky": -11.3}, "ky must be > 0"),
+        ("lyapunov", {"ktheta": float("nan")}, "ktheta must be a finite number"),
+        ("lyapunov", {"steering_gain": 250.0}, r"steering_gain \* dt must be in \(0, 1\]"),
+    ],
+)
+def test_bad_gains_raise_value_errors_that_say_what_to_change(law, gains, message):
+    env = gym.make(ENV_IDS["tricycle"])
+    with pytest.raises(ValueError, match=message):
+        make_controller(law, env, **gains)
+
+
+def test_unknown_gain_keyword_is_refused():
+    with pytest.raises(TypeError, match="k_p"):
+        make_controller("static", gym.make(ENV_IDS["diff_drive"]), k_p=3.0)
+
+
+def test_envs_it_cannot_drive():
+    with pytest.raises(ValueError, match="needs a mobile_envs env"):
+        make_controller("lyapunov", gym.make("CartPole-v1"))
+    rescaled = gym.wrappers.RescaleAction(gym.make(ENV_IDS["diff_drive"]), np.float32(-1.0), np.float32(1.0))
+    with pytest.raises(ValueError, match="remove the action wrapper"):
+        make_controller("static", rescaled)
+    with pytest.raises(ValueError, match="nominal_params must be a TricycleParams"):
+        Lyapunov("tricycle", DiffDriveParams(), 0.01)
+    with pytest.raises(ValueError, match="robot must be one of"):
+        Lyapunov("unicycle", DiffDriveParams(), 0.01)
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_wrong_observations(robot):
+    controller = _direct(robot, "lyapunov")
+    size = SIZES[robot]
+    for shape in [(size + 1,), (3, size - 1), (2, 3, size), ()]:
+        with pytest.raises(ValueError, match=rf"observation must have shape \({size},\) or \(N, {size}\)"):
+            controller.predict(np.zeros(shape, dtype=np.float32))
+    with pytest.raises(ValueError, match="observation must be finite"):
+        controller.predict(np.full(size, np.nan))
+    with pytest.raises(ValueError, match="episode_start must have shape"):
+        controller.predict(np.zeros((2, size)), episode_start=np.ones(2, dtype=bool))
+        controller.predict(np.zeros((2, size)), episode_start=np.ones(3, dtype=bool))
+
+
+def _observations(size: int):
+    finite = st.floats(allow_nan=False, allow_infinity=False, width=32)
+    rows = st.integers(min_value=1, max_value=4)
+    batch = rows.flatmap(lambda n: arrays(np.float32, (n, size), elements=finite))
+    return st.one_of(arrays(np.float32, (size,), elements=finite), batch)
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+@pytest.mark.parametrize("law", LAWS)
+@settings(max_examples=60, deadline=None)
+@given(data=st.data())
+def test_no_finite_observation_gives_a_non_finite_or_out_of_range_action(robot, law, data):
+    controller = _direct(robot, law)
+    high = controller.action_high
+    for _ in range(3):  # a few calls, so the dynamic law's integrator and phases run
+        observation = data.draw(_observations(SIZES[robot]))
+        action, _ = controller.predict(observation)
+        assert action.shape == (*observation.shape[:-1], 2)
+        assert np.all(np.isfinite(action))
+        assert np.all(np.abs(action) <= high.astype(np.float32))
