@@ -3,8 +3,9 @@
 Training configuration: one YAML file per env id in the RL Zoo style
 (``baselines/configs/<Name>-v0.yml``), a mapping ``{env_id: {key: value}}``. Keys:
 ``RUN_KEYS`` (policy, n_envs, n_timesteps, normalize, env_kwargs, action_scale, eval_freq,
-eval_seconds, checkpoint_freq, position_penalty) and the PPO keywords in ``PPO_KEYS``. Differences from the
-Zoo: no ``eval()`` of strings, so ``policy_kwargs`` is a YAML mapping (``activation_fn`` is a
+eval_seconds, checkpoint_freq, position_penalty, heading_penalty: the training reward's shaping,
+``baselines.sb3_vec_env``) and the PPO keywords in ``PPO_KEYS``. Differences from the Zoo:
+no ``eval()`` of strings, so ``policy_kwargs`` is a YAML mapping (``activation_fn`` is a
 name: tanh, relu, elu) and ``normalize`` is a bool or a mapping of ``VecNormalize`` keywords;
 ``learning_rate`` may be ``lin_<float>`` (linear decay to 0, as in the Zoo). Unknown keys are
 refused with the list of valid ones.
@@ -87,6 +88,7 @@ RUN_KEYS = (
     "eval_seconds",
     "checkpoint_freq",
     "position_penalty",
+    "heading_penalty",
 )
 POLICY_KWARGS_KEYS = ("net_arch", "activation_fn", "log_std_init", "ortho_init")
 NORMALIZE_KEYS = ("norm_obs", "norm_reward", "clip_obs", "clip_reward", "gamma")
@@ -112,6 +114,7 @@ class TrainConfig:
     eval_seconds: float = 20.0
     checkpoint_freq: int = 100_000
     position_penalty: float = 0.0
+    heading_penalty: float = 0.0
     ppo_kwargs: dict[str, Any] = dataclasses.field(default_factory=dict)
 
     def to_yaml_dict(self) -> dict[str, Any]:
@@ -181,6 +184,7 @@ def load_config(path: str | Path, env_id: str) -> TrainConfig:
         env_kwargs=dict(env_kwargs),
         eval_seconds=float(section.get("eval_seconds", 20.0)),
         position_penalty=float(section.get("position_penalty", 0.0)),
+        heading_penalty=float(section.get("heading_penalty", 0.0)),
         ppo_kwargs=ppo_kwargs,
         **values,
     )
@@ -370,8 +374,10 @@ def evaluate_episode(
     observation, _ = env.reset(seed=seed, options=options)
     total, squared_position, squared_heading, steps = 0.0, 0.0, 0.0, 0
     terminated = truncated = False
+    episode_start = np.array([True])
     while not (terminated or truncated):
-        action, _ = policy.predict(observation, deterministic=True)
+        action, _ = policy.predict(observation, episode_start=episode_start, deterministic=True)
+        episode_start = np.array([False])
         observation, reward, terminated, truncated, info = env.step(action)
         total += reward
         squared_position += float(np.sum(np.square(info["position_error"])))
@@ -551,7 +557,12 @@ def make_training_env(config: TrainConfig, seed: int, n_envs: int | None = None)
     from baselines.sb3_vec_env import SB3VecEnv
 
     venv = SB3VecEnv(
-        config.env_id, n_envs or config.n_envs, config.action_scale, config.position_penalty, **config.env_kwargs
+        config.env_id,
+        n_envs or config.n_envs,
+        config.action_scale,
+        position_penalty=config.position_penalty,
+        heading_penalty=config.heading_penalty,
+        **config.env_kwargs,
     )
     venv.seed(seed)
     venv = VecMonitor(venv)

@@ -23,10 +23,16 @@ training configuration and in the saved agent (``baselines.ppo``). ``physical_ac
 one place this map lives; ``ScaledAction`` applies it to a single gymnasium env (for
 ``DummyVecEnv``), ``SB3VecEnv`` to the vector env, ``PPOAgent.predict`` to a loaded agent.
 
-Training reward shaping (optional, ``position_penalty`` k ≥ 0 [1/m]): the env's reward has
-its position term 0.6 exp(−‖e‖/0.1 m), which is flat (≈ 0) beyond ~0.5 m, so a policy that
-drifted away gets no gradient back. ``SB3VecEnv`` can train on r − k ‖h^d − O_m‖ instead
-(dense, from ``info["position_error"]``); evaluation always reports the env's own reward.
+Training reward shaping (optional, k_p = ``position_penalty`` ≥ 0 [1/m], k_θ =
+``heading_penalty`` ≥ 0 [1/rad]): the env's reward has its position term
+0.6 exp(−‖e‖/0.1 m), which is flat (≈ 0) beyond ~0.5 m, so a policy that drifted away gets
+no gradient back, and its heading term 0.4 (1 + cos e_θ)/2 rewards a fast initial turn
+little. ``SB3VecEnv`` can train on
+
+    r_train = r − k_p ‖h^d − O_m‖ − k_θ |e_θ|
+
+(dense, from ``info["position_error"]`` and ``info["heading_error"]``); evaluation always
+reports the env's own reward.
 """
 
 from __future__ import annotations
@@ -85,7 +91,8 @@ class SB3VecEnv(VecEnv):
         num_envs: N sub-envs, all in one batched ``TrackingTask``.
         action_scale: physical half-range of each action [rad/s]; the VecEnv's action space is
             [−1, 1]^m (see the module docstring). None keeps the physical action space.
-        position_penalty: k [1/m] of the training reward r − k ‖h^d − O_m‖ (0: the env's reward).
+        position_penalty: k_p [1/m] of the training reward (module docstring; 0: none).
+        heading_penalty: k_θ [1/rad] of the training reward (module docstring; 0: none).
         **env_kwargs: keywords of the env (``trajectory``, ``episode_seconds``, ...).
     """
 
@@ -95,6 +102,7 @@ class SB3VecEnv(VecEnv):
         num_envs: int,
         action_scale: Sequence[float] | None = None,
         position_penalty: float = 0.0,
+        heading_penalty: float = 0.0,
         **env_kwargs: Any,
     ) -> None:
         import mobile_envs  # noqa: F401  (registers the ids)
@@ -103,9 +111,12 @@ class SB3VecEnv(VecEnv):
             env_id, num_envs=num_envs, vectorization_mode="vector_entry_point", autoreset_mode="SameStep", **env_kwargs
         )
         self.env_id = env_id
-        if not np.isfinite(position_penalty) or position_penalty < 0:
-            raise ValueError(f"position_penalty must be a finite number >= 0 [1/m], got {position_penalty!r}")
+        penalties = (("position_penalty", position_penalty, "1/m"), ("heading_penalty", heading_penalty, "1/rad"))
+        for name, value, unit in penalties:
+            if not np.isfinite(value) or value < 0:
+                raise ValueError(f"{name} must be a finite number >= 0 [{unit}], got {value!r}")
         self.position_penalty = float(position_penalty)
+        self.heading_penalty = float(heading_penalty)
         single_action_space = self.env.single_action_space
         if action_scale is None:
             self.action_scale = None
@@ -141,6 +152,8 @@ class SB3VecEnv(VecEnv):
         final = info.get("final_info", info) if done.any() else info
         if self.position_penalty > 0.0:
             reward = reward - self.position_penalty * np.linalg.norm(final["position_error"], axis=-1)
+        if self.heading_penalty > 0.0:
+            reward = reward - self.heading_penalty * np.abs(final["heading_error"])
         infos = self._split(final)
         for i in np.flatnonzero(done):
             infos[i]["terminal_observation"] = info["final_obs"][i]

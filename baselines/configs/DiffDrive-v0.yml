@@ -1,13 +1,15 @@
 # PPO hyperparameters for mobile_envs/DiffDrive-v0 (RL Zoo style; read by baselines.ppo.load_config).
-# The policy acts in [-1, 1]^2, mapped to wheel speeds action_scale * a [rad/s] (the env allows +-500;
-# the seed circle needs ~20 rad/s). env_kwargs is the training distribution; evaluation uses the
-# seed circle with nominal parameters.
+# The policy acts in [-1, 1]^2, mapped to wheel speeds action_scale * a [rad/s]. The env allows +-500;
+# the seed circle needs ~20 rad/s, and the seed start's pi/2 heading error asks for a fast turn in place:
+# +-150 rad/s gives |V| <= 7.5 m/s and |omega| <= 37.5 rad/s (the Lyapunov law peaks near 70 rad/s),
+# with exploration noise std exp(-1.5) x 150 = 33 rad/s at the start. env_kwargs is the training
+# distribution; evaluation (best model) uses the seed circle with nominal parameters.
 mobile_envs/DiffDrive-v0:
   policy: MlpPolicy
   n_envs: 16
   n_timesteps: !!float 2e6
   normalize: {norm_obs: true, norm_reward: false}
-  action_scale: [60.0, 60.0]          # right, left wheel speed half-ranges [rad/s]
+  action_scale: [150.0, 150.0]        # right, left wheel speed half-ranges [rad/s]
   env_kwargs:
     trajectory: random                # random circles (radius, speed, direction) and smooth curves
     episode_seconds: 10.0
@@ -16,7 +18,8 @@ mobile_envs/DiffDrive-v0:
   eval_freq: 100000
   eval_seconds: 20.0
   checkpoint_freq: 100000
-  position_penalty: 0.5             # training reward r - 0.5 |h^d - O_m| (dense; see sb3_vec_env)
+  position_penalty: 0.5             # training reward r - 0.5 |h^d - O_m| - 0.5 |e_theta|
+  heading_penalty: 0.5              # (dense shaping, training only; see baselines/sb3_vec_env.py)
   n_steps: 256
   batch_size: 512
   n_epochs: 10
@@ -29,4 +32,4 @@ mobile_envs/DiffDrive-v0:
   policy_kwargs:
     net_arch: [64, 64]
     activation_fn: tanh
-    log_std_init: -1.0
+    log_std_init: -1.5

@@ -1,13 +1,15 @@
 # PPO hyperparameters for mobile_envs/Tricycle-v0 (RL Zoo style; read by baselines.ppo.load_config).
-# The policy acts in [-1, 1]^2, mapped to (drive speed, steering rate) action_scale * a [rad/s] (the env allows +-300 drive, +-40 steering rate;
-# the seed circle needs ~10 rad/s drive). env_kwargs is the training distribution; evaluation uses the
-# seed circle with nominal parameters.
+# The policy acts in [-1, 1]^2, mapped to (drive wheel speed, steering rate) action_scale * a [rad/s].
+# The env allows +-300 and +-40 rad/s; the seed circle needs ~10 rad/s drive (V = 1 m/s, r = 0.1 m)
+# and beta ~ 0.2 rad. +-40 rad/s drive gives |V| <= 4 m/s; +-20 rad/s steering rate sweeps the
+# +-1.4 rad steering range in 0.14 s. env_kwargs is the training distribution; evaluation (best
+# model) uses the seed circle with nominal parameters.
 mobile_envs/Tricycle-v0:
   policy: MlpPolicy
   n_envs: 16
   n_timesteps: !!float 2e6
   normalize: {norm_obs: true, norm_reward: false}
-  action_scale: [30.0, 5.0]           # drive wheel speed, steering rate half-ranges [rad/s]
+  action_scale: [40.0, 20.0]          # drive wheel speed, steering rate half-ranges [rad/s]
   env_kwargs:
     trajectory: random                # random circles (radius, speed, direction) and smooth curves
     episode_seconds: 10.0
@@ -16,7 +18,8 @@ mobile_envs/Tricycle-v0:
   eval_freq: 100000
   eval_seconds: 20.0
   checkpoint_freq: 100000
-  position_penalty: 0.5             # training reward r - 0.5 |h^d - O_m| (dense; see sb3_vec_env)
+  position_penalty: 0.5             # training reward r - 0.5 |h^d - O_m| - 0.5 |e_theta|
+  heading_penalty: 0.5              # (dense shaping, training only; see baselines/sb3_vec_env.py)
   n_steps: 256
   batch_size: 512
   n_epochs: 10
@@ -29,4 +32,4 @@ mobile_envs/Tricycle-v0:
   policy_kwargs:
     net_arch: [64, 64]
     activation_fn: tanh
-    log_std_init: -1.0
+    log_std_init: -1.5

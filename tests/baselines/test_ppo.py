@@ -76,6 +76,24 @@ def test_vec_env_scales_actions_to_physical_units():
     assert env.task.yaw_rate[0] == pytest.approx(0.05 * 120 / 0.4)
 
 
+def test_vec_env_training_reward_shaping():
+    kwargs = dict(trajectory="seed-circle", initial_error=(0.5, 1.0))
+    plain = SB3VecEnv(DIFF_DRIVE, 2, [60.0, 60.0], **kwargs)
+    shaped = SB3VecEnv(DIFF_DRIVE, 2, [60.0, 60.0], position_penalty=0.5, heading_penalty=0.25, **kwargs)
+    for env in (plain, shaped):
+        env.seed(7)
+        env.reset()
+    action = np.array([[0.2, 0.1], [-0.1, 0.3]])
+    _, reward, _, infos = plain.step(action)
+    _, shaped_reward, _, _ = shaped.step(action)
+    distance = np.array([np.linalg.norm(info["position_error"]) for info in infos])
+    heading = np.array([abs(info["heading_error"]) for info in infos])
+    assert np.all(distance > 0.01) and np.all(heading > 0.01)
+    np.testing.assert_allclose(shaped_reward, reward - 0.5 * distance - 0.25 * heading, rtol=1e-5)
+    with pytest.raises(ValueError, match=r"heading_penalty must be a finite number >= 0 \[1/rad\], got -1"):
+        SB3VecEnv(DIFF_DRIVE, 1, [60.0, 60.0], heading_penalty=-1.0)
+
+
 def test_tiny_training_saves_and_loads(tmp_path):
     model, interrupted = ppo.train(DIFF_DRIVE, tmp_path / "run", seed=0, config_path=tiny_config(tmp_path))
     assert not interrupted and model.num_timesteps == 256
