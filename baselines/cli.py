@@ -16,7 +16,6 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "reproduce": ("baselines.reproduce", "check the report's quantitative claims, claim by claim"),
     "train": ("baselines.train", "train a PPO agent (stable-baselines3)"),
     "benchmark": ("baselines.benchmark", "compare every controller on every scenario; write tables and figures"),
-    "demo": ("baselines.demo", "run the analytic controllers on the seed circle and print a short table"),
 }
 
 
@@ -26,22 +25,13 @@ def build_parser() -> argparse.ArgumentParser:
     for name, (module_name, help_text) in COMMANDS.items():
         sub = commands.add_parser(name, help=help_text, description=help_text)
         sub.set_defaults(module=module_name)
-        try:
-            module = importlib.import_module(module_name)
-        except ModuleNotFoundError as error:
-            if not error.name or not error.name.startswith("baselines"):
-                raise
-            sub.set_defaults(missing=True)
-            continue
-        module.configure(sub)
+        importlib.import_module(module_name).configure(sub)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    if getattr(args, "missing", False):
-        parser.error(f"the command {args.command!r} is not available in this version")
     module = importlib.import_module(args.module)
     return int(module.run(args) or 0)
 
