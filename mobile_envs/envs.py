@@ -270,28 +270,22 @@ _TRICYCLE_ACTIONS = """
 """
 
 
+_ROBOT_DOCS = {
+    "diff_drive": {"title": "type (2,0) differential-drive", "action_table": _DIFF_DRIVE_ACTIONS, "size": 12,
+                   "steer_option": "", "id": "DiffDrive-v0", "params": "DiffDriveParams"},
+    "tricycle": {"title": "type (1,1) tricycle", "action_table": _TRICYCLE_ACTIONS, "size": 13,
+                 "steer_option": ', "steering_angle": β', "id": "Tricycle-v0", "params": "TricycleParams"},
+}
+
+
 class DiffDriveEnv(TrackingEnv):
     robot = "diff_drive"
-    __doc__ = _DOC.format(
-        title="type (2,0) differential-drive",
-        action_table=_DIFF_DRIVE_ACTIONS,
-        size=12,
-        steer_option="",
-        id="DiffDrive-v0",
-        params="DiffDriveParams",
-    )
+    __doc__ = _DOC.format(**_ROBOT_DOCS["diff_drive"])
 
 
 class TricycleEnv(TrackingEnv):
     robot = "tricycle"
-    __doc__ = _DOC.format(
-        title="type (1,1) tricycle",
-        action_table=_TRICYCLE_ACTIONS,
-        size=13,
-        steer_option=', "steering_angle": β',
-        id="Tricycle-v0",
-        params="TricycleParams",
-    )
+    __doc__ = _DOC.format(**_ROBOT_DOCS["tricycle"])
 
 
 class DiffDriveVectorEnv(TrackingVectorEnv):
