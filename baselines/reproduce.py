@@ -43,10 +43,14 @@ class Claim:
     report: str
     measured: str
     holds: bool
-    why: str = ""
+    why: str = ""  # shown where the claim does not hold
+    note: str = ""  # shown always: where the result depends on the solver, not on the law
 
     def verdict(self) -> str:
         return "holds" if self.holds else "does not hold"
+
+    def explanation(self) -> str:
+        return "; ".join(text for text in (self.note, "" if self.holds else self.why) if text)
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
@@ -153,7 +157,7 @@ def static_claims(robot: str) -> list[Claim]:
             "settles within 1 s, no overshoot" if robot == "diff_drive" else "converges in a very short time",
             f"P' settles in {_s(settle, 's')}; x overshoot {x_overshoot:.1e} m",
             settle <= 1.0 and x_overshoot < 1e-3,
-            "" if settle <= 1.0 else "the sampled law converges as (1 − K_p dt)^k",
+            "the sampled law converges as (1 − K_p dt)^k",
         )
     )
     lateral = float(np.max(np.abs(error[int(1.0 / 0.01) :, 1])))
@@ -167,9 +171,7 @@ def static_claims(robot: str) -> list[Claim]:
                 f"max |y error of P'| after 1 s: {lateral:.1e} m",
                 lateral < 1e-6,
                 "the report's continuous solver; sampled at dt = 0.01 s the reference moves during each period, "
-                "which leaves an O(dt²) error"
-                if lateral >= 1e-6
-                else "",
+                "which leaves an O(dt²) error",
             )
         )
     heading = steady_heading(nominal)
@@ -215,9 +217,7 @@ def static_claims(robot: str) -> list[Claim]:
             f"±{report_amplitude:g} m",
             f"+10 %: {amplitudes[0]:.4f} m, −10 %: {amplitudes[1]:.4f} m",
             all(0.5 * report_amplitude <= a <= 1.5 * report_amplitude for a in amplitudes),
-            ""
-            if all(0.5 * report_amplitude <= a <= 1.5 * report_amplitude for a in amplitudes)
-            else "the residual is ε/(1+ε) V^d / K_p along the heading for the (2,0) robot; it scales with 1/K_p",
+            "the residual is ε/(1+ε) V^d / K_p along the heading for the (2,0) robot; it scales with 1/K_p",
         )
     )
     if robot == "diff_drive":
@@ -307,8 +307,8 @@ def solver_claims() -> list[Claim]:
             f"dt = 0.01 s: K_p = 100 {works(100.0, 0.01)}, 190 {works(190.0, 0.01)}, 210 {works(210.0, 0.01)}, "
             f"250 {works(250.0, 0.01)}; dt = 0.001 s: 250 {works(250.0, 0.001)}, 300 {works(300.0, 0.001)}",
             results[(250.0, 0.01)] and not results[(300.0, 0.01)],
-            "solver, not law: sampled with a zero-order hold the error obeys e_{k+1} = (1 − K_p dt) e_k, stable for "
-            "K_p dt < 2 (K_p < 200 at dt = 0.01 s); with a finer step both 250 and 300 work",
+            note="solver, not law: sampled with a zero-order hold the error obeys e_{k+1} = (1 − K_p dt) e_k, "
+            "stable for K_p dt < 2 (K_p < 200 at dt = 0.01 s); with a finer step both 250 and 300 work",
         )
     )
     speeds = {}
@@ -327,7 +327,7 @@ def solver_claims() -> list[Claim]:
             ", ".join(f"{w:g} {'works' if ok else 'fails'}" for w, ok in speeds.items())
             + " (rad/s; wheel limits lifted as in the report)",
             speeds[19.0] and not speeds[20.0],
-            "solver, not law: the heading follows P' like a trailer, θ̇ = V^d sin(ψ − θ)/d, "
+            note="solver, not law: the heading follows P' like a trailer, θ̇ = V^d sin(ψ − θ)/d, "
             "whose sampled form is stable "
             "only for V^d dt / d < 2, i.e. ω^d < 2d/(R dt) = 15 rad/s at dt = 0.01 s",
         )
@@ -344,7 +344,7 @@ def solver_claims() -> list[Claim]:
             "erratic below 0.005 m",
             ", ".join(f"d = {d:g} m {'works' if ok else 'fails'}" for d, ok in offsets.items()),
             not offsets[0.003] and not offsets[0.0045] and offsets[0.0055] and offsets[0.008],
-            "the same sampled heading loop: stable for d > V^d dt / 2 = 0.005 m at V^d = 1 m/s, dt = 0.01 s; the "
+            note="the same sampled heading loop: stable for d > V^d dt / 2 = 0.005 m at V^d = 1 m/s, dt = 0.01 s; the "
             "report's threshold is the sampling's",
         )
     )
@@ -380,9 +380,7 @@ def dynamic_claims(robot: str) -> list[Claim]:
             "0.16 m",
             f"peak |y error| {overshoot:.3f} m",
             0.5 * 0.16 <= overshoot <= 1.5 * 0.16,
-            ""
-            if 0.5 * 0.16 <= overshoot <= 1.5 * 0.16
-            else "the overshoot comes from the open-loop kick and the start (θ0 = π, a heading error of −π/2); "
+            "the overshoot comes from the open-loop kick and the start (θ0 = π, a heading error of −π/2); "
             "the report's "
             "kick values are not given, so this depends on the kick chosen here (V = V^d straight ahead for 0.1 s)",
         )
@@ -397,7 +395,7 @@ def dynamic_claims(robot: str) -> list[Claim]:
             f"RMS ‖e‖: kick {_rms(kick):.4f} m, hybrid {_rms(hybrid):.4f} m; peak |y error| kick {overshoot:.3f} m, "
             f"hybrid {peak_y(hybrid):.3f} m",
             _rms(hybrid) < _rms(kick),
-            "" if _rms(hybrid) < _rms(kick) else "the static start backs the robot up before it can switch",
+            "the static start backs the robot up before it can switch",
         )
     )
     amplitudes = []
@@ -416,7 +414,7 @@ def dynamic_claims(robot: str) -> list[Claim]:
             "robust, ≈ 0",
             f"oscillation +10 %: {amplitudes[0]:.1e} m, −10 %: {amplitudes[1]:.1e} m",
             max(amplitudes) < TOLERANCE,
-            ""
+            note=""
             if max(amplitudes) < 1e-3
             else "they settle to a small oscillation at ω^d, not to zero: the feed-forward "
             "ḧ^d goes through the wrong model",
@@ -470,9 +468,7 @@ def lyapunov_claims(robot: str) -> list[Claim]:
             "1.5 s",
             f"x settles in {_s(x_settle, 's')}, θ in {_s(heading_settle, 's')}",
             x_settle <= 1.5 and heading_settle <= 1.5,
-            ""
-            if x_settle <= 1.5 and heading_settle <= 1.5
-            else "the tricycle must roll to turn: with V = V^d cos e_θ ≈ 0 at the start (e_θ = −π/2) "
+            "the tricycle must roll to turn: with V = V^d cos e_θ ≈ 0 at the start (e_θ = −π/2) "
             "and β at its stop, "
             "it turns slowly; the report's Simulink model had no steering stop",
         ),
@@ -483,9 +479,7 @@ def lyapunov_claims(robot: str) -> list[Claim]:
             "0.03 m",
             f"peak |y error| {overshoot:.3f} m",
             0.5 * 0.03 <= overshoot <= 1.5 * 0.03,
-            ""
-            if 0.5 * 0.03 <= overshoot <= 1.5 * 0.03
-            else "the overshoot depends on the start transient; here the robot turns on the spot first (K_θ e_θ) "
+            "the overshoot depends on the start transient; here the robot turns on the spot first (K_θ e_θ) "
             "and barely leaves the circle",
         ),
     ]
@@ -507,11 +501,9 @@ def lyapunov_claims(robot: str) -> list[Claim]:
             "≤ 0.02 m",
             f"+10 %: {amplitudes[0]:.4f} m, −10 %: {amplitudes[1]:.4f} m{predicted}",
             max(amplitudes) <= 0.02,
-            ""
-            if max(amplitudes) <= 0.02
-            else "the errors are constant in the robot frame (so a sinusoid of amplitude "
+            "the errors are constant in the robot frame (so a sinusoid of amplitude "
             "‖e‖ in the world): for (2,0), V = V_c/(1+ε), ω = ω_c give "
-        "e_x = εV^d / (K_x + (1+ε)K_θ(ω^d)²/(K_y (V^d)²)), "
+            "e_x = εV^d / (K_x + (1+ε)K_θ(ω^d)²/(K_y (V^d)²)), "
             "e_y = −K_θ ω^d e_x / (K_y (V^d)²), ‖e‖ ≈ 0.034 m with the report's gains",
         )
     )
@@ -524,10 +516,7 @@ def lyapunov_claims(robot: str) -> list[Claim]:
             "±0.01 rad",
             f"+10 %: {headings[0]:+.4f} rad, −10 %: {headings[1]:+.4f} rad",
             signs_ok,
-            ""
-            if signs_ok
-            else "the steady heading error is set by how the wrong model scales V and ω; see the "
-            "measured signs and sizes",
+            "the steady heading error is set by how the wrong model scales V and ω; see the measured signs and sizes",
         )
     )
     return claims
@@ -563,5 +552,7 @@ def render(claims: list[Claim]) -> str:
         "|---|---|---|---|---|---|---|",
     ]
     for c in claims:
-        lines.append(f"| {c.robot} | {c.law} | {c.claim} | {c.report} | {c.measured} | {c.verdict()} | {c.why} |")
+        lines.append(
+            f"| {c.robot} | {c.law} | {c.claim} | {c.report} | {c.measured} | {c.verdict()} | {c.explanation()} |"
+        )
     return "\n".join(lines)
