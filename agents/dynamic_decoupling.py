@@ -25,8 +25,12 @@ The law is singular at V = 0. Choices (``start``):
     κ = ``switch_fraction`` = 0.5 and V_meas of the same sign as V^d (moving along the
     reference, not backing away from it: the static law backs up at the seed start); then
     dynamic decoupling with the integrator initialised at the last commanded V, so V has
-    no jump. A row stays dynamic until its episode ends (the switch is one-way; a reference
-    with V^d = 0 from the start is tracked by the static law throughout).
+    no jump. Back to static decoupling if, with the reference moving (|V^d| ≥ v_min), the
+    measured speed along it drops below κ |V^d| / 2 (hysteresis): the dynamic law cannot
+    bring V through zero, and would otherwise end up tracking h^d backwards (heading error
+    π, as the report notes "the platform might move in reverse"); the static law turns the
+    robot round and hands over again. A reference with V^d = 0 from the start is tracked
+    by the static law throughout; one that stops (V^d → 0) stays with the dynamic law.
 
 Away from the start, V may still pass near zero (the seed-stop reference: after the abrupt
 stop the robot brakes, overshoots the final point along its heading, and backs onto it, V
@@ -131,12 +135,12 @@ class DynamicDecoupling(Controller):
             self.dynamic |= ~kicking
         else:
             kicking = np.zeros_like(self.dynamic)
-            switching = (
-                ~self.dynamic
-                & (measured_speed * reference_speed > 0.0)
-                & (np.abs(measured_speed) >= self.switch_fraction * np.abs(reference_speed))
-            )
-            self.dynamic |= switching
+            along = measured_speed * np.sign(reference_speed)  # speed along the reference's direction
+            fraction = self.switch_fraction * np.abs(reference_speed)
+            switching = ~self.dynamic & (reference_speed != 0.0) & (along >= fraction)
+            moving = np.abs(reference_speed) >= self.min_speed
+            falling_back = self.dynamic & moving & (along < 0.5 * fraction)
+            self.dynamic = (self.dynamic | switching) & ~falling_back
         self.steps += 1
 
         # w = ḧ^d + K_d (ḣ^d − ḣ) + K_p (h^d − h), robot frame, ḣ = (V_meas, 0).

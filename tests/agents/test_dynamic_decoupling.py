@@ -159,3 +159,28 @@ def test_integrator_resets_on_episode_start_rows_only():
     controller.predict(observation)
     assert controller.steps.tolist() == [1, 1, 1]
     assert DT == env.unwrapped.task.dt
+
+
+@pytest.mark.parametrize("robot", ["diff_drive", "tricycle"])
+def test_hybrid_turns_round_where_the_kick_ends_up_tracking_backwards(robot):
+    """Start on h^d(0) facing against the reference (θ0 = θ^d(0) − π = −π/2).
+
+    The kick drives straight ahead, i.e. away from the reference's direction, and the
+    dynamic law then tracks O_m with V < 0: position error → 0, heading error → π (the
+    report's "the platform might move in reverse"). The hybrid falls back to static
+    decoupling while V is against V^d, turns round and tracks forwards.
+    """
+    results = {}
+    for law in ("dynamic", "hybrid"):
+        env = gym.make(ENV_IDS[robot])
+        controller = DynamicDecoupling.from_env(env, start="kick" if law == "dynamic" else "hybrid")
+        observation, info = env.reset(seed=0, options={"pose": (RADIUS, 0.0, -np.pi / 2)})
+        for _ in range(1000):
+            action, _ = controller.predict(observation)
+            observation, _, terminated, _, info = env.step(action)
+            assert not terminated
+        results[law] = (np.linalg.norm(info["position_error"]), abs(info["heading_error"]), observation[10])
+    assert results["hybrid"][0] < 1e-4 and results["hybrid"][1] < 1e-4
+    assert results["hybrid"][2] == pytest.approx(RADIUS * ANGULAR_SPEED, abs=1e-3)
+    assert results["dynamic"][0] < 1e-4 and results["dynamic"][1] == pytest.approx(np.pi, abs=1e-3)
+    assert results["dynamic"][2] == pytest.approx(-RADIUS * ANGULAR_SPEED, abs=1e-3)
