@@ -26,11 +26,12 @@ The law is singular at V = 0. Choices (``start``):
     reference, not backing away from it: the static law backs up at the seed start); then
     dynamic decoupling with the integrator initialised at the last commanded V, so V has
     no jump. Back to static decoupling if, with the reference moving (|V^d| ≥ v_min), the
-    measured speed along it drops below κ |V^d| / 2 (hysteresis): the dynamic law cannot
-    bring V through zero, and would otherwise end up tracking h^d backwards (heading error
-    π, as the report notes "the platform might move in reverse"); the static law turns the
-    robot round and hands over again. A reference with V^d = 0 from the start is tracked
-    by the static law throughout; one that stops (V^d → 0) stays with the dynamic law.
+    measured speed along it drops below κ |V^d| / 2 (hysteresis): the dynamic law is
+    singular as V passes through zero and, past it, ends up tracking h^d backwards (heading
+    error π, as the report notes "the platform might move in reverse"); the static law turns
+    the robot round and hands over again (that hand-back does jump in V). A reference with
+    V^d = 0 from the start is tracked by the static law throughout; one that stops
+    (V^d → 0) stays with the dynamic law.
 
 Away from the start, V may still pass near zero (the seed-stop reference: after the abrupt
 stop the robot brakes, overshoots the final point along its heading, and backs onto it, V
