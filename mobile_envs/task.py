@@ -19,6 +19,7 @@ truncated after ``episode_seconds``.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import Any
 
@@ -56,8 +57,8 @@ TASK_KEYWORDS = (
 
 def tracking_reward(position_error: Array, heading_error: Array, normalized_action: Array) -> Array:
     """r = 0.6 exp(−‖e‖/0.1) + 0.4 (1 + cos e_θ)/2 − 0.05 mean(u/u_max)², shape (N,)."""
-    distance = np.sqrt(np.sum(position_error * position_error, axis=-1))
-    effort = np.mean(normalized_action * normalized_action, axis=-1)
+    distance = np.hypot(position_error[:, 0], position_error[:, 1])
+    effort = np.add.reduce(normalized_action * normalized_action, axis=-1) / normalized_action.shape[-1]
     return (
         POSITION_REWARD_WEIGHT * np.exp(-distance / POSITION_REWARD_SCALE)
         + HEADING_REWARD_WEIGHT * 0.5 * (1.0 + np.cos(heading_error))
@@ -150,6 +151,7 @@ class TrackingTask:
         self.saturated = np.zeros(n, dtype=bool)
         self.last_action = np.zeros((n, self._action_high.size))
         self._reference: ReferenceState | None = None
+        self._errors: tuple[Array, Array] | None = None
         self._nominal: Any = None
 
     # -- what controllers may read ---------------------------------------------------------
@@ -196,7 +198,7 @@ class TrackingTask:
         elif "steering_angle" in options:
             raise ValueError("the reset option steering_angle is for the tricycle only")
         self.steps[rows] = 0
-        self._reference = None
+        self._reference = self._errors = None
         self.speed[rows] = 0.0
         self.yaw_rate[rows] = 0.0
         self.saturated[rows] = False
@@ -212,12 +214,10 @@ class TrackingTask:
         self.speed, self.yaw_rate = self.robot.velocities(self.state, applied, self.params)
         self.last_action = applied
         self.steps += 1
-        self._reference = None
-        reference = self.reference_state()
-        error = reference.position - self.state[:, :2]
-        heading_error = reference.heading - self.state[:, 2]
+        self._reference = self._errors = None
+        error, heading_error = self.tracking_errors()
         reward = tracking_reward(error, heading_error, applied / self._action_high)
-        terminated = np.sum(error * error, axis=-1) > self.max_position_error**2
+        terminated = np.hypot(error[:, 0], error[:, 1]) > self.max_position_error
         truncated = self.steps >= self.max_steps
         return reward, terminated, truncated
 
@@ -232,7 +232,7 @@ class TrackingTask:
                 raise ValueError(
                     f"action must have shape {shape[1:] if self.num_envs == 1 else shape}, got {array.shape}"
                 )
-        if not np.all(np.isfinite(array)):
+        if not math.isfinite(np.add.reduce(array, axis=None)) and not np.all(np.isfinite(array)):
             raise ValueError(
                 f"action must be finite ({', '.join(self.robot.action_names)} in "
                 f"[-{self._action_high[0]:g}, {self._action_high[0]:g}] and [-{self._action_high[1]:g}, "
@@ -247,13 +247,21 @@ class TrackingTask:
             self._reference = self.reference.evaluate(self.steps * self.dt)
         return self._reference
 
+    def tracking_errors(self) -> tuple[Array, Array]:
+        """World-frame h^d − O_m (N, 2) and wrapped e_θ = θ^d − θ (N,), once per step or reset."""
+        if self._errors is None:
+            reference = self.reference_state()
+            heading_error = wrap_angle(reference.heading - self.state[:, 2])
+            self._errors = (reference.position - self.state[:, :2], heading_error)
+        return self._errors
+
     def observe(self, rngs: Sequence[np.random.Generator]) -> Array:
         """The (N, k) float32 observation (see ``mobile_envs.observation``)."""
         reference = self.reference_state()
         heading = self.state[:, 2]
         cos, sin = np.cos(heading), np.sin(heading)
-        error_x, error_y = rotate_to_robot(reference.position - self.state[:, :2], cos, sin)
-        heading_error = wrap_angle(reference.heading - heading)
+        world_error, heading_error = self.tracking_errors()
+        error_x, error_y = rotate_to_robot(world_error, cos, sin)
         measured = {"speed": self.speed, "yaw_rate": self.yaw_rate}
         if self.robot.name == "tricycle":
             measured["steering_angle"] = self.state[:, 3]
@@ -281,11 +289,12 @@ class TrackingTask:
     def info(self) -> dict[str, Array]:
         """Per-episode diagnostics in the world frame (true values, never noisy)."""
         reference = self.reference_state()
+        error, heading_error = self.tracking_errors()
         info = {
             "pose": self.state[:, :3].copy(),
             "reference_pose": columns(*reference.position.T, wrap_angle(reference.heading)),
-            "position_error": reference.position - self.state[:, :2],
-            "heading_error": wrap_angle(reference.heading - self.state[:, 2]),
+            "position_error": error.copy(),
+            "heading_error": heading_error.copy(),
             "time": self.steps * self.dt,
             "saturated": self.saturated.copy(),
         }
