@@ -8,8 +8,15 @@ w = ḧ^d + K_d (ḣ^d − ḣ) + K_p (h^d − h) (so that ë + K_d ė + K_p e =
 (report (1.29), (1.31), (1.33)–(1.34) and (2.31) are wrong; these are MATH.md's).
 
 In the robot frame: R(θ)ᵀ (h^d − h) = e (the observation's position error), R(θ)ᵀ ḣ^d and
-R(θ)ᵀ ḧ^d are observed, and R(θ)ᵀ ḣ = (V_meas, 0) with V_meas the measured speed (the
-damping acts on the robot's true velocity; the integrator holds the commanded, nominal V).
+R(θ)ᵀ ḧ^d are observed, and R(θ)ᵀ ḣ = (V_meas, 0) with V_meas the measured speed. The V of
+F(θ) is the robot's speed, so both the damping and the divisions use V_meas, while the
+integrator holds the commanded, nominal V. With a model error the plant gives
+V_meas = V_c / (1 + ε) (r 1 + ε too large), but the lateral acceleration is still exactly
+w·e_⊥: (2,0) V_meas ω = w·e_⊥ (ω is exact when r and L scale alike); (1,1)
+V_meas² tan β / L = w·e_⊥. Only the longitudinal channel sees the error, V̇ = w·e_θ / (1 + ε),
+and the integrator absorbs it, so on a circle the errors go to zero (ḧ = diag(1/(1+ε), 1) w
+in the robot frame); dividing by the integrator's V instead would leave ḧ_⊥ = w_⊥ / (1+ε)
+((1+ε)² for the tricycle) and a steady error at ω^d in the world frame.
 The integrator is advanced by one explicit Euler step per control period,
 V ← V + dt V̇, and the new V is the one commanded over the period. It is held within
 ±V_max, the speed the actuators can give in the nominal model (r φ̇_max), against wind-up.
@@ -35,7 +42,7 @@ The law is singular at V = 0. Choices (``start``):
 
 Away from the start, V may still pass near zero (the seed-stop reference: after the abrupt
 stop the robot brakes, overshoots the final point along its heading, and backs onto it, V
-changing sign on the way). There the divisions by V are guarded below v_min = ``min_speed``
+changing sign on the way). There the divisions by V_meas are guarded below v_min = ``min_speed``
 (0.05 m/s): ω = (w·e_⊥) V / max(V², v_min²) and tan β = L (w·e_⊥) / max(V², v_min²), which are
 the exact law for |V| ≥ v_min and fade the lateral acceleration V ω = (w·e_⊥) V²/v_min² to zero
 as the robot stops. A stopped robot cannot move O_m sideways, so the guard gives up the
@@ -153,10 +160,11 @@ class DynamicDecoupling(Controller):
         speed = np.clip(self.speed + self.dt * wx, -limit, limit)
 
         if self.robot == "diff_drive":
-            dynamic_command = guarded_inverse(wy, speed, self.min_speed)
+            dynamic_command = guarded_inverse(wy, measured_speed, self.min_speed)
             kick_command = np.zeros_like(speed)
         else:
-            beta_des = np.arctan(params.wheelbase * wy / np.maximum(speed * speed, self.min_speed**2))
+            squared = np.maximum(measured_speed * measured_speed, self.min_speed**2)
+            beta_des = np.arctan(params.wheelbase * wy / squared)
             measured = self.measured_steering(fields, params)
             dynamic_command = steering_rate(beta_des, measured, self.steering_gain, params)
             kick_command = steering_rate(np.zeros_like(speed), measured, self.steering_gain, params)

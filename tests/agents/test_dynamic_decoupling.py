@@ -5,7 +5,7 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
-from controller_runs import ANGULAR_SPEED, DT, ENV_IDS, RADIUS, dominant_frequency, run_episode
+from controller_runs import ANGULAR_SPEED, DT, ENV_IDS, RADIUS, run_episode
 
 import mobile_envs  # noqa: F401
 from agents import DynamicDecoupling
@@ -26,21 +26,23 @@ def test_exact_parameters_drive_position_and_heading_errors_to_zero(robot, law):
     assert np.max(np.abs(log.speed[late] - RADIUS * ANGULAR_SPEED)) < 1e-6
 
 
-def steady_error(robot: str, model_error: float) -> float:
+def steady_error(robot: str, model_error: float, lateral_gain: float = 1.0) -> float:
     """|e| of the steady robot-frame error with the model error, from the linear loop.
 
-    The plant gives V = V_c / (1 + ε) (the IKM's r is 1 + ε too large); the (2,0) robot's
-    ω = ω_c (r and L scale alike), the (1,1) robot's lateral acceleration V² tan β / L with
-    tan β = L w_⊥ / V_c². So in the robot frame ḧ = D w, D = diag(a, a) (2,0) or diag(a, a²)
-    (1,1), a = 1/(1 + ε). A robot-frame error e, constant while the frame turns at ω^d, has
-    world-frame ė = ω^d J e and ë = −ω^d² e, and ḧ = ḧ^d − ë with ḧ^d = (0, R ω^d²) (robot
-    frame, to first order in the heading error). With w = ḧ^d + K_d ė + K_p e:
-        (D (K_p I + K_d ω^d J) − ω^d² I) e = (I − D) (0, R ω^d²).
-    For (2,0) this is |e| = |ε| R ω^d² / |K_p − (1 + ε) ω^d² + i K_d ω^d|.
+    The plant gives V = V_c / (1 + ε) (the IKM's r is 1 + ε too large). The law divides by
+    the measured V, so the lateral acceleration is exactly w_⊥ ((2,0): V ω_c with ω = ω_c as
+    r and L scale alike; (1,1): V² tan β / L with tan β = L w_⊥ / V²), and the longitudinal one
+    is V̇ = a w_∥, a = 1/(1 + ε): in the robot frame ḧ = D w, D = diag(a, ``lateral_gain``).
+    A robot-frame error e, constant while the frame turns at ω^d, has world-frame ė = ω^d J e
+    and ë = −ω^d² e, and ḧ = ḧ^d − ë with ḧ^d = (0, R ω^d²) (robot frame, to first order in
+    the heading error). With w = ḧ^d + K_d ė + K_p e:
+        (D (K_p I + K_d ω^d J) − ω^d² I) e = (I − D) (0, R ω^d²),
+    which is zero for D = diag(a, 1): no steady error. (Dividing by the integrator's V
+    instead would give D = diag(a, a), and for (2,0) |e| = |ε| R ω^d² / |K_p − (1 + ε) ω^d² + i K_d ω^d|.)
     """
     kp, kd = GAINS[robot]
     a = 1.0 / (1.0 + model_error)
-    d = np.diag([a, a] if robot == "diff_drive" else [a, a * a])
+    d = np.diag([a, lateral_gain])
     rotation = np.array([[0.0, -1.0], [1.0, 0.0]])
     w = ANGULAR_SPEED
     matrix = d @ (kp * np.eye(2) + kd * w * rotation) - w * w * np.eye(2)
@@ -48,27 +50,25 @@ def steady_error(robot: str, model_error: float) -> float:
     return float(np.linalg.norm(error))
 
 
-def test_steady_error_formula_reduces_to_the_closed_form_for_the_diff_drive():
+def test_steady_error_formula_gives_zero_for_an_exact_lateral_channel_and_the_closed_form_otherwise():
     kp, kd = GAINS["diff_drive"]
     w, eps = ANGULAR_SPEED, 0.1
+    assert steady_error("diff_drive", eps) == 0.0
     closed = eps * RADIUS * w * w / abs(kp - (1 + eps) * w * w + 1j * kd * w)
-    assert steady_error("diff_drive", eps) == pytest.approx(closed, rel=1e-12)
+    assert steady_error("diff_drive", eps, lateral_gain=1 / (1 + eps)) == pytest.approx(closed, rel=1e-12)
 
 
 @pytest.mark.parametrize("robot", ["diff_drive", "tricycle"])
 @pytest.mark.parametrize("model_error", [0.1, -0.1])
-def test_model_error_gives_a_world_frame_sinusoid_at_the_reference_rate(robot, model_error):
-    """Errors constant in the robot frame: ‖e‖ constant (the predicted |e|) and e_x, e_y
-    sinusoids at ω^d in the world frame; the heading error stays small."""
+def test_model_error_leaves_no_steady_error(robot, model_error):
+    """D = diag(1/(1+ε), 1): the integrator absorbs the longitudinal gain error and the lateral
+    channel is exact, so position and heading errors vanish (the transient stays bounded)."""
     log = run_episode(robot, "hybrid", model_error=model_error)
     late = log.t >= 10.0
-    magnitude = np.linalg.norm(log.e[late], axis=-1)
-    expected = steady_error(robot, model_error)
-    assert np.max(np.abs(magnitude - expected)) < 0.03 * expected
-    assert np.ptp(log.e[late, 0]) > expected  # the world-frame error does oscillate
-    frequency, bin_width = dominant_frequency(log.t, log.e[:, 0])
-    assert abs(frequency - ANGULAR_SPEED / (2.0 * np.pi)) <= bin_width
-    assert np.max(np.abs(log.eth[late])) < 1e-3
+    assert steady_error(robot, model_error) == 0.0
+    assert np.max(np.linalg.norm(log.e, axis=-1)) < 0.6
+    assert np.max(np.linalg.norm(log.e[late], axis=-1)) < 1e-6
+    assert np.max(np.abs(log.eth[late])) < 1e-6
 
 
 def _trace(robot: str, start: str, steps: int):
