@@ -28,7 +28,24 @@ def _check_render_mode(render_mode: str | None, modes: list[str]) -> str | None:
     return render_mode
 
 
-class TrackingEnv(gym.Env):
+class _TaskView:
+    """What a policy may read from either shell: the nominal parameters and the observation's names."""
+
+    task: TrackingTask
+
+    @property
+    def nominal_params(self) -> Any:
+        """The controller's parameters: true wheel radius and track × (1 + model_error); with
+        ``randomize_model_error`` in a vector env, fields are arrays of shape (N,)."""
+        return self.task.nominal_params
+
+    @property
+    def observation_names(self) -> tuple[str, ...]:
+        """Names of the observation entries, in order (see ``mobile_envs.observation``)."""
+        return self.task.layout.names
+
+
+class TrackingEnv(_TaskView, gym.Env):
     """Shared single-env shell; ``DiffDriveEnv`` and ``TricycleEnv`` choose the robot."""
 
     robot: str = ""
@@ -41,16 +58,6 @@ class TrackingEnv(gym.Env):
         self.observation_space = self.task.observation_space
         self.metadata = {**self.metadata, "render_fps": min(RENDER_FPS, round(1.0 / self.task.dt))}
         self._renderer: Any = None
-
-    @property
-    def nominal_params(self) -> Any:
-        """The parameters a controller may use (true ones × (1 + model_error))."""
-        return self.task.nominal_params
-
-    @property
-    def observation_names(self) -> tuple[str, ...]:
-        """Names of the observation entries, in order (see ``mobile_envs.observation``)."""
-        return self.task.layout.names
 
     def _info(self) -> dict[str, Any]:
         return {key: value[0] for key, value in self.task.info().items()}
@@ -96,7 +103,7 @@ class TrackingEnv(gym.Env):
             self._renderer = None
 
 
-class TrackingVectorEnv(VectorEnv):
+class TrackingVectorEnv(_TaskView, VectorEnv):
     """Shared native vector-env shell: N episodes in one ``TrackingTask``, no copies of the physics.
 
     Sub-env i is seeded with ``seed + i`` (as ``SyncVectorEnv`` does), so it makes the same
@@ -137,16 +144,6 @@ class TrackingVectorEnv(VectorEnv):
         self._rngs = [seeding.np_random(None)[0] for _ in range(self.num_envs)]
         self._needs_reset = np.zeros(self.num_envs, dtype=bool)
         self._renderer: Any = None
-
-    @property
-    def nominal_params(self) -> Any:
-        """Nominal parameters; fields are arrays of shape (N,) when the model error is drawn per sub-env."""
-        return self.task.nominal_params
-
-    @property
-    def observation_names(self) -> tuple[str, ...]:
-        """Names of the observation entries, in order (see ``mobile_envs.observation``)."""
-        return self.task.layout.names
 
     def _info(self) -> dict[str, Any]:
         info: dict[str, Any] = {}
