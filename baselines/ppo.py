@@ -510,8 +510,17 @@ def read_evaluations(run_dir: str | Path) -> list[dict[str, float]]:
         return [{key: float(value) for key, value in row.items()} for row in csv.DictReader(handle)]
 
 
-def plot_training_curve(run_dir: str | Path, output: str | Path, title: str = "") -> Path:
-    """PNG of the seed-circle evaluations vs timesteps: episode reward, RMS position and heading error."""
+def plot_training_curve(
+    run_dir: str | Path,
+    output: str | Path,
+    title: str = "",
+    references: dict[str, dict[str, float]] | None = None,
+) -> Path:
+    """PNG of the seed-circle evaluations vs timesteps: episode reward, RMS position and heading error.
+
+    ``references`` maps a label (e.g. ``"lyapunov"``) to values of the same keys
+    (``episode_reward``, ``rms_position_error``, ``rms_heading_error``), drawn as dashed lines.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -528,12 +537,18 @@ def plot_training_curve(run_dir: str | Path, output: str | Path, title: str = ""
         ("episode reward", "RMS position error [m]", "RMS heading error [rad]"),
         strict=True,
     ):
-        axis.plot(steps, [row[key] for row in rows], marker=".")
+        axis.plot(steps, [row[key] for row in rows], marker=".", label="PPO")
+        for label, values in (references or {}).items():
+            if key in values:
+                axis.axhline(values[key], linestyle="--", linewidth=1, color=f"C{1 + list(references).index(label)}",
+                             label=label)
         axis.set_xlabel("timesteps")
         axis.set_ylabel(label)
         if key != "episode_reward":
             axis.set_yscale("log")
         axis.grid(alpha=0.3)
+    if references:
+        axes[-1].legend(fontsize=8)
     figure.suptitle(title or f"PPO seed-circle evaluation ({Path(run_dir).name})")
     figure.tight_layout()
     output = Path(output)

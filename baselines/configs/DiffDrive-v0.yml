@@ -1,15 +1,16 @@
 # PPO hyperparameters for mobile_envs/DiffDrive-v0 (RL Zoo style; read by baselines.ppo.load_config).
 # The policy acts in [-1, 1]^2, mapped to wheel speeds action_scale * a [rad/s]. The env allows +-500;
 # the seed circle needs ~20 rad/s, and the seed start's pi/2 heading error asks for a fast turn in place:
-# +-150 rad/s gives |V| <= 7.5 m/s and |omega| <= 37.5 rad/s (the Lyapunov law peaks near 70 rad/s),
-# with exploration noise std exp(-1.5) x 150 = 33 rad/s at the start. env_kwargs is the training
-# distribution; evaluation (best model) uses the seed circle with nominal parameters.
+# +-300 rad/s gives |omega| <= 75 rad/s (the Lyapunov law peaks near 70 rad/s; with +-150 the turn alone
+# costs an RMS heading error of >= 0.041 rad over 20 s). Exploration noise std exp(-2.2) x 300 = 33 rad/s
+# at the start. env_kwargs is the training distribution; evaluation (best model) uses the seed circle
+# with nominal parameters.
 mobile_envs/DiffDrive-v0:
   policy: MlpPolicy
   n_envs: 16
   n_timesteps: !!float 2e6
   normalize: {norm_obs: true, norm_reward: false}
-  action_scale: [150.0, 150.0]        # right, left wheel speed half-ranges [rad/s]
+  action_scale: [300.0, 300.0]        # right, left wheel speed half-ranges [rad/s]
   env_kwargs:
     trajectory: random                # random circles (radius, speed, direction) and smooth curves
     episode_seconds: 10.0
@@ -25,11 +26,11 @@ mobile_envs/DiffDrive-v0:
   n_epochs: 10
   gamma: 0.99
   gae_lambda: 0.95
-  learning_rate: !!float 3e-4
+  learning_rate: lin_3e-4          # linear decay to 0 (RL Zoo syntax)
   clip_range: 0.2
   ent_coef: 0.0
   max_grad_norm: 0.5
   policy_kwargs:
     net_arch: [64, 64]
     activation_fn: tanh
-    log_std_init: -1.5
+    log_std_init: -2.2

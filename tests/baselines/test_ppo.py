@@ -14,9 +14,10 @@ from baselines.sb3_vec_env import SB3VecEnv
 
 DIFF_DRIVE = "mobile_envs/DiffDrive-v0"
 TRICYCLE = "mobile_envs/Tricycle-v0"
-# Shipped agents on the seed circle (nominal, 5 s): measured RMS position error, see
-# /work/notes/ppo_training.md; the bound leaves a margin of about 2x.
-SHIPPED_BOUNDS = {"diff_drive": 0.15, "tricycle": 0.15}
+# Shipped agents on the seed circle (nominal, 5 s, deterministic): measured RMS position error
+# 0.0054 m (diff drive) and 0.085 m (tricycle), RMS heading error 0.095 and 0.336 rad (the
+# start's pi/2 heading error dominates a short episode). Bounds: about 2x the measured values.
+SHIPPED_BOUNDS = {"diff_drive": (0.012, 0.2), "tricycle": (0.17, 0.65)}  # (position [m], heading [rad])
 
 TINY = """
 {env_id}:
@@ -167,7 +168,9 @@ def test_shipped_agent_tracks_the_seed_circle(robot):
     agent = ppo.load_agent(None, env)
     result = ppo.evaluate_episode(agent, env)
     assert not result["terminated"] and result["steps"] == 500
-    assert result["rms_position_error"] < SHIPPED_BOUNDS[robot]
+    position_bound, heading_bound = SHIPPED_BOUNDS[robot]
+    assert result["rms_position_error"] < position_bound
+    assert result["rms_heading_error"] < heading_bound
 
 
 def test_shipped_zip_loads_with_plain_ppo_load():
@@ -219,3 +222,5 @@ def test_committed_configs_load():
         config = ppo.load_config(ppo.default_config_path(env_id), env_id)
         assert config.env_kwargs["trajectory"] == "random"
         assert config.env_kwargs["randomize_model_error"] == 0.1
+    schedule = ppo._learning_rate("lin_3e-4")  # RL Zoo syntax: linear decay with progress_remaining
+    assert schedule(1.0) == pytest.approx(3e-4) and schedule(0.25) == pytest.approx(7.5e-5)
