@@ -100,6 +100,10 @@ class Controller:
                 f"high={high.tolist()}"
             )
         self._rows = 0
+        # Per observation entry, the bound |entry| <= limit: 1 for sin/cos e_θ, OBSERVATION_LIMIT else.
+        self._observation_bound = np.full(len(self.layout), OBSERVATION_LIMIT)
+        for name in ("heading_error_sin", "heading_error_cos"):
+            self._observation_bound[self.layout.index(name)] = 1.0
 
     # -- construction from an env ------------------------------------------------------------
     @classmethod
@@ -222,11 +226,8 @@ class Controller:
             )
         if not np.all(np.isfinite(obs)):
             raise ValueError(f"observation must be finite, got {obs.tolist()}")
-        fields = self.layout.unpack(np.atleast_2d(obs))
-        bounded = {name: np.clip(value, -OBSERVATION_LIMIT, OBSERVATION_LIMIT) for name, value in fields.items()}
-        for name in ("heading_error_sin", "heading_error_cos"):
-            bounded[name] = np.clip(bounded[name], -1.0, 1.0)
-        return bounded
+        bounded = np.clip(np.atleast_2d(obs).astype(np.float64), -self._observation_bound, self._observation_bound)
+        return self.layout.unpack(bounded)
 
     def _begin(self, rows: int, episode_start: Array | None) -> None:
         """Size the internal state for ``rows`` rows and reset the rows whose episode starts."""
