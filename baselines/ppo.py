@@ -518,6 +518,7 @@ def plot_training_curve(
 ) -> Path:
     """PNG of the seed-circle evaluations vs timesteps: episode reward, RMS position and heading error.
 
+    The star marks the evaluation with the highest reward (the kept ``best_model.zip``).
     ``references`` maps a label (e.g. ``"lyapunov"``) to values of the same keys
     (``episode_reward``, ``rms_position_error``, ``rms_heading_error``), drawn as dashed lines.
     """
@@ -530,6 +531,7 @@ def plot_training_curve(
     if not rows:
         raise ValueError(f"no evaluations.csv rows in {run_dir} to plot")
     steps = [row["timesteps"] for row in rows]
+    best = max(rows, key=lambda row: row["episode_reward"])
     figure, axes = plt.subplots(1, 3, figsize=(12, 3.4))
     for axis, key, label in zip(
         axes,
@@ -538,17 +540,16 @@ def plot_training_curve(
         strict=True,
     ):
         axis.plot(steps, [row[key] for row in rows], marker=".", label="PPO")
-        for label, values in (references or {}).items():
+        axis.plot(best["timesteps"], best[key], marker="*", markersize=12, linestyle="", label="best (kept)")
+        for index, (name, values) in enumerate((references or {}).items()):
             if key in values:
-                axis.axhline(values[key], linestyle="--", linewidth=1, color=f"C{1 + list(references).index(label)}",
-                             label=label)
+                axis.axhline(values[key], linestyle="--", linewidth=1, color=f"C{2 + index}", label=name)
         axis.set_xlabel("timesteps")
         axis.set_ylabel(label)
         if key != "episode_reward":
             axis.set_yscale("log")
         axis.grid(alpha=0.3)
-    if references:
-        axes[-1].legend(fontsize=8)
+    axes[-1].legend(fontsize=8)
     figure.suptitle(title or f"PPO seed-circle evaluation ({Path(run_dir).name})")
     figure.tight_layout()
     output = Path(output)

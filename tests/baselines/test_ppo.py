@@ -148,6 +148,25 @@ def test_interrupted_run_resumes_with_its_step_count(tmp_path):
     assert ppo.latest_checkpoint(run).name == "ppo_160_steps.zip"
 
 
+def test_a_write_killed_midway_leaves_the_last_checkpoint_intact(tmp_path):
+    run = tmp_path / "run"
+    model, _ = ppo.train(DIFF_DRIVE, run, timesteps=64, config_path=tiny_config(tmp_path))
+    good = ppo.latest_checkpoint(run)
+    content = good.read_bytes()
+
+    def dies_midway(handle):
+        handle.write(b"PK\x03\x04 half a zip")
+        raise KeyboardInterrupt  # the process is stopped in the middle of writing
+
+    model.num_timesteps = 96
+    model.save = dies_midway
+    with pytest.raises(KeyboardInterrupt):
+        ppo.save_checkpoint(model, run)
+    assert ppo.latest_checkpoint(run) == good and good.read_bytes() == content
+    assert (run / "checkpoints" / "ppo_96_steps.zip.tmp").exists()  # the partial file never took a checkpoint name
+    assert ppo.load_agent(good, ppo.make_env(DIFF_DRIVE)).robot == "diff_drive"
+
+
 def test_resume_restores_vecnormalize_statistics(tmp_path):
     import pickle
 
