@@ -3,8 +3,8 @@
 Training configuration: one YAML file per env id in the RL Zoo style
 (``baselines/configs/<Name>-v0.yml``), a mapping ``{env_id: {key: value}}``. Keys:
 ``RUN_KEYS`` (policy, n_envs, n_timesteps, normalize, env_kwargs, action_scale, eval_freq,
-eval_seconds, checkpoint_freq, position_penalty, heading_penalty: the training reward's shaping,
-``baselines.sb3_vec_env``) and the PPO keywords in ``PPO_KEYS``. Differences from the Zoo:
+eval_seconds, checkpoint_freq; position_penalty, heading_penalty, termination_penalty: the
+training reward's shaping, ``baselines.sb3_vec_env``) and the PPO keywords in ``PPO_KEYS``. Differences from the Zoo:
 no ``eval()`` of strings, so ``policy_kwargs`` is a YAML mapping (``activation_fn`` is a
 name: tanh, relu, elu) and ``normalize`` is a bool or a mapping of ``VecNormalize`` keywords;
 ``learning_rate`` may be ``lin_<float>`` (linear decay to 0, as in the Zoo). Unknown keys are
@@ -89,6 +89,7 @@ RUN_KEYS = (
     "checkpoint_freq",
     "position_penalty",
     "heading_penalty",
+    "termination_penalty",
 )
 POLICY_KWARGS_KEYS = ("net_arch", "activation_fn", "log_std_init", "ortho_init")
 NORMALIZE_KEYS = ("norm_obs", "norm_reward", "clip_obs", "clip_reward", "gamma")
@@ -115,6 +116,7 @@ class TrainConfig:
     checkpoint_freq: int = 100_000
     position_penalty: float = 0.0
     heading_penalty: float = 0.0
+    termination_penalty: float = 0.0
     ppo_kwargs: dict[str, Any] = dataclasses.field(default_factory=dict)
 
     def to_yaml_dict(self) -> dict[str, Any]:
@@ -185,6 +187,7 @@ def load_config(path: str | Path, env_id: str) -> TrainConfig:
         eval_seconds=float(section.get("eval_seconds", 20.0)),
         position_penalty=float(section.get("position_penalty", 0.0)),
         heading_penalty=float(section.get("heading_penalty", 0.0)),
+        termination_penalty=float(section.get("termination_penalty", 0.0)),
         ppo_kwargs=ppo_kwargs,
         **values,
     )
@@ -578,6 +581,7 @@ def make_training_env(config: TrainConfig, seed: int, n_envs: int | None = None)
         config.action_scale,
         position_penalty=config.position_penalty,
         heading_penalty=config.heading_penalty,
+        termination_penalty=config.termination_penalty,
         **config.env_kwargs,
     )
     venv.seed(seed)

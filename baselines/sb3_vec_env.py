@@ -29,10 +29,11 @@ Training reward shaping (optional, k_p = ``position_penalty`` ≥ 0 [1/m], k_θ 
 no gradient back, and its heading term 0.4 (1 + cos e_θ)/2 rewards a fast initial turn
 little. ``SB3VecEnv`` can train on
 
-    r_train = r − k_p ‖h^d − O_m‖ − k_θ |e_θ|
+    r_train = r − k_p ‖h^d − O_m‖ − k_θ |e_θ|  − P [episode terminated (track lost)]
 
 (dense, from ``info["position_error"]`` and ``info["heading_error"]``); evaluation always
-reports the env's own reward.
+reports the env's own reward. With large penalties r_train turns negative and ending the
+episode early pays; ``termination_penalty`` P ≥ 0 removes that incentive.
 """
 
 from __future__ import annotations
@@ -93,6 +94,7 @@ class SB3VecEnv(VecEnv):
             [−1, 1]^m (see the module docstring). None keeps the physical action space.
         position_penalty: k_p [1/m] of the training reward (module docstring; 0: none).
         heading_penalty: k_θ [1/rad] of the training reward (module docstring; 0: none).
+        termination_penalty: P, subtracted once when an episode terminates (module docstring).
         **env_kwargs: keywords of the env (``trajectory``, ``episode_seconds``, ...).
     """
 
@@ -103,6 +105,7 @@ class SB3VecEnv(VecEnv):
         action_scale: Sequence[float] | None = None,
         position_penalty: float = 0.0,
         heading_penalty: float = 0.0,
+        termination_penalty: float = 0.0,
         **env_kwargs: Any,
     ) -> None:
         import mobile_envs  # noqa: F401  (registers the ids)
@@ -111,12 +114,17 @@ class SB3VecEnv(VecEnv):
             env_id, num_envs=num_envs, vectorization_mode="vector_entry_point", autoreset_mode="SameStep", **env_kwargs
         )
         self.env_id = env_id
-        penalties = (("position_penalty", position_penalty, "1/m"), ("heading_penalty", heading_penalty, "1/rad"))
+        penalties = (
+            ("position_penalty", position_penalty, "1/m"),
+            ("heading_penalty", heading_penalty, "1/rad"),
+            ("termination_penalty", termination_penalty, "reward"),
+        )
         for name, value, unit in penalties:
             if not np.isfinite(value) or value < 0:
                 raise ValueError(f"{name} must be a finite number >= 0 [{unit}], got {value!r}")
         self.position_penalty = float(position_penalty)
         self.heading_penalty = float(heading_penalty)
+        self.termination_penalty = float(termination_penalty)
         single_action_space = self.env.single_action_space
         if action_scale is None:
             self.action_scale = None
@@ -154,6 +162,8 @@ class SB3VecEnv(VecEnv):
             reward = reward - self.position_penalty * np.linalg.norm(final["position_error"], axis=-1)
         if self.heading_penalty > 0.0:
             reward = reward - self.heading_penalty * np.abs(final["heading_error"])
+        if self.termination_penalty > 0.0:
+            reward = reward - self.termination_penalty * terminated
         infos = self._split(final)
         for i in np.flatnonzero(done):
             infos[i]["terminal_observation"] = info["final_obs"][i]

@@ -95,6 +95,30 @@ def test_vec_env_training_reward_shaping():
         SB3VecEnv(DIFF_DRIVE, 1, [60.0, 60.0], heading_penalty=-1.0)
 
 
+def standing_still(episode_seconds: float, termination_penalty: float) -> tuple[list[float], bool]:
+    """Rewards of zero actions on the seed circle until the episode ends, and whether it was truncated."""
+    kwargs = dict(trajectory="seed-circle", max_position_error=0.5, episode_seconds=episode_seconds)
+    env = SB3VecEnv(DIFF_DRIVE, 1, [60.0, 60.0], termination_penalty=termination_penalty, **kwargs)
+    env.reset()
+    rewards, done = [], np.array([False])
+    while not done[0]:
+        _, reward, done, infos = env.step(np.zeros((1, 2)))
+        rewards.append(float(reward[0]))
+    return rewards, infos[0]["TimeLimit.truncated"]
+
+
+def test_vec_env_termination_penalty_only_on_termination():
+    # standing still while the reference moves at 1 m/s: 0.3 s end truncated (‖e‖ ≈ 0.3 m < 0.5 m),
+    # a 5 s episode ends terminated when ‖e‖ passes max_position_error = 0.5 m (after ~0.5 s)
+    plain, truncated = standing_still(0.3, 0.0)
+    penalised, _ = standing_still(0.3, 10.0)
+    assert truncated and len(plain) == 30 and penalised == plain
+    plain, truncated = standing_still(5.0, 0.0)
+    penalised, _ = standing_still(5.0, 10.0)
+    assert not truncated and 40 < len(plain) < 70
+    np.testing.assert_allclose(np.subtract(plain, penalised), [0.0] * (len(plain) - 1) + [10.0], atol=1e-6)
+
+
 def test_tiny_training_saves_and_loads(tmp_path):
     model, interrupted = ppo.train(DIFF_DRIVE, tmp_path / "run", seed=0, config_path=tiny_config(tmp_path))
     assert not interrupted and model.num_timesteps == 256
