@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import csv
 import math
+import os
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -62,6 +63,12 @@ def configure(parser: argparse.ArgumentParser) -> None:
         help=f"controllers to run (default: all of {', '.join(CONTROLLERS)})",
     )
     parser.add_argument("--robots", nargs="+", default=list(ROBOT_ENV_IDS), choices=list(ROBOT_ENV_IDS))
+    parser.add_argument(
+        "--jobs",
+        type=int,
+        default=min(2, os.cpu_count() or 1),
+        help="worker processes, one robot each (default: %(default)s)",
+    )
     parser.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
@@ -78,6 +85,7 @@ def run(args: argparse.Namespace) -> int:
         robots=args.robots,
         progress=not args.no_progress,
         episode_seconds=QUICK_SECONDS if args.quick else None,
+        jobs=args.jobs,
     )
     paths = write_outputs(result, Path(args.out), figures=not args.no_figures)
     print(render_leaderboard(result["rows"]))
@@ -85,12 +93,12 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _progress(total: int, enabled: bool) -> Any:
+def _progress(total: int, enabled: bool, label: str, position: int) -> Any:
     if enabled:
         try:
             from tqdm import tqdm
 
-            return tqdm(total=total, unit="case", desc="benchmark")
+            return tqdm(total=total, unit="scenario", desc=label, position=position)
         except ImportError:
             pass
 
@@ -147,8 +155,33 @@ def run_benchmark(
     robots: Sequence[str] = tuple(ROBOT_ENV_IDS),
     progress: bool = False,
     episode_seconds: float | None = None,
+    jobs: int = 1,
 ) -> dict[str, Any]:
-    """Run every (robot, scenario, controller); returns rows of mean metrics and the figure episodes."""
+    """Run every (robot, scenario, controller); returns rows of mean metrics and the figure episodes.
+
+    With ``jobs`` > 1 the robots run in that many worker processes (each robot's suite is
+    independent and seeded, so the result is the same as with one process).
+    """
+    tasks = [
+        (robot, episodes, tuple(suite), tuple(controllers), episode_seconds, progress, i)
+        for i, robot in enumerate(robots)
+    ]
+    if jobs > 1 and len(robots) > 1:
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(max_workers=min(jobs, len(robots))) as pool:
+            parts = list(pool.map(_run_robot, tasks))
+    else:
+        parts = [_run_robot(task) for task in tasks]
+    rows = [row for part_rows, _ in parts for row in part_rows]
+    figure_episodes = {key: value for _, part_figures in parts for key, value in part_figures.items()}
+    suite_name = SUITE_VERSION if episode_seconds is None else f"{SUITE_VERSION} ({episode_seconds:g} s episodes)"
+    return {"suite": suite_name, "seed": SEED, "episodes": episodes, "rows": rows, "figures": figure_episodes}
+
+
+def _run_robot(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tuple[str, str, str], Any]]:
+    """One robot's suite: rows of mean metrics and the episodes the figures need."""
+    robot, episodes, suite, controllers, episode_seconds, progress, position = task
     import gymnasium as gym
     import numpy as np
 
@@ -157,35 +190,44 @@ def run_benchmark(
     from mobile_envs.metrics import episode_metrics
     from mobile_envs.rollout import rollout
 
+    ppo: list[Any] = []
+
+    def policy(name: str, env: Any) -> Any:
+        """Analytic laws are built per env (they read its nominal parameters); a PPO agent reads
+        only the spaces, so one load serves every scenario of the robot."""
+        if name != "ppo":
+            return make_policy(name, env)
+        if not ppo:
+            ppo.append(make_policy(name, env))
+        return ppo[0]
+
     rows: list[dict[str, Any]] = []
     figure_episodes: dict[tuple[str, str, str], Any] = {}
-    bar = _progress(len(robots) * len(suite), progress)
-    for robot in robots:
-        for item in suite:
-            bar.set_postfix_str(f"{robot} {item.name}")
-            count = item.episodes(episodes)
-            env = gym.make_vec(
-                ROBOT_ENV_IDS[robot],
-                num_envs=count * len(controllers),
-                vectorization_mode="vector_entry_point",
-                **item.kwargs_for(robot, episode_seconds),
-            )
-            mix = ControllerMix([make_policy(controller, env) for controller in controllers], count)
-            seeds = [SEED + j for _ in controllers for j in range(count)]
-            recorded = rollout(env, mix, seed=seeds)
-            for i, controller in enumerate(controllers):
-                mine = recorded[i * count : (i + 1) * count]
-                per_episode = [episode_metrics(episode) for episode in mine]
-                mean = {key: float(np.mean([m[key] for m in per_episode])) for key in per_episode[0]}
-                row = {"robot": robot, "scenario": item.name, "controller": controller, "episodes": count}
-                rows.append({**row, **mean, "per_episode": per_episode})
-                if item.name in FIGURE_CASES.values():
-                    figure_episodes[(robot, controller, item.name)] = mine[0]
-            env.close()
-            bar.update(1)
+    bar = _progress(len(suite), progress, robot, position)
+    for item in suite:
+        bar.set_postfix_str(item.name)
+        count = item.episodes(episodes)
+        env = gym.make_vec(
+            ROBOT_ENV_IDS[robot],
+            num_envs=count * len(controllers),
+            vectorization_mode="vector_entry_point",
+            **item.kwargs_for(robot, episode_seconds),
+        )
+        mix = ControllerMix([policy(controller, env) for controller in controllers], count)
+        seeds = [SEED + j for _ in controllers for j in range(count)]
+        recorded = rollout(env, mix, seed=seeds)
+        for i, controller in enumerate(controllers):
+            mine = recorded[i * count : (i + 1) * count]
+            per_episode = [episode_metrics(episode) for episode in mine]
+            mean = {key: float(np.mean([m[key] for m in per_episode])) for key in per_episode[0]}
+            row = {"robot": robot, "scenario": item.name, "controller": controller, "episodes": count}
+            rows.append({**row, **mean, "per_episode": per_episode})
+            if item.name in FIGURE_CASES.values():
+                figure_episodes[(robot, controller, item.name)] = mine[0]
+        env.close()
+        bar.update(1)
     bar.close()
-    suite_name = SUITE_VERSION if episode_seconds is None else f"{SUITE_VERSION} ({episode_seconds:g} s episodes)"
-    return {"suite": suite_name, "seed": SEED, "episodes": episodes, "rows": rows, "figures": figure_episodes}
+    return rows, figure_episodes
 
 
 def _cell(value: float, digits: int) -> str:
