@@ -638,25 +638,26 @@ def train(
             raise ValueError(f"--resume {run_dir} is a run of {run['env_id']!r}, not {env_id!r}")
         if config_path is not None:
             raise ValueError(f"--resume {run_dir} uses the run's own config.yml; do not pass --config")
-        env_id, seed = run["env_id"], run["seed"]
-        timesteps = timesteps or run["timesteps"]
+        if n_envs is not None and n_envs != run["n_envs"]:
+            raise ValueError(f"--resume {run_dir}: the run has n_envs={run['n_envs']}; do not pass n_envs={n_envs}")
+        env_id, seed, n_envs = run["env_id"], run["seed"], run["n_envs"]
+        timesteps = _check_timesteps(timesteps or run["timesteps"])
         config = load_config(run_dir / "config.yml", env_id)
-        n_envs = run["n_envs"]
     else:
         if env_id is None:
             raise ValueError("env_id is required (or resume a run)")
-        robot = _robot_of(env_id)
+        _robot_of(env_id)  # a known id, before anything is written
         config = load_config(config_path or default_config_path(env_id), env_id)
-        timesteps = timesteps or config.n_timesteps
+        timesteps = _check_timesteps(timesteps or config.n_timesteps)
         n_envs = n_envs or config.n_envs
         if _checkpoints(run_dir):
             raise ValueError(f"{run_dir} already holds checkpoints; use --resume {run_dir} or another --out")
         run_dir.mkdir(parents=True, exist_ok=True)
-        (run_dir / "config.yml").write_text(yaml.safe_dump(config.to_yaml_dict(), sort_keys=False))
-        run_file.write_text(json.dumps({"env_id": env_id, "seed": seed, "timesteps": timesteps, "n_envs": n_envs}))
+        config_text = yaml.safe_dump(config.to_yaml_dict(), sort_keys=False).encode()
+        _atomic_write(run_dir / "config.yml", lambda handle: handle.write(config_text))
+    run = {"env_id": env_id, "seed": seed, "timesteps": timesteps, "n_envs": n_envs}
+    _atomic_write(run_file, lambda handle: handle.write(json.dumps(run).encode()))  # a new budget is kept
     robot = _robot_of(env_id)
-    if timesteps is None or timesteps < 1:
-        raise ValueError(f"timesteps must be a positive integer, got {timesteps!r}")
 
     venv = make_training_env(config, seed, n_envs)
     tensorboard_log = str(run_dir / "tensorboard") if tensorboard else None
@@ -698,6 +699,12 @@ def train(
         save_agent(model, run_dir / "final_model.zip")
     venv.close()
     return model, interrupted
+
+
+def _check_timesteps(timesteps: Any) -> int:
+    if isinstance(timesteps, bool) or not isinstance(timesteps, (int, np.integer)) or timesteps < 1:
+        raise ValueError(f"timesteps must be a positive integer, got {timesteps!r}")
+    return int(timesteps)
 
 
 def _raise_on_sigterm() -> Any:

@@ -170,6 +170,13 @@ def test_interrupted_run_resumes_with_its_step_count(tmp_path):
     resumed = PPO.load(run / "final_model.zip")
     assert resumed.num_timesteps == 64 + 96  # 96 = 160 - 64 = three rollouts of 2 x 16 steps
     assert ppo.latest_checkpoint(run).name == "ppo_160_steps.zip"
+    # a larger budget on resume is kept in run.json; the run's n_envs cannot change
+    model, _ = ppo.train(None, run, timesteps=192, resume=True)
+    assert model.num_timesteps == 192
+    with pytest.raises(ValueError, match="the run has n_envs=2; do not pass n_envs=4"):
+        ppo.train(None, run, resume=True, n_envs=4)
+    model, _ = ppo.train(None, run, resume=True)  # budget reached: nothing more to train
+    assert model.num_timesteps == 192
 
 
 def test_a_write_killed_midway_leaves_the_last_checkpoint_intact(tmp_path):
