@@ -12,6 +12,12 @@ Suite v1 (every episode 20 s at dt = 0.01 s):
 seed-circle         MATH.md's seed scenario, nominal parameters
 seed-circle+10%     the same with the controller's wheel radius and track 10 % too large
 seed-circle-10%     … and 10 % too small
+plant+10%           the same IKM error as seed-circle+10 %, made by a smaller robot: true wheel
+                    radius and track (rear axle) are the defaults / 1.1, so the controllers'
+                    nominal model is the default robot. PPO reads no parameters, so only here
+                    (and in plant-10 %) does the model error reach it: a plant it was not
+                    trained on
+plant-10%           … a larger robot (defaults / 0.9)
 seed-stop           the seed circle, abruptly stopped at t = 10 s
 smooth-stop         the seed circle braked at 0.5 m/s² to the same final point
 figure-eight        lemniscate, 2 m half-width, 0.25 rad/s, started on the reference
@@ -34,6 +40,19 @@ SEED = 2026
 EPISODE_SECONDS = 20.0
 
 ROBOT_ENV_IDS = {"diff_drive": "mobile_envs/DiffDrive-v0", "tricycle": "mobile_envs/Tricycle-v0"}
+def scaled_plant(model_error: float) -> dict[str, dict[str, float]]:
+    """Per robot, true wheel radius and track = default / (1 + ε): with ``model_error`` ε the
+    controllers' nominal model is then the default robot."""
+    from mobile_envs.params import MODEL_ERROR_FIELDS, params_class
+
+    sizes = {}
+    for robot in ROBOT_ENV_IDS:
+        default = params_class(robot)()
+        names = MODEL_ERROR_FIELDS[type(default).__name__]
+        sizes[robot] = {name: getattr(default, name) / (1.0 + model_error) for name in names}
+    return sizes
+
+
 SATURATION_LIMITS = {
     "diff_drive": {"max_wheel_speed": 25.0},
     "tricycle": {"max_drive_speed": 12.5, "max_steering_rate": 2.0, "max_steering_angle": 0.6},
@@ -63,6 +82,8 @@ SUITE: tuple[Scenario, ...] = (
     Scenario("seed-circle", {"trajectory": "seed-circle"}),
     Scenario("seed-circle+10%", {"trajectory": "seed-circle", "model_error": 0.1}),
     Scenario("seed-circle-10%", {"trajectory": "seed-circle", "model_error": -0.1}),
+    Scenario("plant+10%", {"trajectory": "seed-circle", "model_error": 0.1}, robot_kwargs=scaled_plant(0.1)),
+    Scenario("plant-10%", {"trajectory": "seed-circle", "model_error": -0.1}, robot_kwargs=scaled_plant(-0.1)),
     Scenario("seed-stop", {"trajectory": "seed-stop"}),
     Scenario("smooth-stop", {"trajectory": "smooth-stop"}),
     Scenario("figure-eight", {"trajectory": "figure-eight"}),

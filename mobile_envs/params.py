@@ -25,7 +25,7 @@ P = TypeVar("P", "DiffDriveParams", "TricycleParams")
 
 # Fields scaled by (1 + model_error) in the controller's (nominal) model: the wheel radius
 # and the track. For the tricycle the "track" is the rear axle, which its IKM does not use.
-_SCALED_BY_MODEL_ERROR = {
+MODEL_ERROR_FIELDS = {
     "DiffDriveParams": ("wheel_radius", "half_track"),
     "TricycleParams": ("wheel_radius", "rear_half_axle"),
 }
@@ -114,5 +114,5 @@ def with_model_error(params: P, model_error: float | np.ndarray) -> P:
     of shape (N,) (one error per robot), which gives array-valued fields.
     """
     factor = 1.0 + np.asarray(model_error, dtype=np.float64)
-    changes = {name: getattr(params, name) * factor for name in _SCALED_BY_MODEL_ERROR[type(params).__name__]}
+    changes = {name: getattr(params, name) * factor for name in MODEL_ERROR_FIELDS[type(params).__name__]}
     return dataclasses.replace(params, **changes)
