@@ -31,6 +31,12 @@ ROBOT_TITLES = {"diff_drive": "(2,0)", "tricycle": "(1,1)"}
 RADIUS, ANGULAR_SPEED, OFFSET = 2.0, 0.5, 0.15  # [m], [rad/s], [m]
 PERIOD = 2 * math.pi / ANGULAR_SPEED  # [s]
 TOLERANCE = 0.01  # [m] and [rad]
+NEAR = 0.25  # a magnitude the report read off a plot "holds" within ±25 %
+
+
+def near(measured: float, reported: float) -> bool:
+    """``measured`` within ±NEAR of the report's ``reported`` magnitude."""
+    return abs(measured - reported) <= NEAR * abs(reported)
 
 
 @dataclass
@@ -216,7 +222,7 @@ def static_claims(robot: str) -> list[Claim]:
             "±10 % model error: P' oscillates about the reference",
             f"±{report_amplitude:g} m",
             f"+10 %: {amplitudes[0]:.4f} m, −10 %: {amplitudes[1]:.4f} m",
-            all(0.5 * report_amplitude <= a <= 1.5 * report_amplitude for a in amplitudes),
+            all(near(a, report_amplitude) for a in amplitudes),
             "the residual is ε/(1+ε) V^d / K_p along the heading for the (2,0) robot; it scales with 1/K_p",
         )
     )
@@ -379,7 +385,7 @@ def dynamic_claims(robot: str) -> list[Claim]:
             "the y error rises to a peak, then settles",
             "0.16 m",
             f"peak |y error| {overshoot:.3f} m",
-            0.5 * 0.16 <= overshoot <= 1.5 * 0.16,
+            near(overshoot, 0.16),
             "the overshoot comes from the open-loop kick and the start (θ0 = π, a heading error of −π/2); "
             "the report's "
             "kick values are not given, so this depends on the kick chosen here (V = V^d straight ahead for 0.1 s)",
@@ -423,7 +429,7 @@ def dynamic_claims(robot: str) -> list[Claim]:
     if robot == "tricycle":
         from mobile_envs.params import TricycleParams
 
-        ep = episode(robot, "dynamic", seconds=20.0, nominal_params=TricycleParams(wheel_radius=1.5))
+        ep = episode(robot, "dynamic", seconds=40.0, nominal_params=TricycleParams(wheel_radius=1.5))
         amplitude = oscillation(ep, ep.position_error)
         claims.append(
             Claim(
@@ -478,9 +484,12 @@ def lyapunov_claims(robot: str) -> list[Claim]:
             "the y error rises to a peak, then settles",
             "0.03 m",
             f"peak |y error| {overshoot:.3f} m",
-            0.5 * 0.03 <= overshoot <= 1.5 * 0.03,
-            "the overshoot depends on the start transient; here the robot turns on the spot first (K_θ e_θ) "
-            "and barely leaves the circle",
+            near(overshoot, 0.03),
+            "the peak depends on the start transient: the (2,0) robot turns on the spot first (K_θ e_θ) and "
+            "barely leaves the circle"
+            if robot == "diff_drive"
+            else "the peak depends on the start transient: the tricycle cannot turn on the spot and rolls round "
+            "on its steering stop while the reference runs ahead",
         ),
     ]
     amplitudes, headings = [], []
@@ -501,10 +510,12 @@ def lyapunov_claims(robot: str) -> list[Claim]:
             "≤ 0.02 m",
             f"+10 %: {amplitudes[0]:.4f} m, −10 %: {amplitudes[1]:.4f} m{predicted}",
             max(amplitudes) <= 0.02,
-            "the errors are constant in the robot frame (so a sinusoid of amplitude "
-            "‖e‖ in the world): for (2,0), V = V_c/(1+ε), ω = ω_c give "
-            "e_x = εV^d / (K_x + (1+ε)K_θ(ω^d)²/(K_y (V^d)²)), "
-            "e_y = −K_θ ω^d e_x / (K_y (V^d)²), ‖e‖ ≈ 0.034 m with the report's gains",
+            "the errors are constant in the robot frame (a sinusoid of amplitude ‖e‖ in the world): for (2,0), "
+            "V = V_c/(1+ε), ω = ω_c give e_x = εV^d / (K_x + (1+ε)K_θ(ω^d)²/(K_y (V^d)²)), "
+            "e_y = −K_θ ω^d e_x / (K_y (V^d)²), ‖e‖ ≈ 0.034 m with the report's gains"
+            if robot == "diff_drive"
+            else "the errors are constant in the robot frame (a sinusoid of amplitude ‖e‖ in the world), as for "
+            "(2,0): the law must command V_c = (1+ε) V^d, which needs a steady e_x ≈ ε V^d / K_x",
         )
     )
     signs_ok = headings[0] > 0 > headings[1] and all(0.005 <= abs(h) <= 0.015 for h in headings)
