@@ -35,7 +35,8 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-ROBOT_IDS = {"diff_drive": "mobile_envs/DiffDrive-v0", "tricycle": "mobile_envs/Tricycle-v0"}
+from mobile_envs import ROBOT_ENV_IDS
+
 SIZES = (1, 256, 4096, 65536)
 QUICK_MAX_SIZE = 4096
 SINGLE_TARGET = 0.5  # our step time / Pendulum-v1's, at most
@@ -48,7 +49,7 @@ NEVER = 1e9  # episode_seconds [s] and max_position_error [m] that no benchmark 
 
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quick", action="store_true", help=f"fewer rounds and steps, N up to {QUICK_MAX_SIZE}")
-    parser.add_argument("--robots", nargs="+", choices=sorted(ROBOT_IDS), default=sorted(ROBOT_IDS))
+    parser.add_argument("--robots", nargs="+", choices=sorted(ROBOT_ENV_IDS), default=sorted(ROBOT_ENV_IDS))
     parser.add_argument("--sizes", nargs="+", type=int, default=None, help=f"vector env sizes N (default {SIZES})")
     parser.add_argument("--rounds", type=int, default=None, help="timed rounds per measurement (default 7, quick 3)")
     parser.add_argument("--steps", type=int, default=None, help="steps per timed run (default 2000, quick 500)")
@@ -88,10 +89,10 @@ def run(args: argparse.Namespace) -> int:
     print(f"\nsingle env, gym.make with default wrappers: time per step (target <= {SINGLE_TARGET}x Pendulum-v1)")
     print(f"{'env':<26}{'ours [us]':>11}{'Pendulum [us]':>15}{'ratio':>8}  met")
     for robot in args.robots:
-        row = bench_single(ROBOT_IDS[robot], rounds, steps)
+        row = bench_single(ROBOT_ENV_IDS[robot], rounds, steps)
         results["single"][robot] = row
         print(
-            f"{ROBOT_IDS[robot]:<26}{row['ours_us']:>11.1f}{row['reference_us']:>15.1f}{row['ratio']:>7.2f}x  "
+            f"{ROBOT_ENV_IDS[robot]:<26}{row['ours_us']:>11.1f}{row['reference_us']:>15.1f}{row['ratio']:>7.2f}x  "
             f"{'yes' if row['met'] else 'NO'}"
         )
 
@@ -103,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
     for robot in args.robots:
         results["vector"][robot] = {}
         for n in sizes:
-            row = bench_vector(ROBOT_IDS[robot], n, rounds, vector_calls(n, steps))
+            row = bench_vector(ROBOT_ENV_IDS[robot], n, rounds, vector_calls(n, steps))
             results["vector"][robot][str(n)] = row
             met = "" if row["met"] is None else ("yes" if row["met"] else "NO")
             print(

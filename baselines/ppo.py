@@ -53,12 +53,12 @@ import gymnasium as gym
 import numpy as np
 
 from baselines.sb3_vec_env import physical_action
+from mobile_envs import ROBOT_ENV_IDS
 
 Array = np.ndarray
 
 CONFIG_DIR = Path(__file__).parent / "configs"
 PRETRAINED_DIR = Path(__file__).parent / "pretrained"
-ENV_IDS = {"diff_drive": "mobile_envs/DiffDrive-v0", "tricycle": "mobile_envs/Tricycle-v0"}
 PPO_KEYS = (
     "learning_rate",
     "n_steps",
@@ -318,8 +318,8 @@ def vecnormalize_path(model_path: str | Path) -> Path:
 
 def pretrained_path(robot: str) -> Path:
     """The shipped agent for ``robot``: ``baselines/pretrained/ppo_<robot>.zip``."""
-    if robot not in ENV_IDS:
-        raise ValueError(f"robot must be one of {sorted(ENV_IDS)}, got {robot!r}")
+    if robot not in ROBOT_ENV_IDS:
+        raise ValueError(f"robot must be one of {sorted(ROBOT_ENV_IDS)}, got {robot!r}")
     return PRETRAINED_DIR / f"ppo_{robot}.zip"
 
 
@@ -570,10 +570,10 @@ def plot_training_curve(
 
 # -- training ----------------------------------------------------------------------------------
 def _robot_of(env_id: str) -> str:
-    for robot, known in ENV_IDS.items():
+    for robot, known in ROBOT_ENV_IDS.items():
         if known == env_id:
             return robot
-    raise ValueError(f"env_id must be one of {sorted(ENV_IDS.values())}, got {env_id!r}")
+    raise ValueError(f"env_id must be one of {sorted(ROBOT_ENV_IDS.values())}, got {env_id!r}")
 
 
 def make_training_env(config: TrainConfig, seed: int, n_envs: int | None = None) -> Any:

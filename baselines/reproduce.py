@@ -26,7 +26,8 @@ from typing import Any
 
 import numpy as np
 
-ENV_IDS = {"diff_drive": "mobile_envs/DiffDrive-v0", "tricycle": "mobile_envs/Tricycle-v0"}
+from mobile_envs import ROBOT_ENV_IDS
+
 ROBOT_TITLES = {"diff_drive": "(2,0)", "tricycle": "(1,1)"}
 RADIUS, ANGULAR_SPEED, OFFSET = 2.0, 0.5, 0.15  # [m], [rad/s], [m]
 PERIOD = 2 * math.pi / ANGULAR_SPEED  # [s]
@@ -61,7 +62,7 @@ class Claim:
 
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", default=None, help="write the markdown table to this file (default: print only)")
-    parser.add_argument("--robots", nargs="+", default=list(ENV_IDS), choices=list(ENV_IDS))
+    parser.add_argument("--robots", nargs="+", default=list(ROBOT_ENV_IDS), choices=list(ROBOT_ENV_IDS))
 
 
 def run(args: argparse.Namespace) -> int:
@@ -93,7 +94,7 @@ def episode(
     from agents import CONTROLLERS, make_controller
     from mobile_envs.rollout import rollout
 
-    env = gym.make(ENV_IDS[robot], episode_seconds=seconds, **env_kwargs)
+    env = gym.make(ROBOT_ENV_IDS[robot], episode_seconds=seconds, **env_kwargs)
     if nominal_params is None:
         policy = make_controller(law, env, **(gains or {}))
     else:  # a controller whose model the env cannot express (e.g. an IKM radius 15× too large)
@@ -546,7 +547,7 @@ def lyapunov_steady_error(model_error: float, kx: float = 5.4, ky: float = 11.3,
     return math.hypot(e_x, e_y)
 
 
-def reproduce(robots: list[str] | tuple[str, ...] = tuple(ENV_IDS)) -> list[Claim]:
+def reproduce(robots: list[str] | tuple[str, ...] = tuple(ROBOT_ENV_IDS)) -> list[Claim]:
     """Measure every claim for ``robots``."""
     claims: list[Claim] = []
     sections: tuple[Callable[[str], list[Claim]], ...] = (static_claims, dynamic_claims, lyapunov_claims)

@@ -35,11 +35,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
+from mobile_envs import ROBOT_ENV_IDS
+
 SUITE_VERSION = "v1"
 SEED = 2026
 EPISODE_SECONDS = 20.0
 
-ROBOT_ENV_IDS = {"diff_drive": "mobile_envs/DiffDrive-v0", "tricycle": "mobile_envs/Tricycle-v0"}
 def scaled_plant(model_error: float) -> dict[str, dict[str, float]]:
     """Per robot, true wheel radius and track = default / (1 + ε): with ``model_error`` ε the
     controllers' nominal model is then the default robot."""

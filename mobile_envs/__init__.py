@@ -13,7 +13,8 @@ from mobile_envs.references import REFERENCES, Reference, ReferenceState, make_r
 
 __version__ = "0.1.0"
 
-ENV_IDS = ("mobile_envs/DiffDrive-v0", "mobile_envs/Tricycle-v0")
+ROBOT_ENV_IDS = {"diff_drive": "mobile_envs/DiffDrive-v0", "tricycle": "mobile_envs/Tricycle-v0"}
+ENV_IDS = tuple(ROBOT_ENV_IDS.values())
 
 for _id, _single, _vector in zip(
     ENV_IDS,
@@ -27,6 +28,7 @@ for _id, _single, _vector in zip(
 __all__ = [
     "ENV_IDS",
     "REFERENCES",
+    "ROBOT_ENV_IDS",
     "DiffDriveEnv",
     "DiffDriveParams",
     "DiffDriveVectorEnv",

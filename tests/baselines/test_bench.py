@@ -20,7 +20,7 @@ def test_quick_bench_prints_and_writes_every_number(tmp_path, capsys):
     assert set(results) == {"meta", "single", "vector", "trig"}
     assert set(results["single"]) == set(results["vector"]) == {"diff_drive", "tricycle"}
     for robot, row in results["single"].items():
-        assert bench.ROBOT_IDS[robot] in printed
+        assert bench.ROBOT_ENV_IDS[robot] in printed
         for key in ("ours_us", "reference_us", "ratio"):
             assert math.isfinite(row[key]) and row[key] > 0
         assert row["ratio"] == pytest.approx(row["ours_us"] / row["reference_us"])

@@ -214,7 +214,7 @@ def test_resume_restores_vecnormalize_statistics(tmp_path):
 
 @pytest.mark.parametrize("robot", ["diff_drive", "tricycle"])
 def test_shipped_agent_tracks_the_seed_circle(robot):
-    env = ppo.make_env(ppo.ENV_IDS[robot], trajectory="seed-circle", episode_seconds=5.0)
+    env = ppo.make_env(ppo.ROBOT_ENV_IDS[robot], trajectory="seed-circle", episode_seconds=5.0)
     agent = ppo.load_agent(None, env)
     result = ppo.evaluate_episode(agent, env)
     assert not result["terminated"] and result["steps"] == 500
