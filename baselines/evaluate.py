@@ -83,7 +83,7 @@ def make_policy(name: str, env: Any, model: str | None = None, **gains: Any) -> 
     """The policy called ``name`` (one of ``CONTROLLERS``) for ``env`` (single or native vector env).
 
     Analytic controllers come from ``agents.make_controller(name, env, **gains)``; ``"ppo"``
-    loads ``baselines.ppo.load_agent(model, env)`` (``model=None``: the shipped agent).
+    loads ``baselines.ppo_agent.load_agent(model, env)`` (``model=None``: the shipped agent).
     ``model`` is refused for analytic controllers and ``gains`` for PPO, rather than ignored.
     """
     if name not in CONTROLLERS:
@@ -91,7 +91,7 @@ def make_policy(name: str, env: Any, model: str | None = None, **gains: Any) -> 
     if name == "ppo":
         if gains:
             raise ValueError(f"the ppo controller takes no gains, got {sorted(gains)}")
-        from baselines.ppo import load_agent
+        from baselines.ppo_agent import load_agent
 
         return load_agent(model, env)
     if model is not None:

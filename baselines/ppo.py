@@ -1,20 +1,6 @@
-"""The PPO baseline (stable-baselines3): configuration, training with checkpoints, loading an agent.
+"""Training the PPO baseline (stable-baselines3) with checkpoints, resume and evaluation.
 
-Training configuration: one YAML file per env id in the RL Zoo style
-(``baselines/configs/<Name>-v0.yml``), a mapping ``{env_id: {key: value}}``. Keys:
-``RUN_KEYS`` (policy, n_envs, n_timesteps, normalize, env_kwargs, action_scale, eval_freq,
-eval_seconds, checkpoint_freq; position_penalty, heading_penalty, termination_penalty: the
-training reward's shaping, ``baselines.sb3_vec_env``) and the PPO keywords in ``PPO_KEYS``. Differences from the Zoo:
-no ``eval()`` of strings, so ``policy_kwargs`` is a YAML mapping (``activation_fn`` is a
-name: tanh, relu, elu) and ``normalize`` is a bool or a mapping of ``VecNormalize`` keywords;
-``learning_rate`` may be ``lin_<float>`` (linear decay to 0, as in the Zoo). Unknown keys are
-refused with the list of valid ones.
-
-Action scaling: the policy acts in [−1, 1]^m and the env receives ``action_scale ⊙ a``
-[rad/s] (``baselines.sb3_vec_env``). ``action_scale`` is stored inside the saved zip (the
-model's ``mobile_envs`` attribute, a JSON dict with env id, robot, action_scale,
-observation_names), so a zip loaded with ``load_agent`` maps back to physical actions; the
-zip still loads with plain ``PPO.load`` (whose ``predict`` then returns normalised actions).
+The configuration is ``baselines.ppo_config``; the loadable agent is ``baselines.ppo_agent``.
 
 Run directory (``out_dir``)::
 
@@ -35,7 +21,6 @@ mid-write leaves the previous checkpoint intact. ``--timesteps`` is the run's to
 from __future__ import annotations
 
 import csv
-import dataclasses
 import io
 import json
 import os
@@ -44,7 +29,6 @@ import re
 import signal
 import threading
 import time
-import zipfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -52,354 +36,31 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from baselines.sb3_vec_env import physical_action
+from baselines.ppo_agent import (
+    PPOAgent,
+    evaluate_episode,
+    vecnormalize_path,
+)
+
+# The shipped zips pickled their learning-rate schedule as baselines.ppo.LinearSchedule: keep the
+# name importable here so that a plain PPO.load of them finds it.
+from baselines.ppo_config import (
+    LinearSchedule,  # noqa: F401
+    TrainConfig,
+    default_config_path,
+    load_config,
+    make_env,
+    ppo_kwargs,
+)
 from mobile_envs import ROBOT_ENV_IDS
 
 Array = np.ndarray
 
-CONFIG_DIR = Path(__file__).parent / "configs"
-PRETRAINED_DIR = Path(__file__).parent / "pretrained"
-PPO_KEYS = (
-    "learning_rate",
-    "n_steps",
-    "batch_size",
-    "n_epochs",
-    "gamma",
-    "gae_lambda",
-    "clip_range",
-    "clip_range_vf",
-    "normalize_advantage",
-    "ent_coef",
-    "vf_coef",
-    "max_grad_norm",
-    "use_sde",
-    "sde_sample_freq",
-    "target_kl",
-    "policy_kwargs",
-)
-RUN_KEYS = (
-    "policy",
-    "n_envs",
-    "n_timesteps",
-    "normalize",
-    "env_kwargs",
-    "action_scale",
-    "eval_freq",
-    "eval_seconds",
-    "checkpoint_freq",
-    "position_penalty",
-    "heading_penalty",
-    "termination_penalty",
-)
-POLICY_KWARGS_KEYS = ("net_arch", "activation_fn", "log_std_init", "ortho_init")
-NORMALIZE_KEYS = ("norm_obs", "norm_reward", "clip_obs", "clip_reward", "gamma")
-ACTIVATIONS = ("tanh", "relu", "elu")
 CHECKPOINT_PATTERN = re.compile(r"^ppo_(\d+)_steps\.zip$")
 KEPT_CHECKPOINTS = 3
 EVALUATION_FIELDS = ("timesteps", "wall_seconds", "episode_reward", "rms_position_error", "rms_heading_error", "steps")
 
 
-# -- configuration ----------------------------------------------------------------------------
-@dataclasses.dataclass(frozen=True)
-class TrainConfig:
-    """One env id's training configuration (a section of a ``baselines/configs`` YAML file)."""
-
-    env_id: str
-    action_scale: tuple[float, ...]
-    policy: str = "MlpPolicy"
-    n_envs: int = 16
-    n_timesteps: int = 1_000_000
-    normalize: dict[str, Any] | None = None
-    env_kwargs: dict[str, Any] = dataclasses.field(default_factory=dict)
-    eval_freq: int = 50_000
-    eval_seconds: float = 20.0
-    checkpoint_freq: int = 100_000
-    position_penalty: float = 0.0
-    heading_penalty: float = 0.0
-    termination_penalty: float = 0.0
-    ppo_kwargs: dict[str, Any] = dataclasses.field(default_factory=dict)
-
-    def to_yaml_dict(self) -> dict[str, Any]:
-        """The configuration in the YAML file's form, ``{env_id: {key: value}}``."""
-        section = {key: getattr(self, key) for key in RUN_KEYS if key != "normalize"}
-        section["action_scale"] = list(self.action_scale)
-        section["normalize"] = self.normalize if self.normalize is not None else False
-        section.update(self.ppo_kwargs)
-        return {self.env_id: section}
-
-
-def default_config_path(env_id: str) -> Path:
-    """``baselines/configs/<Name>-v0.yml`` for ``mobile_envs/<Name>-v0``."""
-    return CONFIG_DIR / f"{env_id.split('/')[-1]}.yml"
-
-
-def load_config(path: str | Path, env_id: str) -> TrainConfig:
-    """Read and validate ``env_id``'s section of the YAML file ``path`` (``yaml.safe_load``)."""
-    import yaml
-
-    path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"hyperparameter file {path} does not exist")
-    try:
-        document = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as error:
-        raise ValueError(f"hyperparameter file {path} is not valid YAML: {error}") from None
-    if not isinstance(document, dict) or env_id not in document:
-        found = sorted(document) if isinstance(document, dict) else type(document).__name__
-        raise ValueError(f"hyperparameter file {path} has no section for {env_id!r} (found {found})")
-    section = document[env_id]
-    if not isinstance(section, dict):
-        raise ValueError(f"hyperparameter file {path}: section {env_id!r} must be a mapping, got {section!r}")
-    _refuse_unknown(path, env_id, section, RUN_KEYS + PPO_KEYS)
-    if "action_scale" not in section:
-        raise ValueError(f"hyperparameter file {path}: {env_id!r} needs action_scale (physical half-ranges, rad/s)")
-    ppo_kwargs = {key: section[key] for key in PPO_KEYS if key in section}
-    if "policy_kwargs" in ppo_kwargs:
-        _refuse_unknown(path, f"{env_id}.policy_kwargs", ppo_kwargs["policy_kwargs"], POLICY_KWARGS_KEYS)
-        activation = ppo_kwargs["policy_kwargs"].get("activation_fn", "tanh")
-        if activation not in ACTIVATIONS:
-            raise ValueError(
-                f"hyperparameter file {path}: activation_fn must be one of {ACTIVATIONS}, got {activation!r}"
-            )
-    if "learning_rate" in ppo_kwargs:
-        _learning_rate(ppo_kwargs["learning_rate"], path)
-    normalize = section.get("normalize", False)
-    if isinstance(normalize, dict):
-        _refuse_unknown(path, f"{env_id}.normalize", normalize, NORMALIZE_KEYS)
-        normalize = dict(normalize)
-    elif isinstance(normalize, bool):
-        normalize = {"norm_obs": True, "norm_reward": False} if normalize else None
-    else:
-        raise ValueError(f"hyperparameter file {path}: normalize must be true, false or a mapping, got {normalize!r}")
-    env_kwargs = section.get("env_kwargs") or {}
-    if not isinstance(env_kwargs, dict):
-        raise ValueError(f"hyperparameter file {path}: env_kwargs must be a mapping, got {env_kwargs!r}")
-    names = ("policy", "n_envs", "n_timesteps", "eval_freq", "checkpoint_freq")
-    values = {key: section[key] for key in names if key in section}
-    for key in ("n_envs", "n_timesteps", "eval_freq", "checkpoint_freq"):
-        if key in values:
-            values[key] = _positive_int(path, key, values[key])
-    config = TrainConfig(
-        env_id=env_id,
-        action_scale=tuple(float(v) for v in section["action_scale"]),
-        normalize=normalize,
-        env_kwargs=dict(env_kwargs),
-        eval_seconds=float(section.get("eval_seconds", 20.0)),
-        position_penalty=float(section.get("position_penalty", 0.0)),
-        heading_penalty=float(section.get("heading_penalty", 0.0)),
-        termination_penalty=float(section.get("termination_penalty", 0.0)),
-        ppo_kwargs=ppo_kwargs,
-        **values,
-    )
-    _check_env(config, path)
-    return config
-
-
-def _refuse_unknown(path: Path, where: str, mapping: Any, valid: Sequence[str]) -> None:
-    if not isinstance(mapping, dict):
-        raise ValueError(f"hyperparameter file {path}: {where} must be a mapping, got {mapping!r}")
-    unknown = sorted(set(mapping) - set(valid))
-    if unknown:
-        raise ValueError(
-            f"hyperparameter file {path}: unknown key(s) {unknown} in {where}; valid keys: {', '.join(valid)}"
-        )
-
-
-def _positive_int(path: Path, key: str, value: Any) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or value < 1 or value != int(value):
-        raise ValueError(f"hyperparameter file {path}: {key} must be a positive integer, got {value!r}")
-    return int(value)
-
-
-def _learning_rate(value: Any, path: Path | str = "") -> float | Callable[[float], float]:
-    """A float, or ``lin_<float>``: lr(progress_remaining) = progress_remaining × <float>."""
-    if isinstance(value, str) and value.startswith("lin_"):
-        initial = float(value[4:])
-        return LinearSchedule(initial)
-    if isinstance(value, (int, float)) and not isinstance(value, bool) and value > 0:
-        return float(value)
-    raise ValueError(f"hyperparameter file {path}: learning_rate must be > 0 or 'lin_<float>', got {value!r}")
-
-
-@dataclasses.dataclass(frozen=True)
-class LinearSchedule:
-    """lr = initial × progress_remaining (1 at the start of training, 0 at the end)."""
-
-    initial: float
-
-    def __call__(self, progress_remaining: float) -> float:
-        return progress_remaining * self.initial
-
-
-def _check_env(config: TrainConfig, path: Path) -> None:
-    """Build the env once so bad env_kwargs or action_scale fail now, naming the file."""
-    from baselines.sb3_vec_env import check_action_scale
-
-    try:
-        env = make_env(config.env_id, **config.env_kwargs)
-    except (TypeError, ValueError) as error:
-        raise ValueError(f"hyperparameter file {path}: bad env_kwargs for {config.env_id}: {error}") from None
-    try:
-        check_action_scale(config.action_scale, env.action_space)
-    except ValueError as error:
-        raise ValueError(f"hyperparameter file {path}: {error}") from None
-    finally:
-        env.close()
-
-
-def make_env(env_id: str, **env_kwargs: Any) -> gym.Env:
-    """``gym.make(env_id, **env_kwargs)`` after registering the mobile_envs ids."""
-    import mobile_envs  # noqa: F401
-
-    return gym.make(env_id, **env_kwargs)
-
-
-def _ppo_kwargs(config: TrainConfig) -> dict[str, Any]:
-    import torch.nn as nn
-
-    kwargs = dict(config.ppo_kwargs)
-    if "learning_rate" in kwargs:
-        kwargs["learning_rate"] = _learning_rate(kwargs["learning_rate"])
-    if "policy_kwargs" in kwargs:
-        policy_kwargs = dict(kwargs["policy_kwargs"])
-        activation = policy_kwargs.pop("activation_fn", "tanh")
-        policy_kwargs["activation_fn"] = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU}[activation]
-        kwargs["policy_kwargs"] = policy_kwargs
-    return kwargs
-
-
-# -- the agent ----------------------------------------------------------------------------------
-class PPOAgent:
-    """A trained PPO policy that reads raw env observations and returns physical actions.
-
-    ``predict`` applies, in order: the VecNormalize observation statistics (if the agent was
-    trained with them), the policy, and u = action_scale ⊙ clip(a, −1, 1) [rad/s].
-    """
-
-    def __init__(self, model: Any, action_scale: Sequence[float], normalizer: Any = None, robot: str = "") -> None:
-        self.model = model
-        self.action_scale = np.asarray(action_scale, dtype=np.float64)
-        self.normalizer = normalizer
-        self.robot = robot
-        self.observation_size = int(model.observation_space.shape[0])
-        model.policy.set_training_mode(False)
-
-    def predict(
-        self,
-        observation: Array,
-        state: Any = None,
-        episode_start: Array | None = None,
-        deterministic: bool = True,
-    ) -> tuple[Array, Any]:
-        """Physical action(s) for observation(s) of shape (k,) or (N, k); ``state`` passes through."""
-        obs = np.asarray(observation, dtype=np.float32)
-        if obs.shape[-1:] != (self.observation_size,) or obs.ndim not in (1, 2):
-            size = self.observation_size
-            raise ValueError(f"observation must have shape ({size},) or (N, {size}), got {obs.shape}")
-        batch = obs.reshape(-1, self.observation_size)
-        if self.normalizer is not None:
-            batch = self.normalizer.normalize_obs(batch)
-        import torch
-
-        # The policy's distribution directly (what PPO.predict calls, without its per-call
-        # checks and conversions: about 2.5x faster for the benchmark's small batches).
-        with torch.no_grad():
-            tensor = torch.as_tensor(np.asarray(batch, dtype=np.float32))
-            action = self.model.policy.get_distribution(tensor).get_actions(deterministic=deterministic).numpy()
-        physical = physical_action(action, self.action_scale).astype(np.float32)
-        return (physical[0] if obs.ndim == 1 else physical), state
-
-
-def vecnormalize_path(model_path: str | Path) -> Path:
-    """Where the VecNormalize statistics of ``<stem>.zip`` live: ``<stem>_vecnormalize.pkl``."""
-    model_path = Path(model_path)
-    return model_path.with_name(model_path.stem + "_vecnormalize.pkl")
-
-
-def pretrained_path(robot: str) -> Path:
-    """The shipped agent for ``robot``: ``baselines/pretrained/ppo_<robot>.zip``."""
-    if robot not in ROBOT_ENV_IDS:
-        raise ValueError(f"robot must be one of {sorted(ROBOT_ENV_IDS)}, got {robot!r}")
-    return PRETRAINED_DIR / f"ppo_{robot}.zip"
-
-
-def load_agent(path: str | Path | None, env: Any) -> PPOAgent:
-    """Load a saved PPO agent for ``env`` (single or vector ``mobile_envs`` env).
-
-    ``path=None`` loads the shipped agent for the env's robot. Raises FileNotFoundError for a
-    missing model (or its VecNormalize statistics) and ValueError, naming the file, for a file
-    that is not an SB3 PPO zip or a model trained for another robot.
-    """
-    from stable_baselines3 import PPO
-
-    task = env.unwrapped.task
-    robot = task.robot.name
-    path = pretrained_path(robot) if path is None else Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"PPO model file {path} does not exist")
-    try:
-        model = PPO.load(path, device="cpu")
-    except (zipfile.BadZipFile, KeyError, ValueError, EOFError, RuntimeError, pickle.UnpicklingError) as error:
-        raise ValueError(
-            f"PPO model file {path} is not a readable stable-baselines3 PPO zip ({type(error).__name__}: {error})"
-        ) from None
-    meta = getattr(model, "mobile_envs", None)
-    if not isinstance(meta, dict) or "action_scale" not in meta:
-        raise ValueError(
-            f"PPO model file {path} has no mobile_envs agent config (action_scale); was it saved by baselines.ppo?"
-        )
-    expected = task.observation_space.shape
-    if meta.get("robot") != robot or model.observation_space.shape != expected:
-        raise ValueError(
-            f"PPO model file {path} was trained for robot {meta.get('robot')!r} with observations of shape "
-            f"{model.observation_space.shape}, but the env is {robot!r} with observations of shape {expected}"
-        )
-    if model.action_space.shape != task.action_space.shape or len(meta["action_scale"]) != task.action_space.shape[0]:
-        raise ValueError(
-            f"PPO model file {path} has action shape {model.action_space.shape}, the env {task.action_space.shape}"
-        )
-    normalizer = None
-    if meta.get("normalize"):
-        stats = vecnormalize_path(path)
-        if not stats.is_file():
-            raise FileNotFoundError(f"PPO model file {path} was trained with VecNormalize but {stats} does not exist")
-        try:
-            with open(stats, "rb") as handle:
-                normalizer = pickle.load(handle)
-        except (pickle.UnpicklingError, EOFError, AttributeError) as error:
-            raise ValueError(f"VecNormalize statistics {stats} are unreadable ({error})") from None
-    return PPOAgent(model, meta["action_scale"], normalizer, robot)
-
-
-# -- evaluation --------------------------------------------------------------------------------
-def evaluate_episode(
-    policy: Any, env: gym.Env, seed: int = 0, options: dict[str, Any] | None = None
-) -> dict[str, float]:
-    """One deterministic episode of ``policy.predict`` on a single env.
-
-    Returns the episode reward, RMS ‖h^d − O_m‖ [m] and RMS e_θ [rad] over the steps (from
-    ``info["position_error"]`` and ``info["heading_error"]``), the step count and whether the
-    episode terminated (tracking lost).
-    """
-    observation, _ = env.reset(seed=seed, options=options)
-    total, squared_position, squared_heading, steps = 0.0, 0.0, 0.0, 0
-    terminated = truncated = False
-    episode_start = np.array([True])
-    while not (terminated or truncated):
-        action, _ = policy.predict(observation, episode_start=episode_start, deterministic=True)
-        episode_start = np.array([False])
-        observation, reward, terminated, truncated, info = env.step(action)
-        total += reward
-        squared_position += float(np.sum(np.square(info["position_error"])))
-        squared_heading += float(info["heading_error"]) ** 2
-        steps += 1
-    return {
-        "episode_reward": total,
-        "rms_position_error": float(np.sqrt(squared_position / steps)),
-        "rms_heading_error": float(np.sqrt(squared_heading / steps)),
-        "steps": steps,
-        "terminated": bool(terminated),
-    }
 
 
 # -- saving ------------------------------------------------------------------------------------
@@ -676,7 +337,7 @@ def train(
         venv.seed(seed + model.num_timesteps)  # fresh episodes, reproducible from the step count
     else:
         model = PPO(config.policy, venv, seed=seed, device="cpu", verbose=verbose, tensorboard_log=tensorboard_log,
-                    **_ppo_kwargs(config))
+                    **ppo_kwargs(config))
     model.mobile_envs = {
         "env_id": env_id,
         "robot": robot,

@@ -121,7 +121,7 @@ def test_make_policy_names_and_refusals():
 
 
 def test_shipped_ppo_agent_runs_when_present(tmp_path):
-    from baselines.ppo import pretrained_path
+    from baselines.ppo_agent import pretrained_path
 
     if not pretrained_path("diff_drive").is_file():
         pytest.skip("no shipped PPO agent yet (baselines/pretrained/ppo_diff_drive.zip)")

@@ -9,8 +9,9 @@ import pytest
 
 pytest.importorskip("stable_baselines3")
 
-from baselines import ppo
+from baselines import ppo, ppo_agent, ppo_config
 from baselines.sb3_vec_env import SB3VecEnv
+from mobile_envs import ROBOT_ENV_IDS
 
 DIFF_DRIVE = "mobile_envs/DiffDrive-v0"
 TRICYCLE = "mobile_envs/Tricycle-v0"
@@ -123,12 +124,12 @@ def test_tiny_training_saves_and_loads(tmp_path):
     model, interrupted = ppo.train(DIFF_DRIVE, tmp_path / "run", seed=0, config_path=tiny_config(tmp_path))
     assert not interrupted and model.num_timesteps == 256
     final = tmp_path / "run" / "final_model.zip"
-    assert final.exists() and ppo.vecnormalize_path(final).exists()
+    assert final.exists() and ppo_agent.vecnormalize_path(final).exists()
     assert (tmp_path / "run" / "best_model.zip").exists()
     assert len(ppo.read_evaluations(tmp_path / "run")) == 4
 
-    env = ppo.make_env(DIFF_DRIVE)
-    agent = ppo.load_agent(final, env)
+    env = ppo_config.make_env(DIFF_DRIVE)
+    agent = ppo_agent.load_agent(final, env)
     observation, _ = env.reset(seed=0)
     action, state = agent.predict(observation)
     assert state is None and action.shape == (2,) and action.dtype == np.float32
@@ -195,7 +196,7 @@ def test_a_write_killed_midway_leaves_the_last_checkpoint_intact(tmp_path):
         ppo.save_checkpoint(model, run)
     assert ppo.latest_checkpoint(run) == good and good.read_bytes() == content
     assert (run / "checkpoints" / "ppo_96_steps.zip.tmp").exists()  # the partial file never took a checkpoint name
-    assert ppo.load_agent(good, ppo.make_env(DIFF_DRIVE)).robot == "diff_drive"
+    assert ppo_agent.load_agent(good, ppo_config.make_env(DIFF_DRIVE)).robot == "diff_drive"
 
 
 def test_resume_restores_vecnormalize_statistics(tmp_path):
@@ -203,7 +204,7 @@ def test_resume_restores_vecnormalize_statistics(tmp_path):
 
     run = tmp_path / "run"
     ppo.train(DIFF_DRIVE, run, timesteps=64, config_path=tiny_config(tmp_path))
-    with open(ppo.vecnormalize_path(ppo.latest_checkpoint(run)), "rb") as handle:
+    with open(ppo_agent.vecnormalize_path(ppo.latest_checkpoint(run)), "rb") as handle:
         before = pickle.load(handle).obs_rms.count
     model, _ = ppo.train(None, run, timesteps=128, resume=True)
     after = model.get_vec_normalize_env().obs_rms.count
@@ -214,9 +215,9 @@ def test_resume_restores_vecnormalize_statistics(tmp_path):
 
 @pytest.mark.parametrize("robot", ["diff_drive", "tricycle"])
 def test_shipped_agent_tracks_the_seed_circle(robot):
-    env = ppo.make_env(ppo.ROBOT_ENV_IDS[robot], trajectory="seed-circle", episode_seconds=5.0)
-    agent = ppo.load_agent(None, env)
-    result = ppo.evaluate_episode(agent, env)
+    env = ppo_config.make_env(ROBOT_ENV_IDS[robot], trajectory="seed-circle", episode_seconds=5.0)
+    agent = ppo_agent.load_agent(None, env)
+    result = ppo_agent.evaluate_episode(agent, env)
     assert not result["terminated"] and result["steps"] == 500
     position_bound, heading_bound = SHIPPED_BOUNDS[robot]
     assert result["rms_position_error"] < position_bound
@@ -227,50 +228,50 @@ def test_shipped_zip_loads_with_plain_ppo_load():
     from stable_baselines3 import PPO
 
     for robot, size in (("diff_drive", 12), ("tricycle", 13)):
-        model = PPO.load(ppo.pretrained_path(robot))
+        model = PPO.load(ppo_agent.pretrained_path(robot))
         assert model.observation_space.shape == (size,)
-        assert ppo.pretrained_path(robot).stat().st_size < 400_000
+        assert ppo_agent.pretrained_path(robot).stat().st_size < 400_000
 
 
 def test_missing_model_file(tmp_path):
     with pytest.raises(FileNotFoundError, match=r"nowhere\.zip does not exist"):
-        ppo.load_agent(tmp_path / "nowhere.zip", ppo.make_env(DIFF_DRIVE))
+        ppo_agent.load_agent(tmp_path / "nowhere.zip", ppo_config.make_env(DIFF_DRIVE))
 
 
 def test_corrupt_model_file(tmp_path):
     path = tmp_path / "corrupt.zip"
     path.write_bytes(np.random.default_rng(0).bytes(2048))
     with pytest.raises(ValueError, match=r"corrupt.zip is not a readable stable-baselines3 PPO zip"):
-        ppo.load_agent(path, ppo.make_env(DIFF_DRIVE))
+        ppo_agent.load_agent(path, ppo_config.make_env(DIFF_DRIVE))
 
 
 def test_model_for_the_other_robot():
     with pytest.raises(ValueError, match=r"trained for robot 'diff_drive' .* the env is 'tricycle'"):
-        ppo.load_agent(ppo.pretrained_path("diff_drive"), ppo.make_env(TRICYCLE))
+        ppo_agent.load_agent(ppo_agent.pretrained_path("diff_drive"), ppo_config.make_env(TRICYCLE))
     with pytest.raises(ValueError, match=r"trained for robot 'tricycle' .* the env is 'diff_drive'"):
-        ppo.load_agent(ppo.pretrained_path("tricycle"), ppo.make_env(DIFF_DRIVE))
+        ppo_agent.load_agent(ppo_agent.pretrained_path("tricycle"), ppo_config.make_env(DIFF_DRIVE))
 
 
 def test_unknown_yaml_key(tmp_path):
     path = tiny_config(tmp_path, learning_rat="0.001")
     with pytest.raises(ValueError, match=r"tiny.yml: unknown key\(s\) \['learning_rat'\].*valid keys: .*learning_rate"):
-        ppo.load_config(path, DIFF_DRIVE)
+        ppo_config.load_config(path, DIFF_DRIVE)
 
 
 def test_unknown_policy_kwargs_key_and_bad_action_scale(tmp_path):
     path = tiny_config(tmp_path)
     path.write_text(path.read_text().replace("{net_arch: [16]}", "{net_arch: [16], layers: 2}"))
     with pytest.raises(ValueError, match=r"unknown key\(s\) \['layers'\] in mobile_envs/DiffDrive-v0.policy_kwargs"):
-        ppo.load_config(path, DIFF_DRIVE)
+        ppo_config.load_config(path, DIFF_DRIVE)
     path.write_text(path.read_text().replace("[60.0, 60.0]", "[600.0, 60.0]").replace(", layers: 2", ""))
     with pytest.raises(ValueError, match=r"action_scale must be 2 physical half-ranges in \(0, limit\]"):
-        ppo.load_config(path, DIFF_DRIVE)
+        ppo_config.load_config(path, DIFF_DRIVE)
 
 
 def test_committed_configs_load():
     for env_id in (DIFF_DRIVE, TRICYCLE):
-        config = ppo.load_config(ppo.default_config_path(env_id), env_id)
+        config = ppo_config.load_config(ppo_config.default_config_path(env_id), env_id)
         assert config.env_kwargs["trajectory"] == "random"
         assert config.env_kwargs["randomize_model_error"] == 0.1
-    schedule = ppo._learning_rate("lin_3e-4")  # RL Zoo syntax: linear decay with progress_remaining
+    schedule = ppo_config._learning_rate("lin_3e-4")  # RL Zoo syntax: linear decay with progress_remaining
     assert schedule(1.0) == pytest.approx(3e-4) and schedule(0.25) == pytest.approx(7.5e-5)

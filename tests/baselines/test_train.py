@@ -40,9 +40,9 @@ def test_train_command_writes_a_loadable_model(tmp_path, capsys):
                  "--config", str(tiny_config(tmp_path, normalize="false")), "--out", str(out), "--no-progress"])
     assert code == 0
     assert "trained 64 timesteps" in capsys.readouterr().out
-    from baselines import ppo
+    from baselines import ppo_agent, ppo_config
 
-    agent = ppo.load_agent(out / "final_model.zip", ppo.make_env(DIFF_DRIVE))
+    agent = ppo_agent.load_agent(out / "final_model.zip", ppo_config.make_env(DIFF_DRIVE))
     assert agent.normalizer is None
 
 

@@ -1,0 +1,160 @@
+"""A trained PPO agent as a policy with ``predict``: loading, action scaling, one evaluation episode.
+
+Action scaling: the policy acts in [−1, 1]^m and the env receives ``action_scale ⊙ a``
+[rad/s] (``baselines.sb3_vec_env``). ``action_scale`` is stored inside the saved zip (the
+model's ``mobile_envs`` attribute, a JSON dict with env id, robot, action_scale,
+observation_names), so a zip loaded with ``load_agent`` maps back to physical actions; the
+zip still loads with plain ``PPO.load`` (whose ``predict`` then returns normalised actions).
+"""
+
+from __future__ import annotations
+
+import pickle
+import zipfile
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from baselines.sb3_vec_env import physical_action
+from mobile_envs import ROBOT_ENV_IDS
+
+Array = np.ndarray
+
+PRETRAINED_DIR = Path(__file__).parent / "pretrained"
+
+
+# -- the agent ----------------------------------------------------------------------------------
+class PPOAgent:
+    """A trained PPO policy that reads raw env observations and returns physical actions.
+
+    ``predict`` applies, in order: the VecNormalize observation statistics (if the agent was
+    trained with them), the policy, and u = action_scale ⊙ clip(a, −1, 1) [rad/s].
+    """
+
+    def __init__(self, model: Any, action_scale: Sequence[float], normalizer: Any = None, robot: str = "") -> None:
+        self.model = model
+        self.action_scale = np.asarray(action_scale, dtype=np.float64)
+        self.normalizer = normalizer
+        self.robot = robot
+        self.observation_size = int(model.observation_space.shape[0])
+        model.policy.set_training_mode(False)
+
+    def predict(
+        self,
+        observation: Array,
+        state: Any = None,
+        episode_start: Array | None = None,
+        deterministic: bool = True,
+    ) -> tuple[Array, Any]:
+        """Physical action(s) for observation(s) of shape (k,) or (N, k); ``state`` passes through."""
+        obs = np.asarray(observation, dtype=np.float32)
+        if obs.shape[-1:] != (self.observation_size,) or obs.ndim not in (1, 2):
+            size = self.observation_size
+            raise ValueError(f"observation must have shape ({size},) or (N, {size}), got {obs.shape}")
+        batch = obs.reshape(-1, self.observation_size)
+        if self.normalizer is not None:
+            batch = self.normalizer.normalize_obs(batch)
+        import torch
+
+        # The policy's distribution directly (what PPO.predict calls, without its per-call
+        # checks and conversions: about 2.5x faster for the benchmark's small batches).
+        with torch.no_grad():
+            tensor = torch.as_tensor(np.asarray(batch, dtype=np.float32))
+            action = self.model.policy.get_distribution(tensor).get_actions(deterministic=deterministic).numpy()
+        physical = physical_action(action, self.action_scale).astype(np.float32)
+        return (physical[0] if obs.ndim == 1 else physical), state
+
+
+def vecnormalize_path(model_path: str | Path) -> Path:
+    """Where the VecNormalize statistics of ``<stem>.zip`` live: ``<stem>_vecnormalize.pkl``."""
+    model_path = Path(model_path)
+    return model_path.with_name(model_path.stem + "_vecnormalize.pkl")
+
+
+def pretrained_path(robot: str) -> Path:
+    """The shipped agent for ``robot``: ``baselines/pretrained/ppo_<robot>.zip``."""
+    if robot not in ROBOT_ENV_IDS:
+        raise ValueError(f"robot must be one of {sorted(ROBOT_ENV_IDS)}, got {robot!r}")
+    return PRETRAINED_DIR / f"ppo_{robot}.zip"
+
+
+def load_agent(path: str | Path | None, env: Any) -> PPOAgent:
+    """Load a saved PPO agent for ``env`` (single or vector ``mobile_envs`` env).
+
+    ``path=None`` loads the shipped agent for the env's robot. Raises FileNotFoundError for a
+    missing model (or its VecNormalize statistics) and ValueError, naming the file, for a file
+    that is not an SB3 PPO zip or a model trained for another robot.
+    """
+    from stable_baselines3 import PPO
+
+    task = env.unwrapped.task
+    robot = task.robot.name
+    path = pretrained_path(robot) if path is None else Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"PPO model file {path} does not exist")
+    try:
+        model = PPO.load(path, device="cpu")
+    except (zipfile.BadZipFile, KeyError, ValueError, EOFError, RuntimeError, pickle.UnpicklingError) as error:
+        raise ValueError(
+            f"PPO model file {path} is not a readable stable-baselines3 PPO zip ({type(error).__name__}: {error})"
+        ) from None
+    meta = getattr(model, "mobile_envs", None)
+    if not isinstance(meta, dict) or "action_scale" not in meta:
+        raise ValueError(
+            f"PPO model file {path} has no mobile_envs agent config (action_scale); was it saved by baselines.ppo?"
+        )
+    expected = task.observation_space.shape
+    if meta.get("robot") != robot or model.observation_space.shape != expected:
+        raise ValueError(
+            f"PPO model file {path} was trained for robot {meta.get('robot')!r} with observations of shape "
+            f"{model.observation_space.shape}, but the env is {robot!r} with observations of shape {expected}"
+        )
+    if model.action_space.shape != task.action_space.shape or len(meta["action_scale"]) != task.action_space.shape[0]:
+        raise ValueError(
+            f"PPO model file {path} has action shape {model.action_space.shape}, the env {task.action_space.shape}"
+        )
+    normalizer = None
+    if meta.get("normalize"):
+        stats = vecnormalize_path(path)
+        if not stats.is_file():
+            raise FileNotFoundError(f"PPO model file {path} was trained with VecNormalize but {stats} does not exist")
+        try:
+            with open(stats, "rb") as handle:
+                normalizer = pickle.load(handle)
+        except (pickle.UnpicklingError, EOFError, AttributeError) as error:
+            raise ValueError(f"VecNormalize statistics {stats} are unreadable ({error})") from None
+    return PPOAgent(model, meta["action_scale"], normalizer, robot)
+
+
+# -- evaluation --------------------------------------------------------------------------------
+def evaluate_episode(
+    policy: Any, env: gym.Env, seed: int = 0, options: dict[str, Any] | None = None
+) -> dict[str, float]:
+    """One deterministic episode of ``policy.predict`` on a single env.
+
+    Returns the episode reward, RMS ‖h^d − O_m‖ [m] and RMS e_θ [rad] over the steps (from
+    ``info["position_error"]`` and ``info["heading_error"]``), the step count and whether the
+    episode terminated (tracking lost).
+    """
+    observation, _ = env.reset(seed=seed, options=options)
+    total, squared_position, squared_heading, steps = 0.0, 0.0, 0.0, 0
+    terminated = truncated = False
+    episode_start = np.array([True])
+    while not (terminated or truncated):
+        action, _ = policy.predict(observation, episode_start=episode_start, deterministic=True)
+        episode_start = np.array([False])
+        observation, reward, terminated, truncated, info = env.step(action)
+        total += reward
+        squared_position += float(np.sum(np.square(info["position_error"])))
+        squared_heading += float(info["heading_error"]) ** 2
+        steps += 1
+    return {
+        "episode_reward": total,
+        "rms_position_error": float(np.sqrt(squared_position / steps)),
+        "rms_heading_error": float(np.sqrt(squared_heading / steps)),
+        "steps": steps,
+        "terminated": bool(terminated),
+    }
