@@ -11,6 +11,7 @@ Run directory (``out_dir``)::
     best_model.zip (+ _vecnormalize.pkl)         best seed-circle evaluation so far
     final_model.zip (+ _vecnormalize.pkl)        at the end of training
     evaluations.csv                 timesteps, episode reward, RMS position/heading error
+    logs/progress.csv               SB3's training log (losses, entropy, fps, ...)
 
 Every file is written to a temporary name and moved into place with ``os.replace``, so a kill
 mid-write leaves the previous checkpoint intact. ``--timesteps`` is the run's total budget:
@@ -338,6 +339,10 @@ def train(
     else:
         model = PPO(config.policy, venv, seed=seed, device="cpu", verbose=verbose, tensorboard_log=tensorboard_log,
                     **ppo_kwargs(config))
+    if not tensorboard:  # SB3's default logger would make a new SB3-<date> folder in /tmp at every learn()
+        from stable_baselines3.common.logger import configure
+
+        model.set_logger(configure(str(run_dir / "logs"), ["csv", "stdout"] if verbose else ["csv"]))
     model.mobile_envs = {
         "env_id": env_id,
         "robot": robot,
