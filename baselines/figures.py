@@ -5,6 +5,7 @@
 - ``plot_errors``: world-frame x and y errors [m] and the heading error [rad] over time,
   one line per case (nominal, +10 %, −10 %; report figures 1.2–1.11, 2.3–2.12).
 - ``plot_rms_bars``: RMS position error per controller and scenario, one panel per robot.
+- ``plot_training_curve``: a PPO run's seed-circle evaluations against the analytic laws.
 
 Every function writes a PNG of ``FIGURE_SIZE`` inches at ``DPI`` and returns its path.
 """
@@ -23,13 +24,13 @@ DPI = 100  # 800 × 600 pixels
 COLOURS = ("tab:blue", "tab:red", "tab:green", "tab:purple", "tab:orange", "tab:brown")
 
 
-def _figure(rows: int = 1, columns: int = 1, **kwargs: Any) -> tuple[Any, Any]:
+def _figure(rows: int = 1, columns: int = 1, size: tuple[float, float] = FIGURE_SIZE, **kwargs: Any) -> tuple[Any, Any]:
     try:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
     except ImportError as error:
         raise DependencyNotInstalled('matplotlib is not installed, run `pip install "mobile-envs[plot]"`') from error
-    figure = Figure(figsize=FIGURE_SIZE, dpi=DPI, layout="constrained")
+    figure = Figure(figsize=size, dpi=DPI, layout="constrained")
     FigureCanvasAgg(figure)
     return figure, figure.subplots(rows, columns, squeeze=False, **kwargs)
 
@@ -111,4 +112,50 @@ def plot_rms_bars(rows: Sequence[Mapping[str, Any]], path: str | Path, metric: s
         ax.set_title(robot)
         ax.grid(True, axis="y", alpha=0.3)
     axes[0, 0].legend(fontsize=8, ncol=len(controllers))
+    return _save(figure, path)
+
+
+def plot_training_curve(
+    rows: Sequence[Mapping[str, float]],
+    path: str | Path,
+    title: str = "",
+    references: Mapping[str, Mapping[str, float]] | None = None,
+) -> Path:
+    """Episode reward, RMS position [m] and heading [rad] error against timesteps, 12 × 3.4 in.
+
+    ``rows`` are evaluations (keys ``timesteps``, ``episode_reward``, ``rms_position_error``,
+    ``rms_heading_error``); the star marks the highest reward (the kept ``best_model.zip``);
+    ``references`` (label → values of the same keys) are drawn as dashed lines.
+    """
+    figure, axes = _figure(1, 3, size=(12.0, 3.4))
+    steps = [row["timesteps"] for row in rows]
+    best = max(rows, key=lambda row: row["episode_reward"])
+    panels = (
+        ("episode_reward", "episode reward"),
+        ("rms_position_error", "RMS position error [m]"),
+        ("rms_heading_error", "RMS heading error [rad]"),
+    )
+    for ax, (key, label) in zip(axes[0], panels, strict=True):
+        ax.plot(steps, [row[key] for row in rows], marker=".", color=COLOURS[0], label="PPO")
+        ax.plot(
+            best["timesteps"],
+            best[key],
+            marker="*",
+            markersize=12,
+            linestyle="none",
+            color=COLOURS[4],
+            label="best (kept)",
+        )
+        for index, (name, values) in enumerate((references or {}).items()):
+            if key in values:
+                ax.axhline(
+                    values[key], linestyle="--", linewidth=1, color=COLOURS[(1 + index) % len(COLOURS)], label=name
+                )
+        ax.set_xlabel("timesteps")
+        ax.set_ylabel(label)
+        if key != "episode_reward":
+            ax.set_yscale("log")
+        ax.grid(True, alpha=0.3)
+    axes[0, -1].legend(fontsize=8)
+    figure.suptitle(title)
     return _save(figure, path)

@@ -11,6 +11,7 @@ Run directory (``out_dir``)::
     best_model.zip (+ _vecnormalize.pkl)         best seed-circle evaluation so far
     final_model.zip (+ _vecnormalize.pkl)        at the end of training
     evaluations.csv                 timesteps, episode reward, RMS position/heading error
+    training_curve.png              those evaluations against the analytic laws (``mobile-envs train``)
     logs/progress.csv               SB3's training log (losses, entropy, fps, ...)
 
 Every file is written to a temporary name and moved into place with ``os.replace``, so a kill
@@ -60,8 +61,6 @@ Array = np.ndarray
 CHECKPOINT_PATTERN = re.compile(r"^ppo_(\d+)_steps\.zip$")
 KEPT_CHECKPOINTS = 3
 EVALUATION_FIELDS = ("timesteps", "wall_seconds", "episode_reward", "rms_position_error", "rms_heading_error", "steps")
-
-
 
 
 # -- saving ------------------------------------------------------------------------------------
@@ -182,52 +181,32 @@ def read_evaluations(run_dir: str | Path) -> list[dict[str, float]]:
         return [{key: float(value) for key, value in row.items()} for row in csv.DictReader(handle)]
 
 
-def plot_training_curve(
-    run_dir: str | Path,
-    output: str | Path,
-    title: str = "",
-    references: dict[str, dict[str, float]] | None = None,
-) -> Path:
-    """PNG of the seed-circle evaluations vs timesteps: episode reward, RMS position and heading error.
+def write_training_curve(run_dir: str | Path, output: str | Path | None = None) -> Path | None:
+    """``<run_dir>/training_curve.png``: the seed-circle evaluations against the analytic laws.
 
-    The star marks the evaluation with the highest reward (the kept ``best_model.zip``).
-    ``references`` maps a label (e.g. ``"lyapunov"``) to values of the same keys
-    (``episode_reward``, ``rms_position_error``, ``rms_heading_error``), drawn as dashed lines.
+    The references are one seed-circle episode of the Lyapunov and dynamic (kick) laws at
+    nominal parameters and of the Lyapunov law at +10 % model error, scored like the
+    evaluations (``evaluate_episode``). Returns None when the run has no evaluation yet.
     """
-    import matplotlib
+    from agents import make_controller
+    from baselines.figures import plot_training_curve
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    run_dir = Path(run_dir)
     rows = read_evaluations(run_dir)
     if not rows:
-        raise ValueError(f"no evaluations.csv rows in {run_dir} to plot")
-    steps = [row["timesteps"] for row in rows]
-    best = max(rows, key=lambda row: row["episode_reward"])
-    figure, axes = plt.subplots(1, 3, figsize=(12, 3.4))
-    for axis, key, label in zip(
-        axes,
-        ("episode_reward", "rms_position_error", "rms_heading_error"),
-        ("episode reward", "RMS position error [m]", "RMS heading error [rad]"),
-        strict=True,
+        return None
+    env_id = json.loads((run_dir / "run.json").read_text())["env_id"]
+    seconds = load_config(run_dir / "config.yml", env_id).eval_seconds
+    references = {}
+    for label, law, model_error in (
+        ("lyapunov (nominal)", "lyapunov", 0.0),
+        ("dynamic (nominal)", "dynamic", 0.0),
+        ("lyapunov (+10 %)", "lyapunov", 0.1),
     ):
-        axis.plot(steps, [row[key] for row in rows], marker=".", label="PPO")
-        axis.plot(best["timesteps"], best[key], marker="*", markersize=12, linestyle="", label="best (kept)")
-        for index, (name, values) in enumerate((references or {}).items()):
-            if key in values:
-                axis.axhline(values[key], linestyle="--", linewidth=1, color=f"C{2 + index}", label=name)
-        axis.set_xlabel("timesteps")
-        axis.set_ylabel(label)
-        if key != "episode_reward":
-            axis.set_yscale("log")
-        axis.grid(alpha=0.3)
-    axes[-1].legend(fontsize=8)
-    figure.suptitle(title or f"PPO seed-circle evaluation ({Path(run_dir).name})")
-    figure.tight_layout()
-    output = Path(output)
-    figure.savefig(output, dpi=100)
-    plt.close(figure)
-    return output
+        env = make_env(env_id, trajectory="seed-circle", episode_seconds=seconds, model_error=model_error)
+        references[label] = evaluate_episode(make_controller(law, env), env)
+    title = f"PPO {env_id}: seed-circle evaluation ({seconds:g} s, nominal) during training"
+    return plot_training_curve(rows, output or run_dir / "training_curve.png", title, references)
 
 
 # -- training ----------------------------------------------------------------------------------
@@ -337,8 +316,15 @@ def train(
         model = PPO.load(checkpoint, env=venv, device="cpu", tensorboard_log=tensorboard_log)
         venv.seed(seed + model.num_timesteps)  # fresh episodes, reproducible from the step count
     else:
-        model = PPO(config.policy, venv, seed=seed, device="cpu", verbose=verbose, tensorboard_log=tensorboard_log,
-                    **ppo_kwargs(config))
+        model = PPO(
+            config.policy,
+            venv,
+            seed=seed,
+            device="cpu",
+            verbose=verbose,
+            tensorboard_log=tensorboard_log,
+            **ppo_kwargs(config),
+        )
     if not tensorboard:  # SB3's default logger would make a new SB3-<date> folder in /tmp at every learn()
         from stable_baselines3.common.logger import configure
 

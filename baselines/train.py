@@ -45,7 +45,7 @@ def run(args: argparse.Namespace) -> int:
             return 2
     import gymnasium as gym
 
-    from baselines.ppo import train
+    from baselines.ppo import train, write_training_curve
 
     out = args.resume or args.out
     try:
@@ -64,8 +64,17 @@ def run(args: argparse.Namespace) -> int:
         print(f"mobile-envs train: {error}", file=sys.stderr)
         return 2
     if interrupted:
-        print(f"interrupted at {model.num_timesteps} timesteps; checkpoint saved; continue with: "
-              f"mobile-envs train --resume {out}")
+        print(
+            f"interrupted at {model.num_timesteps} timesteps; checkpoint saved; continue with: "
+            f"mobile-envs train --resume {out}"
+        )
         return 130
     print(f"trained {model.num_timesteps} timesteps; models in {out} (final_model.zip, best_model.zip)")
+    try:
+        curve = write_training_curve(out)
+    except gym.error.DependencyNotInstalled as error:  # matplotlib is the plot extra
+        print(f"no training curve: {error}")
+    else:
+        if curve is not None:
+            print(f"training curve: {curve}")
     return 0

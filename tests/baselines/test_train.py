@@ -33,7 +33,6 @@ def tiny_config(tmp_path, normalize: str = "true"):
     return path
 
 
-
 def test_train_command_writes_a_loadable_model(tmp_path, capsys):
     out = tmp_path / "run"
     code = main(["train", "--env", DIFF_DRIVE, "--algo", "ppo", "--timesteps", "64", "--seed", "3",
@@ -44,6 +43,10 @@ def test_train_command_writes_a_loadable_model(tmp_path, capsys):
 
     agent = ppo_agent.load_agent(out / "final_model.zip", ppo_config.make_env(DIFF_DRIVE))
     assert agent.normalizer is None
+    from matplotlib.image import imread
+
+    curve = imread(out / "training_curve.png")  # the evaluations against the analytic laws
+    assert curve.shape[:2] == (340, 1200) and curve[..., :3].std() > 0.05
 
 
 def test_train_refuses_an_existing_run_without_resume(tmp_path, capsys):
