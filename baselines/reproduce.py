@@ -252,6 +252,7 @@ def static_claims(robot: str) -> list[Claim]:
             )
         )
     claims += stop_claims(robot, kp)
+    claims += moving_law_stop_claims(robot)
     if robot == "diff_drive":
         claims += solver_claims()
     return claims
@@ -282,6 +283,34 @@ def stop_claims(robot: str, kp: float) -> list[Claim]:
             beyond1 > 0.01 and beyond2 > beyond1,
             "with ḣ^d = 0 from the stop on, ė = −K_p e: P' stops on the final point (O_m stays d behind it, which is "
             "the only error left); the report's overshoot needs a lag that the kinematic law does not have",
+        )
+    ]
+
+
+def moving_law_stop_claims(robot: str) -> list[Claim]:
+    """The abrupt stop for the dynamic and Lyapunov laws (the report describes only the static law's)."""
+    title = ROBOT_TITLES[robot]
+    measured = {}
+    for law in ("dynamic", "hybrid", "lyapunov"):
+        ep = episode(robot, law, trajectory="seed-stop")
+        after = ep.time >= 10.0
+        distance = np.linalg.norm(ep.position_error, axis=1)
+        measured[law] = (float(np.max(distance[after])), float(distance[-1]))
+    text = "; ".join(
+        f"{law}: at most {peak:.3f} m from the point after the stop, {final:.1e} m at 20 s"
+        for law, (peak, final) in measured.items()
+    )
+    dynamic_ok = measured["dynamic"][1] < 1e-3 and measured["hybrid"][1] < 1e-3
+    return [
+        Claim(
+            title,
+            "dynamic / lyapunov",
+            "abrupt stop: dynamic decoupling brings O_m onto the final point; Lyapunov, with V^d = ω^d = 0, no longer "
+            "corrects the lateral error (MATH.md: e_y needs a moving reference)",
+            "not in the report",
+            text,
+            dynamic_ok and measured["lyapunov"][1] > 1e-4,
+            "see the measured distances",
         )
     ]
 
