@@ -504,9 +504,9 @@ def lyapunov_claims(robot: str) -> list[Claim]:
             "1.5 s",
             f"x settles in {_s(x_settle, 's')}, θ in {_s(heading_settle, 's')}",
             x_settle <= 1.5 and heading_settle <= 1.5,
-            "the tricycle must roll to turn: with V = V^d cos e_θ ≈ 0 at the start (e_θ = −π/2) "
-            "and β at its stop, "
-            "it turns slowly; the report's Simulink model had no steering stop",
+            "the report's gains leave a slow mode: the linearised e_y–e_θ loop has λ ≈ −K_y V^d / K_θ = −0.25 s⁻¹; "
+            "the (2,0) robot turns on the spot and barely excites it, the tricycle must roll while it turns "
+            "(β on its stop for the first 0.2 s), and the e_y this leaves decays with that mode",
         ),
         Claim(
             title,
