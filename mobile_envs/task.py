@@ -272,7 +272,7 @@ class TrackingTask:
             measured = {name: value + noise[:, 3 + i] for i, (name, value) in enumerate(measured.items())}
         velocity_x, velocity_y = rotate_to_robot(reference.velocity, cos, sin)
         acceleration_x, acceleration_y = rotate_to_robot(reference.acceleration, cos, sin)
-        return self.layout.pack(
+        observation = self.layout.pack(
             position_error_x=error_x,
             position_error_y=error_y,
             heading_error_sin=np.sin(heading_error),
@@ -285,6 +285,17 @@ class TrackingTask:
             reference_yaw_rate=reference.yaw_rate,
             **measured,
         )
+        rows = np.zeros(0, dtype=np.int64)
+        if not math.isfinite(np.add.reduce(observation, axis=None)):  # one sum: cheap when all is well
+            rows = np.flatnonzero(~np.isfinite(observation).all(axis=1))  # (a finite sum can still overflow)
+        if rows.size:
+            entries = dict(zip(self.layout.names, observation[rows[0]].tolist(), strict=True))
+            raise ValueError(
+                f"the observation of sub-env(s) {rows.tolist()} is not finite at t = {self.steps[rows] * self.dt} s: "
+                f"the reference {self.trajectory_name!r} (or the pose given at reset) must give finite h^d, ḣ^d, "
+                f"ḧ^d, θ^d, V^d, ω^d; entries {entries}"
+            )
+        return observation
 
     def info(self) -> dict[str, Array]:
         """Per-episode diagnostics in the world frame (true values, never noisy)."""

@@ -359,3 +359,22 @@ def test_tricycle_reset_steering_beyond_stops():
 def test_invalid_num_envs():
     with pytest.raises(ValueError, match=r"num_envs must be an integer >= 1, got 0"):
         make_vec("mobile_envs/DiffDrive-v0", 0)
+
+
+def test_a_reference_that_gives_nan_is_an_error_not_a_nan_observation():
+    from mobile_envs.references import Circle, ReferenceState
+
+    class Broken(Circle):
+        def evaluate(self, t):
+            state = super().evaluate(t)
+            speed = np.where(t >= 0.05, np.nan, state.speed)
+            return ReferenceState(state.position, state.velocity, state.acceleration, state.heading, speed,
+                                  state.yaw_rate)
+
+    env = make("mobile_envs/DiffDrive-v0", trajectory=Broken())
+    env.reset(seed=0)
+    for _ in range(4):
+        env.step(np.array([20.0, 20.0], dtype=np.float32))
+    with pytest.raises(ValueError, match=r"observation of sub-env\(s\) \[0\] is not finite at t = \[0.05\] s: "
+                                         r"the reference 'Broken'"):
+        env.step(np.array([20.0, 20.0], dtype=np.float32))
