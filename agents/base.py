@@ -22,6 +22,7 @@ is true, or by ``reset()``; ``predict`` returns ``None`` as SB3's recurrent ``st
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Callable
 from typing import Any, ClassVar
 
@@ -71,6 +72,7 @@ class Controller:
         dt: float,
         action_low: Array | None = None,
         action_high: Array | None = None,
+        **gains: Any,
     ) -> None:
         if robot not in ROBOT_NAMES:
             raise ValueError(f"robot must be one of {list(ROBOT_NAMES)}, got {robot!r}")
@@ -104,6 +106,14 @@ class Controller:
         self._observation_bound = np.full(len(self.layout), OBSERVATION_LIMIT)
         for name in ("heading_error_sin", "heading_error_cos"):
             self._observation_bound[self.layout.index(name)] = 1.0
+        valid = [name for name in inspect.signature(self.configure).parameters]
+        unknown = sorted(set(gains) - set(valid))
+        if unknown:
+            raise ValueError(f"{type(self).__name__} has no gain(s) {unknown}; its gains are {valid}")
+        self.configure(**gains)
+
+    def configure(self) -> None:
+        """Set and validate the law's gains (keyword-only arguments of the subclass's ``configure``)."""
 
     # -- construction from an env ------------------------------------------------------------
     @classmethod

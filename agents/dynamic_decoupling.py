@@ -85,13 +85,8 @@ class DynamicDecoupling(Controller):
 
     name = "hybrid"
 
-    def __init__(
+    def configure(
         self,
-        robot: str,
-        nominal_params: Any,
-        dt: float,
-        action_low: Array | None = None,
-        action_high: Array | None = None,
         *,
         kp: float | None = None,
         kd: float | None = None,
@@ -103,7 +98,8 @@ class DynamicDecoupling(Controller):
         min_speed: float = 0.05,
         steering_gain: float | None = None,
     ) -> None:
-        super().__init__(robot, nominal_params, dt, action_low, action_high)
+        """The law's gains (see the class docstring), validated; called by ``Controller.__init__``."""
+        robot = self.robot
         default_kp, default_kd = DYNAMIC_GAINS[robot]
         self.kp = check_positive("kp", default_kp if kp is None else kp, "1/s^2")
         self.kd = check_positive("kd", default_kd if kd is None else kd, "1/s")

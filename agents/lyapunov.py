@@ -49,13 +49,8 @@ class Lyapunov(Controller):
 
     name = "lyapunov"
 
-    def __init__(
+    def configure(
         self,
-        robot: str,
-        nominal_params: Any,
-        dt: float,
-        action_low: Array | None = None,
-        action_high: Array | None = None,
         *,
         kx: float = LYAPUNOV_GAINS["kx"],
         ky: float = LYAPUNOV_GAINS["ky"],
@@ -63,7 +58,7 @@ class Lyapunov(Controller):
         min_speed: float = 0.05,
         steering_gain: float | None = None,
     ) -> None:
-        super().__init__(robot, nominal_params, dt, action_low, action_high)
+        """The law's gains (see the class docstring), validated; called by ``Controller.__init__``."""
         self.kx = check_positive("kx", kx, "1/s")
         self.ky = check_positive("ky", ky, "1/m^2")
         self.ktheta = check_positive("ktheta", ktheta, "1/s")

@@ -48,18 +48,14 @@ class StaticDecoupling(Controller):
 
     name = "static"
 
-    def __init__(
+    def configure(
         self,
-        robot: str,
-        nominal_params: Any,
-        dt: float,
-        action_low: Array | None = None,
-        action_high: Array | None = None,
         *,
         kp: float | None = None,
         d: float = DEFAULT_OFFSET,
     ) -> None:
-        super().__init__(robot, nominal_params, dt, action_low, action_high)
+        """The law's gains (see the class docstring), validated; called by ``Controller.__init__``."""
+        robot = self.robot
         self.kp = robot_default(robot, STATIC_GAINS, kp, "kp", "1/s")
         self.d = check_positive("d (offset of the controlled point P')", d, "m")
 
