@@ -378,3 +378,17 @@ def test_a_reference_that_gives_nan_is_an_error_not_a_nan_observation():
     with pytest.raises(ValueError, match=r"observation of sub-env\(s\) \[0\] is not finite at t = \[0.05\] s: "
                                          r"the reference 'Broken'"):
         env.step(np.array([20.0, 20.0], dtype=np.float32))
+
+
+def test_spinning_on_the_spot_cannot_exploit_the_reward():
+    """Turning in place keeps O_m where it is: the episode ends as for standing still, and the
+    heading term averages about 0.4 · 1/2 over the turns instead of 0.4."""
+    env = make("mobile_envs/DiffDrive-v0")
+    env.reset(seed=0)
+    rewards, terminated = [], False
+    while not terminated:
+        _, reward, terminated, truncated, _ = env.step(np.array([40.0, -40.0], dtype=np.float32))  # ω = 10 rad/s
+        rewards.append(reward)
+        assert not truncated
+    assert len(rewards) == math.ceil(4 * math.asin(0.5) / 0.01)
+    assert np.mean(rewards) == pytest.approx(0.2, abs=0.03)  # far below the 1.0 of perfect tracking
