@@ -201,10 +201,6 @@ class Controller:
         """(V [m/s], ω [rad/s]) for the (2,0) robot or (V [m/s], β̇ [rad/s]) for the (1,1) robot, each (N,)."""
         raise NotImplementedError
 
-    def controlled_point(self, pose: Array, steering_angle: Array | None = None) -> Array:
-        """The point the law drives onto h^d, in the world frame, shape (N, 2): here O_m itself."""
-        return np.asarray(pose, dtype=np.float64).reshape(-1, 3)[:, :2].copy()
-
     # -- helpers for the subclasses -------------------------------------------------------------
     def ikm(self, speed: Array, command: Array, fields: dict[str, Array], params: Any) -> Array:
         """Actuator commands from the law's (V, ω) or (V, β̇) through the nominal IKM, shape (N, 2).

@@ -218,6 +218,9 @@ def _run_robot(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tuple[
         recorded = rollout(env, mix, seed=seeds)
         for i, controller in enumerate(controllers):
             mine = recorded[i * count : (i + 1) * count]
+            if not hasattr(mix.policies[i], "controlled_point"):
+                for episode in mine:  # the mix gave this block O_m itself: no controlled point of its own
+                    episode.controlled_point_error = None
             per_episode = [episode_metrics(episode) for episode in mine]
             mean = {key: float(np.mean([m[key] for m in per_episode])) for key in per_episode[0]}
             row = {"robot": robot, "scenario": item.name, "controller": controller, "episodes": count}

@@ -60,9 +60,7 @@ class Episode:
         action_high: the actuator bounds [rad/s], shape (m,) (the lower ones are −action_high).
         seed: the seed of the reset that started the episode.
         controlled_point_error: world-frame h^d − P' [m], shape (T+1, 2), when the policy
-            has ``controlled_point(pose, steering_angle)`` and that point is not O_m (static
-            decoupling); None otherwise (also when it returns O_m at every sample, as the
-            analytic controllers' default does: the error would repeat ``position_error``).
+            has ``controlled_point(pose, steering_angle)`` (static decoupling's P'); None otherwise.
     """
 
     time: Array
@@ -133,8 +131,6 @@ class _Recorder:
     def episode(self, row: int, steps: int, terminated: bool, dt: float, action_high: Array, seed: int) -> Episode:
         states = {key: value[: steps + 1, row].copy() for key, value in self.states.items()}
         point = None if self.point_error is None else self.point_error[: steps + 1, row].copy()
-        if point is not None and np.array_equal(point, states["position_error"]):
-            point = None  # the policy controls O_m itself (the controllers' default controlled_point)
         return Episode(
             time=states["time"],
             pose=states["pose"],

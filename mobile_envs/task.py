@@ -149,7 +149,6 @@ class TrackingTask:
         self.speed = np.zeros(n)
         self.yaw_rate = np.zeros(n)
         self.saturated = np.zeros(n, dtype=bool)
-        self.last_action = np.zeros((n, self._action_high.size))
         self._reference: ReferenceState | None = None
         self._errors: tuple[Array, Array] | None = None
         self._nominal: Any = None
@@ -202,7 +201,6 @@ class TrackingTask:
         self.speed[rows] = 0.0
         self.yaw_rate[rows] = 0.0
         self.saturated[rows] = False
-        self.last_action[rows] = 0.0
 
     def step(self, action: Array) -> tuple[Array, Array, Array]:
         """Advance every episode by dt with ``action`` (N, m); returns (reward, terminated, truncated)."""
@@ -212,7 +210,6 @@ class TrackingTask:
         self.state = self._integrate(self.robot.derivative, self.state, applied, self.dt, self.params)
         self.state[:, 2] = wrap_angle(self.state[:, 2])
         self.speed, self.yaw_rate = self.robot.velocities(self.state, applied, self.params)
-        self.last_action = applied
         self.steps += 1
         self._reference = self._errors = None
         error, heading_error = self.tracking_errors()

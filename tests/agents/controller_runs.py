@@ -34,7 +34,8 @@ def _run(robot: str, law: str, model_error: float, trajectory: str, steps: int, 
     for _ in range(steps):
         action, _ = controller.predict(observation)
         observation, _, terminated, truncated, info = env.step(action)
-        point = controller.controlled_point(info["pose"], info.get("steering_angle"))[0]
+        pose = np.atleast_2d(info["pose"])
+        point = controller.controlled_point(pose, info.get("steering_angle"))[0] if law == "static" else pose[0, :2]
         log["t"].append(info["time"])
         log["e"].append(info["position_error"])
         log["e_point"].append(info["reference_pose"][:2] - point)
