@@ -212,11 +212,11 @@ class Controller:
         (β̇ dt is up to 0.4 rad at the defaults). The stops are below π/2, so cos β̄ > 0.
         """
         if self.robot == "diff_drive":
-            return diff_drive_ikm(speed, command, params)
+            return np.stack(diff_drive_ikm(speed, command, params), axis=-1)
         rate = np.clip(command, -params.max_steering_rate, params.max_steering_rate)
         limit = params.max_steering_angle
         middle = np.clip(self.measured_steering(fields, params) + 0.5 * self.dt * rate, -limit, limit)
-        return np.stack([tricycle_ikm(speed, middle, params), command], axis=-1)
+        return np.stack([tricycle_ikm(np, speed, middle, params), command], axis=-1)
 
     @staticmethod
     def measured_steering(fields: dict[str, Array], params: TricycleParams) -> Array:

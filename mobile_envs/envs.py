@@ -1,12 +1,23 @@
 """Gymnasium shells around ``TrackingTask``: a single env and a native vector env per robot.
 
-Both shells hold a ``TrackingTask`` (N = 1 or N = num_envs) and add only what Gymnasium
-asks of them: seeding, spaces, autoreset and rendering. The physics, observation, reward
-and episode end live once, in ``mobile_envs.task``.
+Both shells hold a ``TrackingTask`` (configuration and pure functions) and the episode
+state, and add only what Gymnasium asks of them: seeding, spaces, autoreset, info and
+rendering. The single env runs the task's functions on Python floats (``backend.scalar``),
+the vector env on numpy arrays of shape (N,). The physics, observation, reward and episode
+end live once, in ``mobile_envs.task`` and the modules it calls.
+
+The native vector env returns what ``gym.make_vec(id, N, vectorization_mode="sync")``
+returns for the same seeds and actions: sub-env i seeded ``seed + i`` makes the draws of a
+single env seeded ``seed + i``, under both autoreset modes and with observation noise; the
+info dict has the same keys, dtypes and masks, ``final_obs`` / ``final_info`` included;
+``np_random_seed`` is the tuple of the sub-envs' seeds; ``render`` returns one frame per
+sub-env. In float64 (the default) the two agree to the last bits of libm's sin and cos
+(the single env calls ``math``, the vector env numpy): 1e-12 m over an episode.
 """
 
 from __future__ import annotations
 
+import math
 from typing import Any, ClassVar
 
 import gymnasium as gym
@@ -15,11 +26,13 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from mobile_envs.task import TrackingTask
+from mobile_envs.backend import put_rows, row_of, scalar, stack_rows, take_rows, tree_map
+from mobile_envs.observation import pack_rows
+from mobile_envs.task import DTYPES, TaskState, TrackingTask
 from mobile_envs.validation import check_choice
 
 RENDER_MODES = ["human", "rgb_array"]
-RENDER_FPS = 50
+FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 
 def _check_render_mode(render_mode: str | None, modes: list[str]) -> str | None:
@@ -28,55 +41,127 @@ def _check_render_mode(render_mode: str | None, modes: list[str]) -> str | None:
     return render_mode
 
 
+def _check_seed(seed: Any) -> int | None:
+    """A seed as Gymnasium wants it: None or a Python int >= 0 (numpy integers are seeds too)."""
+    if seed is None:
+        return None
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be None or an integer >= 0, got {seed!r}")
+    return int(seed)
+
+
+def _python(tree: Any) -> Any:
+    """A tree of numpy scalars (one reset's draws) as Python scalars."""
+    return tree_map(lambda value: np.asarray(value).item(), tree)
+
+
 class _TaskView:
     """What a policy may read from either shell: the nominal parameters and the observation's names."""
 
     task: TrackingTask
+    state: TaskState | None
 
     @property
     def nominal_params(self) -> Any:
         """The controller's parameters: true wheel radius and track × (1 + model_error); with
         ``randomize_model_error`` in a vector env, fields are arrays of shape (N,)."""
-        return self.task.nominal_params
+        error = self._model_error()
+        if self._nominal is None or self._nominal[0] is not error:
+            self._nominal = (error, self.task.nominal_params(error))
+        return self._nominal[1]
 
     @property
     def observation_names(self) -> tuple[str, ...]:
         """Names of the observation entries, in order (see ``mobile_envs.observation``)."""
         return self.task.layout.names
 
+    @property
+    def dt(self) -> float:
+        """The control period [s]."""
+        return self.task.dt
+
+    def _model_error(self) -> Any:
+        raise NotImplementedError
+
 
 class TrackingEnv(_TaskView, gym.Env):
     """Shared single-env shell; ``DiffDriveEnv`` and ``TricycleEnv`` choose the robot."""
 
     robot: str = ""
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": RENDER_MODES, "render_fps": RENDER_FPS}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": RENDER_MODES, "render_fps": 100}
 
     def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
         self.render_mode = _check_render_mode(render_mode, RENDER_MODES)
-        self.task = TrackingTask(self.robot, num_envs=1, **kwargs)
+        self.task = TrackingTask(self.robot, **kwargs)
         self.action_space = self.task.action_space
         self.observation_space = self.task.observation_space
-        self.metadata = {**self.metadata, "render_fps": min(RENDER_FPS, round(1.0 / self.task.dt))}
+        # Real time: one frame per control period.
+        self.metadata = {**self.metadata, "render_fps": 1.0 / self.task.dt}
+        self.state = None
+        self._tracking: Any = None
+        self._nominal: Any = None
         self._renderer: Any = None
 
-    def _info(self) -> dict[str, Any]:
-        return {key: value[0] for key, value in self.task.info().items()}
+    def _model_error(self) -> Any:
+        return self.task.model_error if self.state is None else self.state.model_error
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
-        super().reset(seed=seed)
-        self.task.reset([self.np_random], np.arange(1), options)
+        super().reset(seed=_check_seed(seed))
+        task = self.task
+        options = task.check_options(options)
+        if "pose" in options:
+            options["pose"] = tuple(options["pose"].tolist())
+        draws = _python(task.draw_reset(np, self.np_random))
+        self.state = task.initial(scalar, draws, 0.0, options)
         if self._renderer is not None:
             self._renderer.reset()
+        observation = self._observe()
         self._render_human()
-        return self.task.observe([self.np_random])[0], self._info()
+        return observation, self._info()
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        reward, terminated, truncated = self.task.step(action)
-        observation = self.task.observe([self.np_random])[0]
+        if self.state is None:
+            raise gym.error.ResetNeeded("call reset() before step()")
+        task = self.task
+        state = self.state = task.transition(scalar, self.state, self._check_action(action))
+        observation = self._observe()
+        tracking = self._tracking
+        reward = task.reward(scalar, state, tracking)
+        terminated = bool(task.terminal(scalar, state, tracking))
+        truncated = bool(task.truncated(scalar, state))
         self._render_human()
-        return observation, float(reward[0]), bool(terminated[0]), bool(truncated[0]), self._info()
+        return observation, reward, terminated, truncated, self._info()
+
+    def _check_action(self, action: Any) -> tuple[float, float]:
+        if type(action) is np.ndarray and action.shape == (2,):
+            first, second = action.tolist()
+        else:
+            array = np.asarray(action, dtype=np.float64) if _numeric(action) else None
+            if array is None or array.shape != (2,):
+                shape = "not numeric" if array is None else array.shape
+                raise ValueError(f"action must have shape (2,), got {shape}: {action!r}")
+            first, second = array.tolist()
+        if not math.isfinite(first + second):
+            raise ValueError(self.task.action_error(action))
+        return first, second
+
+    def _observe(self) -> np.ndarray:
+        task, state = self.task, self.state
+        self._tracking = task.track(scalar, state)
+        entries = task.observation(scalar, state, self._tracking, task.draw_noise(self.np_random))
+        if not sum(map(abs, entries)) < FLOAT32_MAX:
+            times = [state.step * task.dt]
+            raise ValueError(task.observation_error([0], times, dict(zip(task.layout.names, entries, strict=True))))
+        return np.array(entries, dtype=np.float32)
+
+    def _info(self) -> dict[str, Any]:
+        fields = self.task.info_fields(scalar, self.state, self._tracking)
+        for key in ("pose", "reference_pose", "position_error"):
+            fields[key] = np.array(fields[key])
+        fields["saturated"] = bool(fields["saturated"])
+        return fields
 
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:
@@ -84,11 +169,16 @@ class TrackingEnv(_TaskView, gym.Env):
             return None
         return self._get_renderer().draw()
 
+    def render_view(self, row: int = 0) -> tuple[Any, Any, Any]:
+        """What the renderer draws: the task, this episode's state and its tracking (row 0)."""
+        return self.task, self.state, self._tracking
+
     def _get_renderer(self) -> Any:
         if self._renderer is None:
             from mobile_envs.rendering import Renderer
 
-            self._renderer = Renderer(self.task, row=0, render_mode=self.render_mode, fps=self.metadata["render_fps"])
+            self._renderer = Renderer(self, row=0, render_mode=self.render_mode, fps=self.metadata["render_fps"])
+            self._renderer.record()
         return self._renderer
 
     def _render_human(self) -> None:
@@ -103,23 +193,41 @@ class TrackingEnv(_TaskView, gym.Env):
             self._renderer = None
 
 
+def _numeric(value: Any) -> bool:
+    try:
+        np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        return False
+    return True
+
+
 class TrackingVectorEnv(_TaskView, VectorEnv):
-    """Shared native vector-env shell: N episodes in one ``TrackingTask``, no copies of the physics.
+    """Shared native vector-env shell: N episodes as numpy arrays, no copies of the physics.
 
     Sub-env i is seeded with ``seed + i`` (as ``SyncVectorEnv`` does), so it makes the same
     random draws as a single env reset with ``seed + i``. Autoreset follows Gymnasium's
     ``autoreset_mode``: ``"NextStep"`` (default) resets a finished sub-env on the next call to
     ``step`` (which returns its first observation, reward 0 and no termination);
     ``"SameStep"`` resets it at once and returns the last observation in
-    ``info["final_obs"]`` and its info in ``info["final_info"]``. ``info`` holds arrays of
-    shape (N, ...) with a boolean mask ``info["_key"]`` per key, as Gymnasium's vector envs do.
-    Rendering draws sub-env 0.
+    ``info["final_obs"]`` and its info in ``info["final_info"]``, marked for the finished
+    sub-envs only. ``info`` holds arrays of shape (N, ...) with a boolean mask ``info["_key"]``
+    per key, as Gymnasium's vector envs do. ``reset(options={"reset_mask": mask})`` resets
+    only the sub-envs where ``mask`` is True.
+
+    Args:
+        num_envs: N.
+        render_mode: ``"rgb_array"``: ``render()`` returns a tuple of N frames.
+        autoreset_mode: ``"NextStep"`` or ``"SameStep"``.
+        dtype: ``"float64"`` (default) or ``"float32"``: the precision of the state and the
+            physics (float32 is about twice as fast; the reproduction table's 1e-9-level
+            claims need float64). Observations are float32 either way.
+        **kwargs: the task's keywords (``mobile_envs.task.TrackingTask``).
     """
 
     robot: str = ""
     metadata: ClassVar[dict[str, Any]] = {
         "render_modes": ["rgb_array"],
-        "render_fps": RENDER_FPS,
+        "render_fps": 100,
         "autoreset_mode": AutoresetMode.NEXT_STEP,
     }
 
@@ -128,96 +236,235 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
         num_envs: int = 1,
         render_mode: str | None = None,
         autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
+        dtype: str = "float64",
         **kwargs: Any,
     ) -> None:
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
         self.render_mode = _check_render_mode(render_mode, ["rgb_array"])
         modes = {mode.value: mode for mode in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP)}
         mode = autoreset_mode.value if isinstance(autoreset_mode, AutoresetMode) else autoreset_mode
         self.autoreset_mode = modes[check_choice("autoreset_mode", mode, list(modes))]
-        self.task = TrackingTask(self.robot, num_envs=num_envs, **kwargs)
-        self.num_envs = self.task.num_envs
-        self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode}
+        self.dtype = np.dtype(check_choice("dtype", dtype, DTYPES))
+        self.task = TrackingTask(self.robot, **kwargs)
+        self.num_envs = int(num_envs)
+        self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode, "render_fps": 1.0 / self.task.dt}
         self.single_action_space = self.task.action_space
         self.single_observation_space = self.task.observation_space
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
-        self._rngs = [seeding.np_random(None)[0] for _ in range(self.num_envs)]
+        self._rngs: list[np.random.Generator] = []
+        self._seeds: list[int] = []
+        for _ in range(self.num_envs):
+            rng, seed = seeding.np_random(None)
+            self._rngs.append(rng)
+            self._seeds.append(seed)
+        self.state: TaskState | None = None
+        self._tracking: Any = None
         self._needs_reset = np.zeros(self.num_envs, dtype=bool)
-        self._renderer: Any = None
+        self._nominal: Any = None
+        self._renderers: dict[int, Any] = {}
 
-    def _info(self) -> dict[str, Any]:
-        info: dict[str, Any] = {}
-        mask = np.ones(self.num_envs, dtype=bool)
-        for key, value in self.task.info().items():
-            info[key] = value
-            info[f"_{key}"] = mask
-        return info
+    @property
+    def np_random_seed(self) -> tuple[int, ...]:
+        """The sub-envs' seeds, as ``SyncVectorEnv.np_random_seed`` reports them."""
+        return tuple(self._seeds)
 
+    @property
+    def np_random(self) -> tuple[np.random.Generator, ...]:
+        """The sub-envs' generators."""
+        return tuple(self._rngs)
+
+    def _model_error(self) -> Any:
+        if self.task.randomize_model_error is None:
+            return self.task.model_error
+        if self.state is None:
+            return np.full(self.num_envs, self.task.model_error)
+        return self.state.model_error
+
+    # -- episode life ---------------------------------------------------------------------------
     def reset(
-        self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None
+        self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
+        options = dict(options or {})
+        mask = options.pop("reset_mask", None)
+        options = self.task.check_options(options, self.num_envs)
+        if mask is None or self.state is None:
+            rows = np.arange(self.num_envs)
+        else:
+            mask = np.asarray(mask)
+            if mask.shape != (self.num_envs,) or mask.dtype != np.bool_ or not mask.any():
+                raise ValueError(
+                    f"reset option reset_mask must be a bool array of shape ({self.num_envs},) with a True value, "
+                    f"got {mask!r}"
+                )
+            rows = np.flatnonzero(mask)
         if seed is not None:
-            seeds = [seed + i for i in range(self.num_envs)] if isinstance(seed, int) else list(seed)
+            seeds = [seed + i for i in range(self.num_envs)] if not isinstance(seed, (list, tuple)) else list(seed)
+            if isinstance(seed, (int, np.integer)):
+                _check_seed(seed)
             if len(seeds) != self.num_envs:
                 raise ValueError(f"seed must be an int or a list of {self.num_envs} ints, got {len(seeds)} seeds")
-            self._rngs = [seeding.np_random(s)[0] for s in seeds]
-        self.task.reset(self._rngs, np.arange(self.num_envs), options)
-        self._needs_reset[:] = False
-        if self._renderer is not None:
-            self._renderer.reset()
-        return self.task.observe(self._rngs), self._info()
+            for row in rows:
+                if seeds[row] is not None:
+                    self._rngs[row], self._seeds[row] = seeding.np_random(_check_seed(seeds[row]))
+        self._reset_rows(rows, options)
+        if rows.size == self.num_envs:
+            observation = self._observe_all()
+        else:  # the other sub-envs keep their last observation, as in SyncVectorEnv
+            observation = self._observation.copy()
+            observation[rows] = self._observe_rows(rows)
+            self._tracking = self.task.track(np, self.state)
+        self._observation = observation
+        self._needs_reset[rows] = False
+        for renderer in self._renderers.values():
+            renderer.record()
+        info = self._info()
+        if rows.size < self.num_envs:  # only the reset sub-envs report
+            info = _masked(info, np.isin(np.arange(self.num_envs), rows))
+        return observation, info
+
+    def _reset_rows(self, rows: np.ndarray, options: dict[str, Any] | None = None) -> None:
+        """New episodes in ``rows``, each drawn from its own generator (their observations come next)."""
+        task = self.task
+        if options and "pose" in options:
+            pose = options["pose"]
+            options = {**options, "pose": tuple(pose[rows].T if pose.ndim == 2 else pose.tolist())}
+        draws = [_python(task.draw_reset(np, self._rngs[row])) for row in rows]
+        batch = stack_rows(draws, self.dtype)
+        fresh = task.initial(np, batch, np.zeros(len(rows), dtype=self.dtype), options)
+        self.state = fresh if self.state is None else put_rows(self.state, rows, fresh)
+
+    def _draw_noise(self, rows: Any) -> Any:
+        """Noise for the observations of ``rows`` only, from each row's generator, shape (noise_size, len(rows))."""
+        if self.task.observation_noise == 0.0:
+            return None
+        return np.array([self.task.draw_noise(self._rngs[row]) for row in rows], dtype=self.dtype).T
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        if self.state is None:
+            raise gym.error.ResetNeeded("call reset() before step()")
+        task = self.task
+        action = self._check_action(actions)
+        self.state = task.transition(np, self.state, (action[:, 0], action[:, 1]))
         restart = np.flatnonzero(self._needs_reset)
-        reward, terminated, truncated = self.task.step(actions)
-        if restart.size:  # NextStep: the action for a finished sub-env is ignored
-            self.task.reset(self._rngs, restart)
+        if restart.size:  # NextStep: the action of a finished sub-env is ignored, it starts anew
+            self._reset_rows(restart)
+        observation = self._observe_all()
+        tracking = self._tracking
+        reward = np.asarray(task.reward(np, self.state, tracking), dtype=np.float64)
+        terminated = np.asarray(task.terminal(np, self.state, tracking))
+        truncated = np.asarray(task.truncated(np, self.state))
+        if restart.size:
             reward[restart] = 0.0
-            terminated[restart] = False
-            truncated[restart] = False
-        done = terminated | truncated
-        observation = self.task.observe(self._rngs)
+            terminated[restart] = truncated[restart] = False
         info = self._info()
+        done = terminated | truncated
         if self.autoreset_mode == AutoresetMode.SAME_STEP and done.any():
             rows = np.flatnonzero(done)
-            info["final_obs"] = np.array(
-                [observation[i] if done[i] else None for i in range(self.num_envs)], dtype=object
-            )
-            info["final_info"] = {key: value.copy() for key, value in info.items()}
-            info["_final_obs"] = info["_final_info"] = done.copy()
-            self.task.reset(self._rngs, rows)
-            observation = self.task.observe(self._rngs)
-            info.update(self._info())
+            final_obs = np.full(self.num_envs, None, dtype=object)
+            for row in rows:
+                final_obs[row] = observation[row].copy()
+            final_info = _masked(info, done)
+            self._reset_rows(rows)
+            observation[rows] = self._observe_rows(rows)
+            self._tracking = task.track(np, self.state)
+            info = self._info()
+            info["final_obs"], info["_final_obs"] = final_obs, done.copy()
+            info["final_info"], info["_final_info"] = final_info, done.copy()
         else:
             self._needs_reset = done
-        if self._renderer is not None:
-            self._renderer.record()
-        return observation, reward.astype(np.float64), terminated, truncated, info
+        self._observation = observation
+        for renderer in self._renderers.values():
+            renderer.record()
+        return observation, reward, terminated, truncated, info
 
-    def render(self) -> np.ndarray | None:
+    def _check_action(self, actions: Any) -> np.ndarray:
+        array = np.asarray(actions, dtype=self.dtype) if _numeric(actions) else None
+        shape = (self.num_envs, 2)
+        if array is None or array.shape != shape:
+            raise ValueError(f"action must have shape {shape}, got {'not numeric' if array is None else array.shape}")
+        if not math.isfinite(np.add.reduce(array, axis=None)) and not np.all(np.isfinite(array)):
+            raise ValueError(self.task.action_error(actions))
+        return array
+
+    def _observe_all(self) -> np.ndarray:
+        """Every row's observation (noise drawn for every row); keeps the tracking for the reward and info."""
+        tracking = self._tracking = self.task.track(np, self.state)
+        return self._observation_of(self.state, tracking, range(self.num_envs))
+
+    def _observe_rows(self, rows: np.ndarray) -> np.ndarray:
+        """The observations of ``rows`` only (noise drawn for those rows only)."""
+        state = take_rows(self.state, rows)
+        return self._observation_of(state, self.task.track(np, state), rows)
+
+    def _observation_of(self, state: TaskState, tracking: Any, rows: Any) -> np.ndarray:
+        task = self.task
+        observation = pack_rows(task.observation(np, state, tracking, self._draw_noise(rows)))
+        if not abs(np.add.reduce(observation, axis=None)) < math.inf:  # one sum: cheap when all is well
+            bad = np.flatnonzero(~np.isfinite(observation).all(axis=1))
+            if bad.size:
+                entries = dict(zip(task.layout.names, observation[bad[0]].tolist(), strict=True))
+                times = (state.step[bad] * task.dt).tolist()
+                raise ValueError(task.observation_error(np.asarray(rows)[bad].tolist(), times, entries))
+        return observation
+
+    def _info(self) -> dict[str, Any]:
+        fields = self.task.info_fields(np, self.state, self._tracking)
+        info: dict[str, Any] = {}
+        mask = np.ones(self.num_envs, dtype=bool)
+        for key, value in fields.items():
+            info[key] = np.stack(value, axis=-1) if isinstance(value, tuple) else np.array(value)
+            info[f"_{key}"] = mask.copy()
+        return info
+
+    # -- rendering -----------------------------------------------------------------------------
+    def render(self) -> tuple[np.ndarray, ...] | None:
+        """One (H, W, 3) frame per sub-env, as ``VectorEnv.render`` returns (``"rgb_array"`` only)."""
         if self.render_mode is None:
             gym.logger.warn("render() was called without a render_mode; pass render_mode='rgb_array'")
             return None
-        if self._renderer is None:
+        return tuple(self._get_renderer(row).draw() for row in range(self.num_envs))
+
+    def render_view(self, row: int) -> tuple[Any, Any, Any]:
+        """What the renderer draws of sub-env ``row``: the task, the row's state and tracking (Python floats)."""
+        return self.task, row_of(self.state, row), row_of(self._tracking, row)
+
+    def _get_renderer(self, row: int) -> Any:
+        if row not in self._renderers:
             from mobile_envs.rendering import Renderer
 
-            self._renderer = Renderer(self.task, row=0, render_mode="rgb_array", fps=self.metadata["render_fps"])
-            self._renderer.record()
-        return self._renderer.draw()
+            renderer = Renderer(self, row=row, render_mode="rgb_array", fps=self.metadata["render_fps"])
+            renderer.record()
+            self._renderers[row] = renderer
+        return self._renderers[row]
 
     def close_extras(self, **kwargs: Any) -> None:
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
+        for renderer in self._renderers.values():
+            renderer.close()
+        self._renderers = {}
 
 
-_DOC = """Reference tracking with the {title} robot, kinematic model (MATH.md).
+def _masked(info: dict[str, Any], rows: np.ndarray) -> dict[str, Any]:
+    """``info`` as ``SyncVectorEnv`` builds it from the sub-envs where ``rows`` (bool (N,)) is True:
+    their values, zeros elsewhere, masks True only there."""
+    out: dict[str, Any] = {}
+    for key, value in info.items():
+        if key.startswith("_") or key in ("final_obs", "final_info"):
+            continue
+        array = np.zeros_like(value)
+        array[rows] = value[rows]
+        out[key], out[f"_{key}"] = array, rows.copy()
+    return out
+
+
+_DOC = """Reference tracking with the {title} robot, kinematic model (docs/math.md).
 
     ## Description
-    The robot must follow a reference trajectory h^d(t) (default: MATH.md's seed circle,
+    The robot must follow a reference trajectory h^d(t) (default: the report's seed circle,
     R = 2 m at ω^d = 0.5 rad/s, started at O_m = (2, 0) with θ = π). The plant integrates
-    the kinematic model with the true parameters; ``nominal_params`` (true × (1 +
-    model_error)) is what controllers may read.
+    the kinematic model with the true parameters ({integrator} by default); ``nominal_params``
+    (true × (1 + model_error)) is what controllers may read.
 
     ## Action Space
     ``Box(-u_max, u_max, (2,), float32)``; out-of-range commands saturate as a motor would
@@ -234,18 +481,21 @@ _DOC = """Reference tracking with the {title} robot, kinematic model (MATH.md).
     ## Starting State
     The reference's start pose (the seed pose for seed scenarios), or ``options={{"pose":
     (x, y, θ){steer_option}}}`` in ``reset``; ``initial_error=(m, rad)`` adds a uniform random
-    offset at every reset.
+    offset at every reset, to either.
 
     ## Episode End
     Terminated when ‖h^d − O_m‖ > ``max_position_error`` (2 m); truncated after
-    ``episode_seconds`` (20 s).
+    ``episode_seconds`` (20 s) by the env itself. The spec sets no ``max_episode_steps``;
+    wrappers that read it (``TimeAwareObservation``) need ``gym.make(id,
+    max_episode_steps=round(episode_seconds / dt))``, which adds a ``TimeLimit`` at the same step.
 
     ## Arguments
     >>> import gymnasium as gym, mobile_envs
     >>> env = gym.make("mobile_envs/{id}", trajectory="seed-circle", dt=0.01, model_error=0.1)
     >>> envs = gym.make_vec("mobile_envs/{id}", num_envs=8, vectorization_mode="vector_entry_point")
 
-    Keywords: see ``mobile_envs.task.TrackingTask`` and ``{params}`` (robot overrides).
+    Keywords: see ``mobile_envs.task.TrackingTask`` and ``{params}`` (robot overrides);
+    the vector env also takes ``autoreset_mode`` and ``dtype``.
 
     ## Version History
     * v0: initial release.
@@ -269,9 +519,11 @@ _TRICYCLE_ACTIONS = """
 
 _ROBOT_DOCS = {
     "diff_drive": {"title": "type (2,0) differential-drive", "action_table": _DIFF_DRIVE_ACTIONS, "size": 12,
-                   "steer_option": "", "id": "DiffDrive-v0", "params": "DiffDriveParams"},
+                   "steer_option": "", "id": "DiffDrive-v0", "params": "DiffDriveParams",
+                   "integrator": "its exact arc under the zero-order hold"},
     "tricycle": {"title": "type (1,1) tricycle", "action_table": _TRICYCLE_ACTIONS, "size": 13,
-                 "steer_option": ', "steering_angle": β', "id": "Tricycle-v0", "params": "TricycleParams"},
+                 "steer_option": ', "steering_angle": β', "id": "Tricycle-v0", "params": "TricycleParams",
+                 "integrator": "RK4"},
 }
 
 

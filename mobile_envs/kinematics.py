@@ -1,12 +1,13 @@
-"""Kinematic models of the two robots, batch-first, written once (MATH.md).
+"""Kinematic models of the two robots, written once, elementwise over an array namespace.
 
-Every function takes arrays whose first axis is the batch (N robots) and broadcasts a
-parameter field that is a float or an array of shape (N,). Units are SI: m, s, rad.
+Every function takes the namespace ``xp`` (``mobile_envs.backend``) first when it needs a
+transcendental function, and values that are Python floats, numpy arrays of shape (N,) or
+JAX arrays; parameter fields broadcast the same way. Units are SI: m, s, rad.
 
 Type (2,0), differential drive (φ̇1 right wheel, φ̇2 left wheel, r radius, L half track):
     DKM   V = r (φ̇1 + φ̇2) / 2,     ω = r (φ̇1 − φ̇2) / (2L)
     IKM   φ̇1 = (V + L ω) / r,      φ̇2 = (V − L ω) / r
-(the report's (1.6) and the second row of (1.7) are wrong; these are MATH.md's).
+(the report's (1.6) and the second row of (1.7) are wrong; see docs/math.md).
 
 Type (1,1), tricycle (front wheel of radius r at L ahead of O_m, driven φ̇3 and steered β):
     DKM   V = r φ̇3 cos β,          ω = r φ̇3 sin β / L = V tan β / L
@@ -18,58 +19,51 @@ Posture model of both: ẋ = V cos θ, ẏ = V sin θ, θ̇ = ω (and β̇ = u_s
 
 from __future__ import annotations
 
-import numpy as np
+from typing import Any
 
-from mobile_envs.params import DiffDriveParams, TricycleParams
-
-Array = np.ndarray
+Value = Any  # a float, or an array of any of the kernel's namespaces
 
 
-def columns(*values: Array) -> Array:
-    """Stack arrays of shape (N,) as the columns of an (N, k) array (cheaper than np.stack)."""
-    out = np.empty((len(values[0]), len(values)), dtype=np.result_type(*values))
-    for i, value in enumerate(values):
-        out[:, i] = value
-    return out
+def diff_drive_dkm(right: Value, left: Value, params: Any) -> tuple[Value, Value]:
+    """(φ̇1, φ̇2) [rad/s] -> (V [m/s], ω [rad/s])."""
+    rim = 0.5 * params.wheel_radius
+    return rim * (right + left), rim * (right - left) / params.half_track
 
 
-def diff_drive_dkm(wheel_speeds: Array, params: DiffDriveParams) -> tuple[Array, Array]:
-    """(φ̇1, φ̇2) [rad/s], shape (N, 2) -> (V [m/s], ω [rad/s]), each shape (N,)."""
-    right, left = wheel_speeds[:, 0], wheel_speeds[:, 1]
-    speed = params.wheel_radius * (right + left) / 2.0
-    yaw_rate = params.wheel_radius * (right - left) / (2.0 * params.half_track)
-    return speed, yaw_rate
+def diff_drive_ikm(speed: Value, yaw_rate: Value, params: Any) -> tuple[Value, Value]:
+    """(V [m/s], ω [rad/s]) -> (φ̇1, φ̇2) [rad/s]."""
+    turn = params.half_track * yaw_rate
+    return (speed + turn) / params.wheel_radius, (speed - turn) / params.wheel_radius
 
 
-def diff_drive_ikm(speed: Array, yaw_rate: Array, params: DiffDriveParams) -> Array:
-    """(V [m/s], ω [rad/s]), each shape (N,) -> (φ̇1, φ̇2) [rad/s], shape (N, 2)."""
-    right = (speed + params.half_track * yaw_rate) / params.wheel_radius
-    left = (speed - params.half_track * yaw_rate) / params.wheel_radius
-    return columns(right, left)
+def tricycle_dkm(xp: Any, drive_speed: Value, steering_angle: Value, params: Any) -> tuple[Value, Value]:
+    """(φ̇3 [rad/s], β [rad]) -> (V [m/s], ω [rad/s])."""
+    rim = params.wheel_radius * drive_speed
+    return rim * xp.cos(steering_angle), rim * xp.sin(steering_angle) / params.wheelbase
 
 
-def tricycle_dkm(drive_speed: Array, steering_angle: Array, params: TricycleParams) -> tuple[Array, Array]:
-    """(φ̇3 [rad/s], β [rad]), each shape (N,) -> (V [m/s], ω [rad/s])."""
-    rim_speed = params.wheel_radius * drive_speed
-    return rim_speed * np.cos(steering_angle), rim_speed * np.sin(steering_angle) / params.wheelbase
-
-
-def tricycle_ikm(speed: Array, steering_angle: Array, params: TricycleParams) -> Array:
+def tricycle_ikm(xp: Any, speed: Value, steering_angle: Value, params: Any) -> Value:
     """(V [m/s], β [rad]) -> φ̇3 = V / (r cos β) [rad/s]; singular at β = ±π/2."""
-    return speed / (params.wheel_radius * np.cos(steering_angle))
+    return speed / (params.wheel_radius * xp.cos(steering_angle))
 
 
-def tricycle_rear_wheel_speeds(speed: Array, yaw_rate: Array, params: TricycleParams) -> Array:
-    """Passive rear wheels (1f, 2f) of the report's table 2.1: (V ∓ a ω) / r [rad/s], shape (N, 2)."""
+def tricycle_rear_wheel_speeds(speed: Value, yaw_rate: Value, params: Any) -> tuple[Value, Value]:
+    """Passive rear wheels (1f, 2f) of the report's table 2.1: (V ∓ a ω) / r [rad/s]."""
     offset = params.rear_half_axle * yaw_rate
-    return columns(speed - offset, speed + offset) / params.wheel_radius
+    return (speed - offset) / params.wheel_radius, (speed + offset) / params.wheel_radius
 
 
-def posture_rates(heading: Array, speed: Array, yaw_rate: Array) -> Array:
-    """Posture model: (ẋ, ẏ, θ̇) = (V cos θ, V sin θ, ω), shape (N, 3)."""
-    return columns(speed * np.cos(heading), speed * np.sin(heading), yaw_rate)
+def wrap_angle(xp: Any, angle: Value) -> Value:
+    """Wrap to (−π, π]: θ + 2π ⌊(π − θ) / 2π⌋ (a floor, cheaper than a modulo)."""
+    return angle + (2.0 * xp.pi) * xp.floor((xp.pi - angle) / (2.0 * xp.pi))
 
 
-def wrap_angle(angle: Array) -> Array:
-    """Wrap to (−π, π]: θ + 2π ⌊(π − θ) / 2π⌋ (floor is much cheaper than np.mod)."""
-    return angle + (2.0 * np.pi) * np.floor((np.pi - angle) / (2.0 * np.pi))
+def sinc(xp: Any, u: Value) -> Value:
+    """sin(u) / u, 1 at u = 0 (unnormalised; numpy's ``sinc`` is sin(πu)/(πu))."""
+    small = xp.abs(u) < 1e-8
+    return xp.where(small, 1.0 - u * u / 6.0, xp.sin(u) / xp.where(small, 1.0, u))
+
+
+def rotate_to_robot(x: Value, y: Value, cos: Value, sin: Value) -> tuple[Value, Value]:
+    """The components of R(θ)ᵀ (x, y) for a world-frame vector, given cos θ and sin θ."""
+    return cos * x + sin * y, cos * y - sin * x

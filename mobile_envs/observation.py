@@ -25,6 +25,8 @@ Num   Name                       Unit     Meaning
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 Array = np.ndarray
@@ -95,7 +97,12 @@ class ObservationLayout:
         extra = sorted(set(fields) - set(self.names))
         if missing or extra:
             raise ValueError(f"pack needs exactly {list(self.names)}; missing {missing}, unknown {extra}")
-        out = np.empty((len(fields[self.names[0]]), len(self)), dtype=np.float32)
-        for i, name in enumerate(self.names):
-            out[:, i] = fields[name]
-        return out
+        return pack_rows([fields[name] for name in self.names])
+
+
+def pack_rows(entries: Sequence[Array]) -> Array:
+    """The (N, k) float32 observation from its k entries, each of shape (N,)."""
+    out = np.empty((len(entries[0]), len(entries)), dtype=np.float32)
+    for i, entry in enumerate(entries):
+        out[:, i] = entry
+    return out

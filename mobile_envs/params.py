@@ -19,7 +19,7 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from mobile_envs.validation import check_known_keys
+from mobile_envs.validation import check_finite, check_known_keys
 
 P = TypeVar("P", "DiffDriveParams", "TricycleParams")
 
@@ -35,6 +35,8 @@ def _validate(params: Any, upper: dict[str, float] | None = None) -> None:
     upper = upper or {}
     for field in dataclasses.fields(params):
         value = getattr(params, field.name)
+        if isinstance(value, (bool, np.bool_, str, bytes)):
+            raise ValueError(f"{field.name} must be a number [{field.metadata.get('unit', '')}], got {value!r}")
         array = np.asarray(value, dtype=np.float64)
         unit = field.metadata.get("unit", "")
         high = upper.get(field.name, math.inf)
@@ -101,8 +103,11 @@ def params_class(robot: str) -> type:
 
 
 def make_params(cls: type[P], overrides: dict[str, Any]) -> P:
-    """Build ``cls`` from keyword overrides, refusing unknown keys."""
+    """Build ``cls`` from keyword overrides (one robot: every value a real number), refusing unknown keys."""
     check_known_keys(f"{cls.__name__} parameters", overrides, [f.name for f in dataclasses.fields(cls)])
+    for name, value in overrides.items():
+        unit = cls.__dataclass_fields__[name].metadata.get("unit", "")
+        check_finite(name, value, unit)
     return cls(**overrides)
 
 

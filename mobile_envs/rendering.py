@@ -14,9 +14,13 @@ The view is fitted once per episode to the reference path (with a margin) and gr
 the next episode, whenever the robot would leave it. An episode change is seen either by
 ``reset()`` or by the step counter of the drawn row going back (the vector env's autoreset).
 
-``render_mode="rgb_array"`` draws off-screen (no window; ``SDL_VIDEODRIVER=dummy`` is set
-when no display is configured) and returns an (H, W, 3) uint8 array; ``"human"`` opens a
-window and paces it at ``fps`` frames per second.
+A key at the bottom names the colours. ``render_mode="rgb_array"`` draws off-screen (a
+pygame Surface: no window and no video driver) and returns an (H, W, 3) uint8 array;
+``"human"`` opens a window and paces it at ``fps`` frames per second (the env's
+``render_fps`` = 1 / dt: real time).
+
+The renderer reads the env through ``env.render_view(row) -> (task, state, tracking)``, the
+row's state and tracking as Python floats.
 """
 
 from __future__ import annotations
@@ -27,7 +31,6 @@ from typing import Any
 import numpy as np
 from gymnasium.error import DependencyNotInstalled
 
-from mobile_envs.references import Reference
 from mobile_envs.validation import check_choice
 
 Array = np.ndarray
@@ -47,13 +50,15 @@ BODY = (255, 190, 60)
 OUTLINE = (60, 60, 60)
 WHEEL = (30, 30, 30)
 TEXT = (40, 40, 40)
+KEY = ((PATH, "reference path"), (REFERENCE_POINT, "reference point h^d(t)"), (TRACE, "trace of O_m"),
+       (BODY, "robot (true size)"))  # fmt: skip
 
 
 class Renderer:
-    """Draws sub-env ``row`` of a ``TrackingTask`` (see the module docstring).
+    """Draws sub-env ``row`` of a mobile_envs env (see the module docstring).
 
     Args:
-        task: the ``TrackingTask`` to draw (read only).
+        env: the env to draw (read only), with ``render_view(row)`` and ``num_envs`` (1 if absent).
         row: which sub-env to draw.
         render_mode: ``"rgb_array"`` or ``"human"``.
         fps: frame rate of the ``"human"`` window [1/s].
@@ -62,19 +67,19 @@ class Renderer:
 
     def __init__(
         self,
-        task: Any,
+        env: Any,
         row: int = 0,
         render_mode: str = "rgb_array",
         fps: float = 50,
         size: tuple[int, int] = (600, 600),
     ) -> None:
         check_choice("render_mode", render_mode, RENDER_MODES)
-        if not 0 <= row < task.num_envs:
-            raise ValueError(f"row must be in [0, {task.num_envs - 1}] (the sub-env to draw), got {row!r}")
-        self.task, self.row, self.render_mode, self.fps = task, int(row), render_mode, fps
+        num_envs = getattr(env, "num_envs", 1)
+        if not 0 <= row < num_envs:
+            raise ValueError(f"row must be in [0, {num_envs - 1}] (the sub-env to draw), got {row!r}")
+        self.env, self.row, self.render_mode, self.fps = env, int(row), render_mode, fps
+        self.task = env.task
         self.size = (int(size[0]), int(size[1]))
-        if render_mode == "rgb_array" and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
-            os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
         os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
         try:
             import pygame
@@ -103,26 +108,22 @@ class Renderer:
 
     def record(self) -> None:
         """Append the current position of O_m to the trace (called after every reset and step)."""
-        step = int(self.task.steps[self.row])
+        _, state, _ = self.env.render_view(self.row)
+        step = int(state.step)
         if step < self._last_step:  # the row was reset without reset() (autoreset)
             self.reset()
         elif step == self._last_step:
             return
         self._last_step = step
-        x, y = self.task.state[self.row, :2]
-        self.trace.append((float(x), float(y)))
+        self.trace.append((state.robot.x, state.robot.y))
 
     # -- geometry -------------------------------------------------------------------------------
     def reference_path(self) -> Array:
         """h^d(t) of the drawn row at ``PATH_SAMPLES`` times over the episode, shape (PATH_SAMPLES, 2) [m]."""
-        times = np.linspace(0.0, self.task.max_steps * self.task.dt, PATH_SAMPLES)
-        reference = self.task.reference
-        if type(reference).batch is Reference.batch:
-            # A deterministic reference is the same for every row and broadcasts over t.
-            return np.asarray(reference.evaluate(times).position, dtype=np.float64)
-        # A per-row (random) reference: evaluate all N rows at each time and keep this row.
-        n = self.task.num_envs
-        return np.array([reference.evaluate(np.full(n, t)).position[self.row] for t in times])
+        task, state, _ = self.env.render_view(self.row)
+        times = np.linspace(0.0, task.max_steps * task.dt, PATH_SAMPLES)
+        reference = task.reference.evaluate(np, task.reference_params, state.episode, times)
+        return np.stack(np.broadcast_arrays(reference.x, reference.y), axis=-1).astype(np.float64)
 
     def _fit_view(self, pose: Array, reference_point: Array) -> None:
         """Set the world-to-pixel map (origin, scale); grow the view to keep the robot in."""
@@ -155,9 +156,10 @@ class Renderer:
     def draw(self) -> Array | None:
         """Draw the current frame: an (H, W, 3) uint8 array for ``"rgb_array"``, None for ``"human"``."""
         pygame = self._pygame
-        task, row = self.task, self.row
-        pose = np.array(task.state[row, :3], dtype=np.float64)
-        reference_point = np.asarray(task.reference_state().position[row], dtype=np.float64)
+        task, state, tracking = self.env.render_view(self.row)
+        robot = state.robot
+        pose = np.array([robot.x, robot.y, robot.theta], dtype=np.float64)
+        reference_point = np.array([tracking.reference.x, tracking.reference.y], dtype=np.float64)
         self._fit_view(pose, reference_point)
         surface = self._surface
         surface.fill(BACKGROUND)
@@ -165,13 +167,15 @@ class Renderer:
         pygame.draw.lines(surface, PATH, False, self.world_to_pixel(self._path), 2)
         if len(self.trace) > 1:
             pygame.draw.lines(surface, TRACE, False, self.world_to_pixel(np.array(self.trace)), 2)
-        self._draw_robot(pose)
+        self._draw_robot(pose, getattr(robot, "steering_angle", 0.0))
         pygame.draw.circle(surface, REFERENCE_POINT, self.world_to_pixel(reference_point)[0], 5)
         distance = np.hypot(*(reference_point - pose[:2]))
         self._draw_text(
-            f"{task.robot.name}, {task.trajectory_name}   t = {task.steps[row] * task.dt:.2f} s   "
-            f"|h^d - O_m| = {distance:.3f} m"
+            f"{task.robot.name}, {task.trajectory_name}   t = {state.step * task.dt:.2f} s   "
+            f"|h^d - O_m| = {distance:.3f} m",
+            (8, 6),
         )
+        self._draw_key()
 
         if self.render_mode == "human":
             if self._window is None:
@@ -196,7 +200,14 @@ class Renderer:
             v = height - (y - origin[1]) * scale
             pygame.draw.line(self._surface, GRID, (0, v), (width, v))
 
-    def _draw_robot(self, pose: Array) -> None:
+    def _draw_key(self) -> None:
+        """The colours' meaning, along the bottom edge."""
+        x, y = 8, self.size[1] - 22
+        for colour, label in KEY:
+            self._pygame.draw.line(self._surface, colour, (x, y + 8), (x + 18, y + 8), 4)
+            x = self._draw_text(label, (x + 24, y)) + 14
+
+    def _draw_robot(self, pose: Array, steering: float) -> None:
         """The body and wheels at pose (x, y, θ); robot-frame points p map to O_m + R(θ) p."""
         pygame, surface, to_pixels = self._pygame, self._surface, self.world_to_pixel
         x, y, heading = pose
@@ -209,7 +220,6 @@ class Renderer:
         radius = float(np.max(params.wheel_radius))
         if self.task.robot.name == "tricycle":
             wheelbase, half_axle = float(np.max(params.wheelbase)), float(np.max(params.rear_half_axle))
-            steering = float(self.task.state[self.row, 3])
             body = np.array([[-0.5 * radius, half_axle], [-0.5 * radius, -half_axle], [wheelbase, 0.0]])
             pygame.draw.polygon(surface, BODY, to_pixels(world(body)))
             pygame.draw.polygon(surface, OUTLINE, to_pixels(world(body)), 1)
@@ -230,8 +240,11 @@ class Renderer:
             pygame.draw.polygon(surface, WHEEL, to_pixels(world(corners)))
         pygame.draw.circle(surface, OUTLINE, to_pixels(world([0.0, 0.0]))[0], 3)
 
-    def _draw_text(self, text: str) -> None:
-        self._surface.blit(self._font.render(text, True, TEXT), (8, 6))
+    def _draw_text(self, text: str, position: tuple[int, int]) -> int:
+        """Draw ``text`` with its top-left corner at ``position``; returns the x of its right end."""
+        rendered = self._font.render(text, True, TEXT)
+        self._surface.blit(rendered, position)
+        return position[0] + rendered.get_width()
 
     def close(self) -> None:
         """Close the window (if any); the renderer must not be used afterwards."""

@@ -1,96 +1,185 @@
-"""The two robots as pure, batch-first plant models: state layout, actuator limits, rates.
+"""The two robots as pure plant models, elementwise over an array namespace.
 
-A robot object holds no state and no parameters: every method takes the batch of states
-(N, k), the batch of actions (N, m) and the parameters, so the single env (N = 1), the vector
-env and the controllers share one copy of the physics.
+A robot class holds no state and no parameters: every method takes the namespace ``xp``,
+the state (a named tuple of fields), the action (a tuple of the actuator commands) and the
+parameters, and returns new values. The single env (Python floats), the vector env (numpy
+arrays of shape (N,)), the JAX env and the controllers share this one copy of the physics.
+
+Each period of ``dt`` seconds holds the action constant (zero-order hold). ``advance``
+saturates nothing: ``saturate`` first turns the command into what the actuators deliver.
 """
 
 from __future__ import annotations
 
-from typing import ClassVar
+from collections.abc import Callable
+from typing import Any, ClassVar, NamedTuple
 
-import numpy as np
-
-from mobile_envs.kinematics import columns, diff_drive_dkm, posture_rates, tricycle_dkm
+from mobile_envs.integrators import euler_step, rk4_step
+from mobile_envs.kinematics import diff_drive_dkm, tricycle_dkm, wrap_angle
 from mobile_envs.params import DiffDriveParams, TricycleParams
+from mobile_envs.validation import check_choice
 
-Array = np.ndarray
+Value = Any
 
 
-class DiffDrive:
-    """Type (2,0). State (x [m], y [m], θ [rad]); action (φ̇1 right, φ̇2 left) [rad/s]."""
+class DiffDriveState(NamedTuple):
+    """Posture of the (2,0) robot: O_m = (x, y) [m], heading θ [rad]."""
 
-    name: ClassVar[str] = "diff_drive"
-    params_class: ClassVar[type] = DiffDriveParams
-    state_names: ClassVar[tuple[str, ...]] = ("x", "y", "theta")
-    action_names: ClassVar[tuple[str, ...]] = ("right_wheel_speed", "left_wheel_speed")
+    x: Value
+    y: Value
+    theta: Value
+
+
+class TricycleState(NamedTuple):
+    """Configuration of the (1,1) robot: O_m = (x, y) [m], heading θ [rad], steering angle β [rad]."""
+
+    x: Value
+    y: Value
+    theta: Value
+    steering_angle: Value
+
+
+class Robot:
+    """What the task needs of a robot; ``DiffDrive`` and ``Tricycle`` fill it in."""
+
+    name: ClassVar[str]
+    params_class: ClassVar[type]
+    State: ClassVar[type]
+    action_names: ClassVar[tuple[str, ...]]
     action_units: ClassVar[tuple[str, ...]] = ("rad/s", "rad/s")
+    integrators: ClassVar[tuple[str, ...]]
 
     @staticmethod
-    def action_high(params: DiffDriveParams) -> Array:
+    def action_high(params: Any) -> tuple[float, float]:
         """Upper actuator bounds (the lower ones are their negatives) [rad/s]."""
-        return np.array([params.max_wheel_speed, params.max_wheel_speed], dtype=np.float64)
+        raise NotImplementedError
 
     @classmethod
-    def saturate(cls, state: Array, action: Array, params: DiffDriveParams, dt: float) -> Array:
-        """Clip each wheel speed to ±max_wheel_speed, as a motor would."""
+    def saturate(cls, xp: Any, state: Any, action: tuple[Value, Value], params: Any, dt: float) -> tuple[Value, Value]:
+        """What the actuators deliver for the command ``action``: clipped to ±``action_high``."""
         high = cls.action_high(params)
-        return np.clip(action, -high, high)
+        return xp.clip(action[0], -high[0], high[0]), xp.clip(action[1], -high[1], high[1])
 
     @staticmethod
-    def velocities(state: Array, action: Array, params: DiffDriveParams) -> tuple[Array, Array]:
-        """(V [m/s], ω [rad/s]) of O_m from the DKM."""
-        return diff_drive_dkm(action, params)
+    def velocities(xp: Any, state: Any, applied: tuple[Value, Value], params: Any) -> tuple[Value, Value]:
+        """(V [m/s], ω [rad/s]) of O_m for the delivered action at ``state``."""
+        raise NotImplementedError
 
     @classmethod
-    def derivative(cls, state: Array, action: Array, params: DiffDriveParams) -> Array:
-        """ξ̇ = (V cos θ, V sin θ, ω), shape (N, 3)."""
-        speed, yaw_rate = cls.velocities(state, action, params)
-        return posture_rates(state[:, 2], speed, yaw_rate)
+    def derivative(cls, xp: Any, state: Any, applied: tuple[Value, Value], params: Any) -> Any:
+        """ż, a ``State`` of rates."""
+        raise NotImplementedError
+
+    @classmethod
+    def stepper(cls, integrator: str) -> Callable[..., Any]:
+        """``step(xp, state, applied, params, dt) -> state`` for the integrator's name, θ wrapped."""
+        check_choice("integrator", integrator, cls.integrators)
+        if integrator == "exact":
+            integrate = cls.exact_step
+        else:
+            scheme = rk4_step if integrator == "rk4" else euler_step
+
+            def integrate(xp: Any, state: Any, applied: Any, params: Any, dt: float) -> Any:
+                return scheme(xp, cls.derivative, state, applied, params, dt)
+
+        def step(xp: Any, state: Any, applied: Any, params: Any, dt: float) -> Any:
+            new = integrate(xp, state, applied, params, dt)
+            return new._replace(theta=wrap_angle(xp, new.theta))
+
+        return step
+
+    @classmethod
+    def exact_step(cls, xp: Any, state: Any, applied: Any, params: Any, dt: float) -> Any:
+        raise ValueError(f"integrator 'exact' is not available for the {cls.name} robot; use one of {cls.integrators}")
 
 
-class Tricycle:
+class DiffDrive(Robot):
+    """Type (2,0). State (x [m], y [m], θ [rad]); action (φ̇1 right, φ̇2 left) [rad/s].
+
+    Integrators: ``"exact"`` (default), ``"rk4"``, ``"euler"``. With the wheel speeds held
+    over a period, V and ω are constant and O_m moves on a circular arc (docs/math.md):
+
+        x⁺ = x + V dt sinc(ω dt / 2) cos(θ + ω dt / 2)
+        y⁺ = y + V dt sinc(ω dt / 2) sin(θ + ω dt / 2),     θ⁺ = θ + ω dt
+
+    with sinc(u) = sin(u)/u (1 at 0): exact for every ω, straight lines included.
+    """
+
+    name = "diff_drive"
+    params_class = DiffDriveParams
+    State = DiffDriveState
+    action_names = ("right_wheel_speed", "left_wheel_speed")
+    integrators = ("exact", "rk4", "euler")
+
+    @staticmethod
+    def action_high(params: DiffDriveParams) -> tuple[float, float]:
+        return params.max_wheel_speed, params.max_wheel_speed
+
+    @staticmethod
+    def velocities(xp: Any, state: Any, applied: tuple[Value, Value], params: Any) -> tuple[Value, Value]:
+        return diff_drive_dkm(applied[0], applied[1], params)
+
+    @classmethod
+    def derivative(cls, xp: Any, state: DiffDriveState, applied: Any, params: Any) -> DiffDriveState:
+        """ξ̇ = (V cos θ, V sin θ, ω)."""
+        speed, yaw_rate = diff_drive_dkm(applied[0], applied[1], params)
+        return DiffDriveState(speed * xp.cos(state.theta), speed * xp.sin(state.theta), yaw_rate)
+
+    @classmethod
+    def exact_step(cls, xp: Any, state: DiffDriveState, applied: Any, params: Any, dt: float) -> DiffDriveState:
+        """The arc of the class docstring (θ not wrapped)."""
+        speed, yaw_rate = diff_drive_dkm(applied[0], applied[1], params)
+        half = (0.5 * dt) * yaw_rate
+        small = xp.abs(half) < 1e-8
+        chord = speed * dt * xp.where(small, 1.0 - half * half / 6.0, xp.sin(half) / xp.where(small, 1.0, half))
+        middle = state.theta + half
+        return DiffDriveState(state.x + chord * xp.cos(middle), state.y + chord * xp.sin(middle), state.theta + 2.0 * half)
+
+
+class Tricycle(Robot):
     """Type (1,1). State (x, y [m], θ, β [rad]); action (φ̇3 drive, β̇ steering rate) [rad/s].
 
     The steering angle β is a state: the steering motor turns it at the commanded rate β̇
     until a stop at ±max_steering_angle. With the zero-order hold the rate is constant over
-    a control period, so a command that would pass a stop is reduced to the rate that lands
-    exactly on it at the end of the period (``saturate``); β then stays within the stops
-    and is linear in time over every period, which keeps the integrator's accuracy.
+    a period, so a command that would pass a stop is reduced to the rate that lands exactly
+    on it at the end of the period (``saturate``); β then stays within the stops and is
+    linear in time over every period, which keeps the integrator's accuracy.
+
+    Integrators: ``"rk4"`` (default), ``"euler"``. x and y have no closed form under the
+    hold (Fresnel-type integrals, docs/math.md), so there is no ``"exact"``.
     """
 
-    name: ClassVar[str] = "tricycle"
-    params_class: ClassVar[type] = TricycleParams
-    state_names: ClassVar[tuple[str, ...]] = ("x", "y", "theta", "steering_angle")
-    action_names: ClassVar[tuple[str, ...]] = ("drive_wheel_speed", "steering_rate")
-    action_units: ClassVar[tuple[str, ...]] = ("rad/s", "rad/s")
+    name = "tricycle"
+    params_class = TricycleParams
+    State = TricycleState
+    action_names = ("drive_wheel_speed", "steering_rate")
+    integrators = ("rk4", "euler")
 
     @staticmethod
-    def action_high(params: TricycleParams) -> Array:
-        """Upper actuator bounds (the lower ones are their negatives) [rad/s]."""
-        return np.array([params.max_drive_speed, params.max_steering_rate], dtype=np.float64)
+    def action_high(params: TricycleParams) -> tuple[float, float]:
+        return params.max_drive_speed, params.max_steering_rate
 
     @classmethod
-    def saturate(cls, state: Array, action: Array, params: TricycleParams, dt: float) -> Array:
+    def saturate(cls, xp: Any, state: Any, action: tuple[Value, Value], params: Any, dt: float) -> tuple[Value, Value]:
         """Clip to the actuator limits, then stop the steering at ±max_steering_angle."""
-        high = cls.action_high(params)
-        clipped = np.clip(action, -high, high)
-        steering = state[:, 3]
-        limit = params.max_steering_angle
-        rate = np.clip(clipped[:, 1], (-limit - steering) / dt, (limit - steering) / dt)
-        return columns(clipped[:, 0], rate)
+        drive, rate = super().saturate(xp, state, action, params, dt)
+        return drive, steering_rate_to_stop(xp, rate, state.steering_angle, params.max_steering_angle, dt)
 
     @staticmethod
-    def velocities(state: Array, action: Array, params: TricycleParams) -> tuple[Array, Array]:
-        """(V [m/s], ω [rad/s]) of O_m from the DKM at the state's steering angle."""
-        return tricycle_dkm(action[:, 0], state[:, 3], params)
+    def velocities(xp: Any, state: Any, applied: tuple[Value, Value], params: Any) -> tuple[Value, Value]:
+        """(V, ω) from the DKM at the state's steering angle."""
+        return tricycle_dkm(xp, applied[0], state.steering_angle, params)
 
     @classmethod
-    def derivative(cls, state: Array, action: Array, params: TricycleParams) -> Array:
-        """ż = (V cos θ, V sin θ, V tan β / L, β̇), shape (N, 4) (report (2.14))."""
-        speed, yaw_rate = cls.velocities(state, action, params)
-        heading = state[:, 2]
-        return columns(speed * np.cos(heading), speed * np.sin(heading), yaw_rate, action[:, 1])
+    def derivative(cls, xp: Any, state: TricycleState, applied: Any, params: Any) -> TricycleState:
+        """ż = (V cos θ, V sin θ, V tan β / L, β̇) (report (2.14))."""
+        speed, yaw_rate = tricycle_dkm(xp, applied[0], state.steering_angle, params)
+        return TricycleState(speed * xp.cos(state.theta), speed * xp.sin(state.theta), yaw_rate, applied[1])
 
 
-ROBOTS: dict[str, type] = {robot.name: robot for robot in (DiffDrive, Tricycle)}
+def steering_rate_to_stop(xp: Any, rate: Value, steering_angle: Value, limit: Value, dt: float) -> Value:
+    """β̇ reduced so that β + β̇ dt stays within ±limit: clip(β̇, (−limit − β)/dt, (limit − β)/dt)."""
+    return xp.clip(rate, (-limit - steering_angle) / dt, (limit - steering_angle) / dt)
+
+
+ROBOTS: dict[str, type[Robot]] = {robot.name: robot for robot in (DiffDrive, Tricycle)}

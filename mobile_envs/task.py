@@ -1,46 +1,59 @@
-"""The reference-tracking task: one batched kernel behind the single env and the vector env.
+"""The reference-tracking task: configuration validated once, and pure functions of explicit state.
 
-``TrackingTask`` holds the configuration (validated once) and the state of N episodes as
-arrays of shape (N, ...). The single env drives it with N = 1, the vector env with N; both
-pass in the random generators (one per sub-env), so a sub-env of the vector env seeded with
-s + i makes the same draws as a single env seeded with s + i.
+``TrackingTask`` holds what does not change during a run (the robot, its true parameters,
+the reference, dt, the limits) and no episode state. Its methods follow Gymnasium's
+functional env (``initial``, ``transition``, ``observation``, ``reward``, ``terminal``):
+each is written once, elementwise against an array namespace ``xp``
+(``mobile_envs.backend``), and takes the state explicitly; randomness is passed in. The
+single env calls them on Python floats, the native vector env on numpy arrays of shape (N,),
+the JAX env under ``jax.jit``.
+
+One step:  ``state = transition(xp, state, action)``; ``tracking = track(xp, state)`` (the
+reference and the errors, computed once); then ``observation``, ``reward``, ``terminal``,
+``truncated`` and ``info`` read ``tracking``.
 
 Reward (per step, bounded in [−0.05, 1]):
 
     r = 0.6 exp(−‖h^d − O_m‖ / 0.1 m) + 0.4 (1 + cos e_θ) / 2 − 0.05 ‖u / u_max‖² / m
 
-with u the (saturated) action, u_max the actuator limits and m the action's size. The
-reference moves, so standing still lets ‖h^d − O_m‖ grow until the episode terminates, and
-spinning in place keeps (1 + cos e_θ)/2 at 1/2 on average with a growing position error.
+with u the delivered (saturated) action, u_max the actuator limits and m = 2 the action's
+size. The reference moves, so standing still lets ‖h^d − O_m‖ grow until the episode
+terminates, and spinning in place keeps (1 + cos e_θ)/2 at 1/2 on average with a growing
+position error.
 
 Episode end: terminated when ‖h^d − O_m‖ > ``max_position_error`` (tracking lost);
 truncated after ``episode_seconds``.
+
+Random draws at a reset, from the episode's generator, in this order: the reference's
+(``Reference.draw``), the model error ε (with ``randomize_model_error``), the start offset
+(with ``initial_error``: radius ρ √u, u ~ U(0, 1), direction ~ U(−π, π), heading ~ U(−h, h)).
+Observation noise is drawn at every observation, after the reset's draws: one normal sample
+per measured entry (e_x, e_y, e_θ, V, ω, and β for the tricycle), in that order.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from gymnasium import spaces
 
-from mobile_envs.integrators import get_integrator
-from mobile_envs.kinematics import columns, wrap_angle
+from mobile_envs.kinematics import rotate_to_robot, wrap_angle
 from mobile_envs.observation import ObservationLayout
 from mobile_envs.params import make_params, with_model_error
 from mobile_envs.references import Reference, ReferenceState, make_reference
 from mobile_envs.robots import ROBOTS
-from mobile_envs.validation import check_known_keys, check_positive, check_range
+from mobile_envs.validation import check_choice, check_known_keys, check_positive, check_range
 
-Array = np.ndarray
+Value = Any
 
 POSITION_REWARD_WEIGHT = 0.6
 HEADING_REWARD_WEIGHT = 0.4
 POSITION_REWARD_SCALE = 0.1  # [m]
 EFFORT_PENALTY_WEIGHT = 0.05
 RESET_OPTIONS = ("pose", "steering_angle")
+DTYPES = ("float64", "float32")
 
 TASK_KEYWORDS = (
     "trajectory",
@@ -55,50 +68,70 @@ TASK_KEYWORDS = (
 )
 
 
-def tracking_reward(position_error: Array, heading_error: Array, normalized_action: Array) -> Array:
-    """r = 0.6 exp(−‖e‖/0.1) + 0.4 (1 + cos e_θ)/2 − 0.05 mean(u/u_max)², shape (N,)."""
-    distance = np.hypot(position_error[:, 0], position_error[:, 1])
-    effort = np.add.reduce(normalized_action * normalized_action, axis=-1) / normalized_action.shape[-1]
-    return (
-        POSITION_REWARD_WEIGHT * np.exp(-distance / POSITION_REWARD_SCALE)
-        + HEADING_REWARD_WEIGHT * 0.5 * (1.0 + np.cos(heading_error))
-        - EFFORT_PENALTY_WEIGHT * effort
-    )
+class TaskState(NamedTuple):
+    """Everything that changes during an episode; every field a value of the backend's namespace."""
+
+    robot: Any  # DiffDriveState or TricycleState
+    step: Value  # control periods since the reset, as a float (an exact integer)
+    speed: Value  # V of O_m over the last period [m/s] (0 after a reset)
+    yaw_rate: Value  # ω [rad/s]
+    effort: Value  # ‖u / u_max‖² / m of the last delivered action
+    saturated: Value  # bool: the last command was clipped
+    model_error: Value  # ε of the controllers' nominal model
+    episode: Any  # the reference's per-episode draws
 
 
-def rotate_to_robot(vectors: Array, cos: Array, sin: Array) -> tuple[Array, Array]:
-    """The two components of R(θ)ᵀ v for world-frame vectors v (N, 2), given cos θ and sin θ."""
-    x, y = vectors[:, 0], vectors[:, 1]
-    return cos * x + sin * y, cos * y - sin * x
+class ResetDraws(NamedTuple):
+    """The random values of one reset (see the module docstring)."""
+
+    episode: Any
+    model_error: Value
+    offset_x: Value  # [m]
+    offset_y: Value  # [m]
+    offset_theta: Value  # [rad]
+
+
+class Tracking(NamedTuple):
+    """The reference and the tracking errors at a state, computed once per step."""
+
+    reference: ReferenceState
+    error_x: Value  # world-frame h^d − O_m [m]
+    error_y: Value
+    heading_cos: Value  # cos θ
+    heading_sin: Value  # sin θ
+    heading_error: Value  # e_θ = θ^d − θ wrapped to (−π, π] [rad]
+    heading_error_cos: Value  # cos e_θ, from the product of the two headings' unit vectors
+    heading_error_sin: Value  # sin e_θ
+    distance: Value  # ‖h^d − O_m‖ [m]
 
 
 class TrackingTask:
-    """Configuration and batched episode state of the tracking task for one robot.
+    """Configuration of the tracking task for one robot, and its pure functions.
 
     Args:
         robot: ``"diff_drive"`` or ``"tricycle"``.
-        num_envs: N, the number of episodes run side by side.
         trajectory: a name from ``mobile_envs.references.REFERENCES`` or a ``Reference``.
         dt: control period [s], in (0, 1]; the action is held over it (zero-order hold).
         episode_seconds: episode length before truncation [s].
         model_error: ε in (−0.5, 0.5): controllers read nominal parameters equal to the
-            true ones × (1 + ε) for the wheel radius and the track (MATH.md).
+            true ones × (1 + ε) for the wheel radius and the track (docs/math.md).
         randomize_model_error: (low, high) or a half-width m for (−m, m): ε drawn per reset,
             uniformly, instead of ``model_error`` (for training).
         observation_noise: standard deviation of Gaussian noise added to the measured
             entries (position error [m], heading error [rad], V [m/s], ω [rad/s], β [rad]).
         initial_error: (position [m], heading [rad]) half-widths of a uniform random offset
-            of the start pose at every reset (for training); None starts exactly.
+            of the start pose at every reset (for training), added to the reference's start
+            pose or to the reset option ``pose``; None starts exactly there.
         max_position_error: ‖h^d − O_m‖ beyond which the episode terminates [m].
-        integrator: ``"rk4"`` (default) or ``"euler"``.
+        integrator: ``"exact"`` (the (2,0) robot's default: its arc in closed form),
+            ``"rk4"`` (the tricycle's default) or ``"euler"``.
         **robot_params: overrides of the robot's true parameters (``DiffDriveParams`` or
-            ``TricycleParams`` fields).
+            ``TricycleParams`` fields), real numbers.
     """
 
     def __init__(
         self,
         robot: str,
-        num_envs: int = 1,
         trajectory: str | Reference = "seed-circle",
         dt: float = 0.01,
         episode_seconds: float = 20.0,
@@ -107,20 +140,15 @@ class TrackingTask:
         observation_noise: float = 0.0,
         initial_error: tuple[float, float] | None = None,
         max_position_error: float = 2.0,
-        integrator: str = "rk4",
+        integrator: str | None = None,
         **robot_params: Any,
     ) -> None:
-        if robot not in ROBOTS:
-            raise ValueError(f"robot must be one of {sorted(ROBOTS)}, got {robot!r}")
-        self.robot = ROBOTS[robot]
-        field_names = [f for f in self.robot.params_class.__dataclass_fields__]
+        self.robot = ROBOTS[check_choice("robot", robot, sorted(ROBOTS))]
+        field_names = list(self.robot.params_class.__dataclass_fields__)
         check_known_keys("keyword(s)", robot_params, field_names + list(TASK_KEYWORDS) + ["render_mode"])
         self.params = make_params(self.robot.params_class, robot_params)
-        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
-            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
-        self.num_envs = int(num_envs)
-        self.reference = make_reference(trajectory).batch(self.num_envs)
-        self.trajectory_name = trajectory if isinstance(trajectory, str) else type(trajectory).__name__
+        self.reference, self.trajectory_name = make_reference(trajectory)
+        self.reference_params = self.reference.params()
         self.dt = check_range("dt", dt, 0.0, 1.0, "s", low_inclusive=False)
         self.episode_seconds = check_positive("episode_seconds", episode_seconds, "s")
         self.max_steps = max(1, round(self.episode_seconds / self.dt))
@@ -128,187 +156,190 @@ class TrackingTask:
         self.randomize_model_error = _error_range(randomize_model_error)
         if self.randomize_model_error is not None and self.model_error != 0.0:
             raise ValueError("give model_error or randomize_model_error, not both")
-        self.observation_noise = check_range("observation_noise", observation_noise, 0.0, np.inf, high_inclusive=False)
+        self.observation_noise = check_range("observation_noise", observation_noise, 0.0, math.inf, high_inclusive=False)
         self.initial_error = _initial_error(initial_error)
         self.max_position_error = check_positive("max_position_error", max_position_error, "m")
-        self.integrator_name = integrator
-        self._integrate = get_integrator(integrator)
+        self.integrator_name = self.robot.integrators[0] if integrator is None else integrator
+        self._advance = self.robot.stepper(self.integrator_name)
 
         self.layout = ObservationLayout(self.robot.name)
-        self._action_high = self.robot.action_high(self.params)
-        high_action = self._action_high.astype(np.float32)
+        self.action_high = self.robot.action_high(self.params)
+        high_action = np.array(self.action_high, dtype=np.float32)
         self.action_space = spaces.Box(-high_action, high_action, dtype=np.float32)
         high = np.full(len(self.layout), np.inf, dtype=np.float32)
         high[[self.layout.index("heading_error_sin"), self.layout.index("heading_error_cos")]] = 1.0
         self.observation_space = spaces.Box(-high, high, dtype=np.float32)
-
-        n, k = self.num_envs, len(self.robot.state_names)
-        self.state = np.zeros((n, k))
-        self.steps = np.zeros(n, dtype=np.int64)
-        self.errors = np.full(n, self.model_error)
-        self.speed = np.zeros(n)
-        self.yaw_rate = np.zeros(n)
-        self.saturated = np.zeros(n, dtype=bool)
-        self._reference: ReferenceState | None = None
-        self._errors: tuple[Array, Array] | None = None
-        self._nominal: Any = None
+        self.noise_size = len(self.layout) - 7  # e_x, e_y, e_θ and the measured V, ω (and β)
 
     # -- what controllers may read ---------------------------------------------------------
-    @property
-    def nominal_params(self) -> Any:
-        """The controller's parameters: true wheel radius and track × (1 + ε) (MATH.md).
+    def nominal_params(self, model_error: Value) -> Any:
+        """The controller's parameters: true wheel radius and track × (1 + ε) (docs/math.md)."""
+        return with_model_error(self.params, model_error)
 
-        Built once per draw of ε (at construction, and at every reset when it is randomized).
+    # -- randomness -------------------------------------------------------------------------
+    def draw_reset(self, xp: Any, rng: Any) -> ResetDraws:
+        """The random values of one reset, from ``rng`` (a numpy Generator, or the JAX env's sampler)."""
+        episode = self.reference.draw(xp, rng, self.reference_params)
+        model_error = self.model_error
+        if self.randomize_model_error is not None:
+            model_error = rng.uniform(*self.randomize_model_error)
+        offset_x = offset_y = offset_theta = 0.0
+        if self.initial_error is not None:
+            position, heading = self.initial_error
+            radius = position * xp.sqrt(rng.random())
+            angle = rng.uniform(-math.pi, math.pi)
+            offset_x, offset_y = radius * xp.cos(angle), radius * xp.sin(angle)
+            offset_theta = rng.uniform(-heading, heading)
+        return ResetDraws(episode, model_error, offset_x, offset_y, offset_theta)
+
+    def draw_noise(self, rng: Any) -> Any:
+        """One observation's noise, shape (noise_size,), from ``rng``; None without noise."""
+        if self.observation_noise == 0.0:
+            return None
+        return rng.normal(0.0, self.observation_noise, self.noise_size)
+
+    # -- the functional env -------------------------------------------------------------------
+    def initial(self, xp: Any, draws: ResetDraws, zero: Value, options: dict[str, Any] | None = None) -> TaskState:
+        """The state after a reset; ``zero`` is 0 of the backend's type and shape (it sets both).
+
+        ``options`` may hold ``pose``, three values (x, y, θ) (or columns, one value per row), and
+        the tricycle's ``steering_angle``; both are checked by ``check_options``.
         """
-        if self._nominal is None:
-            errors = self.errors.copy() if self.num_envs > 1 else float(self.errors[0])
-            drawn = self.randomize_model_error is not None
-            self._nominal = with_model_error(self.params, errors if drawn else self.model_error)
-        return self._nominal
-
-    # -- episode life ---------------------------------------------------------------------
-    def reset(self, rngs: Sequence[np.random.Generator], rows: Array, options: dict[str, Any] | None = None) -> None:
-        """Start new episodes in ``rows``; random draws come from ``rngs[row]`` in a fixed order."""
-        options = dict(options or {})
-        check_known_keys("reset option(s)", options, RESET_OPTIONS)
-        rows = np.asarray(rows, dtype=np.int64)
-        if rows.size == 0:
-            return
-        self.reference.resample(rngs, rows)
-        pose = self.reference.start_pose(self.num_envs)[rows]
+        options = options or {}
+        x, y, theta = self.reference.start_pose(xp, self.reference_params, draws.episode, zero)
         if "pose" in options:
-            pose = _pose_option(options["pose"], rows.size)
-        for i, row in enumerate(rows):
-            rng = rngs[row]
-            if self.randomize_model_error is not None:
-                self.errors[row] = rng.uniform(*self.randomize_model_error)
-                self._nominal = None
-            if self.initial_error is not None:
-                position, heading = self.initial_error
-                radius = position * np.sqrt(rng.random())
-                angle = rng.uniform(-np.pi, np.pi)
-                pose[i] += (radius * np.cos(angle), radius * np.sin(angle), rng.uniform(-heading, heading))
-        self.state[rows, :3] = pose
-        self.state[rows, 2] = wrap_angle(pose[:, 2])
+            x, y, theta = (zero + value for value in options["pose"])
+        pose = (x + draws.offset_x, y + draws.offset_y, wrap_angle(xp, theta + draws.offset_theta))
         if self.robot.name == "tricycle":
-            limit = self.params.max_steering_angle
-            steering = options.get("steering_angle", 0.0)
-            self.state[rows, 3] = check_range("steering_angle", steering, -limit, limit, "rad")
-        elif "steering_angle" in options:
-            raise ValueError("the reset option steering_angle is for the tricycle only")
-        self.steps[rows] = 0
-        self._reference = self._errors = None
-        self.speed[rows] = 0.0
-        self.yaw_rate[rows] = 0.0
-        self.saturated[rows] = False
+            robot = self.robot.State(*pose, zero + options.get("steering_angle", 0.0))
+        else:
+            robot = self.robot.State(*pose)
+        return TaskState(robot, zero, zero, zero, zero, zero != zero, zero + draws.model_error, draws.episode)
 
-    def step(self, action: Array) -> tuple[Array, Array, Array]:
-        """Advance every episode by dt with ``action`` (N, m); returns (reward, terminated, truncated)."""
-        action = self.check_action(action)
-        applied = self.robot.saturate(self.state, action, self.params, self.dt)
-        self.saturated = np.any(applied != action, axis=-1)
-        self.state = self._integrate(self.robot.derivative, self.state, applied, self.dt, self.params)
-        self.state[:, 2] = wrap_angle(self.state[:, 2])
-        self.speed, self.yaw_rate = self.robot.velocities(self.state, applied, self.params)
-        self.steps += 1
-        self._reference = self._errors = None
-        error, heading_error = self.tracking_errors()
-        reward = tracking_reward(error, heading_error, applied / self._action_high)
-        terminated = np.hypot(error[:, 0], error[:, 1]) > self.max_position_error
-        truncated = self.steps >= self.max_steps
-        return reward, terminated, truncated
+    def transition(self, xp: Any, state: TaskState, action: tuple[Value, Value]) -> TaskState:
+        """Advance by dt with ``action`` (φ̇1, φ̇2) or (φ̇3, β̇) [rad/s] held; saturates as the motors do."""
+        robot, params, dt = self.robot, self.params, self.dt
+        applied = robot.saturate(xp, state.robot, action, params, dt)
+        saturated = (applied[0] != action[0]) | (applied[1] != action[1])
+        moved = self._advance(xp, state.robot, applied, params, dt)
+        speed, yaw_rate = robot.velocities(xp, moved, applied, params)
+        u0, u1 = applied[0] / self.action_high[0], applied[1] / self.action_high[1]
+        effort = 0.5 * (u0 * u0 + u1 * u1)
+        return TaskState(moved, state.step + 1.0, speed, yaw_rate, effort, saturated, state.model_error, state.episode)
 
-    def check_action(self, action: Array) -> Array:
-        """The action as float64 (N, m); raise ValueError on a wrong shape, NaN or inf."""
-        array = np.asarray(action, dtype=np.float64)
-        shape = (self.num_envs, self._action_high.size)
-        if array.shape != shape:
-            if array.size == self._action_high.size and self.num_envs == 1:
-                array = array.reshape(shape)
-            else:
-                raise ValueError(
-                    f"action must have shape {shape[1:] if self.num_envs == 1 else shape}, got {array.shape}"
-                )
-        if not math.isfinite(np.add.reduce(array, axis=None)) and not np.all(np.isfinite(array)):
-            raise ValueError(
-                f"action must be finite ({', '.join(self.robot.action_names)} in "
-                f"[-{self._action_high[0]:g}, {self._action_high[0]:g}] and [-{self._action_high[1]:g}, "
-                f"{self._action_high[1]:g}] rad/s), got {np.asarray(action).tolist()}"
-            )
-        return array
+    def track(self, xp: Any, state: TaskState) -> Tracking:
+        """The reference at the state's time and the errors of O_m, world frame."""
+        reference = self.reference.evaluate(xp, self.reference_params, state.episode, state.step * self.dt)
+        pose = state.robot
+        error_x, error_y = reference.x - pose.x, reference.y - pose.y
+        cos, sin = xp.cos(pose.theta), xp.sin(pose.theta)
+        error_cos = reference.heading_cos * cos + reference.heading_sin * sin
+        error_sin = reference.heading_sin * cos - reference.heading_cos * sin
+        heading_error = wrap_angle(xp, reference.heading - pose.theta)
+        distance = xp.sqrt(error_x * error_x + error_y * error_y)
+        return Tracking(reference, error_x, error_y, cos, sin, heading_error, error_cos, error_sin, distance)
 
-    # -- what the policy sees ---------------------------------------------------------------
-    def reference_state(self) -> ReferenceState:
-        """The reference at every episode's current time (evaluated once per step or reset)."""
-        if self._reference is None:
-            self._reference = self.reference.evaluate(self.steps * self.dt)
-        return self._reference
+    def observation(self, xp: Any, state: TaskState, tracking: Tracking, noise: Any = None) -> tuple[Value, ...]:
+        """The observation's entries, in ``layout`` order (robot frame; see ``mobile_envs.observation``).
 
-    def tracking_errors(self) -> tuple[Array, Array]:
-        """World-frame h^d − O_m (N, 2) and wrapped e_θ = θ^d − θ (N,), once per step or reset."""
-        if self._errors is None:
-            reference = self.reference_state()
-            heading_error = wrap_angle(reference.heading - self.state[:, 2])
-            self._errors = (reference.position - self.state[:, :2], heading_error)
-        return self._errors
-
-    def observe(self, rngs: Sequence[np.random.Generator]) -> Array:
-        """The (N, k) float32 observation (see ``mobile_envs.observation``)."""
-        reference = self.reference_state()
-        heading = self.state[:, 2]
-        cos, sin = np.cos(heading), np.sin(heading)
-        world_error, heading_error = self.tracking_errors()
-        error_x, error_y = rotate_to_robot(world_error, cos, sin)
-        measured = {"speed": self.speed, "yaw_rate": self.yaw_rate}
+        ``noise`` is None or the entries' noise (e_x, e_y, e_θ, V, ω[, β]), indexable by entry.
+        """
+        t, ref = tracking, tracking.reference
+        cos, sin = t.heading_cos, t.heading_sin
+        error_x, error_y = rotate_to_robot(t.error_x, t.error_y, cos, sin)
+        error_sin, error_cos = t.heading_error_sin, t.heading_error_cos
+        measured = [state.speed, state.yaw_rate]
         if self.robot.name == "tricycle":
-            measured["steering_angle"] = self.state[:, 3]
-        if self.observation_noise > 0.0:
-            noise = np.stack([rng.normal(0.0, self.observation_noise, 3 + len(measured)) for rng in rngs])
-            error_x, error_y = error_x + noise[:, 0], error_y + noise[:, 1]
-            heading_error = heading_error + noise[:, 2]
-            measured = {name: value + noise[:, 3 + i] for i, (name, value) in enumerate(measured.items())}
-        velocity_x, velocity_y = rotate_to_robot(reference.velocity, cos, sin)
-        acceleration_x, acceleration_y = rotate_to_robot(reference.acceleration, cos, sin)
-        observation = self.layout.pack(
-            position_error_x=error_x,
-            position_error_y=error_y,
-            heading_error_sin=np.sin(heading_error),
-            heading_error_cos=np.cos(heading_error),
-            reference_velocity_x=velocity_x,
-            reference_velocity_y=velocity_y,
-            reference_acceleration_x=acceleration_x,
-            reference_acceleration_y=acceleration_y,
-            reference_speed=reference.speed,
-            reference_yaw_rate=reference.yaw_rate,
-            **measured,
+            measured.append(state.robot.steering_angle)
+        if noise is not None:
+            error_x, error_y = error_x + noise[0], error_y + noise[1]
+            heading_error = t.heading_error + noise[2]
+            error_sin, error_cos = xp.sin(heading_error), xp.cos(heading_error)
+            measured = [value + noise[3 + i] for i, value in enumerate(measured)]
+        velocity = rotate_to_robot(ref.velocity_x, ref.velocity_y, cos, sin)
+        acceleration = rotate_to_robot(ref.acceleration_x, ref.acceleration_y, cos, sin)
+        return (error_x, error_y, error_sin, error_cos, *velocity, *acceleration, ref.speed, ref.yaw_rate, *measured)
+
+    def reward(self, xp: Any, state: TaskState, tracking: Tracking) -> Value:
+        """r = 0.6 exp(−‖e‖/0.1) + 0.4 (1 + cos e_θ)/2 − 0.05 effort (module docstring)."""
+        return (
+            POSITION_REWARD_WEIGHT * xp.exp(tracking.distance * (-1.0 / POSITION_REWARD_SCALE))
+            + (0.5 * HEADING_REWARD_WEIGHT) * (1.0 + tracking.heading_error_cos)
+            - EFFORT_PENALTY_WEIGHT * state.effort
         )
-        rows = np.zeros(0, dtype=np.int64)
-        if not math.isfinite(np.add.reduce(observation, axis=None)):  # one sum: cheap when all is well
-            rows = np.flatnonzero(~np.isfinite(observation).all(axis=1))  # (a finite sum can still overflow)
-        if rows.size:
-            entries = dict(zip(self.layout.names, observation[rows[0]].tolist(), strict=True))
-            raise ValueError(
-                f"the observation of sub-env(s) {rows.tolist()} is not finite at t = {self.steps[rows] * self.dt} s: "
-                f"the reference {self.trajectory_name!r} (or the pose given at reset) must give finite h^d, ḣ^d, "
-                f"ḧ^d, θ^d, V^d, ω^d; entries {entries}"
-            )
-        return observation
 
-    def info(self) -> dict[str, Array]:
-        """Per-episode diagnostics in the world frame (true values, never noisy)."""
-        reference = self.reference_state()
-        error, heading_error = self.tracking_errors()
+    def terminal(self, xp: Any, state: TaskState, tracking: Tracking) -> Value:
+        """Tracking lost: ‖h^d − O_m‖ > max_position_error."""
+        return tracking.distance > self.max_position_error
+
+    def truncated(self, xp: Any, state: TaskState) -> Value:
+        """The episode's time is up: step ≥ episode_seconds / dt."""
+        return state.step >= self.max_steps
+
+    def info_fields(self, xp: Any, state: TaskState, tracking: Tracking) -> dict[str, Any]:
+        """Per-episode diagnostics in the world frame (true values, never noisy), as fields.
+
+        pose (x, y, θ), reference_pose (x^d, y^d, θ^d wrapped), position_error h^d − O_m,
+        heading_error e_θ, time t [s], saturated, and steering_angle β for the tricycle.
+        """
+        ref, pose = tracking.reference, state.robot
         info = {
-            "pose": self.state[:, :3].copy(),
-            "reference_pose": columns(*reference.position.T, wrap_angle(reference.heading)),
-            "position_error": error.copy(),
-            "heading_error": heading_error.copy(),
-            "time": self.steps * self.dt,
-            "saturated": self.saturated.copy(),
+            "pose": (pose.x, pose.y, pose.theta),
+            "reference_pose": (ref.x, ref.y, wrap_angle(xp, ref.heading)),
+            "position_error": (tracking.error_x, tracking.error_y),
+            "heading_error": tracking.heading_error,
+            "time": state.step * self.dt,
+            "saturated": state.saturated,
         }
         if self.robot.name == "tricycle":
-            info["steering_angle"] = self.state[:, 3].copy()
+            info["steering_angle"] = pose.steering_angle
         return info
+
+    # -- checks ---------------------------------------------------------------------------------
+    def check_options(self, options: dict[str, Any] | None, num_envs: int = 1) -> dict[str, Any]:
+        """Validated reset options: ``pose`` (x [m], y [m], θ [rad]), shape (3,) or, for a vector env,
+        (num_envs, 3) (one pose per sub-env), as a float64 array; the tricycle's ``steering_angle``."""
+        options = dict(options or {})
+        check_known_keys("reset option(s)", options, RESET_OPTIONS)
+        if "pose" in options:
+            pose = np.asarray(options["pose"], dtype=np.float64) if _is_numeric(options["pose"]) else None
+            shapes = [(3,)] + ([(num_envs, 3)] if num_envs > 1 else [])
+            if pose is None or pose.shape not in shapes or not np.all(np.isfinite(pose)):
+                raise ValueError(
+                    f"reset option pose must be finite (x [m], y [m], theta [rad]) of shape "
+                    f"{' or '.join(map(str, shapes))}, got {options['pose']!r}"
+                )
+            options["pose"] = pose
+        if "steering_angle" in options:
+            if self.robot.name != "tricycle":
+                raise ValueError("the reset option steering_angle is for the tricycle only")
+            limit = self.params.max_steering_angle
+            options["steering_angle"] = check_range("steering_angle", options["steering_angle"], -limit, limit, "rad")
+        return options
+
+    def action_error(self, action: Any) -> str:
+        """The message for a non-finite action."""
+        (high0, high1), names = self.action_high, self.robot.action_names
+        return (
+            f"action must be finite ({', '.join(names)} in [-{high0:g}, {high0:g}] and [-{high1:g}, {high1:g}] "
+            f"rad/s), got {np.asarray(action).tolist()}"
+        )
+
+    def observation_error(self, rows: list[int], times: list[float], entries: dict[str, float]) -> str:
+        """The message for a non-finite observation (a user reference's NaN, an overflow)."""
+        bad = {name: value for name, value in entries.items() if not math.isfinite(value)}
+        return (
+            f"the observation of sub-env(s) {rows} is not finite at t = {times} s: the reference "
+            f"{self.trajectory_name!r} or the state gave {bad} (first such sub-env); check the reference's evaluate"
+        )
+
+
+def _is_numeric(value: Any) -> bool:
+    try:
+        np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        return False
+    return True
 
 
 def _error_range(value: float | tuple[float, float] | None) -> tuple[float, float] | None:
@@ -333,17 +364,6 @@ def _initial_error(value: tuple[float, float] | None) -> tuple[float, float] | N
     except (TypeError, ValueError):
         raise ValueError(f"initial_error must be (position [m], heading [rad]) half-widths, got {value!r}") from None
     return (
-        check_range("initial_error[0] (position)", position, 0.0, np.inf, "m", high_inclusive=False),
-        check_range("initial_error[1] (heading)", heading, 0.0, np.pi, "rad"),
+        check_range("initial_error[0] (position)", position, 0.0, math.inf, "m", high_inclusive=False),
+        check_range("initial_error[1] (heading)", heading, 0.0, math.pi, "rad"),
     )
-
-
-def _pose_option(value: Any, count: int) -> Array:
-    pose = np.asarray(value, dtype=np.float64)
-    if pose.shape == (3,):
-        pose = np.tile(pose, (count, 1))
-    if pose.shape != (count, 3) or not np.all(np.isfinite(pose)):
-        raise ValueError(
-            f"reset option pose must be finite (x [m], y [m], theta [rad]) of shape (3,) or ({count}, 3), got {value!r}"
-        )
-    return pose.copy()

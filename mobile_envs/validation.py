@@ -6,9 +6,16 @@ import math
 from collections.abc import Iterable, Mapping
 from typing import Any
 
+import numpy as np
+
 
 def check_finite(name: str, value: float, unit: str = "") -> float:
-    """Return ``value`` as a float, or raise ``ValueError`` if it is not a finite real number."""
+    """Return ``value`` as a float, or raise ``ValueError`` if it is not a finite real number.
+
+    Booleans, strings and arrays are refused (``dt=True`` is not 1 s, ``dt="0.01"`` is not a number).
+    """
+    if isinstance(value, (bool, np.bool_, str, bytes)) or np.ndim(value) != 0:
+        raise ValueError(f"{name} must be a finite number{_unit(unit)}, got {value!r}")
     try:
         number = float(value)
     except (TypeError, ValueError):
