@@ -11,7 +11,6 @@ saturates nothing: ``saturate`` first turns the command into what the actuators 
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import Any, ClassVar, NamedTuple
 
 from mobile_envs.integrators import euler_step, rk4_step
@@ -71,22 +70,19 @@ class Robot:
         raise NotImplementedError
 
     @classmethod
-    def stepper(cls, integrator: str) -> Callable[..., Any]:
-        """``step(xp, state, applied, params, dt) -> state`` for the integrator's name, θ wrapped."""
-        check_choice("integrator", integrator, cls.integrators)
+    def check_integrator(cls, integrator: str) -> str:
+        """``integrator`` if the robot has it (``integrators``), else a ValueError listing them."""
+        return check_choice("integrator", integrator, cls.integrators)
+
+    @classmethod
+    def advance(cls, xp: Any, state: Any, applied: tuple[Value, Value], params: Any, dt: float, integrator: str) -> Any:
+        """The state ``dt`` seconds later with the delivered action held, by ``integrator``; θ wrapped."""
         if integrator == "exact":
-            integrate = cls.exact_step
+            new = cls.exact_step(xp, state, applied, params, dt)
         else:
             scheme = rk4_step if integrator == "rk4" else euler_step
-
-            def integrate(xp: Any, state: Any, applied: Any, params: Any, dt: float) -> Any:
-                return scheme(xp, cls.derivative, state, applied, params, dt)
-
-        def step(xp: Any, state: Any, applied: Any, params: Any, dt: float) -> Any:
-            new = integrate(xp, state, applied, params, dt)
-            return new._replace(theta=wrap_angle(xp, new.theta))
-
-        return step
+            new = scheme(xp, cls.derivative, state, applied, params, dt)
+        return new._replace(theta=wrap_angle(xp, new.theta))
 
     @classmethod
     def exact_step(cls, xp: Any, state: Any, applied: Any, params: Any, dt: float) -> Any:

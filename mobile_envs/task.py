@@ -159,8 +159,7 @@ class TrackingTask:
         self.observation_noise = check_range("observation_noise", observation_noise, 0.0, math.inf, high_inclusive=False)
         self.initial_error = _initial_error(initial_error)
         self.max_position_error = check_positive("max_position_error", max_position_error, "m")
-        self.integrator_name = self.robot.integrators[0] if integrator is None else integrator
-        self._advance = self.robot.stepper(self.integrator_name)
+        self.integrator_name = self.robot.check_integrator(self.robot.integrators[0] if integrator is None else integrator)
 
         self.layout = ObservationLayout(self.robot.name)
         self.action_high = self.robot.action_high(self.params)
@@ -221,7 +220,7 @@ class TrackingTask:
         robot, params, dt = self.robot, self.params, self.dt
         applied = robot.saturate(xp, state.robot, action, params, dt)
         saturated = (applied[0] != action[0]) | (applied[1] != action[1])
-        moved = self._advance(xp, state.robot, applied, params, dt)
+        moved = robot.advance(xp, state.robot, applied, params, dt, self.integrator_name)
         speed, yaw_rate = robot.velocities(xp, moved, applied, params)
         u0, u1 = applied[0] / self.action_high[0], applied[1] / self.action_high[1]
         effort = 0.5 * (u0 * u0 + u1 * u1)

@@ -72,10 +72,10 @@ def test_vec_env_scales_actions_to_physical_units():
     env.reset()
     env.step(np.array([[0.5, 0.5]]))
     # both wheels at 0.5 x 60 rad/s: V = r phi = 0.05 m x 30 rad/s = 1.5 m/s, omega = 0
-    assert env.task.speed[0] == pytest.approx(1.5)
-    assert env.task.yaw_rate[0] == pytest.approx(0.0, abs=1e-12)
+    assert env.env.unwrapped.state.speed[0] == pytest.approx(1.5)
+    assert env.env.unwrapped.state.yaw_rate[0] == pytest.approx(0.0, abs=1e-12)
     env.step(np.array([[3.0, -3.0]]))  # outside [-1, 1]: clipped to +-60 rad/s
-    assert env.task.yaw_rate[0] == pytest.approx(0.05 * 120 / 0.4)
+    assert env.env.unwrapped.state.yaw_rate[0] == pytest.approx(0.05 * 120 / 0.4)
 
 
 def test_vec_env_training_reward_shaping():

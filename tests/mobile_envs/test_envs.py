@@ -205,11 +205,13 @@ def test_vector_env_of_8_equals_8_single_envs_with_the_same_seeds(env_id):
         poses.append(info["pose"])
         rewards.append(reward)
     observations, poses, rewards = np.array(observations), np.array(poses), np.array(rewards)
+    # The single env computes on Python floats (libm's sin/cos), the vector env with numpy: they
+    # agree to the last bits, and the float32 observations to one float32 rounding.
     for i in range(num):
         single = rollout_single(env_id, 10 + i, actions[:, i], **RANDOM)
-        np.testing.assert_array_equal(observations[:, i], single[0])
-        np.testing.assert_array_equal(poses[:, i], single[1])
-        np.testing.assert_array_equal(rewards[:, i], single[2])
+        np.testing.assert_allclose(observations[:, i], single[0], rtol=1e-6, atol=1e-6)
+        np.testing.assert_allclose(poses[:, i], single[1], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(rewards[:, i], single[2], rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize("env_id", ENV_IDS)
@@ -294,7 +296,10 @@ def test_vector_env_spaces_and_randomized_nominal_params():
         ({"initial_error": (0.1,)}, r"initial_error must be \(position \[m\], heading \[rad\]\)"),
         ({"initial_error": (0.1, 4.0)}, r"initial_error\[1\] \(heading\) must be in \[0, 3.14159\] rad, got 4.0"),
         ({"max_position_error": 0.0}, r"max_position_error must be > 0 m"),
-        ({"integrator": "rk5"}, r"integrator must be one of \['rk4', 'euler'\]"),
+        ({"integrator": "rk5"}, r"integrator must be one of \['exact', 'rk4', 'euler'\]"),
+        ({"dt": True}, r"dt must be a finite number s, got True"),
+        ({"dt": "0.01"}, r"dt must be a finite number s, got '0.01'"),
+        ({"wheel_radius": np.array([0.05, 0.06])}, r"wheel_radius must be a finite number m, got array"),
         ({"wheel_radius": -0.05}, r"wheel_radius must be > 0 m, got -0.05"),
         ({"wheelbase": 0.4}, r"unknown keyword\(s\) \['wheelbase'\]; valid keys are .*'half_track'"),
         ({"episode_second": 5}, r"unknown keyword\(s\) \['episode_second'\]; valid keys are .*'episode_seconds'"),
@@ -361,23 +366,26 @@ def test_invalid_num_envs():
         make_vec("mobile_envs/DiffDrive-v0", 0)
 
 
-def test_a_reference_that_gives_nan_is_an_error_not_a_nan_observation():
-    from mobile_envs.references import Circle, ReferenceState
+@pytest.mark.parametrize("vector", [False, True])
+def test_a_reference_that_gives_nan_is_an_error_not_a_nan_observation(vector):
+    from mobile_envs.references import Circle
 
     class Broken(Circle):
-        def evaluate(self, t):
-            state = super().evaluate(t)
-            speed = np.where(t >= 0.05, np.nan, state.speed)
-            return ReferenceState(state.position, state.velocity, state.acceleration, state.heading, speed,
-                                  state.yaw_rate)
+        def evaluate(self, xp, params, episode, t):
+            state = super().evaluate(xp, params, episode, t)
+            return state._replace(speed=xp.where(t >= 0.05, math.nan, state.speed))
 
-    env = make("mobile_envs/DiffDrive-v0", trajectory=Broken())
+    env = make_vec("mobile_envs/DiffDrive-v0", 2, trajectory=Broken()) if vector else make(
+        "mobile_envs/DiffDrive-v0", trajectory=Broken()
+    )
+    action = np.full((2, 2) if vector else 2, 20.0, dtype=np.float32)
     env.reset(seed=0)
     for _ in range(4):
-        env.step(np.array([20.0, 20.0], dtype=np.float32))
-    with pytest.raises(ValueError, match=r"observation of sub-env\(s\) \[0\] is not finite at t = \[0.05\] s: "
-                                         r"the reference 'Broken'"):
-        env.step(np.array([20.0, 20.0], dtype=np.float32))
+        env.step(action)
+    rows = r"\[0, 1\]" if vector else r"\[0\]"
+    with pytest.raises(ValueError, match=rf"observation of sub-env\(s\) {rows} is not finite at t = \[0.05.*\] s: "
+                                         r"the reference 'Broken'.*'reference_speed': nan"):
+        env.step(action)
 
 
 def test_spinning_on_the_spot_cannot_exploit_the_reward():

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import mobile_envs
+from mobile_envs.backend import take_rows
 from mobile_envs.rendering import BACKGROUND, BODY, PATH, WHEEL, Renderer
-from mobile_envs.task import TrackingTask
 
 pytest.importorskip("pygame")
 
@@ -27,6 +27,12 @@ def pixel(frame: np.ndarray, renderer: Renderer, point) -> np.ndarray:
     return frame[int(v), int(u)]
 
 
+def pose_of(env) -> np.ndarray:
+    """(x, y, θ) of the single env's robot."""
+    robot = env.unwrapped.state.robot
+    return np.array([robot.x, robot.y, robot.theta])
+
+
 def forward_action(env_id: str) -> np.ndarray:
     """A command that drives the robot forward and turns it (diff drive: V = 1 m/s, ω = 2.5 rad/s)."""
     return np.array([30.0, 10.0] if "DiffDrive" in env_id else [10.0, 2.0], dtype=np.float32)
@@ -39,7 +45,7 @@ def test_rgb_array_frame_shows_the_robot(env_id):
     assert frame.shape == (600, 600, 3) and frame.dtype == np.uint8
     assert len(np.unique(frame.reshape(-1, 3), axis=0)) >= 6  # background, grid, path, body, wheels, point
     renderer = env.unwrapped._renderer
-    pose = env.unwrapped.task.state[0, :3]
+    pose = pose_of(env)
     assert tuple(pixel(frame, renderer, pose[:2])) != BACKGROUND
     assert np.sum(np.all(frame == BODY, axis=-1)) > 20  # the body is filled
     env.close()
@@ -54,7 +60,7 @@ def test_frame_changes_and_trace_grows(env_id):
     for _ in range(30):
         env.step(forward_action(env_id))
     assert len(renderer.trace) == 31
-    assert np.allclose(renderer.trace[-1], env.unwrapped.task.state[0, :2])
+    assert np.allclose(renderer.trace[-1], pose_of(env)[:2])
     assert np.any(env.render() != first)
     env.reset(seed=1)
     assert len(renderer.trace) == 1
@@ -93,11 +99,12 @@ def test_diff_drive_wheels_use_the_true_half_track():
     env = make("mobile_envs/DiffDrive-v0", model_error=0.2)
     frame = env.render()
     renderer, task = env.unwrapped._renderer, env.unwrapped.task
-    x, y, heading = task.state[0, :3]
+    x, y, heading = pose_of(env)
     left = np.array([-np.sin(heading), np.cos(heading)])
     for side in (1.0, -1.0):
         assert tuple(pixel(frame, renderer, (x, y) + side * task.params.half_track * left)) == WHEEL
-        assert tuple(pixel(frame, renderer, (x, y) + side * task.nominal_params.half_track * left)) != WHEEL
+        nominal = env.unwrapped.nominal_params.half_track
+        assert tuple(pixel(frame, renderer, (x, y) + side * nominal * left)) != WHEEL
     env.close()
 
 
@@ -106,9 +113,8 @@ def test_tricycle_front_wheel_is_steered():
     steering = 1.0
     env.reset(seed=0, options={"steering_angle": steering})
     frame = env.render()
-    renderer, task = env.unwrapped._renderer, env.unwrapped.task
-    x, y, heading = task.state[0, :3]
-    params = task.params
+    renderer, params = env.unwrapped._renderer, env.unwrapped.task.params
+    x, y, heading = pose_of(env)
     front = np.array([x, y]) + params.wheelbase * np.array([np.cos(heading), np.sin(heading)])
     along_wheel = 0.8 * params.wheel_radius * np.array([np.cos(heading + steering), np.sin(heading + steering)])
     along_heading = 0.8 * params.wheel_radius * np.array([np.cos(heading), np.sin(heading)])
@@ -123,17 +129,31 @@ def test_tricycle_front_wheel_is_steered():
 
 
 @pytest.mark.parametrize("env_id", mobile_envs.ENV_IDS)
-def test_vector_env_renders_sub_env_zero(env_id):
-    envs = gym.make_vec(env_id, num_envs=3, vectorization_mode="vector_entry_point", render_mode="rgb_array")
+def test_vector_env_renders_one_frame_per_sub_env(env_id):
+    envs = gym.make_vec(
+        env_id, num_envs=3, vectorization_mode="vector_entry_point", render_mode="rgb_array", initial_error=(0.5, 0.5)
+    )
     envs.reset(seed=0)
     first = envs.render()
-    assert first.shape == (600, 600, 3) and first.dtype == np.uint8
+    assert isinstance(first, tuple) and len(first) == 3
+    assert all(frame.shape == (600, 600, 3) and frame.dtype == np.uint8 for frame in first)
+    assert not np.array_equal(first[0], first[1])  # different random starts, different frames
     for _ in range(10):
         envs.step(np.tile(forward_action(env_id), (3, 1)))
-    renderer = envs.unwrapped._renderer
-    assert len(renderer.trace) == 11
-    assert np.any(envs.render() != first)
+    assert all(len(renderer.trace) == 11 for renderer in envs.unwrapped._renderers.values())
+    assert np.any(envs.render()[2] != first[2])
     envs.close()
+
+
+def test_vector_frames_equal_the_single_envs_frames():
+    """Frame i of the vector env is what the single env seeded seed + i draws."""
+    kwargs = {"trajectory": "random", "initial_error": (0.3, 0.3)}
+    envs = gym.make_vec("mobile_envs/DiffDrive-v0", num_envs=2, vectorization_mode="vector_entry_point",
+                        render_mode="rgb_array", **kwargs)  # fmt: skip
+    envs.reset(seed=4)
+    single = make("mobile_envs/DiffDrive-v0", **kwargs)
+    single.reset(seed=5)
+    np.testing.assert_array_equal(envs.render()[1], single.render())
 
 
 def test_vector_autoreset_restarts_the_trace():
@@ -148,20 +168,24 @@ def test_vector_autoreset_restarts_the_trace():
     envs.render()
     for _ in range(8):
         envs.step(np.zeros((2, 2), dtype=np.float32))
-    renderer, task = envs.unwrapped._renderer, envs.unwrapped.task
-    assert len(renderer.trace) == task.steps[0] + 1 < 6
+    renderer = envs.unwrapped._renderers[0]
+    assert len(renderer.trace) == envs.unwrapped.state.step[0] + 1 == 3  # steps 6, 7, 8 of the second episode
     envs.close()
 
 
 def test_random_reference_path_is_the_drawn_rows():
-    task = TrackingTask("diff_drive", num_envs=3, trajectory="random")
-    rngs = [np.random.default_rng(seed) for seed in range(3)]
-    task.reset(rngs, np.arange(3))
-    path = Renderer(task, row=1).reference_path()
+    envs = gym.make_vec("mobile_envs/DiffDrive-v0", num_envs=3, vectorization_mode="vector_entry_point",
+                        render_mode="rgb_array", trajectory="random")  # fmt: skip
+    envs.reset(seed=0)
+    envs.render()
+    task, state = envs.unwrapped.task, envs.unwrapped.state
+    path = envs.unwrapped._renderers[1].reference_path()
     times = np.linspace(0.0, task.max_steps * task.dt, len(path))
+    episode = take_rows(state.episode, [1, 1, 1])
     for k in (0, 57, len(path) - 1):
-        assert np.allclose(path[k], task.reference.evaluate(np.full(3, times[k])).position[1])
-    assert not np.allclose(path, Renderer(task, row=2).reference_path())
+        reference = task.reference.evaluate(np, task.reference_params, episode, np.full(3, times[k]))
+        assert np.allclose(path[k], [reference.x[0], reference.y[0]])
+    assert not np.allclose(path, envs.unwrapped._renderers[2].reference_path())
 
 
 @pytest.mark.parametrize("env_id", mobile_envs.ENV_IDS)
@@ -185,12 +209,13 @@ def test_invalid_render_mode_is_refused():
             "mobile_envs/Tricycle-v0", num_envs=2, vectorization_mode="vector_entry_point", render_mode="human"
         )
     with pytest.raises(ValueError, match="render_mode"):
-        Renderer(TrackingTask("tricycle"), render_mode="rgb")
+        Renderer(gym.make("mobile_envs/Tricycle-v0").unwrapped, render_mode="rgb")
+    envs = gym.make_vec("mobile_envs/Tricycle-v0", num_envs=2, vectorization_mode="vector_entry_point")
     with pytest.raises(ValueError, match="row"):
-        Renderer(TrackingTask("tricycle", num_envs=2), row=2)
+        Renderer(envs.unwrapped, row=2)
 
 
 def test_missing_pygame_names_the_extra(monkeypatch):
     monkeypatch.setitem(sys.modules, "pygame", None)  # makes `import pygame` fail
     with pytest.raises(gym.error.DependencyNotInstalled, match=r"mobile-envs\[render\]"):
-        Renderer(TrackingTask("diff_drive"))
+        Renderer(gym.make("mobile_envs/DiffDrive-v0").unwrapped)

@@ -45,7 +45,7 @@ class Lyapunov:
         speed = speed_d * np.cos(heading_error) + k_x * fields["position_error_x"]
         yaw_rate = yaw_rate_d + k_y * speed_d * np.sinc(heading_error / np.pi) * fields["position_error_y"]
         yaw_rate = yaw_rate + k_theta * heading_error
-        action = diff_drive_ikm(speed, yaw_rate, self.params)
+        action = np.stack(diff_drive_ikm(speed, yaw_rate, self.params), axis=-1)
         return (action[0] if np.ndim(observation) == 1 else action), state
 
 
@@ -63,7 +63,7 @@ class StaticDecoupling(Lyapunov):
         fields = self.layout.unpack(np.atleast_2d(observation))
         w_x = fields["reference_velocity_x"] + self.gain * (fields["position_error_x"] - self.offset)
         w_y = fields["reference_velocity_y"] + self.gain * fields["position_error_y"]
-        action = diff_drive_ikm(w_x, w_y / self.offset, self.params)
+        action = np.stack(diff_drive_ikm(w_x, w_y / self.offset, self.params), axis=-1)
         return (action[0] if np.ndim(observation) == 1 else action), state
 
     def controlled_point(self, pose, steering_angle):
