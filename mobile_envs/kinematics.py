@@ -59,9 +59,13 @@ def wrap_angle(xp: Any, angle: Value) -> Value:
 
 
 def sinc(xp: Any, u: Value) -> Value:
-    """sin(u) / u, 1 at u = 0 (unnormalised; numpy's ``sinc`` is sin(πu)/(πu))."""
-    small = xp.abs(u) < 1e-8
-    return xp.where(small, 1.0 - u * u / 6.0, xp.sin(u) / xp.where(small, 1.0, u))
+    """sin(u) / u, 1 at u = 0 (unnormalised; numpy's ``sinc`` is sin(πu)/(πu)).
+
+    (sin u + [u = 0]) / (u + [u = 0]): the indicator replaces 0/0 by 1/1 and changes nothing
+    elsewhere; sin(u)/u is accurate for every u ≠ 0, the smallest included.
+    """
+    zero = u == 0.0
+    return (xp.sin(u) + zero) / (u + zero)
 
 
 def rotate_to_robot(x: Value, y: Value, cos: Value, sin: Value) -> tuple[Value, Value]:

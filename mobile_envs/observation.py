@@ -101,8 +101,11 @@ class ObservationLayout:
 
 
 def pack_rows(entries: Sequence[Array]) -> Array:
-    """The (N, k) float32 observation from its k entries, each of shape (N,)."""
-    out = np.empty((len(entries[0]), len(entries)), dtype=np.float32)
+    """The (N, k) float32 observation from its k entries, each of shape (N,) (or a constant).
+
+    Filled entry by entry into a (k, N) array (contiguous writes), then transposed once.
+    """
+    rows = np.empty((len(entries), len(entries[0])), dtype=np.float32)
     for i, entry in enumerate(entries):
-        out[:, i] = entry
-    return out
+        rows[i] = entry
+    return np.ascontiguousarray(rows.T)

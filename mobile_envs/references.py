@@ -176,8 +176,6 @@ class Circle(Reference):
     def _arc(self, xp: Any, p: CircleParams, t: Value) -> tuple[Value, Value, Value]:
         """(s, ṡ, s̈) at time t."""
         zero = 0.0 * t
-        if not self.stops:
-            return p.phase + p.rate * t, zero + p.rate, zero
         if not self.braking:
             moving = t < p.stop_time
             return p.phase + p.rate * xp.minimum(t, p.stop_time), xp.where(moving, p.rate, zero), zero
@@ -191,9 +189,18 @@ class Circle(Reference):
         return s, rate, acceleration
 
     def evaluate(self, xp: Any, params: CircleParams, episode: Any, t: Value) -> ReferenceState:
+        r, sign = params.radius, self.sign
+        if not self.stops:  # cruising: ṡ, V^d, ω^d and the coefficients are constants
+            s = params.phase + params.rate * t
+            cos, sin = xp.cos(s), xp.sin(s)
+            speed, radial = r * params.rate, r * params.rate * params.rate
+            return ReferenceState(
+                params.center_x + r * cos, params.center_y + r * sin, -speed * sin, speed * cos, -radial * cos,
+                -radial * sin, s + sign * (0.5 * math.pi), -sign * sin, sign * cos, sign * speed + 0.0 * s,
+                params.rate + 0.0 * s,
+            )  # fmt: skip
         s, s_dot, s_ddot = self._arc(xp, params, t)
         cos, sin = xp.cos(s), xp.sin(s)
-        r, sign = params.radius, self.sign
         speed = r * s_dot
         tangential, radial = r * s_ddot, speed * s_dot
         return ReferenceState(

@@ -14,7 +14,7 @@ from __future__ import annotations
 from typing import Any, ClassVar, NamedTuple
 
 from mobile_envs.integrators import euler_step, rk4_step
-from mobile_envs.kinematics import diff_drive_dkm, tricycle_dkm, wrap_angle
+from mobile_envs.kinematics import diff_drive_dkm, sinc, tricycle_dkm, wrap_angle
 from mobile_envs.params import DiffDriveParams, TricycleParams
 from mobile_envs.validation import check_choice
 
@@ -126,10 +126,10 @@ class DiffDrive(Robot):
         """The arc of the class docstring (θ not wrapped)."""
         speed, yaw_rate = diff_drive_dkm(applied[0], applied[1], params)
         half = (0.5 * dt) * yaw_rate
-        small = xp.abs(half) < 1e-8
-        chord = speed * dt * xp.where(small, 1.0 - half * half / 6.0, xp.sin(half) / xp.where(small, 1.0, half))
+        chord = (speed * dt) * sinc(xp, half)
         middle = state.theta + half
-        return DiffDriveState(state.x + chord * xp.cos(middle), state.y + chord * xp.sin(middle), state.theta + 2.0 * half)
+        x, y = state.x + chord * xp.cos(middle), state.y + chord * xp.sin(middle)
+        return DiffDriveState(x, y, state.theta + 2.0 * half)
 
 
 class Tricycle(Robot):

@@ -99,7 +99,7 @@ class Tracking(NamedTuple):
     error_y: Value
     heading_cos: Value  # cos θ
     heading_sin: Value  # sin θ
-    heading_error: Value  # e_θ = θ^d − θ wrapped to (−π, π] [rad]
+    heading_error: Value  # e_θ = θ^d − θ in (−π, π] [rad]
     heading_error_cos: Value  # cos e_θ, from the product of the two headings' unit vectors
     heading_error_sin: Value  # sin e_θ
     distance: Value  # ‖h^d − O_m‖ [m]
@@ -156,10 +156,12 @@ class TrackingTask:
         self.randomize_model_error = _error_range(randomize_model_error)
         if self.randomize_model_error is not None and self.model_error != 0.0:
             raise ValueError("give model_error or randomize_model_error, not both")
-        self.observation_noise = check_range("observation_noise", observation_noise, 0.0, math.inf, high_inclusive=False)
+        self.observation_noise = check_range(
+            "observation_noise", observation_noise, 0.0, math.inf, high_inclusive=False
+        )
         self.initial_error = _initial_error(initial_error)
         self.max_position_error = check_positive("max_position_error", max_position_error, "m")
-        self.integrator_name = self.robot.check_integrator(self.robot.integrators[0] if integrator is None else integrator)
+        self.integrator_name = self.robot.check_integrator(integrator or self.robot.integrators[0])
 
         self.layout = ObservationLayout(self.robot.name)
         self.action_high = self.robot.action_high(self.params)
@@ -234,7 +236,7 @@ class TrackingTask:
         cos, sin = xp.cos(pose.theta), xp.sin(pose.theta)
         error_cos = reference.heading_cos * cos + reference.heading_sin * sin
         error_sin = reference.heading_sin * cos - reference.heading_cos * sin
-        heading_error = wrap_angle(xp, reference.heading - pose.theta)
+        heading_error = xp.arctan2(error_sin, error_cos)  # in (−π, π], one call where a wrap takes five
         distance = xp.sqrt(error_x * error_x + error_y * error_y)
         return Tracking(reference, error_x, error_y, cos, sin, heading_error, error_cos, error_sin, distance)
 
@@ -284,7 +286,7 @@ class TrackingTask:
         ref, pose = tracking.reference, state.robot
         info = {
             "pose": (pose.x, pose.y, pose.theta),
-            "reference_pose": (ref.x, ref.y, wrap_angle(xp, ref.heading)),
+            "reference_pose": (ref.x, ref.y, xp.arctan2(ref.heading_sin, ref.heading_cos)),
             "position_error": (tracking.error_x, tracking.error_y),
             "heading_error": tracking.heading_error,
             "time": state.step * self.dt,

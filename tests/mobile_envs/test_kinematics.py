@@ -85,7 +85,8 @@ def circle_closed_form(speed, yaw_rate, heading0, t):
     """Exact unicycle motion from the origin with constant (V, ω): an arc of radius V/ω."""
     radius = speed / yaw_rate
     heading = heading0 + yaw_rate * t
-    return np.array([radius * (math.sin(heading) - math.sin(heading0)), -radius * (math.cos(heading) - math.cos(heading0))])
+    x = radius * (math.sin(heading) - math.sin(heading0))
+    return np.array([x, -radius * (math.cos(heading) - math.cos(heading0))])
 
 
 @pytest.mark.parametrize(("integrator", "tolerance"), [("exact", 1e-12), ("rk4", 1e-6)])
@@ -139,7 +140,8 @@ def test_tricycle_heading_follows_its_closed_form_while_steering():
     params = TricycleParams()
     drive, rate, beta0 = 8.0, 0.5, -0.4
     end = simulate(Tricycle, params, (0.0, 0.0, 0.2, beta0), (drive, rate), 1.0)
-    expected = 0.2 + params.wheel_radius * drive / (params.wheelbase * rate) * (math.cos(beta0) - math.cos(beta0 + rate))
+    turn = params.wheel_radius * drive / (params.wheelbase * rate)
+    expected = 0.2 + turn * (math.cos(beta0) - math.cos(beta0 + rate))
     assert end.theta == pytest.approx(expected, abs=1e-9)
     assert end.steering_angle == pytest.approx(beta0 + rate, abs=1e-12)
 
