@@ -111,13 +111,24 @@ def make_params(cls: type[P], overrides: dict[str, Any]) -> P:
     return cls(**overrides)
 
 
-def with_model_error(params: P, model_error: float | np.ndarray) -> P:
+def with_model_error(params: P, model_error: Any) -> P:
     """The controller's nominal parameters: wheel radius and track times (1 + model_error).
 
-    MATH.md, "Model error": the report's "+10 % error in the IKM" means the IKM's wheel
+    docs/math.md, "Model error": the report's "+10 % error in the IKM" means the IKM's wheel
     radius and track are 10 % larger than the real robot's. ``model_error`` may be an array
-    of shape (N,) (one error per robot), which gives array-valued fields.
+    of shape (N,) (one error per robot), which gives array-valued fields, or a JAX value
+    (inside ``jit`` the fields are not validated again: the JAX env validated its inputs).
     """
+    names = MODEL_ERROR_FIELDS[type(params).__name__]
+    if not isinstance(model_error, (int, float, np.ndarray, np.number)):  # a JAX array or tracer
+        return replace_unchecked(params, {name: getattr(params, name) * (1.0 + model_error) for name in names})
     factor = 1.0 + np.asarray(model_error, dtype=np.float64)
-    changes = {name: getattr(params, name) * factor for name in MODEL_ERROR_FIELDS[type(params).__name__]}
-    return dataclasses.replace(params, **changes)
+    return dataclasses.replace(params, **{name: getattr(params, name) * factor for name in names})
+
+
+def replace_unchecked(params: P, changes: dict[str, Any]) -> P:
+    """``params`` with ``changes``, without ``__post_init__``'s checks (for values traced by JAX)."""
+    out = object.__new__(type(params))
+    for field in dataclasses.fields(params):
+        object.__setattr__(out, field.name, changes.get(field.name, getattr(params, field.name)))
+    return out

@@ -1,0 +1,126 @@
+"""The JAX env: the same kernel as the float and numpy paths, under jit, vmap and scan."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import mobile_envs
+from mobile_envs.references import REFERENCES
+
+jax = pytest.importorskip("jax", reason="the jax extra is not installed (pip install 'mobile-envs[jax]')")
+jnp = jax.numpy
+
+from mobile_envs.jax_env import make_jax  # noqa: E402  (after the importorskip)
+from mobile_envs.params import replace_unchecked  # noqa: E402
+
+STEPS = 300
+
+
+def actions_for(env_id: str, steps: int) -> np.ndarray:
+    rng = np.random.default_rng(5)
+    scale = np.array([25.0, 3.0]) if "Tricycle" in env_id else np.array([25.0, 25.0])
+    return (rng.uniform(-0.2, 1.0, size=(steps, 2)) * scale).astype(np.float32)
+
+
+@pytest.mark.parametrize("trajectory", sorted(REFERENCES))
+@pytest.mark.parametrize("env_id", mobile_envs.ENV_IDS)
+def test_scalar_numpy_and_jax_paths_agree(env_id, trajectory):
+    """One action sequence through the single env (floats), the vector env (numpy) and the JAX env.
+
+    The JAX env starts from the numpy env's state after reset (the random reference's draws
+    come from numpy's generator there), so all three run the same episode. Floats and numpy
+    agree to rounding (1e-9 m); JAX, in float32, to float32 accuracy over 3 s (1e-3 m).
+    """
+    kwargs = {"trajectory": trajectory, "initial_error": (0.2, 0.3), "max_position_error": 50.0}
+    single = gym.make(env_id, **kwargs)
+    vector = gym.make_vec(env_id, num_envs=1, vectorization_mode="vector_entry_point", **kwargs)
+    env = make_jax(env_id, **kwargs)
+    single.reset(seed=3)
+    vector.reset(seed=3)
+    state = jax.tree_util.tree_map(lambda leaf: jnp.asarray(leaf[0]), vector.unwrapped.state)
+    step = jax.jit(env.step_env)
+    params = env.default_params
+    for t, action in enumerate(actions_for(env_id, STEPS)):
+        obs_single, reward_single, *_, info_single = single.step(action)
+        obs_vector, reward_vector, *_, info_vector = vector.step(action[None])
+        obs_jax, state, reward_jax, _, info_jax = step(jax.random.key(t), state, jnp.asarray(action), params)
+        np.testing.assert_allclose(info_vector["pose"][0], info_single["pose"], rtol=0, atol=1e-9)
+        np.testing.assert_allclose(obs_vector[0], obs_single, rtol=1e-5, atol=1e-5)
+        assert reward_vector[0] == pytest.approx(reward_single, abs=1e-9)
+    np.testing.assert_allclose(np.asarray(info_jax["pose"][:2]), info_single["pose"][:2], atol=1e-3)
+    assert math.cos(float(info_jax["pose"][2]) - info_single["pose"][2]) == pytest.approx(1.0, abs=1e-6)
+    np.testing.assert_allclose(np.asarray(obs_jax), obs_single, rtol=2e-3, atol=2e-3)
+    assert float(reward_jax) == pytest.approx(reward_single, abs=2e-3)
+
+
+def test_jit_vmap_scan_rollout_with_autoreset_and_vmapped_params():
+    """A batch of 8 sub-envs, each with its own wheel radius, rolled out for 150 steps of 0.5 s
+    episodes (autoreset twice): finite, seeded and sensitive to the vmapped parameter."""
+    env = make_jax("mobile_envs/DiffDrive-v0", trajectory="random", initial_error=(0.3, 0.5), episode_seconds=0.5,
+                   observation_noise=0.01)  # fmt: skip
+    base = env.default_params
+    radii = jnp.linspace(0.04, 0.06, 8)
+    params = base._replace(robot=replace_unchecked(base.robot, {"wheel_radius": radii}))
+    robot_axes = replace_unchecked(base.robot, {"wheel_radius": 0, "half_track": None, "max_wheel_speed": None})
+    axes = base._replace(robot=robot_axes, reference=None, model_error=None, max_position_error=None,
+                         observation_noise=None)  # fmt: skip
+
+    def rollout(key):
+        keys = jax.random.split(key, 8)
+        obs, state = jax.vmap(env.reset, in_axes=(0, axes))(keys, params)
+
+        def body(state, key):
+            keys = jax.random.split(key, 8)
+            action = jnp.full((8, 2), 20.0)
+            obs, state, reward, done, info = jax.vmap(env.step, in_axes=(0, 0, 0, axes))(keys, state, action, params)
+            return state, (obs, reward, done, info["pose"])
+
+        return jax.lax.scan(body, state, jax.random.split(key, 150))
+
+    run = jax.jit(rollout)
+    _, (obs, reward, done, pose) = run(jax.random.key(0))
+    _, (obs_again, *_) = run(jax.random.key(0))
+    np.testing.assert_array_equal(np.asarray(obs), np.asarray(obs_again))  # seeded: bit-identical
+    assert np.isfinite(np.asarray(obs)).all() and np.isfinite(np.asarray(reward)).all()
+    assert int(done.sum()) == 8 * 3  # 50 steps per episode: ends at steps 50, 100, 150
+    # Equal wheel speeds drive V = r φ̇: each sub-env's measured speed follows its own radius.
+    speeds = np.asarray(obs[0, :, 10])
+    np.testing.assert_allclose(speeds, np.asarray(radii) * 20.0, rtol=0, atol=0.05)  # noise σ = 0.01 m/s
+    assert speeds[-1] > speeds[0] + 0.2
+
+
+def test_float32_by_default_and_the_library_never_enables_x64():
+    env = make_jax("mobile_envs/Tricycle-v0")
+    obs, state = env.reset(jax.random.key(0))
+    assert obs.dtype == jnp.float32 and state.robot.x.dtype == jnp.float32
+    assert not jax.config.jax_enable_x64
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"dt": -0.01}, r"dt must be in \(0, 1\] s, got -0.01"),
+        ({"trajectory": "square"}, r"trajectory must be one of .* got 'square'"),
+        ({"wheel_radius": -0.05}, r"wheel_radius must be > 0 m, got -0.05"),
+        ({"episode_second": 5}, r"unknown keyword\(s\) \['episode_second'\]"),
+    ],
+)
+def test_keywords_are_validated_at_construction_with_the_numpy_envs_messages(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        make_jax("mobile_envs/DiffDrive-v0", **kwargs)
+    with pytest.raises(ValueError, match=message):
+        gym.make("mobile_envs/DiffDrive-v0", **kwargs)
+
+
+def test_a_non_finite_action_stops_the_motors_and_is_flagged():
+    env = make_jax("mobile_envs/DiffDrive-v0")
+    obs, state = env.reset(jax.random.key(0))
+    obs, state, reward, done, info = jax.jit(env.step)(jax.random.key(1), state, jnp.array([jnp.nan, 1.0]))
+    assert bool(info["invalid_action"]) and np.isfinite(np.asarray(obs)).all()
+    assert float(obs[10]) == 0.0  # V = 0: the command was replaced by zero
+    with pytest.raises(ValueError, match=r"action must have shape \(2,\)"):
+        env.step(jax.random.key(2), state, jnp.zeros(3))
