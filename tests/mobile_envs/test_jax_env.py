@@ -71,7 +71,7 @@ def test_jit_vmap_scan_rollout_with_autoreset_and_vmapped_params():
 
     def rollout(key):
         keys = jax.random.split(key, 8)
-        obs, state = jax.vmap(env.reset, in_axes=(0, axes))(keys, params)
+        _, state = jax.vmap(env.reset, in_axes=(0, axes))(keys, params)
 
         def body(state, key):
             keys = jax.random.split(key, 8)
@@ -82,7 +82,7 @@ def test_jit_vmap_scan_rollout_with_autoreset_and_vmapped_params():
         return jax.lax.scan(body, state, jax.random.split(key, 150))
 
     run = jax.jit(rollout)
-    _, (obs, reward, done, pose) = run(jax.random.key(0))
+    _, (obs, reward, done, _) = run(jax.random.key(0))
     _, (obs_again, *_) = run(jax.random.key(0))
     np.testing.assert_array_equal(np.asarray(obs), np.asarray(obs_again))  # seeded: bit-identical
     assert np.isfinite(np.asarray(obs)).all() and np.isfinite(np.asarray(reward)).all()
@@ -119,7 +119,7 @@ def test_keywords_are_validated_at_construction_with_the_numpy_envs_messages(kwa
 def test_a_non_finite_action_stops_the_motors_and_is_flagged():
     env = make_jax("mobile_envs/DiffDrive-v0")
     obs, state = env.reset(jax.random.key(0))
-    obs, state, reward, done, info = jax.jit(env.step)(jax.random.key(1), state, jnp.array([jnp.nan, 1.0]))
+    obs, state, _, _, info = jax.jit(env.step)(jax.random.key(1), state, jnp.array([jnp.nan, 1.0]))
     assert bool(info["invalid_action"]) and np.isfinite(np.asarray(obs)).all()
     assert float(obs[10]) == 0.0  # V = 0: the command was replaced by zero
     with pytest.raises(ValueError, match=r"action must have shape \(2,\)"):

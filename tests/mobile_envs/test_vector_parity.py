@@ -32,7 +32,8 @@ KWARGS = {
 def assert_same(native: Any, reference: Any, path: str = "") -> None:
     """Recursive equality of vector-env outputs: types, dtypes, shapes, masks exactly; floats to 1e-9."""
     if isinstance(reference, dict):
-        assert isinstance(native, dict) and sorted(native) == sorted(reference), (path, sorted(native), sorted(reference))
+        assert isinstance(native, dict), path
+        assert sorted(native) == sorted(reference), (path, sorted(native), sorted(reference))
         for key in reference:
             assert_same(native[key], reference[key], f"{path}/{key}")
         return
@@ -42,7 +43,8 @@ def assert_same(native: Any, reference: Any, path: str = "") -> None:
         for i, (a, b) in enumerate(zip(native, reference, strict=True)):
             assert_same(a, b, f"{path}[{i}]")
     elif isinstance(reference, np.ndarray):
-        assert native.dtype == reference.dtype and native.shape == reference.shape, (path, native.dtype, reference.dtype)
+        assert native.dtype == reference.dtype, (path, native.dtype, reference.dtype)
+        assert native.shape == reference.shape, (path, native.shape, reference.shape)
         if reference.dtype == object:
             for a, b in zip(native, reference, strict=True):
                 assert (a is None) == (b is None), path
@@ -163,6 +165,6 @@ def test_time_aware_observation_with_the_documented_max_episode_steps():
     env = TimeAwareObservation(gym.make("mobile_envs/DiffDrive-v0", episode_seconds=0.5, max_episode_steps=50))
     obs, _ = env.reset(seed=0)
     assert obs.shape == (13,)
-    for step in range(1, 51):
-        obs, _, terminated, truncated, _ = env.step(np.full(2, 20.0, dtype=np.float32))
+    for _ in range(50):
+        obs, _, _, truncated, _ = env.step(np.full(2, 20.0, dtype=np.float32))
     assert truncated and obs[-1] == 50
