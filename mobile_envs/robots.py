@@ -77,16 +77,18 @@ class Robot:
     @classmethod
     def advance(cls, xp: Any, state: Any, applied: tuple[Value, Value], params: Any, dt: float, integrator: str) -> Any:
         """The state ``dt`` seconds later with the delivered action held, by ``integrator``; θ wrapped."""
-        if integrator == "exact":
-            new = cls.exact_step(xp, state, applied, params, dt)
+        if integrator == "rk4":
+            new = rk4_step(xp, cls.derivative, state, applied, params, dt)
+        elif integrator == "euler":
+            new = euler_step(xp, cls.derivative, state, applied, params, dt)
         else:
-            scheme = rk4_step if integrator == "rk4" else euler_step
-            new = scheme(xp, cls.derivative, state, applied, params, dt)
-        return new._replace(theta=wrap_angle(xp, new.theta))
+            return cls.closed_form_step(xp, state, applied, params, dt)
+        return cls.State(new[0], new[1], wrap_angle(xp, new[2]), *new[3:])
 
     @classmethod
-    def exact_step(cls, xp: Any, state: Any, applied: Any, params: Any, dt: float) -> Any:
-        raise ValueError(f"integrator 'exact' is not available for the {cls.name} robot; use one of {cls.integrators}")
+    def closed_form_step(cls, xp: Any, state: Any, applied: Any, params: Any, dt: float) -> Any:
+        """The robot's own integrator (the first of ``integrators``), θ wrapped."""
+        raise NotImplementedError
 
 
 class DiffDrive(Robot):
@@ -122,14 +124,14 @@ class DiffDrive(Robot):
         return DiffDriveState(speed * xp.cos(state.theta), speed * xp.sin(state.theta), yaw_rate)
 
     @classmethod
-    def exact_step(cls, xp: Any, state: DiffDriveState, applied: Any, params: Any, dt: float) -> DiffDriveState:
-        """The arc of the class docstring (θ not wrapped)."""
+    def closed_form_step(cls, xp: Any, state: DiffDriveState, applied: Any, params: Any, dt: float) -> DiffDriveState:
+        """``"exact"``: the arc of the class docstring."""
         speed, yaw_rate = diff_drive_dkm(applied[0], applied[1], params)
         half = (0.5 * dt) * yaw_rate
         chord = (speed * dt) * sinc(xp, half)
         middle = state.theta + half
         x, y = state.x + chord * xp.cos(middle), state.y + chord * xp.sin(middle)
-        return DiffDriveState(x, y, state.theta + 2.0 * half)
+        return DiffDriveState(x, y, wrap_angle(xp, state.theta + 2.0 * half))
 
 
 class Tricycle(Robot):
@@ -141,15 +143,23 @@ class Tricycle(Robot):
     on it at the end of the period (``saturate``); β then stays within the stops and is
     linear in time over every period, which keeps the integrator's accuracy.
 
-    Integrators: ``"rk4"`` (default), ``"euler"``. x and y have no closed form under the
-    hold (Fresnel-type integrals, docs/math.md), so there is no ``"exact"``.
+    Integrators: ``"simpson"`` (default), ``"rk4"``, ``"euler"``. With φ̇3 = w and β̇ = u held
+    over the period, β and θ have closed forms (docs/math.md), V = r w cos β, and
+
+        β(t) = β0 + u t,    θ(t) = θ0 + (r w t / L) sin(β0 + u t / 2) sinc(u t / 2),
+
+    (sinc(a) = sin(a)/a: no 1/u, exact at u = 0), but x and y do not (Fresnel-type
+    integrals). ``"simpson"`` keeps β and θ exact and integrates ẋ = V cos θ, ẏ = V sin θ by
+    Simpson's rule on the nodes t = 0, dt/2, dt, a local error O(dt⁵) like RK4's, with 10
+    sines and cosines where RK4 needs 16; the angles at the nodes come from products of the
+    sines and cosines of β0 and u dt / 4.
     """
 
     name = "tricycle"
     params_class = TricycleParams
     State = TricycleState
     action_names = ("drive_wheel_speed", "steering_rate")
-    integrators = ("rk4", "euler")
+    integrators = ("simpson", "rk4", "euler")
 
     @staticmethod
     def action_high(params: TricycleParams) -> tuple[float, float]:
@@ -171,6 +181,31 @@ class Tricycle(Robot):
         """ż = (V cos θ, V sin θ, V tan β / L, β̇) (report (2.14))."""
         speed, yaw_rate = tricycle_dkm(xp, applied[0], state.steering_angle, params)
         return TricycleState(speed * xp.cos(state.theta), speed * xp.sin(state.theta), yaw_rate, applied[1])
+
+
+    @classmethod
+    def closed_form_step(cls, xp: Any, state: TricycleState, applied: Any, params: Any, dt: float) -> TricycleState:
+        """``"simpson"``: exact β and θ, Simpson's rule for x and y (class docstring)."""
+        drive, rate = applied
+        turn = params.wheel_radius * drive / params.wheelbase  # r w / L [rad/s]
+        quarter = (0.25 * dt) * rate  # u dt / 4
+        cos0, sin0 = xp.cos(state.steering_angle), xp.sin(state.steering_angle)
+        cos4, sin4 = xp.cos(quarter), xp.sin(quarter)
+        cos2, sin2 = cos4 * cos4 - sin4 * sin4, 2.0 * sin4 * cos4  # of u dt / 2
+        zero = quarter == 0.0  # sinc(a) = (sin a + [a = 0]) / (a + [a = 0]), as kinematics.sinc
+        sinc4 = (sin4 + zero) / (quarter + zero)
+        sinc2 = (sin2 + zero) / (2.0 * quarter + zero)
+        cos_mid, sin_mid = cos0 * cos2 - sin0 * sin2, sin0 * cos2 + cos0 * sin2  # β(dt/2)
+        cos_end = cos_mid * cos2 - sin_mid * sin2  # β(dt)
+        theta_mid = state.theta + (0.5 * dt) * turn * (sin0 * cos4 + cos0 * sin4) * sinc4
+        theta_end = state.theta + dt * turn * sin_mid * sinc2
+        rim = params.wheel_radius * drive  # V = r w cos β
+        speeds = (rim * cos0, 4.0 * rim * cos_mid, rim * cos_end)  # Simpson's weights 1, 4, 1
+        headings = (state.theta, theta_mid, theta_end)
+        sixth = dt / 6.0
+        x = state.x + sixth * sum(v * xp.cos(a) for v, a in zip(speeds, headings, strict=True))
+        y = state.y + sixth * sum(v * xp.sin(a) for v, a in zip(speeds, headings, strict=True))
+        return TricycleState(x, y, wrap_angle(xp, theta_end), state.steering_angle + dt * rate)
 
 
 def steering_rate_to_stop(xp: Any, rate: Value, steering_angle: Value, limit: Value, dt: float) -> Value:

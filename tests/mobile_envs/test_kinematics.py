@@ -111,8 +111,8 @@ def test_integrators_trace_the_circle_of_radius_v_over_omega_over_10_s(integrato
 def test_exact_arc_is_continuous_at_zero_yaw_rate():
     """The sinc form has no 1/ω: a yaw rate of 1e-12 rad/s drives the straight line's distance."""
     params = DiffDriveParams()
-    straight = DiffDrive.exact_step(scalar, DiffDriveState(0.0, 0.0, 0.0), (20.0, 20.0), params, DT)
-    nearly = DiffDrive.exact_step(scalar, DiffDriveState(0.0, 0.0, 0.0), (20.0, 20.0 - 1e-10), params, DT)
+    straight = DiffDrive.closed_form_step(scalar, DiffDriveState(0.0, 0.0, 0.0), (20.0, 20.0), params, DT)
+    nearly = DiffDrive.closed_form_step(scalar, DiffDriveState(0.0, 0.0, 0.0), (20.0, 20.0 - 1e-10), params, DT)
     assert straight.x == pytest.approx(0.01, abs=1e-15) and straight.y == 0.0
     assert nearly.x == pytest.approx(straight.x, abs=1e-13) and abs(nearly.y) < 1e-14  # V is 2.5e-12 m/s less
 
@@ -133,6 +133,25 @@ def test_tricycle_with_fixed_steering_traces_a_circle_of_radius_l_over_tan_beta(
     np.testing.assert_allclose(end[:2], circle_closed_form(speed, yaw_rate, 0.0, 10.0), atol=1e-6)
     assert end.theta == pytest.approx(wrap_angle(scalar, yaw_rate * 10.0), abs=1e-9)
     assert end.steering_angle == steering
+
+
+@pytest.mark.parametrize("rate", [0.0, 0.5, -3.0, 30.0])
+def test_tricycle_simpson_step_matches_a_fine_rk4_reference(rate):
+    """Exact β and θ, Simpson for x, y, against a 100× finer RK4 over up to 1 s: θ to 1e-9 rad, and the
+    position as accurate as RK4 at the same dt (both O(dt⁵) per step): within 1.5× RK4's error, or
+    1e-9 m where both are below that. Measured: 1.1e-7 vs 8.5e-8 m at β̇ = 30 rad/s, 2.5e-11 vs
+    1.3e-10 m at 0.5 rad/s."""
+    params = TricycleParams(max_steering_angle=1.5)
+    start, action = (0.3, -0.2, 0.4, -0.5), (12.0, rate)
+    seconds = min(1.0, round(0.9 / max(abs(rate), 1e-9), 2))  # β stays 0.1 rad clear of the stops
+    fine = TricycleState(*start)
+    for _ in range(round(seconds / DT) * 100):
+        fine = rk4_step(scalar, Tricycle.derivative, fine, action, params, DT / 100)
+    simpson = simulate(Tricycle, params, start, action, seconds, "simpson")
+    rk4 = simulate(Tricycle, params, start, action, seconds, "rk4")
+    error, rk4_error = (math.hypot(end.x - fine.x, end.y - fine.y) for end in (simpson, rk4))
+    assert error < max(1.5 * rk4_error, 1e-9)
+    assert abs(simpson.theta - wrap_angle(scalar, fine.theta)) < 1e-9
 
 
 def test_tricycle_heading_follows_its_closed_form_while_steering():
@@ -246,5 +265,5 @@ def test_parameters_refuse_booleans_and_strings(value):
 def test_unknown_integrator_is_refused():
     with pytest.raises(ValueError, match=r"integrator must be one of \['exact', 'rk4', 'euler'\], got 'rk5'"):
         DiffDrive.check_integrator("rk5")
-    with pytest.raises(ValueError, match=r"integrator must be one of \['rk4', 'euler'\], got 'exact'"):
+    with pytest.raises(ValueError, match=r"integrator must be one of \['simpson', 'rk4', 'euler'\], got 'exact'"):
         Tricycle.check_integrator("exact")
