@@ -1,4 +1,4 @@
-"""What every analytic controller shares: construction from an env, ``predict``, the IKM.
+"""What every analytic controller shares: construction from an env, ``predict``, the IKM, ``act``.
 
 A controller is a scripted policy with SB3's interface,
 ``predict(observation, state=None, episode_start=None, deterministic=True) -> (action, state)``,
@@ -13,29 +13,67 @@ for the (1,1) robot, and the controller's IKM with the nominal parameters turns 
 actuator commands (``mobile_envs.kinematics.diff_drive_ikm`` / ``tricycle_ikm``):
 
     (2,0):  φ̇1 = (V + L ω) / r,  φ̇2 = (V − L ω) / r
-    (1,1):  φ̇3 = V / (r cos β),  β̇ as computed (β the measured steering angle)
+    (1,1):  φ̇3 = V / (r cos β̄),  β̇ as computed, β̄ = β + ½ dt β̇_delivered (see ``Controller.ikm``)
 
-The actions are clipped to the action space. Internal state (the dynamic law's V integrator)
-is kept per batch row inside the controller and reset on the rows where ``episode_start``
-is true, or by ``reset()``; ``predict`` returns ``None`` as SB3's recurrent ``state``.
+The actions are clipped to the action space.
+
+The functional interface (one definition of each law, three backends)
+--------------------------------------------------------------------
+Every law is written once, elementwise over an array namespace ``xp``
+(``mobile_envs.backend``: ``scalar`` for Python floats, ``numpy``, or ``jax.numpy``), with the
+kernel's conventions: each value its own float or array, branches as ``xp.where`` (both sides
+are evaluated, so divisors are guarded, never quotients), limits as ``xp.clip`` /
+``xp.minimum`` / ``xp.maximum``, no in-place writes, and internal state as an explicit named
+tuple (a JAX pytree). A controller object holds only its configuration (robot, gains, dt,
+bounds), like ``mobile_envs.task.TrackingTask``:
+
+    state = controller.initial_state(xp, zero)
+    action0, action1, state = controller.act(xp, params, fields, state)
+
+- ``zero``: 0 of the backend's type and shape (``0.0``, ``np.zeros(N)``, ``jnp.zeros(N)``): it
+  sets both for the state's fields. Stateless laws (static, Lyapunov) have the state ``()``;
+  the dynamic law's is a ``DynamicState`` (integrator V, phase flag, step count).
+- ``params``: the nominal parameters (a ``DiffDriveParams`` / ``TricycleParams``, or anything
+  with the same attributes, e.g. a named tuple of arrays to vmap over).
+- ``fields``: the observation's entries, a mapping by name (``mobile_envs.observation``) or a
+  sequence in layout order (``TrackingTask.observation``'s tuple), each a float or an array.
+  They are saturated at ±``OBSERVATION_LIMIT`` (±1 for sin/cos e_θ) inside ``act``, so every
+  finite observation gives a finite action on every backend.
+- returns the actuator commands (φ̇1, φ̇2) or (φ̇3, β̇) [rad/s], clipped to the action bounds,
+  and the state after this control period. ``act`` is pure: under ``jax.jit`` the gains are
+  constants, and ``lax.scan`` carries the state. It never enables JAX's x64 mode: float32
+  inputs give float32 actions.
+
+``predict`` is a shell around ``act``: one observation of shape (k,) runs on Python floats
+(``backend.scalar``; a few microseconds), a batch (N, k) on numpy. It keeps the state per
+batch row inside the controller (``state_rows()``), resets the rows where ``episode_start``
+is true, all rows when the batch size changes, or with ``reset()``; it returns ``None`` as
+SB3's recurrent ``state``. The two paths agree to the last bits of libm's and numpy's sin,
+cos and atan (1e-15 relative).
 """
 
 from __future__ import annotations
 
 import inspect
-from collections.abc import Callable
+import math
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any, ClassVar
 
 import numpy as np
 from gymnasium import spaces
 
+from agents.steering import measured_steering
+from mobile_envs.backend import row_of, scalar, stack_rows, tree_map
 from mobile_envs.kinematics import diff_drive_ikm, tricycle_ikm
 from mobile_envs.observation import ObservationLayout
 from mobile_envs.params import DiffDriveParams, TricycleParams
+from mobile_envs.robots import steering_rate_to_stop
 from mobile_envs.task import TrackingTask
 from mobile_envs.validation import check_positive
 
 Array = np.ndarray
+Value = Any  # a float, or an array of any of the kernel's namespaces
+Fields = Mapping[str, Value] | Sequence[Value]
 
 ROBOT_NAMES = ("diff_drive", "tricycle")
 PARAMS_CLASSES = {"diff_drive": DiffDriveParams, "tricycle": TricycleParams}
@@ -45,7 +83,8 @@ DEFAULT_OFFSET = 0.15
 
 # Observation entries are saturated at ±OBSERVATION_LIMIT (m, m/s, m/s², rad/s) before the
 # law is evaluated: far outside any physical value, and small enough that no product of
-# gains and entries can overflow float64, so no finite observation gives a NaN or inf action.
+# gains and entries can overflow float64 or float32, so no finite observation gives a NaN or
+# inf action.
 OBSERVATION_LIMIT = 1e6
 
 
@@ -61,6 +100,9 @@ class Controller:
         dt: control period [s] (the action is held over it).
         action_low, action_high: actuator bounds, shape (2,) [rad/s]; default: the nominal
             parameters' limits.
+
+    A subclass sets its gains in ``configure`` and implements ``law`` (and ``initial_state``
+    if it has state); see the module docstring for the functional interface.
     """
 
     name: ClassVar[str] = ""
@@ -101,11 +143,14 @@ class Controller:
                 f"action bounds must be two (low, high) pairs with low < high [rad/s], got low={low.tolist()}, "
                 f"high={high.tolist()}"
             )
-        self._rows = 0
         # Per observation entry, the bound |entry| <= limit: 1 for sin/cos e_θ, OBSERVATION_LIMIT else.
-        self._observation_bound = np.full(len(self.layout), OBSERVATION_LIMIT)
-        for name in ("heading_error_sin", "heading_error_cos"):
-            self._observation_bound[self.layout.index(name)] = 1.0
+        unit_entries = ("heading_error_sin", "heading_error_cos")
+        self._bounds = tuple(1.0 if name in unit_entries else OBSERVATION_LIMIT for name in self.layout.names)
+        self._action_bounds = tuple(zip(self.action_low.tolist(), self.action_high.tolist(), strict=True))
+        self._rows = 0  # batch rows of the stored state (0: none)
+        self._state: Any = None  # the state of those rows: a tree of floats (one row) or of (N,) arrays
+        self._state_xp: Any = None  # the namespace of ``_state``: backend.scalar or numpy
+        self._float_params: tuple[Any, bool] = (None, False)  # (params, all its fields are floats)
         valid = [name for name in inspect.signature(self.configure).parameters]
         unknown = sorted(set(gains) - set(valid))
         if unknown:
@@ -168,6 +213,60 @@ class Controller:
         """The controller's model of the robot (never the true parameters)."""
         return self._params_source()
 
+    # -- the functional interface (module docstring) --------------------------------------------
+    def initial_state(self, xp: Any, zero: Value) -> Any:
+        """The law's state at the start of an episode, of ``zero``'s type and shape (stateless: ``()``)."""
+        return ()
+
+    def law(self, xp: Any, params: Any, fields: Mapping[str, Value], state: Any) -> tuple[Value, Value, Any]:
+        """(V [m/s], ω [rad/s]) for the (2,0) robot or (V [m/s], β̇ [rad/s]) for the (1,1) robot, and the new state.
+
+        ``fields`` are the bounded observation entries by name (see ``act``).
+        """
+        raise NotImplementedError
+
+    def act(self, xp: Any, params: Any, fields: Fields, state: Any) -> tuple[Value, Value, Any]:
+        """(action0, action1, state): the actuator commands [rad/s], within the bounds, and the next state.
+
+        ``fields``: the observation's entries by name or in layout order (each a float or an
+        array), saturated here at ±OBSERVATION_LIMIT (±1 for sin/cos e_θ); ``params``: the
+        nominal parameters; ``state``: from ``initial_state`` or the previous ``act``.
+        """
+        values = [fields[name] for name in self.layout.names] if isinstance(fields, Mapping) else fields
+        if len(values) != len(self.layout):
+            raise ValueError(f"fields must hold the {len(self.layout)} entries {self.layout.names}, got {len(values)}")
+        bounded = {
+            name: xp.clip(value, -bound, bound)
+            for name, value, bound in zip(self.layout.names, values, self._bounds, strict=True)
+        }
+        speed, command, state = self.law(xp, params, bounded, state)
+        action0, action1 = self.ikm(xp, params, speed, command, bounded)
+        (low0, high0), (low1, high1) = self._action_bounds
+        return xp.clip(action0, low0, high0), xp.clip(action1, low1, high1), state
+
+    def ikm(
+        self, xp: Any, params: Any, speed: Value, command: Value, fields: Mapping[str, Value]
+    ) -> tuple[Value, Value]:
+        """Actuator commands from the law's (V, ω) or (V, β̇) through the nominal IKM [rad/s].
+
+        (2,0): ``diff_drive_ikm``. (1,1): φ̇3 = V / (r cos β̄) with β̄ the steering angle at the
+        middle of the control period, β̄ = β + ½ dt β̇_delivered: β is the measured angle
+        (within the nominal stops) and β̇_delivered the rate the plant will deliver, the
+        command limited to ±β̇_max and then, by the plant's own rule
+        (``mobile_envs.robots.steering_rate_to_stop``), reduced so that β lands exactly on a
+        stop instead of passing it. The steering angle is then linear over the period and the
+        plant's V = r φ̇3 cos β(t) averages V to second order, also while the wheel turns fast
+        (β̇ dt is up to 0.4 rad at the defaults) and when it runs into a stop. β̄ lies between
+        two angles within the stops, which are below π/2, so cos β̄ > 0. The rate command is
+        returned as given (the plant reduces it itself).
+        """
+        if self.robot == "diff_drive":
+            return diff_drive_ikm(speed, command, params)
+        beta = measured_steering(xp, fields, params)
+        rate = xp.clip(command, -params.max_steering_rate, params.max_steering_rate)
+        delivered = steering_rate_to_stop(xp, rate, beta, params.max_steering_angle, self.dt)
+        return tricycle_ikm(xp, speed, beta + (0.5 * self.dt) * delivered, params), command
+
     # -- the policy interface -----------------------------------------------------------------
     def predict(
         self,
@@ -181,77 +280,71 @@ class Controller:
         ``episode_start`` (bool, shape (N,)) marks rows whose episode has just begun; their
         internal state is reset. A batch of another size than the previous call resets all
         rows. ``state`` and ``deterministic`` are accepted for SB3's interface (the laws are
-        deterministic and keep their state inside the controller).
+        deterministic and keep their state inside the controller). One observation runs the
+        law on Python floats, a batch on numpy (module docstring).
         """
         obs = np.asarray(observation)
-        fields = self._fields(obs)
-        rows = next(iter(fields.values())).shape[0]
-        self._begin(rows, episode_start)
+        size = len(self.layout)
+        if obs.ndim not in (1, 2) or obs.shape[-1] != size:
+            raise ValueError(
+                f"observation must have shape ({size},) or (N, {size}) for the {self.robot} "
+                f"robot (entries {self.layout.names}), got {obs.shape}; pass the env's observation unchanged"
+            )
         params = self.nominal_params
-        speed, command = self.law(fields, params)
-        action = self.ikm(speed, command, fields, params)
-        action = np.clip(action, self.action_low, self.action_high).astype(np.float32)
+        if obs.ndim == 1 and self._has_float_fields(params):
+            values = obs.tolist()
+            if not all(map(math.isfinite, values)):
+                raise ValueError(f"observation must be finite, got {values}")
+            law_state = self._begin(scalar, 1, episode_start)
+            action0, action1, self._state = self.act(scalar, params, values, law_state)
+            return np.array((action0, action1), dtype=np.float32), None
+        if not np.all(np.isfinite(obs)):
+            raise ValueError(f"observation must be finite, got {obs.tolist()}")
+        columns = np.ascontiguousarray(np.atleast_2d(obs).T, dtype=np.float64)
+        law_state = self._begin(np, columns.shape[1], episode_start)
+        action0, action1, self._state = self.act(np, params, list(columns), law_state)
+        action = np.stack(np.broadcast_arrays(action0, action1), axis=-1).astype(np.float32)
         return (action[0] if obs.ndim == 1 else action), None
 
     def reset(self) -> None:
         """Forget the internal state of every row (the next ``predict`` starts new episodes)."""
         self._rows = 0
+        self._state = self._state_xp = None
 
-    def law(self, fields: dict[str, Array], params: Any) -> tuple[Array, Array]:
-        """(V [m/s], ω [rad/s]) for the (2,0) robot or (V [m/s], β̇ [rad/s]) for the (1,1) robot, each (N,)."""
-        raise NotImplementedError
+    def state_rows(self) -> Any:
+        """The internal state of the rows of the last ``predict``, as a tree of numpy arrays of shape (N,)."""
+        if self._state is None:
+            return self.initial_state(np, np.zeros(0))
+        return stack_rows([self._state]) if self._state_xp is scalar else self._state
 
-    # -- helpers for the subclasses -------------------------------------------------------------
-    def ikm(self, speed: Array, command: Array, fields: dict[str, Array], params: Any) -> Array:
-        """Actuator commands from the law's (V, ω) or (V, β̇) through the nominal IKM, shape (N, 2).
+    # -- helpers ----------------------------------------------------------------------------------
+    def _has_float_fields(self, params: Any) -> bool:
+        """Whether every field of ``params`` is a Python float (the float path needs it); cached per object."""
+        if self._float_params[0] is not params:
+            fields = vars(params).values()
+            self._float_params = (params, all(type(value) is float for value in fields))
+        return self._float_params[1]
 
-        The tricycle's φ̇3 = V / (r cos β̄) uses β̄, the steering angle at the middle of the
-        control period, β̄ = β + β̇ dt / 2 with the measured β and the commanded rate (both
-        limited to the nominal stops and rate limit): the plant's V = r φ̇3 cos β(t) then
-        averages V over the period to second order even while the wheel turns fast
-        (β̇ dt is up to 0.4 rad at the defaults). The stops are below π/2, so cos β̄ > 0.
-        """
-        if self.robot == "diff_drive":
-            return np.stack(diff_drive_ikm(speed, command, params), axis=-1)
-        rate = np.clip(command, -params.max_steering_rate, params.max_steering_rate)
-        limit = params.max_steering_angle
-        middle = np.clip(self.measured_steering(fields, params) + 0.5 * self.dt * rate, -limit, limit)
-        return np.stack([tricycle_ikm(np, speed, middle, params), command], axis=-1)
-
-    @staticmethod
-    def measured_steering(fields: dict[str, Array], params: TricycleParams) -> Array:
-        """β from the observation, clipped to the nominal stops ±max_steering_angle [rad]."""
-        limit = params.max_steering_angle
-        return np.clip(fields["steering_angle"], -limit, limit)
-
-    def _fields(self, obs: Array) -> dict[str, Array]:
-        if obs.ndim not in (1, 2) or obs.shape[-1] != len(self.layout):
-            raise ValueError(
-                f"observation must have shape ({len(self.layout)},) or (N, {len(self.layout)}) for the {self.robot} "
-                f"robot (entries {self.layout.names}), got {obs.shape}; pass the env's observation unchanged"
-            )
-        if not np.all(np.isfinite(obs)):
-            raise ValueError(f"observation must be finite, got {obs.tolist()}")
-        bounded = np.clip(np.atleast_2d(obs).astype(np.float64), -self._observation_bound, self._observation_bound)
-        return self.layout.unpack(bounded)
-
-    def _begin(self, rows: int, episode_start: Array | None) -> None:
-        """Size the internal state for ``rows`` rows and reset the rows whose episode starts."""
-        if rows != self._rows:
+    def _begin(self, xp: Any, rows: int, episode_start: Array | None) -> Any:
+        """The state of ``rows`` rows for the namespace ``xp``, with the rows whose episode starts reset."""
+        zero = 0.0 if xp is scalar else np.zeros(rows)
+        state = self._state
+        if state is None or rows != self._rows:
             self._rows = rows
-            self.reset_rows(np.ones(rows, dtype=bool))
-        elif episode_start is not None:
+            state = self.initial_state(xp, zero)
+        elif xp is not self._state_xp:  # one row, moving between the float path and the numpy one
+            state = row_of(state, 0) if xp is scalar else stack_rows([state])
+        self._state_xp = xp
+        if episode_start is not None:
             start = np.asarray(episode_start, dtype=bool).reshape(-1)
             if start.shape != (rows,):
                 raise ValueError(f"episode_start must have shape ({rows},), got {np.shape(episode_start)}")
             if start.any():
-                self.reset_rows(start)
-
-    def reset_rows(self, rows: Array) -> None:
-        """Reset the internal state of the rows where ``rows`` (bool, (N,)) is true (stateless laws: nothing)."""
+                mask = bool(start[0]) if xp is scalar else start
+                state = tree_map(lambda new, old: xp.where(mask, new, old), self.initial_state(xp, zero), state)
+        return state
 
 
 def robot_default(robot: str, defaults: dict[str, float], value: float | None, name: str, unit: str = "") -> float:
     """``value`` checked > 0, or the report's default for ``robot`` when None."""
     return check_positive(name, defaults[robot] if value is None else value, unit)
-

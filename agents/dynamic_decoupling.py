@@ -48,24 +48,37 @@ the exact law for |V| ≥ v_min and fade the lateral acceleration V ω = (w·e_�
 as the robot stops. A stopped robot cannot move O_m sideways, so the guard gives up the
 lateral correction at standstill (the longitudinal loop V̇ = w·e_θ still brings O_m onto the
 final point along its heading) instead of spinning without bound.
+
+The law's state is explicit, a ``DynamicState`` per batch row (or one of floats): the
+integrator V, the phase flag (past the start phase) and the step count since the episode
+began. ``DynamicDecoupling.law(xp, params, fields, state)`` returns the new state with the
+command; ``initial_state`` gives the one of a new episode (``agents.base``).
 """
 
 from __future__ import annotations
 
-from typing import Any
+import math
+from collections.abc import Mapping
+from typing import Any, NamedTuple
 
 import numpy as np
 
-from agents.base import DEFAULT_OFFSET, Controller, robot_default
+from agents.base import DEFAULT_OFFSET, Controller, Value, robot_default
 from agents.static_decoupling import STATIC_GAINS, static_law
-from agents.steering import check_steering_gain, guarded_inverse, steering_rate
+from agents.steering import check_steering_gain, guarded_inverse, measured_steering, steering_rate
 from mobile_envs.validation import check_choice, check_positive, check_range
-
-Array = np.ndarray
 
 # The report's dynamic gains (K_p [1/s²], K_d [1/s]) (MATH.md).
 DYNAMIC_GAINS = {"diff_drive": (20.0, 10.0), "tricycle": (25.0, 10.0)}
 STARTS = ("hybrid", "kick")
+
+
+class DynamicState(NamedTuple):
+    """The dynamic law's state, one value per batch row (a pytree for JAX)."""
+
+    speed: Value  # the integrator V [m/s] (nominal model): the V commanded over the last period
+    dynamic: Value  # bool: past the start phase (dynamic decoupling in charge)
+    steps: Value  # control periods since the episode began (an exact integer, as a float)
 
 
 class DynamicDecoupling(Controller):
@@ -78,7 +91,8 @@ class DynamicDecoupling(Controller):
         static_kp, d: the hybrid's static phase, K_p [1/s] and offset [m] (defaults as
             ``StaticDecoupling``).
         switch_fraction: κ in (0, 1]: the hybrid switches once |V_meas| ≥ κ |V^d|.
-        kick_duration: the kick's open-loop time [s] (0.1 s, the report's).
+        kick_duration: the kick's open-loop time [s] (0.1 s, the report's): the first
+            ⌈kick_duration / dt⌉ control periods of an episode.
         min_speed: v_min > 0 [m/s] of the low-speed guard.
         steering_gain: k_β of the tricycle's steering loop [1/s] (default 1/dt).
     """
@@ -108,66 +122,84 @@ class DynamicDecoupling(Controller):
         self.d = check_positive("d (offset of the hybrid's static point P')", d, "m")
         self.switch_fraction = check_range("switch_fraction", switch_fraction, 0.0, 1.0, low_inclusive=False)
         self.kick_duration = check_range("kick_duration", kick_duration, 0.0, np.inf, "s", high_inclusive=False)
+        # The kick lasts while k dt < kick_duration (to 1e-9 s): an integer count, exact in float32 too.
+        self.kick_steps = max(0, math.ceil((self.kick_duration - 1e-9) / self.dt))
         self.min_speed = check_positive("min_speed", min_speed, "m/s")
         self.steering_gain = check_steering_gain(steering_gain, self.dt)
         self.name = "hybrid" if self.start == "hybrid" else "dynamic"
-        self.speed = np.zeros(0)  # per row: the integrator V [m/s] (nominal model), the commanded V
-        self.dynamic = np.zeros(0, dtype=bool)  # per row: past the start phase
-        self.steps = np.zeros(0, dtype=np.int64)  # per row: control periods since the episode began
 
-    def reset_rows(self, rows: Array) -> None:
-        """New episodes in ``rows`` (bool, (N,)): V = 0, start phase, step count 0."""
-        if rows.shape[0] != self.speed.shape[0]:
-            self.speed = np.zeros(rows.shape[0])
-            self.dynamic = np.zeros(rows.shape[0], dtype=bool)
-            self.steps = np.zeros(rows.shape[0], dtype=np.int64)
-        self.speed[rows] = 0.0
-        self.dynamic[rows] = False
-        self.steps[rows] = 0
+    def initial_state(self, xp: Any, zero: Value) -> DynamicState:
+        """A new episode: V = 0, start phase, step count 0 (``zero`` sets the type and shape)."""
+        return DynamicState(speed=zero, dynamic=zero != zero, steps=zero)
 
-    def _max_speed(self, params: Any) -> Array:
+    # The state of the rows of the last ``predict``, as numpy arrays of shape (N,).
+    @property
+    def speed(self) -> np.ndarray:
+        """Per row: the integrator V [m/s] after the last ``predict``."""
+        return self.state_rows().speed
+
+    @property
+    def dynamic(self) -> np.ndarray:
+        """Per row: past the start phase after the last ``predict`` (bool)."""
+        return self.state_rows().dynamic
+
+    @property
+    def steps(self) -> np.ndarray:
+        """Per row: control periods since the episode began, after the last ``predict``."""
+        return self.state_rows().steps
+
+    def _max_speed(self, params: Any) -> Value:
+        """V_max = r φ̇_max [m/s], the speed the actuators can give in the nominal model."""
         wheel_speed = params.max_wheel_speed if self.robot == "diff_drive" else params.max_drive_speed
         return params.wheel_radius * wheel_speed
 
-    def law(self, fields: dict[str, Array], params: Any) -> tuple[Array, Array]:
+    def law(
+        self, xp: Any, params: Any, fields: Mapping[str, Value], state: DynamicState
+    ) -> tuple[Value, Value, DynamicState]:
+        """(V, ω) (2,0) or (V, β̇) (1,1) of the module docstring, and the state after this period."""
         reference_speed = fields["reference_speed"]
         measured_speed = fields["speed"]
+        limit = self._max_speed(params)
+        if self.robot == "tricycle":
+            measured = measured_steering(xp, fields, params)
+
         if self.start == "kick":
-            kicking = self.steps * self.dt < self.kick_duration - 1e-9
-            # Before the first dynamic step the integrator starts at the kick's V.
-            self.speed = np.where(~kicking & ~self.dynamic, reference_speed, self.speed)
-            self.dynamic |= ~kicking
+            dynamic = state.steps >= self.kick_steps
+            # The first dynamic step starts the integrator at the kick's V, V^d.
+            integrator = xp.where(state.dynamic, state.speed, reference_speed)
+            start_speed = reference_speed  # straight ahead: ω = 0, the tricycle steers to β = 0
+            start_command = 0.0 if self.robot == "diff_drive" else steering_rate(
+                xp, 0.0, measured, self.steering_gain, params)
         else:
-            kicking = np.zeros_like(self.dynamic)
-            along = measured_speed * np.sign(reference_speed)  # speed along the reference's direction
-            fraction = self.switch_fraction * np.abs(reference_speed)
-            switching = ~self.dynamic & (reference_speed != 0.0) & (along >= fraction)
-            moving = np.abs(reference_speed) >= self.min_speed
-            falling_back = self.dynamic & moving & (along < 0.5 * fraction)
-            self.dynamic = (self.dynamic | switching) & ~falling_back
-        self.steps += 1
+            along = measured_speed * xp.sign(reference_speed)  # speed along the reference's direction
+            fraction = self.switch_fraction * xp.abs(reference_speed)
+            switching = xp.logical_and(reference_speed != 0.0, along >= fraction)
+            falling_back = xp.logical_and(xp.abs(reference_speed) >= self.min_speed, along < 0.5 * fraction)
+            dynamic = xp.where(state.dynamic, xp.logical_not(falling_back), switching)
+            integrator = state.speed
+            start_speed, start_command = static_law(xp, self.robot, fields, params, self.static_kp, self.d)
 
         # w = ḧ^d + K_d (ḣ^d − ḣ) + K_p (h^d − h), robot frame, ḣ = (V_meas, 0).
-        wx = fields["reference_acceleration_x"] + self.kd * (fields["reference_velocity_x"] - measured_speed)
-        wx = wx + self.kp * fields["position_error_x"]
-        wy = fields["reference_acceleration_y"] + self.kd * fields["reference_velocity_y"]
-        wy = wy + self.kp * fields["position_error_y"]
-        limit = self._max_speed(params)
-        speed = np.clip(self.speed + self.dt * wx, -limit, limit)
-
+        wx = (
+            fields["reference_acceleration_x"]
+            + self.kd * (fields["reference_velocity_x"] - measured_speed)
+            + self.kp * fields["position_error_x"]
+        )
+        wy = (
+            fields["reference_acceleration_y"]
+            + self.kd * fields["reference_velocity_y"]
+            + self.kp * fields["position_error_y"]
+        )
+        dynamic_speed = xp.clip(integrator + self.dt * wx, -limit, limit)
         if self.robot == "diff_drive":
-            dynamic_command = guarded_inverse(wy, measured_speed, self.min_speed)
-            kick_command = np.zeros_like(speed)
+            dynamic_command = guarded_inverse(xp, wy, measured_speed, self.min_speed)
         else:
-            squared = np.maximum(measured_speed * measured_speed, self.min_speed**2)
-            beta_des = np.arctan(params.wheelbase * wy / squared)
-            measured = self.measured_steering(fields, params)
-            dynamic_command = steering_rate(beta_des, measured, self.steering_gain, params)
-            kick_command = steering_rate(np.zeros_like(speed), measured, self.steering_gain, params)
+            squared = xp.maximum(measured_speed * measured_speed, self.min_speed * self.min_speed)
+            beta_des = xp.arctan(params.wheelbase * wy / squared)
+            dynamic_command = steering_rate(xp, beta_des, measured, self.steering_gain, params)
 
-        static_speed, static_command = static_law(self.robot, fields, params, self.static_kp, self.d)
-        speed = np.where(kicking, reference_speed, np.where(self.dynamic, speed, static_speed))
-        command = np.where(kicking, kick_command, np.where(self.dynamic, dynamic_command, static_command))
+        speed = xp.where(dynamic, dynamic_speed, start_speed)
+        command = xp.where(dynamic, dynamic_command, start_command)
         # The integrator holds the commanded V in every phase, so the switch has no jump in V.
-        self.speed = np.clip(speed, -limit, limit)
-        return speed, command
+        new_state = DynamicState(xp.clip(speed, -limit, limit), dynamic, state.steps + 1.0)
+        return speed, command, new_state

@@ -1,7 +1,7 @@
 """Lyapunov posture tracking (Kanayama-type), MATH.md.
 
 With e = (e_x, e_y) = R(θ)ᵀ (h^d − h) (the observation's position error of O_m) and
-e_θ = θ^d − θ (from the observation's sin e_θ, cos e_θ):
+e_θ = θ^d − θ = atan2(sin e_θ, cos e_θ) (from the observation):
 
     V = V^d cos e_θ + K_x e_x
     ω = ω^d + K_y V^d sinc(e_θ) e_y + K_θ e_θ,      sinc(a) = sin(a)/a (1 at 0)
@@ -9,7 +9,8 @@ e_θ = θ^d − θ (from the observation's sin e_θ, cos e_θ):
 (report (1.54) has the wrong sign on V^d cos e_θ). The (1,1) robot reaches ω through its
 steering angle, β = atan(L ω / V) (2.36), via the steering-rate loop of ``agents.steering``.
 
-V → 0 in atan(L ω / V): the form used is β_des = atan(L ω V / max(V², v_min²)), which
+V → 0 in atan(L ω / V): the form used is β_des = atan(L ω V / max(V², v_min²))
+(``agents.steering.guarded_inverse``), which
   - equals atan(L ω / V) for |V| ≥ v_min, including V < 0 (reversing, where the geometry
     flips: to turn left backwards the wheel steers right; atan2(L ω, V) would instead give
     an angle beyond ±π/2, outside the steering stops);
@@ -19,19 +20,19 @@ V → 0 in atan(L ω / V): the form used is β_des = atan(L ω V / max(V², v_mi
   - is then clipped to the nominal steering stops by the steering loop.
 At the seed start (V^d cos e_θ = 0, e = 0) V grows from zero as the reference moves ahead,
 and the steering follows as soon as |V| is a fraction of v_min.
+
+The law has no state; it is written once, elementwise over ``xp`` (``agents.base``).
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
-import numpy as np
-
-from agents.base import Controller
-from agents.steering import check_steering_gain, guarded_inverse, steering_rate
+from agents.base import Controller, Value
+from agents.steering import check_steering_gain, guarded_inverse, measured_steering, steering_rate
+from mobile_envs.kinematics import sinc
 from mobile_envs.validation import check_positive
-
-Array = np.ndarray
 
 # The report's gains (MATH.md): K_x [1/s], K_y [1/m²], K_θ [1/s].
 LYAPUNOV_GAINS = {"kx": 5.4, "ky": 11.3, "ktheta": 44.8}
@@ -65,17 +66,18 @@ class Lyapunov(Controller):
         self.min_speed = check_positive("min_speed", min_speed, "m/s")
         self.steering_gain = check_steering_gain(steering_gain, self.dt)
 
-    def law(self, fields: dict[str, Array], params: Any) -> tuple[Array, Array]:
-        heading_error = np.arctan2(fields["heading_error_sin"], fields["heading_error_cos"])
+    def law(self, xp: Any, params: Any, fields: Mapping[str, Value], state: tuple) -> tuple[Value, Value, tuple]:
+        """(V, ω) (2,0) or (V, β̇) (1,1) of the module docstring; no state."""
+        heading_error = xp.arctan2(fields["heading_error_sin"], fields["heading_error_cos"])
         reference_speed = fields["reference_speed"]
-        speed = reference_speed * np.cos(heading_error) + self.kx * fields["position_error_x"]
+        speed = reference_speed * xp.cos(heading_error) + self.kx * fields["position_error_x"]
         yaw_rate = (
             fields["reference_yaw_rate"]
-            + self.ky * reference_speed * np.sinc(heading_error / np.pi) * fields["position_error_y"]
+            + self.ky * reference_speed * sinc(xp, heading_error) * fields["position_error_y"]
             + self.ktheta * heading_error
         )
         if self.robot == "diff_drive":
-            return speed, yaw_rate
-        beta_des = np.arctan(params.wheelbase * guarded_inverse(yaw_rate, speed, self.min_speed))
-        measured = self.measured_steering(fields, params)
-        return speed, steering_rate(beta_des, measured, self.steering_gain, params)
+            return speed, yaw_rate, state
+        beta_des = xp.arctan(params.wheelbase * guarded_inverse(xp, yaw_rate, speed, self.min_speed))
+        measured = measured_steering(xp, fields, params)
+        return speed, steering_rate(xp, beta_des, measured, self.steering_gain, params), state

@@ -16,18 +16,21 @@ R(θ)ᵀ ḣ^d is ``reference_velocity``; e_θ = (1, 0), e_⊥ = (0, 1), n = (co
 Continuous time: ė = −K_p e, so P' converges; O_m does not (its heading error tends to a
 constant on a circle, MATH.md "Facts"). Sampled with a zero-order hold at period dt the error
 recursion is, to first order in dt, e_{k+1} = (1 − K_p dt) e_k: stable only for K_p dt < 2.
+
+``static_law`` is the one definition, elementwise over ``xp`` (``agents.base``); the hybrid
+start of ``agents.dynamic_decoupling`` calls it with its own K_p and d. The law has no state.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
-from agents.base import DEFAULT_OFFSET, Controller, robot_default
+from agents.base import DEFAULT_OFFSET, Controller, Value, robot_default
+from agents.steering import measured_steering
 from mobile_envs.validation import check_positive
-
-Array = np.ndarray
 
 # The report's static gains K_p [1/s] (MATH.md).
 STATIC_GAINS = {"diff_drive": 10.0, "tricycle": 5.0}
@@ -55,48 +58,50 @@ class StaticDecoupling(Controller):
         d: float = DEFAULT_OFFSET,
     ) -> None:
         """The law's gains (see the class docstring), validated; called by ``Controller.__init__``."""
-        robot = self.robot
-        self.kp = robot_default(robot, STATIC_GAINS, kp, "kp", "1/s")
+        self.kp = robot_default(self.robot, STATIC_GAINS, kp, "kp", "1/s")
         self.d = check_positive("d (offset of the controlled point P')", d, "m")
 
-    def law(self, fields: dict[str, Array], params: Any) -> tuple[Array, Array]:
-        return static_law(self.robot, fields, params, self.kp, self.d)
+    def law(self, xp: Any, params: Any, fields: Mapping[str, Value], state: tuple) -> tuple[Value, Value, tuple]:
+        return (*static_law(xp, self.robot, fields, params, self.kp, self.d), state)
 
-    def controlled_point(self, pose: Array, steering_angle: Array | None = None) -> Array:
-        """P' in the world frame, (N, 2): O_m + d e_θ (2,0), O_m + L e_θ + d n (1,1), nominal L."""
+    def controlled_point(self, pose: np.ndarray, steering_angle: np.ndarray | None = None) -> np.ndarray:
+        """P' in the world frame [m], (N, 2), from poses (x, y, θ) (N, 3): O_m + d e_θ (2,0), O_m + L e_θ + d n
+        (1,1, nominal L; needs β [rad], one per pose)."""
         pose = np.asarray(pose, dtype=np.float64).reshape(-1, 3)
-        offset = self.point_offset(steering_angle, self.nominal_params, pose.shape[0])
+        if self.robot == "tricycle" and steering_angle is None:
+            raise ValueError("the tricycle's controlled point needs the steering angle β (info['steering_angle'])")
+        beta = 0.0 if steering_angle is None else np.asarray(steering_angle, dtype=np.float64).reshape(-1)
+        offset_x, offset_y = static_point_offset(self.robot, self.nominal_params, self.d, np.cos(beta), np.sin(beta))
         cos, sin = np.cos(pose[:, 2]), np.sin(pose[:, 2])
-        world = np.stack([cos * offset[:, 0] - sin * offset[:, 1], sin * offset[:, 0] + cos * offset[:, 1]], axis=-1)
-        return pose[:, :2] + world
-
-    def point_offset(self, steering_angle: Array | None, params: Any, rows: int) -> Array:
-        """P' − O_m in the robot frame, (N, 2): (d, 0) or (L + d cos β, d sin β)."""
-        return static_point_offset(self.robot, steering_angle, params, self.d, rows)
+        return np.stack([pose[:, 0] + cos * offset_x - sin * offset_y, pose[:, 1] + sin * offset_x + cos * offset_y],
+                        axis=-1)
 
 
-def static_point_offset(robot: str, steering_angle: Array | None, params: Any, d: float, rows: int) -> Array:
-    """P' − O_m in the robot frame [m], (N, 2): (d, 0) for (2,0), (L + d cos β, d sin β) for (1,1)."""
+def static_point_offset(robot: str, params: Any, d: float, cos_beta: Value, sin_beta: Value) -> tuple[Value, Value]:
+    """P' − O_m in the robot frame [m]: (d, 0) for (2,0), (L + d cos β, d sin β) for (1,1)."""
     if robot == "diff_drive":
-        return np.tile([d, 0.0], (rows, 1))
-    if steering_angle is None:
-        raise ValueError("the tricycle's controlled point needs the steering angle β (info['steering_angle'])")
-    beta = np.broadcast_to(np.asarray(steering_angle, dtype=np.float64).reshape(-1), (rows,))
-    wheelbase = np.broadcast_to(params.wheelbase, (rows,))
-    return np.stack([wheelbase + d * np.cos(beta), d * np.sin(beta)], axis=-1)
+        return d, 0.0
+    return params.wheelbase + d * cos_beta, d * sin_beta
 
 
-def static_law(robot: str, fields: dict[str, Array], params: Any, kp: float, d: float) -> tuple[Array, Array]:
-    """(V, ω) for (2,0) or (V, β̇) for (1,1) of static decoupling, from the observation's fields, each (N,)."""
-    rows = fields["position_error_x"].shape[0]
-    beta = Controller.measured_steering(fields, params) if robot == "tricycle" else None
-    offset = static_point_offset(robot, beta, params, d, rows)
+def static_law(
+    xp: Any, robot: str, fields: Mapping[str, Value], params: Any, kp: float, d: float
+) -> tuple[Value, Value]:
+    """(V [m/s], ω [rad/s]) for (2,0) or (V [m/s], β̇ [rad/s]) for (1,1) of static decoupling.
+
+    ``fields``: the observation's entries by name; ``kp`` K_p [1/s], ``d`` the offset of P' [m].
+    """
+    if robot == "diff_drive":
+        cos = sin = 0.0  # unused: P' − O_m = (d, 0)
+    else:
+        beta = measured_steering(xp, fields, params)
+        cos, sin = xp.cos(beta), xp.sin(beta)
+    offset_x, offset_y = static_point_offset(robot, params, d, cos, sin)
     # w in the robot frame: R(θ)ᵀ ḣ^d + K_p R(θ)ᵀ (h^d − P').
-    wx = fields["reference_velocity_x"] + kp * (fields["position_error_x"] - offset[:, 0])
-    wy = fields["reference_velocity_y"] + kp * (fields["position_error_y"] - offset[:, 1])
+    wx = fields["reference_velocity_x"] + kp * (fields["position_error_x"] - offset_x)
+    wy = fields["reference_velocity_y"] + kp * (fields["position_error_y"] - offset_y)
     if robot == "diff_drive":
         return wx, wy / d
-    cos, sin = np.cos(beta), np.sin(beta)
     along = cos * wx + sin * wy  # w·n
-    across = -sin * wx + cos * wy  # w·n_⊥
+    across = cos * wy - sin * wx  # w·n_⊥
     return cos * along, across / d - sin * along / params.wheelbase

@@ -1,4 +1,7 @@
-"""The tricycle's steering-rate loop, for laws that produce a steering ANGLE β_des.
+"""The tricycle's steering-rate loop and the laws' guarded division by the speed.
+
+Every function here is elementwise over an array namespace ``xp`` (``mobile_envs.backend``:
+Python floats, numpy or ``jax.numpy``) and pure; see ``agents.base`` for the conventions.
 
 The (1,1) robot's steering motor takes a rate β̇; the dynamic law (tan β = L (w·e_⊥)/V²)
 and the Lyapunov law (β = atan(L ω / V)) give an angle. The loop closes on the measured β:
@@ -19,12 +22,12 @@ Lyapunov law, is well below 1/dt = 100 rad/s).
 
 from __future__ import annotations
 
-import numpy as np
+from collections.abc import Mapping
+from typing import Any
 
-from mobile_envs.params import TricycleParams
 from mobile_envs.validation import check_range
 
-Array = np.ndarray
+Value = Any  # a float, or an array of any of the kernel's namespaces
 
 
 def check_steering_gain(steering_gain: float | None, dt: float) -> float:
@@ -35,18 +38,29 @@ def check_steering_gain(steering_gain: float | None, dt: float) -> float:
     return float(steering_gain)
 
 
-def steering_rate(desired: Array, measured: Array, gain: float, params: TricycleParams) -> Array:
-    """β̇ = clip(k_β (clip(β_des, ±β_max) − β), ±β̇_max) [rad/s], shape (N,), nominal stops and rate limit."""
-    target = np.clip(desired, -params.max_steering_angle, params.max_steering_angle)
-    return np.clip(gain * (target - measured), -params.max_steering_rate, params.max_steering_rate)
+def measured_steering(xp: Any, fields: Mapping[str, Value], params: Any) -> Value:
+    """β from the observation, clipped to the nominal stops ±max_steering_angle [rad]."""
+    limit = params.max_steering_angle
+    return xp.clip(fields["steering_angle"], -limit, limit)
 
 
-def guarded_inverse(value: Array, speed: Array, min_speed: float) -> Array:
+def steering_rate(xp: Any, desired: Value, measured: Value, gain: float, params: Any) -> Value:
+    """β̇ = clip(k_β (clip(β_des, ±β_max) − β), ±β̇_max) [rad/s], nominal stops and rate limit.
+
+    ``desired`` β_des and ``measured`` β [rad], ``gain`` k_β [1/s].
+    """
+    limit, rate_limit = params.max_steering_angle, params.max_steering_rate
+    target = xp.clip(desired, -limit, limit)
+    return xp.clip(gain * (target - measured), -rate_limit, rate_limit)
+
+
+def guarded_inverse(xp: Any, value: Value, speed: Value, min_speed: float) -> Value:
     """value / V for |V| ≥ v_min, and value · V / v_min² below (continuous, 0 at V = 0).
 
-    The laws' divisions by the speed (ω = (w·e_⊥)/V, tan β = L ω / V) become singular as the
-    robot stops, where turning no longer moves O_m. Below v_min the command fades linearly to
-    zero with V instead: the lateral acceleration V ω (or V² tan β / L) the law asks for is
-    scaled by V² / v_min² < 1, and no command is ever infinite.
+    The laws' divisions by the speed V [m/s] (ω = (w·e_⊥)/V, tan β = L ω / V) become singular
+    as the robot stops, where turning no longer moves O_m. Below v_min the command fades
+    linearly to zero with V instead: the lateral acceleration V ω (or V² tan β / L) the law
+    asks for is scaled by V² / v_min² < 1, and no command is ever infinite. One expression,
+    value · V / max(V², v_min²), so there is no branch and the divisor is never below v_min².
     """
-    return value * speed / np.maximum(speed * speed, min_speed * min_speed)
+    return value * speed / xp.maximum(speed * speed, min_speed * min_speed)

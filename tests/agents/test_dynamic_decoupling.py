@@ -10,6 +10,7 @@ from controller_runs import ANGULAR_SPEED, DT, ENV_IDS, RADIUS, run_episode
 import mobile_envs  # noqa: F401
 from agents import DynamicDecoupling
 from agents.steering import guarded_inverse
+from mobile_envs.backend import scalar
 
 GAINS = {"diff_drive": (20.0, 10.0), "tricycle": (25.0, 10.0)}  # the report's (K_p, K_d)
 
@@ -137,10 +138,12 @@ def test_low_speed_guard_is_the_law_above_v_min_and_fades_to_zero():
     v_min = 0.05
     speed = np.array([-1.0, -0.05, -0.01, 0.0, 0.01, 0.05, 2.0])
     value = np.full_like(speed, 3.0)
-    guarded = guarded_inverse(value, speed, v_min)
+    guarded = guarded_inverse(np, value, speed, v_min)
     np.testing.assert_allclose(guarded[[0, 1, 5, 6]], value[[0, 1, 5, 6]] / speed[[0, 1, 5, 6]])
     np.testing.assert_allclose(guarded[[2, 3, 4]], value[[2, 3, 4]] * speed[[2, 3, 4]] / v_min**2)
     assert guarded[3] == 0.0
+    # The same expression on Python floats.
+    assert [guarded_inverse(scalar, 3.0, v, v_min) for v in speed.tolist()] == pytest.approx(guarded, rel=1e-15)
 
 
 def test_integrator_resets_on_episode_start_rows_only():
