@@ -52,8 +52,10 @@ def test_predict_shapes_dtype_bounds_and_batch_rows(robot, law):
     actions, _ = fresh.predict(batch, episode_start=np.ones(3, dtype=bool))
     assert actions.shape == (3, 2) and actions.dtype == np.float32
     for row in range(3):
+        # A single observation runs on Python floats, the batch on numpy: the same law, equal
+        # but for the last bits of libm's and numpy's sin/cos, which float32 rounding may show.
         single, _ = make_controller(law, env).predict(batch[row])
-        np.testing.assert_array_equal(actions[row], single)
+        np.testing.assert_allclose(actions[row], single, rtol=1e-6, atol=1e-9)
 
 
 @pytest.mark.parametrize("robot", ROBOTS)
@@ -170,9 +172,13 @@ def test_wrong_observations(robot):
             controller.predict(np.zeros(shape, dtype=np.float32))
     with pytest.raises(ValueError, match="observation must be finite"):
         controller.predict(np.full(size, np.nan))
-    with pytest.raises(ValueError, match="episode_start must have shape"):
-        controller.predict(np.zeros((2, size)), episode_start=np.ones(2, dtype=bool))
+    # A batch of 2 with 2 flags is fine; 3 flags for it are refused, on a first call or later.
+    actions, _ = controller.predict(np.zeros((2, size)), episode_start=np.ones(2, dtype=bool))
+    assert actions.shape == (2, 2)
+    with pytest.raises(ValueError, match=r"episode_start must have shape \(2,\), got \(3,\)"):
         controller.predict(np.zeros((2, size)), episode_start=np.ones(3, dtype=bool))
+    with pytest.raises(ValueError, match=r"episode_start must have shape \(1,\), got \(2,\)"):
+        _direct(robot, "hybrid").predict(np.zeros(size), episode_start=np.ones(2, dtype=bool))
 
 
 def _observations(size: int):
@@ -195,3 +201,39 @@ def test_no_finite_observation_gives_a_non_finite_or_out_of_range_action(robot, 
         assert action.shape == (*observation.shape[:-1], 2)
         assert np.all(np.isfinite(action))
         assert np.all(np.abs(action) <= high.astype(np.float32))
+
+
+def test_mid_period_steering_angle_follows_the_plant_onto_the_stop():
+    """Issue 9, item 15. The tricycle's IKM divides by cos β̄, β̄ = β + ½ dt β̇_delivered, with
+    β̇_delivered the plant's rate (``steering_rate_to_stop``): a command that would pass the
+    stop is reduced to the rate that lands on it. From β = 1.2 rad the static law asks for
+    β̇ = 40 rad/s (the rate limit; 44 unclipped); the plant delivers (1.4 − 1.2)/dt = 20 rad/s,
+    so β̄ = 1.3 rad and the plant's speed r φ̇3 cos β(t), averaged over the period
+    (mean cos β = (sin 1.4 − sin 1.2)/0.2), is V cos-mean / cos 1.3 = 0.9983 V. Clipping
+    β + ½ dt β̇ = 1.4 to the stop instead gave cos-mean / cos 1.4 = 1.571 V, 57 % too fast.
+    """
+    params = TricycleParams()
+    dt, beta, limit = 0.01, 1.2, params.max_steering_angle
+    controller = StaticDecoupling("tricycle", params, dt)
+    layout = controller.layout
+    fields = {name: np.zeros(1) for name in layout.names}
+    fields.update(heading_error_cos=np.ones(1), steering_angle=np.full(1, beta),
+                  reference_velocity_x=np.full(1, -3.9), reference_velocity_y=np.full(1, 4.2))
+    observation = layout.pack(**fields)[0]
+    # The law (MATH.md): w = ḣ^d + K_p (h^d − P'), P' − O_m = (L + d cos β, d sin β), V = cos β (w·n).
+    kp, d, wheelbase = controller.kp, controller.d, params.wheelbase
+    wx = observation[4] - kp * (wheelbase + d * np.cos(beta))
+    wy = observation[5] - kp * d * np.sin(beta)
+    speed = np.cos(beta) * (np.cos(beta) * wx + np.sin(beta) * wy)
+    action, _ = controller.predict(observation)
+    assert action[1] == pytest.approx(params.max_steering_rate)  # past the stop: beta + dt·40 = 1.6
+    assert action[0] == pytest.approx(speed / (params.wheel_radius * np.cos(0.5 * (beta + limit))), rel=1e-6)
+    # The plant: one period from β = 1.2 (true parameters = nominal); V from the distance covered.
+    env = gym.make(ENV_IDS["tricycle"])
+    env.reset(seed=0, options={"pose": (0.0, 0.0, 0.0), "steering_angle": beta})
+    _, _, _, _, info = env.step(action)
+    assert info["steering_angle"] == pytest.approx(limit, abs=1e-12)
+    covered = np.linalg.norm(info["pose"][:2]) / dt  # the chord; the arc is 5e-5 longer
+    mean_cos = (np.sin(limit) - np.sin(beta)) / (limit - beta)
+    assert covered == pytest.approx(speed * mean_cos / np.cos(0.5 * (beta + limit)), rel=1e-4)
+    assert covered == pytest.approx(speed, rel=0.003)

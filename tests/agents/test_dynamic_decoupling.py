@@ -51,25 +51,55 @@ def steady_error(robot: str, model_error: float, lateral_gain: float = 1.0) -> f
     return float(np.linalg.norm(error))
 
 
-def test_steady_error_formula_gives_zero_for_an_exact_lateral_channel_and_the_closed_form_otherwise():
+def test_steady_error_formula_matches_the_closed_form_of_the_rejected_design():
+    """The helper's linear algebra against the scalar closed form for D = diag(a, a)."""
     kp, kd = GAINS["diff_drive"]
     w, eps = ANGULAR_SPEED, 0.1
-    assert steady_error("diff_drive", eps) == 0.0
     closed = eps * RADIUS * w * w / abs(kp - (1 + eps) * w * w + 1j * kd * w)
     assert steady_error("diff_drive", eps, lateral_gain=1 / (1 + eps)) == pytest.approx(closed, rel=1e-12)
+
+
+# The lateral channel's gain if the law divided by the integrator's V = (1 + ε) V_meas instead
+# of the measured V: (2,0) 1/(1+ε), (1,1) 1/(1+ε)² (tan β = L w_⊥ / V²).
+REJECTED_LATERAL_POWER = {"diff_drive": 1, "tricycle": 2}
 
 
 @pytest.mark.parametrize("robot", ["diff_drive", "tricycle"])
 @pytest.mark.parametrize("model_error", [0.1, -0.1])
 def test_model_error_leaves_no_steady_error(robot, model_error):
     """D = diag(1/(1+ε), 1): the integrator absorbs the longitudinal gain error and the lateral
-    channel is exact, so position and heading errors vanish (the transient stays bounded)."""
+    channel is exact, so position and heading errors vanish (the transient stays bounded).
+    Dividing by the integrator's V would leave a steady error of a few mm (``steady_error``):
+    the measured one is a thousand times smaller."""
     log = run_episode(robot, "hybrid", model_error=model_error)
     late = log.t >= 10.0
-    assert steady_error(robot, model_error) == 0.0
+    rejected = steady_error(robot, model_error, (1 + model_error) ** -REJECTED_LATERAL_POWER[robot])
+    assert rejected > 2e-3
     assert np.max(np.linalg.norm(log.e, axis=-1)) < 0.6
-    assert np.max(np.linalg.norm(log.e[late], axis=-1)) < 1e-6
+    assert np.max(np.linalg.norm(log.e[late], axis=-1)) < min(1e-6, 1e-3 * rejected)
     assert np.max(np.abs(log.eth[late])) < 1e-6
+
+
+@pytest.mark.parametrize("model_error", [0.1, -0.1])
+def test_lateral_acceleration_is_exact_at_every_dynamic_step_with_the_model_error(model_error):
+    """(2,0): ω_c = w_⊥ / V_meas, and the plant turns at ω = ω_c (r and L both (1 + ε) too
+    large), so V_meas ω = w_⊥ = ḧ^d_y + K_d ḣ^d_y + K_p e_y at every dynamic step, with the
+    ω measured over the next period. Dividing by the integrator's V would give w_⊥/(1 + ε)."""
+    kp, kd = GAINS["diff_drive"]
+    env = gym.make(ENV_IDS["diff_drive"], model_error=model_error)
+    controller = DynamicDecoupling.from_env(env)
+    observation, _ = env.reset(seed=0)
+    ratios = []
+    for _ in range(400):
+        action, _ = controller.predict(observation)
+        lateral = observation[7] + kd * observation[5] + kp * observation[1]  # w_⊥ [m/s²]
+        speed = observation[10]
+        dynamic = bool(controller.dynamic[0])
+        observation, *_ = env.step(action)
+        if dynamic and abs(speed) >= 0.05 and abs(lateral) > 0.1:
+            ratios.append(speed * observation[11] / lateral)
+    assert len(ratios) > 300
+    np.testing.assert_allclose(ratios, 1.0, rtol=1e-5)
 
 
 def _trace(robot: str, start: str, steps: int):
@@ -161,7 +191,22 @@ def test_integrator_resets_on_episode_start_rows_only():
     controller.reset()
     controller.predict(observation)
     assert controller.steps.tolist() == [1, 1, 1]
-    assert DT == env.unwrapped.task.dt
+    assert controller.dynamic.tolist() == [False, False, False]  # every row kicking again
+    np.testing.assert_allclose(controller.speed, observation[:, 8])  # at its V^d
+
+
+@pytest.mark.parametrize(("dt", "kicking_steps"), [(0.01, 10), (0.02, 5), (0.03, 4)])
+def test_kick_lasts_kick_duration_whatever_the_control_period(dt, kicking_steps):
+    """The kick holds V = V^d straight ahead while k dt < 0.1 s: ⌈0.1 / dt⌉ periods."""
+    env = gym.make(ENV_IDS["diff_drive"], dt=dt)
+    controller = DynamicDecoupling.from_env(env, start="kick")
+    observation, _ = env.reset(seed=0)
+    phases = []
+    for _ in range(kicking_steps + 3):
+        action, _ = controller.predict(observation)
+        phases.append(bool(controller.dynamic[0]))
+        observation, *_ = env.step(action)
+    assert phases == [False] * kicking_steps + [True] * 3
 
 
 @pytest.mark.parametrize("robot", ["diff_drive", "tricycle"])
