@@ -7,6 +7,14 @@
 >>> observation, info = env.reset(seed=0)
 >>> action, _ = controller.predict(observation)
 
+Each law is also a pure function over an array namespace (floats, numpy, ``jax.numpy``
+under ``jit``), for rollouts outside the Gymnasium loop (``agents.base``):
+
+>>> import numpy as np
+>>> fields = observation.astype(np.float64)[:, None]  # entries in layout order, batch of 1
+>>> state = controller.initial_state(np, np.zeros(1))
+>>> drive, steering_rate, state = controller.act(np, controller.nominal_params, fields, state)
+
 ``CONTROLLERS`` maps a name to a factory ``(env, **gains) -> Controller``:
 
 =========  =======================================================================

@@ -327,6 +327,11 @@ class Controller:
 
     def _begin(self, xp: Any, rows: int, episode_start: Array | None) -> Any:
         """The state of ``rows`` rows for the namespace ``xp``, with the rows whose episode starts reset."""
+        start = None
+        if episode_start is not None:
+            start = np.asarray(episode_start, dtype=bool).reshape(-1)
+            if start.shape != (rows,):
+                raise ValueError(f"episode_start must have shape ({rows},), got {np.shape(episode_start)}")
         zero = 0.0 if xp is scalar else np.zeros(rows)
         state = self._state
         if state is None or rows != self._rows:
@@ -335,13 +340,9 @@ class Controller:
         elif xp is not self._state_xp:  # one row, moving between the float path and the numpy one
             state = row_of(state, 0) if xp is scalar else stack_rows([state])
         self._state_xp = xp
-        if episode_start is not None:
-            start = np.asarray(episode_start, dtype=bool).reshape(-1)
-            if start.shape != (rows,):
-                raise ValueError(f"episode_start must have shape ({rows},), got {np.shape(episode_start)}")
-            if start.any():
-                mask = bool(start[0]) if xp is scalar else start
-                state = tree_map(lambda new, old: xp.where(mask, new, old), self.initial_state(xp, zero), state)
+        if start is not None and start.any():
+            mask = bool(start[0]) if xp is scalar else start
+            state = tree_map(lambda new, old: xp.where(mask, new, old), self.initial_state(xp, zero), state)
         return state
 
 
