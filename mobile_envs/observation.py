@@ -21,6 +21,15 @@ Num   Name                       Unit     Meaning
 11    yaw_rate                   rad/s    ω, measured
 12    steering_angle             rad      β (tricycle only), measured
 ====  =========================  =======  ============================================
+
+Two options add entries after these (both off by default, so the observation above, and the
+agents trained on it, are unchanged):
+
+- ``previous_action=True``: the last command the policy sent, ``previous_<action name>``
+  [rad/s] (a policy that must adapt to a lagging or delayed plant needs its own history);
+- ``reference_preview``: for each look-ahead time τ [s], the reference at t + τ seen from the
+  robot now: ``preview_x_<τ>s``, ``preview_y_<τ>s`` = R(θ)ᵀ (h^d(t + τ) − O_m) [m] and
+  ``preview_heading_sin_<τ>s``, ``preview_heading_cos_<τ>s`` of θ^d(t + τ) − θ.
 """
 
 from __future__ import annotations
@@ -51,21 +60,45 @@ ROBOT_FIELDS: dict[str, tuple[tuple[str, str], ...]] = {
 }
 
 
+ACTION_NAMES = {
+    "diff_drive": ("right_wheel_speed", "left_wheel_speed"),
+    "tricycle": ("drive_wheel_speed", "steering_rate"),
+}
+
+
 class ObservationLayout:
     """Names and units of a robot's observation entries, and access by name.
+
+    Args:
+        robot: ``"diff_drive"`` or ``"tricycle"``.
+        previous_action: add the last command (see the module docstring).
+        preview_times: the look-ahead times τ [s] of the reference preview (none by default).
 
     >>> layout = ObservationLayout("diff_drive")
     >>> layout.index("speed")
     10
     """
 
-    def __init__(self, robot: str) -> None:
+    def __init__(self, robot: str, previous_action: bool = False, preview_times: Sequence[float] = ()) -> None:
         if robot not in ROBOT_FIELDS:
             raise ValueError(f"robot must be one of {sorted(ROBOT_FIELDS)}, got {robot!r}")
         self.robot = robot
-        self.names: tuple[str, ...] = tuple(name for name, _ in ROBOT_FIELDS[robot])
-        self.units: tuple[str, ...] = tuple(unit for _, unit in ROBOT_FIELDS[robot])
+        self.previous_action = bool(previous_action)
+        self.preview_times = tuple(float(t) for t in preview_times)
+        fields = list(ROBOT_FIELDS[robot])
+        if self.previous_action:
+            fields += [(f"previous_{name}", "rad/s") for name in ACTION_NAMES[robot]]
+        for t in self.preview_times:
+            fields += [(f"preview_x_{t:g}s", "m"), (f"preview_y_{t:g}s", "m"), (f"preview_heading_sin_{t:g}s", "1"),
+                       (f"preview_heading_cos_{t:g}s", "1")]  # fmt: skip
+        self.names: tuple[str, ...] = tuple(name for name, _ in fields)
+        self.units: tuple[str, ...] = tuple(unit for _, unit in fields)
         self._index = {name: i for i, name in enumerate(self.names)}
+
+    @property
+    def unit_entries(self) -> tuple[int, ...]:
+        """Indices of the entries bounded by ±1 (sines and cosines)."""
+        return tuple(i for i, unit in enumerate(self.units) if unit == "1")
 
     def __len__(self) -> int:
         return len(self.names)
