@@ -49,7 +49,14 @@ NEVER = 1e9  # episode_seconds [s] and max_position_error [m] that no benchmark 
 
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quick", action="store_true", help=f"fewer rounds and steps, N up to {QUICK_MAX_SIZE}")
-    parser.add_argument("--robots", nargs="+", choices=sorted(ROBOT_ENV_IDS), default=sorted(ROBOT_ENV_IDS))
+    parser.add_argument(
+        "--robots",
+        nargs="+",
+        choices=sorted(ROBOT_ENV_IDS),
+        default=sorted(ROBOT_ENV_IDS),
+        metavar="ROBOT",
+        help=f"robots to measure (default: all of {', '.join(sorted(ROBOT_ENV_IDS))})",
+    )
     parser.add_argument("--sizes", nargs="+", type=int, default=None, help=f"vector env sizes N (default {SIZES})")
     parser.add_argument("--rounds", type=int, default=None, help="timed rounds per measurement (default 7, quick 3)")
     parser.add_argument("--steps", type=int, default=None, help="steps per timed run (default 2000, quick 500)")
@@ -57,12 +64,13 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Measure, print the tables and write the JSON if asked; ValueError for a count < 1."""
     rounds = args.rounds if args.rounds is not None else (3 if args.quick else 7)
     steps = args.steps if args.steps is not None else (500 if args.quick else 2000)
     sizes = args.sizes if args.sizes is not None else [n for n in SIZES if not args.quick or n <= QUICK_MAX_SIZE]
     for name, value in (("--rounds", rounds), ("--steps", steps), *(("--sizes", n) for n in sizes)):
         if value < 1:
-            raise ValueError(f"{name} must be >= 1, got {value}")
+            raise ValueError(f"{name} must be an integer >= 1, got {value}")
 
     import numpy as np
 
@@ -176,6 +184,11 @@ def bench_single(env_id: str, rounds: int, steps: int) -> dict[str, Any]:
     reference, ours = interleaved_median(*runs, rounds)
     ours_env.close()
     reference_env.close()
+    return single_row(ours, reference)
+
+
+def single_row(ours: float, reference: float) -> dict[str, Any]:
+    """The single-env result from seconds per step of ours and of Pendulum-v1 (met: ours ≤ 0.5× theirs)."""
     ratio = ours / reference
     return {
         "ours_us": ours * 1e6,
@@ -207,6 +220,14 @@ def bench_vector(env_id: str, num_envs: int, rounds: int, calls: int) -> dict[st
     reference, ours = interleaved_median(*runs, rounds)
     ours_env.close()
     reference_env.close()
+    return vector_row(num_envs, calls, ours, reference)
+
+
+def vector_row(num_envs: int, calls: int, ours: float, reference: float) -> dict[str, Any]:
+    """The vector-env result from seconds per ``step`` call of ours and of CartPoleVectorEnv at N = ``num_envs``.
+
+    Throughput is N / (seconds per call) sub-env steps/s; met (only at N = 4096): ours ≥ 2× theirs.
+    """
     ratio = reference / ours  # (N / ours) / (N / reference)
     met = bool(ratio >= VECTOR_TARGET) if num_envs == VECTOR_TARGET_SIZE else None
     return {

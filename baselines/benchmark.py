@@ -23,13 +23,16 @@ from __future__ import annotations
 
 import argparse
 import csv
+import functools
 import math
 import os
+import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from baselines.markdown import markdown_table
 from baselines.scenarios import QUICK_SUITE, ROBOT_ENV_IDS, SEED, SUITE, SUITE_VERSION, Scenario
 
 CONTROLLERS = ("static", "dynamic", "hybrid", "lyapunov", "ppo")
@@ -62,21 +65,30 @@ def configure(parser: argparse.ArgumentParser) -> None:
         metavar="NAME",
         help=f"controllers to run (default: all of {', '.join(CONTROLLERS)})",
     )
-    parser.add_argument("--robots", nargs="+", default=list(ROBOT_ENV_IDS), choices=list(ROBOT_ENV_IDS))
+    parser.add_argument(
+        "--robots",
+        nargs="+",
+        default=list(ROBOT_ENV_IDS),
+        choices=list(ROBOT_ENV_IDS),
+        metavar="ROBOT",
+        help=f"robots to run (default: all of {', '.join(ROBOT_ENV_IDS)})",
+    )
     parser.add_argument(
         "--jobs",
         type=int,
         default=min(2, os.cpu_count() or 1),
-        help="worker processes, one robot each (default: %(default)s)",
+        help="worker processes; the (robot, scenario) runs are shared among them (default: %(default)s)",
     )
     parser.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar (or progress lines)")
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run the suite, write the outputs, print the leaderboard; ValueError for a count < 1."""
     episodes = args.episodes if args.episodes is not None else (QUICK_EPISODES if args.quick else DEFAULT_EPISODES)
-    if episodes < 1:
-        raise SystemExit(f"mobile-envs benchmark: --episodes must be >= 1, got {episodes}")
+    for name, value in (("--episodes", episodes), ("--jobs", args.jobs)):
+        if value < 1:
+            raise ValueError(f"{name} must be an integer >= 1, got {value}")
     start = time.perf_counter()
     result = run_benchmark(
         episodes=episodes,
@@ -93,21 +105,44 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _progress(total: int, enabled: bool, label: str, position: int) -> Any:
-    if enabled:
-        try:
-            from tqdm import tqdm
+class Progress:
+    """One progress report for the whole run, drawn by the main process only.
 
-            return tqdm(total=total, unit="scenario", desc=label, position=position)
-        except ImportError:
-            pass
+    On a terminal (the stream is a TTY and tqdm is installed): one tqdm bar of finished
+    (robot, scenario) runs. Otherwise (a log file, a pipe): one line per finished run, so
+    the workers never interleave partial bars. ``enabled=False``: silent.
+    """
 
-    class Silent:
-        def update(self, _: int = 1) -> None: ...
-        def set_postfix_str(self, _: str) -> None: ...
-        def close(self) -> None: ...
+    def __init__(self, total: int, enabled: bool, stream: Any = None) -> None:
+        self.total, self.done, self.enabled = total, 0, enabled
+        self.stream = sys.stderr if stream is None else stream
+        self.start = time.perf_counter()
+        self.bar = None
+        if enabled and getattr(self.stream, "isatty", lambda: False)():
+            try:
+                from tqdm import tqdm
+            except ImportError:
+                pass
+            else:
+                self.bar = tqdm(total=total, unit="run", desc="benchmark", file=self.stream)
 
-    return Silent()
+    def finished(self, robot: str, scenario: str) -> None:
+        """Report that ``robot``'s ``scenario`` is done."""
+        self.done += 1
+        if not self.enabled:
+            return
+        if self.bar is not None:
+            self.bar.set_postfix_str(f"{robot} {scenario}")
+            self.bar.update(1)
+            return
+        elapsed = time.perf_counter() - self.start
+        line = f"benchmark: {self.done}/{self.total} {robot} {scenario} done ({elapsed:.1f} s)"
+        print(line, file=self.stream, flush=True)
+
+    def close(self) -> None:
+        """Close the bar (if any)."""
+        if self.bar is not None:
+            self.bar.close()
 
 
 class ControllerMix:
@@ -159,29 +194,53 @@ def run_benchmark(
 ) -> dict[str, Any]:
     """Run every (robot, scenario, controller); returns rows of mean metrics and the figure episodes.
 
-    With ``jobs`` > 1 the robots run in that many worker processes (each robot's suite is
-    independent and seeded, so the result is the same as with one process).
+    Each (robot, scenario) is one task; with ``jobs`` > 1 the tasks run in that many worker
+    processes. Every task is seeded and independent and the results are put back in suite
+    order, so the result is the same for any ``jobs``.
     """
-    tasks = [
-        (robot, episodes, tuple(suite), tuple(controllers), episode_seconds, progress, i)
-        for i, robot in enumerate(robots)
-    ]
-    if jobs > 1 and len(robots) > 1:
-        from concurrent.futures import ProcessPoolExecutor
+    tasks = [(robot, episodes, item, tuple(controllers), episode_seconds) for robot in robots for item in suite]
+    report = Progress(len(tasks), progress)
+    parts: list[Any] = [None] * len(tasks)
+    try:
+        if jobs > 1 and len(tasks) > 1:
+            from concurrent.futures import ProcessPoolExecutor, as_completed
 
-        with ProcessPoolExecutor(max_workers=min(jobs, len(robots))) as pool:
-            parts = list(pool.map(_run_robot, tasks))
-    else:
-        parts = [_run_robot(task) for task in tasks]
+            with ProcessPoolExecutor(max_workers=min(jobs, len(tasks))) as pool:
+                futures = {pool.submit(_run_scenario, task): i for i, task in enumerate(tasks)}
+                for future in as_completed(futures):
+                    i = futures[future]
+                    parts[i] = future.result()
+                    report.finished(tasks[i][0], tasks[i][2].name)
+        else:
+            for i, task in enumerate(tasks):
+                parts[i] = _run_scenario(task)
+                report.finished(task[0], task[2].name)
+    finally:
+        report.close()
     rows = [row for part_rows, _ in parts for row in part_rows]
     figure_episodes = {key: value for _, part_figures in parts for key, value in part_figures.items()}
     suite_name = SUITE_VERSION if episode_seconds is None else f"{SUITE_VERSION} ({episode_seconds:g} s episodes)"
     return {"suite": suite_name, "seed": SEED, "episodes": episodes, "rows": rows, "figures": figure_episodes}
 
 
-def _run_robot(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tuple[str, str, str], Any]]:
-    """One robot's suite: rows of mean metrics and the episodes the figures need."""
-    robot, episodes, suite, controllers, episode_seconds, progress, position = task
+@functools.cache
+def _shipped_ppo(robot: str) -> Any:
+    """The shipped PPO agent of ``robot``, loaded once per process: it reads only the env's
+    spaces, so one load serves every scenario of the robot."""
+    import gymnasium as gym
+
+    from baselines.evaluate import make_policy
+
+    env = gym.make(ROBOT_ENV_IDS[robot])
+    try:
+        return make_policy("ppo", env)
+    finally:
+        env.close()
+
+
+def _run_scenario(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tuple[str, str, str], Any]]:
+    """One robot's scenario: rows of mean metrics and the episodes the figures need."""
+    robot, episodes, item, controllers, episode_seconds = task
     import gymnasium as gym
     import numpy as np
 
@@ -190,46 +249,32 @@ def _run_robot(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tuple[
     from mobile_envs.metrics import episode_metrics
     from mobile_envs.rollout import rollout
 
-    ppo: list[Any] = []
-
-    def policy(name: str, env: Any) -> Any:
-        """Analytic laws are built per env (they read its nominal parameters); a PPO agent reads
-        only the spaces, so one load serves every scenario of the robot."""
-        if name != "ppo":
-            return make_policy(name, env)
-        if not ppo:
-            ppo.append(make_policy(name, env))
-        return ppo[0]
-
     rows: list[dict[str, Any]] = []
     figure_episodes: dict[tuple[str, str, str], Any] = {}
-    bar = _progress(len(suite), progress, robot, position)
-    for item in suite:
-        bar.set_postfix_str(item.name)
-        count = item.episodes(episodes)
-        env = gym.make_vec(
-            ROBOT_ENV_IDS[robot],
-            num_envs=count * len(controllers),
-            vectorization_mode="vector_entry_point",
-            **item.kwargs_for(robot, episode_seconds),
-        )
-        mix = ControllerMix([policy(controller, env) for controller in controllers], count)
-        seeds = [SEED + j for _ in controllers for j in range(count)]
-        recorded = rollout(env, mix, seed=seeds)
-        for i, controller in enumerate(controllers):
-            mine = recorded[i * count : (i + 1) * count]
-            if not hasattr(mix.policies[i], "controlled_point"):
-                for episode in mine:  # the mix gave this block O_m itself: no controlled point of its own
-                    episode.controlled_point_error = None
-            per_episode = [episode_metrics(episode) for episode in mine]
-            mean = {key: float(np.mean([m[key] for m in per_episode])) for key in per_episode[0]}
-            row = {"robot": robot, "scenario": item.name, "controller": controller, "episodes": count}
-            rows.append({**row, **mean, "per_episode": per_episode})
-            if item.name in FIGURE_CASES.values():
-                figure_episodes[(robot, controller, item.name)] = mine[0]
-        env.close()
-        bar.update(1)
-    bar.close()
+    count = item.episodes(episodes)
+    env = gym.make_vec(
+        ROBOT_ENV_IDS[robot],
+        num_envs=count * len(controllers),
+        vectorization_mode="vector_entry_point",
+        **item.kwargs_for(robot, episode_seconds),
+    )
+    # Analytic laws are built per env (they read its nominal parameters).
+    policies = [_shipped_ppo(robot) if name == "ppo" else make_policy(name, env) for name in controllers]
+    mix = ControllerMix(policies, count)
+    seeds = [SEED + j for _ in controllers for j in range(count)]
+    recorded = rollout(env, mix, seed=seeds)
+    for i, controller in enumerate(controllers):
+        mine = recorded[i * count : (i + 1) * count]
+        if not hasattr(mix.policies[i], "controlled_point"):
+            for episode in mine:  # the mix gave this block O_m itself: no controlled point of its own
+                episode.controlled_point_error = None
+        per_episode = [episode_metrics(episode) for episode in mine]
+        mean = {key: float(np.mean([m[key] for m in per_episode])) for key in per_episode[0]}
+        row = {"robot": robot, "scenario": item.name, "controller": controller, "episodes": count}
+        rows.append({**row, **mean, "per_episode": per_episode})
+        if item.name in FIGURE_CASES.values():
+            figure_episodes[(robot, controller, item.name)] = mine[0]
+    env.close()
     return rows, figure_episodes
 
 
@@ -247,20 +292,20 @@ def render_leaderboard(rows: Sequence[dict[str, Any]]) -> str:
     for metric, label, digits in LEADERBOARD_METRICS:
         for robot in robots:
             lines += [f"**{robot}**, {label} (mean over episodes; lower is better)", ""]
-            lines.append("| controller | " + " | ".join(scenarios) + " |")
-            lines.append("|---|" + "---|" * len(scenarios))
             best = {}
             for s in scenarios:
                 values = [index[(robot, s, c)].get(metric, math.nan) for c in controllers if (robot, s, c) in index]
                 finite = [v for v in values if math.isfinite(v)]
                 best[s] = min(finite) if finite else None
+            table = []
             for c in controllers:
-                cells = []
+                cells = [c]
                 for s in scenarios:
                     value = index.get((robot, s, c), {}).get(metric, math.nan)
                     text = _cell(value, digits)
                     cells.append(f"**{text}**" if best[s] is not None and value == best[s] else text)
-                lines.append(f"| {c} | " + " | ".join(cells) + " |")
+                table.append(cells)
+            lines += markdown_table(["controller", *scenarios], table)
             lines.append("")
     return "\n".join(lines)
 

@@ -1,6 +1,10 @@
 """The ``mobile-envs`` command line: one sub-command per module, imported only when run.
 
 Each sub-command module provides ``configure(parser)`` (its arguments) and ``run(args) -> int``.
+A user error (a value the command cannot use) is raised by the sub-command as one of
+``USER_ERRORS``; ``main`` prints it as one line, ``mobile-envs <command>: error: <message>``,
+on stderr and returns 2, so no user mistake ends in a traceback. argparse's own errors
+(an unknown option, a non-number) exit with status 2 through ``parser.error`` as usual.
 """
 
 from __future__ import annotations
@@ -10,6 +14,22 @@ import importlib
 import sys
 from collections.abc import Sequence
 
+from gymnasium.error import DependencyNotInstalled
+
+DESCRIPTION = (
+    "Gymnasium environments for mobile-robot controllers (a differential drive and a tricycle): "
+    "evaluate a controller, benchmark them all, check the lab report's claims, train a PPO agent, "
+    "measure the envs' speed."
+)
+EPILOG = """examples:
+  mobile-envs evaluate --controller lyapunov --trajectory seed-circle --model-error 0.1
+  mobile-envs benchmark --out benchmark_results
+  mobile-envs reproduce --out reproduction.md
+  mobile-envs train --env mobile_envs/DiffDrive-v0 --timesteps 300000 --out runs/dd
+  mobile-envs bench --quick
+
+Run "mobile-envs COMMAND --help" for a command's options."""
+
 COMMANDS: dict[str, tuple[str, str]] = {
     "bench": ("baselines.bench", "measure env step speed against Gymnasium's Pendulum-v1 and CartPoleVectorEnv"),
     "evaluate": ("baselines.evaluate", "run a controller on an env and print its tracking metrics"),
@@ -18,9 +38,19 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "benchmark": ("baselines.benchmark", "compare every controller on every scenario; write tables and figures"),
 }
 
+# Errors that mean "the user asked for something this command cannot do": one line, status 2.
+USER_ERRORS: tuple[type[BaseException], ...] = (ValueError, FileNotFoundError, DependencyNotInstalled)
+USER_ERROR_STATUS = 2
+
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="mobile-envs", description=__doc__.splitlines()[0])
+    """The ``mobile-envs`` parser with one sub-parser per entry of ``COMMANDS``."""
+    parser = argparse.ArgumentParser(
+        prog="mobile-envs",
+        description=DESCRIPTION,
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name, (module_name, help_text) in COMMANDS.items():
         sub = commands.add_parser(name, help=help_text, description=help_text)
@@ -30,10 +60,16 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``mobile-envs`` with ``argv`` (default ``sys.argv[1:]``); returns the exit status."""
     parser = build_parser()
     args = parser.parse_args(argv)
     module = importlib.import_module(args.module)
-    return int(module.run(args) or 0)
+    try:
+        return int(module.run(args) or 0)
+    except USER_ERRORS as error:
+        message = " ".join(str(error).split()) or type(error).__name__
+        print(f"mobile-envs {args.command}: error: {message}", file=sys.stderr)
+        return USER_ERROR_STATUS
 
 
 if __name__ == "__main__":

@@ -8,11 +8,12 @@ mean, and with ``--json PATH`` writes them (and, with ``--series``, every episod
 series). Episode j is seeded ``--seed + j``; ``--vector`` runs all episodes at once in the
 native vector env (same results, faster for many episodes).
 
-Errors: arguments argparse can check (unknown ``--controller``, a non-integer or < 1
-``--episodes``, a non-number) exit through ``parser.error`` (status 2, usage line). Values
-only the env or the model loader can judge (unknown ``--env`` or ``--trajectory``,
-``--model-error`` out of range, a missing or wrong ``--model`` file) print
-``mobile-envs evaluate: error: <message>`` to stderr and make ``run`` return 2.
+Errors: arguments argparse can check (unknown ``--controller`` or ``--trajectory``, a
+non-integer or < 1 ``--episodes``, a non-number) exit through ``parser.error`` (status 2,
+usage line). Values only the env or the model loader can judge (unknown ``--env``,
+``--model-error`` out of range, a missing or wrong ``--model`` file) raise ValueError or
+FileNotFoundError, which ``baselines.cli.main`` prints as ``mobile-envs evaluate: error:
+<message>`` on stderr, status 2.
 
 JSON: numbers as numbers; a settling time that never happened (inf) as the string ``"inf"``
 and an undefined metric (NaN, see ``mobile_envs.metrics``) as ``null``, so the file is strict
@@ -26,31 +27,33 @@ import argparse
 import json
 import math
 import os
-import sys
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from mobile_envs import REFERENCES
+
 CONTROLLERS = ("static", "dynamic", "hybrid", "lyapunov", "ppo")
 DEFAULT_ENV = "mobile_envs/DiffDrive-v0"
 
-# (metric key, column header, format) of the printed table; the JSON holds every metric.
-TABLE_COLUMNS: tuple[tuple[str, str, str], ...] = (
-    ("rms_position_error", "rms e [m]", ".4f"),
-    ("final_position_error", "final e [m]", ".4f"),
-    ("settling_time", "settle [s]", ".2f"),
-    ("rms_point_error", "rms e_P' [m]", ".4f"),
-    ("point_settling_time", "settle_P' [s]", ".2f"),
-    ("final_heading_error", "e_th end [rad]", ".4f"),
-    ("steady_heading_error", "e_th 5s [rad]", ".4f"),
-    ("y_overshoot", "y over [m]", ".4f"),
-    ("oscillation_amplitude", "osc 5s [m]", ".4f"),
-    ("oscillation_frequency", "osc w [rad/s]", ".3f"),
-    ("normalized_control_effort", "effort [1]", ".4f"),
-    ("saturated_fraction", "sat [1]", ".3f"),
-    ("return", "return", ".1f"),
-    ("terminated", "lost", ".0f"),
+# (metric key, column header, format, meaning) of the printed table; the JSON holds every metric.
+TABLE_COLUMNS: tuple[tuple[str, str, str, str], ...] = (
+    ("rms_position_error", "rms e [m]", ".4f", "time-RMS of the position error ‖h^d − O_m‖"),
+    ("final_position_error", "final e [m]", ".4f", "position error at the end"),
+    ("settling_time", "settle [s]", ".2f", "time after which ‖h^d − O_m‖ stays below 0.01 m"),
+    ("rms_point_error", "rms e_P' [m]", ".4f", "time-RMS of the error of the static law's controlled point P'"),
+    ("point_settling_time", "settle_P' [s]", ".2f", "settling time of P' (0.01 m)"),
+    ("final_heading_error", "e_th end [rad]", ".4f", "heading error θ^d − θ at the end"),
+    ("steady_heading_error", "e_th last5s [rad]", ".4f", "mean heading error over the last 5 s"),
+    ("y_overshoot", "y over [m]", ".4f", "largest world-frame y error after it first crosses zero"),
+    ("oscillation_amplitude", "osc last5s [m]", ".4f", "half the peak-to-peak world-frame error over the last 5 s"),
+    ("oscillation_frequency", "osc freq [rad/s]", ".3f", "frequency of that oscillation (nan: none to measure)"),
+    ("normalized_control_effort", "effort [1]", ".4f", "mean (u/u_max)², the reward's effort term"),
+    ("saturated_fraction", "sat [1]", ".3f", "fraction of steps whose command was clipped"),
+    ("return", "return", ".1f", "sum of the env's rewards"),
+    ("terminated", "lost", ".0f", "1 if the episode ended early because the position error passed the limit"),
 )
+VALUE_LEGEND = "inf: never settled within the episode; nan: undefined; -: not measured for this controller"
 
 
 def _positive_int(text: str) -> int:
@@ -67,7 +70,13 @@ def configure(parser: argparse.ArgumentParser) -> None:
     """The arguments of ``mobile-envs evaluate``."""
     parser.add_argument("--env", default=DEFAULT_ENV, help=f"registered env id (default {DEFAULT_ENV})")
     parser.add_argument("--controller", choices=CONTROLLERS, default="lyapunov", help="policy (default lyapunov)")
-    parser.add_argument("--trajectory", default="seed-circle", help="reference name (default seed-circle)")
+    parser.add_argument(
+        "--trajectory",
+        default="seed-circle",
+        choices=sorted(REFERENCES),
+        metavar="NAME",
+        help=f"reference trajectory, one of {', '.join(sorted(REFERENCES))} (default seed-circle)",
+    )
     parser.add_argument("--model-error", type=float, default=0.0, help="IKM model error ε in (-0.5, 0.5) (default 0)")
     parser.add_argument("--episodes", type=_positive_int, default=1, help="number of episodes (default 1)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the first episode (default 0)")
@@ -148,14 +157,42 @@ def format_table(rows: Sequence[dict[str, float]], seeds: Sequence[int]) -> str:
     labels = [str(seed) for seed in seeds] + ["mean"]
     table_rows = [*rows, mean_metrics(rows)]
     lines = [
-        [label] + [_cell(row.get(key), fmt) for key, _, fmt in columns]
+        [label] + [_cell(row.get(key), fmt) for key, _, fmt, _ in columns]
         for label, row in zip(labels, table_rows, strict=True)
     ]
-    header = ["seed"] + [title for _, title, _ in columns]
+    header = ["seed"] + [title for _, title, _, _ in columns]
     widths = [max(len(header[i]), *(len(line[i]) for line in lines)) for i in range(len(header))]
     text = [" ".join(cell.rjust(width) for cell, width in zip(line, widths, strict=True)) for line in [header, *lines]]
     text.insert(1, " ".join("-" * width for width in widths))
     return "\n".join(text)
+
+
+def format_legend(rows: Sequence[dict[str, float]]) -> str:
+    """What each printed column of ``format_table`` means, and the special values."""
+    columns = [column for column in TABLE_COLUMNS if any(column[0] in row for row in rows)]
+    width = max(len(title) for _, title, _, _ in columns)
+    lines = [f"  {title:<{width}}  {meaning}" for _, title, _, meaning in columns]
+    return "\n".join(["columns:", *lines, f"  {VALUE_LEGEND}"])
+
+
+def episode_limit(env_id: str, **env_kwargs: Any) -> float:
+    """The episode length limit [s] (truncation time) of ``gym.make(env_id, **env_kwargs)``."""
+    env = make_env(env_id, 1, False, **env_kwargs)
+    try:
+        task = env.unwrapped.task
+        return float(task.max_steps * task.dt)
+    finally:
+        env.close()
+
+
+def describe_episodes(episodes: Sequence[Any], limit: float) -> str:
+    """"N episode(s) of at most L s" and, for each one that ended earlier, when and why."""
+    text = f"{len(episodes)} episode(s) of at most {limit:g} s"
+    early = [episode for episode in episodes if episode.time[-1] < limit - 0.5 * episode.dt]
+    for episode in early:
+        why = "tracking lost: position error above max_position_error" if episode.terminated else "cut short"
+        text += f"; seed {episode.seed} ended at {episode.time[-1]:g} s ({why})"
+    return text
 
 
 def _cell(value: float | None, fmt: str) -> str:
@@ -202,9 +239,13 @@ def write_json(path: str | Path, document: dict[str, Any]) -> Path:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Evaluate, print the table, write the JSON if asked; 0 on success, 2 on a bad value."""
+    """Evaluate, print the table and its legend, write the JSON if asked.
+
+    A value the env or the model loader refuses raises ValueError or FileNotFoundError, which
+    ``baselines.cli.main`` prints as one line with status 2.
+    """
     if args.series and args.json_path is None:
-        return _fail("--series needs --json PATH (the series go into the JSON file)")
+        raise ValueError("--series needs --json PATH (the series go into the JSON file)")
     env_kwargs: dict[str, Any] = {
         "trajectory": args.trajectory,
         "model_error": args.model_error,
@@ -212,15 +253,14 @@ def run(args: argparse.Namespace) -> int:
     }
     if args.episode_seconds is not None:
         env_kwargs["episode_seconds"] = args.episode_seconds
-    try:
-        episodes, rows = evaluate(args.env, args.controller, args.episodes, args.seed, args.vector, args.model,
-                                  **env_kwargs)
-    except (ValueError, FileNotFoundError) as error:
-        return _fail(str(error))
+    episodes, rows = evaluate(args.env, args.controller, args.episodes, args.seed, args.vector, args.model,
+                              **env_kwargs)
     seeds = [episode.seed for episode in episodes]
+    limit = episode_limit(args.env, **env_kwargs)
     print(f"{args.controller} on {args.env}, trajectory {args.trajectory}, model error {args.model_error:g}, "
-          f"observation noise {args.observation_noise:g}, {len(episodes)} episode(s) of {episodes[0].time[-1]:g} s max")
+          f"observation noise {args.observation_noise:g}, {describe_episodes(episodes, limit)}")
     print(format_table(rows, seeds))
+    print(format_legend(rows))
     if args.json_path is not None:
         document = {
             "env": args.env,
@@ -236,8 +276,3 @@ def run(args: argparse.Namespace) -> int:
         }
         print(f"wrote {write_json(args.json_path, document)}")
     return 0
-
-
-def _fail(message: str) -> int:
-    print(f"mobile-envs evaluate: error: {message}", file=sys.stderr)
-    return 2

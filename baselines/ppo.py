@@ -15,9 +15,13 @@ Run directory (``out_dir``)::
     logs/progress.csv               SB3's training log (losses, entropy, fps, ...)
 
 Every file is written to a temporary name and moved into place with ``os.replace``, so a kill
-mid-write leaves the previous checkpoint intact. ``--timesteps`` is the run's total budget:
+mid-write leaves the previous checkpoint intact. ``--timesteps`` is the run's total budget,
+rounded up to whole rollouts (n_steps × n_envs timesteps: PPO updates after each).
 ``--resume`` continues from the newest checkpoint (``num_timesteps`` preserved,
-``reset_num_timesteps=False``) and trains the remaining ``timesteps − num_timesteps``.
+``reset_num_timesteps=False``) and trains the rest of the budget. Evaluations and checkpoints
+fall on policy updates (``_callbacks``) and an interrupted run's checkpoint is taken at its
+last update, so a resumed run evaluates and checkpoints at the same timesteps, ends at the
+same count and reports the same as an uninterrupted one (its ``wall_seconds`` restart at 0).
 """
 
 from __future__ import annotations
@@ -25,6 +29,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import math
 import os
 import pickle
 import re
@@ -113,41 +118,60 @@ def latest_checkpoint(run_dir: str | Path) -> Path:
 
 
 # -- callbacks ---------------------------------------------------------------------------------
-def _callbacks(config: TrainConfig, run_dir: Path, start_time: float) -> list[Any]:
+def crossed(previous: int, current: int, every: int) -> bool:
+    """True when a multiple of ``every`` lies in (previous, current]: something due every ``every``
+    timesteps is due at ``current``."""
+    return current // every > previous // every
+
+
+def final_timesteps(start: int, budget: int, rollout: int) -> int:
+    """Where training from ``start`` to ``budget`` stops: PPO updates after whole rollouts of
+    ``rollout`` = n_steps × n_envs timesteps, so the budget is rounded up to one."""
+    return start if budget <= start else start + math.ceil((budget - start) / rollout) * rollout
+
+
+def _callbacks(config: TrainConfig, run_dir: Path, start_time: float, best: float) -> Any:
+    """The run's schedule (evaluations, best model, checkpoints) as one SB3 callback.
+
+    Everything happens at update boundaries only: at the start of each rollout (the policy has
+    just been updated on all the timesteps before it) and at the end of training. An
+    evaluation is due at the first boundary at or after each multiple of ``eval_freq``, a
+    checkpoint at the first at or after each multiple of ``checkpoint_freq``; the evaluation
+    is made first. Because a checkpoint is always taken at a boundary and a resumed run
+    starts from one, a resumed run meets the same boundaries, and so evaluates and
+    checkpoints at the same timesteps, as an uninterrupted run.
+    """
     from stable_baselines3.common.callbacks import BaseCallback
 
-    class CheckpointEvery(BaseCallback):
-        """Save a checkpoint every ``config.checkpoint_freq`` timesteps (atomically)."""
-
-        def _on_training_start(self) -> None:
-            self.last = self.num_timesteps
-
-        def _on_step(self) -> bool:
-            if self.num_timesteps - self.last >= config.checkpoint_freq:
-                save_checkpoint(self.model, run_dir)
-                self.last = self.num_timesteps
-            return True
-
-    class SeedCircleEval(BaseCallback):
-        """Every ``config.eval_freq`` timesteps, one deterministic seed-circle episode (nominal
-        parameters, ``eval_seconds``); a row in evaluations.csv; best_model.zip kept by reward."""
-
+    class Schedule(BaseCallback):
         def _on_training_start(self) -> None:
             self.env = make_env(config.env_id, trajectory="seed-circle", episode_seconds=config.eval_seconds)
-            self.last = self.num_timesteps
-            rows = read_evaluations(run_dir)
-            self.best = max((row["episode_reward"] for row in rows), default=-np.inf)
+            self.boundary = self.model.num_timesteps  # everything before it has been learned from
+            self.best = best
 
         def _on_step(self) -> bool:
-            if self.num_timesteps - self.last >= config.eval_freq:
-                self.evaluate()
             return True
 
+        def _on_rollout_start(self) -> None:
+            self.at_boundary()
+
+        def _on_training_end(self) -> None:
+            self.at_boundary()
+            self.env.close()
+
+        def at_boundary(self) -> None:
+            previous, self.boundary = self.boundary, self.model.num_timesteps
+            if crossed(previous, self.boundary, config.eval_freq):
+                self.evaluate()
+            if crossed(previous, self.boundary, config.checkpoint_freq):
+                save_checkpoint(self.model, run_dir)
+
         def evaluate(self) -> None:
-            self.last = self.num_timesteps
+            """One deterministic seed-circle episode (nominal parameters, ``eval_seconds``), scored by
+            the benchmark's metrics; a row in evaluations.csv; best_model.zip kept by reward."""
             agent = PPOAgent(self.model, config.action_scale, self.model.get_vec_normalize_env())
             result = evaluate_episode(agent, self.env)
-            row = {"timesteps": self.num_timesteps, "wall_seconds": time.perf_counter() - start_time, **result}
+            row = {"timesteps": self.model.num_timesteps, "wall_seconds": time.perf_counter() - start_time, **result}
             append_evaluation(run_dir, row)
             self.logger.record("eval/episode_reward", result["episode_reward"])
             self.logger.record("eval/rms_position_error", result["rms_position_error"])
@@ -156,10 +180,61 @@ def _callbacks(config: TrainConfig, run_dir: Path, start_time: float) -> list[An
                 self.best = result["episode_reward"]
                 save_agent(self.model, run_dir / "best_model.zip")
 
-        def _on_training_end(self) -> None:
-            self.env.close()
+    return Schedule()
 
-    return [CheckpointEvery(), SeedCircleEval()]
+
+def _progress_bar(start: int, total: int) -> Any:
+    """A tqdm bar of the run's own timesteps, from ``start`` (a resumed run's checkpoint) to ``total``."""
+    from stable_baselines3.common.callbacks import BaseCallback
+    from tqdm import tqdm
+
+    class ProgressBar(BaseCallback):
+        def _on_training_start(self) -> None:
+            self.bar = tqdm(total=total, initial=start, unit="step", desc="timesteps")
+
+        def _on_step(self) -> bool:
+            self.bar.update(self.training_env.num_envs)
+            return True
+
+        def close(self) -> None:
+            if hasattr(self, "bar"):
+                self.bar.close()
+
+    return ProgressBar()
+
+
+def _drop_evaluations_after(run_dir: Path, timesteps: int) -> float:
+    """Keep the evaluations made up to ``timesteps`` (the checkpoint a run resumes from) and return
+    the best reward among them.
+
+    Rows after it belong to training that the checkpoint does not hold (a kill between an
+    evaluation and the next checkpoint); the resumed run makes them again. If the best model
+    came from such a row, best_model.zip is removed and the next evaluation writes a new one
+    (returns -inf).
+    """
+    rows = read_evaluations(run_dir)
+    kept = [row for row in rows if row["timesteps"] <= timesteps]
+    dropped = [row for row in rows if row["timesteps"] > timesteps]
+    best = max((row["episode_reward"] for row in kept), default=-np.inf)
+    if not dropped:
+        return best
+    path = run_dir / "evaluations.csv"
+    _atomic_write(path, lambda handle: handle.write(_evaluations_csv(kept).encode()))
+    if max(row["episode_reward"] for row in dropped) > best:
+        (run_dir / "best_model.zip").unlink(missing_ok=True)
+        vecnormalize_path(run_dir / "best_model.zip").unlink(missing_ok=True)
+        return -np.inf
+    return best
+
+
+def _evaluations_csv(rows: Sequence[dict[str, Any]]) -> str:
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=EVALUATION_FIELDS, extrasaction="ignore", lineterminator="\n")
+    writer.writeheader()
+    for row in rows:
+        integers = ("timesteps", "steps")
+        writer.writerow({key: int(row[key]) if key in integers else row[key] for key in EVALUATION_FIELDS})
+    return buffer.getvalue()
 
 
 def append_evaluation(run_dir: Path, row: dict[str, Any]) -> None:
@@ -266,14 +341,39 @@ def train(
     """Train (or, with ``resume``, continue) a PPO agent in ``out_dir``; see the module docstring.
 
     Returns ``(model, interrupted)``: on KeyboardInterrupt (Ctrl-C, or SIGTERM while training)
-    a final checkpoint is saved and ``interrupted`` is True.
+    a final checkpoint is saved at the last policy update and ``interrupted`` is True.
+    Resuming a run that has already reached ``timesteps`` raises ValueError (nothing to do).
+    torch runs on one thread during training (the fastest for these small networks); the
+    caller's ``torch.get_num_threads()`` is restored on return, also after an error.
     """
     import torch
+
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)  # small networks: one thread is fastest; restored below
+    try:
+        return _train(env_id, out_dir, timesteps, seed, config_path, resume, tensorboard, n_envs, progress_bar,
+                      callbacks, verbose)
+    finally:
+        torch.set_num_threads(threads)
+
+
+def _train(
+    env_id: str | None,
+    out_dir: str | Path,
+    timesteps: int | None,
+    seed: int,
+    config_path: str | Path | None,
+    resume: bool,
+    tensorboard: bool,
+    n_envs: int | None,
+    progress_bar: bool,
+    callbacks: Sequence[Any],
+    verbose: int,
+) -> tuple[Any, bool]:
     import yaml
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import VecNormalize
 
-    torch.set_num_threads(1)
     if tensorboard:
         check_tensorboard()
     run_dir = Path(out_dir)
@@ -290,6 +390,13 @@ def train(
             raise ValueError(f"--resume {run_dir}: the run has n_envs={run['n_envs']}; do not pass n_envs={n_envs}")
         env_id, seed, n_envs = run["env_id"], run["seed"], run["n_envs"]
         timesteps = _check_timesteps(timesteps or run["timesteps"])
+        checkpoint = latest_checkpoint(run_dir)
+        done = int(CHECKPOINT_PATTERN.match(checkpoint.name).group(1))
+        if timesteps <= done:
+            raise ValueError(
+                f"--resume {run_dir}: nothing to train, the run already has {done:,} timesteps "
+                f"(budget {timesteps:,}); give --timesteps above {done:,} to train further"
+            )
         config = load_config(run_dir / "config.yml", env_id)
     else:
         if env_id is None:
@@ -310,11 +417,11 @@ def train(
     venv = make_training_env(config, seed, n_envs)
     tensorboard_log = str(run_dir / "tensorboard") if tensorboard else None
     if resume:
-        checkpoint = latest_checkpoint(run_dir)
         if config.normalize is not None:
             venv = VecNormalize.load(str(vecnormalize_path(checkpoint)), venv.venv)
         model = PPO.load(checkpoint, env=venv, device="cpu", tensorboard_log=tensorboard_log)
         venv.seed(seed + model.num_timesteps)  # fresh episodes, reproducible from the step count
+        best = _drop_evaluations_after(run_dir, model.num_timesteps)
     else:
         model = PPO(
             config.policy,
@@ -325,6 +432,7 @@ def train(
             tensorboard_log=tensorboard_log,
             **ppo_kwargs(config),
         )
+        best = -np.inf
     if not tensorboard:  # SB3's default logger would make a new SB3-<date> folder in /tmp at every learn()
         from stable_baselines3.common.logger import configure
 
@@ -336,28 +444,64 @@ def train(
         "observation_names": list(venv.unwrapped.task.layout.names),
         "normalize": config.normalize is not None,
     }
-    remaining = timesteps - model.num_timesteps
+    start_steps = model.num_timesteps
+    schedule = _callbacks(config, run_dir, time.perf_counter(), best)
+    end_steps = final_timesteps(start_steps, timesteps, model.n_steps * venv.num_envs)
+    bar = _progress_bar(start_steps, end_steps) if progress_bar else None
     interrupted = False
-    if remaining > 0:
-        start = time.perf_counter()
-        previous = _raise_on_sigterm()
-        try:
-            model.learn(
-                total_timesteps=remaining,
-                reset_num_timesteps=False,
-                callback=[*_callbacks(config, run_dir, start), *callbacks],
-                progress_bar=progress_bar,
-                tb_log_name="PPO",
-            )
-        except KeyboardInterrupt:
-            interrupted = True
-        finally:
-            _restore_sigterm(previous)
-    save_checkpoint(model, run_dir)
+    previous = _raise_on_sigterm()
+    try:
+        model.learn(
+            total_timesteps=timesteps - start_steps,
+            reset_num_timesteps=False,
+            callback=[schedule, *([bar] if bar else []), *callbacks],
+            progress_bar=False,
+            tb_log_name="PPO",
+        )
+    except KeyboardInterrupt:
+        interrupted = True
+        # The timesteps collected since the last update were never learned from: the checkpoint
+        # is taken at that update, where a resumed run starts its next rollout.
+        model.num_timesteps = getattr(schedule, "boundary", start_steps)
+    finally:
+        _restore_sigterm(previous)
+        if bar is not None:
+            bar.close()
+    if not _checkpoints(run_dir) or latest_checkpoint(run_dir) != checkpoint_path(run_dir, model.num_timesteps):
+        save_checkpoint(model, run_dir)
     if not interrupted:
         save_agent(model, run_dir / "final_model.zip")
     venv.close()
     return model, interrupted
+
+
+def describe_run(run_dir: str | Path, model: Any) -> list[str]:
+    """What a finished (or interrupted) run left in ``run_dir``, and why an expected file is missing."""
+    run_dir = Path(run_dir)
+    config = load_config(run_dir / "config.yml", json.loads((run_dir / "run.json").read_text())["env_id"])
+    lines = []
+    for name in ("final_model.zip", "best_model.zip"):
+        if (run_dir / name).is_file():
+            lines.append(f"{run_dir / name}")
+    rows = read_evaluations(run_dir)
+    if rows:
+        best = max(rows, key=lambda row: row["episode_reward"])
+        steps = ", ".join(f"{int(row['timesteps']):,}" for row in rows)
+        lines.append(f"{run_dir / 'evaluations.csv'}: {len(rows)} seed-circle evaluation(s), at {steps} timesteps; "
+                     f"best reward {best['episode_reward']:.1f} at {int(best['timesteps']):,}")
+        if not (run_dir / "best_model.zip").is_file():
+            lines.append("no best_model.zip: the best evaluation's model was lost with the training after the last "
+                         "checkpoint; the next evaluation of a resumed run writes one")
+    else:
+        lines.append(
+            f"no best_model.zip, no evaluations.csv: no evaluation ran (the first is due at eval_freq = "
+            f"{config.eval_freq:,} timesteps, the run has {model.num_timesteps:,}); use final_model.zip"
+        )
+    found = _checkpoints(run_dir)
+    if found:
+        lines.append(f"{run_dir / 'checkpoints'}: {', '.join(p.name for p in found)} "
+                     f"(every {config.checkpoint_freq:,} timesteps and at the end)")
+    return lines
 
 
 def _check_timesteps(timesteps: Any) -> int:

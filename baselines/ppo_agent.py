@@ -93,11 +93,22 @@ def load_agent(path: str | Path | None, env: Any) -> PPOAgent:
     task = env.unwrapped.task
     robot = task.robot.name
     path = pretrained_path(robot) if path is None else Path(path)
+    if path.is_dir():
+        raise ValueError(f"PPO model file {path} is a directory; give the .zip file (e.g. {path / 'best_model.zip'})")
     if not path.is_file():
         raise FileNotFoundError(f"PPO model file {path} does not exist")
+    check_model_zip(path)
     try:
         model = PPO.load(path, device="cpu")
-    except (zipfile.BadZipFile, KeyError, ValueError, EOFError, RuntimeError, pickle.UnpicklingError) as error:
+    except (
+        zipfile.BadZipFile,
+        KeyError,
+        ValueError,
+        EOFError,
+        RuntimeError,
+        AssertionError,  # SB3 asserts on a zip without its "data" entry
+        pickle.UnpicklingError,
+    ) as error:
         raise ValueError(
             f"PPO model file {path} is not a readable stable-baselines3 PPO zip ({type(error).__name__}: {error})"
         ) from None
@@ -129,32 +140,53 @@ def load_agent(path: str | Path | None, env: Any) -> PPOAgent:
     return PPOAgent(model, meta["action_scale"], normalizer, robot)
 
 
+MODEL_ZIP_ENTRIES = ("data", "policy.pth")  # what every SB3 PPO save holds
+
+
+def check_model_zip(path: Path) -> None:
+    """ValueError, naming ``path``, unless it is an intact zip with SB3's entries (an empty,
+    truncated or corrupted file is the likeliest real damage)."""
+    size = path.stat().st_size
+    if size == 0:
+        raise ValueError(f"PPO model file {path} is empty (0 bytes); was its training run stopped while saving?")
+    try:
+        with zipfile.ZipFile(path) as archive:
+            missing = [name for name in MODEL_ZIP_ENTRIES if name not in archive.namelist()]
+            damaged = archive.testzip()
+    except (zipfile.BadZipFile, EOFError, OSError) as error:
+        raise ValueError(
+            f"PPO model file {path} ({size} bytes) is not a readable zip, perhaps truncated ({error})"
+        ) from None
+    if missing:
+        raise ValueError(
+            f"PPO model file {path} ({size} bytes) is a zip without {missing}: truncated, or not a "
+            "stable-baselines3 PPO save"
+        )
+    if damaged is not None:
+        raise ValueError(f"PPO model file {path} is damaged: its entry {damaged!r} fails the CRC check")
+
+
 # -- evaluation --------------------------------------------------------------------------------
 def evaluate_episode(
     policy: Any, env: gym.Env, seed: int = 0, options: dict[str, Any] | None = None
 ) -> dict[str, float]:
-    """One deterministic episode of ``policy.predict`` on a single env.
+    """One deterministic episode of ``policy.predict`` on a single env, scored like the benchmark.
 
-    Returns the episode reward, RMS ‖h^d − O_m‖ [m] and RMS e_θ [rad] over the steps (from
-    ``info["position_error"]`` and ``info["heading_error"]``), the step count and whether the
-    episode terminated (tracking lost).
+    The episode is recorded by ``mobile_envs.rollout.rollout`` and scored by
+    ``mobile_envs.metrics.episode_metrics`` (the one scoring path of the project: time-RMS by
+    the trapezoid rule from t = 0). Returns the episode reward (the metrics' ``return``), RMS
+    ‖h^d − O_m‖ [m], RMS e_θ [rad], the step count and whether the episode terminated
+    (tracking lost).
     """
-    observation, _ = env.reset(seed=seed, options=options)
-    total, squared_position, squared_heading, steps = 0.0, 0.0, 0.0, 0
-    terminated = truncated = False
-    episode_start = np.array([True])
-    while not (terminated or truncated):
-        action, _ = policy.predict(observation, episode_start=episode_start, deterministic=True)
-        episode_start = np.array([False])
-        observation, reward, terminated, truncated, info = env.step(action)
-        total += reward
-        squared_position += float(np.sum(np.square(info["position_error"])))
-        squared_heading += float(info["heading_error"]) ** 2
-        steps += 1
+    from mobile_envs.metrics import episode_metrics
+    from mobile_envs.rollout import rollout
+
+    (episode,) = rollout(env, policy, episodes=1, seed=seed, options=options)
+    metrics = episode_metrics(episode)
     return {
-        "episode_reward": total,
-        "rms_position_error": float(np.sqrt(squared_position / steps)),
-        "rms_heading_error": float(np.sqrt(squared_heading / steps)),
-        "steps": steps,
-        "terminated": bool(terminated),
+        "episode_reward": metrics["return"],
+        "rms_position_error": metrics["rms_position_error"],
+        "rms_heading_error": metrics["rms_heading_error"],
+        "steps": episode.steps,
+        "terminated": episode.terminated,
     }

@@ -14,6 +14,7 @@ valid ones.
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -171,13 +172,20 @@ def _positive_int(path: Path, key: str, value: Any) -> int:
 
 
 def _learning_rate(value: Any, path: Path | str = "") -> float | Callable[[float], float]:
-    """A float, or ``lin_<float>``: lr(progress_remaining) = progress_remaining × <float>."""
+    """A float > 0, or ``lin_<float>`` with <float> > 0: lr(progress_remaining) = progress_remaining × <float>."""
+    where = f"hyperparameter file {path}: " if path else ""
+    expected = "a number > 0 or 'lin_<number > 0>' (e.g. 3e-4 or lin_3e-4)"
     if isinstance(value, str) and value.startswith("lin_"):
-        initial = float(value[4:])
+        try:
+            initial = float(value[4:])
+        except ValueError:
+            raise ValueError(f"{where}learning_rate must be {expected}, got {value!r}") from None
+        if not (math.isfinite(initial) and initial > 0):
+            raise ValueError(f"{where}learning_rate must be {expected}, got {value!r}")
         return LinearSchedule(initial)
-    if isinstance(value, (int, float)) and not isinstance(value, bool) and value > 0:
+    if isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) and value > 0:
         return float(value)
-    raise ValueError(f"hyperparameter file {path}: learning_rate must be > 0 or 'lin_<float>', got {value!r}")
+    raise ValueError(f"{where}learning_rate must be {expected}, got {value!r}")
 
 
 @dataclasses.dataclass(frozen=True)

@@ -1,6 +1,6 @@
 """``mobile-envs reproduce``: the report's quantitative claims, claim by claim, measured here.
 
-Every claim is measured on the seed scenario (MATH.md: R = 2 m, ω^d = 0.5 rad/s, dt = 0.01 s,
+Every claim is measured on the seed scenario (docs/math.md: R = 2 m, ω^d = 0.5 rad/s, dt = 0.01 s,
 start O_m = (2, 0), θ0 = π, d = 0.15 m, the report's gains) by the shared evaluation code
 (``mobile_envs.rollout``, ``mobile_envs.metrics``) and compared with the report's number. The
 verdict is computed from the measurement with the tolerance stated in the claim's check; the
@@ -26,12 +26,15 @@ from typing import Any
 
 import numpy as np
 
+from baselines.markdown import markdown_table
 from mobile_envs import ROBOT_ENV_IDS
 
 ROBOT_TITLES = {"diff_drive": "(2,0)", "tricycle": "(1,1)"}
 RADIUS, ANGULAR_SPEED, OFFSET = 2.0, 0.5, 0.15  # [m], [rad/s], [m]
 PERIOD = 2 * math.pi / ANGULAR_SPEED  # [s]
 TOLERANCE = 0.01  # [m] and [rad]
+STEADY_WINDOW = 5.0  # [s] the end of an episode taken as its steady state
+NEGLIGIBLE = 1e-6  # [m] an error below this is "negligible"
 NEAR = 0.25  # a magnitude the report read off a plot "holds" within ±25 %
 
 
@@ -62,7 +65,14 @@ class Claim:
 
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", default=None, help="write the markdown table to this file (default: print only)")
-    parser.add_argument("--robots", nargs="+", default=list(ROBOT_ENV_IDS), choices=list(ROBOT_ENV_IDS))
+    parser.add_argument(
+        "--robots",
+        nargs="+",
+        default=list(ROBOT_ENV_IDS),
+        choices=list(ROBOT_ENV_IDS),
+        metavar="ROBOT",
+        help=f"robots whose claims to check (default: all of {', '.join(ROBOT_ENV_IDS)})",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -167,7 +177,8 @@ def static_claims(robot: str) -> list[Claim]:
             "the sampled law converges as (1 − K_p dt)^k",
         )
     )
-    lateral = float(np.max(np.abs(error[int(1.0 / 0.01) :, 1])))
+    steady = nominal.time >= nominal.time[-1] - STEADY_WINDOW
+    lateral = float(np.max(np.abs(error[steady, 1])))
     if robot == "diff_drive":
         claims.append(
             Claim(
@@ -175,8 +186,9 @@ def static_claims(robot: str) -> list[Claim]:
                 "static",
                 "P' y error negligible",
                 "of the order of 1e-11 m",
-                f"max |y error of P'| after 1 s: {lateral:.1e} m",
-                lateral < 1e-6,
+                f"steady (last {STEADY_WINDOW:g} s) max of the absolute y error of P': {lateral:.1e} m "
+                f"(negligible: below {NEGLIGIBLE:g} m)",
+                lateral < NEGLIGIBLE,
                 "the report's continuous solver; sampled at dt = 0.01 s the reference moves during each period, "
                 "which leaves an O(dt²) error",
             )
@@ -201,13 +213,13 @@ def static_claims(robot: str) -> list[Claim]:
             report,
             f"{heading:.4f} rad; {formula} = {expected:.4f} rad",
             abs(heading - report_value) < 0.1 * report_value,
-            "MATH.md: the steady heading error is asin(d/R) = 0.075 rad for d = 0.15 m, R = 2 m; the report's own "
+            "docs/math.md: the steady heading error is asin(d/R) = 0.075 rad for d = 0.15 m, R = 2 m; the report's own "
             "±10 % value, 0.08 rad, suggests 0.8 is a misprint of 0.08"
             if robot == "diff_drive"
             else "on the circle P', the front wheel and O_m turn about the centre "
             "(R_O = √(R² − L² − d²), R_F = √(R_O² + L²));"
-            " with MATH.md's suggested wheelbase L = 0.4 m this is 0.277 rad; 0.14 rad needs L ≈ 0.13 m (the report "
-            "gives no L)",
+            " with the suggested wheelbase L = 0.4 m (docs/math.md) this is 0.277 rad; 0.14 rad needs L ≈ 0.13 m "
+            "(the report gives no L)",
         )
     )
     amplitudes, headings = [], []
@@ -216,15 +228,19 @@ def static_claims(robot: str) -> list[Claim]:
         amplitudes.append(oscillation(ep, point_error(ep)))
         headings.append(steady_heading(ep))
     report_amplitude = 0.01 if robot == "diff_drive" else 0.02
+    predicted = static_residual(robot, 0.1, kp)
+    along = "ḣ^d·e_θ = ω^d √(R² − d²)" if robot == "diff_drive" else "ḣ^d·n ≈ R ω^d"
     claims.append(
         Claim(
             title,
             "static",
             "±10 % model error: P' oscillates about the reference",
             f"±{report_amplitude:g} m",
-            f"+10 %: {amplitudes[0]:.4f} m, −10 %: {amplitudes[1]:.4f} m",
+            f"+10 %: {amplitudes[0]:.4f} m, −10 %: {amplitudes[1]:.4f} m; predicted ε ({along}) / K_p = "
+            f"{predicted:.4f} m for either sign",
             all(near(a, report_amplitude) for a in amplitudes),
-            "the residual is ε/(1+ε) V^d / K_p along the heading for the (2,0) robot; it scales with 1/K_p",
+            f"the residual is ε ({along}) / K_p: the law must command (1+ε) times the speed the robot needs, so "
+            "K_p e = ε ḣ^d along the driven direction; it scales with 1/K_p",
         )
     )
     if robot == "diff_drive":
@@ -306,7 +322,7 @@ def moving_law_stop_claims(robot: str) -> list[Claim]:
             title,
             "dynamic / lyapunov",
             "abrupt stop: dynamic decoupling brings O_m onto the final point; Lyapunov, with V^d = ω^d = 0, no longer "
-            "corrects the lateral error (MATH.md: e_y needs a moving reference)",
+            "corrects the lateral error (docs/math.md: e_y needs a moving reference)",
             "not in the report",
             text,
             dynamic_ok and measured["lyapunov"][1] > 1e-4,
@@ -316,7 +332,7 @@ def moving_law_stop_claims(robot: str) -> list[Claim]:
 
 
 def solver_claims() -> list[Claim]:
-    """K_p, ω^d and d limits of the sampled static law ((2,0)): MATH.md's K_p dt < 2."""
+    """K_p, ω^d and d limits of the sampled static law ((2,0)): K_p dt < 2 (docs/math.md)."""
     robot, title, claims = "diff_drive", "(2,0)", []
     results = {}
     for kp, dt in (
@@ -504,7 +520,8 @@ def lyapunov_claims(robot: str) -> list[Claim]:
             "1.5 s",
             f"x settles in {_s(x_settle, 's')}, θ in {_s(heading_settle, 's')}",
             x_settle <= 1.5 and heading_settle <= 1.5,
-            "the report's gains leave a slow mode: the linearised e_y–e_θ loop has λ ≈ −K_y V^d / K_θ = −0.25 s⁻¹; "
+            "the report's gains leave a slow mode: the linearised e_y–e_θ loop, s² + K_θ s + K_y (V^d)² = 0, has "
+            f"λ ≈ −K_y (V^d)² / K_θ = {slow_mode():.2f} s⁻¹; "
             "the (2,0) robot turns on the spot and barely excites it, the tricycle must roll while it turns "
             "(β on its stop for the first 0.2 s), and the e_y this leaves decays with that mode",
         ),
@@ -563,10 +580,32 @@ def lyapunov_claims(robot: str) -> list[Claim]:
     return claims
 
 
+def static_residual(robot: str, model_error: float, kp: float) -> float:
+    """|e_P'| [m] of the static law's steady state on the seed circle with model error ε.
+
+    The controller's IKM scales the driven speed by 1 + ε, so the law must command (1 + ε)
+    times what the robot needs along its driven direction: K_p e = ε ḣ^d along it, i.e.
+    |e| = |ε| (ḣ^d·e_θ) / K_p with ḣ^d·e_θ = ω^d √(R² − d²) for the (2,0) robot (heading
+    error asin(d/R)), and to leading order |ε| R ω^d / K_p along n for the tricycle.
+    """
+    if robot == "diff_drive":
+        along = ANGULAR_SPEED * math.sqrt(RADIUS**2 - OFFSET**2)
+    else:
+        along = RADIUS * ANGULAR_SPEED
+    return abs(model_error) * along / kp
+
+
+def slow_mode(ky: float = 11.3, ktheta: float = 44.8) -> float:
+    """The slow root [1/s] of the linearised Lyapunov e_y–e_θ loop s² + K_θ s + K_y (V^d)² = 0 on the
+    seed circle: about −K_y (V^d)² / K_θ when K_θ² ≫ 4 K_y (V^d)²."""
+    speed = RADIUS * ANGULAR_SPEED
+    return (-ktheta + math.sqrt(ktheta**2 - 4.0 * ky * speed**2)) / 2.0
+
+
 def lyapunov_steady_error(model_error: float, kx: float = 5.4, ky: float = 11.3, ktheta: float = 44.8) -> float:
     """‖e‖ [m] of the (2,0) Lyapunov law's steady state on the seed circle with model error ε.
 
-    Linearised, with V = V_c/(1+ε), ω = ω_c (MATH.md, model error), ė = 0 and ω = ω^d give
+    Linearised, with V = V_c/(1+ε), ω = ω_c (docs/math.md, model error), ė = 0 and ω = ω^d give
     e_θ = ω^d e_x / V^d, e_y = −K_θ e_θ / (K_y V^d) and (1+ε) ω^d e_y + ε V^d − K_x e_x = 0.
     """
     speed = RADIUS * ANGULAR_SPEED
@@ -587,13 +626,7 @@ def reproduce(robots: list[str] | tuple[str, ...] = tuple(ROBOT_ENV_IDS)) -> lis
 
 
 def render(claims: list[Claim]) -> str:
-    """The claim-by-claim markdown table."""
-    lines = [
-        "| robot | law | claim | report | measured here | verdict | why |",
-        "|---|---|---|---|---|---|---|",
-    ]
-    for c in claims:
-        lines.append(
-            f"| {c.robot} | {c.law} | {c.claim} | {c.report} | {c.measured} | {c.verdict()} | {c.explanation()} |"
-        )
-    return "\n".join(lines)
+    """The claim-by-claim markdown table (``|`` inside a cell escaped)."""
+    header = ("robot", "law", "claim", "report", "measured here", "verdict", "why")
+    rows = [(c.robot, c.law, c.claim, c.report, c.measured, c.verdict(), c.explanation()) for c in claims]
+    return "\n".join(markdown_table(header, rows))

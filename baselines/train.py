@@ -13,7 +13,8 @@ torch and stable-baselines3 load in ``run``.
 from __future__ import annotations
 
 import argparse
-import sys
+
+from gymnasium.error import DependencyNotInstalled
 
 ALGORITHMS = ("ppo",)
 
@@ -32,49 +33,46 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Train or resume; print what was written. Bad arguments raise ValueError (status 2 via
+    ``baselines.cli``); an interrupted run returns 130."""
     if args.resume is None and (args.env is None or args.out is None):
-        print("mobile-envs train: give --env and --out, or --resume DIR", file=sys.stderr)
-        return 2
+        raise ValueError("give --env and --out, or --resume DIR")
     if args.resume is not None and args.out is not None and args.out != args.resume:
-        print("mobile-envs train: --resume DIR writes into DIR; do not pass a different --out", file=sys.stderr)
-        return 2
+        raise ValueError("--resume DIR writes into DIR; do not pass a different --out")
     for name in ("timesteps", "n_envs"):
         value = getattr(args, name)
         if value is not None and value < 1:
-            print(f"mobile-envs train: --{name.replace('_', '-')} must be >= 1, got {value}", file=sys.stderr)
-            return 2
-    import gymnasium as gym
-
-    from baselines.ppo import train, write_training_curve
+            raise ValueError(f"--{name.replace('_', '-')} must be an integer >= 1, got {value}")
+    from baselines.ppo import describe_run, train, write_training_curve
 
     out = args.resume or args.out
-    try:
-        model, interrupted = train(
-            args.env,
-            out,
-            timesteps=args.timesteps,
-            seed=args.seed,
-            config_path=args.config,
-            resume=args.resume is not None,
-            tensorboard=args.tensorboard,
-            n_envs=args.n_envs,
-            progress_bar=not args.no_progress,
-        )
-    except (ValueError, FileNotFoundError, gym.error.DependencyNotInstalled) as error:
-        print(f"mobile-envs train: {error}", file=sys.stderr)
-        return 2
+    model, interrupted = train(
+        args.env,
+        out,
+        timesteps=args.timesteps,
+        seed=args.seed,
+        config_path=args.config,
+        resume=args.resume is not None,
+        tensorboard=args.tensorboard,
+        n_envs=args.n_envs,
+        progress_bar=not args.no_progress,
+    )
     if interrupted:
         print(
-            f"interrupted at {model.num_timesteps} timesteps; checkpoint saved; continue with: "
-            f"mobile-envs train --resume {out}"
+            f"interrupted: checkpoint saved at {model.num_timesteps:,} timesteps (the last policy update); "
+            f"continue with: mobile-envs train --resume {out}"
         )
         return 130
-    print(f"trained {model.num_timesteps} timesteps; models in {out} (final_model.zip, best_model.zip)")
+    print(f"trained {model.num_timesteps:,} timesteps (whole rollouts of {model.n_steps * model.n_envs:,}); wrote:")
+    for line in describe_run(out, model):
+        print(f"  {line}")
     try:
         curve = write_training_curve(out)
-    except gym.error.DependencyNotInstalled as error:  # matplotlib is the plot extra
-        print(f"no training curve: {error}")
+    except DependencyNotInstalled as error:  # matplotlib is the plot extra
+        print(f"  no training curve: {error}")
     else:
-        if curve is not None:
-            print(f"training curve: {curve}")
+        if curve is None:
+            print("  no training curve: it plots the evaluations, and there are none")
+        else:
+            print(f"  {curve}: the training curve")
     return 0

@@ -147,37 +147,126 @@ def test_tiny_training_saves_and_loads(tmp_path):
     assert plain.mobile_envs["action_scale"] == [60.0, 60.0]
 
 
-def test_interrupted_run_resumes_with_its_step_count(tmp_path):
-    from stable_baselines3.common.callbacks import BaseCallback
+class CtrlC:
+    """A callback that raises KeyboardInterrupt (Ctrl-C) once training passes ``at`` timesteps."""
 
-    class CtrlC(BaseCallback):
-        def _on_step(self) -> bool:
-            if self.num_timesteps >= 64:
-                raise KeyboardInterrupt
-            return True
+    def __new__(cls, at: int):
+        from stable_baselines3.common.callbacks import BaseCallback
 
-    run = tmp_path / "run"
-    config = tiny_config(tmp_path)
-    model, interrupted = ppo.train(DIFF_DRIVE, run, timesteps=160, config_path=config, callbacks=[CtrlC()])
-    assert interrupted and model.num_timesteps == 64
-    assert ppo.latest_checkpoint(run).name == "ppo_64_steps.zip"
-    assert not (run / "final_model.zip").exists()
+        class Interrupt(BaseCallback):
+            def _on_step(self) -> bool:
+                if self.num_timesteps >= at:
+                    raise KeyboardInterrupt
+                return True
 
-    from baselines.cli import main
+        return Interrupt()
 
-    assert main(["train", "--resume", str(run), "--no-progress"]) == 0
+
+def schedule_config(tmp_path: Path) -> Path:
+    """The tiny config with evaluations every 48 and checkpoints every 80 timesteps (rollouts of 2 x 16 = 32)."""
+    path = tiny_config(tmp_path)
+    path.write_text(path.read_text().replace("eval_freq: 64", "eval_freq: 48").replace("checkpoint_freq: 64",
+                                                                                        "checkpoint_freq: 80"))
+    return path
+
+
+def run_record(run: Path) -> dict:
+    """What a run did, by timesteps: its evaluations, its checkpoint files and its final model's count."""
     from stable_baselines3 import PPO
 
-    resumed = PPO.load(run / "final_model.zip")
-    assert resumed.num_timesteps == 64 + 96  # 96 = 160 - 64 = three rollouts of 2 x 16 steps
-    assert ppo.latest_checkpoint(run).name == "ppo_160_steps.zip"
-    # a larger budget on resume is kept in run.json; the run's n_envs cannot change
-    model, _ = ppo.train(None, run, timesteps=192, resume=True)
+    return {
+        "evaluations": [int(row["timesteps"]) for row in ppo.read_evaluations(run)],
+        "checkpoints": [path.name for path in ppo._checkpoints(run)],
+        "final": PPO.load(run / "final_model.zip").num_timesteps,
+        "best": (run / "best_model.zip").is_file(),
+    }
+
+
+def test_a_resumed_run_evaluates_and_checkpoints_as_an_uninterrupted_one(tmp_path, capsys):
+    from baselines.cli import main
+
+    config = schedule_config(tmp_path)
+    whole, cut = tmp_path / "whole", tmp_path / "cut"
+    args = ["--env", DIFF_DRIVE, "--timesteps", "200", "--config", str(config), "--no-progress"]
+    assert main(["train", *args, "--out", str(whole)]) == 0
+    uninterrupted = capsys.readouterr().out.splitlines()[0]
+    # 200 is rounded up to whole rollouts of 32: updates at 32, 64, ..., 224; an evaluation at the
+    # first update at or after each multiple of 48, a checkpoint at or after each multiple of 80
+    expected = {
+        "evaluations": [64, 96, 160, 192],
+        "checkpoints": ["ppo_96_steps.zip", "ppo_160_steps.zip", "ppo_224_steps.zip"],
+        "final": 224,
+        "best": True,
+    }
+    assert run_record(whole) == expected
+    assert uninterrupted == "trained 224 timesteps (whole rollouts of 32); wrote:"
+
+    # Ctrl-C at 120, in the rollout 96..128: the steps since the update at 96 were never learned from
+    model, interrupted = ppo.train(DIFF_DRIVE, cut, timesteps=200, config_path=config, callbacks=[CtrlC(120)])
+    assert interrupted and model.num_timesteps == 96
+    assert ppo.latest_checkpoint(cut).name == "ppo_96_steps.zip" and not (cut / "final_model.zip").exists()
+    assert main(["train", "--resume", str(cut), "--no-progress"]) == 0
+    assert capsys.readouterr().out.splitlines()[0] == uninterrupted
+    assert run_record(cut) == expected
+
+
+def test_resume_after_a_kill_redoes_the_evaluations_the_checkpoint_does_not_hold(tmp_path):
+    run = tmp_path / "run"
+    config = schedule_config(tmp_path)
+    ppo.train(DIFF_DRIVE, run, timesteps=200, config_path=config, callbacks=[CtrlC(170)])
+    assert [int(r["timesteps"]) for r in ppo.read_evaluations(run)] == [64, 96, 160]
+    # a kill, unlike Ctrl-C, leaves only the periodic checkpoints: lose the one at 160
+    ppo.latest_checkpoint(run).unlink()
+    assert ppo.latest_checkpoint(run).name == "ppo_96_steps.zip"
+    model, _ = ppo.train(None, run, resume=True)
+    assert model.num_timesteps == 224
+    assert [int(r["timesteps"]) for r in ppo.read_evaluations(run)] == [64, 96, 160, 192]  # 160 once, made again
+
+
+def test_resume_keeps_a_larger_budget_refuses_other_n_envs_and_a_finished_run(tmp_path):
+    run = tmp_path / "run"
+    ppo.train(DIFF_DRIVE, run, timesteps=160, config_path=tiny_config(tmp_path))
+    model, _ = ppo.train(None, run, timesteps=192, resume=True)  # a larger budget on resume is kept in run.json
     assert model.num_timesteps == 192
     with pytest.raises(ValueError, match="the run has n_envs=2; do not pass n_envs=4"):
         ppo.train(None, run, resume=True, n_envs=4)
-    model, _ = ppo.train(None, run, resume=True)  # budget reached: nothing more to train
-    assert model.num_timesteps == 192
+    with pytest.raises(ValueError, match=r"nothing to train, the run already has 192 timesteps \(budget 192\); "
+                                         r"give --timesteps above 192"):
+        ppo.train(None, run, resume=True)
+
+
+def test_progress_bar_counts_the_runs_own_timesteps_on_resume(tmp_path, capsys):
+    run = tmp_path / "run"
+    ppo.train(DIFF_DRIVE, run, timesteps=200, config_path=schedule_config(tmp_path), callbacks=[CtrlC(120)])
+    capsys.readouterr()
+    ppo.train(None, run, resume=True, progress_bar=True)
+    bar = capsys.readouterr().err
+    assert "224/224" in bar  # from the checkpoint's 96 to the end, not 128/104
+    assert "/104" not in bar and "/128" not in bar
+
+
+def test_training_uses_one_torch_thread_and_restores_the_callers(tmp_path):
+    import torch
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    seen = []
+
+    class Threads(BaseCallback):
+        def _on_step(self) -> bool:
+            seen.append(torch.get_num_threads())
+            return True
+
+    before = torch.get_num_threads()
+    torch.set_num_threads(2)
+    try:
+        ppo.train(DIFF_DRIVE, tmp_path / "run", timesteps=32, config_path=tiny_config(tmp_path), callbacks=[Threads()])
+        assert seen and set(seen) == {1}
+        assert torch.get_num_threads() == 2
+        with pytest.raises(ValueError, match="already holds checkpoints"):  # restored after an error too
+            ppo.train(DIFF_DRIVE, tmp_path / "run", timesteps=32, config_path=tiny_config(tmp_path))
+        assert torch.get_num_threads() == 2
+    finally:
+        torch.set_num_threads(before)
 
 
 def test_a_write_killed_midway_leaves_the_last_checkpoint_intact(tmp_path):
@@ -241,8 +330,51 @@ def test_missing_model_file(tmp_path):
 def test_corrupt_model_file(tmp_path):
     path = tmp_path / "corrupt.zip"
     path.write_bytes(np.random.default_rng(0).bytes(2048))
-    with pytest.raises(ValueError, match=r"corrupt.zip is not a readable stable-baselines3 PPO zip"):
+    with pytest.raises(ValueError, match=r"corrupt.zip \(2048 bytes\) is not a readable zip"):
         ppo_agent.load_agent(path, ppo_config.make_env(DIFF_DRIVE))
+
+
+def damaged_copies(tmp_path: Path) -> dict[str, Path]:
+    """The shipped zip emptied, cut in half, without its "data" entry, and with one byte of an entry flipped."""
+    import zipfile
+
+    shipped = ppo_agent.pretrained_path("diff_drive")
+    content = shipped.read_bytes()
+    paths = {name: tmp_path / f"{name}.zip" for name in ("empty", "truncated", "no_data", "flipped")}
+    paths["empty"].write_bytes(b"")
+    paths["truncated"].write_bytes(content[: len(content) // 2])
+    with zipfile.ZipFile(shipped) as source, zipfile.ZipFile(paths["no_data"], "w") as target:
+        for name in source.namelist():
+            if name != "data":
+                target.writestr(name, source.read(name))
+    with zipfile.ZipFile(shipped) as source:
+        info = source.getinfo("policy.pth")
+        offset = info.header_offset + 30 + len(info.filename) + len(info.extra) + 100  # inside the stored data
+    flipped = bytearray(content)
+    flipped[offset] ^= 0xFF
+    paths["flipped"].write_bytes(bytes(flipped))
+    return paths
+
+
+@pytest.mark.parametrize(
+    ("damage", "message"),
+    [
+        ("empty", r"empty\.zip is empty \(0 bytes\)"),
+        # half the file: zipfile finds the end of the zip nested in policy.pth, which holds neither entry
+        ("truncated", r"truncated\.zip \(\d+ bytes\) is a zip without \['data', 'policy\.pth'\]: truncated"),
+        ("no_data", r"no_data\.zip \(\d+ bytes\) is a zip without \['data'\]"),
+        ("flipped", r"flipped\.zip is damaged: its entry 'policy\.pth' fails the CRC check"),
+    ],
+)
+def test_damaged_model_files_are_named_errors(tmp_path, damage, message):
+    path = damaged_copies(tmp_path)[damage]
+    with pytest.raises(ValueError, match=message):
+        ppo_agent.load_agent(path, ppo_config.make_env(DIFF_DRIVE))
+
+
+def test_a_directory_given_as_the_model(tmp_path):
+    with pytest.raises(ValueError, match=r"is a directory; give the \.zip file"):
+        ppo_agent.load_agent(tmp_path, ppo_config.make_env(DIFF_DRIVE))
 
 
 def test_model_for_the_other_robot():
@@ -275,3 +407,34 @@ def test_committed_configs_load():
         assert config.env_kwargs["randomize_model_error"] == 0.1
     schedule = ppo_config._learning_rate("lin_3e-4")  # RL Zoo syntax: linear decay with progress_remaining
     assert schedule(1.0) == pytest.approx(3e-4) and schedule(0.25) == pytest.approx(7.5e-5)
+
+
+@pytest.mark.parametrize("value", ["lin_-1", "lin_0", "lin_abc", "lin_", "lin_nan", -1e-3, 0, True, "3e-4"])
+def test_bad_learning_rates_name_the_key_the_value_and_the_form(tmp_path, value):
+    path = tiny_config(tmp_path, learning_rate=repr(value) if isinstance(value, str) else str(value).lower())
+    with pytest.raises(ValueError) as error:
+        ppo_config.load_config(path, DIFF_DRIVE)
+    message = str(error.value)
+    assert "tiny.yml: learning_rate must be a number > 0 or 'lin_<number > 0>'" in message
+    assert repr(value) in message or str(value).lower() in message
+
+
+def test_evaluate_episode_scores_like_the_benchmark():
+    """One scoring path: the training evaluation equals episode_metrics of the same rollout."""
+    from agents import make_controller
+    from mobile_envs.metrics import episode_metrics
+    from mobile_envs.rollout import rollout
+
+    env = ppo_config.make_env(DIFF_DRIVE, trajectory="seed-circle", episode_seconds=3.0)
+    policy = make_controller("lyapunov", env)
+    result = ppo_agent.evaluate_episode(policy, env, seed=4)
+    metrics = episode_metrics(rollout(env, make_controller("lyapunov", env), seed=4)[0])
+    assert result["rms_heading_error"] == metrics["rms_heading_error"]
+    assert result["rms_position_error"] == metrics["rms_position_error"]
+    assert result["episode_reward"] == pytest.approx(metrics["return"], rel=1e-12)
+    assert result["steps"] == 300 and result["terminated"] is False
+    # the time-RMS integrates from t = 0 (the start's π/2 heading error counts): a plain mean of
+    # the samples 1..T, the old training score, is measurably smaller on this start
+    (episode,) = rollout(env, make_controller("lyapunov", env), seed=4)
+    sample_mean = float(np.sqrt(np.mean(episode.heading_error[1:] ** 2)))
+    assert result["rms_heading_error"] > sample_mean * 1.05
