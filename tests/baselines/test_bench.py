@@ -23,15 +23,15 @@ def test_quick_bench_prints_and_writes_every_number(tmp_path, capsys):
         assert bench.ROBOT_ENV_IDS[robot] in printed
         for key in ("ours_us", "reference_us", "ratio"):
             assert math.isfinite(row[key]) and row[key] > 0
-        assert row["ratio"] == pytest.approx(row["ours_us"] / row["reference_us"])
-        assert row["target"] == bench.SINGLE_TARGET and row["met"] == (row["ratio"] <= bench.SINGLE_TARGET)
+        printed_row = next(line for line in printed.splitlines() if line.startswith(bench.ROBOT_ENV_IDS[robot]))
+        assert printed_row.split()[-1] == ("yes" if row["met"] else "NO")  # the table says what the JSON says
+        assert float(printed_row.split()[1]) == pytest.approx(row["ours_us"], abs=0.05)
     for sizes in results["vector"].values():
         assert set(sizes) == {"1", "8"}
         for n, row in sizes.items():
             assert row["num_envs"] == int(n) and row["calls"] == 10
             for key in ("ours_steps_per_s", "reference_steps_per_s", "ratio"):
                 assert math.isfinite(row[key]) and row[key] > 0
-            assert row["ratio"] == pytest.approx(row["ours_steps_per_s"] / row["reference_steps_per_s"])
             assert row["met"] is None  # the target is stated at N = 4096 only
     for name in ("sin", "cos"):
         assert all(math.isfinite(v) and v > 0 for v in results["trig"][name].values())
@@ -61,8 +61,30 @@ def test_interleaved_median_alternates_and_takes_the_median():
     assert calls == ["r", "o", "o", "r", "r", "o"]
 
 
-def test_bad_counts_are_refused():
-    with pytest.raises(ValueError, match="--rounds"):
-        cli.main(["bench", "--rounds", "0"])
-    with pytest.raises(ValueError, match="--sizes"):
-        cli.main(["bench", "--sizes", "0"])
+def test_single_row_known_answers():
+    # ours 100 µs vs Pendulum 400 µs: a quarter of its time, within the 0.5x target
+    row = bench.single_row(1e-4, 4e-4)
+    assert row["ours_us"] == pytest.approx(100.0) and row["reference_us"] == pytest.approx(400.0)
+    assert row["ratio"] == pytest.approx(0.25) and row["met"] is True
+    # 300 µs vs 400 µs: 0.75x, slower than the target allows
+    row = bench.single_row(3e-4, 4e-4)
+    assert row["ratio"] == pytest.approx(0.75) and row["met"] is False
+    assert bench.single_row(2e-4, 4e-4)["met"] is True  # exactly on the target counts as met
+
+
+def test_vector_row_known_answers():
+    # N = 4096 at 1 ms per call = 4.096e6 sub-env steps/s; CartPole at 4 ms per call = 1.024e6: 4x, met
+    row = bench.vector_row(4096, 100, 1e-3, 4e-3)
+    assert row["ours_steps_per_s"] == pytest.approx(4.096e6) and row["reference_steps_per_s"] == pytest.approx(1.024e6)
+    assert row["ratio"] == pytest.approx(4.0) and row["met"] is True and row["target"] == bench.VECTOR_TARGET
+    # 1.5x at N = 4096 misses the 2x target; at another N there is no target
+    assert bench.vector_row(4096, 100, 2e-3, 3e-3)["met"] is False
+    row = bench.vector_row(256, 100, 2e-3, 3e-3)
+    assert row["met"] is None and row["target"] is None and row["ratio"] == pytest.approx(1.5)
+
+
+def test_timed_steps_measures_the_steps():
+    import time
+
+    seconds = bench.timed_steps(lambda _: time.sleep(0.002), range(10))
+    assert seconds >= 0.02  # at least the sleeps (a lower bound: no flaky upper bound on a busy machine)

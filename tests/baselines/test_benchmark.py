@@ -68,7 +68,8 @@ def test_figures_are_real_images_with_content(quick_run):
 
 
 def test_the_same_seed_gives_the_same_table(quick_run, tmp_path):
-    assert main(["benchmark", "--quick", "--out", str(tmp_path), "--no-progress", "--no-figures"]) == 0
+    """Also with one process instead of the fixture's two workers: the split does not change a number."""
+    assert main(["benchmark", "--quick", "--out", str(tmp_path), "--no-progress", "--no-figures", "--jobs", "1"]) == 0
     assert (tmp_path / "leaderboard.md").read_text() == (quick_run / "leaderboard.md").read_text()
     assert (tmp_path / "metrics.json").read_text() == (quick_run / "metrics.json").read_text()
 
@@ -82,6 +83,21 @@ def test_leaderboard_bolds_the_best_of_each_column():
     assert "| b | **0.1000** |" in text and "| a | 0.2000 |" in text and "| b | — |" in text
 
 
-def test_bad_episode_count_is_refused():
-    with pytest.raises(SystemExit, match="--episodes must be >= 1, got 0"):
-        main(["benchmark", "--episodes", "0", "--no-figures"])
+def test_progress_is_one_line_per_finished_run_off_a_terminal():
+    import io
+
+    stream = io.StringIO()  # not a TTY, like a log file
+    progress = benchmark.Progress(3, enabled=True, stream=stream)
+    for robot, scenario in (("tricycle", "random"), ("diff_drive", "seed-circle"), ("tricycle", "seed-stop")):
+        progress.finished(robot, scenario)
+    progress.close()
+    lines = stream.getvalue().splitlines()
+    assert [line.split(" (")[0] for line in lines] == [
+        "benchmark: 1/3 tricycle random done",
+        "benchmark: 2/3 diff_drive seed-circle done",
+        "benchmark: 3/3 tricycle seed-stop done",
+    ]
+    silent = io.StringIO()
+    quiet = benchmark.Progress(1, enabled=False, stream=silent)
+    quiet.finished("diff_drive", "random")
+    assert silent.getvalue() == ""

@@ -32,3 +32,91 @@ def test_unknown_command_is_refused(capsys):
         main(["fly"])
     assert exit_info.value.code == 2
     assert "invalid choice: 'fly'" in capsys.readouterr().err
+
+
+def test_top_level_help_is_user_text(capsys):
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    out = capsys.readouterr().out
+    assert "``" not in out and "sub-command module" not in out
+    assert "examples:" in out and "mobile-envs evaluate --controller lyapunov" in out
+    for command in COMMANDS:
+        assert command in out
+
+
+@pytest.mark.parametrize("command", sorted(COMMANDS))
+def test_every_option_has_help_and_no_rest_markup(command, capsys):
+    with pytest.raises(SystemExit):
+        main([command, "--help"])
+    out = capsys.readouterr().out
+    assert "``" not in out
+    parser = __import__("baselines.cli", fromlist=["build_parser"]).build_parser()
+    sub = parser._subparsers._group_actions[0].choices[command]
+    for action in sub._actions:
+        assert action.help, f"{command} {action.option_strings} has no help"
+
+
+def test_trajectory_help_lists_the_names(capsys):
+    import mobile_envs
+
+    with pytest.raises(SystemExit):
+        main(["evaluate", "--help"])
+    out = " ".join(capsys.readouterr().out.split())
+    for name in mobile_envs.REFERENCES:
+        assert name in out
+
+
+def _empty_zip(tmp_path):
+    path = tmp_path / "empty.zip"
+    path.write_bytes(b"")
+    return str(path)
+
+
+def _truncated_zip(tmp_path):
+    from baselines.ppo_agent import pretrained_path
+
+    content = pretrained_path("tricycle").read_bytes()
+    path = tmp_path / "truncated.zip"
+    path.write_bytes(content[: len(content) // 3])
+    return str(path)
+
+
+# (argv with {tmp} for a temporary folder and {empty}/{truncated} for damaged zips, words of the message)
+USER_ERRORS = [
+    (["bench", "--sizes", "0"], "--sizes must be an integer >= 1, got 0"),
+    (["bench", "--steps", "0"], "--steps must be an integer >= 1, got 0"),
+    (["bench", "--rounds", "0"], "--rounds must be an integer >= 1, got 0"),
+    (["benchmark", "--episodes", "0", "--no-figures"], "--episodes must be an integer >= 1, got 0"),
+    (["benchmark", "--jobs", "0", "--no-figures"], "--jobs must be an integer >= 1, got 0"),
+    (["evaluate", "--controller", "ppo", "--model", "{empty}"], "is empty (0 bytes)"),
+    (["evaluate", "--controller", "ppo", "--model", "{truncated}"], "truncated, or not a stable-baselines3"),
+    (["evaluate", "--controller", "ppo", "--model", "{tmp}"], "is a directory; give the .zip file"),
+    (["evaluate", "--model-error", "0.7"], "model_error"),
+    (["train", "--timesteps", "10"], "give --env and --out, or --resume DIR"),
+    (["train", "--env", "mobile_envs/DiffDrive-v0", "--out", "{tmp}/r", "--timesteps", "0"],
+     "--timesteps must be an integer >= 1, got 0"),
+]
+
+
+@pytest.mark.parametrize(("argv", "message"), USER_ERRORS, ids=[" ".join(a) for a, _ in USER_ERRORS])
+def test_a_user_error_is_one_line_and_status_2(tmp_path, capsys, argv, message):
+    names = {"tmp": str(tmp_path), "empty": _empty_zip(tmp_path), "truncated": _truncated_zip(tmp_path)}
+    argv = [arg.format(**names) for arg in argv]
+    assert main(argv) == 2  # returned, not raised: no traceback
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1, captured.err
+    assert lines[0].startswith(f"mobile-envs {argv[0]}: error: ") and message in lines[0]
+    assert "Traceback" not in captured.out + captured.err
+
+
+def test_an_unexpected_error_is_not_hidden(monkeypatch):
+    """Only user errors become a one-line message; a bug still raises with its traceback."""
+    from baselines import bench
+
+    def broken(args):
+        raise ZeroDivisionError("a bug")
+
+    monkeypatch.setattr(bench, "run", broken)
+    with pytest.raises(ZeroDivisionError):
+        main(["bench"])

@@ -28,8 +28,30 @@ def test_table_has_a_row_per_episode_and_the_mean(capsys):
     assert run_cli("--env", DIFF_DRIVE, "--controller", "lyapunov", "--episodes", "2", "--seed", "5", *SHORT) == 0
     out = capsys.readouterr().out
     lines = out.strip().splitlines()
+    assert lines[0].endswith("2 episode(s) of at most 2 s")  # the limit, not the first episode's end
     assert lines[1].split()[:2] == ["seed", "rms"]
-    assert [line.split()[0] for line in lines[3:]] == ["5", "6", "mean"]
+    assert [line.split()[0] for line in lines[3:6]] == ["5", "6", "mean"]
+    # a legend names every printed column and the special values
+    legend = lines[lines.index("columns:") + 1 :]
+    for _, title, _, _ in evaluate_module.TABLE_COLUMNS:
+        if title in lines[1]:
+            assert any(line.strip().startswith(title) for line in legend), title
+    assert any(line.strip().startswith("inf: never settled") for line in legend)
+
+
+def test_an_episode_that_ends_early_is_named_with_its_end_and_cause():
+    class StandStill:
+        def predict(self, observation, state=None, episode_start=None, deterministic=True):
+            return np.zeros(2), state
+
+    env = gym.make(DIFF_DRIVE, episode_seconds=3.0, max_position_error=0.5)
+    episodes = rollout(env, StandStill(), episodes=2, seed=0)
+    text = evaluate_module.describe_episodes(episodes, 3.0)
+    # the reference runs away at 1 m/s: 0.5 m is passed after about 0.5 s
+    assert text.startswith("2 episode(s) of at most 3 s; seed 0 ended at 0.")
+    assert text.count("(tracking lost: position error above max_position_error)") == 2
+    full = rollout(gym.make(DIFF_DRIVE, episode_seconds=0.5), StandStill(), seed=0)
+    assert evaluate_module.describe_episodes(full, 0.5) == "1 episode(s) of at most 0.5 s"
 
 
 def test_json_holds_the_metrics_of_the_same_rollout(tmp_path):
@@ -87,7 +109,6 @@ def test_vector_gives_the_same_metrics_as_single(tmp_path):
     ("argv", "message"),
     [
         (["--env", "mobile_envs/Unicycle-v0"], "env must be one of"),
-        (["--trajectory", "spiral"], "spiral"),
         (["--model-error", "0.7"], "model_error"),
         (["--observation-noise", "-1"], "observation_noise"),
         (["--series"], "--series needs --json"),
@@ -101,7 +122,10 @@ def test_bad_values_print_a_message_and_return_2(capsys, argv, message):
     assert err.startswith("mobile-envs evaluate: error:") and message in err
 
 
-@pytest.mark.parametrize("argv", [["--controller", "pid"], ["--episodes", "0"], ["--episodes", "two"], ["--seed", "x"]])
+@pytest.mark.parametrize(
+    "argv",
+    [["--controller", "pid"], ["--episodes", "0"], ["--episodes", "two"], ["--seed", "x"], ["--trajectory", "spiral"]],
+)
 def test_bad_arguments_exit_through_argparse(capsys, argv):
     with pytest.raises(SystemExit) as exit_info:
         run_cli(*argv)

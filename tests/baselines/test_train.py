@@ -38,7 +38,10 @@ def test_train_command_writes_a_loadable_model(tmp_path, capsys):
     code = main(["train", "--env", DIFF_DRIVE, "--algo", "ppo", "--timesteps", "64", "--seed", "3",
                  "--config", str(tiny_config(tmp_path, normalize="false")), "--out", str(out), "--no-progress"])
     assert code == 0
-    assert "trained 64 timesteps" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "trained 64 timesteps (whole rollouts of 32); wrote:" in printed
+    assert "evaluations.csv: 2 seed-circle evaluation(s), at 32, 64 timesteps" in printed
+    assert "training_curve.png: the training curve" in printed
     from baselines import ppo_agent, ppo_config
 
     agent = ppo_agent.load_agent(out / "final_model.zip", ppo_config.make_env(DIFF_DRIVE))
@@ -58,11 +61,6 @@ def test_train_refuses_an_existing_run_without_resume(tmp_path, capsys):
     assert "already holds checkpoints; use --resume" in capsys.readouterr().err
 
 
-def test_train_needs_env_and_out(capsys):
-    assert main(["train", "--timesteps", "10"]) == 2
-    assert "give --env and --out, or --resume DIR" in capsys.readouterr().err
-
-
 def test_resume_of_a_directory_that_is_not_a_run(tmp_path, capsys):
     assert main(["train", "--resume", str(tmp_path)]) == 2
     assert "no run.json there" in capsys.readouterr().err
@@ -74,3 +72,19 @@ def test_tensorboard_flag_without_tensorboard(tmp_path, capsys):
                  "--out", str(tmp_path / "run"), "--tensorboard", "--no-progress"])
     assert code == 2
     assert "pip install tensorboard" in capsys.readouterr().err
+
+
+def test_a_short_run_says_what_it_wrote_and_why_not_the_rest(tmp_path, capsys):
+    """Fewer timesteps than eval_freq: no evaluation, so no best model and no curve, and the output says so."""
+    config = tiny_config(tmp_path, normalize="false")
+    config.write_text(config.read_text().replace("eval_freq: 32", "eval_freq: 1000"))
+    out = tmp_path / "run"
+    assert main(["train", "--env", DIFF_DRIVE, "--timesteps", "64", "--config", str(config), "--out", str(out),
+                 "--no-progress"]) == 0
+    printed = capsys.readouterr().out
+    assert "best_model.zip" not in {path.name for path in out.iterdir()}
+    assert f"  {out / 'final_model.zip'}\n" in printed
+    assert ("no best_model.zip, no evaluations.csv: no evaluation ran (the first is due at eval_freq = 1,000 "
+            "timesteps, the run has 64); use final_model.zip") in printed
+    assert "no training curve: it plots the evaluations, and there are none" in printed
+    assert f"  {out / 'best_model.zip'}\n" not in printed
