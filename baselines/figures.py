@@ -3,15 +3,19 @@
 - ``plot_trajectory``: the reference path, the robot's O_m path and, for static decoupling,
   the controlled point P' (report figures 1.1, 2.2).
 - ``plot_errors``: world-frame x and y errors [m] and the heading error [rad] over time,
-  one line per case (nominal, +10 %, −10 %; report figures 1.2–1.11, 2.3–2.12).
-- ``plot_rms_bars``: RMS position error per controller and scenario, one panel per robot.
+  one line per case (nominal, +10 %, −10 %; report figures 1.2–1.11, 2.3–2.12), with a
+  zoomed heading panel after the start and, for static decoupling, P′'s errors and a note.
+- ``plot_rms_bars``: RMS position error per controller and scenario, one panel per robot,
+  linear axes.
 - ``plot_training_curve``: a PPO run's seed-circle evaluations against the analytic laws.
 
-Every function writes a PNG of ``FIGURE_SIZE`` inches at ``DPI`` and returns its path.
+Every function writes a PNG at ``DPI`` (``FIGURE_SIZE`` inches unless it says otherwise) and
+returns its path. Legends sit outside the axes, so they never cover data.
 """
 
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -43,7 +47,7 @@ def _save(figure: Any, path: str | Path) -> Path:
 
 
 def plot_trajectory(episode: Any, title: str, path: str | Path) -> Path:
-    """Reference, O_m and (if recorded) P' paths in the plane [m], equal axes."""
+    """Reference, O_m and (if recorded) P' paths in the world plane [m], equal axes, legend below."""
     figure, axes = _figure()
     ax = axes[0, 0]
     reference = episode.reference_pose[:, :2]
@@ -54,64 +58,130 @@ def plot_trajectory(episode: Any, title: str, path: str | Path) -> Path:
         ax.plot(point[:, 0], point[:, 1], color=COLOURS[1], linewidth=1.0, label="controlled point $P'$")
     ax.plot(*episode.pose[0, :2], marker="o", color=COLOURS[0], linestyle="none", label="start")
     ax.set_aspect("equal", adjustable="datalim")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
+    ax.set_xlabel("world x [m]")
+    ax.set_ylabel("world y [m]")
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
+    figure.legend(loc="outside lower center", ncol=4, fontsize=8)
     return _save(figure, path)
+
+
+ERROR_FIGURE_SIZE = (8.0, 8.0)  # [in]: four panels
+STEADY_FROM = 2.0  # [s] the zoomed heading panel starts here, after the start transient
+
+
+def offset_note(episode: Any) -> str | None:
+    """For an episode with a controlled point P' (static decoupling): what O_m's error means.
+
+    O_m − P' is fixed in the robot (d ahead of O_m for the (2,0) robot), so once P' tracks
+    the reference O_m's world-frame error is that offset turning with the robot: a sinusoid
+    at ω^d by design, not an oscillation. The offset is measured from the episode.
+    """
+    if episode.controlled_point_error is None:
+        return None
+    offset = np.linalg.norm(episode.position_error - episode.controlled_point_error, axis=1)
+    return (
+        f"The static law controls P′, {np.median(offset):.2f} m from $O_m$: $O_m$'s world-frame error is that "
+        "designed offset turning with the robot (a sinusoid by design, not an oscillation); P′ (dashed) converges."
+    )
 
 
 def plot_errors(episodes: Mapping[str, Any], title: str, path: str | Path) -> Path:
-    """x^d − x, y^d − y [m] and θ^d − θ [rad] over time [s], one line per labelled episode."""
-    figure, axes = _figure(3, 1, sharex=True)
-    labels = ("x error [m]", "y error [m]", "θ error [rad]")
+    """World-frame x^d − x, y^d − y [m] and θ^d − θ [rad] over time [s], one colour per labelled episode.
+
+    Four panels: x, y, θ over the whole episode, and θ again from ``STEADY_FROM`` s on, so the
+    steady heading error is not flattened by the start's −π/2. Episodes with a controlled
+    point also show P′'s x and y errors dashed, with ``offset_note`` above the panels. The
+    legend sits below the panels, off the data.
+    """
+    figure, axes = _figure(4, 1, size=ERROR_FIGURE_SIZE, sharex=True)
+    labels = (
+        "x error [m]\n(world frame)",
+        "y error [m]\n(world frame)",
+        "θ error [rad]",
+        f"θ error [rad]\nfrom t = {STEADY_FROM:g} s",
+    )
+    note = None
     for colour, (label, episode) in zip(COLOURS, episodes.items(), strict=False):
+        steady = episode.time >= STEADY_FROM
         series = (episode.position_error[:, 0], episode.position_error[:, 1], episode.heading_error)
-        for ax, values in zip(axes[:, 0], series, strict=True):
-            ax.plot(episode.time, values, color=colour, linewidth=1.0, label=label)
+        for ax, values in zip(axes[:3, 0], series, strict=True):
+            ax.plot(episode.time, values, color=colour, linewidth=1.0, label=f"{label}: $O_m$")
+        axes[3, 0].plot(episode.time[steady], episode.heading_error[steady], color=colour, linewidth=1.0)
+        if episode.controlled_point_error is not None:
+            for ax, values in zip(axes[:2, 0], episode.controlled_point_error.T, strict=True):
+                ax.plot(episode.time, values, color=colour, linewidth=1.0, linestyle="--", label=f"{label}: P′")
+            note = offset_note(episode)
     for ax, label in zip(axes[:, 0], labels, strict=True):
-        ax.set_ylabel(label)
+        ax.set_ylabel(label, fontsize=9)
         ax.grid(True, alpha=0.3)
-    axes[0, 0].set_title(title)
-    axes[0, 0].legend(loc="upper right", fontsize=8)
     axes[-1, 0].set_xlabel("time [s]")
+    figure.suptitle(f"{title}: $h^d - O_m$ in the world frame")
+    if note is not None:
+        axes[0, 0].set_title(textwrap.fill(note, 110), fontsize=8)
+    handles, names = axes[0, 0].get_legend_handles_labels()
+    figure.legend(handles, names, loc="outside lower center", ncol=min(len(names), 3), fontsize=8)
     return _save(figure, path)
 
 
+BAR_FIGURE_SIZE = (10.0, 8.0)  # [in]
+
+
+def bar_axis_limit(values: Mapping[str, Sequence[float]]) -> float:
+    """The y-axis top for one robot's bars: 1.15 × the largest value once the controller with the
+    largest median is left out (so one off-scale controller, e.g. the static law whose O_m
+    error is its designed offset, does not flatten the others). Bars above are clipped and
+    labelled with their value."""
+    finite = {name: [v for v in vals if np.isfinite(v)] for name, vals in values.items()}
+    finite = {name: vals for name, vals in finite.items() if vals}
+    if not finite:
+        return 1.0
+    if len(finite) > 1:
+        dominant = max(finite, key=lambda name: float(np.median(finite[name])))
+        finite = {name: vals for name, vals in finite.items() if name != dominant}
+    return 1.15 * max(max(vals) for vals in finite.values())
+
+
 def plot_rms_bars(rows: Sequence[Mapping[str, Any]], path: str | Path, metric: str = "rms_position_error") -> Path:
-    """Grouped bars of ``metric`` (log scale) per scenario and controller, one panel per robot.
+    """Grouped bars of ``metric`` per scenario and controller, one panel per robot, linear axes.
 
     ``rows`` are leaderboard rows with keys ``robot``, ``scenario``, ``controller`` and ``metric``.
+    Bar length is proportional to the value. A bar above the axis (``bar_axis_limit``) is
+    drawn hatched to the top and labelled with its value; a bar below 2 % of the axis,
+    too short to see, is labelled too. The legend sits below the panels.
     """
     robots = sorted({row["robot"] for row in rows})
     scenarios = list(dict.fromkeys(row["scenario"] for row in rows))
     controllers = list(dict.fromkeys(row["controller"] for row in rows))
-    figure, axes = _figure(len(robots), 1)
+    figure, axes = _figure(len(robots), 1, size=BAR_FIGURE_SIZE)
     width = 0.8 / max(len(controllers), 1)
     positions = np.arange(len(scenarios))
+    index = {(r["robot"], r["scenario"], r["controller"]): r.get(metric, np.nan) for r in rows}
     for ax, robot in zip(axes[:, 0], robots, strict=True):
+        values = {c: [index.get((robot, s, c), np.nan) for s in scenarios] for c in controllers}
+        limit = bar_axis_limit(values)
         for i, controller in enumerate(controllers):
-            values = [
-                next(
-                    (r[metric] for r in rows if (r["robot"], r["scenario"], r["controller"]) == (robot, s, controller)),
-                    np.nan,
-                )
-                for s in scenarios
-            ]
-            ax.bar(
-                positions + (i - (len(controllers) - 1) / 2) * width,
-                values,
-                width,
-                label=controller,
-                color=COLOURS[i % len(COLOURS)],
-            )
-        ax.set_yscale("log")
+            x = positions + (i - (len(controllers) - 1) / 2) * width
+            shown = np.minimum(values[controller], limit)
+            clipped = np.asarray(values[controller]) > limit
+            bars = ax.bar(x, shown, width, label=controller, color=COLOURS[i % len(COLOURS)])
+            for bar, value, cut in zip(bars, values[controller], clipped, strict=True):
+                if cut:
+                    bar.set_hatch("//")
+                    bar.set_edgecolor("white")
+                if np.isfinite(value) and (cut or value < 0.02 * limit):
+                    y, where = (0.97 * limit, "top") if cut else (value + 0.01 * limit, "bottom")
+                    box = {"facecolor": "white", "edgecolor": "none", "pad": 0.5} if cut else None
+                    ax.text(bar.get_x() + width / 2, y, f"{value:.2g}", rotation=90, ha="center", va=where,
+                            fontsize=7, bbox=box)
+        ax.set_ylim(0.0, limit)
         ax.set_xticks(positions, scenarios, rotation=30, ha="right", fontsize=8)
         ax.set_ylabel(f"{metric.replace('_', ' ')} [m]")
-        ax.set_title(robot)
+        ax.set_title(f"{robot} (linear scale; hatched bars are cut at the top, their value written in them)",
+                     fontsize=10)
         ax.grid(True, axis="y", alpha=0.3)
-    axes[0, 0].legend(fontsize=8, ncol=len(controllers))
+    handles, names = axes[0, 0].get_legend_handles_labels()
+    figure.legend(handles, names, loc="outside lower center", ncol=len(controllers), fontsize=9)
     return _save(figure, path)
 
 
@@ -156,6 +226,7 @@ def plot_training_curve(
         if key != "episode_reward":
             ax.set_yscale("log")
         ax.grid(True, alpha=0.3)
-    axes[0, -1].legend(fontsize=8)
     figure.suptitle(title)
+    handles, names = axes[0, -1].get_legend_handles_labels()
+    figure.legend(handles, names, loc="outside right upper", fontsize=8)
     return _save(figure, path)

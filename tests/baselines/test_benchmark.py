@@ -58,9 +58,10 @@ def test_a_cell_is_what_the_evaluation_computes(quick_run, robot, scenario, cont
 def test_figures_are_real_images_with_content(quick_run):
     from matplotlib.image import imread
 
+    sizes = {"trajectory": (600, 800), "errors": (800, 800), "bars": (800, 1000)}  # (height, width) [px]
     for path in sorted((quick_run / "figures").glob("*.png")):
         image = imread(path)
-        assert image.shape[:2] == (600, 800), path.name
+        assert image.shape[:2] == sizes[path.stem.split("_")[-1]], path.name
         pixels = image[..., :3].reshape(-1, 3)
         assert pixels.std() > 0.05, path.name  # not a blank canvas
         assert len(np.unique(np.round(pixels, 2), axis=0)) > 20, path.name
@@ -101,3 +102,22 @@ def test_progress_is_one_line_per_finished_run_off_a_terminal():
     quiet = benchmark.Progress(1, enabled=False, stream=silent)
     quiet.finished("diff_drive", "random")
     assert silent.getvalue() == ""
+
+
+def test_bar_axis_leaves_out_only_the_dominant_controller():
+    from baselines.figures import bar_axis_limit
+
+    values = {"static": [0.15, 0.16], "lyapunov": [0.004, 0.03], "ppo": [0.003, math.nan]}
+    assert bar_axis_limit(values) == pytest.approx(1.15 * 0.03)  # static (largest median) is cut, not the scale
+    assert bar_axis_limit({"ppo": [0.02, 0.01]}) == pytest.approx(1.15 * 0.02)
+    assert bar_axis_limit({"ppo": [math.nan]}) == 1.0
+
+
+def test_error_figures_explain_the_static_offset():
+    from baselines.figures import offset_note
+
+    env = gym.make(ROBOT_ENV_IDS["diff_drive"], episode_seconds=2.0)
+    (static,) = rollout(env, make_policy("static", env), seed=0)
+    (lyapunov,) = rollout(env, make_policy("lyapunov", env), seed=0)
+    assert "0.15 m from $O_m$" in offset_note(static)  # d = 0.15 m, measured from the episode
+    assert offset_note(lyapunov) is None
