@@ -35,6 +35,7 @@ import time
 from collections.abc import Callable
 from typing import Any
 
+from baselines.cli import add_robots_argument
 from mobile_envs import ROBOT_ENV_IDS
 
 SIZES = (1, 256, 4096, 65536)
@@ -48,15 +49,9 @@ NEVER = 1e9  # episode_seconds [s] and max_position_error [m] that no benchmark 
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
+    """The arguments of ``mobile-envs bench``."""
     parser.add_argument("--quick", action="store_true", help=f"fewer rounds and steps, N up to {QUICK_MAX_SIZE}")
-    parser.add_argument(
-        "--robots",
-        nargs="+",
-        choices=sorted(ROBOT_ENV_IDS),
-        default=sorted(ROBOT_ENV_IDS),
-        metavar="ROBOT",
-        help=f"robots to measure (default: all of {', '.join(sorted(ROBOT_ENV_IDS))})",
-    )
+    add_robots_argument(parser, "to measure")
     parser.add_argument("--sizes", nargs="+", type=int, default=None, help=f"vector env sizes N (default {SIZES})")
     parser.add_argument("--rounds", type=int, default=None, help="timed rounds per measurement (default 7, quick 3)")
     parser.add_argument("--steps", type=int, default=None, help="steps per timed run (default 2000, quick 500)")

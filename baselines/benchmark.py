@@ -32,6 +32,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from baselines.cli import add_robots_argument
 from baselines.markdown import markdown_table
 from baselines.scenarios import QUICK_SUITE, ROBOT_ENV_IDS, SEED, SUITE, SUITE_VERSION, Scenario
 
@@ -47,6 +48,7 @@ QUICK_SECONDS = 10.0  # [s] episode length of --quick
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
+    """The arguments of ``mobile-envs benchmark``."""
     parser.add_argument("--out", default="benchmark_results", help="output folder (default: %(default)s)")
     parser.add_argument(
         "--episodes",
@@ -65,14 +67,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
         metavar="NAME",
         help=f"controllers to run (default: all of {', '.join(CONTROLLERS)})",
     )
-    parser.add_argument(
-        "--robots",
-        nargs="+",
-        default=list(ROBOT_ENV_IDS),
-        choices=list(ROBOT_ENV_IDS),
-        metavar="ROBOT",
-        help=f"robots to run (default: all of {', '.join(ROBOT_ENV_IDS)})",
-    )
+    add_robots_argument(parser, "to run")
     parser.add_argument(
         "--jobs",
         type=int,

@@ -43,6 +43,21 @@ USER_ERRORS: tuple[type[BaseException], ...] = (ValueError, FileNotFoundError, D
 USER_ERROR_STATUS = 2
 
 
+def add_robots_argument(parser: argparse.ArgumentParser, purpose: str) -> None:
+    """``--robots ROBOT [ROBOT ...]``: a subset of the robots (default all), with help saying ``purpose``."""
+    from mobile_envs import ROBOT_ENV_IDS
+
+    robots = list(ROBOT_ENV_IDS)
+    parser.add_argument(
+        "--robots",
+        nargs="+",
+        default=robots,
+        choices=robots,
+        metavar="ROBOT",
+        help=f"robots {purpose} (default: all of {', '.join(robots)})",
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``mobile-envs`` parser with one sub-parser per entry of ``COMMANDS``."""
     parser = argparse.ArgumentParser(

@@ -91,6 +91,7 @@ def save_agent(model: Any, path: str | Path) -> Path:
 
 
 def checkpoint_path(run_dir: str | Path, num_timesteps: int) -> Path:
+    """``<run_dir>/checkpoints/ppo_<num_timesteps>_steps.zip``."""
     return Path(run_dir) / "checkpoints" / f"ppo_{num_timesteps}_steps.zip"
 
 
@@ -238,6 +239,7 @@ def _evaluations_csv(rows: Sequence[dict[str, Any]]) -> str:
 
 
 def append_evaluation(run_dir: Path, row: dict[str, Any]) -> None:
+    """Append ``row`` (``EVALUATION_FIELDS``) to ``run_dir/evaluations.csv``, writing the header first if new."""
     path = Path(run_dir) / "evaluations.csv"
     new = not path.exists()
     with open(path, "a", newline="") as handle:

@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from baselines.cli import add_robots_argument
 from baselines.markdown import markdown_table
 from mobile_envs import ROBOT_ENV_IDS
 
@@ -64,18 +65,13 @@ class Claim:
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
+    """The arguments of ``mobile-envs reproduce``."""
     parser.add_argument("--out", default=None, help="write the markdown table to this file (default: print only)")
-    parser.add_argument(
-        "--robots",
-        nargs="+",
-        default=list(ROBOT_ENV_IDS),
-        choices=list(ROBOT_ENV_IDS),
-        metavar="ROBOT",
-        help=f"robots whose claims to check (default: all of {', '.join(ROBOT_ENV_IDS)})",
-    )
+    add_robots_argument(parser, "whose claims to check")
 
 
 def run(args: argparse.Namespace) -> int:
+    """Measure every claim, print the table (and write it with ``--out``) and the count that hold."""
     start = time.perf_counter()
     claims = reproduce(args.robots)
     table = render(claims)

@@ -20,6 +20,7 @@ ALGORITHMS = ("ppo",)
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
+    """The arguments of ``mobile-envs train``."""
     parser.add_argument("--env", help="env id, e.g. mobile_envs/DiffDrive-v0 (not needed with --resume)")
     parser.add_argument("--algo", default="ppo", choices=ALGORITHMS, help="the algorithm (default: ppo)")
     parser.add_argument("--timesteps", type=int, help="total timesteps of the run (default: the config's n_timesteps)")
