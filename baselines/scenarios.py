@@ -9,7 +9,7 @@ every time it runs.
 Suite v1 (every episode 20 s at dt = 0.01 s):
 
 ==================  ==========================================================================
-seed-circle         MATH.md's seed scenario, nominal parameters
+seed-circle         the seed scenario of docs/math.md, nominal parameters
 seed-circle+10%     the same with the controller's wheel radius and track 10 % too large
 seed-circle-10%     … and 10 % too small
 plant+10%           the same IKM error as seed-circle+10 %, made by a smaller robot: true wheel
