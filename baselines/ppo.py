@@ -158,7 +158,13 @@ def _callbacks(config: TrainConfig, run_dir: Path, start_time: float, best: floa
 
         def _on_training_end(self) -> None:
             self.at_boundary()
-            self.env.close()
+            self.close()
+
+        def close(self) -> None:
+            """Close the evaluation env (also after an interrupt, when SB3 skips the training end)."""
+            if getattr(self, "env", None) is not None:
+                self.env.close()
+                self.env = None
 
         def at_boundary(self) -> None:
             previous, self.boundary = self.boundary, self.model.num_timesteps
@@ -467,6 +473,7 @@ def _train(
         model.num_timesteps = getattr(schedule, "boundary", start_steps)
     finally:
         _restore_sigterm(previous)
+        schedule.close()
         if bar is not None:
             bar.close()
     if not _checkpoints(run_dir) or latest_checkpoint(run_dir) != checkpoint_path(run_dir, model.num_timesteps):
