@@ -100,6 +100,9 @@ class Controller:
         dt: control period [s] (the action is held over it).
         action_low, action_high: actuator bounds, shape (2,) [rad/s]; default: the nominal
             parameters' limits.
+        layout: the observation's layout (``mobile_envs.observation.ObservationLayout``);
+            default the robot's plain one. ``from_env`` passes the env's, so the laws read
+            their entries by name whatever options (preview, previous action) add.
 
     A subclass sets its gains in ``configure`` and implements ``law`` (and ``initial_state``
     if it has state); see the module docstring for the functional interface.
@@ -114,6 +117,7 @@ class Controller:
         dt: float,
         action_low: Array | None = None,
         action_high: Array | None = None,
+        layout: ObservationLayout | None = None,
         **gains: Any,
     ) -> None:
         if robot not in ROBOT_NAMES:
@@ -127,7 +131,9 @@ class Controller:
                 f"got {type(params).__name__}"
             )
         self.dt = check_positive("dt", dt, "s")
-        self.layout = ObservationLayout(robot)
+        self.layout = ObservationLayout(robot) if layout is None else layout
+        if self.layout.robot != robot:
+            raise ValueError(f"layout is the {self.layout.robot} robot's observation, not the {robot} robot's")
         if action_high is None:
             if robot == "diff_drive":
                 limits = (params.max_wheel_speed, params.max_wheel_speed)
@@ -205,6 +211,7 @@ class Controller:
             task.dt,
             action_low=expected.low.astype(np.float64),
             action_high=expected.high.astype(np.float64),
+            layout=task.layout,
             **gains,
         )
 

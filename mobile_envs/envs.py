@@ -161,6 +161,8 @@ class TrackingEnv(_TaskView, gym.Env):
         for key in ("pose", "reference_pose", "position_error"):
             fields[key] = np.array(fields[key])
         fields["saturated"] = bool(fields["saturated"])
+        if "action_delay" in fields:
+            fields["action_delay"] = int(fields["action_delay"])
         return fields
 
     def render(self) -> np.ndarray | None:
@@ -416,6 +418,8 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
         for key, value in fields.items():
             info[key] = np.stack(value, axis=-1) if isinstance(value, tuple) else np.array(value)
             info[f"_{key}"] = mask.copy()
+        if "action_delay" in info:  # an integer, as the single env reports it
+            info["action_delay"] = info["action_delay"].astype(np.int64)
         return info
 
     # -- rendering -----------------------------------------------------------------------------

@@ -145,9 +145,14 @@ class Renderer:
         pixels = (np.atleast_2d(points) - self._origin) * self._scale
         return [(float(u), float(self.size[1] - v)) for u, v in pixels]
 
+    def _true_params(self) -> Any:
+        """The parameters of the plant the drawn row runs (drawing is not a policy)."""
+        task, state, _ = self.env.render_view(self.row)
+        return task.true_params(state)
+
     def _robot_reach(self) -> float:
         """Radius [m] around O_m that holds the whole drawn robot."""
-        params = self.task.params
+        params = self._true_params()
         if self.task.robot.name == "tricycle":
             return float(np.max(params.wheelbase + params.wheel_radius + params.rear_half_axle))
         return float(np.max(params.half_track + params.wheel_radius))
@@ -216,7 +221,7 @@ class Renderer:
         def world(points: Array) -> Array:
             return np.array([x, y]) + np.atleast_2d(points) @ rotation.T
 
-        params = self.task.params
+        params = self._true_params()
         radius = float(np.max(params.wheel_radius))
         if self.task.robot.name == "tricycle":
             wheelbase, half_axle = float(np.max(params.wheelbase)), float(np.max(params.rear_half_axle))

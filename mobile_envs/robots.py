@@ -53,11 +53,23 @@ class Robot:
         """Upper actuator bounds (the lower ones are their negatives) [rad/s]."""
         raise NotImplementedError
 
+    slipping: ClassVar[tuple[bool, bool]]  # which actuators drive a wheel on the ground (wheel_slip)
+
     @classmethod
-    def saturate(cls, xp: Any, state: Any, action: tuple[Value, Value], params: Any, dt: float) -> tuple[Value, Value]:
-        """What the actuators deliver for the command ``action``: clipped to ±``action_high``."""
+    def limit(cls, xp: Any, action: tuple[Value, Value], params: Any) -> tuple[Value, Value]:
+        """The command clipped to the actuator limits ±``action_high``."""
         high = cls.action_high(params)
         return xp.clip(action[0], -high[0], high[0]), xp.clip(action[1], -high[1], high[1])
+
+    @classmethod
+    def stop(cls, xp: Any, state: Any, rates: tuple[Value, Value], params: Any, dt: float) -> tuple[Value, Value]:
+        """The rates the mechanism lets through over the period (no stops: all of them)."""
+        return rates
+
+    @classmethod
+    def saturate(cls, xp: Any, state: Any, action: tuple[Value, Value], params: Any, dt: float) -> tuple[Value, Value]:
+        """What the actuators deliver for the command ``action``: ``limit``, then ``stop``."""
+        return cls.stop(xp, state, cls.limit(xp, action, params), params, dt)
 
     @staticmethod
     def velocities(xp: Any, state: Any, applied: tuple[Value, Value], params: Any) -> tuple[Value, Value]:
@@ -108,6 +120,7 @@ class DiffDrive(Robot):
     State = DiffDriveState
     action_names = ("right_wheel_speed", "left_wheel_speed")
     integrators = ("exact", "rk4", "euler")
+    slipping = (True, True)
 
     @staticmethod
     def action_high(params: DiffDriveParams) -> tuple[float, float]:
@@ -160,15 +173,16 @@ class Tricycle(Robot):
     State = TricycleState
     action_names = ("drive_wheel_speed", "steering_rate")
     integrators = ("simpson", "rk4", "euler")
+    slipping = (True, False)
 
     @staticmethod
     def action_high(params: TricycleParams) -> tuple[float, float]:
         return params.max_drive_speed, params.max_steering_rate
 
     @classmethod
-    def saturate(cls, xp: Any, state: Any, action: tuple[Value, Value], params: Any, dt: float) -> tuple[Value, Value]:
-        """Clip to the actuator limits, then stop the steering at ±max_steering_angle."""
-        drive, rate = super().saturate(xp, state, action, params, dt)
+    def stop(cls, xp: Any, state: Any, rates: tuple[Value, Value], params: Any, dt: float) -> tuple[Value, Value]:
+        """The steering rate reduced to land on ±max_steering_angle rather than pass it."""
+        drive, rate = rates
         return drive, steering_rate_to_stop(xp, rate, state.steering_angle, params.max_steering_angle, dt)
 
     @staticmethod

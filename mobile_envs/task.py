@@ -33,6 +33,7 @@ per measured entry (e_x, e_y, e_θ, V, ω, and β for the tricycle), in that ord
 
 from __future__ import annotations
 
+import itertools
 import math
 from typing import Any, NamedTuple
 
@@ -42,6 +43,7 @@ from gymnasium import spaces
 from mobile_envs.kinematics import rotate_to_robot, wrap_angle
 from mobile_envs.observation import ObservationLayout
 from mobile_envs.params import make_params, with_model_error
+from mobile_envs.plant import PLANT_KEYWORDS, Plant
 from mobile_envs.references import Reference, ReferenceState, make_reference
 from mobile_envs.robots import ROBOTS
 from mobile_envs.validation import check_choice, check_known_keys, check_positive, check_range
@@ -65,7 +67,12 @@ TASK_KEYWORDS = (
     "initial_error",
     "max_position_error",
     "integrator",
+    "previous_action",
+    "reference_preview",
+    "randomize_plant",
+    *PLANT_KEYWORDS,
 )
+DEFAULT_PREVIEW = tuple(round(0.1 * k, 1) for k in range(1, 11))  # 0.1, 0.2, ..., 1.0 s
 
 
 class TaskState(NamedTuple):
@@ -79,6 +86,10 @@ class TaskState(NamedTuple):
     saturated: Value  # bool: the last command was clipped
     model_error: Value  # ε of the controllers' nominal model
     episode: Any  # the reference's per-episode draws
+    command: tuple  # the policy's last command [rad/s] (zeros after a reset)
+    queue: tuple  # commands sent 1, 2, … periods ago, pending under an action delay (else empty)
+    motor: tuple  # the actuators' rates under a motor lag [rad/s] (else empty)
+    plant: Any  # this episode's PlantDraws when the plant differs from the nominal robot (else empty)
 
 
 class ResetDraws(NamedTuple):
@@ -89,6 +100,7 @@ class ResetDraws(NamedTuple):
     offset_x: Value  # [m]
     offset_y: Value  # [m]
     offset_theta: Value  # [rad]
+    plant: Any  # PlantDraws, or () when the plant is the nominal robot
 
 
 class Tracking(NamedTuple):
@@ -124,9 +136,16 @@ class TrackingTask:
             pose or to the reset option ``pose``; None starts exactly there.
         max_position_error: ‖h^d − O_m‖ beyond which the episode terminates [m].
         integrator: ``"exact"`` (the (2,0) robot's default: its arc in closed form),
-            ``"rk4"`` (the tricycle's default) or ``"euler"``.
-        **robot_params: overrides of the robot's true parameters (``DiffDriveParams`` or
-            ``TricycleParams`` fields), real numbers.
+            ``"simpson"`` (the tricycle's default: exact β and θ), ``"rk4"`` or ``"euler"``.
+        previous_action: add the policy's last command to the observation (for policies that
+            must adapt to a lagging or delayed plant).
+        reference_preview: add the reference at future times to the observation: False
+            (default), True (0.1, 0.2, …, 1.0 s) or a tuple of increasing times [s] in (0, 10].
+        plant_scale, motor_time_constant, action_delay, wheel_slip, randomize_plant: the true
+            plant's departures from the nominal robot (``mobile_envs.plant``).
+        **robot_params: overrides of the robot's parameters (``DiffDriveParams`` or
+            ``TricycleParams`` fields), real numbers: the nominal robot, and the true one
+            unless ``plant_scale`` says otherwise.
     """
 
     def __init__(
@@ -141,6 +160,13 @@ class TrackingTask:
         initial_error: tuple[float, float] | None = None,
         max_position_error: float = 2.0,
         integrator: str | None = None,
+        previous_action: bool = False,
+        reference_preview: bool | tuple[float, ...] = False,
+        plant_scale: float = 0.0,
+        motor_time_constant: float = 0.0,
+        action_delay: int = 0,
+        wheel_slip: float = 0.0,
+        randomize_plant: Any = None,
         **robot_params: Any,
     ) -> None:
         self.robot = ROBOTS[check_choice("robot", robot, sorted(ROBOTS))]
@@ -163,14 +189,18 @@ class TrackingTask:
         self.max_position_error = check_positive("max_position_error", max_position_error, "m")
         self.integrator_name = self.robot.check_integrator(integrator or self.robot.integrators[0])
 
-        self.layout = ObservationLayout(self.robot.name)
+        self.plant = Plant(self.robot.name, plant_scale, motor_time_constant, action_delay, wheel_slip, randomize_plant)
+        if not isinstance(previous_action, (bool, np.bool_)):
+            raise ValueError(f"previous_action must be True or False, got {previous_action!r}")
+        self.preview_times = _preview_times(reference_preview)
+        self.layout = ObservationLayout(self.robot.name, bool(previous_action), self.preview_times)
         self.action_high = self.robot.action_high(self.params)
         high_action = np.array(self.action_high, dtype=np.float32)
         self.action_space = spaces.Box(-high_action, high_action, dtype=np.float32)
         high = np.full(len(self.layout), np.inf, dtype=np.float32)
-        high[[self.layout.index("heading_error_sin"), self.layout.index("heading_error_cos")]] = 1.0
+        high[list(self.layout.unit_entries)] = 1.0
         self.observation_space = spaces.Box(-high, high, dtype=np.float32)
-        self.noise_size = len(self.layout) - 7  # e_x, e_y, e_θ and the measured V, ω (and β)
+        self.noise_size = 6 if self.robot.name == "tricycle" else 5  # e_x, e_y, e_θ and the measured V, ω (and β)
 
     # -- what controllers may read ---------------------------------------------------------
     def nominal_params(self, model_error: Value) -> Any:
@@ -191,7 +221,8 @@ class TrackingTask:
             angle = rng.uniform(-math.pi, math.pi)
             offset_x, offset_y = radius * xp.cos(angle), radius * xp.sin(angle)
             offset_theta = rng.uniform(-heading, heading)
-        return ResetDraws(episode, model_error, offset_x, offset_y, offset_theta)
+        plant = self.plant.draw(rng) if self.plant.active else ()
+        return ResetDraws(episode, model_error, offset_x, offset_y, offset_theta, plant)
 
     def draw_noise(self, rng: Any) -> Any:
         """One observation's noise, shape (noise_size,), from ``rng``; None without noise."""
@@ -215,18 +246,44 @@ class TrackingTask:
             robot = self.robot.State(*pose, zero + options.get("steering_angle", 0.0))
         else:
             robot = self.robot.State(*pose)
-        return TaskState(robot, zero, zero, zero, zero, zero != zero, zero + draws.model_error, draws.episode)
+        rest = (zero, zero)
+        plant = ()
+        if self.plant.active:
+            plant = type(draws.plant)(*(zero + value for value in draws.plant))
+        return TaskState(
+            robot, zero, zero, zero, zero, zero != zero, zero + draws.model_error, draws.episode, rest,
+            (rest,) * self.plant.max_delay, rest if self.plant.lag else (), plant,
+        )  # fmt: skip
+
+    def true_params(self, state: TaskState) -> Any:
+        """The parameters of the plant the state's episode runs: ``params``, or them scaled by ``plant_scale``."""
+        return self.plant.true_params(self.params, state.plant.scale) if self.plant.active else self.params
 
     def transition(self, xp: Any, state: TaskState, action: tuple[Value, Value]) -> TaskState:
-        """Advance by dt with ``action`` (φ̇1, φ̇2) or (φ̇3, β̇) [rad/s] held; saturates as the motors do."""
-        robot, params, dt = self.robot, self.params, self.dt
-        applied = robot.saturate(xp, state.robot, action, params, dt)
-        saturated = (applied[0] != action[0]) | (applied[1] != action[1])
+        """Advance by dt with ``action`` (φ̇1, φ̇2) or (φ̇3, β̇) [rad/s] held; saturates as the motors do.
+
+        With the nominal plant the action is limited and held (``Robot.saturate``); otherwise the
+        plant's delay, lag and slip act on it first (``mobile_envs.plant``).
+        """
+        robot, dt = self.robot, self.dt
+        queue, motor = state.queue, state.motor
+        if not self.plant.active:
+            params = self.params
+            limited = measured = applied = robot.saturate(xp, state.robot, action, params, dt)
+            saturated = (applied[0] != action[0]) | (applied[1] != action[1])
+        else:
+            params = self.true_params(state)
+            limited, applied, measured, queue, motor, saturated = self.plant.deliver(
+                xp, robot, state.robot, action, queue, motor, state.plant, params, dt
+            )
         moved = robot.advance(xp, state.robot, applied, params, dt, self.integrator_name)
-        speed, yaw_rate = robot.velocities(xp, moved, applied, params)
-        u0, u1 = applied[0] / self.action_high[0], applied[1] / self.action_high[1]
+        speed, yaw_rate = robot.velocities(xp, moved, measured, params)
+        u0, u1 = limited[0] / self.action_high[0], limited[1] / self.action_high[1]
         effort = 0.5 * (u0 * u0 + u1 * u1)
-        return TaskState(moved, state.step + 1.0, speed, yaw_rate, effort, saturated, state.model_error, state.episode)
+        return TaskState(
+            moved, state.step + 1.0, speed, yaw_rate, effort, saturated, state.model_error, state.episode,
+            tuple(action), queue, motor, state.plant,
+        )  # fmt: skip
 
     def track(self, xp: Any, state: TaskState) -> Tracking:
         """The reference at the state's time and the errors of O_m, world frame."""
@@ -259,7 +316,25 @@ class TrackingTask:
             measured = [value + noise[3 + i] for i, value in enumerate(measured)]
         velocity = rotate_to_robot(ref.velocity_x, ref.velocity_y, cos, sin)
         acceleration = rotate_to_robot(ref.acceleration_x, ref.acceleration_y, cos, sin)
-        return (error_x, error_y, error_sin, error_cos, *velocity, *acceleration, ref.speed, ref.yaw_rate, *measured)
+        entries = (error_x, error_y, error_sin, error_cos, *velocity, *acceleration, ref.speed, ref.yaw_rate, *measured)
+        if self.layout.previous_action:
+            entries += tuple(state.command)
+        if self.preview_times:
+            entries += self.preview(xp, state, tracking)
+        return entries
+
+    def preview(self, xp: Any, state: TaskState, tracking: Tracking) -> tuple[Value, ...]:
+        """The reference at t + τ for each preview time τ, seen from the robot now (``mobile_envs.observation``)."""
+        pose, cos, sin = state.robot, tracking.heading_cos, tracking.heading_sin
+        time = state.step * self.dt
+        entries: tuple[Value, ...] = ()
+        for ahead in self.preview_times:
+            future = self.reference.evaluate(xp, self.reference_params, state.episode, time + ahead)
+            x, y = rotate_to_robot(future.x - pose.x, future.y - pose.y, cos, sin)
+            heading_sin = future.heading_sin * cos - future.heading_cos * sin
+            heading_cos = future.heading_cos * cos + future.heading_sin * sin
+            entries += (x, y, heading_sin, heading_cos)
+        return entries
 
     def reward(self, xp: Any, state: TaskState, tracking: Tracking) -> Value:
         """r = 0.6 exp(−‖e‖/0.1) + 0.4 (1 + cos e_θ)/2 − 0.05 effort (module docstring)."""
@@ -294,6 +369,8 @@ class TrackingTask:
         }
         if self.robot.name == "tricycle":
             info["steering_angle"] = pose.steering_angle
+        if self.plant.active:
+            info.update(zip(PLANT_KEYWORDS, state.plant, strict=True))
         return info
 
     # -- checks ---------------------------------------------------------------------------------
@@ -333,6 +410,23 @@ class TrackingTask:
             f"the observation of sub-env(s) {rows} is not finite at t = {times} s: the reference "
             f"{self.trajectory_name!r} or the state gave {bad} (first such sub-env); check the reference's evaluate"
         )
+
+
+def _preview_times(value: Any) -> tuple[float, ...]:
+    """``reference_preview`` as a tuple of look-ahead times [s] (empty when off)."""
+    if value is False or value is None:
+        return ()
+    if value is True:
+        return DEFAULT_PREVIEW
+    try:
+        times = tuple(check_range("reference_preview time", t, 0.0, 10.0, "s", low_inclusive=False) for t in value)
+    except TypeError:
+        raise ValueError(
+            f"reference_preview must be True, False or a tuple of times in (0, 10] s, got {value!r}"
+        ) from None
+    if not times or any(b <= a for a, b in itertools.pairwise(times)):
+        raise ValueError(f"reference_preview times must be increasing and at least one, got {value!r}")
+    return times
 
 
 def _is_numeric(value: Any) -> bool:
