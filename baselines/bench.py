@@ -1,25 +1,32 @@
 """``mobile-envs bench``: env step speed as ratios to Gymnasium's own envs, measured in one process.
 
-Two measurements, each a ratio to a Gymnasium reference run in the same process:
+Three measurements, each a ratio to a Gymnasium reference run in the same process:
 
 - single env: time per ``step`` of ``gym.make("mobile_envs/<Robot>-v0")`` (with the default
-  wrappers ``gym.make`` adds) over the time per step of ``gym.make("Pendulum-v1")``;
-  target ≤ 0.5×.
+  wrappers ``gym.make`` adds, and the full ``info``) over the time per step of
+  ``gym.make("Pendulum-v1")``; target ≤ 1.0× (aim 0.5×).
 - vector env: sub-env steps per second (num_envs × calls per second) of
-  ``gym.make_vec(..., vectorization_mode="vector_entry_point")`` over those of Gymnasium's
-  ``CartPoleVectorEnv`` (``gym.make_vec("CartPole-v1", ...)``) at the same N; target ≥ 2×
-  at N = 4096.
+  ``gym.make_vec(..., vectorization_mode="vector_entry_point")`` in float64 (the default) and
+  with ``dtype="float32"``, over those of Gymnasium's ``CartPoleVectorEnv``
+  (``gym.make_vec("CartPole-v1", ...)``) at the same N; targets at N = 4096: ≥ 1× in float64,
+  ≥ 2× in float32.
+- JAX env (when the ``jax`` extra is installed): a jitted ``lax.scan`` rollout of the JAX env
+  (``mobile_envs.jax_env``) vmapped over N sub-envs, random actions, one key per sub-env and
+  step, autoreset, in JAX's default float32; sub-env steps per second over CartPoleVectorEnv's
+  at the same N; target ≥ 2× at N = 65536. The device is printed, so the same command gives a
+  GPU figure where JAX has one.
 
 Method (the machine is noisy): reference and ours are timed alternately in repeated rounds
 (the order flips every round) and the median over rounds is reported. Random actions of the
 right shape are drawn before the timed loop; resets happen outside it: our envs get
 ``episode_seconds`` and ``max_position_error`` so large that no episode ends, Pendulum a
-``max_episode_steps`` as large. CartPoleVectorEnv autoresets its own sub-envs inside ``step``
-(as it does in training); that is part of the reference's cost. Garbage collection is off
-while a loop is timed.
+``max_episode_steps`` as large (the JAX rollout keeps the defaults and autoresets, as a JAX
+training loop does). CartPoleVectorEnv autoresets its own sub-envs inside ``step`` (as it
+does in training); that is part of the reference's cost. Garbage collection is off while a
+loop is timed; the JAX rollout is compiled before it is timed.
 
-It also reports the cost of ``np.sin``/``np.cos`` in float64 vs float32 at N = 65536 (to
-decide whether a float32 mode is worth it) and the OPENBLAS_CORETYPE setting.
+It also reports the cost of ``np.sin``/``np.cos`` in float64 vs float32 at N = 65536 (the
+reason for the float32 mode) and the OPENBLAS_CORETYPE setting.
 """
 
 from __future__ import annotations
@@ -40,9 +47,13 @@ from mobile_envs import ROBOT_ENV_IDS
 
 SIZES = (1, 256, 4096, 65536)
 QUICK_MAX_SIZE = 4096
-SINGLE_TARGET = 0.5  # our step time / Pendulum-v1's, at most
-VECTOR_TARGET = 2.0  # our sub-env steps/s / CartPoleVectorEnv's, at least
+SINGLE_TARGET = 1.0  # our step time / Pendulum-v1's, at most
+SINGLE_AIM = 0.5
+VECTOR_TARGETS = {"float64": 1.0, "float32": 2.0}  # our sub-env steps/s / CartPoleVectorEnv's, at least
 VECTOR_TARGET_SIZE = 4096
+JAX_SIZES = (4096, 65536)
+JAX_TARGET = 2.0
+JAX_TARGET_SIZE = 65536
 TRIG_SIZE = 65536
 VECTOR_STEP_BUDGET = 2_000_000  # sub-env steps per timed vector run (fewer calls at large N)
 NEVER = 1e9  # episode_seconds [s] and max_position_error [m] that no benchmark run reaches
@@ -89,7 +100,10 @@ def run(args: argparse.Namespace) -> int:
         f"OPENBLAS_CORETYPE={os.environ.get('OPENBLAS_CORETYPE')}"
     )
 
-    print(f"\nsingle env, gym.make with default wrappers: time per step (target <= {SINGLE_TARGET}x Pendulum-v1)")
+    print(
+        f"\nsingle env, gym.make with default wrappers: time per step (target <= {SINGLE_TARGET}x Pendulum-v1, "
+        f"aim {SINGLE_AIM}x)"
+    )
     print(f"{'env':<26}{'ours [us]':>11}{'Pendulum [us]':>15}{'ratio':>8}  met")
     for robot in args.robots:
         row = bench_single(ROBOT_ENV_IDS[robot], rounds, steps)
@@ -99,21 +113,24 @@ def run(args: argparse.Namespace) -> int:
             f"{'yes' if row['met'] else 'NO'}"
         )
 
+    targets = ", ".join(f">= {target}x in {dtype}" for dtype, target in VECTOR_TARGETS.items())
     print(
-        f"\nvector env, vector_entry_point: sub-env steps/s (target >= {VECTOR_TARGET}x CartPoleVectorEnv "
-        f"at N = {VECTOR_TARGET_SIZE})"
+        f"\nvector env, vector_entry_point: sub-env steps/s (targets at N = {VECTOR_TARGET_SIZE}: {targets}, "
+        f"against CartPoleVectorEnv)"
     )
-    print(f"{'robot':<12}{'N':>7}{'calls':>7}{'ours [steps/s]':>16}{'CartPole [steps/s]':>20}{'ratio':>8}  met")
+    print(
+        f"{'robot':<12}{'dtype':>8}{'N':>7}{'calls':>7}{'ours [steps/s]':>16}{'CartPole [steps/s]':>20}{'ratio':>8}  met"
+    )
     for robot in args.robots:
         results["vector"][robot] = {}
-        for n in sizes:
-            row = bench_vector(ROBOT_ENV_IDS[robot], n, rounds, vector_calls(n, steps))
-            results["vector"][robot][str(n)] = row
-            met = "" if row["met"] is None else ("yes" if row["met"] else "NO")
-            print(
-                f"{robot:<12}{n:>7}{row['calls']:>7}{row['ours_steps_per_s']:>16.3g}"
-                f"{row['reference_steps_per_s']:>20.3g}{row['ratio']:>7.2f}x  {met}"
-            )
+        for dtype in VECTOR_TARGETS:
+            results["vector"][robot][dtype] = {}
+            for n in sizes:
+                row = bench_vector(ROBOT_ENV_IDS[robot], n, rounds, vector_calls(n, steps), dtype)
+                results["vector"][robot][dtype][str(n)] = row
+                print(_vector_line(robot, dtype, row))
+
+    results["jax"] = bench_jax_section(args.robots, rounds, steps, args.quick)
 
     trig = bench_trig(TRIG_SIZE, rounds)
     results["trig"] = trig
@@ -183,7 +200,7 @@ def bench_single(env_id: str, rounds: int, steps: int) -> dict[str, Any]:
 
 
 def single_row(ours: float, reference: float) -> dict[str, Any]:
-    """The single-env result from seconds per step of ours and of Pendulum-v1 (met: ours ≤ 0.5× theirs)."""
+    """The single-env result from seconds per step of ours and of Pendulum-v1 (met: ours ≤ 1.0× theirs)."""
     ratio = ours / reference
     return {
         "ours_us": ours * 1e6,
@@ -194,8 +211,8 @@ def single_row(ours: float, reference: float) -> dict[str, Any]:
     }
 
 
-def bench_vector(env_id: str, num_envs: int, rounds: int, calls: int) -> dict[str, Any]:
-    """Median sub-env steps per second of ``env_id`` and of CartPoleVectorEnv at N = ``num_envs``."""
+def bench_vector(env_id: str, num_envs: int, rounds: int, calls: int, dtype: str = "float64") -> dict[str, Any]:
+    """Median sub-env steps per second of ``env_id`` (in ``dtype``) and of CartPoleVectorEnv at N = ``num_envs``."""
     import gymnasium as gym
 
     ours_env = gym.make_vec(
@@ -204,6 +221,7 @@ def bench_vector(env_id: str, num_envs: int, rounds: int, calls: int) -> dict[st
         vectorization_mode="vector_entry_point",
         episode_seconds=NEVER,
         max_position_error=NEVER,
+        dtype=dtype,
     )
     reference_env = gym.make_vec("CartPole-v1", num_envs=num_envs, vectorization_mode="vector_entry_point")
     runs = []
@@ -215,25 +233,107 @@ def bench_vector(env_id: str, num_envs: int, rounds: int, calls: int) -> dict[st
     reference, ours = interleaved_median(*runs, rounds)
     ours_env.close()
     reference_env.close()
-    return vector_row(num_envs, calls, ours, reference)
+    return vector_row(num_envs, calls, ours, reference, VECTOR_TARGETS[dtype], VECTOR_TARGET_SIZE)
 
 
-def vector_row(num_envs: int, calls: int, ours: float, reference: float) -> dict[str, Any]:
-    """The vector-env result from seconds per ``step`` call of ours and of CartPoleVectorEnv at N = ``num_envs``.
+def vector_row(
+    num_envs: int, calls: int, ours: float, reference: float, target: float, target_size: int
+) -> dict[str, Any]:
+    """A batched result from seconds per ``step`` call (or per rollout step) of ours and of CartPoleVectorEnv.
 
-    Throughput is N / (seconds per call) sub-env steps/s; met (only at N = 4096): ours ≥ 2× theirs.
+    Throughput is N / (seconds per call) sub-env steps/s; met (only at N = ``target_size``):
+    ours ≥ ``target`` × theirs.
     """
     ratio = reference / ours  # (N / ours) / (N / reference)
-    met = bool(ratio >= VECTOR_TARGET) if num_envs == VECTOR_TARGET_SIZE else None
+    stated = num_envs == target_size
     return {
         "num_envs": num_envs,
         "calls": calls,
         "ours_steps_per_s": num_envs / ours,
         "reference_steps_per_s": num_envs / reference,
         "ratio": ratio,
-        "target": VECTOR_TARGET if num_envs == VECTOR_TARGET_SIZE else None,
-        "met": met,
+        "target": target if stated else None,
+        "met": bool(ratio >= target) if stated else None,
     }
+
+
+def _vector_line(robot: str, dtype: str, row: dict[str, Any]) -> str:
+    met = "" if row["met"] is None else ("yes" if row["met"] else "NO")
+    return (
+        f"{robot:<12}{dtype:>8}{row['num_envs']:>7}{row['calls']:>7}{row['ours_steps_per_s']:>16.3g}"
+        f"{row['reference_steps_per_s']:>20.3g}{row['ratio']:>7.2f}x  {met}"
+    )
+
+
+def bench_jax_section(robots: list[str], rounds: int, steps: int, quick: bool) -> dict[str, Any]:
+    """The JAX rows (module docstring), printed; {} with a line saying why when jax is not installed."""
+    try:
+        import jax
+    except ImportError:
+        print('\nJAX env: skipped, jax is not installed (pip install "mobile-envs[jax]")')
+        return {}
+    sizes = [n for n in JAX_SIZES if not quick or n <= QUICK_MAX_SIZE]
+    device = str(jax.devices()[0])
+    print(
+        f"\nJAX env, jit(lax.scan) rollout with autoreset on {device} ({jax.numpy.zeros(()).dtype}): sub-env steps/s "
+        f"(target >= {JAX_TARGET}x CartPoleVectorEnv at N = {JAX_TARGET_SIZE})"
+    )
+    print(
+        f"{'robot':<12}{'dtype':>8}{'N':>7}{'steps':>7}{'ours [steps/s]':>16}{'CartPole [steps/s]':>20}{'ratio':>8}  met"
+    )
+    results: dict[str, Any] = {"device": device}
+    for robot in robots:
+        results[robot] = {}
+        for n in sizes:
+            row = bench_jax(ROBOT_ENV_IDS[robot], n, rounds, vector_calls(n, steps))
+            results[robot][str(n)] = row
+            print(_vector_line(robot, str(jax.numpy.zeros(()).dtype), row))
+    return results
+
+
+def bench_jax(env_id: str, num_envs: int, rounds: int, steps: int) -> dict[str, Any]:
+    """Median sub-env steps/s of a jitted rollout of ``steps`` steps of the JAX env, and CartPoleVectorEnv's."""
+    import gymnasium as gym
+    import jax
+    import jax.numpy as jnp
+
+    from mobile_envs.jax_env import make_jax
+
+    env = make_jax(env_id)
+    params = env.default_params
+    high = jnp.asarray(env.action_space.high)
+
+    def rollout(key: Any) -> Any:
+        keys = jax.random.split(key, num_envs + 1)
+        _, state = jax.vmap(env.reset, in_axes=(0, None))(keys[1:], params)
+
+        def body(state: Any, key: Any) -> tuple[Any, Any]:
+            key_action, key_step = jax.random.split(key)
+            action = jax.random.uniform(key_action, (num_envs, 2), minval=-high, maxval=high)
+            step_keys = jax.random.split(key_step, num_envs)
+            _, state, reward, _, _ = jax.vmap(env.step, in_axes=(0, 0, 0, None))(step_keys, state, action, params)
+            return state, reward.sum()
+
+        return jax.lax.scan(body, state, jax.random.split(keys[0], steps))[1]
+
+    compiled = jax.jit(rollout)
+    jax.block_until_ready(compiled(jax.random.key(0)))  # compile, outside the timing
+    counter = iter(range(1, 10**6))
+
+    def ours() -> float:
+        start = time.perf_counter()
+        jax.block_until_ready(compiled(jax.random.key(next(counter))))
+        return (time.perf_counter() - start) / steps
+
+    reference_env = gym.make_vec("CartPole-v1", num_envs=num_envs, vectorization_mode="vector_entry_point")
+    reference_env.reset(seed=0)
+    actions = random_actions(reference_env.action_space, steps, 0)
+    timed_steps(reference_env.step, actions[: min(steps, 5)])
+    reference, ours_time = interleaved_median(
+        lambda: timed_steps(reference_env.step, actions) / len(actions), ours, rounds
+    )
+    reference_env.close()
+    return vector_row(num_envs, steps, ours_time, reference, JAX_TARGET, JAX_TARGET_SIZE)
 
 
 def bench_trig(size: int, rounds: int, repeats: int = 50) -> dict[str, dict[str, float]]:

@@ -2,7 +2,7 @@
 
 Each metric is a function of plain arrays (time [s] and errors), so it can be checked on
 signals with known answers, and ``episode_metrics`` gathers them for an episode. Errors are
-world-frame h^d − O_m unless said otherwise (MATH.md: errors constant in the robot frame show
+world-frame h^d − O_m unless said otherwise (docs/math.md: errors constant in the robot frame show
 in the world frame as sinusoids at ω^d).
 
 Undefined values, and only these, are NaN: ``sinusoid_fit``'s frequency when there is no
@@ -85,7 +85,7 @@ def steady_heading_error(time: Array, heading_error: Array, window: float = STEA
 
     atan2(mean sin e_θ, mean cos e_θ): equals the plain mean for small errors and stays right
     for errors near ±π, where a plain mean of wrapped angles would not. (Static decoupling on
-    a circle of radius R tends to the constant asin(d/R), MATH.md.)
+    a circle of radius R tends to the constant asin(d/R), docs/math.md.)
     """
     angles = np.asarray(heading_error, dtype=np.float64)[_window(time, window)]
     return float(np.arctan2(np.mean(np.sin(angles)), np.mean(np.cos(angles))))

@@ -4,7 +4,7 @@ A field holds a float for one robot, or an array of shape (N,) for a batch of ro
 differ only in that parameter (the vector env's nominal parameters when the model error is
 drawn per sub-env). The kinematic functions broadcast either form.
 
-The default sizes are those suggested in MATH.md (the report gives none). The default
+The default sizes are those suggested in docs/math.md (the report gives none). The default
 actuator limits are generous enough that none of the report's scenarios saturates them
 (the report's Simulink model had no limits); the ``actuator-saturation`` benchmark scenario
 lowers them.
