@@ -158,8 +158,8 @@ class TrackingEnv(_TaskView, gym.Env):
 
     def _info(self) -> dict[str, Any]:
         fields = self.task.info_fields(scalar, self.state, self._tracking)
-        for key in ("pose", "reference_pose", "position_error"):
-            fields[key] = np.array(fields[key])
+        values = np.array((*fields["pose"], *fields["reference_pose"], *fields["position_error"]))
+        fields["pose"], fields["reference_pose"], fields["position_error"] = values[:3], values[3:6], values[6:]
         fields["saturated"] = bool(fields["saturated"])
         if "action_delay" in fields:
             fields["action_delay"] = int(fields["action_delay"])
