@@ -63,7 +63,10 @@ def configure(parser: argparse.ArgumentParser) -> None:
     """The arguments of ``mobile-envs bench``."""
     parser.add_argument("--quick", action="store_true", help=f"fewer rounds and steps, N up to {QUICK_MAX_SIZE}")
     add_robots_argument(parser, "to measure")
-    parser.add_argument("--sizes", nargs="+", type=int, default=None, help=f"vector env sizes N (default {SIZES})")
+    parser.add_argument(
+        "--sizes", nargs="+", type=int, default=None,
+        help=f"vector and JAX env sizes N (default {SIZES} for the vector env, {JAX_SIZES} for JAX)",
+    )  # fmt: skip
     parser.add_argument("--rounds", type=int, default=None, help="timed rounds per measurement (default 7, quick 3)")
     parser.add_argument("--steps", type=int, default=None, help="steps per timed run (default 2000, quick 500)")
     parser.add_argument("--json", metavar="PATH", default=None, help="also write the numbers to this JSON file")
@@ -119,7 +122,8 @@ def run(args: argparse.Namespace) -> int:
         f"against CartPoleVectorEnv)"
     )
     print(
-        f"{'robot':<12}{'dtype':>8}{'N':>7}{'calls':>7}{'ours [steps/s]':>16}{'CartPole [steps/s]':>20}{'ratio':>8}  met"
+        f"{'robot':<12}{'dtype':>8}{'N':>7}{'calls':>7}{'ours [steps/s]':>16}{'CartPole [steps/s]':>20}"
+        f"{'ratio':>8}  met"
     )
     for robot in args.robots:
         results["vector"][robot] = {}
@@ -130,7 +134,8 @@ def run(args: argparse.Namespace) -> int:
                 results["vector"][robot][dtype][str(n)] = row
                 print(_vector_line(robot, dtype, row))
 
-    results["jax"] = bench_jax_section(args.robots, rounds, steps, args.quick)
+    jax_sizes = args.sizes or [n for n in JAX_SIZES if not args.quick or n <= QUICK_MAX_SIZE]
+    results["jax"] = bench_jax_section(args.robots, rounds, steps, jax_sizes)
 
     trig = bench_trig(TRIG_SIZE, rounds)
     results["trig"] = trig
@@ -265,21 +270,21 @@ def _vector_line(robot: str, dtype: str, row: dict[str, Any]) -> str:
     )
 
 
-def bench_jax_section(robots: list[str], rounds: int, steps: int, quick: bool) -> dict[str, Any]:
+def bench_jax_section(robots: list[str], rounds: int, steps: int, sizes: list[int]) -> dict[str, Any]:
     """The JAX rows (module docstring), printed; {} with a line saying why when jax is not installed."""
     try:
         import jax
     except ImportError:
         print('\nJAX env: skipped, jax is not installed (pip install "mobile-envs[jax]")')
         return {}
-    sizes = [n for n in JAX_SIZES if not quick or n <= QUICK_MAX_SIZE]
     device = str(jax.devices()[0])
     print(
         f"\nJAX env, jit(lax.scan) rollout with autoreset on {device} ({jax.numpy.zeros(()).dtype}): sub-env steps/s "
         f"(target >= {JAX_TARGET}x CartPoleVectorEnv at N = {JAX_TARGET_SIZE})"
     )
     print(
-        f"{'robot':<12}{'dtype':>8}{'N':>7}{'steps':>7}{'ours [steps/s]':>16}{'CartPole [steps/s]':>20}{'ratio':>8}  met"
+        f"{'robot':<12}{'dtype':>8}{'N':>7}{'steps':>7}{'ours [steps/s]':>16}{'CartPole [steps/s]':>20}"
+        f"{'ratio':>8}  met"
     )
     results: dict[str, Any] = {"device": device}
     for robot in robots:

@@ -17,7 +17,7 @@ def test_quick_bench_prints_and_writes_every_number(tmp_path, capsys):
     printed = capsys.readouterr().out
     results = json.loads(path.read_text())
 
-    assert set(results) == {"meta", "single", "vector", "trig"}
+    assert set(results) == {"meta", "single", "vector", "trig", "jax"}
     assert set(results["single"]) == set(results["vector"]) == {"diff_drive", "tricycle"}
     for robot, row in results["single"].items():
         assert bench.ROBOT_ENV_IDS[robot] in printed
@@ -26,13 +26,21 @@ def test_quick_bench_prints_and_writes_every_number(tmp_path, capsys):
         printed_row = next(line for line in printed.splitlines() if line.startswith(bench.ROBOT_ENV_IDS[robot]))
         assert printed_row.split()[-1] == ("yes" if row["met"] else "NO")  # the table says what the JSON says
         assert float(printed_row.split()[1]) == pytest.approx(row["ours_us"], abs=0.05)
-    for sizes in results["vector"].values():
-        assert set(sizes) == {"1", "8"}
-        for n, row in sizes.items():
-            assert row["num_envs"] == int(n) and row["calls"] == 10
-            for key in ("ours_steps_per_s", "reference_steps_per_s", "ratio"):
-                assert math.isfinite(row[key]) and row[key] > 0
-            assert row["met"] is None  # the target is stated at N = 4096 only
+    for dtypes in results["vector"].values():
+        assert set(dtypes) == {"float64", "float32"}
+        for sizes in dtypes.values():
+            assert set(sizes) == {"1", "8"}
+            for n, row in sizes.items():
+                assert row["num_envs"] == int(n) and row["calls"] == 10
+                for key in ("ours_steps_per_s", "reference_steps_per_s", "ratio"):
+                    assert math.isfinite(row[key]) and row[key] > 0
+                assert row["met"] is None  # the target is stated at N = 4096 only
+    if results["jax"]:  # with the jax extra: its rows at the same sizes, and the device
+        assert "cpu" in results["jax"]["device"].lower() or "gpu" in results["jax"]["device"].lower()
+        for robot in ("diff_drive", "tricycle"):
+            assert set(results["jax"][robot]) == {"1", "8"}
+            assert all(row["ours_steps_per_s"] > 0 and row["met"] is None for row in results["jax"][robot].values())
+        assert "JAX env" in printed
     for name in ("sin", "cos"):
         assert all(math.isfinite(v) and v > 0 for v in results["trig"][name].values())
     assert "Pendulum" in printed and "CartPole" in printed and "np.sin" in printed
@@ -62,24 +70,25 @@ def test_interleaved_median_alternates_and_takes_the_median():
 
 
 def test_single_row_known_answers():
-    # ours 100 µs vs Pendulum 400 µs: a quarter of its time, within the 0.5x target
+    # ours 100 µs vs Pendulum 400 µs: a quarter of its time, within the 1.0x target
     row = bench.single_row(1e-4, 4e-4)
     assert row["ours_us"] == pytest.approx(100.0) and row["reference_us"] == pytest.approx(400.0)
     assert row["ratio"] == pytest.approx(0.25) and row["met"] is True
-    # 300 µs vs 400 µs: 0.75x, slower than the target allows
-    row = bench.single_row(3e-4, 4e-4)
-    assert row["ratio"] == pytest.approx(0.75) and row["met"] is False
-    assert bench.single_row(2e-4, 4e-4)["met"] is True  # exactly on the target counts as met
+    # 500 µs vs 400 µs: 1.25x, slower than the target allows
+    row = bench.single_row(5e-4, 4e-4)
+    assert row["ratio"] == pytest.approx(1.25) and row["met"] is False
+    assert bench.single_row(4e-4, 4e-4)["met"] is True  # exactly on the target counts as met
 
 
 def test_vector_row_known_answers():
     # N = 4096 at 1 ms per call = 4.096e6 sub-env steps/s; CartPole at 4 ms per call = 1.024e6: 4x, met
-    row = bench.vector_row(4096, 100, 1e-3, 4e-3)
+    row = bench.vector_row(4096, 100, 1e-3, 4e-3, 2.0, 4096)
     assert row["ours_steps_per_s"] == pytest.approx(4.096e6) and row["reference_steps_per_s"] == pytest.approx(1.024e6)
-    assert row["ratio"] == pytest.approx(4.0) and row["met"] is True and row["target"] == bench.VECTOR_TARGET
-    # 1.5x at N = 4096 misses the 2x target; at another N there is no target
-    assert bench.vector_row(4096, 100, 2e-3, 3e-3)["met"] is False
-    row = bench.vector_row(256, 100, 2e-3, 3e-3)
+    assert row["ratio"] == pytest.approx(4.0) and row["met"] is True and row["target"] == 2.0
+    # 1.5x at N = 4096 misses a 2x target and meets a 1x one; at another N there is no target
+    assert bench.vector_row(4096, 100, 2e-3, 3e-3, 2.0, 4096)["met"] is False
+    assert bench.vector_row(4096, 100, 2e-3, 3e-3, 1.0, 4096)["met"] is True
+    row = bench.vector_row(256, 100, 2e-3, 3e-3, 2.0, 4096)
     assert row["met"] is None and row["target"] is None and row["ratio"] == pytest.approx(1.5)
 
 
