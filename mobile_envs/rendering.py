@@ -50,8 +50,8 @@ BODY = (255, 190, 60)
 OUTLINE = (60, 60, 60)
 WHEEL = (30, 30, 30)
 TEXT = (40, 40, 40)
-KEY = ((PATH, "reference path"), (REFERENCE_POINT, "reference point h^d(t)"), (TRACE, "trace of O_m"),
-       (BODY, "robot (true size)"))  # fmt: skip
+KEY = ((PATH, "reference path"), (REFERENCE_POINT, "h^d(t)"), (TRACE, "trace of O_m"), (BODY, "robot, true size"),
+       (GRID, "grid 1 m"))  # fmt: skip
 
 
 class Renderer:

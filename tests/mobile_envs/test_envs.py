@@ -400,3 +400,42 @@ def test_spinning_on_the_spot_cannot_exploit_the_reward():
         assert not truncated
     assert len(rewards) == math.ceil(4 * math.asin(0.5) / 0.01)
     assert np.mean(rewards) == pytest.approx(0.2, abs=0.03)  # far below the 1.0 of perfect tracking
+
+
+@pytest.mark.parametrize("shape", [(2, 1), (1, 2), (3,)])
+def test_single_env_refuses_actions_of_another_shape(shape):
+    env = make("mobile_envs/DiffDrive-v0")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=rf"action must have shape \(2,\), got \({shape[0]},"):
+        env.step(np.zeros(shape, dtype=np.float32))
+
+
+def test_numpy_integers_are_seeds_and_bad_seeds_are_named():
+    env = make("mobile_envs/DiffDrive-v0", initial_error=(0.3, 0.3))
+    first, _ = env.reset(seed=np.int64(3))
+    again, _ = env.reset(seed=3)
+    np.testing.assert_array_equal(first, again)
+    with pytest.raises(ValueError, match=r"seed must be None or an integer >= 0, got -1"):
+        env.reset(seed=-1)
+
+
+def test_render_fps_is_real_time():
+    assert make("mobile_envs/DiffDrive-v0").metadata["render_fps"] == pytest.approx(100.0)
+    assert make("mobile_envs/Tricycle-v0", dt=0.02).metadata["render_fps"] == pytest.approx(50.0)
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_float32_vector_env_tracks_the_float64_one(env_id):
+    """dtype="float32": the state is float32 and stays within 1e-4 m of float64 over 2 s."""
+    actions = actions_for(env_id, 200, 4)
+    poses = {}
+    for dtype in ("float64", "float32"):
+        envs = make_vec(env_id, 4, dtype=dtype, **RANDOM)
+        envs.reset(seed=1)
+        for action in actions:
+            *_, info = envs.step(action)
+        assert envs.unwrapped.state.robot.x.dtype == np.dtype(dtype)
+        poses[dtype] = info["pose"]
+    np.testing.assert_allclose(poses["float32"][:, :2], poses["float64"][:, :2], atol=1e-4)
+    with pytest.raises(ValueError, match=r"dtype must be one of \['float64', 'float32'\], got 'float16'"):
+        make_vec(env_id, 2, dtype="float16")
