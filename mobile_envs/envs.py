@@ -29,7 +29,7 @@ from gymnasium.vector.utils import batch_space
 from mobile_envs.backend import put_rows, row_of, scalar, stack_rows, take_rows, tree_map
 from mobile_envs.observation import pack_rows
 from mobile_envs.task import DTYPES, TaskState, TrackingTask
-from mobile_envs.validation import check_choice
+from mobile_envs.validation import check_choice, is_numeric
 
 RENDER_MODES = ["human", "rgb_array"]
 FLOAT32_MAX = float(np.finfo(np.float32).max)
@@ -138,7 +138,7 @@ class TrackingEnv(_TaskView, gym.Env):
         if type(action) is np.ndarray and action.shape == (2,):
             first, second = action.tolist()
         else:
-            array = np.asarray(action, dtype=np.float64) if _numeric(action) else None
+            array = np.asarray(action, dtype=np.float64) if is_numeric(action) else None
             if array is None or array.shape != (2,):
                 shape = "not numeric" if array is None else array.shape
                 raise ValueError(f"action must have shape (2,), got {shape}: {action!r}")
@@ -193,14 +193,6 @@ class TrackingEnv(_TaskView, gym.Env):
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
-
-
-def _numeric(value: Any) -> bool:
-    try:
-        np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        return False
-    return True
 
 
 class TrackingVectorEnv(_TaskView, VectorEnv):
@@ -382,7 +374,7 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
         return observation, reward, terminated, truncated, info
 
     def _check_action(self, actions: Any) -> np.ndarray:
-        array = np.asarray(actions, dtype=self.dtype) if _numeric(actions) else None
+        array = np.asarray(actions, dtype=self.dtype) if is_numeric(actions) else None
         shape = (self.num_envs, 2)
         if array is None or array.shape != shape:
             raise ValueError(f"action must have shape {shape}, got {'not numeric' if array is None else array.shape}")

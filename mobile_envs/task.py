@@ -46,7 +46,7 @@ from mobile_envs.params import make_params, with_model_error
 from mobile_envs.plant import PLANT_KEYWORDS, Plant
 from mobile_envs.references import Reference, ReferenceState, make_reference
 from mobile_envs.robots import ROBOTS
-from mobile_envs.validation import check_choice, check_known_keys, check_positive, check_range
+from mobile_envs.validation import check_choice, check_known_keys, check_positive, check_range, is_numeric
 
 Value = Any
 
@@ -380,7 +380,7 @@ class TrackingTask:
         options = dict(options or {})
         check_known_keys("reset option(s)", options, RESET_OPTIONS)
         if "pose" in options:
-            pose = np.asarray(options["pose"], dtype=np.float64) if _is_numeric(options["pose"]) else None
+            pose = np.asarray(options["pose"], dtype=np.float64) if is_numeric(options["pose"]) else None
             shapes = [(3,)] + ([(num_envs, 3)] if num_envs > 1 else [])
             if pose is None or pose.shape not in shapes or not np.all(np.isfinite(pose)):
                 raise ValueError(
@@ -427,14 +427,6 @@ def _preview_times(value: Any) -> tuple[float, ...]:
     if not times or any(b <= a for a, b in itertools.pairwise(times)):
         raise ValueError(f"reference_preview times must be increasing and at least one, got {value!r}")
     return times
-
-
-def _is_numeric(value: Any) -> bool:
-    try:
-        np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        return False
-    return True
 
 
 def _error_range(value: float | tuple[float, float] | None) -> tuple[float, float] | None:

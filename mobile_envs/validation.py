@@ -54,6 +54,15 @@ def check_range(
     return number
 
 
+def is_numeric(value: Any) -> bool:
+    """Whether numpy reads ``value`` as numbers (a scalar, a sequence or an array of them)."""
+    try:
+        np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        return False
+    return True
+
+
 def check_choice(name: str, value: Any, choices: Iterable[Any]) -> Any:
     """Return ``value``, or raise ``ValueError`` listing the valid choices."""
     options = list(choices)
