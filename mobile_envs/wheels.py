@@ -766,9 +766,12 @@ def _check_actuation(table: WheelTable, samples: Samples) -> None:
     delta_m = table.characteristics.delta_m
     rank = max(_rank(actuation_matrix(np, table, s, c)) for s, c in samples)
     if rank < delta_m:
-        rows = list(table.driven) + [i for i in table.steered if i in table.castors]
+        castors = [i for i in table.steered if i in table.castors]
+        actuators = f"driven wheels {table.labels(table.driven)}" + (
+            f" and steered castors {table.labels(castors)}" if castors else ""
+        )
         raise ValueError(
-            f"{table.title}: the driven wheels and steered castors {table.labels(rows)} cannot produce u: their "
-            f"rates fix {rank} of the δ_m = {delta_m} mobility inputs u_m (rank of E Σ and D Σ on their rows); "
-            f"drive at least {delta_m - rank} more wheel(s) whose rates are independent of these"
+            f"{table.title}: the {actuators} cannot produce u: their rates fix {rank} of the δ_m = {delta_m} "
+            f"mobility inputs u_m (the rank of their rows of E Σ and D Σ at generic angles); drive at least "
+            f"{delta_m - rank} more wheel(s) whose rates are independent of these"
         )
