@@ -16,16 +16,18 @@ except along the direction ψ + η (η the roller angle, Campion's γ; η = 0 fo
     3s: ℓ = L, α = 0,    β = β3s, γ = 0          (d = 0, ψ = α + β + γ: 0, 0, β3s)
 
 **Constraints.** With ᵐξ̇ = R(θ)ᵀ ξ̇ = (ẋ_m, ẏ_m, θ̇) the velocity of O_m in the mobile frame,
-every wheel rolls without slipping and every conventional wheel moves without skidding:
+the contact point p = ℓ e(α) + d e(α+β) moves at v = (ẋ_m − θ̇ p_y, ẏ_m + θ̇ p_x) + d β̇ e(α+β+π/2).
+Every wheel rolls without slipping, v · e(ψ+η) = r cos η φ̇, and every conventional wheel
+moves without skidding, v · e(ψ+π/2) = 0:
 
     rolling   (cos(ψ+η), sin(ψ+η), ℓ sin(β+γ+η) + d sin(γ+η)) ᵐξ̇ − r cos η φ̇ = 0
     no slip   (−sin ψ, cos ψ, ℓ cos(β+γ) + d cos γ) ᵐξ̇ + d cos γ β̇_c = 0
 
 stacked as J₁(β_s, β_c) R(θ)ᵀ ξ̇ + J₂ φ̇ = 0 (one row a wheel, table order; J₂ = diag(−r cos η))
 and C₁(β_s, β_c) R(θ)ᵀ ξ̇ + C₂ β̇_c = 0 (one row a conventional wheel; C₂ holds d cos γ in a
-castor's row). C₁* = C₁ restricted to the fixed and steerable wheels; C₁s, C₁f, C₁c are its
-steerable, fixed and castor rows. A castor's plane lies along its arm (sin γ = 0), so its
-steering rate does not enter its rolling constraint.
+castor's row). C₁f, C₁s, C₁c are the rows of C₁ of the fixed, steerable and castor wheels, and
+C₁* = (C₁f; C₁s). Only castors have d > 0, and a castor's plane lies along its arm (sin γ = 0),
+so no steering rate enters a rolling constraint.
 
 **Characteristics.** δ_m = 3 − rank C₁*(β_s), δ_s = rank C₁s(β_s), δ_M = δ_m + δ_s, and the
 report's δ_f = rank C₁f; the type is (δ_m, δ_s). Ranks are numeric (``RANK_TOLERANCE``) and
@@ -130,7 +132,7 @@ class Wheel:
         beta: β, the steering angle [rad]: a constant for fixed and Swedish wheels, the
             nominal value for steerable and castor wheels.
         gamma: γ, the wheel plane's angle to the arm direction α + β [rad] (ψ = α + β + γ).
-        d: the castor offset, from the steering axis to the contact point [m].
+        d: the castor offset, from the steering axis to the contact point [m] (0 for the other kinds).
         roller_angle: η, a Swedish wheel's roller angle [rad] in (−π/2, π/2).
         driven: whether φ̇ is motorised.
         steered: whether β is motorised (steerable wheels must be; castors may be).
@@ -601,10 +603,10 @@ def _check_wheel(label: str, wheel: Wheel) -> None:
         raise ValueError(
             f"{label} roller_angle must be 0 for a {wheel.kind} wheel (rollers are Swedish), got {wheel.roller_angle!r}"
         )
-    if wheel.kind == "steerable" and wheel.d != 0.0:
+    if wheel.kind != "castor" and wheel.d != 0.0:
         raise ValueError(
-            f"{label} d must be 0 m for a steerable (centred) wheel, got {wheel.d!r}; "
-            "an off-centred orientable wheel is a castor"
+            f"{label} d must be 0 m for a {wheel.kind} wheel, got {wheel.d!r}: d is a castor's offset "
+            "(an off-centred orientable wheel is a castor; move a fixed or Swedish wheel with ℓ and α)"
         )
     if wheel.kind == "castor" and wheel.d <= 0.0:
         raise ValueError(

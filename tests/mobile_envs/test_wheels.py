@@ -201,6 +201,66 @@ def test_every_canonical_table_is_classified_as_its_type(robot_type):
     assert c.delta_f == min(c.n_fixed, 1)  # the fixed wheels share one axle
 
 
+SIGMA_AT_THE_TABLES_OWN_ANGLES = {  # u_m > 0 moves O_m forward: Σ's first column there
+    (3, 0): [1.0, 0.0, 0.0],  # Σ = I
+    (2, 0): [1.0, 0.0, 0.0],  # u_m = (V, ω)
+    (2, 1): [1.0, 0.0, 0.0],  # u_m = (speed along the steerable wheel, ω)
+    (1, 1): [0.4, 0.0, 0.0],  # Σ₃ = (L cos β, 0, sin β)
+    (1, 2): [0.4, 0.0, 0.0],  # −(c_front × c_rear) = (L, 0, 0) at β = (0, 0)
+}
+
+
+@pytest.mark.parametrize("robot_type", list(CANONICAL_TABLES))
+def test_the_kernel_basis_is_oriented_forward(robot_type):
+    table = CANONICAL_TABLES[robot_type]()
+    sigma = kernel_basis(np, table, table.nominal_beta_s)
+    np.testing.assert_allclose(sigma[:, 0], SIGMA_AT_THE_TABLES_OWN_ANGLES[robot_type], atol=1e-15)
+
+
+def random_wheel(kind: str, rng: np.random.Generator) -> Wheel:
+    ell, alpha, beta, radius = (
+        rng.uniform(0.05, 0.5),
+        rng.uniform(-PI, PI),
+        rng.uniform(-PI, PI),
+        rng.uniform(0.02, 0.2),
+    )
+    if kind == "castor":
+        return Wheel(kind, ell, alpha, radius, beta, gamma=PI * rng.integers(2), d=rng.uniform(0.01, 0.1), name="x")
+    eta = rng.uniform(-1.4, 1.4) if kind == "swedish" else 0.0
+    return Wheel(kind, ell, alpha, radius, beta, rng.uniform(-PI, PI), roller_angle=eta, steered=kind == "steerable")
+
+
+@pytest.mark.parametrize("kind", ["fixed", "steerable", "castor", "swedish"])
+def test_the_constraint_rows_are_the_contact_points_velocity(kind):
+    """Rows of J₁, J₂, C₁, C₂ from the geometry: p = ℓ e(α) + d e(α+β) moves at
+    (ẋ_m − θ̇ p_y, ẏ_m + θ̇ p_x) + d β̇ e(α+β+π/2); it rolls along e(ψ+η) at r cos η φ̇ and not across e(ψ+π/2)."""
+    rng = np.random.default_rng(12)
+    omni = WheelTable.type_3_0().wheels  # three driven omniwheels keep every such table movable and driven
+    for _ in range(20):
+        wheel = random_wheel(kind, rng)
+        table = WheelTable((*omni, wheel))
+        beta = rng.uniform(-PI, PI)
+        beta_s, beta_c = ((beta,), ()) if kind == "steerable" else ((), (beta,)) if kind == "castor" else ((), ())
+        beta = beta if kind in ("steerable", "castor") else wheel.beta
+        arm = wheel.alpha + beta
+        p = wheel.ell * np.array([math.cos(wheel.alpha), math.sin(wheel.alpha)]) + wheel.d * np.array(
+            [math.cos(arm), math.sin(arm)]
+        )
+        velocities = np.array([[1.0, 0.0], [0.0, 1.0], [-p[1], p[0]]])  # of p, per unit ẋ_m, ẏ_m, θ̇
+        swivel = wheel.d * np.array([-math.sin(arm), math.cos(arm)])  # per unit β̇
+        psi = arm + wheel.gamma
+        rolling = np.array([math.cos(psi + wheel.roller_angle), math.sin(psi + wheel.roller_angle)])
+        normal = np.array([-math.sin(psi), math.cos(psi)])
+        j1, j2 = rolling_constraints(np, table, beta_s, beta_c)
+        np.testing.assert_allclose(j1[3], velocities @ rolling, rtol=1e-12, atol=1e-15)
+        assert j2[3, 3] == pytest.approx(-wheel.radius * math.cos(wheel.roller_angle), rel=1e-15)
+        assert abs(swivel @ rolling) < 1e-15  # a castor's swivel does not turn its wheel
+        if kind != "swedish":
+            c1, c2 = no_slip_constraints(np, table, beta_s, beta_c)
+            np.testing.assert_allclose(c1[-1], velocities @ normal, rtol=1e-12, atol=1e-15)
+            np.testing.assert_allclose(c2[-1], [swivel @ normal] if kind == "castor" else [], rtol=1e-12)
+
+
 @pytest.mark.parametrize("robot_type", list(CANONICAL_TABLES))
 def test_the_configuration_model_satisfies_every_constraint(robot_type):
     """q̇ = S(q) u for random q, u: J₁ Rᵀ ξ̇ + J₂ φ̇ = 0, C₁ Rᵀ ξ̇ + C₂ β̇_c = 0, β̇_s = u_s, rank Σ = δ_m."""
