@@ -70,16 +70,14 @@ Errata of the report's chapter 2 found on the way (docs/math.md, "Errata of the 
 
 - (2.6) repeats the fixed wheel's (2.3) (angles 0 and −π/2, φ̇1f); the steerable wheel's
   matrix is [cos β, sin β, L sin β; −sin β, cos β, L cos β], which (2.7) then uses correctly.
-- (2.3) writes L sin(−π/2) for wheel 1f, whose distance is ℓ = a (Table 2.1's column L is ℓ,
-  not the wheelbase): the entry is −a, as (2.4) and (2.8) have it.
+- (2.3) writes L sin(−π/2) for wheel 1f: that L is Table 2.1's distance column ℓ = a, not the
+  wheelbase L of (2.7); the entry is −a, as (2.4) and (2.8) have it. Here the column is ℓ.
 - (2.2) has no steering-rate term: for a castor (d ≠ 0) the no-slip row gains d cos γ β̇_c
   (Campion's C₂). Exact for the report's robot, which has no castor.
 - After (2.12), "Σ₁ ... singularities at kπ/2 and at 0, Σ₁ ... at kπ/2": the second is Σ₂.
   Σ₁ = (L / tan β, 0, 1) is singular at β = kπ only, Σ₂ at β = π/2 + kπ only, Σ₃ nowhere.
 - (2.18) lacks the zero second column of the φ̇ block (φ̇ does not depend on β̇); its last
   entry cos β + sin β tan β is 1 / cos β.
-- Table 2.2's row of bounds is shifted by one column under the headers: the bounds are
-  1 ≤ δ_m ≤ 3 (i.e. 0 ≤ δ_s + δ_f ≤ 2), 0 ≤ δ_s ≤ 2, 0 ≤ δ_f ≤ 1, 2 ≤ δ_m + δ_s ≤ 3.
 
 J₁, J₂, C₁ of (2.8)–(2.9), E of (2.17) and the wheel speeds of (2.19) are right as printed
 (J₂ = −r I, so E = J₁ / r).
