@@ -113,6 +113,10 @@ RANK_TOLERANCE = 1e-9
 The no-slip rows have a unit planar part, so the largest singular value is at least 1."""
 GENERIC_SAMPLES = 8
 """Seeded random steering angles, besides the table's own, at which the generic ranks are taken."""
+CASTOR_RADIUS = 0.025
+"""r of the canonical tables' castors [m] (the project has no castor size of its own)."""
+CASTOR_OFFSET = 0.05
+"""d of the canonical tables' castors [m]."""
 CASTOR_SIN_GAMMA = 1e-9
 """A castor's plane must lie along its arm: |sin γ| below this."""
 
@@ -292,13 +296,11 @@ class WheelTable:
         return cls(wheels, name="(3,0) three Swedish wheels")
 
     @classmethod
-    def type_2_0(
-        cls, params: DiffDriveParams | None = None, castor_radius: float = 0.025, castor_offset: float = 0.05
-    ) -> WheelTable:
+    def type_2_0(cls, params: DiffDriveParams | None = None) -> WheelTable:
         """(2,0): the differential drive: driven right (φ̇1) and left (φ̇2) fixed wheels at ±L, and a castor.
 
         r and L from ``DiffDriveParams`` (0.05 m, 0.2 m). The passive castor trails a distance
-        L behind O_m (castor radius and offset d in m). Σ = [e_x, e_θ], so u_m = (V, ω) and
+        L behind O_m (``CASTOR_RADIUS``, ``CASTOR_OFFSET``). Σ = [e_x, e_θ], so u_m = (V, ω) and
         φ̇1 = (V + L ω) / r, φ̇2 = (V − L ω) / r.
         """
         params = params or DiffDriveParams()
@@ -307,20 +309,13 @@ class WheelTable:
             (
                 Wheel("fixed", half_track, -math.pi / 2, r, gamma=math.pi / 2, driven=True, name="right"),
                 Wheel("fixed", half_track, math.pi / 2, r, gamma=-math.pi / 2, driven=True, name="left"),
-                trailing_castor(-half_track, 0.0, castor_radius, castor_offset, name="castor"),
+                trailing_castor(-half_track, 0.0, name="castor"),
             ),
             name="(2,0) differential drive",
         )
 
     @classmethod
-    def type_2_1(
-        cls,
-        wheel_radius: float = 0.1,
-        wheelbase: float = 0.4,
-        rear_half_axle: float = 0.2,
-        castor_radius: float = 0.025,
-        castor_offset: float = 0.05,
-    ) -> WheelTable:
+    def type_2_1(cls, wheel_radius: float = 0.1, wheelbase: float = 0.4, rear_half_axle: float = 0.2) -> WheelTable:
         """(2,1): one steerable wheel at O_m, driven and steered, and two driven castors at (−L, ±a).
 
         Sizes [m] default to the tricycle's. Σ = [(cos β, sin β, 0), e_θ]: u_m = (the speed of
@@ -330,8 +325,8 @@ class WheelTable:
         return cls(
             (
                 Wheel("steerable", 0.0, 0.0, wheel_radius, driven=True, steered=True, name="steer"),
-                trailing_castor(-wheelbase, -rear_half_axle, castor_radius, castor_offset, driven=True, name="right"),
-                trailing_castor(-wheelbase, rear_half_axle, castor_radius, castor_offset, driven=True, name="left"),
+                trailing_castor(-wheelbase, -rear_half_axle, driven=True, name="right"),
+                trailing_castor(-wheelbase, rear_half_axle, driven=True, name="left"),
             ),
             name="(2,1) steerable wheel and castors",
         )
@@ -356,14 +351,7 @@ class WheelTable:
         )
 
     @classmethod
-    def type_1_2(
-        cls,
-        wheel_radius: float = 0.1,
-        half_wheelbase: float = 0.2,
-        castor_y: float = 0.2,
-        castor_radius: float = 0.025,
-        castor_offset: float = 0.05,
-    ) -> WheelTable:
+    def type_1_2(cls, wheel_radius: float = 0.1, half_wheelbase: float = 0.2, castor_y: float = 0.2) -> WheelTable:
         """(1,2): steerable wheels at (±L/2, 0), both driven and steered, and a passive castor at (0, castor_y).
 
         Sizes [m]; the wheelbase L = 0.4 m is the tricycle's. Σ = ±(c_front × c_rear): at
@@ -382,14 +370,20 @@ class WheelTable:
                     steered=True,
                     name="rear",
                 ),
-                trailing_castor(0.0, castor_y, castor_radius, castor_offset, name="castor"),
+                trailing_castor(0.0, castor_y, name="castor"),
             ),
             name="(1,2) two steerable wheels",
         )
 
 
 def trailing_castor(
-    x: float, y: float, radius: float, offset: float, driven: bool = False, steered: bool = False, name: str = ""
+    x: float,
+    y: float,
+    radius: float = CASTOR_RADIUS,
+    offset: float = CASTOR_OFFSET,
+    driven: bool = False,
+    steered: bool = False,
+    name: str = "",
 ) -> Wheel:
     """A castor whose steering axis is at (x, y) [m] in the mobile frame, trailing when O_m moves forward.
 
