@@ -124,3 +124,43 @@ def test_a_non_finite_action_stops_the_motors_and_is_flagged():
     assert float(obs[10]) == 0.0  # V = 0: the command was replaced by zero
     with pytest.raises(ValueError, match=r"action must have shape \(2,\)"):
         env.step(jax.random.key(2), state, jnp.zeros(3))
+
+
+@pytest.mark.parametrize("law", ["static", "hybrid", "lyapunov"])
+@pytest.mark.parametrize("env_id", mobile_envs.ENV_IDS)
+def test_an_analytic_law_closes_the_loop_inside_a_jitted_rollout(env_id, law):
+    """Env and controller both jitted in one lax.scan (the law's ``act`` on jax.numpy, its state carried):
+    the seed-circle episode's RMS position error equals the numpy rollout's to float32 accuracy."""
+    from agents import make_controller
+    from mobile_envs.metrics import episode_metrics
+    from mobile_envs.rollout import rollout
+
+    numpy_env = gym.make(env_id, model_error=0.1, episode_seconds=5.0)
+    controller = make_controller(law, numpy_env)
+    (episode,) = rollout(numpy_env, controller, seed=0)
+    expected = episode_metrics(episode)["rms_position_error"]
+
+    env = make_jax(env_id, model_error=0.1, episode_seconds=5.0)
+    params = env.default_params
+    nominal = controller.nominal_params  # the controller's model: true × (1 + ε)
+
+    def run(key):
+        obs, state = env.reset(key, params)
+        law_state = controller.initial_state(jnp, jnp.zeros(()))
+
+        def body(carry, key):
+            obs, state, law_state = carry
+            action0, action1, law_state = controller.act(jnp, nominal, list(obs), law_state)
+            obs, state, _, _, info = env.step_env(key, state, jnp.stack([action0, action1]), params)
+            return (obs, state, law_state), info["position_error"]
+
+        _, errors = jax.lax.scan(body, (obs, state, law_state), jax.random.split(key, env.task.max_steps))
+        return errors
+
+    errors = np.asarray(jax.jit(run)(jax.random.key(0)))
+    distance = np.hypot(errors[:, 0], errors[:, 1])
+    start = np.hypot(*episode.position_error[0])
+    # The trapezoid rule over t = 0 … T, as mobile_envs.metrics scores it (sample 0 is the start).
+    samples = np.concatenate([[start], distance])
+    rms = np.sqrt(np.trapezoid(samples**2, dx=env.task.dt) / (env.task.max_steps * env.task.dt))
+    assert rms == pytest.approx(expected, rel=2e-3, abs=1e-5)
