@@ -64,8 +64,10 @@ def run_side_by_side(
 ) -> dict[str, int]:
     kwargs = {**KWARGS, **changes}
     native = gym.make_vec(env_id, num_envs, vectorization_mode="vector_entry_point", autoreset_mode=mode, **kwargs)
-    other = gym.make_vec(env_id, num_envs, vectorization_mode=vectorization,
-                         vector_kwargs={"autoreset_mode": mode}, **kwargs)  # fmt: skip
+    vector_kwargs: dict[str, Any] = {"autoreset_mode": mode}
+    if vectorization == "async":  # spawned workers: forking a process that has imported JAX can deadlock
+        vector_kwargs["context"] = "spawn"
+    other = gym.make_vec(env_id, num_envs, vectorization_mode=vectorization, vector_kwargs=vector_kwargs, **kwargs)
     actions = np.random.default_rng(0).uniform(-5.0, 25.0, size=(steps, num_envs, 2)).astype(np.float32)
     assert_same(native.reset(seed=11), other.reset(seed=11))
     assert native.np_random_seed == other.np_random_seed == tuple(range(11, 11 + num_envs))
@@ -145,18 +147,19 @@ def test_gymnasium_vector_wrappers_run_on_the_native_env(tmp_path):
     _, infos = listed.reset(seed=0)
     assert isinstance(infos, list) and len(infos) == 2 and infos[1]["pose"].shape == (3,)
     pytest.importorskip("moviepy", reason="vector RecordVideo needs moviepy (the dev extra installs it)")
+    pytest.importorskip("pygame", reason="rendering needs pygame (the render extra)")
     from gymnasium.wrappers.vector import RecordVideo
 
     recorded = RecordVideo(
         gym.make_vec("mobile_envs/DiffDrive-v0", 2, vectorization_mode="vector_entry_point", render_mode="rgb_array",
                      episode_seconds=0.05),
-        video_folder=str(tmp_path), episode_trigger=lambda episode: True,
+        video_folder=str(tmp_path / "videos"), episode_trigger=lambda episode: True,
     )  # fmt: skip
     recorded.reset(seed=0)
     for _ in range(6):
         recorded.step(np.full((2, 2), 20.0, dtype=np.float32))
     recorded.close()
-    assert list(tmp_path.glob("*.mp4"))
+    assert list((tmp_path / "videos").glob("*.mp4"))
 
 
 def test_time_aware_observation_with_the_documented_max_episode_steps():
