@@ -15,7 +15,8 @@ under ``jit``), for rollouts outside the Gymnasium loop (``agents.base``):
 >>> state = controller.initial_state(np, np.zeros(1))
 >>> drive, steering_rate, state = controller.act(np, controller.nominal_params, fields, state)
 
-``CONTROLLERS`` maps a name to a factory ``(env, **gains) -> Controller``:
+``CONTROLLERS`` maps a name to a factory ``(env, **gains) -> Controller``, and
+``SEARCH_SPACES`` the same names to the gains ``mobile-envs tune`` searches (``agents.gains``):
 
 =========  =======================================================================
 static     ``StaticDecoupling``: P' ahead of O_m, K_p = 10 (2,0) / 5 (1,1), d = 0.15 m
@@ -23,6 +24,9 @@ dynamic    ``DynamicDecoupling(start="kick")``: the report's 0.1 s open-loop kic
 hybrid     ``DynamicDecoupling`` (default ``start="hybrid"``): static until moving, then dynamic
 lyapunov   ``Lyapunov``: K_x = 5.4, K_y = 11.3, K_θ = 44.8
 =========  =======================================================================
+
+``make_controller(name, env, gains="tuned")`` takes the gains tuned for the env's robot from
+the shipped ``agents/tuned_gains.yml`` instead of the report's.
 """
 
 from __future__ import annotations
@@ -31,9 +35,11 @@ from collections.abc import Callable
 from typing import Any
 
 from agents.base import Controller
-from agents.dynamic_decoupling import DynamicDecoupling
-from agents.lyapunov import Lyapunov
-from agents.static_decoupling import StaticDecoupling
+from agents.dynamic_decoupling import HYBRID_SEARCH_SPACE, KICK_SEARCH_SPACE, DynamicDecoupling
+from agents.gains import GAIN_SETS, GainRange, tuned_gains
+from agents.lyapunov import LYAPUNOV_SEARCH_SPACE, Lyapunov
+from agents.static_decoupling import STATIC_SEARCH_SPACE, StaticDecoupling
+from mobile_envs.validation import check_choice
 
 
 def _kick(env: Any, **gains: Any) -> Controller:
@@ -48,11 +54,40 @@ CONTROLLERS: dict[str, Callable[..., Controller]] = {
 }
 
 
-def make_controller(name: str, env: Any, **gains: Any) -> Controller:
-    """The controller called ``name`` (a key of ``CONTROLLERS``) for ``env``, with optional gains."""
+SEARCH_SPACES: dict[str, dict[str, GainRange]] = {
+    "static": STATIC_SEARCH_SPACE,
+    "dynamic": KICK_SEARCH_SPACE,
+    "hybrid": HYBRID_SEARCH_SPACE,
+    "lyapunov": LYAPUNOV_SEARCH_SPACE,
+}
+
+
+def make_controller(name: str, env: Any, gains: str = "report", **overrides: Any) -> Controller:
+    """The controller called ``name`` (a key of ``CONTROLLERS``) for ``env``.
+
+    ``gains``: ``"report"`` (the report's gains, the laws' defaults) or ``"tuned"`` (the
+    entry for the env's robot in ``agents/tuned_gains.yml``, ``agents.gains.tuned_gains``).
+    Keyword ``overrides`` (the law's ``configure`` keywords) take precedence over either.
+    """
     if name not in CONTROLLERS:
         raise ValueError(f"controller must be one of {sorted(CONTROLLERS)}, got {name!r}")
-    return CONTROLLERS[name](env, **gains)
+    check_choice("gains", gains, GAIN_SETS)
+    if gains == "tuned":
+        task = getattr(getattr(env, "unwrapped", env), "task", None)
+        robot = getattr(getattr(task, "robot", None), "name", None)
+        if robot is not None:  # (not a mobile_envs env: from_env below says so)
+            overrides = {**tuned_gains(robot, name), **overrides}
+    return CONTROLLERS[name](env, **overrides)
 
 
-__all__ = ["CONTROLLERS", "Controller", "DynamicDecoupling", "Lyapunov", "StaticDecoupling", "make_controller"]
+__all__ = [
+    "CONTROLLERS",
+    "SEARCH_SPACES",
+    "Controller",
+    "DynamicDecoupling",
+    "GainRange",
+    "Lyapunov",
+    "StaticDecoupling",
+    "make_controller",
+    "tuned_gains",
+]

@@ -57,6 +57,7 @@ command; ``initial_state`` gives the one of a new episode (``agents.base``).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping
 from typing import Any, NamedTuple
@@ -64,13 +65,25 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from agents.base import DEFAULT_OFFSET, Controller, Value, robot_default
-from agents.static_decoupling import STATIC_GAINS, static_law
+from agents.gains import GainRange, search_space
+from agents.static_decoupling import OFFSET_RANGE, STATIC_GAIN_RANGE, STATIC_GAINS, static_law
 from agents.steering import check_steering_gain, guarded_inverse, measured_steering, steering_rate
 from mobile_envs.validation import check_choice, check_positive, check_range
 
 # The report's dynamic gains (K_p [1/s²], K_d [1/s]) (MATH.md).
 DYNAMIC_GAINS = {"diff_drive": (20.0, 10.0), "tricycle": (25.0, 10.0)}
 STARTS = ("hybrid", "kick")
+
+# What ``mobile-envs tune`` searches (``agents.gains``): the kick start (``dynamic``) tunes
+# (K_p, K_d); the hybrid also its static phase (K_p, d, as ``StaticDecoupling``) and the switch
+# fraction κ (linear: it is a fraction, not a rate).
+KICK_SEARCH_SPACE = search_space(GainRange("kp", 1.0, 400.0, "1/s^2"), GainRange("kd", 0.5, 60.0, "1/s"))
+HYBRID_SEARCH_SPACE = {
+    **KICK_SEARCH_SPACE,
+    "static_kp": dataclasses.replace(STATIC_GAIN_RANGE, name="static_kp"),
+    "d": OFFSET_RANGE,
+    "switch_fraction": GainRange("switch_fraction", 0.1, 1.0, log=False),
+}
 
 
 class DynamicState(NamedTuple):

@@ -30,12 +30,21 @@ from collections.abc import Mapping
 from typing import Any
 
 from agents.base import Controller, Value
+from agents.gains import GainRange, search_space
 from agents.steering import check_steering_gain, guarded_inverse, measured_steering, steering_rate
 from mobile_envs.kinematics import sinc
 from mobile_envs.validation import check_positive
 
 # The report's gains (MATH.md): K_x [1/s], K_y [1/m²], K_θ [1/s].
 LYAPUNOV_GAINS = {"kx": 5.4, "ky": 11.3, "ktheta": 44.8}
+
+# What ``mobile-envs tune`` searches (``agents.gains``), each over two to three decades around
+# the report's gain. K_θ: the sampled heading loop e_{k+1} ≈ (1 − K_θ dt) e_k needs K_θ < 2/dt.
+LYAPUNOV_SEARCH_SPACE = search_space(
+    GainRange("kx", 0.3, 30.0, "1/s"),
+    GainRange("ky", 0.3, 300.0, "1/m^2"),
+    GainRange("ktheta", 0.5, 150.0, "1/s"),
+)
 
 
 class Lyapunov(Controller):

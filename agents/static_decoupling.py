@@ -29,11 +29,20 @@ from typing import Any
 import numpy as np
 
 from agents.base import DEFAULT_OFFSET, Controller, Value, robot_default
+from agents.gains import GainRange, search_space
 from agents.steering import measured_steering
 from mobile_envs.validation import check_positive
 
 # The report's static gains K_p [1/s] (MATH.md).
 STATIC_GAINS = {"diff_drive": 10.0, "tricycle": 5.0}
+
+# What ``mobile-envs tune`` searches (``agents.gains``). K_p: sampled, e_{k+1} = (1 − K_p dt) e_k
+# is stable for K_p < 2/dt = 200 s⁻¹ at dt = 0.01 s; the range stops at half that. d: the
+# sampled heading loop needs d > V^d dt / 2 (7.5 mm at the random references' 1.5 m/s); O_m's
+# error is about d by design, so the range starts a little above that bound.
+STATIC_GAIN_RANGE = GainRange("kp", 0.5, 100.0, "1/s")
+OFFSET_RANGE = GainRange("d", 0.01, 0.5, "m")
+STATIC_SEARCH_SPACE = search_space(STATIC_GAIN_RANGE, OFFSET_RANGE)
 
 
 class StaticDecoupling(Controller):

@@ -17,6 +17,12 @@ to ``--out`` (default ``benchmark_results/``):
 
 Every run with the same arguments gives the same files (all seeds are fixed; the table
 carries no timestamps).
+
+Rows: each analytic law with the report's gains (``static``) and, with ``--gains both`` (the
+default) or ``tuned``, with the gains of ``agents/tuned_gains.yml`` (``static (tuned)``,
+``mobile-envs tune``). ``--ray-address`` runs one Ray task per robot × scenario × controller
+block (``baselines.distributed``) and gathers them into the same tables; a task that raises is
+listed with its cell on stderr (status 1) and the other cells are written as usual.
 """
 
 from __future__ import annotations
@@ -33,10 +39,14 @@ from pathlib import Path
 from typing import Any
 
 from baselines.cli import add_robots_argument
+from baselines.distributed import add_ray_argument
 from baselines.markdown import markdown_table
 from baselines.scenarios import QUICK_SUITE, ROBOT_ENV_IDS, SEED, SUITE, SUITE_VERSION, Scenario
+from mobile_envs.validation import check_choice
 
 CONTROLLERS = ("static", "dynamic", "hybrid", "lyapunov", "ppo")
+GAINS = ("report", "tuned", "both")
+TUNED_SUFFIX = " (tuned)"
 FIGURE_CASES = {"nominal": "seed-circle", "+10 %": "seed-circle+10%", "−10 %": "seed-circle-10%"}
 LEADERBOARD_METRICS = (
     ("rms_position_error", "RMS position error of O_m [m]", 4),
@@ -74,6 +84,14 @@ def configure(parser: argparse.ArgumentParser) -> None:
         default=min(2, os.cpu_count() or 1),
         help="worker processes; the (robot, scenario) runs are shared among them (default: %(default)s)",
     )
+    parser.add_argument(
+        "--gains",
+        default="both",
+        choices=GAINS,
+        help="the analytic laws' gains: the report's, the tuned ones (agents/tuned_gains.yml, rows "
+        "'NAME (tuned)'), or both side by side (default: %(default)s)",
+    )
+    add_ray_argument(parser, "one task per robot, scenario and controller")
     parser.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar (or progress lines)")
 
@@ -88,16 +106,19 @@ def run(args: argparse.Namespace) -> int:
     result = run_benchmark(
         episodes=episodes,
         suite=QUICK_SUITE if args.quick else SUITE,
-        controllers=args.controllers,
+        controllers=controller_labels(args.controllers, args.gains),
         robots=args.robots,
         progress=not args.no_progress,
         episode_seconds=QUICK_SECONDS if args.quick else None,
         jobs=args.jobs,
+        ray_address=args.ray_address,
     )
-    paths = write_outputs(result, Path(args.out), figures=not args.no_figures)
+    paths = write_outputs(result, Path(args.out), figures=not args.no_figures) if result["rows"] else []
     print(render_leaderboard(result["rows"]))
     print(f"wrote {len(paths)} files to {args.out}/ in {time.perf_counter() - start:.1f} s")
-    return 0
+    for failure in result["failures"]:
+        print(f"mobile-envs benchmark: cell {failure['cell']} failed: {failure['error']}", file=sys.stderr)
+    return 1 if result["failures"] else 0
 
 
 class Progress:
@@ -178,6 +199,33 @@ class ControllerMix:
         return point
 
 
+def controller_labels(controllers: Sequence[str], gains: str = "both") -> list[str]:
+    """The benchmark's rows for ``controllers`` and the gain sets ``gains`` (report, tuned, both).
+
+    An analytic law ``name`` gives the row ``name`` (the report's gains) and/or
+    ``name (tuned)`` (``agents/tuned_gains.yml``), side by side; ``ppo`` has no gains.
+    """
+    check_choice("gains", gains, GAINS)
+    labels = []
+    for name in controllers:
+        if name == "ppo" or gains in ("report", "both"):
+            labels.append(name)
+        if name != "ppo" and gains in ("tuned", "both"):
+            labels.append(f"{name}{TUNED_SUFFIX}")
+    return labels
+
+
+def make_row_policy(label: str, env: Any) -> Any:
+    """The policy of a row label of ``controller_labels`` for ``env``."""
+    from baselines.evaluate import make_policy
+
+    if label == "ppo":
+        return _shipped_ppo(env.unwrapped.task.robot.name)
+    if label.endswith(TUNED_SUFFIX):
+        return make_policy(label.removesuffix(TUNED_SUFFIX), env, gains="tuned")
+    return make_policy(label, env)
+
+
 def run_benchmark(
     episodes: int = DEFAULT_EPISODES,
     suite: Sequence[Scenario] = SUITE,
@@ -186,36 +234,44 @@ def run_benchmark(
     progress: bool = False,
     episode_seconds: float | None = None,
     jobs: int = 1,
+    ray_address: str | None = None,
 ) -> dict[str, Any]:
     """Run every (robot, scenario, controller); returns rows of mean metrics and the figure episodes.
 
-    Each (robot, scenario) is one task; with ``jobs`` > 1 the tasks run in that many worker
-    processes. Every task is seeded and independent and the results are put back in suite
-    order, so the result is the same for any ``jobs``.
+    ``controllers`` are row labels (``controller_labels``). Locally each (robot, scenario) is
+    one task, all its controllers side by side in one vector env; with ``jobs`` > 1 the tasks
+    run in that many worker processes. With ``ray_address`` each (robot, scenario,
+    controller) block is one Ray task (``baselines.distributed``). A block's sub-envs meet the
+    same seeds alone as beside the others, every task is seeded and independent, and the
+    results are put back in suite order, so the tables are the same either way. A task that
+    raises loses only its own cells: it is listed in ``result["failures"]`` (the cell and the
+    error) and the other cells' rows are kept.
     """
-    tasks = [(robot, episodes, item, tuple(controllers), episode_seconds) for robot in robots for item in suite]
+    from baselines.distributed import CellFailure, executor, gather
+
+    blocks = [(c,) for c in controllers] if ray_address is not None else [tuple(controllers)]
+    tasks = [(robot, episodes, item, block, episode_seconds) for robot in robots for item in suite for block in blocks]
     report = Progress(len(tasks), progress)
     parts: list[Any] = [None] * len(tasks)
+    failures: list[dict[str, str]] = []
     try:
-        if jobs > 1 and len(tasks) > 1:
-            from concurrent.futures import ProcessPoolExecutor, as_completed
-
-            with ProcessPoolExecutor(max_workers=min(jobs, len(tasks))) as pool:
-                futures = {pool.submit(_run_scenario, task): i for i, task in enumerate(tasks)}
-                for future in as_completed(futures):
-                    i = futures[future]
-                    parts[i] = future.result()
-                    report.finished(tasks[i][0], tasks[i][2].name)
-        else:
-            for i, task in enumerate(tasks):
-                parts[i] = _run_scenario(task)
-                report.finished(task[0], task[2].name)
+        with executor(min(jobs, len(tasks)), ray_address) as pool:
+            futures = {pool.submit(_run_scenario, task): i for i, task in enumerate(tasks)}
+            for i, outcome in gather(futures):
+                robot, _, item, block, _ = tasks[i]
+                if isinstance(outcome, CellFailure):
+                    failures.append({"cell": f"{robot} / {item.name} / {', '.join(block)}", "error": outcome.error})
+                else:
+                    parts[i] = outcome
+                report.finished(robot, item.name if len(blocks) == 1 else f"{item.name} {block[0]}")
     finally:
         report.close()
-    rows = [row for part_rows, _ in parts for row in part_rows]
-    figure_episodes = {key: value for _, part_figures in parts for key, value in part_figures.items()}
+    done = [part for part in parts if part is not None]
+    rows = [row for part_rows, _ in done for row in part_rows]
+    figure_episodes = {key: value for _, part_figures in done for key, value in part_figures.items()}
     suite_name = SUITE_VERSION if episode_seconds is None else f"{SUITE_VERSION} ({episode_seconds:g} s episodes)"
-    return {"suite": suite_name, "seed": SEED, "episodes": episodes, "rows": rows, "figures": figure_episodes}
+    result = {"suite": suite_name, "seed": SEED, "episodes": episodes, "rows": rows, "figures": figure_episodes}
+    return {**result, "failures": sorted(failures, key=lambda failure: failure["cell"])}
 
 
 @functools.cache
@@ -240,7 +296,6 @@ def _run_scenario(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tup
     import numpy as np
 
     import mobile_envs  # noqa: F401  (registers the envs)
-    from baselines.evaluate import make_policy
     from mobile_envs.metrics import episode_metrics
     from mobile_envs.rollout import rollout
 
@@ -254,7 +309,7 @@ def _run_scenario(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tup
         **item.kwargs_for(robot, episode_seconds),
     )
     # Analytic laws are built per env (they read its nominal parameters).
-    policies = [_shipped_ppo(robot) if name == "ppo" else make_policy(name, env) for name in controllers]
+    policies = [make_row_policy(label, env) for label in controllers]
     mix = ControllerMix(policies, count)
     seeds = [SEED + j for _ in controllers for j in range(count)]
     recorded = rollout(env, mix, seed=seeds)
@@ -330,6 +385,11 @@ def write_outputs(result: dict[str, Any], out: Path, figures: bool = True) -> li
     return paths
 
 
+def figure_slug(label: str) -> str:
+    """A row label as a file-name part: ``lyapunov (tuned)`` -> ``lyapunov_tuned``."""
+    return label.removesuffix(TUNED_SUFFIX) + ("_tuned" if label.endswith(TUNED_SUFFIX) else "")
+
+
 def write_figures(result: dict[str, Any], folder: Path) -> list[Path]:
     """The trajectory and error figures per robot and controller, and the RMS bar chart."""
     from baselines.figures import plot_errors, plot_rms_bars, plot_trajectory
@@ -343,7 +403,7 @@ def write_figures(result: dict[str, Any], folder: Path) -> list[Path]:
                 plot_trajectory(
                     nominal,
                     f"{robot}, {controller}: seed circle, nominal",
-                    folder / f"{robot}_{controller}_trajectory.png",
+                    folder / f"{robot}_{figure_slug(controller)}_trajectory.png",
                 )
             )
         cases = {
@@ -354,7 +414,9 @@ def write_figures(result: dict[str, Any], folder: Path) -> list[Path]:
         if cases:
             paths.append(
                 plot_errors(
-                    cases, f"{robot}, {controller}: seed circle errors", folder / f"{robot}_{controller}_errors.png"
+                    cases,
+                    f"{robot}, {controller}: seed circle errors",
+                    folder / f"{robot}_{figure_slug(controller)}_errors.png",
                 )
             )
     paths.append(plot_rms_bars(result["rows"], folder / "rms_bars.png"))

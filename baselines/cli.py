@@ -27,6 +27,7 @@ EPILOG = """examples:
   mobile-envs reproduce --out reproduction.md
   mobile-envs train --env mobile_envs/DiffDrive-v0 --timesteps 300000 --out runs/dd
   mobile-envs bench --quick
+  mobile-envs tune --controller lyapunov --env mobile_envs/DiffDrive-v0 --trials 100 --out runs/tune/dd-lyapunov
 
 Run "mobile-envs COMMAND --help" for a command's options."""
 
@@ -36,6 +37,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "reproduce": ("baselines.reproduce", "check the report's quantitative claims, claim by claim"),
     "train": ("baselines.train", "train a PPO agent (stable-baselines3)"),
     "benchmark": ("baselines.benchmark", "compare every controller on every scenario; write tables and figures"),
+    "tune": ("baselines.tune", "tune an analytic law's gains with Optuna; write them with their held-out check"),
 }
 
 # Errors that mean "the user asked for something this command cannot do": one line, status 2.

@@ -93,11 +93,10 @@ def default_config_path(env_id: str) -> Path:
     return CONFIG_DIR / f"{env_id.split('/')[-1]}.yml"
 
 
-def load_config(path: str | Path, env_id: str) -> TrainConfig:
-    """Read and validate ``env_id``'s section of the YAML file ``path`` (``yaml.safe_load``)."""
+def _read_section(path: Path, env_id: str) -> dict[str, Any]:
+    """``env_id``'s section of the YAML file ``path`` (``yaml.safe_load``), its keys checked."""
     import yaml
 
-    path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"hyperparameter file {path} does not exist")
     try:
@@ -111,6 +110,27 @@ def load_config(path: str | Path, env_id: str) -> TrainConfig:
     if not isinstance(section, dict):
         raise ValueError(f"hyperparameter file {path}: section {env_id!r} must be a mapping, got {section!r}")
     _refuse_unknown(path, env_id, section, RUN_KEYS + PPO_KEYS)
+    return section
+
+
+def _env_kwargs(path: Path, section: dict[str, Any]) -> dict[str, Any]:
+    env_kwargs = section.get("env_kwargs") or {}
+    if not isinstance(env_kwargs, dict):
+        raise ValueError(f"hyperparameter file {path}: env_kwargs must be a mapping, got {env_kwargs!r}")
+    return dict(env_kwargs)
+
+
+def training_env_kwargs(env_id: str, path: str | Path | None = None) -> dict[str, Any]:
+    """The env keywords PPO is trained on for ``env_id`` (its config's ``env_kwargs``; default
+    the committed ``baselines/configs/<Name>-v0.yml``). Reads the file only: no torch import."""
+    path = default_config_path(env_id) if path is None else Path(path)
+    return _env_kwargs(path, _read_section(path, env_id))
+
+
+def load_config(path: str | Path, env_id: str) -> TrainConfig:
+    """Read and validate ``env_id``'s section of the YAML file ``path`` (``yaml.safe_load``)."""
+    path = Path(path)
+    section = _read_section(path, env_id)
     if "action_scale" not in section:
         raise ValueError(f"hyperparameter file {path}: {env_id!r} needs action_scale (physical half-ranges, rad/s)")
     ppo_kwargs = {key: section[key] for key in PPO_KEYS if key in section}
@@ -131,9 +151,7 @@ def load_config(path: str | Path, env_id: str) -> TrainConfig:
         normalize = {"norm_obs": True, "norm_reward": False} if normalize else None
     else:
         raise ValueError(f"hyperparameter file {path}: normalize must be true, false or a mapping, got {normalize!r}")
-    env_kwargs = section.get("env_kwargs") or {}
-    if not isinstance(env_kwargs, dict):
-        raise ValueError(f"hyperparameter file {path}: env_kwargs must be a mapping, got {env_kwargs!r}")
+    env_kwargs = _env_kwargs(path, section)
     names = ("policy", "n_envs", "n_timesteps", "eval_freq", "checkpoint_freq")
     values = {key: section[key] for key in names if key in section}
     for key in ("n_envs", "n_timesteps", "eval_freq", "checkpoint_freq"):
@@ -143,7 +161,7 @@ def load_config(path: str | Path, env_id: str) -> TrainConfig:
         env_id=env_id,
         action_scale=tuple(float(v) for v in section["action_scale"]),
         normalize=normalize,
-        env_kwargs=dict(env_kwargs),
+        env_kwargs=env_kwargs,
         eval_seconds=float(section.get("eval_seconds", 20.0)),
         position_penalty=float(section.get("position_penalty", 0.0)),
         heading_penalty=float(section.get("heading_penalty", 0.0)),

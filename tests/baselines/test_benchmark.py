@@ -27,23 +27,30 @@ def quick_run(tmp_path_factory):
 def test_every_promised_file_exists(quick_run):
     for name in ("leaderboard.md", "metrics.csv", "metrics.json", "figures/rms_bars.png"):
         assert (quick_run / name).stat().st_size > 0, name
+    labels = benchmark.controller_labels(benchmark.CONTROLLERS)  # the report's gains and the tuned ones
+    assert labels == ["static", "static (tuned)", "dynamic", "dynamic (tuned)", "hybrid", "hybrid (tuned)",
+                      "lyapunov", "lyapunov (tuned)", "ppo"]
     for robot in ROBOT_ENV_IDS:
-        for controller in benchmark.CONTROLLERS:
+        for label in labels:
             for kind in ("trajectory", "errors"):
-                assert (quick_run / "figures" / f"{robot}_{controller}_{kind}.png").is_file()
+                assert (quick_run / "figures" / f"{robot}_{benchmark.figure_slug(label)}_{kind}.png").is_file()
     rows = json.loads((quick_run / "metrics.json").read_text())["rows"]
     cases = {(r["robot"], r["scenario"], r["controller"]) for r in rows}
-    assert cases == {(r, s.name, c) for r in ROBOT_ENV_IDS for s in QUICK_SUITE for c in benchmark.CONTROLLERS}
+    assert cases == {(r, s.name, c) for r in ROBOT_ENV_IDS for s in QUICK_SUITE for c in labels}
     header = (quick_run / "metrics.csv").read_text().splitlines()[0].split(",")
     assert {"robot", "scenario", "controller", "rms_position_error", "rms_heading_error"} <= set(header)
 
 
-@pytest.mark.parametrize(("robot", "scenario", "controller"), [("tricycle", "seed-circle+10%", "lyapunov")])
-def test_a_cell_is_what_the_evaluation_computes(quick_run, robot, scenario, controller):
+@pytest.mark.parametrize(
+    ("robot", "scenario", "controller", "gains"),
+    [("tricycle", "seed-circle+10%", "lyapunov", "report"), ("diff_drive", "seed-circle", "hybrid (tuned)", "tuned")],
+)
+def test_a_cell_is_what_the_evaluation_computes(quick_run, robot, scenario, controller, gains):
     """Recompute one cell on its own env (one controller, no mixing) and compare."""
     item = next(s for s in QUICK_SUITE if s.name == scenario)
     env = gym.make(ROBOT_ENV_IDS[robot], **item.kwargs_for(robot, benchmark.QUICK_SECONDS))
-    (episode,) = rollout(env, make_policy(controller, env), episodes=1, seed=SEED)
+    policy = make_policy(controller.removesuffix(benchmark.TUNED_SUFFIX), env, gains=gains)
+    (episode,) = rollout(env, policy, episodes=1, seed=SEED)
     expected = episode_metrics(episode)["rms_position_error"]
     rows = json.loads((quick_run / "metrics.json").read_text())["rows"]
     row = next(r for r in rows if (r["robot"], r["scenario"], r["controller"]) == (robot, scenario, controller))

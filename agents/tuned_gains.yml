@@ -1,0 +1,222 @@
+# Tuned gains of the analytic laws, one entry per robot and law, written by
+# `mobile-envs tune ... --gains-file agents/tuned_gains.yml` (baselines/tune.py); read by
+# agents.make_controller(name, env, gains="tuned"). `held_out` compares the tuned and the report's
+# gains on episodes the study never saw; `command` is the run that made the entry.
+diff_drive:
+  hybrid:
+    gains: {kp: 376.3, kd: 41.43, static_kp: 61.27, d: 0.06015, switch_fraction: 0.1427}
+    report_gains: {kp: 20.0, kd: 10.0, static_kp: 10.0, d: 0.15, switch_fraction: 0.5}
+    objective: mean RMS position error of O_m [m]
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        randomize_model_error: 0.1
+      episodes: 64
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 80
+      pruned: 20
+      pruning_prefix_steps: 250
+      sub_env_steps: 5120000
+      sampler: TPE, seed 0
+      best_trial: 80
+      best_value: 0.0110811
+      report_value: 0.0397842
+      wall_time_s: 32.7
+      new_trials: 25
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0111693, rms_report: 0.0377836, worst_half_tuned: 0.0138378,
+      worst_half_report: 0.0435627}
+    command: mobile-envs tune --controller hybrid --env mobile_envs/DiffDrive-v0 --trials 80 --out runs/tune/DiffDrive-hybrid
+      --gains-file agents/tuned_gains.yml
+  dynamic:
+    gains: {kp: 384.1, kd: 25.15}
+    report_gains: {kp: 20.0, kd: 10.0}
+    objective: mean RMS position error of O_m [m]
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        randomize_model_error: 0.1
+      episodes: 64
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 80
+      pruned: 32
+      pruning_prefix_steps: 250
+      sub_env_steps: 4352000
+      sampler: TPE, seed 0
+      best_trial: 22
+      best_value: 0.0274133
+      report_value: 0.048278
+      wall_time_s: 87.0
+      new_trials: 80
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0275417, rms_report: 0.0477826, worst_half_tuned: 0.0353557,
+      worst_half_report: 0.0637438}
+    command: mobile-envs tune --controller dynamic --env mobile_envs/DiffDrive-v0 --trials 80 --out runs/tune/DiffDrive-dynamic
+      --gains-file agents/tuned_gains.yml
+  lyapunov:
+    gains: {kx: 29.51, ky: 277.4, ktheta: 7.456}
+    report_gains: {kx: 5.4, ky: 11.3, ktheta: 44.8}
+    objective: mean RMS position error of O_m [m]
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        randomize_model_error: 0.1
+      episodes: 64
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 80
+      pruned: 16
+      pruning_prefix_steps: 250
+      sub_env_steps: 5376000
+      sampler: TPE, seed 0
+      best_trial: 44
+      best_value: 0.0135848
+      report_value: 0.0718222
+      wall_time_s: 98.9
+      new_trials: 80
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0134012, rms_report: 0.0842319, worst_half_tuned: 0.0168145,
+      worst_half_report: 0.120413}
+    command: mobile-envs tune --controller lyapunov --env mobile_envs/DiffDrive-v0 --trials 80 --out runs/tune/DiffDrive-lyapunov
+      --gains-file agents/tuned_gains.yml
+  static:
+    gains: {kp: 6.28, d: 0.01394}
+    report_gains: {kp: 10.0, d: 0.15}
+    objective: mean RMS position error of O_m [m]
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        randomize_model_error: 0.1
+      episodes: 64
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 80
+      pruned: 28
+      pruning_prefix_steps: 250
+      sub_env_steps: 4608000
+      sampler: TPE, seed 0
+      best_trial: 40
+      best_value: 0.0262975
+      report_value: 0.151355
+      wall_time_s: 110.2
+      new_trials: 80
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.025933, rms_report: 0.151282, worst_half_tuned: 0.0307833,
+      worst_half_report: 0.154738}
+    command: mobile-envs tune --controller static --env mobile_envs/DiffDrive-v0 --trials 80 --out runs/tune/DiffDrive-static
+      --gains-file agents/tuned_gains.yml
+tricycle:
+  hybrid:
+    gains: {kp: 365.8, kd: 27.21, static_kp: 63.86, d: 0.01949, switch_fraction: 0.1153}
+    report_gains: {kp: 25.0, kd: 10.0, static_kp: 5.0, d: 0.15, switch_fraction: 0.5}
+    objective: mean RMS position error of O_m [m]
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        randomize_model_error: 0.1
+      episodes: 64
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 80
+      pruned: 10
+      pruning_prefix_steps: 250
+      sub_env_steps: 5760000
+      sampler: TPE, seed 0
+      best_trial: 71
+      best_value: 0.0291024
+      report_value: 0.118415
+      wall_time_s: 51.4
+      new_trials: 36
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0290461, rms_report: 0.119397, worst_half_tuned: 0.0317294,
+      worst_half_report: 0.13383}
+    command: mobile-envs tune --controller hybrid --env mobile_envs/Tricycle-v0 --trials 80 --out runs/tune/Tricycle-hybrid
+      --gains-file agents/tuned_gains.yml
+  dynamic:
+    gains: {kp: 395.0, kd: 25.13}
+    report_gains: {kp: 25.0, kd: 10.0}
+    objective: mean RMS position error of O_m [m]
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        randomize_model_error: 0.1
+      episodes: 64
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 80
+      pruned: 33
+      pruning_prefix_steps: 250
+      sub_env_steps: 4288000
+      sampler: TPE, seed 0
+      best_trial: 35
+      best_value: 0.0315984
+      report_value: 0.0502386
+      wall_time_s: 106.7
+      new_trials: 80
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0299087, rms_report: 0.0513764, worst_half_tuned: 0.0376944,
+      worst_half_report: 0.07075}
+    command: mobile-envs tune --controller dynamic --env mobile_envs/Tricycle-v0 --trials 80 --out runs/tune/Tricycle-dynamic
+      --gains-file agents/tuned_gains.yml
+  lyapunov:
+    gains: {kx: 28.41, ky: 174.5, ktheta: 20.54}
+    report_gains: {kx: 5.4, ky: 11.3, ktheta: 44.8}
+    objective: mean RMS position error of O_m [m]
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        randomize_model_error: 0.1
+      episodes: 64
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 80
+      pruned: 19
+      pruning_prefix_steps: 250
+      sub_env_steps: 5184000
+      sampler: TPE, seed 0
+      best_trial: 69
+      best_value: 0.0375575
+      report_value: 0.0844359
+      wall_time_s: 135.2
+      new_trials: 80
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0367253, rms_report: 0.0922168, worst_half_tuned: 0.0608412,
+      worst_half_report: 0.139056}
+    command: mobile-envs tune --controller lyapunov --env mobile_envs/Tricycle-v0 --trials 80 --out runs/tune/Tricycle-lyapunov
+      --gains-file agents/tuned_gains.yml
+  static:
+    gains: {kp: 0.51, d: 0.01019}
+    report_gains: {kp: 5.0, d: 0.15}
+    objective: mean RMS position error of O_m [m]
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        randomize_model_error: 0.1
+      episodes: 64
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 80
+      pruned: 23
+      pruning_prefix_steps: 250
+      sub_env_steps: 4928000
+      sampler: TPE, seed 0
+      best_trial: 46
+      best_value: 0.40101
+      report_value: 0.539815
+      wall_time_s: 83.3
+      new_trials: 80
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.399251, rms_report: 0.540477, worst_half_tuned: 0.453116,
+      worst_half_report: 0.547918}
+    command: mobile-envs tune --controller static --env mobile_envs/Tricycle-v0 --trials 80 --out runs/tune/Tricycle-static
+      --gains-file agents/tuned_gains.yml
