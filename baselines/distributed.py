@@ -129,6 +129,9 @@ class InlineExecutor:
     def cancel_pending(self) -> None:
         """Nothing is ever pending."""
 
+    def close(self) -> None:
+        """Nothing to release."""
+
 
 class PoolExecutor:
     """``jobs`` worker processes (``concurrent.futures.ProcessPoolExecutor``)."""
@@ -144,12 +147,17 @@ class PoolExecutor:
         """Drop the calls not yet started."""
         self.pool.shutdown(wait=False, cancel_futures=True)
 
+    def close(self) -> None:
+        """Wait for the workers to finish and stop them."""
+        self.pool.shutdown(wait=True)
+
 
 class RayExecutor:
-    """Each call a Ray task of one CPU on the connected cluster."""
+    """Each call a Ray task of one CPU on the connected cluster; ``owned``: this object started the
+    connection (``ray.init``) and ends it on ``close``."""
 
-    def __init__(self, ray: Any) -> None:
-        self.ray = ray
+    def __init__(self, ray: Any, owned: bool = False) -> None:
+        self.ray, self.owned = ray, owned
         self.capacity = max(1, int(ray.cluster_resources().get("CPU", 1)))
         self._remotes: dict[Callable[..., Any], Any] = {}
         self._refs: list[Any] = []
@@ -168,28 +176,19 @@ class RayExecutor:
             with contextlib.suppress(Exception):
                 self.ray.cancel(ref)
 
+    def close(self) -> None:
+        """End the connection if this object started it."""
+        if self.owned:
+            self.ray.shutdown()
+
 
 Executor = InlineExecutor | PoolExecutor | RayExecutor
 
 
-@contextlib.contextmanager
-def executor(jobs: int = 1, ray_address: str | None = None, num_cpus: int | None = None) -> Iterator[Executor]:
-    """The executor for ``jobs`` / ``ray_address`` (module docstring); shut down on exit.
-
-    ``num_cpus`` limits a runtime started by ``ray_address="local"`` (default: all cores).
-    On an exception (Ctrl-C included) the calls not yet finished are cancelled.
-    """
+def open_executor(jobs: int = 1, ray_address: str | None = None, num_cpus: int | None = None) -> Executor:
+    """The executor for ``jobs`` / ``ray_address`` (module docstring); ``close()`` it after use."""
     if ray_address is None:
-        pool: Executor = PoolExecutor(jobs) if jobs > 1 else InlineExecutor()
-        try:
-            yield pool
-        except BaseException:
-            pool.cancel_pending()
-            raise
-        finally:
-            if isinstance(pool, PoolExecutor):
-                pool.pool.shutdown(wait=True)
-        return
+        return PoolExecutor(jobs) if jobs > 1 else InlineExecutor()
     ray = import_ray()
     check_address(ray_address)
     started = not ray.is_initialized()
@@ -201,15 +200,22 @@ def executor(jobs: int = 1, ray_address: str | None = None, num_cpus: int | None
             ray.init(address=ray_address, **options)
         except ConnectionError as error:
             raise ValueError(f"--ray-address {ray_address}: Ray could not connect: {error}") from None
-    pool = RayExecutor(ray)
+    return RayExecutor(ray, owned=started)
+
+
+@contextlib.contextmanager
+def executor(jobs: int = 1, ray_address: str | None = None, num_cpus: int | None = None) -> Iterator[Executor]:
+    """``open_executor(...)`` as a context: closed on exit, and on an exception (Ctrl-C included)
+    the calls not yet finished are cancelled. ``num_cpus`` limits a runtime started by
+    ``ray_address="local"`` (default: all cores)."""
+    pool = open_executor(jobs, ray_address, num_cpus)
     try:
         yield pool
     except BaseException:
         pool.cancel_pending()
         raise
     finally:
-        if started:
-            ray.shutdown()
+        pool.close()
 
 
 def gather(futures: Mapping[concurrent.futures.Future, Any]) -> Iterator[tuple[Any, Any]]:

@@ -148,8 +148,13 @@ def plot_rms_bars(rows: Sequence[Mapping[str, Any]], path: str | Path, metric: s
     ``rows`` are leaderboard rows with keys ``robot``, ``scenario``, ``controller`` and ``metric``.
     Bar length is proportional to the value. A bar above the axis (``bar_axis_limit``) is
     drawn hatched to the top and labelled with its value; a bar below 2 % of the axis,
-    too short to see, is labelled too. The legend sits below the panels.
+    too short to see, is labelled too. The legend sits below the panels. A law's tuned row
+    (``NAME (tuned)``) has its law's colour, lightened, beside it.
     """
+    from matplotlib.colors import to_rgb
+
+    from baselines.benchmark import TUNED_SUFFIX
+
     robots = sorted({row["robot"] for row in rows})
     scenarios = list(dict.fromkeys(row["scenario"] for row in rows))
     controllers = list(dict.fromkeys(row["controller"] for row in rows))
@@ -157,6 +162,11 @@ def plot_rms_bars(rows: Sequence[Mapping[str, Any]], path: str | Path, metric: s
     width = 0.8 / max(len(controllers), 1)
     positions = np.arange(len(scenarios))
     index = {(r["robot"], r["scenario"], r["controller"]): r.get(metric, np.nan) for r in rows}
+    laws = list(dict.fromkeys(c.removesuffix(TUNED_SUFFIX) for c in controllers))
+    colours = {}
+    for c in controllers:
+        base = np.array(to_rgb(COLOURS[laws.index(c.removesuffix(TUNED_SUFFIX)) % len(COLOURS)]))
+        colours[c] = tuple(0.45 * base + 0.55) if c.endswith(TUNED_SUFFIX) else tuple(base)
     for ax, robot in zip(axes[:, 0], robots, strict=True):
         values = {c: [index.get((robot, s, c), np.nan) for s in scenarios] for c in controllers}
         limit = bar_axis_limit(values)
@@ -164,7 +174,7 @@ def plot_rms_bars(rows: Sequence[Mapping[str, Any]], path: str | Path, metric: s
             x = positions + (i - (len(controllers) - 1) / 2) * width
             shown = np.minimum(values[controller], limit)
             clipped = np.asarray(values[controller]) > limit
-            bars = ax.bar(x, shown, width, label=controller, color=COLOURS[i % len(COLOURS)])
+            bars = ax.bar(x, shown, width, label=controller, color=colours[controller])
             for bar, value, cut in zip(bars, values[controller], clipped, strict=True):
                 if cut:
                     bar.set_hatch("//")
@@ -181,7 +191,7 @@ def plot_rms_bars(rows: Sequence[Mapping[str, Any]], path: str | Path, metric: s
                      fontsize=10)
         ax.grid(True, axis="y", alpha=0.3)
     handles, names = axes[0, 0].get_legend_handles_labels()
-    figure.legend(handles, names, loc="outside lower center", ncol=len(controllers), fontsize=9)
+    figure.legend(handles, names, loc="outside lower center", ncol=min(len(controllers), 5), fontsize=9)
     return _save(figure, path)
 
 

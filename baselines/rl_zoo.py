@@ -7,7 +7,7 @@ dict, one section per env id. This one is built from the committed
 
 - ``policy``, ``n_envs``, ``n_timesteps``, ``normalize``, ``env_kwargs`` (the training
   distribution) and PPO's keywords as there (``policy_kwargs`` with the activation as the
-  torch class, ``learning_rate`` as the schedule);
+  torch class, ``learning_rate`` as written, e.g. ``lin_3e-4``, which the Zoo reads too);
 - ``env_wrapper``: ``gymnasium.wrappers.RescaleAction`` from ±``high / action_scale`` onto the
   env's ±``high`` [rad/s], so the agent's [−1, 1] means ±``action_scale`` as in
   ``baselines.sb3_vec_env``.
@@ -48,6 +48,7 @@ def zoo_section(env_id: str) -> dict[str, Any]:
         "env_kwargs": dict(config.env_kwargs),
         "env_wrapper": [wrapper],
         **ppo_kwargs(config),
+        **{key: config.ppo_kwargs[key] for key in ("learning_rate",) if key in config.ppo_kwargs},  # "lin_3e-4"
     }
 
 

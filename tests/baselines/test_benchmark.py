@@ -69,7 +69,7 @@ def test_figures_are_real_images_with_content(quick_run):
     for path in sorted((quick_run / "figures").glob("*.png")):
         image = imread(path)
         assert image.shape[:2] == sizes[path.stem.split("_")[-1]], path.name
-        pixels = image[..., :3].reshape(-1, 3)
+        pixels = image[::2, ::2, :3].reshape(-1, 3)  # every 4th pixel: np.unique on all of them is slow
         assert pixels.std() > 0.05, path.name  # not a blank canvas
         assert len(np.unique(np.round(pixels, 2), axis=0)) > 20, path.name
         assert (pixels.min(axis=1) < 0.5).mean() > 0.005, path.name  # enough dark (drawn) pixels

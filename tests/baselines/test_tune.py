@@ -216,3 +216,18 @@ def test_a_shipped_held_out_number_is_what_the_code_computes():
     values = tune.episode_rms(DD, "lyapunov", entry["gains"], kwargs, tuple(seeds))
     assert tune.aggregate(values, "mean") == pytest.approx(entry["held_out"]["rms_tuned"], rel=1e-5)
     assert math.isfinite(entry["held_out"]["rms_report"])
+
+
+def test_rl_zoo_reads_the_same_ppo_configs():
+    from baselines import rl_zoo
+    from baselines.ppo_config import default_config_path, load_config
+
+    assert sorted(rl_zoo.hyperparams) == sorted(ROBOT_ENV_IDS.values())
+    for env_id, section in rl_zoo.hyperparams.items():
+        config = load_config(default_config_path(env_id), env_id)
+        assert section["env_kwargs"] == config.env_kwargs and section["n_envs"] == config.n_envs
+        (wrapper,) = section["env_wrapper"]
+        bound = wrapper["gymnasium.wrappers.RescaleAction"]["max_action"]
+        env = gym.make(env_id)
+        # the agent's +1 is +action_scale rad/s: RescaleAction maps +bound onto the env's +high
+        np.testing.assert_allclose(env.action_space.high / bound, config.action_scale, rtol=1e-6)
