@@ -22,7 +22,14 @@ static     ``StaticDecoupling``: P' ahead of O_m, K_p = 10 (2,0) / 5 (1,1), d = 
 dynamic    ``DynamicDecoupling(start="kick")``: the report's 0.1 s open-loop kick
 hybrid     ``DynamicDecoupling`` (default ``start="hybrid"``): static until moving, then dynamic
 lyapunov   ``Lyapunov``: K_x = 5.4, K_y = 11.3, K_θ = 44.8
+mpc        ``MPC``: nonlinear MPC on CasADi (optional extra ``mpc``), 20 stages of 0.05 s
+pure_pursuit  ``PurePursuit``: the preview's point 0.3 s ahead, V = V^d + 2 e_x
+stanley    ``Stanley`` (tricycle only): k = 2.5 1/s, k_s = 0.5 m/s, V = V^d + 2 e_x
 =========  =======================================================================
+
+``mpc``, ``pure_pursuit`` and ``stanley`` read the reference preview: make their env with
+``reference_preview=True`` (``PREVIEW_CONTROLLERS``); ``ROBOT_ONLY`` names the laws that are
+for one robot.
 """
 
 from __future__ import annotations
@@ -33,6 +40,8 @@ from typing import Any
 from agents.base import Controller
 from agents.dynamic_decoupling import DynamicDecoupling
 from agents.lyapunov import Lyapunov
+from agents.pure_pursuit import PurePursuit
+from agents.stanley import Stanley
 from agents.static_decoupling import StaticDecoupling
 
 
@@ -40,12 +49,25 @@ def _kick(env: Any, **gains: Any) -> Controller:
     return DynamicDecoupling.from_env(env, **{"start": "kick", **gains})
 
 
+def _mpc(env: Any, **gains: Any) -> Controller:
+    from agents.mpc import MPC  # imports CasADi only when an MPC is made
+
+    return MPC.from_env(env, **gains)
+
+
 CONTROLLERS: dict[str, Callable[..., Controller]] = {
     "static": StaticDecoupling.from_env,
     "dynamic": _kick,
     "hybrid": DynamicDecoupling.from_env,
     "lyapunov": Lyapunov.from_env,
+    "mpc": _mpc,
+    "pure_pursuit": PurePursuit.from_env,
+    "stanley": Stanley.from_env,
 }
+# Controllers that read the reference preview (their env needs reference_preview=True).
+PREVIEW_CONTROLLERS = ("mpc", "pure_pursuit", "stanley")
+# Controllers defined for one robot only (every other one drives both).
+ROBOT_ONLY = {"stanley": "tricycle"}
 
 
 def make_controller(name: str, env: Any, **gains: Any) -> Controller:
@@ -55,4 +77,15 @@ def make_controller(name: str, env: Any, **gains: Any) -> Controller:
     return CONTROLLERS[name](env, **gains)
 
 
-__all__ = ["CONTROLLERS", "Controller", "DynamicDecoupling", "Lyapunov", "StaticDecoupling", "make_controller"]
+__all__ = [
+    "CONTROLLERS",
+    "PREVIEW_CONTROLLERS",
+    "ROBOT_ONLY",
+    "Controller",
+    "DynamicDecoupling",
+    "Lyapunov",
+    "PurePursuit",
+    "Stanley",
+    "StaticDecoupling",
+    "make_controller",
+]

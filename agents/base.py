@@ -290,13 +290,7 @@ class Controller:
         deterministic and keep their state inside the controller). One observation runs the
         law on Python floats, a batch on numpy (module docstring).
         """
-        obs = np.asarray(observation)
-        size = len(self.layout)
-        if obs.ndim not in (1, 2) or obs.shape[-1] != size:
-            raise ValueError(
-                f"observation must have shape ({size},) or (N, {size}) for the {self.robot} "
-                f"robot (entries {self.layout.names}), got {obs.shape}; pass the env's observation unchanged"
-            )
+        obs = self.check_observation(observation)
         params = self.nominal_params
         if obs.ndim == 1 and self._has_float_fields(params):
             values = obs.tolist()
@@ -312,6 +306,27 @@ class Controller:
         action0, action1, self._state = self.act(np, params, list(columns), law_state)
         action = np.stack(np.broadcast_arrays(action0, action1), axis=-1).astype(np.float32)
         return (action[0] if obs.ndim == 1 else action), None
+
+    def check_observation(self, observation: Array) -> Array:
+        """``observation`` as an array of shape (k,) or (N, k), or a ValueError naming the layout's entries."""
+        obs = np.asarray(observation)
+        size = len(self.layout)
+        if obs.ndim not in (1, 2) or obs.shape[-1] != size:
+            raise ValueError(
+                f"observation must have shape ({size},) or (N, {size}) for the {self.robot} "
+                f"robot (entries {self.layout.names}), got {obs.shape}; pass the env's observation unchanged"
+            )
+        return obs
+
+    @staticmethod
+    def start_flags(rows: int, episode_start: Array | None) -> Array | None:
+        """``episode_start`` as a bool array of shape (rows,) (None stays None), or a ValueError."""
+        if episode_start is None:
+            return None
+        start = np.asarray(episode_start, dtype=bool).reshape(-1)
+        if start.shape != (rows,):
+            raise ValueError(f"episode_start must have shape ({rows},), got {np.shape(episode_start)}")
+        return start
 
     def reset(self) -> None:
         """Forget the internal state of every row (the next ``predict`` starts new episodes)."""
@@ -334,11 +349,7 @@ class Controller:
 
     def _begin(self, xp: Any, rows: int, episode_start: Array | None) -> Any:
         """The state of ``rows`` rows for the namespace ``xp``, with the rows whose episode starts reset."""
-        start = None
-        if episode_start is not None:
-            start = np.asarray(episode_start, dtype=bool).reshape(-1)
-            if start.shape != (rows,):
-                raise ValueError(f"episode_start must have shape ({rows},), got {np.shape(episode_start)}")
+        start = self.start_flags(rows, episode_start)
         zero = 0.0 if xp is scalar else np.zeros(rows)
         state = self._state
         if state is None or rows != self._rows:

@@ -1,0 +1,448 @@
+"""Nonlinear model predictive control on CasADi, both robots.
+
+Not an elementwise law: MPC solves an optimisation problem at every control period, so it
+does not run over ``xp`` (no JAX, no numpy broadcasting). ``predict`` solves one problem per
+batch row, one after the other; ``act`` raises. CasADi is an optional dependency (the
+``mpc`` extra), imported when the first MPC is made.
+
+The problem, in the robot frame of the observation (O_m at the origin heading along x; the
+preview gives the reference ahead, ``agents.preview``): N stages of Δ seconds, the inputs u_k
+held over each stage, starting from ξ_0 = (0, 0, 0) (and the measured β for the tricycle),
+
+    min_u  Σ_{k=1..N} q_p ‖p_k − p^d(kΔ)‖² + q_θ ‖e(θ_k) − e(θ^d(kΔ) − θ)‖²
+         + Σ_{k=0..N−1} r_V (V_k − V_{k−1})² + r_ω (w_k − w_{k−1})²
+
+with e(a) = (cos a, sin a) (so the heading term is 2 q_θ (1 − cos(θ_k − θ^d_k)): no wrapping),
+p^d and θ^d the preview at kΔ (interpolated between its samples), and u_{−1} the command
+applied in the previous period. The model is the kernel's own zero-order-hold step
+(``mobile_envs.robots``), evaluated on CasADi symbols with the NOMINAL parameters:
+
+- (2,0): u = (φ̇1, φ̇2) wheel speeds [rad/s], |φ̇| ≤ the action bound; the exact arc
+  x⁺ = x + V Δ sinc(ωΔ/2) cos(θ + ωΔ/2), … with (V, ω) from the DKM; w = ω.
+- (1,1): state (x, y, θ, β), u = (φ̇3, β̇): |φ̇3| ≤ max_drive_speed and |β̇| ≤ max_steering_rate
+  (bounds), |β_k| ≤ max_steering_angle at every stage (linear constraints: β is linear in
+  time over a stage, so the stops hold in between too); exact β and θ and Simpson's rule
+  for x, y (``Tricycle.closed_form_step``); V = r φ̇3 cos β, w = β̇.
+
+Solver (chosen by measured speed, ``baselines/mpc_timing.py``): single shooting (only the 2N
+inputs are variables), CasADi's ``sqpmethod`` with the QP solver ``qrqp`` and a Gauss-Newton
+Hessian 2 JᵀJ of the least-squares residuals (the exact Hessian of the cost is indefinite far
+from the optimum, where sqpmethod then stalls; the constraints are linear, so Gauss-Newton
+drops no constraint curvature). Ipopt solves the same problem to the same plan about 15×
+slower (median 2 ms against 0.13 ms per solve on the seed circle in the prototype).
+
+Warm start: the previous plan (and its multipliers), shifted by the stages that have passed.
+Every ``solve_every`` control periods a new plan is computed; in between, and whenever a
+solve fails or stops at ``max_iterations`` (or returns a non-finite plan), the controller
+applies the previous plan shifted by its age, u_j with j = ⌊age · dt / Δ⌋ (the last stage
+once the plan has run out); before any plan exists, the feed-forward guess (the reference's
+(V^d, ω^d) through the IKM; for the tricycle φ̇3 = V^d / (r cos β), β̇ = 0). Each period's
+solver status is in ``diagnostics`` (one ``SolveReport`` per row), the whole history in
+``solver_log()``, and ``failures()`` counts the fallbacks; the benchmark reports them as the
+metric ``solver_failures``. No action is ever NaN: the observation is saturated like the
+analytic laws' (``agents.base``), the applied plan is always a finite one, clipped to the
+action bounds.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import functools
+import os
+import sys
+import math
+import time
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+from gymnasium.error import DependencyNotInstalled
+
+from agents.base import OBSERVATION_LIMIT, Array, Controller
+from agents.preview import CURRENT_SAMPLE, bracket, check_lookahead
+from mobile_envs.kinematics import diff_drive_dkm, diff_drive_ikm, tricycle_dkm
+from mobile_envs.params import DiffDriveParams, TricycleParams, replace_unchecked
+from mobile_envs.robots import ROBOTS
+from mobile_envs.validation import check_choice, check_positive, check_range
+
+# Status codes of ``solver_log()["status"]``.
+SOLVED, FAILED, HELD = 0, 1, 2
+SOLVERS = ("sqp", "ipopt")
+DEFAULT_WEIGHTS = {"position_weight": 100.0, "heading_weight": 1.0, "speed_weight": 0.01, "turn_weight": 1e-4}
+
+
+def import_casadi() -> Any:
+    """The ``casadi`` module, or ``DependencyNotInstalled`` with the pip command."""
+    try:
+        import casadi
+    except ImportError as error:
+        raise DependencyNotInstalled(
+            'the mpc controller needs CasADi, which is not installed: run `pip install "mobile-envs[mpc]"` '
+            "(or `pip install casadi`)"
+        ) from error
+    return casadi
+
+
+@dataclass
+class SolveReport:
+    """One row's control period: what the solver did and what was applied."""
+
+    status: str  # the solver's return_status ("Solve_Succeeded", "Maximum_Iterations_Exceeded", …) or "held"
+    success: bool  # a new plan was accepted
+    iterations: int  # SQP iterations (0 when held)
+    solve_time: float  # wall time of the solver call [s] (0 when held)
+    fallback: bool  # the shifted previous plan (or the feed-forward guess) was applied after a failure
+
+
+@dataclass
+class _RowMemory:
+    """A row's plan and warm start between periods."""
+
+    plan: Array | None = None  # u_0 … u_{N−1}, flattened (2N,) [rad/s]
+    lam_x: Array | None = None
+    lam_g: Array | None = None
+    age: int = 0  # control periods since ``plan`` was computed
+    since_solve: int = 0  # control periods since the last solve attempt
+    started: bool = False  # a solve has been attempted in this episode
+
+
+class _CasadiNamespace:
+    """The functions ``Robot.closed_form_step`` calls, on CasADi symbols."""
+
+    def __init__(self, casadi: Any) -> None:
+        self.pi = math.pi
+        self.sin, self.cos, self.floor = casadi.sin, casadi.cos, casadi.floor
+
+
+@functools.lru_cache(maxsize=32)
+def build_solver(robot: str, horizon: int, step: float, weights: tuple[float, float, float, float],
+                 max_iterations: int, tolerance: float, solver: str = "sqp") -> Any:  # fmt: skip
+    """The CasADi ``nlpsol`` of the problem in the module docstring (cached: building takes ~0.1 s).
+
+    Parameters p = [p^d_k, sin/cos of θ^d_k for k = 1..N (4N) | r, L (half track or wheelbase) |
+    β_0 | u_{−1} (2)]; variables x = (u_0, …, u_{N−1}); constraints g = (β_1, …, β_N) (tricycle).
+    """
+    ca = import_casadi()
+    xp = _CasadiNamespace(ca)
+    position, heading, speed_weight, turn_weight = (math.sqrt(w) for w in weights)
+    inputs = ca.SX.sym("u", 2, horizon)
+    p = ca.SX.sym("p", 6 * horizon + 3)
+    radius, length, beta0 = p[6 * horizon], p[6 * horizon + 1], p[6 * horizon + 2]
+    plant = ROBOTS[robot]
+    if robot == "diff_drive":
+        params = replace_unchecked(DiffDriveParams(), {"wheel_radius": radius, "half_track": length})
+        state = plant.State(0.0, 0.0, 0.0)
+    else:
+        params = replace_unchecked(TricycleParams(), {"wheel_radius": radius, "wheelbase": length})
+        state = plant.State(0.0, 0.0, 0.0, beta0)
+
+    def body(u0: Any, u1: Any, beta: Any) -> tuple[Any, Any]:
+        """(V, w): w = ω for the (2,0) robot, β̇ for the (1,1) robot."""
+        if robot == "diff_drive":
+            return diff_drive_dkm(u0, u1, params)
+        return tricycle_dkm(xp, u0, beta, params)[0], u1
+
+    residuals, stops = [], []
+    for k in range(horizon):
+        u0, u1 = inputs[0, k], inputs[1, k]
+        speed, turn = body(u0, u1, getattr(state, "steering_angle", None))
+        speed_ref, turn_ref = p[6 * k + 4], p[6 * k + 5]
+        residuals += [speed_weight * (speed - speed_ref), turn_weight * (turn - turn_ref)]
+        state = plant.closed_form_step(xp, state, (u0, u1), params, step)
+        x_ref, y_ref, sin_ref, cos_ref = (p[6 * k + i] for i in range(4))
+        residuals += [position * (state.x - x_ref), position * (state.y - y_ref),
+                      heading * (ca.cos(state.theta) - cos_ref), heading * (ca.sin(state.theta) - sin_ref)]  # fmt: skip
+        if robot == "tricycle":
+            stops.append(state.steering_angle)
+    residual = ca.vertcat(*residuals)
+    variables = ca.vec(inputs)
+    jacobian = ca.jacobian(residual, variables)
+    cost_multiplier = ca.SX.sym("lam_f")
+    multipliers = ca.SX.sym("lam_g", len(stops))
+    hessian = cost_multiplier * 2.0 * (jacobian.T @ jacobian)
+    problem = {"x": variables, "p": p, "f": ca.sumsqr(residual), "g": ca.vertcat(*stops)}
+    names = (["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x" if solver == "ipopt" else "hess_gamma_x_x"])
+    gauss_newton = ca.Function("nlp_hess_l", [variables, p, cost_multiplier, multipliers],
+                               [ca.triu(hessian) if solver == "ipopt" else hessian], *names)  # fmt: skip
+    if solver == "ipopt":  # the same problem and Hessian, for the timing comparison (baselines/mpc_timing.py)
+        options = {"hess_lag": gauss_newton, "print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
+                   "ipopt.max_iter": max_iterations, "ipopt.tol": tolerance, "ipopt.warm_start_init_point": "yes"}
+        return ca.nlpsol(f"mpc_{robot}_ipopt", "ipopt", problem, options)
+    options = {
+        "hess_lag": gauss_newton,
+        "qpsol": "qpoases",
+        "qpsol_options": {"printLevel": "none", "error_on_fail": False},
+        "max_iter": max_iterations,
+        "tol_pr": tolerance,
+        "tol_du": tolerance,
+        "print_header": False,
+        "print_iteration": False,
+        "print_status": False,
+        "print_time": False,
+        "error_on_fail": False,
+    }
+    with _quiet_stdout():  # qpOASES prints its licence banner when the QP solver is made
+        return ca.nlpsol(f"mpc_{robot}", "sqpmethod", problem, options)
+
+
+@contextlib.contextmanager
+def _quiet_stdout() -> Any:
+    """Send what C code writes to file descriptor 1 to /dev/null for the duration (Python's own output is flushed first)."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), 1)
+            yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
+class MPC(Controller):
+    """Nonlinear MPC on CasADi (module docstring), both robots; not elementwise-xp (a solver).
+
+    Args:
+        robot, nominal_params, dt, action_low, action_high, layout: see ``Controller``; the
+            layout must hold the reference preview (env keyword ``reference_preview``).
+        horizon: N ≥ 1 stages (default 20).
+        step: Δ > 0 [s], the prediction step (default 0.05 s); N Δ must lie within the preview
+            (1 s with ``reference_preview=True``).
+        position_weight: q_p ≥ 0 [1/m²] (default 100); heading_weight: q_θ ≥ 0 [1] (default 1);
+        speed_change_weight: r_V ≥ 0 [s²/m²] (default 0.01); turn_change_weight: r_ω ≥ 0
+            [s²/rad²] on the change of ω (2,0) or of β̇ (1,1) (default 1e-4).
+        max_iterations: SQP iterations per solve ≥ 1 (default 30); beyond, the solve counts
+            as failed.
+        tolerance: > 0, sqpmethod's primal and dual tolerances (default 1e-6).
+        solve_every: solve every this many control periods ≥ 1, holding the plan in between
+            (default 1: every period).
+        solver: ``"sqp"`` (default: sqpmethod + qpOASES, Gauss-Newton) or ``"ipopt"`` (the same
+            problem and Hessian; slower, kept for the comparison in ``baselines/mpc_timing.py``).
+
+    >>> import gymnasium as gym, mobile_envs
+    >>> env = gym.make("mobile_envs/DiffDrive-v0", reference_preview=True)
+    >>> controller = MPC.from_env(env, horizon=20, step=0.05)
+    """
+
+    name = "mpc"
+    SOLVED: ClassVar[int] = SOLVED
+    FAILED: ClassVar[int] = FAILED
+    HELD: ClassVar[int] = HELD
+
+    def configure(
+        self,
+        *,
+        horizon: int = 20,
+        step: float = 0.05,
+        position_weight: float = DEFAULT_WEIGHTS["position_weight"],
+        heading_weight: float = DEFAULT_WEIGHTS["heading_weight"],
+        speed_weight: float = DEFAULT_WEIGHTS["speed_weight"],
+        turn_weight: float = DEFAULT_WEIGHTS["turn_weight"],
+        max_iterations: int = 30,
+        tolerance: float = 1e-6,
+        solve_every: int = 1,
+        solver: str = "sqp",
+    ) -> None:
+        """The problem's settings (see the class docstring), validated; builds the solver."""
+        self.horizon = _check_count("horizon", horizon)
+        self.step = check_positive("step", step, "s")
+        check_lookahead("horizon * step", self.horizon * self.step, self.layout, self.name)
+        weights = {"position_weight": (position_weight, "1/m^2"), "heading_weight": (heading_weight, ""),
+                   "speed_weight": (speed_weight, "s^2/m^2"), "turn_weight": (turn_weight, "s^2/rad^2")}  # fmt: skip
+        self.weights = tuple(check_range(name, value, 0.0, math.inf, unit) for name, (value, unit) in weights.items())
+        if self.weights[0] == 0.0 and self.weights[1] == 0.0:
+            raise ValueError("position_weight and heading_weight must not both be 0: nothing would be tracked")
+        self.max_iterations = _check_count("max_iterations", max_iterations)
+        self.tolerance = check_positive("tolerance", tolerance)
+        self.solve_every = _check_count("solve_every", solve_every)
+        self.solver_name = check_choice("solver", solver, SOLVERS)
+        self.solver = build_solver(self.robot, self.horizon, self.step, self.weights, self.max_iterations,
+                                   self.tolerance, self.solver_name)  # fmt: skip
+        # The preview entries each stage's reference is interpolated from: indices (N, 4) and λ (N, 1).
+        brackets = [bracket(self.layout, (k + 1) * self.step) for k in range(self.horizon)]
+        self._before = np.array([[self.layout.index(n) for n in names] for names, _, _ in brackets])
+        self._after = np.array([[self.layout.index(n) for n in names] for _, names, _ in brackets])
+        self._weight = np.array([[w] for _, _, w in brackets])
+        self._current = np.array([self.layout.index(n) for n in CURRENT_SAMPLE])
+        self._memory: list[_RowMemory] = []
+        self.diagnostics: list[SolveReport] = []
+        self._log: list[tuple[Array, Array, Array]] = []  # per period: status codes, solve times [s], iterations
+
+    # -- what the base class's functional interface would do ----------------------------------------
+    def act(self, xp: Any, params: Any, fields: Any, state: Any) -> Any:
+        """Not available: MPC is a solver, not an elementwise law over ``xp``; use ``predict``."""
+        raise NotImplementedError("MPC solves an optimisation problem per row: use predict(), not act(xp, ...)")
+
+    # -- the policy interface -------------------------------------------------------------------------
+    def predict(
+        self,
+        observation: Array,
+        state: Any = None,
+        episode_start: Array | None = None,
+        deterministic: bool = True,
+    ) -> tuple[Array, None]:
+        """Actions for an observation (k,) or a batch (N, k) (one solve per row), float32, within the bounds.
+
+        ``episode_start`` (bool, shape (N,)) forgets the plan of the rows whose episode begins;
+        a batch of another size than the previous call starts over (and clears ``solver_log``).
+        """
+        obs = self.check_observation(observation)
+        if not np.all(np.isfinite(obs)):
+            raise ValueError(f"observation must be finite, got {obs.tolist()}")
+        rows = np.atleast_2d(obs).astype(np.float64)
+        start = self.start_flags(len(rows), episode_start)
+        if len(rows) != len(self._memory):
+            self.reset()
+            self._memory = [_RowMemory() for _ in rows]
+        params = self.nominal_params
+        reports, actions = [], np.empty((len(rows), 2))
+        for i, row in enumerate(rows):
+            if start is not None and start[i]:
+                self._memory[i] = _RowMemory()
+            actions[i], report = self._control(self._memory[i], np.clip(row, -OBSERVATION_LIMIT, OBSERVATION_LIMIT),
+                                               _row_params(params, i))  # fmt: skip
+            reports.append(report)
+        self.diagnostics = reports
+        self._log.append((np.array([_code(r) for r in reports]), np.array([r.solve_time for r in reports]),
+                          np.array([r.iterations for r in reports])))  # fmt: skip
+        action = actions.astype(np.float32)
+        return (action[0] if obs.ndim == 1 else action), None
+
+    def reset(self) -> None:
+        """Forget every row's plan and the solver log."""
+        super().reset()
+        self._memory, self.diagnostics, self._log = [], [], []
+
+    def solver_log(self) -> dict[str, Array]:
+        """Since the last reset: ``status`` (T, N) codes (SOLVED 0, FAILED 1, HELD 2), ``solve_time`` [s], ``iterations``."""
+        if not self._log:
+            return {"status": np.zeros((0, 0), int), "solve_time": np.zeros((0, 0)), "iterations": np.zeros((0, 0), int)}
+        status, times, iterations = (np.stack(column) for column in zip(*self._log, strict=True))
+        return {"status": status, "solve_time": times, "iterations": iterations}
+
+    def failures(self, row: int = 0, steps: int | None = None) -> int:
+        """Failed solves (fallbacks) of batch row ``row`` in its first ``steps`` periods (all by default)."""
+        status = self.solver_log()["status"]
+        return int(np.sum(status[:steps, row] == FAILED)) if status.size else 0
+
+    # -- one row ---------------------------------------------------------------------------------------
+    def _control(self, memory: _RowMemory, row: Array, params: Any) -> tuple[Array, SolveReport]:
+        """The action of one row for this period, and its report; updates ``memory``."""
+        due = not memory.started or memory.since_solve >= self.solve_every
+        report = SolveReport("held", False, 0, 0.0, False)
+        if due:
+            memory.started, memory.since_solve = True, 0
+            report = self._solve(memory, row, params)
+        if memory.plan is None:  # no plan yet (the first solve failed): the feed-forward guess
+            action = self._guess(row, params)[:2]
+        else:
+            stage = min(int((memory.age * self.dt + 1e-9) // self.step), self.horizon - 1)
+            action = memory.plan[2 * stage : 2 * stage + 2]
+        action = np.clip(action, self.action_low, self.action_high)
+        memory.age += 1
+        memory.since_solve += 1
+        return action, report
+
+    def _solve(self, memory: _RowMemory, row: Array, params: Any) -> SolveReport:
+        """One solve from the warm start; on success the new plan replaces ``memory.plan``."""
+        beta = 0.0
+        if self.robot == "tricycle":
+            limit = params.max_steering_angle
+            beta = float(np.clip(row[self.layout.index("steering_angle")], -limit, limit))
+            length = params.wheelbase
+        else:
+            length = params.half_track
+        p = np.concatenate([self.stage_references(row).ravel(), [params.wheel_radius, length, beta]])
+        guess, lam_x, lam_g = self._warm_start(memory, row, params)
+        if self.robot == "tricycle":
+            stops = np.full(self.horizon, params.max_steering_angle)
+            lower_g, upper_g = -stops, stops
+        else:
+            lower_g = upper_g = np.zeros(0)
+        lower, upper = np.tile(self.action_low, self.horizon), np.tile(self.action_high, self.horizon)
+        begin = time.perf_counter()
+        try:
+            solution = self.solver(guess, p, lower, upper, lower_g, upper_g, lam_x, lam_g)
+            stats = self.solver.stats()
+            status, iterations = str(stats.get("return_status", "unknown")), int(stats.get("iter_count", 0))
+            success = bool(stats.get("success", False))
+        except RuntimeError as error:  # CasADi raises for evaluation errors (e.g. a NaN in the QP)
+            solution, status, iterations, success = None, f"error: {error}".splitlines()[0][:80], 0, False
+        elapsed = time.perf_counter() - begin
+        if success:
+            plan = np.asarray(solution[0]).ravel()
+            success = bool(np.all(np.isfinite(plan)))
+            if not success:
+                status = "non-finite plan"
+        if success:
+            memory.plan, memory.age = plan, 0
+            memory.lam_x, memory.lam_g = np.asarray(solution[3]).ravel(), np.asarray(solution[4]).ravel()
+        return SolveReport(status, success, iterations, elapsed, not success)
+
+    def stage_references(self, row: Array) -> Array:
+        """Per stage k = 0 … N−1, (x^d, y^d, sin, cos of θ^d − θ at (k+1)Δ, V^d_k, w^d_k), shape (N, 6).
+
+        Positions and headings from the preview (interpolated, heading renormalised); V^d_k the
+        stage's mean reference speed, the displacement between the reference at kΔ and (k+1)Δ
+        along their mean heading over Δ (signed; 0 once the reference stops); w^d_k the heading
+        change over Δ for the (2,0) robot (ω^d), 0 for the tricycle (its w is β̇).
+        """
+        ends = (1.0 - self._weight) * row[self._before] + self._weight * row[self._after]  # (N, 4): x, y, sin, cos
+        ends[:, 2:] /= np.maximum(np.hypot(ends[:, 2], ends[:, 3]), 1e-12)[:, None]
+        starts = np.vstack([row[self._current], ends[:-1]])
+        mean_sin, mean_cos = starts[:, 2] + ends[:, 2], starts[:, 3] + ends[:, 3]
+        norm = np.maximum(np.hypot(mean_sin, mean_cos), 1e-12)
+        moved = (ends[:, 0] - starts[:, 0]) * mean_cos + (ends[:, 1] - starts[:, 1]) * mean_sin
+        speed = moved / (norm * self.step)
+        if self.robot == "diff_drive":
+            turn = np.arctan2(ends[:, 2] * starts[:, 3] - ends[:, 3] * starts[:, 2],
+                              ends[:, 3] * starts[:, 3] + ends[:, 2] * starts[:, 2]) / self.step  # fmt: skip
+        else:
+            turn = np.zeros(self.horizon)
+        return np.column_stack([ends, speed, turn])
+
+    def _warm_start(self, memory: _RowMemory, row: Array, params: Any) -> tuple[Array, Array, Array]:
+        """(u guess, λ_x, λ_g): the plan shifted by the stages it has run, or the feed-forward guess."""
+        stops = self.horizon if self.robot == "tricycle" else 0
+        if memory.plan is None:
+            return self._guess(row, params), np.zeros(2 * self.horizon), np.zeros(stops)
+        shift = min(int((memory.age * self.dt + 1e-9) // self.step), self.horizon - 1)
+
+        def shifted(values: Array, width: int) -> Array:
+            if shift == 0 or values.size == 0:
+                return values
+            return np.concatenate([values[shift * width :], np.tile(values[-width:], shift)])
+
+        return shifted(memory.plan, 2), shifted(memory.lam_x, 2), shifted(memory.lam_g, 1)
+
+    def _guess(self, row: Array, params: Any) -> Array:
+        """The feed-forward inputs, repeated over the horizon: IKM(V^d, ω^d) (2,0), (V^d/(r cos β), 0) (1,1)."""
+        speed = row[self.layout.index("reference_speed")]
+        if self.robot == "diff_drive":
+            first = diff_drive_ikm(speed, row[self.layout.index("reference_yaw_rate")], params)
+        else:
+            limit = params.max_steering_angle
+            beta = np.clip(row[self.layout.index("steering_angle")], -limit, limit)
+            first = (speed / (params.wheel_radius * math.cos(beta)), 0.0)
+        return np.clip(np.tile(np.asarray(first, dtype=np.float64), self.horizon),
+                       np.tile(self.action_low, self.horizon), np.tile(self.action_high, self.horizon))  # fmt: skip
+
+
+def _check_count(name: str, value: int) -> int:
+    """``value`` if it is an integer ≥ 1, else a ValueError naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
+    return int(value)
+
+
+def _code(report: SolveReport) -> int:
+    if report.status == "held":
+        return HELD
+    return SOLVED if report.success else FAILED
+
+
+def _row_params(params: Any, row: int) -> Any:
+    """The nominal parameters of batch row ``row`` (fields may be arrays, one value per row)."""
+    changes = {name: (float(np.asarray(value).reshape(-1)[row]) if np.ndim(value) else value)
+               for name, value in vars(params).items()}  # fmt: skip
+    return replace_unchecked(params, changes)
