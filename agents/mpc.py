@@ -48,9 +48,9 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import math
 import os
 import sys
-import math
 import time
 from dataclasses import dataclass
 from typing import Any, ClassVar
@@ -187,7 +187,7 @@ def build_solver(robot: str, horizon: int, step: float, weights: tuple[float, fl
 
 @contextlib.contextmanager
 def _quiet_stdout() -> Any:
-    """Send what C code writes to file descriptor 1 to /dev/null for the duration (Python's own output is flushed first)."""
+    """Send what C code writes to file descriptor 1 to /dev/null meanwhile (Python's own output is flushed first)."""
     sys.stdout.flush()
     saved = os.dup(1)
     try:
@@ -314,9 +314,10 @@ class MPC(Controller):
         self._memory, self.diagnostics, self._log = [], [], []
 
     def solver_log(self) -> dict[str, Array]:
-        """Since the last reset: ``status`` (T, N) codes (SOLVED 0, FAILED 1, HELD 2), ``solve_time`` [s], ``iterations``."""
+        """(T, N) arrays since the last reset: ``status`` (SOLVED, FAILED, HELD), ``solve_time`` [s], ``iterations``."""
         if not self._log:
-            return {"status": np.zeros((0, 0), int), "solve_time": np.zeros((0, 0)), "iterations": np.zeros((0, 0), int)}
+            empty = np.zeros((0, 0), dtype=int)
+            return {"status": empty, "solve_time": np.zeros((0, 0)), "iterations": empty}
         status, times, iterations = (np.stack(column) for column in zip(*self._log, strict=True))
         return {"status": status, "solve_time": times, "iterations": iterations}
 

@@ -20,6 +20,7 @@ which run once at construction.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Mapping
 from typing import Any
 
@@ -73,7 +74,7 @@ def bracket(layout: ObservationLayout, time: float) -> tuple[tuple[str, ...], tu
     time λ = 0 and both names are that sample's.
     """
     samples = sample_names(layout)
-    for (t0, names0), (t1, names1) in zip(samples, samples[1:], strict=False):
+    for (t0, names0), (t1, names1) in itertools.pairwise(samples):
         if abs(time - t0) <= TIME_TOLERANCE:
             return names0, names0, 0.0
         if t0 < time < t1 - TIME_TOLERANCE:

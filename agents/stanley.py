@@ -38,6 +38,7 @@ The law has no state; it is written once, elementwise over ``xp`` (``agents.base
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Mapping
 from typing import Any
 
@@ -95,7 +96,7 @@ class Stanley(Controller):
             lines.append((dx * cos + dy * sin, dy * cos - dx * sin, sin, cos))
         # Beyond the last sample: its tangent line; then the first bracketing segment wins.
         _, side, sin, cos = lines[-1]
-        for (s0, side0, sin0, cos0), (s1, side1, sin1, cos1) in reversed(list(zip(lines, lines[1:], strict=False))):
+        for (s0, side0, sin0, cos0), (s1, side1, sin1, cos1) in reversed(list(itertools.pairwise(lines))):
             inside = (s0 >= 0.0) & (s1 < 0.0)
             weight = s0 / xp.where(inside, s0 - s1, 1.0)
             keep = 1.0 - weight

@@ -36,6 +36,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "reproduce": ("baselines.reproduce", "check the report's quantitative claims, claim by claim"),
     "train": ("baselines.train", "train a PPO agent (stable-baselines3)"),
     "benchmark": ("baselines.benchmark", "compare every controller on every scenario; write tables and figures"),
+    "mpc-timing": ("baselines.mpc_timing", "measure the MPC controller's solve times on the seed circle"),
 }
 
 # Errors that mean "the user asked for something this command cannot do": one line, status 2.
