@@ -1,6 +1,6 @@
 """Nonlinear model predictive control on CasADi, both robots.
 
-Not an elementwise law: MPC solves an optimisation problem at every control period, so it
+Not an elementwise law: MPC solves an optimisation problem at run time, so it
 does not run over ``xp`` (no JAX, no numpy broadcasting). ``predict`` solves one problem per
 batch row, one after the other; ``act`` raises. CasADi is an optional dependency (the
 ``mpc`` extra), imported when the first MPC is made.
@@ -10,11 +10,13 @@ preview gives the reference ahead, ``agents.preview``): N stages of Δ seconds, 
 held over each stage, starting from ξ_0 = (0, 0, 0) (and the measured β for the tricycle),
 
     min_u  Σ_{k=1..N} q_p ‖p_k − p^d(kΔ)‖² + q_θ ‖e(θ_k) − e(θ^d(kΔ) − θ)‖²
-         + Σ_{k=0..N−1} r_V (V_k − V_{k−1})² + r_ω (w_k − w_{k−1})²
+         + Σ_{k=0..N−1} r_V (V_k − V^d_k)² + r_ω (w_k − w^d_k)²
 
 with e(a) = (cos a, sin a) (so the heading term is 2 q_θ (1 − cos(θ_k − θ^d_k)): no wrapping),
-p^d and θ^d the preview at kΔ (interpolated between its samples), and u_{−1} the command
-applied in the previous period. The model is the kernel's own zero-order-hold step
+p^d and θ^d the preview at kΔ (interpolated between its samples), and V^d_k, w^d_k the
+stage's reference speed and turn rate from the same preview (``MPC.stage_references``; w^d_k = 0
+for the tricycle, whose w is β̇). The input terms keep the Gauss-Newton Hessian positive
+definite and the plan near the reference's pace. The model is the kernel's own zero-order-hold step
 (``mobile_envs.robots``), evaluated on CasADi symbols with the NOMINAL parameters:
 
 - (2,0): u = (φ̇1, φ̇2) wheel speeds [rad/s], |φ̇| ≤ the action bound; the exact arc
@@ -24,15 +26,24 @@ applied in the previous period. The model is the kernel's own zero-order-hold st
   time over a stage, so the stops hold in between too); exact β and θ and Simpson's rule
   for x, y (``Tricycle.closed_form_step``); V = r φ̇3 cos β, w = β̇.
 
-Solver (chosen by measured speed, ``baselines/mpc_timing.py``): single shooting (only the 2N
-inputs are variables), CasADi's ``sqpmethod`` with the QP solver ``qrqp`` and a Gauss-Newton
-Hessian 2 JᵀJ of the least-squares residuals (the exact Hessian of the cost is indefinite far
-from the optimum, where sqpmethod then stalls; the constraints are linear, so Gauss-Newton
-drops no constraint curvature). Ipopt solves the same problem to the same plan about 15×
-slower (median 2 ms against 0.13 ms per solve on the seed circle in the prototype).
+Solver (chosen by measured speed and robustness, ``mobile-envs mpc-timing``): single shooting
+(only the 2N inputs are variables), CasADi's ``sqpmethod`` with a Gauss-Newton Hessian 2 JᵀJ
+of the least-squares residuals and the QP solver qpOASES. The exact Hessian of the cost is
+indefinite far from the optimum, where sqpmethod then stalls; the constraints are linear, so
+Gauss-Newton drops no constraint curvature. CasADi's own QP solver qrqp stalls on the
+tricycle's start (seconds per solve, the episode lost); qpOASES solves it. Ipopt
+(``solver="ipopt"``, the same problem and Hessian) reaches the same plans about 4–25× slower
+(median 2.5 ms (2,0) and 5.6 ms (1,1) per solve against 0.2–0.8 ms, measured on the seed
+circle on this 2-core machine).
+
+The plan is recomputed every ``solve_every`` control periods, by default once per stage
+(Δ / dt = 5 periods): the first input is then held for exactly the Δ over which the model
+holds it, and on the seed circle this tracks better than re-solving every period with a
+model whose first stage is five times longer than the hold (RMS position error 1.7 mm
+against 3.2 mm (2,0), 6.9 mm against 12.5 mm (1,1)), at a fifth of the cost.
 
 Warm start: the previous plan (and its multipliers), shifted by the stages that have passed.
-Every ``solve_every`` control periods a new plan is computed; in between, and whenever a
+Between solves, and whenever a
 solve fails or stops at ``max_iterations`` (or returns a non-finite plan), the controller
 applies the previous plan shifted by its age, u_j with j = ⌊age · dt / Δ⌋ (the last stage
 once the plan has run out); before any plan exists, the feed-forward guess (the reference's
@@ -96,8 +107,9 @@ class SolveReport:
 
 @dataclass
 class _RowMemory:
-    """A row's plan and warm start between periods."""
+    """A row's solver, plan and warm start between periods (new at every episode start)."""
 
+    solver: Any = None  # this row's nlpsol (``build_solver``), made at its first solve
     plan: Array | None = None  # u_0 … u_{N−1}, flattened (2N,) [rad/s]
     lam_x: Array | None = None
     lam_g: Array | None = None
@@ -114,10 +126,26 @@ class _CasadiNamespace:
         self.sin, self.cos, self.floor = casadi.sin, casadi.cos, casadi.floor
 
 
-@functools.lru_cache(maxsize=32)
 def build_solver(robot: str, horizon: int, step: float, weights: tuple[float, float, float, float],
                  max_iterations: int, tolerance: float, solver: str = "sqp") -> Any:  # fmt: skip
-    """The CasADi ``nlpsol`` of the problem in the module docstring (cached: building takes ~0.1 s).
+    """A new CasADi ``nlpsol`` of the problem in the module docstring (~10 ms; the symbolic problem is cached).
+
+    Each row of each episode gets its own: qpOASES keeps its active set from one call to the
+    next (a hot start), so a shared solver would make a row's plan depend on what the solver
+    solved before, for other rows or episodes. With one solver per row and episode, a row's
+    actions depend on its own observations only (the batch equals single envs, the benchmark
+    does not depend on ``--jobs``).
+    """
+    ca = import_casadi()
+    name, plugin, problem, options = _problem(robot, horizon, step, weights, max_iterations, tolerance, solver)
+    with _quiet_stdout():  # qpOASES prints its licence banner when the QP solver is made
+        return ca.nlpsol(name, plugin, problem, options)
+
+
+@functools.lru_cache(maxsize=32)
+def _problem(robot: str, horizon: int, step: float, weights: tuple[float, float, float, float],
+             max_iterations: int, tolerance: float, solver: str) -> tuple[str, str, dict, dict]:  # fmt: skip
+    """(name, plugin, problem, options) for ``nlpsol``: the symbolic problem (building takes ~0.1 s, so cached).
 
     Parameters p = [p^d_k, sin/cos of θ^d_k for k = 1..N (4N) | r, L (half track or wheelbase) |
     β_0 | u_{−1} (2)]; variables x = (u_0, …, u_{N−1}); constraints g = (β_1, …, β_N) (tricycle).
@@ -167,7 +195,7 @@ def build_solver(robot: str, horizon: int, step: float, weights: tuple[float, fl
     if solver == "ipopt":  # the same problem and Hessian, for the timing comparison (baselines/mpc_timing.py)
         options = {"hess_lag": gauss_newton, "print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
                    "ipopt.max_iter": max_iterations, "ipopt.tol": tolerance, "ipopt.warm_start_init_point": "yes"}
-        return ca.nlpsol(f"mpc_{robot}_ipopt", "ipopt", problem, options)
+        return f"mpc_{robot}_ipopt", "ipopt", problem, options
     options = {
         "hess_lag": gauss_newton,
         "qpsol": "qpoases",
@@ -181,13 +209,12 @@ def build_solver(robot: str, horizon: int, step: float, weights: tuple[float, fl
         "print_time": False,
         "error_on_fail": False,
     }
-    with _quiet_stdout():  # qpOASES prints its licence banner when the QP solver is made
-        return ca.nlpsol(f"mpc_{robot}", "sqpmethod", problem, options)
+    return f"mpc_{robot}", "sqpmethod", problem, options
 
 
 @contextlib.contextmanager
 def _quiet_stdout() -> Any:
-    """Send what C code writes to file descriptor 1 to /dev/null meanwhile (Python's own output is flushed first)."""
+    """Send what C code writes to file descriptor 1 to /dev/null meanwhile (Python's output is flushed first)."""
     sys.stdout.flush()
     saved = os.dup(1)
     try:
@@ -195,8 +222,19 @@ def _quiet_stdout() -> Any:
             os.dup2(null.fileno(), 1)
             yield
     finally:
+        _flush_c_stdout()  # C's stdout is block-buffered when it is not a terminal: empty it into /dev/null
         os.dup2(saved, 1)
         os.close(saved)
+
+
+def _flush_c_stdout() -> None:
+    """fflush(NULL) of the C library, where there is one to load (a no-op elsewhere)."""
+    try:
+        import ctypes
+
+        ctypes.CDLL(None).fflush(None)
+    except (OSError, AttributeError, TypeError):
+        pass
 
 
 class MPC(Controller):
@@ -209,13 +247,14 @@ class MPC(Controller):
         step: Δ > 0 [s], the prediction step (default 0.05 s); N Δ must lie within the preview
             (1 s with ``reference_preview=True``).
         position_weight: q_p ≥ 0 [1/m²] (default 100); heading_weight: q_θ ≥ 0 [1] (default 1);
-        speed_change_weight: r_V ≥ 0 [s²/m²] (default 0.01); turn_change_weight: r_ω ≥ 0
-            [s²/rad²] on the change of ω (2,0) or of β̇ (1,1) (default 1e-4).
+        speed_weight: r_V ≥ 0 [s²/m²] on (V_k − V^d_k)² (default 0.01); turn_weight: r_ω ≥ 0
+            [s²/rad²] on (ω_k − ω^d_k)² (2,0) or β̇_k² (1,1) (default 1e-4).
         max_iterations: SQP iterations per solve ≥ 1 (default 30); beyond, the solve counts
             as failed.
         tolerance: > 0, sqpmethod's primal and dual tolerances (default 1e-6).
         solve_every: solve every this many control periods ≥ 1, holding the plan in between
-            (default 1: every period).
+            (default round(Δ / dt), 5 at the defaults: one solve per stage, so the first input is
+            held for exactly the Δ over which the model holds it; see the module docstring).
         solver: ``"sqp"`` (default: sqpmethod + qpOASES, Gauss-Newton) or ``"ipopt"`` (the same
             problem and Hessian; slower, kept for the comparison in ``baselines/mpc_timing.py``).
 
@@ -240,10 +279,11 @@ class MPC(Controller):
         turn_weight: float = DEFAULT_WEIGHTS["turn_weight"],
         max_iterations: int = 30,
         tolerance: float = 1e-6,
-        solve_every: int = 1,
+        solve_every: int | None = None,
         solver: str = "sqp",
     ) -> None:
         """The problem's settings (see the class docstring), validated; builds the solver."""
+        import_casadi()  # before any check, so a missing CasADi is reported as such
         self.horizon = _check_count("horizon", horizon)
         self.step = check_positive("step", step, "s")
         check_lookahead("horizon * step", self.horizon * self.step, self.layout, self.name)
@@ -254,10 +294,13 @@ class MPC(Controller):
             raise ValueError("position_weight and heading_weight must not both be 0: nothing would be tracked")
         self.max_iterations = _check_count("max_iterations", max_iterations)
         self.tolerance = check_positive("tolerance", tolerance)
-        self.solve_every = _check_count("solve_every", solve_every)
+        # Default: one solve per prediction stage, so the first input is held for exactly the Δ the model holds it.
+        default = max(1, round(self.step / self.dt))
+        self.solve_every = _check_count("solve_every", default if solve_every is None else solve_every)
         self.solver_name = check_choice("solver", solver, SOLVERS)
-        self.solver = build_solver(self.robot, self.horizon, self.step, self.weights, self.max_iterations,
-                                   self.tolerance, self.solver_name)  # fmt: skip
+        self._settings = (self.robot, self.horizon, self.step, self.weights, self.max_iterations, self.tolerance,
+                          self.solver_name)  # fmt: skip
+        build_solver(*self._settings)  # builds the symbolic problem now, so a bad setting fails here
         # The preview entries each stage's reference is interpolated from: indices (N, 4) and λ (N, 1).
         brackets = [bracket(self.layout, (k + 1) * self.step) for k in range(self.horizon)]
         self._before = np.array([[self.layout.index(n) for n in names] for names, _, _ in brackets])
@@ -361,10 +404,12 @@ class MPC(Controller):
         else:
             lower_g = upper_g = np.zeros(0)
         lower, upper = np.tile(self.action_low, self.horizon), np.tile(self.action_high, self.horizon)
+        if memory.solver is None:
+            memory.solver = build_solver(*self._settings)
         begin = time.perf_counter()
         try:
-            solution = self.solver(guess, p, lower, upper, lower_g, upper_g, lam_x, lam_g)
-            stats = self.solver.stats()
+            solution = memory.solver(guess, p, lower, upper, lower_g, upper_g, lam_x, lam_g)
+            stats = memory.solver.stats()
             status, iterations = str(stats.get("return_status", "unknown")), int(stats.get("iter_count", 0))
             success = bool(stats.get("success", False))
         except RuntimeError as error:  # CasADi raises for evaluation errors (e.g. a NaN in the QP)

@@ -33,9 +33,10 @@ a lag angle δ behind h^d solving
     (1 + ε) ρ ω^d = V^d + k_v R sin δ                          (speed)
     2 (1 + ε) ρ (ρ − R cos Δ) = R² + ρ² − 2 R ρ cos Δ,  Δ = δ + ω^d τ_ℓ   (curvature)
 
-so its cross-track error R − ρ grows with the lookahead (about 5.5 mm at τ_ℓ = 0.5 s and
-22 mm at 1 s on the seed circle with ε = +10 %; the tricycle's IKM holds only r, so its
-curvature stays exact).
+so its cross-track error R − ρ grows with the lookahead: 2.8 mm at τ_ℓ = 0.3 s (the default),
+6.8 mm at 0.5 s and 24 mm at 1 s on the seed circle with ε = +10 % and k_v = 2 (the lag is
+e_x = R sin δ ≈ ε V^d / k_v, 4.9 cm). The tricycle's IKM holds only r, so its curvature stays
+exact and only the lag remains.
 
 The law has no state; it is written once, elementwise over ``xp`` (``agents.base``).
 """

@@ -17,6 +17,17 @@ to ``--out`` (default ``benchmark_results/``):
 
 Every run with the same arguments gives the same files (all seeds are fixed; the table
 carries no timestamps).
+
+The preview controllers (``agents.PREVIEW_CONTROLLERS``: mpc, pure_pursuit, stanley) need
+the reference preview, so a scenario's vector env is made with ``reference_preview=True``
+when one of them runs. The preview entries come after the plain observation's, which is
+otherwise unchanged (the same values, the same noise draws): the analytic laws read their
+entries by name, and PPO's shipped agents, trained on the plain observation, are fed its
+first ``len(ObservationLayout(robot))`` entries (``ControllerMix``'s ``observation_sizes``).
+Every controller still meets the same seeded episodes. ``stanley`` is for the tricycle only
+(``controllers_for``). MPC solves at every control period (0.2 ms median per solve), so it
+needs neither a slower solve rate nor parallel cells beyond the usual ``--jobs`` workers; its
+failed solves are the metric ``solver_failures``.
 """
 
 from __future__ import annotations
@@ -36,7 +47,7 @@ from baselines.cli import add_robots_argument
 from baselines.markdown import markdown_table
 from baselines.scenarios import QUICK_SUITE, ROBOT_ENV_IDS, SEED, SUITE, SUITE_VERSION, Scenario
 
-CONTROLLERS = ("static", "dynamic", "hybrid", "lyapunov", "ppo")
+CONTROLLERS = ("static", "dynamic", "hybrid", "lyapunov", "mpc", "pure_pursuit", "stanley", "ppo")
 FIGURE_CASES = {"nominal": "seed-circle", "+10 %": "seed-circle+10%", "−10 %": "seed-circle-10%"}
 LEADERBOARD_METRICS = (
     ("rms_position_error", "RMS position error of O_m [m]", 4),
@@ -148,8 +159,12 @@ class ControllerMix:
     control O_m itself), so the rollout records P' for the static law's rows only.
     """
 
-    def __init__(self, policies: Sequence[Any], block: int) -> None:
+    def __init__(
+        self, policies: Sequence[Any], block: int, observation_sizes: Sequence[int | None] | None = None
+    ) -> None:
         self.policies, self.block = list(policies), block
+        # Per policy, how many leading observation entries it reads (None: all of them).
+        self.observation_sizes = list(observation_sizes or [None] * len(self.policies))
 
     def predict(
         self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True
@@ -160,7 +175,8 @@ class ControllerMix:
         for i, policy in enumerate(self.policies):
             rows = slice(i * self.block, (i + 1) * self.block)
             start = None if episode_start is None else episode_start[rows]
-            action, _ = policy.predict(observation[rows], episode_start=start, deterministic=deterministic)
+            columns = slice(None, self.observation_sizes[i])
+            action, _ = policy.predict(observation[rows, columns], episode_start=start, deterministic=deterministic)
             parts.append(np.asarray(action, dtype=np.float64).reshape(self.block, -1))
         return np.concatenate(parts), None
 
@@ -218,6 +234,13 @@ def run_benchmark(
     return {"suite": suite_name, "seed": SEED, "episodes": episodes, "rows": rows, "figures": figure_episodes}
 
 
+def controllers_for(robot: str, controllers: Sequence[str]) -> tuple[str, ...]:
+    """The names of ``controllers`` that drive ``robot`` (``agents.ROBOT_ONLY``: stanley is for the tricycle)."""
+    from agents import ROBOT_ONLY
+
+    return tuple(name for name in controllers if ROBOT_ONLY.get(name, robot) == robot)
+
+
 @functools.cache
 def _shipped_ppo(robot: str) -> Any:
     """The shipped PPO agent of ``robot``, loaded once per process: it reads only the env's
@@ -240,22 +263,29 @@ def _run_scenario(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tup
     import numpy as np
 
     import mobile_envs  # noqa: F401  (registers the envs)
+    from agents import PREVIEW_CONTROLLERS
     from baselines.evaluate import make_policy
     from mobile_envs.metrics import episode_metrics
+    from mobile_envs.observation import ObservationLayout
     from mobile_envs.rollout import rollout
 
     rows: list[dict[str, Any]] = []
     figure_episodes: dict[tuple[str, str, str], Any] = {}
     count = item.episodes(episodes)
+    controllers = controllers_for(robot, controllers)
+    preview = any(name in PREVIEW_CONTROLLERS for name in controllers)
     env = gym.make_vec(
         ROBOT_ENV_IDS[robot],
         num_envs=count * len(controllers),
         vectorization_mode="vector_entry_point",
         **item.kwargs_for(robot, episode_seconds),
+        **({"reference_preview": True} if preview else {}),
     )
-    # Analytic laws are built per env (they read its nominal parameters).
+    # Analytic laws are built per env (they read its nominal parameters and its layout by name);
+    # PPO reads the plain observation it was trained on, the first entries of the env's.
     policies = [_shipped_ppo(robot) if name == "ppo" else make_policy(name, env) for name in controllers]
-    mix = ControllerMix(policies, count)
+    plain = len(ObservationLayout(robot))
+    mix = ControllerMix(policies, count, [plain if name == "ppo" else None for name in controllers])
     seeds = [SEED + j for _ in controllers for j in range(count)]
     recorded = rollout(env, mix, seed=seeds)
     for i, controller in enumerate(controllers):
@@ -264,6 +294,9 @@ def _run_scenario(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tup
             for episode in mine:  # the mix gave this block O_m itself: no controlled point of its own
                 episode.controlled_point_error = None
         per_episode = [episode_metrics(episode) for episode in mine]
+        if hasattr(mix.policies[i], "failures"):  # MPC: failed solves (fallbacks) within each episode
+            for row, (metrics, episode) in enumerate(zip(per_episode, mine, strict=True)):
+                metrics["solver_failures"] = float(mix.policies[i].failures(row, episode.steps))
         mean = {key: float(np.mean([m[key] for m in per_episode])) for key in per_episode[0]}
         row = {"robot": robot, "scenario": item.name, "controller": controller, "episodes": count}
         rows.append({**row, **mean, "per_episode": per_episode})
@@ -293,7 +326,7 @@ def render_leaderboard(rows: Sequence[dict[str, Any]]) -> str:
                 finite = [v for v in values if math.isfinite(v)]
                 best[s] = min(finite) if finite else None
             table = []
-            for c in controllers:
+            for c in (c for c in controllers if any((robot, s, c) in index for s in scenarios)):
                 cells = [c]
                 for s in scenarios:
                     value = index.get((robot, s, c), {}).get(metric, math.nan)

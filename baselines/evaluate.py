@@ -33,7 +33,7 @@ from typing import Any
 
 from mobile_envs import REFERENCES
 
-CONTROLLERS = ("static", "dynamic", "hybrid", "lyapunov", "ppo")
+CONTROLLERS = ("static", "dynamic", "hybrid", "lyapunov", "mpc", "pure_pursuit", "stanley", "ppo")
 DEFAULT_ENV = "mobile_envs/DiffDrive-v0"
 
 # (metric key, column header, format, meaning) of the printed table; the JSON holds every metric.
@@ -133,9 +133,12 @@ def evaluate(
     **env_kwargs: Any,
 ) -> tuple[list[Any], list[dict[str, float]]]:
     """Run ``controller`` on ``env_id`` for ``episodes`` episodes; returns (episodes, their metrics)."""
+    from agents import PREVIEW_CONTROLLERS
     from mobile_envs.metrics import episode_metrics
     from mobile_envs.rollout import rollout
 
+    if controller in PREVIEW_CONTROLLERS:  # it reads the reference preview (agents.preview)
+        env_kwargs.setdefault("reference_preview", True)
     env = make_env(env_id, episodes, vector, **env_kwargs)
     try:
         policy = make_policy(controller, env, model)

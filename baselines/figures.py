@@ -25,7 +25,8 @@ from gymnasium.error import DependencyNotInstalled
 
 FIGURE_SIZE = (8.0, 6.0)  # [in]
 DPI = 100  # 800 × 600 pixels
-COLOURS = ("tab:blue", "tab:red", "tab:green", "tab:purple", "tab:orange", "tab:brown")
+COLOURS = ("tab:blue", "tab:red", "tab:green", "tab:purple", "tab:orange", "tab:brown", "tab:pink", "tab:olive",
+           "tab:cyan", "tab:gray")  # fmt: skip
 
 
 def _figure(rows: int = 1, columns: int = 1, size: tuple[float, float] = FIGURE_SIZE, **kwargs: Any) -> tuple[Any, Any]:

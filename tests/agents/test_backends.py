@@ -24,12 +24,13 @@ import pytest
 from controller_runs import ENV_IDS
 
 import mobile_envs  # noqa: F401
-from agents import DynamicDecoupling, make_controller
+from agents import ROBOT_ONLY, DynamicDecoupling, make_controller
 from agents.dynamic_decoupling import DynamicState
 from mobile_envs.backend import scalar
 
 ROBOTS = ("diff_drive", "tricycle")
-LAWS = ("static", "dynamic", "hybrid", "lyapunov")
+LAWS = ("static", "dynamic", "hybrid", "lyapunov", "pure_pursuit", "stanley")  # the elementwise ones (not mpc)
+PAIRS = [(robot, law) for robot in ROBOTS for law in LAWS if ROBOT_ONLY.get(law, robot) == robot]
 # Seed start (facing the centre), along the reference, against it, and off the circle.
 POSES = np.array([[2.0, 0.0, np.pi], [2.0, 0.0, np.pi / 2], [2.0, 0.0, -np.pi / 2], [2.3, -0.2, 2.5]])
 STEPS = 100  # 4 rows × 100 steps = 400 observations per (robot, law)
@@ -39,7 +40,7 @@ STEPS = 100  # 4 rows × 100 steps = 400 observations per (robot, law)
 def recorded(robot: str, law: str):
     """(controller, observations (T, N, k) float32) of a closed-loop rollout driven by ``predict``."""
     env = gym.make_vec(ENV_IDS[robot], num_envs=len(POSES), vectorization_mode="vector_entry_point",
-                       model_error=0.1, observation_noise=0.01)
+                       model_error=0.1, observation_noise=0.01, reference_preview=True)
     controller = make_controller(law, env)
     observation, _ = env.reset(seed=0, options={"pose": POSES})
     observations = []
@@ -103,8 +104,7 @@ def jax_run(robot: str, law: str):
     return np.stack([np.asarray(action0), np.asarray(action1)], axis=-1), states
 
 
-@pytest.mark.parametrize("robot", ROBOTS)
-@pytest.mark.parametrize("law", LAWS)
+@pytest.mark.parametrize(("robot", "law"), PAIRS)
 def test_float_path_equals_numpy_path_on_rollout_observations(robot, law):
     """Floats and numpy to 1e-9 relative (libm and numpy differ only in the last bits)."""
     expected, _ = numpy_run(robot, law)
@@ -113,20 +113,18 @@ def test_float_path_equals_numpy_path_on_rollout_observations(robot, law):
     np.testing.assert_allclose(actions, expected, rtol=1e-9, atol=1e-9)
 
 
-@pytest.mark.parametrize("robot", ROBOTS)
-@pytest.mark.parametrize("law", LAWS)
+@pytest.mark.parametrize(("robot", "law"), PAIRS)
 def test_predict_on_one_observation_is_the_float_path(robot, law):
     """``predict`` of a single observation returns the float path's actions, rounded to float32."""
     _, observations = recorded(robot, law)
-    fresh = make_controller(law, gym.make(ENV_IDS[robot], model_error=0.1))
+    fresh = make_controller(law, gym.make(ENV_IDS[robot], model_error=0.1, reference_preview=True))
     expected, _ = scalar_run(robot, law)
     for k in range(20):
         action, _ = fresh.predict(observations[k, 0])
         np.testing.assert_array_equal(action, expected[k, 0].astype(np.float32))
 
 
-@pytest.mark.parametrize("robot", ROBOTS)
-@pytest.mark.parametrize("law", LAWS)
+@pytest.mark.parametrize(("robot", "law"), PAIRS)
 def test_jitted_jax_act_matches_numpy_within_float32_tolerance(robot, law):
     expected, _ = numpy_run(robot, law)
     actions, _ = jax_run(robot, law)
@@ -159,7 +157,7 @@ def test_dynamic_state_evolves_the_same_on_every_backend(robot, law):
 
 def test_predict_keeps_the_state_when_one_row_moves_between_the_float_and_numpy_paths():
     """A (k,) observation and a (1, k) batch are the same single row: its state carries over."""
-    env = gym.make(ENV_IDS["tricycle"], model_error=0.1)  # the recording's nominal parameters
+    env = gym.make(ENV_IDS["tricycle"], model_error=0.1, reference_preview=True)  # the recording's nominal parameters
     _, observations = recorded("tricycle", "hybrid")
     expected, _ = numpy_run("tricycle", "hybrid")
     mixed = DynamicDecoupling.from_env(env)

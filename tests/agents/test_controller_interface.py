@@ -13,20 +13,41 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 import mobile_envs  # noqa: F401
-from agents import CONTROLLERS, DynamicDecoupling, Lyapunov, StaticDecoupling, make_controller
+from agents import (
+    CONTROLLERS,
+    PREVIEW_CONTROLLERS,
+    ROBOT_ONLY,
+    DynamicDecoupling,
+    Lyapunov,
+    PurePursuit,
+    Stanley,
+    StaticDecoupling,  # fmt: skip
+    make_controller,
+)
+from agents.mpc import MPC
+from mobile_envs.observation import ObservationLayout
 from mobile_envs.params import DiffDriveParams, TricycleParams
+from mobile_envs.task import DEFAULT_PREVIEW
 
 ROBOTS = ("diff_drive", "tricycle")
-LAWS = ("static", "dynamic", "hybrid", "lyapunov")
+LAWS = ("static", "dynamic", "hybrid", "lyapunov", "mpc", "pure_pursuit", "stanley")
 CLASSES = {"static": StaticDecoupling, "dynamic": DynamicDecoupling, "hybrid": DynamicDecoupling,
-           "lyapunov": Lyapunov}
+           "lyapunov": Lyapunov, "mpc": MPC, "pure_pursuit": PurePursuit, "stanley": Stanley}
 PARAMS = {"diff_drive": DiffDriveParams(), "tricycle": TricycleParams()}
 SIZES = {"diff_drive": 12, "tricycle": 13}
+# Every (robot, law) pair that exists: stanley is for the tricycle only.
+PAIRS = [(robot, law) for robot in ROBOTS for law in LAWS if ROBOT_ONLY.get(law, robot) == robot]
+
+
+def _env(robot: str, **kwargs):
+    """The robot's env with the reference preview: the preview laws need it, the others read the same first entries."""
+    return gym.make(ENV_IDS[robot], reference_preview=True, **kwargs)
 
 
 def _direct(robot: str, law: str):
     extra = {"start": "kick"} if law == "dynamic" else {}
-    return CLASSES[law](robot, PARAMS[robot], 0.01, **extra)
+    layout = ObservationLayout(robot, preview_times=DEFAULT_PREVIEW) if law in PREVIEW_CONTROLLERS else None
+    return CLASSES[law](robot, PARAMS[robot], 0.01, layout=layout, **extra)
 
 
 def test_registry_names_and_unknown_name():
@@ -34,14 +55,14 @@ def test_registry_names_and_unknown_name():
     env = gym.make(ENV_IDS["diff_drive"])
     assert make_controller("dynamic", env).start == "kick"
     assert make_controller("hybrid", env).start == "hybrid"
-    with pytest.raises(ValueError, match=r"controller must be one of \['dynamic', 'hybrid', 'lyapunov', 'static'\]"):
+    with pytest.raises(ValueError, match=r"controller must be one of \['dynamic', 'hybrid', 'lyapunov', 'mpc', "
+                                         r"'pure_pursuit', 'stanley', 'static'\]"):  # fmt: skip
         make_controller("pid", env)
 
 
-@pytest.mark.parametrize("robot", ROBOTS)
-@pytest.mark.parametrize("law", LAWS)
+@pytest.mark.parametrize(("robot", "law"), PAIRS)
 def test_predict_shapes_dtype_bounds_and_batch_rows(robot, law):
-    env = gym.make(ENV_IDS[robot])
+    env = _env(robot)
     controller = make_controller(law, env)
     observation, _ = env.reset(seed=0)
     action, state = controller.predict(observation)
@@ -77,14 +98,13 @@ def test_from_env_reads_the_nominal_parameters(robot):
     np.testing.assert_array_equal(controller.nominal_params.wheel_radius, vector.unwrapped.nominal_params.wheel_radius)
 
 
-@pytest.mark.parametrize("robot", ROBOTS)
-@pytest.mark.parametrize("law", LAWS)
+@pytest.mark.parametrize(("robot", "law"), PAIRS)
 def test_vector_env_of_64_matches_single_envs(robot, law):
     """Sub-envs started from different poses; rows 0, 31, 63 against single envs with those poses."""
     rng = np.random.default_rng(3)
     poses = np.column_stack([2.0 + rng.uniform(-0.3, 0.3, 64), rng.uniform(-0.3, 0.3, 64),
                              np.pi + rng.uniform(-1.0, 1.0, 64)])
-    vector = gym.make_vec(ENV_IDS[robot], num_envs=64, vectorization_mode="vector_entry_point")
+    vector = gym.make_vec(ENV_IDS[robot], num_envs=64, vectorization_mode="vector_entry_point", reference_preview=True)
     controller = make_controller(law, vector)
     observation, _ = vector.reset(seed=0, options={"pose": poses})
     steps = 120
@@ -93,7 +113,7 @@ def test_vector_env_of_64_matches_single_envs(robot, law):
         vector_actions[k], _ = controller.predict(observation, episode_start=np.full(64, k == 0))
         observation, *_ = vector.step(vector_actions[k])
     for row in (0, 31, 63):
-        env = gym.make(ENV_IDS[robot])
+        env = _env(robot)
         single = make_controller(law, env)
         observation, _ = env.reset(seed=row, options={"pose": poses[row]})
         for k in range(steps):
@@ -102,19 +122,20 @@ def test_vector_env_of_64_matches_single_envs(robot, law):
             observation, *_ = env.step(action)
 
 
-def test_evaluate_policy_resets_the_internal_state_between_episodes():
+@pytest.mark.parametrize("law", ["hybrid", "mpc", "pure_pursuit", "stanley"])
+def test_evaluate_policy_resets_the_internal_state_between_episodes(law):
     """SB3's evaluate_policy passes episode_start: both episodes from the same start are equal."""
     from stable_baselines3.common.evaluation import evaluate_policy
 
-    env = gym.make(ENV_IDS["tricycle"], episode_seconds=1.0)
-    controller = make_controller("hybrid", env)
+    env = _env("tricycle", episode_seconds=1.0)
+    controller = make_controller(law, env)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         rewards, lengths = evaluate_policy(controller, env, n_eval_episodes=2, return_episode_rewards=True)
     assert lengths == [100, 100]
     assert rewards[0] == pytest.approx(rewards[1], rel=1e-12)
     # The same return as our own loop.
-    own = make_controller("hybrid", env)
+    own = make_controller(law, env)
     observation, _ = env.reset()
     total = 0.0
     for _ in range(100):
@@ -188,15 +209,14 @@ def _observations(size: int):
     return st.one_of(arrays(np.float32, (size,), elements=finite), batch)
 
 
-@pytest.mark.parametrize("robot", ROBOTS)
-@pytest.mark.parametrize("law", LAWS)
+@pytest.mark.parametrize(("robot", "law"), PAIRS)
 @settings(max_examples=60, deadline=None)
 @given(data=st.data())
 def test_no_finite_observation_gives_a_non_finite_or_out_of_range_action(robot, law, data):
     controller = _direct(robot, law)
     high = controller.action_high
     for _ in range(3):  # a few calls, so the dynamic law's integrator and phases run
-        observation = data.draw(_observations(SIZES[robot]))
+        observation = data.draw(_observations(len(controller.layout)))
         action, _ = controller.predict(observation)
         assert action.shape == (*observation.shape[:-1], 2)
         assert np.all(np.isfinite(action))

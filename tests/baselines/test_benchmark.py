@@ -28,21 +28,33 @@ def test_every_promised_file_exists(quick_run):
     for name in ("leaderboard.md", "metrics.csv", "metrics.json", "figures/rms_bars.png"):
         assert (quick_run / name).stat().st_size > 0, name
     for robot in ROBOT_ENV_IDS:
-        for controller in benchmark.CONTROLLERS:
+        for controller in benchmark.controllers_for(robot, benchmark.CONTROLLERS):
             for kind in ("trajectory", "errors"):
                 assert (quick_run / "figures" / f"{robot}_{controller}_{kind}.png").is_file()
+    assert not (quick_run / "figures" / "diff_drive_stanley_trajectory.png").exists()  # stanley: tricycle only
     rows = json.loads((quick_run / "metrics.json").read_text())["rows"]
     cases = {(r["robot"], r["scenario"], r["controller"]) for r in rows}
-    assert cases == {(r, s.name, c) for r in ROBOT_ENV_IDS for s in QUICK_SUITE for c in benchmark.CONTROLLERS}
+    assert cases == {(r, s.name, c) for r in ROBOT_ENV_IDS for s in QUICK_SUITE
+                     for c in benchmark.controllers_for(r, benchmark.CONTROLLERS)}  # fmt: skip
+    assert all(row["solver_failures"] >= 0 for row in rows if row["controller"] == "mpc")
+    assert "solver_failures" not in next(row for row in rows if row["controller"] == "lyapunov")
     header = (quick_run / "metrics.csv").read_text().splitlines()[0].split(",")
     assert {"robot", "scenario", "controller", "rms_position_error", "rms_heading_error"} <= set(header)
 
 
-@pytest.mark.parametrize(("robot", "scenario", "controller"), [("tricycle", "seed-circle+10%", "lyapunov")])
+@pytest.mark.parametrize(
+    ("robot", "scenario", "controller"),
+    [("tricycle", "seed-circle+10%", "lyapunov"), ("diff_drive", "seed-circle-10%", "ppo"),
+     ("tricycle", "seed-circle", "mpc"), ("diff_drive", "seed-circle+10%", "pure_pursuit")],
+)  # fmt: skip
 def test_a_cell_is_what_the_evaluation_computes(quick_run, robot, scenario, controller):
-    """Recompute one cell on its own env (one controller, no mixing) and compare."""
+    """Recompute one cell on its own env (one controller, no mixing; the plain observation for the laws without
+    the preview) and compare: the preview's extra entries change nothing for them, PPO gets its plain observation."""
+    from agents import PREVIEW_CONTROLLERS
+
     item = next(s for s in QUICK_SUITE if s.name == scenario)
-    env = gym.make(ROBOT_ENV_IDS[robot], **item.kwargs_for(robot, benchmark.QUICK_SECONDS))
+    preview = {"reference_preview": True} if controller in PREVIEW_CONTROLLERS else {}
+    env = gym.make(ROBOT_ENV_IDS[robot], **item.kwargs_for(robot, benchmark.QUICK_SECONDS), **preview)
     (episode,) = rollout(env, make_policy(controller, env), episodes=1, seed=SEED)
     expected = episode_metrics(episode)["rms_position_error"]
     rows = json.loads((quick_run / "metrics.json").read_text())["rows"]
