@@ -42,12 +42,16 @@ holds it, and on the seed circle this tracks better than re-solving every period
 model whose first stage is five times longer than the hold (RMS position error 1.7 mm
 against 3.2 mm (2,0), 6.9 mm against 12.5 mm (1,1)), at a fifth of the cost.
 
-Warm start: the previous plan (and its multipliers), shifted by the stages that have passed.
-Between solves, and whenever a
+Warm start: the last solve's final iterate and multipliers (the plan, or where a solve that
+failed stopped, so that a hard start is worked on over several periods), shifted by the
+stages that have passed. Between solves, and whenever a
 solve fails or stops at ``max_iterations`` (or returns a non-finite plan), the controller
 applies the previous plan shifted by its age, u_j with j = ⌊age · dt / Δ⌋ (the last stage
-once the plan has run out); before any plan exists, the feed-forward guess (the reference's
-(V^d, ω^d) through the IKM; for the tricycle φ̇3 = V^d / (r cos β), β̇ = 0). Each period's
+once the plan has run out). Before any plan exists (at the start of an episode whose first
+solves fail) it applies the first input of the failed solve's last iterate, which satisfies
+the bounds and the (linear) steering stops as every SQP iterate from a feasible guess does, or,
+if the solver raised, the feed-forward guess (the reference's (V^d, ω^d) through the IKM; for the
+tricycle φ̇3 = V^d / (r cos β), β̇ = 0). Each period's
 solver status is in ``diagnostics`` (one ``SolveReport`` per row), the whole history in
 ``solver_log()``, and ``failures()`` counts the fallbacks; the benchmark reports them as the
 metric ``solver_failures``. No action is ever NaN: the observation is saturated like the
@@ -111,9 +115,9 @@ class _RowMemory:
 
     solver: Any = None  # this row's nlpsol (``build_solver``), made at its first solve
     plan: Array | None = None  # u_0 … u_{N−1}, flattened (2N,) [rad/s]
-    lam_x: Array | None = None
-    lam_g: Array | None = None
     age: int = 0  # control periods since ``plan`` was computed
+    warm: tuple[Array, Array, Array] | None = None  # (u, λ_x, λ_g) of the last solve's final iterate
+    warm_age: int = 0  # control periods since ``warm`` was computed
     since_solve: int = 0  # control periods since the last solve attempt
     started: bool = False  # a solve has been attempted in this episode
 
@@ -201,6 +205,7 @@ def _problem(robot: str, horizon: int, step: float, weights: tuple[float, float,
         "qpsol": "qpoases",
         "qpsol_options": {"printLevel": "none", "error_on_fail": False},
         "max_iter": max_iterations,
+        "max_iter_ls": 30,
         "tol_pr": tolerance,
         "tol_du": tolerance,
         "print_header": False,
@@ -377,13 +382,14 @@ class MPC(Controller):
         if due:
             memory.started, memory.since_solve = True, 0
             report = self._solve(memory, row, params)
-        if memory.plan is None:  # no plan yet (the first solve failed): the feed-forward guess
-            action = self._guess(row, params)[:2]
+        if memory.plan is None:  # no plan yet (the solves so far failed): the last iterate, else the feed-forward
+            action = self._guess(row, params)[:2] if memory.warm is None else memory.warm[0][:2]
         else:
             stage = min(int((memory.age * self.dt + 1e-9) // self.step), self.horizon - 1)
             action = memory.plan[2 * stage : 2 * stage + 2]
         action = np.clip(action, self.action_low, self.action_high)
         memory.age += 1
+        memory.warm_age += 1
         memory.since_solve += 1
         return action, report
 
@@ -415,14 +421,15 @@ class MPC(Controller):
         except RuntimeError as error:  # CasADi raises for evaluation errors (e.g. a NaN in the QP)
             solution, status, iterations, success = None, f"error: {error}".splitlines()[0][:80], 0, False
         elapsed = time.perf_counter() - begin
+        if solution is not None:
+            iterate = tuple(np.asarray(solution[i], dtype=np.float64).ravel() for i in (0, 3, 4))
+            finite = all(np.all(np.isfinite(values)) for values in iterate)
+            if success and not finite:
+                status, success = "non-finite plan", False
+            if finite:  # the next solve goes on from here, also after an iteration limit
+                memory.warm, memory.warm_age = iterate, 0
         if success:
-            plan = np.asarray(solution[0]).ravel()
-            success = bool(np.all(np.isfinite(plan)))
-            if not success:
-                status = "non-finite plan"
-        if success:
-            memory.plan, memory.age = plan, 0
-            memory.lam_x, memory.lam_g = np.asarray(solution[3]).ravel(), np.asarray(solution[4]).ravel()
+            memory.plan, memory.age = memory.warm[0], 0
         return SolveReport(status, success, iterations, elapsed, not success)
 
     def stage_references(self, row: Array) -> Array:
@@ -448,18 +455,20 @@ class MPC(Controller):
         return np.column_stack([ends, speed, turn])
 
     def _warm_start(self, memory: _RowMemory, row: Array, params: Any) -> tuple[Array, Array, Array]:
-        """(u guess, λ_x, λ_g): the plan shifted by the stages it has run, or the feed-forward guess."""
+        """(u guess, λ_x, λ_g): the last solve's final iterate (the plan, or where a failed solve stopped)
+        shifted by the stages that have passed since, or the feed-forward guess."""
         stops = self.horizon if self.robot == "tricycle" else 0
-        if memory.plan is None:
+        if memory.warm is None:
             return self._guess(row, params), np.zeros(2 * self.horizon), np.zeros(stops)
-        shift = min(int((memory.age * self.dt + 1e-9) // self.step), self.horizon - 1)
+        shift = min(int((memory.warm_age * self.dt + 1e-9) // self.step), self.horizon - 1)
 
         def shifted(values: Array, width: int) -> Array:
             if shift == 0 or values.size == 0:
                 return values
             return np.concatenate([values[shift * width :], np.tile(values[-width:], shift)])
 
-        return shifted(memory.plan, 2), shifted(memory.lam_x, 2), shifted(memory.lam_g, 1)
+        plan, lam_x, lam_g = memory.warm
+        return shifted(plan, 2), shifted(lam_x, 2), shifted(lam_g, 1)
 
     def _guess(self, row: Array, params: Any) -> Array:
         """The feed-forward inputs, repeated over the horizon: IKM(V^d, ω^d) (2,0), (V^d/(r cos β), 0) (1,1)."""

@@ -176,7 +176,10 @@ class ControllerMix:
             rows = slice(i * self.block, (i + 1) * self.block)
             start = None if episode_start is None else episode_start[rows]
             columns = slice(None, self.observation_sizes[i])
-            action, _ = policy.predict(observation[rows, columns], episode_start=start, deterministic=deterministic)
+            # A block of one row is passed as one observation: the analytic laws then run on floats
+            # (agents.base), microseconds instead of a chain of numpy calls on arrays of one.
+            own = observation[i, columns] if self.block == 1 else observation[rows, columns]
+            action, _ = policy.predict(own, episode_start=start, deterministic=deterministic)
             parts.append(np.asarray(action, dtype=np.float64).reshape(self.block, -1))
         return np.concatenate(parts), None
 
@@ -217,7 +220,9 @@ def run_benchmark(
             from concurrent.futures import ProcessPoolExecutor, as_completed
 
             with ProcessPoolExecutor(max_workers=min(jobs, len(tasks))) as pool:
-                futures = {pool.submit(_run_scenario, task): i for i, task in enumerate(tasks)}
+                # The longest runs (stochastic: many episodes) first, so no worker is left with one at the end.
+                order = sorted(range(len(tasks)), key=lambda i: -tasks[i][2].episodes(episodes))
+                futures = {pool.submit(_run_scenario, tasks[i]): i for i in order}
                 for future in as_completed(futures):
                     i = futures[future]
                     parts[i] = future.result()

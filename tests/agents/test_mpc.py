@@ -101,14 +101,22 @@ def test_a_failed_solve_applies_the_shifted_previous_plan_and_is_counted(mode):
     assert controller.solver_log()["status"][:3, 0].tolist() == [SOLVED] * 3
 
 
-def test_a_first_solve_that_fails_applies_the_feed_forward_guess():
+def test_a_first_solve_that_fails_applies_its_last_iterate_or_else_the_feed_forward_guess():
     env = _env("tricycle")
     controller = make_controller("mpc", env, max_iterations=1)  # the seed start needs ~20 iterations
     observation, _ = env.reset(seed=0)
     action, _ = controller.predict(observation)
     assert controller.diagnostics[0].status == "Maximum_Iterations_Exceeded"
     assert controller.solver_log()["status"][0, 0] == FAILED
-    np.testing.assert_allclose(action, (1.0 / 0.1, 0.0))  # φ̇3 = V^d / (r cos β), β̇ = 0
+    iterate = controller._memory[0].warm[0]
+    np.testing.assert_array_equal(action, iterate[:2].astype(np.float32))  # feasible: within the bounds
+    assert np.all(np.abs(action) <= controller.action_high) and not np.allclose(action, (10.0, 0.0))
+    # A solver that raises leaves no iterate: the feed-forward guess φ̇3 = V^d / (r cos β), β̇ = 0.
+    fresh = make_controller("mpc", env)
+    fresh.predict(observation)  # makes the row's memory
+    fresh._memory[0] = type(fresh._memory[0])(solver=_Broken("raise", 40))
+    action, _ = fresh.predict(observation)
+    np.testing.assert_allclose(action, (1.0 / 0.1, 0.0))
 
 
 def test_the_plan_of_a_row_depends_on_its_own_observations_only():
