@@ -17,15 +17,15 @@ under ``jit``), for rollouts outside the Gymnasium loop (``agents.base``):
 
 ``CONTROLLERS`` maps a name to a factory ``(env, **gains) -> Controller``:
 
-=========  =======================================================================
-static     ``StaticDecoupling``: P' ahead of O_m, K_p = 10 (2,0) / 5 (1,1), d = 0.15 m
-dynamic    ``DynamicDecoupling(start="kick")``: the report's 0.1 s open-loop kick
-hybrid     ``DynamicDecoupling`` (default ``start="hybrid"``): static until moving, then dynamic
-lyapunov   ``Lyapunov``: K_x = 5.4, K_y = 11.3, K_θ = 44.8
-mpc        ``MPC``: nonlinear MPC on CasADi (optional extra ``mpc``), 20 stages of 0.05 s
+============  =======================================================================
+static        ``StaticDecoupling``: P' ahead of O_m, K_p = 10 (2,0) / 5 (1,1), d = 0.15 m
+dynamic       ``DynamicDecoupling(start="kick")``: the report's 0.1 s open-loop kick
+hybrid        ``DynamicDecoupling`` (default ``start="hybrid"``): static until moving, then dynamic
+lyapunov      ``Lyapunov``: K_x = 5.4, K_y = 11.3, K_θ = 44.8
+mpc           ``MPC``: nonlinear MPC on CasADi (optional extra ``mpc``), 20 stages of 0.05 s
 pure_pursuit  ``PurePursuit``: the preview's point 0.3 s ahead, V = V^d + 2 e_x
-stanley    ``Stanley`` (tricycle only): k = 2.5 1/s, k_s = 0.5 m/s, V = V^d + 2 e_x
-=========  =======================================================================
+stanley       ``Stanley`` (tricycle only): k = 2.5 1/s, k_s = 0.5 m/s, V = V^d + 2 e_x
+============  =======================================================================
 
 ``mpc``, ``pure_pursuit`` and ``stanley`` read the reference preview: make their env with
 ``reference_preview=True`` (``PREVIEW_CONTROLLERS``); ``ROBOT_ONLY`` names the laws that are

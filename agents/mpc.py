@@ -32,9 +32,9 @@ of the least-squares residuals and the QP solver qpOASES. The exact Hessian of t
 indefinite far from the optimum, where sqpmethod then stalls; the constraints are linear, so
 Gauss-Newton drops no constraint curvature. CasADi's own QP solver qrqp stalls on the
 tricycle's start (seconds per solve, the episode lost); qpOASES solves it. Ipopt
-(``solver="ipopt"``, the same problem and Hessian) reaches the same plans about 4–25× slower
-(median 2.5 ms (2,0) and 5.6 ms (1,1) per solve against 0.2–0.8 ms, measured on the seed
-circle on this 2-core machine).
+(``solver="ipopt"``, the same problem and Hessian) reaches the same plans 4–6× slower (median
+2.5 ms (2,0) and 2.8 ms (1,1) per solve against 0.67 and 0.47 ms, seed circle, defaults, this
+2-core machine).
 
 The plan is recomputed every ``solve_every`` control periods, by default once per stage
 (Δ / dt = 5 periods): the first input is then held for exactly the Δ over which the model
