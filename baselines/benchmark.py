@@ -23,6 +23,17 @@ default) or ``tuned``, with the gains of ``agents/tuned_gains.yml`` (``static (t
 ``mobile-envs tune``). ``--ray-address`` runs one Ray task per robot × scenario × controller
 block (``baselines.distributed``) and gathers them into the same tables; a task that raises is
 listed with its cell on stderr (status 1) and the other cells are written as usual.
+
+The preview controllers (``agents.PREVIEW_CONTROLLERS``: mpc, pure_pursuit, stanley) need
+the reference preview, so a scenario's vector env is made with ``reference_preview=True``
+when one of them runs. The preview entries come after the plain observation's, which is
+otherwise unchanged (the same values, the same noise draws): the analytic laws read their
+entries by name, and PPO's shipped agents, trained on the plain observation, are fed its
+first ``len(ObservationLayout(robot))`` entries (``ControllerMix``'s ``observation_sizes``).
+Every controller still meets the same seeded episodes. ``stanley`` is for the tricycle only
+(``controllers_for``). MPC solves at every control period (0.2 ms median per solve), so it
+needs neither a slower solve rate nor parallel cells beyond the usual ``--jobs`` workers; its
+failed solves are the metric ``solver_failures``.
 """
 
 from __future__ import annotations
@@ -44,7 +55,7 @@ from baselines.markdown import markdown_table
 from baselines.scenarios import QUICK_SUITE, ROBOT_ENV_IDS, SEED, SUITE, SUITE_VERSION, Scenario
 from mobile_envs.validation import check_choice
 
-CONTROLLERS = ("static", "dynamic", "hybrid", "lyapunov", "ppo")
+CONTROLLERS = ("static", "dynamic", "hybrid", "lyapunov", "mpc", "pure_pursuit", "stanley", "ppo")
 GAINS = ("report", "tuned", "both")
 TUNED_SUFFIX = " (tuned)"
 FIGURE_CASES = {"nominal": "seed-circle", "+10 %": "seed-circle+10%", "−10 %": "seed-circle-10%"}
@@ -169,8 +180,12 @@ class ControllerMix:
     control O_m itself), so the rollout records P' for the static law's rows only.
     """
 
-    def __init__(self, policies: Sequence[Any], block: int) -> None:
+    def __init__(
+        self, policies: Sequence[Any], block: int, observation_sizes: Sequence[int | None] | None = None
+    ) -> None:
         self.policies, self.block = list(policies), block
+        # Per policy, how many leading observation entries it reads (None: all of them).
+        self.observation_sizes = list(observation_sizes or [None] * len(self.policies))
 
     def predict(
         self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True
@@ -181,7 +196,11 @@ class ControllerMix:
         for i, policy in enumerate(self.policies):
             rows = slice(i * self.block, (i + 1) * self.block)
             start = None if episode_start is None else episode_start[rows]
-            action, _ = policy.predict(observation[rows], episode_start=start, deterministic=deterministic)
+            columns = slice(None, self.observation_sizes[i])
+            # A block of one row is passed as one observation: the analytic laws then run on floats
+            # (agents.base), microseconds instead of a chain of numpy calls on arrays of one.
+            own = observation[i, columns] if self.block == 1 else observation[rows, columns]
+            action, _ = policy.predict(own, episode_start=start, deterministic=deterministic)
             parts.append(np.asarray(action, dtype=np.float64).reshape(self.block, -1))
         return np.concatenate(parts), None
 
@@ -202,15 +221,19 @@ class ControllerMix:
 def controller_labels(controllers: Sequence[str], gains: str = "both") -> list[str]:
     """The benchmark's rows for ``controllers`` and the gain sets ``gains`` (report, tuned, both).
 
-    An analytic law ``name`` gives the row ``name`` (the report's gains) and/or
-    ``name (tuned)`` (``agents/tuned_gains.yml``), side by side; ``ppo`` has no gains.
+    A tuned law (``agents.SEARCH_SPACES``) ``name`` gives the row ``name`` (the report's gains)
+    and/or ``name (tuned)`` (``agents/tuned_gains.yml``), side by side; the others (MPC, pure
+    pursuit, Stanley, PPO) have one row whatever ``gains`` says.
     """
+    from agents import SEARCH_SPACES
+
     check_choice("gains", gains, GAINS)
     labels = []
     for name in controllers:
-        if name == "ppo" or gains in ("report", "both"):
+        tunable = name in SEARCH_SPACES
+        if not tunable or gains in ("report", "both"):
             labels.append(name)
-        if name != "ppo" and gains in ("tuned", "both"):
+        if tunable and gains in ("tuned", "both"):
             labels.append(f"{name}{TUNED_SUFFIX}")
     return labels
 
@@ -256,7 +279,9 @@ def run_benchmark(
     failures: list[dict[str, str]] = []
     try:
         with executor(min(jobs, len(tasks)), ray_address) as pool:
-            futures = {pool.submit(_run_scenario, task): i for i, task in enumerate(tasks)}
+            # The longest runs (stochastic: many episodes) first, so no worker is left with one at the end.
+            order = sorted(range(len(tasks)), key=lambda i: -tasks[i][2].episodes(episodes))
+            futures = {pool.submit(_run_scenario, tasks[i]): i for i in order}
             for i, outcome in gather(futures):
                 robot, _, item, block, _ = tasks[i]
                 if isinstance(outcome, CellFailure):
@@ -272,6 +297,13 @@ def run_benchmark(
     suite_name = SUITE_VERSION if episode_seconds is None else f"{SUITE_VERSION} ({episode_seconds:g} s episodes)"
     result = {"suite": suite_name, "seed": SEED, "episodes": episodes, "rows": rows, "figures": figure_episodes}
     return {**result, "failures": sorted(failures, key=lambda failure: failure["cell"])}
+
+
+def controllers_for(robot: str, controllers: Sequence[str]) -> tuple[str, ...]:
+    """The names of ``controllers`` that drive ``robot`` (``agents.ROBOT_ONLY``: stanley is for the tricycle)."""
+    from agents import ROBOT_ONLY
+
+    return tuple(name for name in controllers if ROBOT_ONLY.get(name, robot) == robot)
 
 
 @functools.cache
@@ -296,21 +328,28 @@ def _run_scenario(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tup
     import numpy as np
 
     import mobile_envs  # noqa: F401  (registers the envs)
+    from agents import PREVIEW_CONTROLLERS
     from mobile_envs.metrics import episode_metrics
+    from mobile_envs.observation import ObservationLayout
     from mobile_envs.rollout import rollout
 
     rows: list[dict[str, Any]] = []
     figure_episodes: dict[tuple[str, str, str], Any] = {}
     count = item.episodes(episodes)
+    controllers = controllers_for(robot, controllers)
+    preview = any(name in PREVIEW_CONTROLLERS for name in controllers)
     env = gym.make_vec(
         ROBOT_ENV_IDS[robot],
         num_envs=count * len(controllers),
         vectorization_mode="vector_entry_point",
         **item.kwargs_for(robot, episode_seconds),
+        **({"reference_preview": True} if preview else {}),
     )
-    # Analytic laws are built per env (they read its nominal parameters).
+    # Analytic laws are built per env (they read its nominal parameters and its layout by name);
+    # PPO reads the plain observation it was trained on, the first entries of the env's.
     policies = [make_row_policy(label, env) for label in controllers]
-    mix = ControllerMix(policies, count)
+    plain = len(ObservationLayout(robot))
+    mix = ControllerMix(policies, count, [plain if label == "ppo" else None for label in controllers])
     seeds = [SEED + j for _ in controllers for j in range(count)]
     recorded = rollout(env, mix, seed=seeds)
     for i, controller in enumerate(controllers):
@@ -319,6 +358,9 @@ def _run_scenario(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tup
             for episode in mine:  # the mix gave this block O_m itself: no controlled point of its own
                 episode.controlled_point_error = None
         per_episode = [episode_metrics(episode) for episode in mine]
+        if hasattr(mix.policies[i], "failures"):  # MPC: failed solves (fallbacks) within each episode
+            for row, (metrics, episode) in enumerate(zip(per_episode, mine, strict=True)):
+                metrics["solver_failures"] = float(mix.policies[i].failures(row, episode.steps))
         mean = {key: float(np.mean([m[key] for m in per_episode])) for key in per_episode[0]}
         row = {"robot": robot, "scenario": item.name, "controller": controller, "episodes": count}
         rows.append({**row, **mean, "per_episode": per_episode})
@@ -348,7 +390,7 @@ def render_leaderboard(rows: Sequence[dict[str, Any]]) -> str:
                 finite = [v for v in values if math.isfinite(v)]
                 best[s] = min(finite) if finite else None
             table = []
-            for c in controllers:
+            for c in (c for c in controllers if any((robot, s, c) in index for s in scenarios)):
                 cells = [c]
                 for s in scenarios:
                     value = index.get((robot, s, c), {}).get(metric, math.nan)

@@ -38,6 +38,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "train": ("baselines.train", "train a PPO agent (stable-baselines3)"),
     "benchmark": ("baselines.benchmark", "compare every controller on every scenario; write tables and figures"),
     "tune": ("baselines.tune", "tune an analytic law's gains with Optuna; write them with their held-out check"),
+    "mpc-timing": ("baselines.mpc_timing", "measure the MPC controller's solve times on the seed circle"),
 }
 
 # Errors that mean "the user asked for something this command cannot do": one line, status 2.

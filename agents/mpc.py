@@ -1,0 +1,503 @@
+"""Nonlinear model predictive control on CasADi, both robots.
+
+Not an elementwise law: MPC solves an optimisation problem at run time, so it
+does not run over ``xp`` (no JAX, no numpy broadcasting). ``predict`` solves one problem per
+batch row, one after the other; ``act`` raises. CasADi is an optional dependency (the
+``mpc`` extra), imported when the first MPC is made.
+
+The problem, in the robot frame of the observation (O_m at the origin heading along x; the
+preview gives the reference ahead, ``agents.preview``): N stages of Δ seconds, the inputs u_k
+held over each stage, starting from ξ_0 = (0, 0, 0) (and the measured β for the tricycle),
+
+    min_u  Σ_{k=1..N} q_p ‖p_k − p^d(kΔ)‖² + q_θ ‖e(θ_k) − e(θ^d(kΔ) − θ)‖²
+         + Σ_{k=0..N−1} r_V (V_k − V^d_k)² + r_ω (w_k − w^d_k)²
+
+with e(a) = (cos a, sin a) (so the heading term is 2 q_θ (1 − cos(θ_k − θ^d_k)): no wrapping),
+p^d and θ^d the preview at kΔ (interpolated between its samples), and V^d_k, w^d_k the
+stage's reference speed and turn rate from the same preview (``MPC.stage_references``; w^d_k = 0
+for the tricycle, whose w is β̇). The input terms keep the Gauss-Newton Hessian positive
+definite and the plan near the reference's pace. The model is the kernel's own zero-order-hold step
+(``mobile_envs.robots``), evaluated on CasADi symbols with the NOMINAL parameters:
+
+- (2,0): u = (φ̇1, φ̇2) wheel speeds [rad/s], |φ̇| ≤ the action bound; the exact arc
+  x⁺ = x + V Δ sinc(ωΔ/2) cos(θ + ωΔ/2), … with (V, ω) from the DKM; w = ω.
+- (1,1): state (x, y, θ, β), u = (φ̇3, β̇): |φ̇3| ≤ max_drive_speed and |β̇| ≤ max_steering_rate
+  (bounds), |β_k| ≤ max_steering_angle at every stage (linear constraints: β is linear in
+  time over a stage, so the stops hold in between too); exact β and θ and Simpson's rule
+  for x, y (``Tricycle.closed_form_step``); V = r φ̇3 cos β, w = β̇.
+
+Solver (chosen by measured speed and robustness, ``mobile-envs mpc-timing``): single shooting
+(only the 2N inputs are variables), CasADi's ``sqpmethod`` with a Gauss-Newton Hessian 2 JᵀJ
+of the least-squares residuals and the QP solver qpOASES. The exact Hessian of the cost is
+indefinite far from the optimum, where sqpmethod then stalls; the constraints are linear, so
+Gauss-Newton drops no constraint curvature. CasADi's own QP solver qrqp stalls on the
+tricycle's start (seconds per solve, the episode lost); qpOASES solves it. Ipopt
+(``solver="ipopt"``, the same problem and Hessian) reaches the same plans 4–6× slower (median
+2.5 ms (2,0) and 2.8 ms (1,1) per solve against 0.67 and 0.47 ms, seed circle, defaults, this
+2-core machine).
+
+The plan is recomputed every ``solve_every`` control periods, by default once per stage
+(Δ / dt = 5 periods): the first input is then held for exactly the Δ over which the model
+holds it, and on the seed circle this tracks better than re-solving every period with a
+model whose first stage is five times longer than the hold (RMS position error 1.7 mm
+against 3.2 mm (2,0), 6.9 mm against 12.5 mm (1,1)), at a fifth of the cost.
+
+Warm start: the last solve's final iterate and multipliers (the plan, or where a solve that
+failed stopped, so that a hard start is worked on over several periods), shifted by the
+stages that have passed. Between solves, and whenever a
+solve fails or stops at ``max_iterations`` (or returns a non-finite plan), the controller
+applies the previous plan shifted by its age, u_j with j = ⌊age · dt / Δ⌋ (the last stage
+once the plan has run out). Before any plan exists (at the start of an episode whose first
+solves fail) it applies the first input of the failed solve's last iterate, which satisfies
+the bounds and the (linear) steering stops as every SQP iterate from a feasible guess does, or,
+if the solver raised, the feed-forward guess (the reference's (V^d, ω^d) through the IKM; for the
+tricycle φ̇3 = V^d / (r cos β), β̇ = 0). Each period's
+solver status is in ``diagnostics`` (one ``SolveReport`` per row), the whole history in
+``solver_log()``, and ``failures()`` counts the fallbacks; the benchmark reports them as the
+metric ``solver_failures``. No action is ever NaN: the observation is saturated like the
+analytic laws' (``agents.base``), the applied plan is always a finite one, clipped to the
+action bounds.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import functools
+import math
+import os
+import sys
+import time
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+from gymnasium.error import DependencyNotInstalled
+
+from agents.base import OBSERVATION_LIMIT, Array, Controller
+from agents.preview import CURRENT_SAMPLE, bracket, check_lookahead
+from mobile_envs.kinematics import diff_drive_dkm, diff_drive_ikm, tricycle_dkm
+from mobile_envs.params import DiffDriveParams, TricycleParams, replace_unchecked
+from mobile_envs.robots import ROBOTS
+from mobile_envs.validation import check_choice, check_positive, check_range
+
+# Status codes of ``solver_log()["status"]``.
+SOLVED, FAILED, HELD = 0, 1, 2
+SOLVERS = ("sqp", "ipopt")
+DEFAULT_WEIGHTS = {"position_weight": 100.0, "heading_weight": 1.0, "speed_weight": 0.01, "turn_weight": 1e-4}
+
+
+def import_casadi() -> Any:
+    """The ``casadi`` module, or ``DependencyNotInstalled`` with the pip command."""
+    try:
+        import casadi
+    except ImportError as error:
+        raise DependencyNotInstalled(
+            'the mpc controller needs CasADi, which is not installed: run `pip install "mobile-envs[mpc]"` '
+            "(or `pip install casadi`)"
+        ) from error
+    return casadi
+
+
+@dataclass
+class SolveReport:
+    """One row's control period: what the solver did and what was applied."""
+
+    status: str  # the solver's return_status ("Solve_Succeeded", "Maximum_Iterations_Exceeded", …) or "held"
+    success: bool  # a new plan was accepted
+    iterations: int  # SQP iterations (0 when held)
+    solve_time: float  # wall time of the solver call [s] (0 when held)
+    fallback: bool  # the shifted previous plan (or the feed-forward guess) was applied after a failure
+
+
+@dataclass
+class _RowMemory:
+    """A row's solver, plan and warm start between periods (new at every episode start)."""
+
+    solver: Any = None  # this row's nlpsol (``build_solver``), made at its first solve
+    plan: Array | None = None  # u_0 … u_{N−1}, flattened (2N,) [rad/s]
+    age: int = 0  # control periods since ``plan`` was computed
+    warm: tuple[Array, Array, Array] | None = None  # (u, λ_x, λ_g) of the last solve's final iterate
+    warm_age: int = 0  # control periods since ``warm`` was computed
+    since_solve: int = 0  # control periods since the last solve attempt
+    started: bool = False  # a solve has been attempted in this episode
+
+
+class _CasadiNamespace:
+    """The functions ``Robot.closed_form_step`` calls, on CasADi symbols."""
+
+    def __init__(self, casadi: Any) -> None:
+        self.pi = math.pi
+        self.sin, self.cos, self.floor = casadi.sin, casadi.cos, casadi.floor
+
+
+def build_solver(robot: str, horizon: int, step: float, weights: tuple[float, float, float, float],
+                 max_iterations: int, tolerance: float, solver: str = "sqp") -> Any:  # fmt: skip
+    """A new CasADi ``nlpsol`` of the problem in the module docstring (~10 ms; the symbolic problem is cached).
+
+    Each row of each episode gets its own: qpOASES keeps its active set from one call to the
+    next (a hot start), so a shared solver would make a row's plan depend on what the solver
+    solved before, for other rows or episodes. With one solver per row and episode, a row's
+    actions depend on its own observations only (the batch equals single envs, the benchmark
+    does not depend on ``--jobs``).
+    """
+    ca = import_casadi()
+    name, plugin, problem, options = _problem(robot, horizon, step, weights, max_iterations, tolerance, solver)
+    with _quiet_stdout():  # qpOASES prints its licence banner when the QP solver is made
+        return ca.nlpsol(name, plugin, problem, options)
+
+
+@functools.lru_cache(maxsize=32)
+def _problem(robot: str, horizon: int, step: float, weights: tuple[float, float, float, float],
+             max_iterations: int, tolerance: float, solver: str) -> tuple[str, str, dict, dict]:  # fmt: skip
+    """(name, plugin, problem, options) for ``nlpsol``: the symbolic problem (building takes ~0.1 s, so cached).
+
+    Parameters p = [p^d_k, sin/cos of θ^d_k for k = 1..N (4N) | r, L (half track or wheelbase) |
+    β_0 | u_{−1} (2)]; variables x = (u_0, …, u_{N−1}); constraints g = (β_1, …, β_N) (tricycle).
+    """
+    ca = import_casadi()
+    xp = _CasadiNamespace(ca)
+    position, heading, speed_weight, turn_weight = (math.sqrt(w) for w in weights)
+    inputs = ca.SX.sym("u", 2, horizon)
+    p = ca.SX.sym("p", 6 * horizon + 3)
+    radius, length, beta0 = p[6 * horizon], p[6 * horizon + 1], p[6 * horizon + 2]
+    plant = ROBOTS[robot]
+    if robot == "diff_drive":
+        params = replace_unchecked(DiffDriveParams(), {"wheel_radius": radius, "half_track": length})
+        state = plant.State(0.0, 0.0, 0.0)
+    else:
+        params = replace_unchecked(TricycleParams(), {"wheel_radius": radius, "wheelbase": length})
+        state = plant.State(0.0, 0.0, 0.0, beta0)
+
+    def body(u0: Any, u1: Any, beta: Any) -> tuple[Any, Any]:
+        """(V, w): w = ω for the (2,0) robot, β̇ for the (1,1) robot."""
+        if robot == "diff_drive":
+            return diff_drive_dkm(u0, u1, params)
+        return tricycle_dkm(xp, u0, beta, params)[0], u1
+
+    residuals, stops = [], []
+    for k in range(horizon):
+        u0, u1 = inputs[0, k], inputs[1, k]
+        speed, turn = body(u0, u1, getattr(state, "steering_angle", None))
+        speed_ref, turn_ref = p[6 * k + 4], p[6 * k + 5]
+        residuals += [speed_weight * (speed - speed_ref), turn_weight * (turn - turn_ref)]
+        state = plant.closed_form_step(xp, state, (u0, u1), params, step)
+        x_ref, y_ref, sin_ref, cos_ref = (p[6 * k + i] for i in range(4))
+        residuals += [position * (state.x - x_ref), position * (state.y - y_ref),
+                      heading * (ca.cos(state.theta) - cos_ref), heading * (ca.sin(state.theta) - sin_ref)]  # fmt: skip
+        if robot == "tricycle":
+            stops.append(state.steering_angle)
+    residual = ca.vertcat(*residuals)
+    variables = ca.vec(inputs)
+    jacobian = ca.jacobian(residual, variables)
+    cost_multiplier = ca.SX.sym("lam_f")
+    multipliers = ca.SX.sym("lam_g", len(stops))
+    hessian = cost_multiplier * 2.0 * (jacobian.T @ jacobian)
+    problem = {"x": variables, "p": p, "f": ca.sumsqr(residual), "g": ca.vertcat(*stops)}
+    names = (["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x" if solver == "ipopt" else "hess_gamma_x_x"])
+    gauss_newton = ca.Function("nlp_hess_l", [variables, p, cost_multiplier, multipliers],
+                               [ca.triu(hessian) if solver == "ipopt" else hessian], *names)  # fmt: skip
+    if solver == "ipopt":  # the same problem and Hessian, for the timing comparison (baselines/mpc_timing.py)
+        options = {"hess_lag": gauss_newton, "print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
+                   "ipopt.max_iter": max_iterations, "ipopt.tol": tolerance, "ipopt.warm_start_init_point": "yes"}
+        return f"mpc_{robot}_ipopt", "ipopt", problem, options
+    options = {
+        "hess_lag": gauss_newton,
+        "qpsol": "qpoases",
+        "qpsol_options": {"printLevel": "none", "error_on_fail": False},
+        "max_iter": max_iterations,
+        "max_iter_ls": 30,
+        "tol_pr": tolerance,
+        "tol_du": tolerance,
+        "print_header": False,
+        "print_iteration": False,
+        "print_status": False,
+        "print_time": False,
+        "error_on_fail": False,
+    }
+    return f"mpc_{robot}", "sqpmethod", problem, options
+
+
+@contextlib.contextmanager
+def _quiet_stdout() -> Any:
+    """Send what C code writes to file descriptor 1 to /dev/null meanwhile (Python's output is flushed first)."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), 1)
+            yield
+    finally:
+        _flush_c_stdout()  # C's stdout is block-buffered when it is not a terminal: empty it into /dev/null
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
+def _flush_c_stdout() -> None:
+    """fflush(NULL) of the C library, where there is one to load (a no-op elsewhere)."""
+    try:
+        import ctypes
+
+        ctypes.CDLL(None).fflush(None)
+    except (OSError, AttributeError, TypeError):
+        pass
+
+
+class MPC(Controller):
+    """Nonlinear MPC on CasADi (module docstring), both robots; not elementwise-xp (a solver).
+
+    Args:
+        robot, nominal_params, dt, action_low, action_high, layout: see ``Controller``; the
+            layout must hold the reference preview (env keyword ``reference_preview``).
+        horizon: N ≥ 1 stages (default 20).
+        step: Δ > 0 [s], the prediction step (default 0.05 s); N Δ must lie within the preview
+            (1 s with ``reference_preview=True``).
+        position_weight: q_p ≥ 0 [1/m²] (default 100); heading_weight: q_θ ≥ 0 [1] (default 1);
+        speed_weight: r_V ≥ 0 [s²/m²] on (V_k − V^d_k)² (default 0.01); turn_weight: r_ω ≥ 0
+            [s²/rad²] on (ω_k − ω^d_k)² (2,0) or β̇_k² (1,1) (default 1e-4).
+        max_iterations: SQP iterations per solve ≥ 1 (default 30); beyond, the solve counts
+            as failed.
+        tolerance: > 0, sqpmethod's primal and dual tolerances (default 1e-6).
+        solve_every: solve every this many control periods ≥ 1, holding the plan in between
+            (default round(Δ / dt), 5 at the defaults: one solve per stage, so the first input is
+            held for exactly the Δ over which the model holds it; see the module docstring).
+        solver: ``"sqp"`` (default: sqpmethod + qpOASES, Gauss-Newton) or ``"ipopt"`` (the same
+            problem and Hessian; slower, kept for the comparison in ``baselines/mpc_timing.py``).
+
+    >>> import gymnasium as gym, mobile_envs
+    >>> env = gym.make("mobile_envs/DiffDrive-v0", reference_preview=True)
+    >>> controller = MPC.from_env(env, horizon=20, step=0.05)
+    """
+
+    name = "mpc"
+    SOLVED: ClassVar[int] = SOLVED
+    FAILED: ClassVar[int] = FAILED
+    HELD: ClassVar[int] = HELD
+
+    def configure(
+        self,
+        *,
+        horizon: int = 20,
+        step: float = 0.05,
+        position_weight: float = DEFAULT_WEIGHTS["position_weight"],
+        heading_weight: float = DEFAULT_WEIGHTS["heading_weight"],
+        speed_weight: float = DEFAULT_WEIGHTS["speed_weight"],
+        turn_weight: float = DEFAULT_WEIGHTS["turn_weight"],
+        max_iterations: int = 30,
+        tolerance: float = 1e-6,
+        solve_every: int | None = None,
+        solver: str = "sqp",
+    ) -> None:
+        """The problem's settings (see the class docstring), validated; builds the solver."""
+        import_casadi()  # before any check, so a missing CasADi is reported as such
+        self.horizon = _check_count("horizon", horizon)
+        self.step = check_positive("step", step, "s")
+        check_lookahead("horizon * step", self.horizon * self.step, self.layout, self.name)
+        weights = {"position_weight": (position_weight, "1/m^2"), "heading_weight": (heading_weight, ""),
+                   "speed_weight": (speed_weight, "s^2/m^2"), "turn_weight": (turn_weight, "s^2/rad^2")}  # fmt: skip
+        self.weights = tuple(check_range(name, value, 0.0, math.inf, unit) for name, (value, unit) in weights.items())
+        if self.weights[0] == 0.0 and self.weights[1] == 0.0:
+            raise ValueError("position_weight and heading_weight must not both be 0: nothing would be tracked")
+        self.max_iterations = _check_count("max_iterations", max_iterations)
+        self.tolerance = check_positive("tolerance", tolerance)
+        # Default: one solve per prediction stage, so the first input is held for exactly the Δ the model holds it.
+        default = max(1, round(self.step / self.dt))
+        self.solve_every = _check_count("solve_every", default if solve_every is None else solve_every)
+        self.solver_name = check_choice("solver", solver, SOLVERS)
+        self._settings = (self.robot, self.horizon, self.step, self.weights, self.max_iterations, self.tolerance,
+                          self.solver_name)  # fmt: skip
+        build_solver(*self._settings)  # builds the symbolic problem now, so a bad setting fails here
+        # The preview entries each stage's reference is interpolated from: indices (N, 4) and λ (N, 1).
+        brackets = [bracket(self.layout, (k + 1) * self.step) for k in range(self.horizon)]
+        self._before = np.array([[self.layout.index(n) for n in names] for names, _, _ in brackets])
+        self._after = np.array([[self.layout.index(n) for n in names] for _, names, _ in brackets])
+        self._weight = np.array([[w] for _, _, w in brackets])
+        self._current = np.array([self.layout.index(n) for n in CURRENT_SAMPLE])
+        self._memory: list[_RowMemory] = []
+        self.diagnostics: list[SolveReport] = []
+        self._log: list[tuple[Array, Array, Array]] = []  # per period: status codes, solve times [s], iterations
+
+    # -- what the base class's functional interface would do ----------------------------------------
+    def act(self, xp: Any, params: Any, fields: Any, state: Any) -> Any:
+        """Not available: MPC is a solver, not an elementwise law over ``xp``; use ``predict``."""
+        raise NotImplementedError("MPC solves an optimisation problem per row: use predict(), not act(xp, ...)")
+
+    # -- the policy interface -------------------------------------------------------------------------
+    def predict(
+        self,
+        observation: Array,
+        state: Any = None,
+        episode_start: Array | None = None,
+        deterministic: bool = True,
+    ) -> tuple[Array, None]:
+        """Actions for an observation (k,) or a batch (N, k) (one solve per row), float32, within the bounds.
+
+        ``episode_start`` (bool, shape (N,)) forgets the plan of the rows whose episode begins;
+        a batch of another size than the previous call starts over (and clears ``solver_log``).
+        """
+        obs = self.check_observation(observation)
+        if not np.all(np.isfinite(obs)):
+            raise ValueError(f"observation must be finite, got {obs.tolist()}")
+        rows = np.atleast_2d(obs).astype(np.float64)
+        start = self.start_flags(len(rows), episode_start)
+        if len(rows) != len(self._memory):
+            self.reset()
+            self._memory = [_RowMemory() for _ in rows]
+        params = self.nominal_params
+        reports, actions = [], np.empty((len(rows), 2))
+        for i, row in enumerate(rows):
+            if start is not None and start[i]:
+                self._memory[i] = _RowMemory()
+            actions[i], report = self._control(self._memory[i], np.clip(row, -OBSERVATION_LIMIT, OBSERVATION_LIMIT),
+                                               _row_params(params, i))  # fmt: skip
+            reports.append(report)
+        self.diagnostics = reports
+        self._log.append((np.array([_code(r) for r in reports]), np.array([r.solve_time for r in reports]),
+                          np.array([r.iterations for r in reports])))  # fmt: skip
+        action = actions.astype(np.float32)
+        return (action[0] if obs.ndim == 1 else action), None
+
+    def reset(self) -> None:
+        """Forget every row's plan and the solver log."""
+        super().reset()
+        self._memory, self.diagnostics, self._log = [], [], []
+
+    def solver_log(self) -> dict[str, Array]:
+        """(T, N) arrays since the last reset: ``status`` (SOLVED, FAILED, HELD), ``solve_time`` [s], ``iterations``."""
+        if not self._log:
+            empty = np.zeros((0, 0), dtype=int)
+            return {"status": empty, "solve_time": np.zeros((0, 0)), "iterations": empty}
+        status, times, iterations = (np.stack(column) for column in zip(*self._log, strict=True))
+        return {"status": status, "solve_time": times, "iterations": iterations}
+
+    def failures(self, row: int = 0, steps: int | None = None) -> int:
+        """Failed solves (fallbacks) of batch row ``row`` in its first ``steps`` periods (all by default)."""
+        status = self.solver_log()["status"]
+        return int(np.sum(status[:steps, row] == FAILED)) if status.size else 0
+
+    # -- one row ---------------------------------------------------------------------------------------
+    def _control(self, memory: _RowMemory, row: Array, params: Any) -> tuple[Array, SolveReport]:
+        """The action of one row for this period, and its report; updates ``memory``."""
+        due = not memory.started or memory.since_solve >= self.solve_every
+        report = SolveReport("held", False, 0, 0.0, False)
+        if due:
+            memory.started, memory.since_solve = True, 0
+            report = self._solve(memory, row, params)
+        if memory.plan is None:  # no plan yet (the solves so far failed): the last iterate, else the feed-forward
+            action = self._guess(row, params)[:2] if memory.warm is None else memory.warm[0][:2]
+        else:
+            stage = min(int((memory.age * self.dt + 1e-9) // self.step), self.horizon - 1)
+            action = memory.plan[2 * stage : 2 * stage + 2]
+        action = np.clip(action, self.action_low, self.action_high)
+        memory.age += 1
+        memory.warm_age += 1
+        memory.since_solve += 1
+        return action, report
+
+    def _solve(self, memory: _RowMemory, row: Array, params: Any) -> SolveReport:
+        """One solve from the warm start; on success the new plan replaces ``memory.plan``."""
+        beta = 0.0
+        if self.robot == "tricycle":
+            limit = params.max_steering_angle
+            beta = float(np.clip(row[self.layout.index("steering_angle")], -limit, limit))
+            length = params.wheelbase
+        else:
+            length = params.half_track
+        p = np.concatenate([self.stage_references(row).ravel(), [params.wheel_radius, length, beta]])
+        guess, lam_x, lam_g = self._warm_start(memory, row, params)
+        if self.robot == "tricycle":
+            stops = np.full(self.horizon, params.max_steering_angle)
+            lower_g, upper_g = -stops, stops
+        else:
+            lower_g = upper_g = np.zeros(0)
+        lower, upper = np.tile(self.action_low, self.horizon), np.tile(self.action_high, self.horizon)
+        if memory.solver is None:
+            memory.solver = build_solver(*self._settings)
+        begin = time.perf_counter()
+        try:
+            solution = memory.solver(guess, p, lower, upper, lower_g, upper_g, lam_x, lam_g)
+            stats = memory.solver.stats()
+            status, iterations = str(stats.get("return_status", "unknown")), int(stats.get("iter_count", 0))
+            success = bool(stats.get("success", False))
+        except RuntimeError as error:  # CasADi raises for evaluation errors (e.g. a NaN in the QP)
+            solution, status, iterations, success = None, f"error: {error}".splitlines()[0][:80], 0, False
+        elapsed = time.perf_counter() - begin
+        if solution is not None:
+            iterate = tuple(np.asarray(solution[i], dtype=np.float64).ravel() for i in (0, 3, 4))
+            finite = all(np.all(np.isfinite(values)) for values in iterate)
+            if success and not finite:
+                status, success = "non-finite plan", False
+            if finite:  # the next solve goes on from here, also after an iteration limit
+                memory.warm, memory.warm_age = iterate, 0
+        if success:
+            memory.plan, memory.age = memory.warm[0], 0
+        return SolveReport(status, success, iterations, elapsed, not success)
+
+    def stage_references(self, row: Array) -> Array:
+        """Per stage k = 0 … N−1, (x^d, y^d, sin, cos of θ^d − θ at (k+1)Δ, V^d_k, w^d_k), shape (N, 6).
+
+        Positions and headings from the preview (interpolated, heading renormalised); V^d_k the
+        stage's mean reference speed, the displacement between the reference at kΔ and (k+1)Δ
+        along their mean heading over Δ (signed; 0 once the reference stops); w^d_k the heading
+        change over Δ for the (2,0) robot (ω^d), 0 for the tricycle (its w is β̇).
+        """
+        ends = (1.0 - self._weight) * row[self._before] + self._weight * row[self._after]  # (N, 4): x, y, sin, cos
+        ends[:, 2:] /= np.maximum(np.hypot(ends[:, 2], ends[:, 3]), 1e-12)[:, None]
+        starts = np.vstack([row[self._current], ends[:-1]])
+        mean_sin, mean_cos = starts[:, 2] + ends[:, 2], starts[:, 3] + ends[:, 3]
+        norm = np.maximum(np.hypot(mean_sin, mean_cos), 1e-12)
+        moved = (ends[:, 0] - starts[:, 0]) * mean_cos + (ends[:, 1] - starts[:, 1]) * mean_sin
+        speed = moved / (norm * self.step)
+        if self.robot == "diff_drive":
+            turn = np.arctan2(ends[:, 2] * starts[:, 3] - ends[:, 3] * starts[:, 2],
+                              ends[:, 3] * starts[:, 3] + ends[:, 2] * starts[:, 2]) / self.step  # fmt: skip
+        else:
+            turn = np.zeros(self.horizon)
+        return np.column_stack([ends, speed, turn])
+
+    def _warm_start(self, memory: _RowMemory, row: Array, params: Any) -> tuple[Array, Array, Array]:
+        """(u guess, λ_x, λ_g): the last solve's final iterate (the plan, or where a failed solve stopped)
+        shifted by the stages that have passed since, or the feed-forward guess."""
+        stops = self.horizon if self.robot == "tricycle" else 0
+        if memory.warm is None:
+            return self._guess(row, params), np.zeros(2 * self.horizon), np.zeros(stops)
+        shift = min(int((memory.warm_age * self.dt + 1e-9) // self.step), self.horizon - 1)
+
+        def shifted(values: Array, width: int) -> Array:
+            if shift == 0 or values.size == 0:
+                return values
+            return np.concatenate([values[shift * width :], np.tile(values[-width:], shift)])
+
+        plan, lam_x, lam_g = memory.warm
+        return shifted(plan, 2), shifted(lam_x, 2), shifted(lam_g, 1)
+
+    def _guess(self, row: Array, params: Any) -> Array:
+        """The feed-forward inputs, repeated over the horizon: IKM(V^d, ω^d) (2,0), (V^d/(r cos β), 0) (1,1)."""
+        speed = row[self.layout.index("reference_speed")]
+        if self.robot == "diff_drive":
+            first = diff_drive_ikm(speed, row[self.layout.index("reference_yaw_rate")], params)
+        else:
+            limit = params.max_steering_angle
+            beta = np.clip(row[self.layout.index("steering_angle")], -limit, limit)
+            first = (speed / (params.wheel_radius * math.cos(beta)), 0.0)
+        return np.clip(np.tile(np.asarray(first, dtype=np.float64), self.horizon),
+                       np.tile(self.action_low, self.horizon), np.tile(self.action_high, self.horizon))  # fmt: skip
+
+
+def _check_count(name: str, value: int) -> int:
+    """``value`` if it is an integer ≥ 1, else a ValueError naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
+    return int(value)
+
+
+def _code(report: SolveReport) -> int:
+    if report.status == "held":
+        return HELD
+    return SOLVED if report.success else FAILED
+
+
+def _row_params(params: Any, row: int) -> Any:
+    """The nominal parameters of batch row ``row`` (fields may be arrays, one value per row)."""
+    changes = {name: (float(np.asarray(value).reshape(-1)[row]) if np.ndim(value) else value)
+               for name, value in vars(params).items()}  # fmt: skip
+    return replace_unchecked(params, changes)
