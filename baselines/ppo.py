@@ -46,6 +46,7 @@ import numpy as np
 from baselines.ppo_agent import (
     PPOAgent,
     evaluate_episode,
+    observation_options,
     vecnormalize_path,
 )
 
@@ -146,7 +147,12 @@ def _callbacks(config: TrainConfig, run_dir: Path, start_time: float, best: floa
 
     class Schedule(BaseCallback):
         def _on_training_start(self) -> None:
-            self.env = make_env(config.env_id, trajectory="seed-circle", episode_seconds=config.eval_seconds)
+            self.env = make_env(
+                config.env_id,
+                trajectory="seed-circle",
+                episode_seconds=config.eval_seconds,
+                **observation_options(config.env_kwargs),
+            )
             self.boundary = self.model.num_timesteps  # everything before it has been learned from
             self.best = best
 
@@ -450,6 +456,7 @@ def _train(
         "robot": robot,
         "action_scale": list(config.action_scale),
         "observation_names": list(venv.unwrapped.task.layout.names),
+        "observation_options": observation_options(config.env_kwargs),
         "normalize": config.normalize is not None,
     }
     start_steps = model.num_timesteps

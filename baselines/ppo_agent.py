@@ -3,12 +3,21 @@
 Action scaling: the policy acts in [−1, 1]^m and the env receives ``action_scale ⊙ a``
 [rad/s] (``baselines.sb3_vec_env``). ``action_scale`` is stored inside the saved zip (the
 model's ``mobile_envs`` attribute, a JSON dict with env id, robot, action_scale,
-observation_names), so a zip loaded with ``load_agent`` maps back to physical actions; the
-zip still loads with plain ``PPO.load`` (whose ``predict`` then returns normalised actions).
+observation_names, observation_options), so a zip loaded with ``load_agent`` maps back to
+physical actions; the zip still loads with plain ``PPO.load`` (whose ``predict`` then returns
+normalised actions).
+
+Observation options: the env keywords that add observation entries (``OBSERVATION_OPTIONS``:
+``previous_action``, ``reference_preview``) are stored with the agent as it was trained.
+``load_agent`` does not wrap or change the env it is given: an env made without the agent's
+options is a ValueError naming the keyword to add. ``observation_kwargs(path, robot)`` reads
+them from the zip (no torch), so the commands that build envs for the agent
+(``evaluate``, ``benchmark``, ``robustness``) make them with the right observation.
 """
 
 from __future__ import annotations
 
+import json
 import pickle
 import zipfile
 from collections.abc import Sequence
@@ -24,6 +33,24 @@ from mobile_envs import ROBOT_ENV_IDS
 Array = np.ndarray
 
 PRETRAINED_DIR = Path(__file__).parent / "pretrained"
+# The env keywords that add observation entries, with the value that adds none.
+OBSERVATION_OPTIONS: dict[str, Any] = {"previous_action": False, "reference_preview": False}
+
+
+def observation_options(env_kwargs: dict[str, Any]) -> dict[str, Any]:
+    """The observation options (``OBSERVATION_OPTIONS``) set by ``env_kwargs``, defaults filled in,
+    as JSON values (a preview's times as a list)."""
+    options = {}
+    for keyword, default in OBSERVATION_OPTIONS.items():
+        value = env_kwargs.get(keyword, default)
+        options[keyword] = value if isinstance(value, bool) else [float(t) for t in value]
+    return options
+
+
+def _env_options(task: Any) -> dict[str, Any]:
+    """The observation options of an env's task, in ``observation_options`` form."""
+    preview = [float(t) for t in task.layout.preview_times]
+    return {"previous_action": bool(task.layout.previous_action), "reference_preview": preview or False}
 
 
 # -- the agent ----------------------------------------------------------------------------------
@@ -117,6 +144,9 @@ def load_agent(path: str | Path | None, env: Any) -> PPOAgent:
         raise ValueError(
             f"PPO model file {path} has no mobile_envs agent config (action_scale); was it saved by baselines.ppo?"
         )
+    trained = meta.get("observation_options", dict(OBSERVATION_OPTIONS))
+    if meta.get("robot") == robot:
+        _check_observation_options(path, trained, task)
     expected = task.observation_space.shape
     if meta.get("robot") != robot or model.observation_space.shape != expected:
         raise ValueError(
@@ -138,6 +168,44 @@ def load_agent(path: str | Path | None, env: Any) -> PPOAgent:
         except (pickle.UnpicklingError, EOFError, AttributeError) as error:
             raise ValueError(f"VecNormalize statistics {stats} are unreadable ({error})") from None
     return PPOAgent(model, meta["action_scale"], normalizer, robot)
+
+
+def _check_observation_options(path: Path, trained: dict[str, Any], task: Any) -> None:
+    """ValueError naming the keyword(s) to add unless ``task``'s observation is the one the agent was trained on."""
+    want, have = _expanded(trained), _env_options(task)
+    wrong = [key for key in OBSERVATION_OPTIONS if want[key] != have[key]]
+    if wrong:
+        fix = ", ".join(f"{key}={trained.get(key, OBSERVATION_OPTIONS[key])!r}" for key in wrong)
+        raise ValueError(
+            f"PPO model file {path} was trained on observations with {fix}, but the env has "
+            f"{', '.join(f'{key}={have[key]!r}' for key in wrong)}; make the env with {fix} "
+            f"(gym.make(env_id, {fix}, ...))"
+        )
+
+
+def _expanded(options: dict[str, Any]) -> dict[str, Any]:
+    """Stored observation options in ``_env_options`` form (``reference_preview=True`` as its default times)."""
+    from mobile_envs.task import DEFAULT_PREVIEW
+
+    preview = options.get("reference_preview", False)
+    preview = list(DEFAULT_PREVIEW) if preview is True else [float(t) for t in preview or ()] or False
+    return {"previous_action": bool(options.get("previous_action", False)), "reference_preview": preview}
+
+
+def observation_kwargs(path: str | Path | None, robot: str) -> dict[str, Any]:
+    """The env keywords (``OBSERVATION_OPTIONS``) the agent at ``path`` (None: the shipped one for
+    ``robot``) was trained with, the non-default ones only; read from the zip without torch."""
+    path = pretrained_path(robot) if path is None else Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"PPO model file {path} does not exist")
+    check_model_zip(path)
+    with zipfile.ZipFile(path) as archive:
+        try:
+            meta = json.loads(archive.read("data")).get("mobile_envs", {})
+        except (json.JSONDecodeError, UnicodeDecodeError, AttributeError) as error:
+            raise ValueError(f"PPO model file {path} has an unreadable data entry ({error})") from None
+    trained = meta.get("observation_options", {}) if isinstance(meta, dict) else {}
+    return {key: trained[key] for key in OBSERVATION_OPTIONS if trained.get(key, OBSERVATION_OPTIONS[key]) is not False}
 
 
 MODEL_ZIP_ENTRIES = ("data", "policy.pth")  # what every SB3 PPO save holds

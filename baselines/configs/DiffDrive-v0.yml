@@ -4,7 +4,8 @@
 # +-300 rad/s gives |omega| <= 75 rad/s (the Lyapunov law peaks near 70 rad/s; with +-150 the turn alone
 # costs an RMS heading error of >= 0.041 rad over 20 s). Exploration noise std exp(-2.2) x 300 = 33 rad/s
 # at the start. env_kwargs is the training distribution; evaluation (best model) uses the seed circle
-# with nominal parameters.
+# with nominal parameters. randomize_model_error is left out: it changes only the controllers' nominal
+# parameters, which PPO never reads (issue 10).
 mobile_envs/DiffDrive-v0:
   policy: MlpPolicy
   n_envs: 16
@@ -15,7 +16,12 @@ mobile_envs/DiffDrive-v0:
     trajectory: random                # random circles (radius, speed, direction) and smooth curves
     episode_seconds: 10.0
     initial_error: [0.3, 1.8]         # start-pose offset half-widths [m, rad]
-    randomize_model_error: 0.1        # +-10 % (nominal params only; PPO never reads them)
+    previous_action: true             # the last command in the observation: the history a lagging, delayed plant needs
+    randomize_plant:                  # the true plant, drawn per reset (mobile_envs/plant.py): size +-15 %,
+      plant_scale: 0.15               # motor lag tau ~ U(0, 0.1) s, delay 0-2 periods, slip ~ U(0, 5 %)
+      motor_time_constant: [0.0, 0.1]
+      action_delay: [0, 2]
+      wheel_slip: [0.0, 0.05]
   eval_freq: 100000
   eval_seconds: 20.0
   checkpoint_freq: 100000
