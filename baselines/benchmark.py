@@ -225,8 +225,9 @@ def _shipped_ppo(robot: str) -> Any:
     import gymnasium as gym
 
     from baselines.evaluate import make_policy
+    from baselines.ppo_agent import observation_kwargs
 
-    env = gym.make(ROBOT_ENV_IDS[robot])
+    env = gym.make(ROBOT_ENV_IDS[robot], **observation_kwargs(None, robot))
     try:
         return make_policy("ppo", env)
     finally:
@@ -247,11 +248,16 @@ def _run_scenario(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tup
     rows: list[dict[str, Any]] = []
     figure_episodes: dict[tuple[str, str, str], Any] = {}
     count = item.episodes(episodes)
+    env_kwargs = item.kwargs_for(robot, episode_seconds)
+    if "ppo" in controllers:  # the observation the shipped agent was trained on (the laws read entries by name)
+        from baselines.ppo_agent import observation_kwargs
+
+        env_kwargs.update(observation_kwargs(None, robot))
     env = gym.make_vec(
         ROBOT_ENV_IDS[robot],
         num_envs=count * len(controllers),
         vectorization_mode="vector_entry_point",
-        **item.kwargs_for(robot, episode_seconds),
+        **env_kwargs,
     )
     # Analytic laws are built per env (they read its nominal parameters).
     policies = [_shipped_ppo(robot) if name == "ppo" else make_policy(name, env) for name in controllers]

@@ -27,6 +27,7 @@ EPILOG = """examples:
   mobile-envs reproduce --out reproduction.md
   mobile-envs train --env mobile_envs/DiffDrive-v0 --timesteps 300000 --out runs/dd
   mobile-envs bench --quick
+  mobile-envs robustness --out robustness_results
 
 Run "mobile-envs COMMAND --help" for a command's options."""
 
@@ -36,6 +37,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "reproduce": ("baselines.reproduce", "check the report's quantitative claims, claim by claim"),
     "train": ("baselines.train", "train a PPO agent (stable-baselines3)"),
     "benchmark": ("baselines.benchmark", "compare every controller on every scenario; write tables and figures"),
+    "robustness": ("baselines.robustness", "sweep the true plant (size, motor lag, delay, slip) for every controller"),
 }
 
 # Errors that mean "the user asked for something this command cannot do": one line, status 2.

@@ -132,10 +132,22 @@ def evaluate(
     model: str | None = None,
     **env_kwargs: Any,
 ) -> tuple[list[Any], list[dict[str, float]]]:
-    """Run ``controller`` on ``env_id`` for ``episodes`` episodes; returns (episodes, their metrics)."""
+    """Run ``controller`` on ``env_id`` for ``episodes`` episodes; returns (episodes, their metrics).
+
+    For ``"ppo"`` the env gets the observation options the agent was trained with
+    (``baselines.ppo_agent.observation_kwargs``, e.g. ``previous_action=True``) unless
+    ``env_kwargs`` sets them.
+    """
     from mobile_envs.metrics import episode_metrics
     from mobile_envs.rollout import rollout
 
+    if controller == "ppo":  # make the env with the observation the agent was trained on
+        from baselines.ppo_agent import observation_kwargs
+        from mobile_envs import ROBOT_ENV_IDS
+
+        robots = {known: robot for robot, known in ROBOT_ENV_IDS.items()}
+        if env_id in robots:
+            env_kwargs = {**observation_kwargs(model, robots[env_id]), **env_kwargs}
     env = make_env(env_id, episodes, vector, **env_kwargs)
     try:
         policy = make_policy(controller, env, model)

@@ -8,6 +8,8 @@
 - ``plot_rms_bars``: RMS position error per controller and scenario, one panel per robot,
   linear axes.
 - ``plot_training_curve``: a PPO run's seed-circle evaluations against the analytic laws.
+- ``plot_degradation``: every controller's RMS error along one plant axis, with its
+  worst-half band (``mobile-envs robustness``).
 
 Every function writes a PNG at ``DPI`` (``FIGURE_SIZE`` inches unless it says otherwise) and
 returns its path. Legends sit outside the axes, so they never cover data.
@@ -229,4 +231,56 @@ def plot_training_curve(
     figure.suptitle(title)
     handles, names = axes[0, -1].get_legend_handles_labels()
     figure.legend(handles, names, loc="outside right upper", fontsize=8)
+    return _save(figure, path)
+
+
+def plot_degradation(
+    rows: Sequence[Mapping[str, Any]], xlabel: str, factor: float, title: str, path: str | Path
+) -> Path:
+    """Degradation curves of one robot along one plant axis (``baselines.robustness``), linear axes.
+
+    ``rows`` have ``value``, ``controller``, ``rms_position_error`` (the line: the mean over
+    episodes), ``cvar_rms_position_error`` (the band's top: the worst half's mean) and
+    ``failure_rate``; x is value × ``factor``. The y axis is cut as in ``bar_axis_limit`` (so the
+    static law, whose O_m error is its designed offset, does not flatten the others): a
+    controller wholly above it is listed in the legend with its range; points above it are
+    drawn on the top edge as triangles with their value. A black × marks points where
+    episodes were lost (terminated by the position-error limit). Legend outside, on the right.
+    """
+    figure, axes = _figure(size=(9.0, 5.0))
+    ax = axes[0, 0]
+    controllers = list(dict.fromkeys(row["controller"] for row in rows))
+    series = {}
+    for controller in controllers:
+        mine = sorted((r for r in rows if r["controller"] == controller), key=lambda r: r["value"])
+        series[controller] = {
+            key: np.array([r[key] for r in mine], dtype=np.float64)
+            for key in ("value", "rms_position_error", "cvar_rms_position_error", "failure_rate")
+        }
+    limit = bar_axis_limit({c: s["cvar_rms_position_error"] for c, s in series.items()})
+    lost_label = "episodes lost (failure rate > 0)"
+    for i, controller in enumerate(controllers):
+        s, colour = series[controller], COLOURS[i % len(COLOURS)]
+        x, mean, worst = s["value"] * factor, s["rms_position_error"], s["cvar_rms_position_error"]
+        if np.all(mean > limit):
+            span = f"{np.nanmin(mean):.3g}–{np.nanmax(worst):.3g} m"
+            ax.plot([], [], color=colour, marker="o", label=f"{controller} (off scale: {span})")
+            continue
+        ax.fill_between(x, np.minimum(mean, limit), np.minimum(worst, limit), color=colour, alpha=0.18, linewidth=0)
+        ax.plot(x, np.minimum(mean, limit), color=colour, marker="o", markersize=4, label=controller)
+        for xi, value in zip(x[mean > limit], mean[mean > limit], strict=True):
+            ax.plot(xi, limit, marker="^", color=colour, markersize=8, clip_on=False)
+            ax.annotate(f"{value:.2g}", (xi, limit), textcoords="offset points", xytext=(4, -10), fontsize=7,
+                        color=colour)  # fmt: skip
+        lost = s["failure_rate"] > 0
+        if lost.any():
+            ax.plot(x[lost], np.minimum(mean[lost], limit), linestyle="none", marker="x", color="black",
+                    markersize=7, label=lost_label)  # fmt: skip
+            lost_label = "_nolegend_"
+    ax.set_ylim(0.0, limit)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("RMS position error of O_m [m]")
+    ax.set_title(textwrap.fill(title, 90), fontsize=10)
+    ax.grid(True, alpha=0.3)
+    figure.legend(loc="outside right upper", fontsize=8)
     return _save(figure, path)

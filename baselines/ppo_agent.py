@@ -113,18 +113,15 @@ def load_agent(path: str | Path | None, env: Any) -> PPOAgent:
 
     ``path=None`` loads the shipped agent for the env's robot. Raises FileNotFoundError for a
     missing model (or its VecNormalize statistics) and ValueError, naming the file, for a file
-    that is not an SB3 PPO zip or a model trained for another robot.
+    that is not an SB3 PPO zip, a model trained for another robot, or an env made without the
+    observation options the agent was trained with (the message names the keyword to add; the
+    env is never wrapped or changed here).
     """
     from stable_baselines3 import PPO
 
     task = env.unwrapped.task
     robot = task.robot.name
-    path = pretrained_path(robot) if path is None else Path(path)
-    if path.is_dir():
-        raise ValueError(f"PPO model file {path} is a directory; give the .zip file (e.g. {path / 'best_model.zip'})")
-    if not path.is_file():
-        raise FileNotFoundError(f"PPO model file {path} does not exist")
-    check_model_zip(path)
+    path = model_path(path, robot)
     try:
         model = PPO.load(path, device="cpu")
     except (
@@ -195,10 +192,7 @@ def _expanded(options: dict[str, Any]) -> dict[str, Any]:
 def observation_kwargs(path: str | Path | None, robot: str) -> dict[str, Any]:
     """The env keywords (``OBSERVATION_OPTIONS``) the agent at ``path`` (None: the shipped one for
     ``robot``) was trained with, the non-default ones only; read from the zip without torch."""
-    path = pretrained_path(robot) if path is None else Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"PPO model file {path} does not exist")
-    check_model_zip(path)
+    path = model_path(path, robot)
     with zipfile.ZipFile(path) as archive:
         try:
             meta = json.loads(archive.read("data")).get("mobile_envs", {})
@@ -206,6 +200,18 @@ def observation_kwargs(path: str | Path | None, robot: str) -> dict[str, Any]:
             raise ValueError(f"PPO model file {path} has an unreadable data entry ({error})") from None
     trained = meta.get("observation_options", {}) if isinstance(meta, dict) else {}
     return {key: trained[key] for key in OBSERVATION_OPTIONS if trained.get(key, OBSERVATION_OPTIONS[key]) is not False}
+
+
+def model_path(path: str | Path | None, robot: str) -> Path:
+    """``path`` (None: the shipped agent of ``robot``) after checking it is an intact model zip:
+    ValueError for a directory or a damaged file, FileNotFoundError for a missing one."""
+    path = pretrained_path(robot) if path is None else Path(path)
+    if path.is_dir():
+        raise ValueError(f"PPO model file {path} is a directory; give the .zip file (e.g. {path / 'best_model.zip'})")
+    if not path.is_file():
+        raise FileNotFoundError(f"PPO model file {path} does not exist")
+    check_model_zip(path)
+    return path
 
 
 MODEL_ZIP_ENTRIES = ("data", "policy.pth")  # what every SB3 PPO save holds

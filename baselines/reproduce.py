@@ -37,6 +37,9 @@ TOLERANCE = 0.01  # [m] and [rad]
 STEADY_WINDOW = 5.0  # [s] the end of an episode taken as its steady state
 NEGLIGIBLE = 1e-6  # [m] an error below this is "negligible"
 NEAR = 0.25  # a magnitude the report read off a plot "holds" within ±25 %
+SPEED = RADIUS * ANGULAR_SPEED  # [m/s] V^d of the seed circle
+STOP_TIME = 10.0  # [s] when seed-stop stops
+LAG_TIME_CONSTANTS = (0.02, 0.05, 0.1, 0.2)  # [s] motor lags τ of the abrupt-stop rows (τ = 0 is the kinematic row)
 
 
 def near(measured: float, reported: float) -> bool:
@@ -264,6 +267,7 @@ def static_claims(robot: str) -> list[Claim]:
             )
         )
     claims += stop_claims(robot, kp)
+    claims += lagged_stop_claims(robot, kp)
     claims += moving_law_stop_claims(robot)
     if robot == "diff_drive":
         claims += solver_claims()
@@ -294,9 +298,75 @@ def stop_claims(robot: str, kp: float) -> list[Claim]:
             f"K_p = {k2:g}: {beyond2:.1e} m",
             beyond1 > 0.01 and beyond2 > beyond1,
             "with ḣ^d = 0 from the stop on, ė = −K_p e: P' stops on the final point (O_m stays d behind it, which is "
-            "the only error left); the report's overshoot needs a lag that the kinematic law does not have",
+            "the only error left); the report's overshoot needs a lag that the kinematic law does not have (the "
+            "motor-lag rows below)",
         )
     ]
+
+
+def stop_overshoot(ep: Any, stop_time: float = STOP_TIME) -> tuple[float, float, float]:
+    """The static law's P' at an abrupt stop [m]: (how far it passes the final point along the
+    reference's direction of travel at the stop, its distance short of the point when the
+    reference stops, its distance from the point at the end of the episode)."""
+    final = ep.reference_pose[-1, :2]
+    at_stop = int(np.argmax(ep.time >= stop_time))
+    travel = ep.reference_pose[at_stop - 1, :2] - ep.reference_pose[at_stop - 2, :2]
+    point = ep.reference_pose[:, :2] - point_error(ep)
+    past = float(max(0.0, np.max((point[at_stop:] - final) @ (travel / np.linalg.norm(travel)))))
+    return past, float(np.linalg.norm(point[at_stop] - final)), float(np.linalg.norm(point[-1] - final))
+
+
+def lagged_stop_claims(robot: str, kp: float) -> list[Claim]:
+    """The abrupt stop with a first-order motor lag τ (``motor_time_constant``): does the report's
+    overshoot appear, from which τ on, and does the robot return?"""
+    title = ROBOT_TITLES[robot]
+    claims, finals, overshooting = [], [], []
+    for tau in LAG_TIME_CONSTANTS:
+        measured = {}
+        for gain in (kp, kp / 2):
+            ep = episode(robot, "static", gains={"kp": gain}, trajectory="seed-stop", motor_time_constant=tau)
+            measured[gain] = stop_overshoot(ep)
+            finals.append(measured[gain][2])
+        (past1, short1, _), (past2, _, _) = measured[kp], measured[kp / 2]
+        holds = past1 > TOLERANCE and past2 > past1
+        if holds:
+            overshooting.append(f"{tau:g}")
+        why = (
+            f"with K_p = {kp:g} P' is still {short1:.2f} m short of the point when the reference stops (the lag has "
+            "cost it the tracking), so it arrives without passing it"
+            if short1 > TOLERANCE
+            else f"the overshoot is below the {TOLERANCE:g} m tolerance or not larger for the smaller gain"
+        )
+        claims.append(
+            Claim(
+                title,
+                "static",
+                f"abrupt stop with a motor lag τ = {tau:g} s: P' overshoots the final point, more for smaller K_p",
+                "overshoot, larger for smaller K_p",
+                f"P' passes the point by {past1:.4f} m (K_p = {kp:g}), {past2:.4f} m (K_p = {kp / 2:g}); "
+                f"V^d τ = {SPEED * tau:.3f} m",
+                holds,
+                why,
+                note="the motors keep turning for about τ after the command drops: P' coasts up to V^d τ past the "
+                "point, less what the feedback recovers, and a smaller K_p recovers less",
+            )
+        )
+    worst = max(finals)
+    onset = f"at τ = {', '.join(overshooting)} s" if overshooting else "at no τ measured"
+    claims.append(
+        Claim(
+            title,
+            "static",
+            "abrupt stop with a motor lag: the robot cannot return to the final point",
+            "cannot return",
+            f"overshoot above {TOLERANCE:g} m, larger for smaller K_p, {onset} (none at τ = 0); P' ends at most "
+            f"{worst:.1e} m from the point at 20 s (τ ≤ {max(LAG_TIME_CONSTANTS):g} s, K_p = {kp:g} and {kp / 2:g})",
+            worst > TOLERANCE,
+            "P' returns: once the motors have followed the command, ė = −K_p e again, and the static law can drive "
+            "backwards",
+        )
+    )
+    return claims
 
 
 def moving_law_stop_claims(robot: str) -> list[Claim]:

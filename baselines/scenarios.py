@@ -6,18 +6,20 @@ episode would repeat it exactly. Stochastic ones (random references, observation
 run ``--episodes`` episodes, seeded ``SEED``, ``SEED + 1``, ... so the suite is the same
 every time it runs.
 
-Suite v1 (every episode 20 s at dt = 0.01 s):
+Suite v2 (every episode 20 s at dt = 0.01 s; v2 changed only the two plant scenarios):
 
 ==================  ==========================================================================
 seed-circle         the seed scenario of docs/math.md, nominal parameters
 seed-circle+10%     the same with the controller's wheel radius and track 10 % too large
 seed-circle-10%     … and 10 % too small
-plant+10%           the same IKM error as seed-circle+10 %, made by a smaller robot: true wheel
-                    radius and track (rear axle) are the defaults / 1.1, so the controllers'
-                    nominal model is the default robot. PPO reads no parameters, so only here
-                    (and in plant-10 %) does the model error reach it: a plant it was not
-                    trained on
-plant-10%           … a larger robot (defaults / 0.9)
+plant+10%           the true robot 10 % larger than the controllers' model, which stays the
+                    default robot (``plant_scale=0.1``: wheel radius, track, and for the tricycle
+                    rear axle and wheelbase; mobile_envs/plant.py). For the IKM this is a model
+                    error of 1/1.1 − 1 = −9.1 %. PPO reads no parameters, so here (and in
+                    plant-10 %) the robot's size reaches it. (In v1 these were a robot
+                    1/1.1 and 1/0.9 the default size, with its wheel radius and track set by
+                    hand and the same IKM error as seed-circle±10 %.)
+plant-10%           … 10 % smaller (``plant_scale=-0.1``; IKM error +11.1 %)
 seed-stop           the seed circle, abruptly stopped at t = 10 s
 smooth-stop         the seed circle braked at 0.5 m/s² to the same final point
 figure-eight        lemniscate, 2 m half-width, 0.25 rad/s, started on the reference
@@ -35,24 +37,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from mobile_envs import ROBOT_ENV_IDS
+from mobile_envs import ROBOT_ENV_IDS  # noqa: F401  (re-exported: the benchmark imports it from here)
 
-SUITE_VERSION = "v1"
+SUITE_VERSION = "v2"
 SEED = 2026
 EPISODE_SECONDS = 20.0
-
-def scaled_plant(model_error: float) -> dict[str, dict[str, float]]:
-    """Per robot, true wheel radius and track = default / (1 + ε): with ``model_error`` ε the
-    controllers' nominal model is then the default robot."""
-    from mobile_envs.params import MODEL_ERROR_FIELDS, params_class
-
-    sizes = {}
-    for robot in ROBOT_ENV_IDS:
-        default = params_class(robot)()
-        names = MODEL_ERROR_FIELDS[type(default).__name__]
-        sizes[robot] = {name: getattr(default, name) / (1.0 + model_error) for name in names}
-    return sizes
-
 
 SATURATION_LIMITS = {
     "diff_drive": {"max_wheel_speed": 25.0},
@@ -83,8 +72,8 @@ SUITE: tuple[Scenario, ...] = (
     Scenario("seed-circle", {"trajectory": "seed-circle"}),
     Scenario("seed-circle+10%", {"trajectory": "seed-circle", "model_error": 0.1}),
     Scenario("seed-circle-10%", {"trajectory": "seed-circle", "model_error": -0.1}),
-    Scenario("plant+10%", {"trajectory": "seed-circle", "model_error": 0.1}, robot_kwargs=scaled_plant(0.1)),
-    Scenario("plant-10%", {"trajectory": "seed-circle", "model_error": -0.1}, robot_kwargs=scaled_plant(-0.1)),
+    Scenario("plant+10%", {"trajectory": "seed-circle", "plant_scale": 0.1}),
+    Scenario("plant-10%", {"trajectory": "seed-circle", "plant_scale": -0.1}),
     Scenario("seed-stop", {"trajectory": "seed-stop"}),
     Scenario("smooth-stop", {"trajectory": "smooth-stop"}),
     Scenario("figure-eight", {"trajectory": "figure-eight"}),

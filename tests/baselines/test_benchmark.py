@@ -121,3 +121,21 @@ def test_error_figures_explain_the_static_offset():
     (lyapunov,) = rollout(env, make_policy("lyapunov", env), seed=0)
     assert "0.15 m from $O_m$" in offset_note(static)  # d = 0.15 m, measured from the episode
     assert offset_note(lyapunov) is None
+
+
+def test_the_plant_scenarios_scale_the_true_robot_not_the_model():
+    """plant+10 % is plant_scale = 0.1; for the (2,0) robot that is exactly the IKM error 1/1.1 − 1
+    (V = 1.1 V_c, ω = ω_c)."""
+    from agents import make_controller
+    from baselines.scenarios import scenario
+    from mobile_envs.rollout import rollout
+
+    kwargs = scenario("plant+10%").kwargs_for("tricycle")
+    assert kwargs["plant_scale"] == 0.1 and "model_error" not in kwargs and "wheel_radius" not in kwargs
+    assert scenario("plant-10%").kwargs_for("diff_drive")["plant_scale"] == -0.1
+    episodes = []
+    for extra in ({"plant_scale": 0.1}, {"model_error": 1 / 1.1 - 1}):
+        env = gym.make("mobile_envs/DiffDrive-v0", trajectory="seed-circle", episode_seconds=2.0, **extra)
+        episodes.append(rollout(env, make_controller("lyapunov", env))[0])
+    np.testing.assert_allclose(episodes[0].position_error, episodes[1].position_error, atol=1e-9)
+    assert np.max(np.abs(episodes[0].position_error[-1])) > 1e-3  # and the error is there to compare

@@ -304,7 +304,8 @@ def test_resume_restores_vecnormalize_statistics(tmp_path):
 
 @pytest.mark.parametrize("robot", ["diff_drive", "tricycle"])
 def test_shipped_agent_tracks_the_seed_circle(robot):
-    env = ppo_config.make_env(ROBOT_ENV_IDS[robot], trajectory="seed-circle", episode_seconds=5.0)
+    env = ppo_config.make_env(ROBOT_ENV_IDS[robot], trajectory="seed-circle", episode_seconds=5.0,
+                              previous_action=True)
     agent = ppo_agent.load_agent(None, env)
     result = ppo_agent.evaluate_episode(agent, env)
     assert not result["terminated"] and result["steps"] == 500
@@ -316,7 +317,7 @@ def test_shipped_agent_tracks_the_seed_circle(robot):
 def test_shipped_zip_loads_with_plain_ppo_load():
     from stable_baselines3 import PPO
 
-    for robot, size in (("diff_drive", 12), ("tricycle", 13)):
+    for robot, size in (("diff_drive", 14), ("tricycle", 15)):  # with the two previous-action entries
         model = PPO.load(ppo_agent.pretrained_path(robot))
         assert model.observation_space.shape == (size,)
         assert ppo_agent.pretrained_path(robot).stat().st_size < 400_000
@@ -377,6 +378,35 @@ def test_a_directory_given_as_the_model(tmp_path):
         ppo_agent.load_agent(tmp_path, ppo_config.make_env(DIFF_DRIVE))
 
 
+def test_an_agent_keeps_its_observation_options_and_refuses_an_env_without_them(tmp_path):
+    path = tiny_config(tmp_path)
+    text = path.read_text()
+    path.write_text(text.replace("initial_error: [0.1, 0.5]}", "initial_error: [0.1, 0.5], previous_action: true}"))
+    model, _ = ppo.train(DIFF_DRIVE, tmp_path / "run", seed=0, config_path=path)
+    final = tmp_path / "run" / "final_model.zip"
+    assert model.observation_space.shape == (14,)  # 12 entries and the two previous wheel speeds
+    assert ppo_agent.observation_kwargs(final, "diff_drive") == {"previous_action": True}
+    with pytest.raises(ValueError, match=r"trained on observations with previous_action=True, but the env has "
+                                         r"previous_action=False; make the env with previous_action=True"):
+        ppo_agent.load_agent(final, ppo_config.make_env(DIFF_DRIVE))
+    with pytest.raises(ValueError, match=r"with reference_preview=False, but the env has reference_preview=\[0.5\]"):
+        ppo_agent.load_agent(final, ppo_config.make_env(DIFF_DRIVE, previous_action=True, reference_preview=(0.5,)))
+    agent = ppo_agent.load_agent(final, ppo_config.make_env(DIFF_DRIVE, previous_action=True))
+    assert agent.observation_size == 14
+    # evaluate adds the agent's options itself
+    from baselines.evaluate import evaluate
+
+    _, metrics = evaluate(DIFF_DRIVE, "ppo", model=str(final), episode_seconds=0.2)
+    assert metrics[0]["steps"] == 20
+
+
+def test_shipped_agents_were_trained_with_the_previous_action():
+    for robot in ROBOT_ENV_IDS:
+        assert ppo_agent.observation_kwargs(None, robot) == {"previous_action": True}
+        with pytest.raises(ValueError, match="make the env with previous_action=True"):
+            ppo_agent.load_agent(None, ppo_config.make_env(ROBOT_ENV_IDS[robot]))
+
+
 def test_model_for_the_other_robot():
     with pytest.raises(ValueError, match=r"trained for robot 'diff_drive' .* the env is 'tricycle'"):
         ppo_agent.load_agent(ppo_agent.pretrained_path("diff_drive"), ppo_config.make_env(TRICYCLE))
@@ -404,7 +434,10 @@ def test_committed_configs_load():
     for env_id in (DIFF_DRIVE, TRICYCLE):
         config = ppo_config.load_config(ppo_config.default_config_path(env_id), env_id)
         assert config.env_kwargs["trajectory"] == "random"
-        assert config.env_kwargs["randomize_model_error"] == 0.1
+        assert config.env_kwargs["previous_action"] is True
+        assert config.env_kwargs["randomize_plant"] == {"plant_scale": 0.15, "motor_time_constant": [0.0, 0.1],
+                                                        "action_delay": [0, 2], "wheel_slip": [0.0, 0.05]}
+        assert "randomize_model_error" not in config.env_kwargs  # PPO never reads the nominal parameters
     schedule = ppo_config._learning_rate("lin_3e-4")  # RL Zoo syntax: linear decay with progress_remaining
     assert schedule(1.0) == pytest.approx(3e-4) and schedule(0.25) == pytest.approx(7.5e-5)
 

@@ -44,3 +44,24 @@ def test_full_reproduction_writes_the_table(tmp_path):
     text = out.read_text()
     assert text.count("\n| (2,0) |") >= 10 and text.count("\n| (1,1) |") >= 8
     assert "K_p dt < 2" in text  # the solver-dependent claims say so
+
+
+def test_a_motor_lag_makes_the_static_law_coast_past_the_stop_and_come_back():
+    """τ = 0: P' stops on the point; τ = 0.05 s: it passes it by less than V^d τ (the coasting distance), more
+    with half the gain, and returns onto it."""
+    measured = {}
+    for tau, gain in ((0.0, 10.0), (0.05, 10.0), (0.05, 5.0)):
+        ep = reproduce.episode("diff_drive", "static", gains={"kp": gain}, trajectory="seed-stop",
+                               motor_time_constant=tau)  # fmt: skip
+        measured[(tau, gain)] = reproduce.stop_overshoot(ep)
+    assert measured[(0.0, 10.0)][0] < 1e-6
+    past, short, final = measured[(0.05, 10.0)]
+    assert 0.5 * 0.05 < past < 1.0 * 0.05 and short < 1e-3 and final < 1e-6  # V^d = 1 m/s
+    assert measured[(0.05, 5.0)][0] > past * 1.05
+
+
+def test_the_lag_rows_give_a_verdict_per_time_constant():
+    claims = reproduce.lagged_stop_claims("diff_drive", 10.0)
+    assert len(claims) == len(reproduce.LAG_TIME_CONSTANTS) + 1
+    assert all(c.holds for c in claims[:-1])  # measured: 0.016 … 0.091 m past the point, more at K_p = 5
+    assert not claims[-1].holds and "returns" in claims[-1].why

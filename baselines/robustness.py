@@ -1,0 +1,390 @@
+"""``mobile-envs robustness``: every controller's degradation as the true plant departs from the nominal robot.
+
+For each robot, one axis of the true plant (``mobile_envs.plant``) is swept at a time while the
+others stay nominal (``AXES``):
+
+==================  ===============================================  ==========================
+axis (env keyword)  values                                           unit
+==================  ===============================================  ==========================
+plant_scale         δ = −30, −20, −10, −5, 0, 5, 10, 20, 30          % of every robot length
+motor_time_constant τ = 0, 0.02, 0.05, 0.1, 0.2                      s (first-order motor lag)
+action_delay        k = 0, 1, 2, 4                                   control periods (10 ms)
+wheel_slip          s = 0, 2, 5, 10                                  % of the rim speed lost
+==================  ===============================================  ==========================
+
+Every point runs ``EPISODES`` (16) seeded episodes of the benchmark's ``random`` scenario
+(``baselines.scenarios``: random circles and smooth curves, random start errors of up to
+0.2 m and 0.3 rad, 20 s at dt = 0.01 s). Episode j is seeded ``SEED + j`` at every point, so
+all points and controllers meet the same references and starts (common random numbers: a
+curve's changes come from the plant, not from other draws). The controllers' nominal model
+stays the default robot's, and the controller list is the benchmark's
+(``baselines.benchmark.CONTROLLERS``), PPO included.
+
+Per (robot, axis, point, controller), from the episodes' ``mobile_envs.metrics``:
+
+- ``rms_position_error``: mean over episodes of the time-RMS ‖h^d − O_m‖ [m];
+- ``cvar_rms_position_error``: the mean of the worst half of those RMS values (CVaR at
+  α = 0.5, as safe-control-gym reports it) [m];
+- ``failure_rate``: the fraction of episodes terminated by the 2 m position-error limit (their
+  RMS runs to the termination, so it is counted in both means);
+- ``rms_heading_error``: mean time-RMS of e_θ [rad].
+
+How it runs: each (robot, axis, point) is a benchmark scenario, run by the benchmark's own
+machinery (``baselines.benchmark.run_benchmark``: one native vector env per point, each
+controller on its own block of sub-envs, the points shared among ``--jobs`` processes). A row
+depends only on its (robot, axis, point, controller) and the seeds: sub-env i of a vector env
+is the single env seeded s + i, and a controller's block reads only its own rows. So the sweep
+is a list of independent blocks (``blocks``) that a distributed runner may run one by one or
+in any grouping (``run_blocks``) with the same results.
+
+Written to ``--out`` (default ``robustness_results/``): ``robustness.md`` (one table per robot
+and axis, the target check), ``metrics.csv``, ``metrics.json`` (with every episode's values)
+and ``figures/<robot>_<axis>.png`` (the degradation curves).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from baselines.benchmark import CONTROLLERS
+from baselines.cli import add_robots_argument
+from baselines.markdown import markdown_table
+from baselines.scenarios import ROBOT_ENV_IDS, SEED, Scenario, scenario
+
+EPISODES = 16
+QUICK_EPISODES = 2
+QUICK_SECONDS = 5.0  # [s] episode length of --quick
+CVAR_ALPHA = 0.5  # the worst half
+BASE_SCENARIO = "random"  # the benchmark scenario every point departs from
+# The target of issue 10: PPO's CVaR at most the best analytic law's where the plant is close to nominal.
+TARGET_REGION = {"plant_scale": 0.1, "motor_time_constant": 0.05, "action_delay": 1}
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One swept plant keyword: its values, and how they are shown (value × ``factor`` in ``unit``)."""
+
+    keyword: str
+    values: tuple[float, ...]
+    quick_values: tuple[float, ...]
+    label: str
+    unit: str
+    factor: float = 1.0
+
+    def shown(self, value: float) -> str:
+        """The value as the tables write it, e.g. "−10 %" or "0.05 s"."""
+        return f"{value * self.factor:g} {self.unit}".replace("-", "−")
+
+    def kwargs(self, value: float) -> dict[str, Any]:
+        """The env keyword for ``value`` (the delay as an int, as the env requires)."""
+        return {self.keyword: int(value) if self.keyword == "action_delay" else float(value)}
+
+
+AXES: dict[str, Axis] = {
+    axis.keyword: axis
+    for axis in (
+        Axis(
+            "plant_scale", (-0.3, -0.2, -0.1, -0.05, 0.0, 0.05, 0.1, 0.2, 0.3), (-0.1, 0.0, 0.1), "plant size δ", "%",
+            100.0,
+        ),
+        Axis("motor_time_constant", (0.0, 0.02, 0.05, 0.1, 0.2), (0.0, 0.05), "motor time constant τ", "s"),
+        Axis("action_delay", (0, 1, 2, 4), (0, 1), "action delay k", "periods"),
+        Axis("wheel_slip", (0.0, 0.02, 0.05, 0.1), (0.0, 0.05), "wheel slip s", "%", 100.0),
+    )
+}
+
+
+@dataclass(frozen=True)
+class Block:
+    """The unit of work: one controller's episodes at one point of one axis, for one robot."""
+
+    robot: str
+    axis: str
+    value: float
+    controller: str
+
+    @property
+    def point(self) -> str:
+        """The point's scenario name, e.g. ``plant_scale=-0.1``."""
+        return f"{self.axis}={self.value:g}"
+
+
+def point_scenario(axis: str, value: float) -> Scenario:
+    """The benchmark scenario of one point: ``BASE_SCENARIO`` with the axis keyword set to ``value``."""
+    base = scenario(BASE_SCENARIO)
+    return Scenario(f"{axis}={value:g}", {**base.env_kwargs, **AXES[axis].kwargs(value)}, stochastic=True)
+
+
+def blocks(
+    robots: Sequence[str] = tuple(ROBOT_ENV_IDS),
+    axes: Sequence[str] = tuple(AXES),
+    controllers: Sequence[str] = CONTROLLERS,
+    quick: bool = False,
+) -> list[Block]:
+    """Every block of the sweep, robot-major, then axis, point and controller."""
+    return [
+        Block(robot, axis, value, controller)
+        for robot in robots
+        for axis in axes
+        for value in (AXES[axis].quick_values if quick else AXES[axis].values)
+        for controller in controllers
+    ]
+
+
+def cvar(values: Sequence[float], alpha: float = CVAR_ALPHA) -> float:
+    """The mean of the worst (largest) ⌈α n⌉ of ``values``: CVaR at level α of a cost."""
+    if not 0.0 < alpha <= 1.0:
+        raise ValueError(f"alpha must be in (0, 1], got {alpha!r}")
+    ordered = np.sort(np.asarray(values, dtype=np.float64))[::-1]
+    if ordered.size == 0:
+        raise ValueError("cvar needs at least one value")
+    return float(np.mean(ordered[: math.ceil(alpha * ordered.size)]))
+
+
+def point_row(block: Block, per_episode: Sequence[dict[str, float]]) -> dict[str, Any]:
+    """The reported statistics of one block from its episodes' metrics (module docstring)."""
+    rms = [m["rms_position_error"] for m in per_episode]
+    return {
+        "robot": block.robot,
+        "axis": block.axis,
+        "value": block.value,
+        "controller": block.controller,
+        "episodes": len(per_episode),
+        "rms_position_error": float(np.mean(rms)),
+        "cvar_rms_position_error": cvar(rms),
+        "failure_rate": float(np.mean([m["terminated"] for m in per_episode])),
+        "rms_heading_error": float(np.mean([m["rms_heading_error"] for m in per_episode])),
+        "per_episode": [
+            {key: m[key] for key in ("rms_position_error", "rms_heading_error", "terminated")} for m in per_episode
+        ],
+    }
+
+
+def run_blocks(
+    work: Sequence[Block],
+    episodes: int = EPISODES,
+    episode_seconds: float | None = None,
+    jobs: int = 1,
+    progress: bool = False,
+) -> list[dict[str, Any]]:
+    """The rows of ``work`` (any blocks, returned in their order), run by the benchmark's machinery.
+
+    The blocks of one (robot, point) run in one vector env, and robots that share the same
+    points and controllers in one ``run_benchmark`` call (a full sweep is one call); a block's
+    row does not depend on this grouping (module docstring).
+    """
+    from baselines.benchmark import run_benchmark
+
+    controllers_at: dict[tuple[str, str, float], list[str]] = {}
+    for block in work:
+        controllers_at.setdefault((block.robot, block.axis, block.value), []).append(block.controller)
+    points_of: dict[tuple[str, tuple[str, ...]], list[tuple[str, float]]] = {}
+    for (robot, axis, value), controllers in controllers_at.items():
+        points_of.setdefault((robot, tuple(controllers)), []).append((axis, value))
+    calls: dict[tuple[tuple[str, ...], tuple[tuple[str, float], ...]], list[str]] = {}
+    for (robot, controllers), points in points_of.items():
+        calls.setdefault((controllers, tuple(points)), []).append(robot)
+    rows: dict[Block, dict[str, Any]] = {}
+    for (controllers, points), robots in calls.items():
+        suite = {point_scenario(axis, value).name: (axis, value) for axis, value in points}
+        scenarios = [point_scenario(axis, value) for axis, value in points]
+        result = run_benchmark(episodes, scenarios, controllers, robots, progress, episode_seconds, jobs)
+        for row in result["rows"]:
+            block = Block(row["robot"], *suite[row["scenario"]], row["controller"])
+            rows[block] = point_row(block, row["per_episode"])
+    return [rows[block] for block in work]
+
+
+# -- the tables --------------------------------------------------------------------------------
+def _index(rows: Sequence[dict[str, Any]]) -> dict[tuple[str, str, float, str], dict[str, Any]]:
+    return {(r["robot"], r["axis"], r["value"], r["controller"]): r for r in rows}
+
+
+def _ordered(rows: Sequence[dict[str, Any]], key: str) -> list[Any]:
+    return list(dict.fromkeys(row[key] for row in rows))
+
+
+def render_tables(rows: Sequence[dict[str, Any]]) -> str:
+    """One markdown table per robot and axis: per point and controller, the four statistics;
+    the lowest CVaR of each point in bold."""
+    index, lines = _index(rows), []
+    controllers = _ordered(rows, "controller")
+    for robot in _ordered(rows, "robot"):
+        for axis in _ordered([r for r in rows if r["robot"] == robot], "axis"):
+            values = _ordered([r for r in rows if r["robot"] == robot and r["axis"] == axis], "value")
+            spec = AXES[axis]
+            lines += [f"**{robot}**, {spec.label} [{spec.unit}]", ""]
+            table = []
+            for value in values:
+                found = [index[(robot, axis, value, c)] for c in controllers if (robot, axis, value, c) in index]
+                best = min(r["cvar_rms_position_error"] for r in found)
+                for r in found:
+                    worst = f"{r['cvar_rms_position_error']:.4f}"
+                    table.append([
+                        spec.shown(value), r["controller"], f"{r['rms_position_error']:.4f}",
+                        f"**{worst}**" if r["cvar_rms_position_error"] == best else worst,
+                        f"{r['failure_rate']:.0%}", f"{r['rms_heading_error']:.4f}",
+                    ])  # fmt: skip
+            header = [spec.label, "controller", "RMS e mean [m]", "RMS e worst half (CVaR 0.5) [m]",
+                      "failure rate", "RMS e_θ mean [rad]"]  # fmt: skip
+            lines += markdown_table(header, table)
+            lines.append("")
+    return "\n".join(lines)
+
+
+def in_target_region(axis: str, value: float) -> bool:
+    """Whether the point is one where the target applies (``TARGET_REGION``: |δ| ≤ 10 %, τ ≤ 0.05 s, k ≤ 1)."""
+    return axis in TARGET_REGION and abs(value) <= TARGET_REGION[axis] + 1e-12
+
+
+def target_check(rows: Sequence[dict[str, Any]], learned: str = "ppo") -> list[dict[str, Any]]:
+    """Per robot and point of the target region: ``learned``'s CVaR against the best other controller's."""
+    index, checks = _index(rows), []
+    for robot, axis, value in dict.fromkeys((r["robot"], r["axis"], r["value"]) for r in rows):
+        if not in_target_region(axis, value) or (robot, axis, value, learned) not in index:
+            continue
+        others = [r for (rb, a, v, c), r in index.items() if (rb, a, v) == (robot, axis, value) and c != learned]
+        if not others:
+            continue
+        best = min(others, key=lambda r: r["cvar_rms_position_error"])
+        mine = index[(robot, axis, value, learned)]["cvar_rms_position_error"]
+        checks.append({
+            "robot": robot, "axis": axis, "value": value, "learned": mine, "best": best["cvar_rms_position_error"],
+            "best_controller": best["controller"], "met": mine <= best["cvar_rms_position_error"],
+        })  # fmt: skip
+    return checks
+
+
+def render_target(checks: Sequence[dict[str, Any]], learned: str = "ppo") -> str:
+    """The target check as a markdown table and a one-line count per robot."""
+    table = [
+        [c["robot"], f"{AXES[c['axis']].label} = {AXES[c['axis']].shown(c['value'])}", f"{c['learned']:.4f}",
+         f"{c['best']:.4f} ({c['best_controller']})", f"{c['learned'] / c['best']:.2f}", "yes" if c["met"] else "no"]
+        for c in checks
+    ]  # fmt: skip
+    header = ["robot", "point", f"{learned} CVaR [m]", "best other CVaR [m]", "ratio", "met"]
+    lines = markdown_table(header, table)
+    for robot in dict.fromkeys(c["robot"] for c in checks):
+        mine = [c for c in checks if c["robot"] == robot]
+        lines.append("")
+        lines.append(f"{robot}: met at {sum(c['met'] for c in mine)} of {len(mine)} points.")
+    return "\n".join(lines)
+
+
+# -- outputs -----------------------------------------------------------------------------------
+def write_outputs(result: dict[str, Any], out: Path, figures: bool = True) -> list[Path]:
+    """``robustness.md``, ``metrics.csv``, ``metrics.json`` and (``figures``) one PNG per robot and axis."""
+    from baselines.evaluate import write_json
+
+    out.mkdir(parents=True, exist_ok=True)
+    rows = result["rows"]
+    paths = [out / "robustness.md", out / "metrics.csv", out / "metrics.json"]
+    header = (
+        f"# Robustness sweep ({result['episodes']} episodes per point, seeds {SEED}…{SEED + result['episodes'] - 1}, "
+        f"{result['seconds']:g} s episodes)\n\n"
+        "Made by `mobile-envs robustness`; see `baselines/robustness.py` for the axes and statistics. Every point is "
+        f"the benchmark's `{BASE_SCENARIO}` scenario with one plant keyword changed; the controllers' model stays "
+        "the default robot's.\n\n"
+    )
+    checks = target_check(rows)
+    target = ""
+    if checks:
+        target = ("## Target: PPO's CVaR at most the best analytic law's (|δ| ≤ 10 %, τ ≤ 0.05 s, k ≤ 1)\n\n"
+                  + render_target(checks) + "\n\n")  # fmt: skip
+    paths[0].write_text(header + target + "## Every point\n\n" + render_tables(rows))
+    keys = [key for key in rows[0] if key != "per_episode"]
+    with paths[1].open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=keys, extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows(rows)
+    write_json(paths[2], {**result, "target": checks})
+    if figures:
+        from baselines.figures import plot_degradation
+
+        for robot in _ordered(rows, "robot"):
+            for axis in _ordered([r for r in rows if r["robot"] == robot], "axis"):
+                mine = [r for r in rows if r["robot"] == robot and r["axis"] == axis]
+                spec = AXES[axis]
+                paths.append(
+                    plot_degradation(
+                        mine,
+                        f"{spec.label} [{spec.unit}]",
+                        spec.factor,
+                        f"{robot}: {spec.label}, {result['episodes']} episodes per point "
+                        f"(line: mean, band: up to the worst-half mean)",
+                        out / "figures" / f"{robot}_{axis}.png",
+                    )
+                )
+    return paths
+
+
+# -- the command -------------------------------------------------------------------------------
+def configure(parser: argparse.ArgumentParser) -> None:
+    """The arguments of ``mobile-envs robustness``."""
+    import os
+
+    parser.add_argument("--out", default="robustness_results", help="output folder (default: %(default)s)")
+    parser.add_argument(
+        "--episodes",
+        type=int,
+        default=None,
+        help=f"seeded episodes per point (default {EPISODES}, {QUICK_EPISODES} with --quick)",
+    )
+    parser.add_argument(
+        "--quick", action="store_true", help=f"2 or 3 points per axis, {QUICK_SECONDS:g} s episodes (smoke tests)"
+    )
+    parser.add_argument(
+        "--controllers",
+        nargs="+",
+        default=list(CONTROLLERS),
+        choices=CONTROLLERS,
+        metavar="NAME",
+        help=f"controllers to run (default: all of {', '.join(CONTROLLERS)}, the benchmark's)",
+    )
+    parser.add_argument(
+        "--axes",
+        nargs="+",
+        default=list(AXES),
+        choices=list(AXES),
+        metavar="AXIS",
+        help=f"plant keywords to sweep (default: all of {', '.join(AXES)})",
+    )
+    add_robots_argument(parser, "to sweep")
+    parser.add_argument(
+        "--jobs",
+        type=int,
+        default=min(2, os.cpu_count() or 1),
+        help="worker processes; the (robot, point) runs are shared among them (default: %(default)s)",
+    )
+    parser.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar (or progress lines)")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the sweep, write the outputs, print the target check and the wall time."""
+    episodes = args.episodes if args.episodes is not None else (QUICK_EPISODES if args.quick else EPISODES)
+    for name, value in (("--episodes", episodes), ("--jobs", args.jobs)):
+        if value < 1:
+            raise ValueError(f"{name} must be an integer >= 1, got {value}")
+    start = time.perf_counter()
+    seconds = QUICK_SECONDS if args.quick else None
+    work = blocks(args.robots, args.axes, args.controllers, quick=args.quick)
+    rows = run_blocks(work, episodes, seconds, args.jobs, progress=not args.no_progress)
+    base = scenario(BASE_SCENARIO).kwargs_for(args.robots[0], seconds)
+    result = {"base_scenario": BASE_SCENARIO, "seed": SEED, "episodes": episodes,
+              "seconds": base["episode_seconds"], "rows": rows}  # fmt: skip
+    paths = write_outputs(result, Path(args.out), figures=not args.no_figures)
+    checks = target_check(rows)
+    if checks:
+        print(render_target(checks))
+    print(f"wrote {len(paths)} files to {args.out}/; {len(work)} blocks in {time.perf_counter() - start:.1f} s")
+    return 0

@@ -1,0 +1,131 @@
+"""`mobile-envs robustness`: the grid, the statistics, independent blocks, and the quick run's files."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+
+import numpy as np
+import pytest
+
+from baselines import robustness
+from baselines.benchmark import CONTROLLERS
+from baselines.cli import main
+from baselines.robustness import AXES, Block
+from baselines.scenarios import SEED
+
+pytest.importorskip("matplotlib")
+
+
+def test_the_grid_is_the_issues():
+    assert AXES["plant_scale"].values == (-0.3, -0.2, -0.1, -0.05, 0.0, 0.05, 0.1, 0.2, 0.3)
+    assert AXES["motor_time_constant"].values == (0.0, 0.02, 0.05, 0.1, 0.2)
+    assert AXES["action_delay"].values == (0, 1, 2, 4)
+    assert AXES["wheel_slip"].values == (0.0, 0.02, 0.05, 0.1)
+    work = robustness.blocks()
+    assert len(work) == 2 * 22 * len(CONTROLLERS)  # robots x points x controllers
+    assert {b.controller for b in work} == set(CONTROLLERS)  # the benchmark's list, PPO included
+    assert robustness.EPISODES >= 16
+
+
+def test_a_point_is_the_random_scenario_with_one_plant_keyword():
+    kwargs = robustness.point_scenario("action_delay", 2).kwargs_for("tricycle")
+    assert kwargs == {"episode_seconds": 20.0, "trajectory": "random", "initial_error": (0.2, 0.3), "action_delay": 2}
+    assert isinstance(kwargs["action_delay"], int)
+    assert robustness.AXES["plant_scale"].shown(-0.1) == "−10 %"
+    assert robustness.AXES["motor_time_constant"].shown(0.05) == "0.05 s"
+
+
+def test_cvar_is_the_mean_of_the_worst_half():
+    assert robustness.cvar([1.0, 4.0, 2.0, 3.0]) == pytest.approx(3.5)
+    assert robustness.cvar([1.0, 2.0, 3.0]) == pytest.approx(2.5)  # ceil(1.5) = 2 worst
+    assert robustness.cvar([5.0]) == 5.0
+    assert robustness.cvar([1.0, 2.0, 3.0], alpha=1.0) == pytest.approx(2.0)
+    with pytest.raises(ValueError, match=r"alpha must be in \(0, 1\], got 0"):
+        robustness.cvar([1.0], alpha=0)
+
+
+def test_a_row_is_what_the_evaluation_computes_and_does_not_depend_on_its_group():
+    """The row of one block, run alone or beside another controller, against `evaluate` of the same episodes."""
+    from baselines.evaluate import evaluate
+
+    lyapunov = Block("diff_drive", "action_delay", 1, "lyapunov")
+    alone = robustness.run_blocks([lyapunov], episodes=3, episode_seconds=2.0)[0]
+    grouped = robustness.run_blocks([Block("diff_drive", "action_delay", 1, "static"), lyapunov], episodes=3,
+                                    episode_seconds=2.0)[1]  # fmt: skip
+    for key in ("rms_position_error", "cvar_rms_position_error", "failure_rate", "rms_heading_error"):
+        assert alone[key] == grouped[key]
+    _, metrics = evaluate("mobile_envs/DiffDrive-v0", "lyapunov", episodes=3, seed=SEED, trajectory="random",
+                          initial_error=(0.2, 0.3), action_delay=1, episode_seconds=2.0)  # fmt: skip
+    rms = [m["rms_position_error"] for m in metrics]
+    assert alone["rms_position_error"] == pytest.approx(np.mean(rms), rel=1e-12)
+    assert alone["cvar_rms_position_error"] == pytest.approx(np.mean(sorted(rms)[1:]), rel=1e-12)
+    assert alone["rms_heading_error"] == pytest.approx(np.mean([m["rms_heading_error"] for m in metrics]), rel=1e-12)
+    assert alone["failure_rate"] == 0.0
+
+
+def test_a_delay_of_four_periods_costs_the_dynamic_law_more_than_none():
+    """The sweep measures the plant: the same episodes with a 40 ms command delay track worse."""
+    rows = robustness.run_blocks([Block("diff_drive", "action_delay", k, "hybrid") for k in (0, 4)], episodes=2,
+                                 episode_seconds=3.0)  # fmt: skip
+    assert rows[1]["rms_position_error"] > 1.2 * rows[0]["rms_position_error"]
+
+
+def _row(axis, value, controller, cvar_value, failure=0.0, robot="diff_drive"):
+    return {"robot": robot, "axis": axis, "value": value, "controller": controller, "episodes": 2,
+            "rms_position_error": 0.8 * cvar_value, "cvar_rms_position_error": cvar_value, "failure_rate": failure,
+            "rms_heading_error": 0.1, "per_episode": []}  # fmt: skip
+
+
+def test_the_target_check_covers_the_near_nominal_points_only():
+    rows = [
+        _row("plant_scale", 0.1, "ppo", 0.010), _row("plant_scale", 0.1, "lyapunov", 0.020),
+        _row("plant_scale", 0.2, "ppo", 0.050), _row("plant_scale", 0.2, "lyapunov", 0.020),
+        _row("action_delay", 1, "ppo", 0.030), _row("action_delay", 1, "dynamic", 0.029),
+        _row("wheel_slip", 0.02, "ppo", 0.5), _row("wheel_slip", 0.02, "dynamic", 0.01),
+    ]  # fmt: skip
+    checks = robustness.target_check(rows)
+    assert [(c["axis"], c["value"], c["met"]) for c in checks] == [("plant_scale", 0.1, True),
+                                                                   ("action_delay", 1, False)]  # fmt: skip
+    assert checks[1]["best_controller"] == "dynamic"
+    text = robustness.render_target(checks)
+    assert "diff_drive: met at 1 of 2 points." in text and "| 1.03 | no |" in text
+
+
+def test_the_degradation_figure_lists_an_off_scale_controller(tmp_path):
+    from baselines.figures import plot_degradation
+
+    rows = [_row("wheel_slip", v, c, x, failure=f) for v, c, x, f in (
+        (0.0, "static", 0.15, 0.0), (0.1, "static", 0.16, 0.0), (0.0, "ppo", 0.01, 0.0), (0.1, "ppo", 0.03, 0.5),
+        (0.0, "lyapunov", 0.02, 0.0), (0.1, "lyapunov", 0.2, 0.0))]  # fmt: skip
+    path = plot_degradation(rows, "wheel slip s [%]", 100.0, "test", tmp_path / "f.png")
+    assert path.stat().st_size > 10_000
+
+
+@pytest.fixture(scope="module")
+def quick_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("robustness")
+    assert main(["robustness", "--quick", "--out", str(out), "--no-progress"]) == 0
+    return out
+
+
+def test_the_quick_run_writes_tables_csv_json_and_one_figure_per_robot_and_axis(quick_run):
+    text = (quick_run / "robustness.md").read_text()
+    assert text.count("\n|---|") == 1 + 2 * len(AXES)  # the target check, then one table per robot and axis
+    with (quick_run / "metrics.csv").open() as handle:
+        rows = list(csv.DictReader(handle))
+    assert len(rows) == len(robustness.blocks(quick=True))
+    document = json.loads((quick_run / "metrics.json").read_text())
+    assert all(len(row["per_episode"]) == robustness.QUICK_EPISODES for row in document["rows"])
+    assert {c["axis"] for c in document["target"]} == {"plant_scale", "motor_time_constant", "action_delay"}
+    for row in document["rows"]:
+        assert 0.0 <= row["failure_rate"] <= 1.0 and row["cvar_rms_position_error"] >= row["rms_position_error"]
+        assert math.isfinite(row["rms_heading_error"])
+    figures = sorted(p.name for p in (quick_run / "figures").glob("*.png"))
+    assert figures == sorted(f"{robot}_{axis}.png" for robot in ("diff_drive", "tricycle") for axis in AXES)
+
+
+def test_bad_counts_are_one_line_errors(capsys):
+    assert main(["robustness", "--episodes", "0", "--no-figures"]) == 2
+    assert capsys.readouterr().err.strip() == "mobile-envs robustness: error: --episodes must be an integer >= 1, got 0"
