@@ -31,7 +31,7 @@ mobile_envs/Tricycle-v0:
   n_epochs: 10
   gamma: 0.99
   gae_lambda: 0.95
-  learning_rate: !!float 3e-4
+  learning_rate: lin_3e-4          # linear decay to 0 (RL Zoo syntax): run 1 at a constant 3e-4 collapsed twice late in training
   clip_range: 0.2
   ent_coef: 0.0
   max_grad_norm: 0.5
