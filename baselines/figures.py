@@ -241,14 +241,17 @@ def plot_degradation(
 
     ``rows`` have ``value``, ``controller``, ``rms_position_error`` (the line: the mean over
     episodes), ``cvar_rms_position_error`` (the band's top: the worst half's mean) and
-    ``failure_rate``; x is value × ``factor``. The y axis is cut as in ``bar_axis_limit`` (so the
-    static law, whose O_m error is its designed offset, does not flatten the others): a
-    controller wholly above it is listed in the legend with its range; points above it are
-    drawn on the top edge as triangles with their value. A black × marks points where
-    episodes were lost (terminated by the position-error limit). Legend outside, on the right.
+    ``failure_rate``; x is value × ``factor``. Two panels: the full range, and a zoom on the
+    best controllers (y up to ``ZOOM_FACTOR`` × the median over the points of the lowest
+    worst-half mean). In the zoom, points above the axis are drawn on its top edge as triangles
+    with their value, and a controller wholly above it is named in the panel with its range. A
+    black × marks points where episodes were lost (terminated by the position-error limit).
+    The legend sits outside the panels, on the right.
     """
-    figure, axes = _figure(size=(9.0, 5.0))
-    ax = axes[0, 0]
+    from matplotlib.patches import Patch
+
+    figure, axes = _figure(2, 1, size=(9.0, 8.0))
+    full, zoom = axes[0, 0], axes[1, 0]
     controllers = list(dict.fromkeys(row["controller"] for row in rows))
     series = {}
     for controller in controllers:
@@ -257,30 +260,41 @@ def plot_degradation(
             key: np.array([r[key] for r in mine], dtype=np.float64)
             for key in ("value", "rms_position_error", "cvar_rms_position_error", "failure_rate")
         }
-    limit = bar_axis_limit({c: s["cvar_rms_position_error"] for c, s in series.items()})
-    lost_label = "episodes lost (failure rate > 0)"
-    for i, controller in enumerate(controllers):
-        s, colour = series[controller], COLOURS[i % len(COLOURS)]
-        x, mean, worst = s["value"] * factor, s["rms_position_error"], s["cvar_rms_position_error"]
-        if np.all(mean > limit):
-            span = f"{np.nanmin(mean):.3g}–{np.nanmax(worst):.3g} m"
-            ax.plot([], [], color=colour, marker="o", label=f"{controller} (off scale: {span})")
-            continue
-        ax.fill_between(x, np.minimum(mean, limit), np.minimum(worst, limit), color=colour, alpha=0.18, linewidth=0)
-        ax.plot(x, np.minimum(mean, limit), color=colour, marker="o", markersize=4, label=controller)
-        for xi, value in zip(x[mean > limit], mean[mean > limit], strict=True):
-            ax.plot(xi, limit, marker="^", color=colour, markersize=8, clip_on=False)
-            ax.annotate(f"{value:.2g}", (xi, limit), textcoords="offset points", xytext=(4, -10), fontsize=7,
-                        color=colour)  # fmt: skip
-        lost = s["failure_rate"] > 0
-        if lost.any():
-            ax.plot(x[lost], np.minimum(mean[lost], limit), linestyle="none", marker="x", color="black",
-                    markersize=7, label=lost_label)  # fmt: skip
-            lost_label = "_nolegend_"
-    ax.set_ylim(0.0, limit)
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel("RMS position error of O_m [m]")
-    ax.set_title(textwrap.fill(title, 90), fontsize=10)
-    ax.grid(True, alpha=0.3)
-    figure.legend(loc="outside right upper", fontsize=8)
+    worst = np.array([s["cvar_rms_position_error"] for s in series.values()])
+    top = 1.05 * float(np.nanmax(worst))
+    limit = min(top, ZOOM_FACTOR * float(np.nanmedian(np.nanmin(worst, axis=0))))
+    off_scale, stacked = [], {}
+    for ax, cut in ((full, top), (zoom, limit)):
+        for i, controller in enumerate(controllers):
+            s, colour = series[controller], COLOURS[i % len(COLOURS)]
+            x, mean, bad = s["value"] * factor, s["rms_position_error"], s["cvar_rms_position_error"]
+            if np.all(mean > cut):
+                off_scale.append(f"{controller} ({np.nanmin(mean):.3f}–{np.nanmax(bad):.3f} m)")
+                continue
+            ax.fill_between(x, np.minimum(mean, cut), np.minimum(bad, cut), color=colour, alpha=0.18, linewidth=0)
+            ax.plot(x, np.minimum(mean, cut), color=colour, marker="o", markersize=4,
+                    label=controller if ax is full else "_nolegend_")  # fmt: skip
+            for xi, value in zip(x[mean > cut], mean[mean > cut], strict=True):
+                stacked[(id(ax), xi)] = below = stacked.get((id(ax), xi), -1) + 1  # labels at one x go downwards
+                ax.plot(xi, cut, marker="^", color=colour, markersize=8, clip_on=False)
+                ax.annotate(f"{value:.2g} m", (xi, cut), textcoords="offset points", xytext=(-7, -11 - 10 * below),
+                            fontsize=7, color=colour, ha="right")  # fmt: skip
+            lost = s["failure_rate"] > 0
+            if lost.any():
+                ax.plot(x[lost], np.minimum(mean[lost], cut), linestyle="none", marker="x", color="black",
+                        markersize=7)  # fmt: skip
+        ax.set_ylim(0.0, cut)
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel("RMS position error of O_m [m]")
+        ax.grid(True, alpha=0.3)
+    full.set_title(f"{title}: full range", fontsize=10)
+    zoom.set_title("zoom on the best controllers" + (f"; off scale: {', '.join(off_scale)}" if off_scale else ""),
+                   fontsize=9)  # fmt: skip
+    handles, names = full.get_legend_handles_labels()
+    handles += [Patch(color="grey", alpha=0.3), full.plot([], [], "kx", linestyle="none")[0]]
+    names += ["band: mean to worst-half mean\n(CVaR at 0.5)", "episodes lost\n(failure rate > 0)"]
+    figure.legend(handles, names, loc="outside right upper", fontsize=8)
     return _save(figure, path)
+
+
+ZOOM_FACTOR = 4.0  # the zoom panel of plot_degradation: y up to 4 × the best controllers' typical worst-half mean

@@ -319,8 +319,7 @@ def write_outputs(result: dict[str, Any], out: Path, figures: bool = True) -> li
                         mine,
                         f"{spec.label} [{spec.unit}]",
                         spec.factor,
-                        f"{robot}: {spec.label}, {result['episodes']} episodes per point "
-                        f"(line: mean, band: up to the worst-half mean)",
+                        f"{robot}, {spec.label}: {result['episodes']} episodes per point",
                         out / "figures" / f"{robot}_{axis}.png",
                     )
                 )
