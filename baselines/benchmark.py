@@ -198,9 +198,13 @@ def run_benchmark(
     parts: list[Any] = [None] * len(tasks)
     try:
         if jobs > 1 and len(tasks) > 1:
+            import multiprocessing
             from concurrent.futures import ProcessPoolExecutor, as_completed
 
-            with ProcessPoolExecutor(max_workers=min(jobs, len(tasks))) as pool:
+            # "spawn", not fork: a forked worker of a process whose torch thread pool is running
+            # (a caller that loaded an agent, e.g. a test session) can hang on a lock it inherited.
+            context = multiprocessing.get_context("spawn")
+            with ProcessPoolExecutor(max_workers=min(jobs, len(tasks)), mp_context=context) as pool:
                 futures = {pool.submit(_run_scenario, task): i for i, task in enumerate(tasks)}
                 for future in as_completed(futures):
                     i = futures[future]

@@ -65,11 +65,12 @@ def test_a_row_is_what_the_evaluation_computes_and_does_not_depend_on_its_group(
     assert alone["failure_rate"] == 0.0
 
 
-def test_a_delay_of_four_periods_costs_the_dynamic_law_more_than_none():
-    """The sweep measures the plant: the same episodes with a 40 ms command delay track worse."""
-    rows = robustness.run_blocks([Block("diff_drive", "action_delay", k, "hybrid") for k in (0, 4)], episodes=2,
+def test_a_delay_of_four_periods_destabilises_the_lyapunov_law():
+    """The sweep measures the plant: the same episodes with a 40 ms command delay (measured: 0.12 m
+    without, 0.46 m with, over 3 s; K_θ = 44.8 s⁻¹ is too fast a heading loop for the delay)."""
+    rows = robustness.run_blocks([Block("diff_drive", "action_delay", k, "lyapunov") for k in (0, 4)], episodes=2,
                                  episode_seconds=3.0)  # fmt: skip
-    assert rows[1]["rms_position_error"] > 1.2 * rows[0]["rms_position_error"]
+    assert rows[1]["rms_position_error"] > 2.5 * rows[0]["rms_position_error"]
 
 
 def _row(axis, value, controller, cvar_value, failure=0.0, robot="diff_drive"):
