@@ -15,10 +15,11 @@ from mobile_envs import ROBOT_ENV_IDS
 
 DIFF_DRIVE = "mobile_envs/DiffDrive-v0"
 TRICYCLE = "mobile_envs/Tricycle-v0"
-# Shipped agents on the seed circle (nominal, 5 s, deterministic): measured RMS position error
-# 0.0054 m (diff drive) and 0.085 m (tricycle), RMS heading error 0.095 and 0.336 rad (the
-# start's pi/2 heading error dominates a short episode). Bounds: about 2x the measured values.
-SHIPPED_BOUNDS = {"diff_drive": (0.012, 0.2), "tricycle": (0.17, 0.65)}  # (position [m], heading [rad])
+# Shipped agents (retrained on the randomized plant, issue 10) on the seed circle (nominal, 5 s,
+# deterministic): measured RMS position error 0.0110 m (diff drive) and 0.076 m (tricycle), RMS
+# heading error 0.122 and 0.271 rad (the start's pi/2 heading error dominates a short episode).
+# Bounds: about 2x the measured values.
+SHIPPED_BOUNDS = {"diff_drive": (0.022, 0.25), "tricycle": (0.15, 0.55)}  # (position [m], heading [rad])
 
 TINY = """
 {env_id}:
