@@ -278,7 +278,7 @@ def run_benchmark(
     parts: list[Any] = [None] * len(tasks)
     failures: list[dict[str, str]] = []
     try:
-        with executor(min(jobs, len(tasks)), ray_address) as pool:
+        with executor(min(jobs, len(tasks)), ray_address) as pool:  # local workers are spawned (distributed.py)
             # The longest runs (stochastic: many episodes) first, so no worker is left with one at the end.
             order = sorted(range(len(tasks)), key=lambda i: -tasks[i][2].episodes(episodes))
             futures = {pool.submit(_run_scenario, tasks[i]): i for i in order}
@@ -313,8 +313,9 @@ def _shipped_ppo(robot: str) -> Any:
     import gymnasium as gym
 
     from baselines.evaluate import make_policy
+    from baselines.ppo_agent import observation_kwargs
 
-    env = gym.make(ROBOT_ENV_IDS[robot])
+    env = gym.make(ROBOT_ENV_IDS[robot], **observation_kwargs(None, robot))
     try:
         return make_policy("ppo", env)
     finally:
@@ -338,11 +339,16 @@ def _run_scenario(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tup
     count = item.episodes(episodes)
     controllers = controllers_for(robot, controllers)
     preview = any(name in PREVIEW_CONTROLLERS for name in controllers)
+    env_kwargs = item.kwargs_for(robot, episode_seconds)
+    if "ppo" in controllers:  # the observation the shipped agent was trained on (the laws read entries by name)
+        from baselines.ppo_agent import observation_kwargs
+
+        env_kwargs.update(observation_kwargs(None, robot))
     env = gym.make_vec(
         ROBOT_ENV_IDS[robot],
         num_envs=count * len(controllers),
         vectorization_mode="vector_entry_point",
-        **item.kwargs_for(robot, episode_seconds),
+        **env_kwargs,
         **({"reference_preview": True} if preview else {}),
     )
     # Analytic laws are built per env (they read its nominal parameters and its layout by name);

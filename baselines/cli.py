@@ -28,6 +28,7 @@ EPILOG = """examples:
   mobile-envs train --env mobile_envs/DiffDrive-v0 --timesteps 300000 --out runs/dd
   mobile-envs bench --quick
   mobile-envs tune --controller lyapunov --env mobile_envs/DiffDrive-v0 --trials 100 --out runs/tune/dd-lyapunov
+  mobile-envs robustness --out robustness_results
 
 Run "mobile-envs COMMAND --help" for a command's options."""
 
@@ -39,6 +40,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "benchmark": ("baselines.benchmark", "compare every controller on every scenario; write tables and figures"),
     "tune": ("baselines.tune", "tune an analytic law's gains with Optuna; write them with their held-out check"),
     "mpc-timing": ("baselines.mpc_timing", "measure the MPC controller's solve times on the seed circle"),
+    "robustness": ("baselines.robustness", "sweep the true plant (size, motor lag, delay, slip) for every controller"),
 }
 
 # Errors that mean "the user asked for something this command cannot do": one line, status 2.

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import concurrent.futures
 import contextlib
+import multiprocessing
 import re
 import socket
 import subprocess
@@ -138,7 +139,10 @@ class PoolExecutor:
 
     def __init__(self, jobs: int) -> None:
         self.capacity = jobs
-        self.pool = concurrent.futures.ProcessPoolExecutor(max_workers=jobs)
+        # "spawn", not fork: a forked worker of a process whose torch or JAX thread pools are running
+        # (a caller that loaded an agent, e.g. a test session) can hang on a lock it inherited.
+        context = multiprocessing.get_context("spawn")
+        self.pool = concurrent.futures.ProcessPoolExecutor(max_workers=jobs, mp_context=context)
 
     def submit(self, function: Callable[..., Any], *args: Any) -> concurrent.futures.Future:
         return self.pool.submit(function, *args)
