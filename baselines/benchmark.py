@@ -28,8 +28,8 @@ The preview controllers (``agents.PREVIEW_CONTROLLERS``: mpc, pure_pursuit, stan
 the reference preview, so a scenario's vector env is made with ``reference_preview=True``
 when one of them runs. The preview entries come after the plain observation's, which is
 otherwise unchanged (the same values, the same noise draws): the analytic laws read their
-entries by name, and PPO's shipped agents, trained on the plain observation, are fed its
-first ``len(ObservationLayout(robot))`` entries (``ControllerMix``'s ``observation_sizes``).
+entries by name, and PPO's shipped agents are fed the first entries they were trained on (the
+plain observation and the previous action: ``ControllerMix``'s ``observation_sizes``).
 Every controller still meets the same seeded episodes. ``stanley`` is for the tricycle only
 (``controllers_for``). MPC solves at every control period (0.2 ms median per solve), so it
 needs neither a slower solve rate nor parallel cells beyond the usual ``--jobs`` workers; its
@@ -331,7 +331,6 @@ def _run_scenario(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tup
     import mobile_envs  # noqa: F401  (registers the envs)
     from agents import PREVIEW_CONTROLLERS
     from mobile_envs.metrics import episode_metrics
-    from mobile_envs.observation import ObservationLayout
     from mobile_envs.rollout import rollout
 
     rows: list[dict[str, Any]] = []
@@ -352,10 +351,12 @@ def _run_scenario(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tup
         **({"reference_preview": True} if preview else {}),
     )
     # Analytic laws are built per env (they read its nominal parameters and its layout by name);
-    # PPO reads the plain observation it was trained on, the first entries of the env's.
+    # PPO reads the observation it was trained on (with its options, e.g. the previous action):
+    # the first entries of the env's, before any preview entries.
     policies = [make_row_policy(label, env) for label in controllers]
-    plain = len(ObservationLayout(robot))
-    mix = ControllerMix(policies, count, [plain if label == "ppo" else None for label in controllers])
+    pairs = zip(controllers, policies, strict=True)
+    sizes = [policy.observation_size if label == "ppo" else None for label, policy in pairs]
+    mix = ControllerMix(policies, count, sizes)
     seeds = [SEED + j for _ in controllers for j in range(count)]
     recorded = rollout(env, mix, seed=seeds)
     for i, controller in enumerate(controllers):

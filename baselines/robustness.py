@@ -18,7 +18,10 @@ Every point runs ``EPISODES`` (16) seeded episodes of the benchmark's ``random``
 all points and controllers meet the same references and starts (common random numbers: a
 curve's changes come from the plant, not from other draws). The controllers' nominal model
 stays the default robot's, and the controller list is the benchmark's
-(``baselines.benchmark.CONTROLLERS``), PPO included.
+(``baselines.benchmark.CONTROLLERS``), PPO included, except MPC by default
+(``DEFAULT_CONTROLLERS``): its solves (about 0.7 ms every five periods, one row at a time)
+would take the sweep to about four minutes on a 2-core machine; ``--controllers mpc …`` adds it.
+A controller for one robot only (Stanley: the tricycle) runs on that robot only.
 
 Per (robot, axis, point, controller), from the episodes' ``mobile_envs.metrics``:
 
@@ -55,7 +58,9 @@ from typing import Any
 
 import numpy as np
 
-from baselines.benchmark import CONTROLLERS
+from baselines.benchmark import CONTROLLERS, controllers_for
+
+DEFAULT_CONTROLLERS = tuple(name for name in CONTROLLERS if name != "mpc")
 from baselines.cli import add_robots_argument
 from baselines.markdown import markdown_table
 from baselines.scenarios import ROBOT_ENV_IDS, SEED, Scenario, scenario
@@ -127,16 +132,16 @@ def point_scenario(axis: str, value: float) -> Scenario:
 def blocks(
     robots: Sequence[str] = tuple(ROBOT_ENV_IDS),
     axes: Sequence[str] = tuple(AXES),
-    controllers: Sequence[str] = CONTROLLERS,
+    controllers: Sequence[str] = DEFAULT_CONTROLLERS,
     quick: bool = False,
 ) -> list[Block]:
-    """Every block of the sweep, robot-major, then axis, point and controller."""
+    """Every block of the sweep, robot-major, then axis, point and controller (those that drive the robot)."""
     return [
         Block(robot, axis, value, controller)
         for robot in robots
         for axis in axes
         for value in (AXES[axis].quick_values if quick else AXES[axis].values)
-        for controller in controllers
+        for controller in controllers_for(robot, controllers)
     ]
 
 
@@ -344,10 +349,10 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--controllers",
         nargs="+",
-        default=list(CONTROLLERS),
+        default=list(DEFAULT_CONTROLLERS),
         choices=CONTROLLERS,
         metavar="NAME",
-        help=f"controllers to run (default: all of {', '.join(CONTROLLERS)}, the benchmark's)",
+        help=f"controllers to run (default: {', '.join(DEFAULT_CONTROLLERS)}: the benchmark's but MPC)",
     )
     parser.add_argument(
         "--axes",

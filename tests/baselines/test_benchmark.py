@@ -57,8 +57,12 @@ def test_a_cell_is_what_the_evaluation_computes(quick_run, robot, scenario, cont
     from agents import PREVIEW_CONTROLLERS
 
     item = next(s for s in QUICK_SUITE if s.name == scenario)
-    preview = {"reference_preview": True} if controller in PREVIEW_CONTROLLERS else {}
-    env = gym.make(ROBOT_ENV_IDS[robot], **item.kwargs_for(robot, benchmark.QUICK_SECONDS), **preview)
+    from baselines.ppo_agent import observation_kwargs
+
+    options = {"reference_preview": True} if controller in PREVIEW_CONTROLLERS else {}
+    if controller == "ppo":  # the observation the shipped agent was trained on
+        options = observation_kwargs(None, robot)
+    env = gym.make(ROBOT_ENV_IDS[robot], **item.kwargs_for(robot, benchmark.QUICK_SECONDS), **options)
     tuned = {"gains": "tuned"} if gains == "tuned" else {}
     policy = make_policy(controller.removesuffix(benchmark.TUNED_SUFFIX), env, **tuned)
     (episode,) = rollout(env, policy, episodes=1, seed=SEED)

@@ -24,8 +24,10 @@ def test_the_grid_is_the_issues():
     assert AXES["action_delay"].values == (0, 1, 2, 4)
     assert AXES["wheel_slip"].values == (0.0, 0.02, 0.05, 0.1)
     work = robustness.blocks()
-    assert len(work) == 2 * 22 * len(CONTROLLERS)  # robots x points x controllers
-    assert {b.controller for b in work} == set(CONTROLLERS)  # the benchmark's list, PPO included
+    # robots × points × controllers: the benchmark's list but MPC, and Stanley on the tricycle only
+    assert len(work) == 22 * (2 * (len(CONTROLLERS) - 1) - 1)
+    assert {b.controller for b in work} == set(CONTROLLERS) - {"mpc"}  # PPO included
+    assert {b.robot for b in work if b.controller == "stanley"} == {"tricycle"}
     assert robustness.EPISODES >= 16
 
 
