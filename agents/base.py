@@ -5,7 +5,7 @@ A controller is a scripted policy with SB3's interface,
 so PPO and the analytic laws are scored by the same evaluation code
 (``stable_baselines3.common.evaluation.evaluate_policy`` works with it).
 
-What a controller may read (MATH.md, "Model error"): the observation (robot frame, see
+What a controller may read (docs/math.md, "Model error"): the observation (robot frame, see
 ``mobile_envs.observation``), the env's NOMINAL parameters, the control period ``dt`` and the
 action bounds; never the true ``task.params``. A law turns the observation into the
 velocities of its model, (V [m/s], ω [rad/s]) for the (2,0) robot or (V [m/s], β̇ [rad/s])
@@ -78,7 +78,7 @@ Fields = Mapping[str, Value] | Sequence[Value]
 ROBOT_NAMES = ("diff_drive", "tricycle")
 PARAMS_CLASSES = {"diff_drive": DiffDriveParams, "tricycle": TricycleParams}
 
-# The report's offset of the controlled point (MATH.md, seed scenario) [m].
+# The report's offset of the controlled point (docs/math.md, seed scenario) [m].
 DEFAULT_OFFSET = 0.15
 
 # Observation entries are saturated at ±OBSERVATION_LIMIT (m, m/s, m/s², rad/s) before the

@@ -1,11 +1,11 @@
 """Dynamic decoupling (dynamic state feedback linearisation) of O_m, with a V integrator.
 
-MATH.md, h = O_m, the speed V a controller state integrated from V̇, and
+docs/math.md, h = O_m, the speed V a controller state integrated from V̇, and
 w = ḧ^d + K_d (ḣ^d − ḣ) + K_p (h^d − h) (so that ë + K_d ė + K_p e = 0):
 
 (2,0)  ḧ = V̇ e_θ + V ω e_⊥:            V̇ = w·e_θ,  ω = (w·e_⊥) / V
 (1,1)  ḧ = V̇ e_θ + (V²/L) tan β e_⊥:   V̇ = w·e_θ,  tan β = L (w·e_⊥) / V²
-(report (1.29), (1.31), (1.33)–(1.34) and (2.31) are wrong; these are MATH.md's).
+(report (1.29), (1.31), (1.33)–(1.34) and (2.31) are wrong; these are docs/math.md's).
 
 In the robot frame: R(θ)ᵀ (h^d − h) = e (the observation's position error), R(θ)ᵀ ḣ^d and
 R(θ)ᵀ ḧ^d are observed, and R(θ)ᵀ ḣ = (V_meas, 0) with V_meas the measured speed. The V of
@@ -70,7 +70,7 @@ from agents.static_decoupling import OFFSET_RANGE, STATIC_GAIN_RANGE, STATIC_GAI
 from agents.steering import check_steering_gain, guarded_inverse, measured_steering, steering_rate
 from mobile_envs.validation import check_choice, check_positive, check_range
 
-# The report's dynamic gains (K_p [1/s²], K_d [1/s]) (MATH.md).
+# The report's dynamic gains (K_p [1/s²], K_d [1/s]) (docs/math.md).
 DYNAMIC_GAINS = {"diff_drive": (20.0, 10.0), "tricycle": (25.0, 10.0)}
 STARTS = ("hybrid", "kick")
 
@@ -95,7 +95,7 @@ class DynamicState(NamedTuple):
 
 
 class DynamicDecoupling(Controller):
-    """Dynamic decoupling of O_m (MATH.md) with a kick or a static-to-dynamic hybrid start.
+    """Dynamic decoupling of O_m (docs/math.md) with a kick or a static-to-dynamic hybrid start.
 
     Args:
         robot, nominal_params, dt, action_low, action_high: see ``Controller``.

@@ -1,4 +1,4 @@
-"""Lyapunov posture tracking (Kanayama-type), MATH.md.
+"""Lyapunov posture tracking (Kanayama-type), docs/math.md.
 
 With e = (e_x, e_y) = R(θ)ᵀ (h^d − h) (the observation's position error of O_m) and
 e_θ = θ^d − θ = atan2(sin e_θ, cos e_θ) (from the observation):
@@ -35,7 +35,7 @@ from agents.steering import check_steering_gain, guarded_inverse, measured_steer
 from mobile_envs.kinematics import sinc
 from mobile_envs.validation import check_positive
 
-# The report's gains (MATH.md): K_x [1/s], K_y [1/m²], K_θ [1/s].
+# The report's gains (docs/math.md): K_x [1/s], K_y [1/m²], K_θ [1/s].
 LYAPUNOV_GAINS = {"kx": 5.4, "ky": 11.3, "ktheta": 44.8}
 
 # What ``mobile-envs tune`` searches (``agents.gains``), each over two to three decades around
@@ -48,7 +48,7 @@ LYAPUNOV_SEARCH_SPACE = search_space(
 
 
 class Lyapunov(Controller):
-    """Lyapunov tracking law of O_m's posture (MATH.md), both robots.
+    """Lyapunov tracking law of O_m's posture (docs/math.md), both robots.
 
     Args:
         robot, nominal_params, dt, action_low, action_high: see ``Controller``.

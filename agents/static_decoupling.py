@@ -1,6 +1,6 @@
 """Static decoupling (static state feedback linearisation) of a point P' ahead of O_m.
 
-MATH.md, both robots, with w = ḣ^d + K_p (h^d − h) the desired velocity of P' = h:
+docs/math.md, both robots, with w = ḣ^d + K_p (h^d − h) the desired velocity of P' = h:
 
 (2,0)  P' = O_m + d e_θ,  ḣ = V e_θ + d ω e_⊥, so
        V = w·e_θ,  ω = (w·e_⊥) / d.
@@ -14,7 +14,7 @@ R(θ)ᵀ (h^d − P') = e − (d, 0) for (2,0) and e − (L + d cos β, d sin β
 R(θ)ᵀ ḣ^d is ``reference_velocity``; e_θ = (1, 0), e_⊥ = (0, 1), n = (cos β, sin β).
 
 Continuous time: ė = −K_p e, so P' converges; O_m does not (its heading error tends to a
-constant on a circle, MATH.md "Facts"). Sampled with a zero-order hold at period dt the error
+constant on a circle, docs/math.md "Facts"). Sampled with a zero-order hold at period dt the error
 recursion is, to first order in dt, e_{k+1} = (1 − K_p dt) e_k: stable only for K_p dt < 2.
 
 ``static_law`` is the one definition, elementwise over ``xp`` (``agents.base``); the hybrid
@@ -33,7 +33,7 @@ from agents.gains import GainRange, search_space
 from agents.steering import measured_steering
 from mobile_envs.validation import check_positive
 
-# The report's static gains K_p [1/s] (MATH.md).
+# The report's static gains K_p [1/s] (docs/math.md).
 STATIC_GAINS = {"diff_drive": 10.0, "tricycle": 5.0}
 
 # What ``mobile-envs tune`` searches (``agents.gains``). K_p: sampled, e_{k+1} = (1 − K_p dt) e_k
@@ -46,7 +46,7 @@ STATIC_SEARCH_SPACE = search_space(STATIC_GAIN_RANGE, OFFSET_RANGE)
 
 
 class StaticDecoupling(Controller):
-    """Static decoupling of P' (MATH.md); the report's K_p = 10 (2,0) / 5 (1,1), d = 0.15 m.
+    """Static decoupling of P' (docs/math.md); the report's K_p = 10 (2,0) / 5 (1,1), d = 0.15 m.
 
     Args:
         robot, nominal_params, dt, action_low, action_high: see ``Controller``.

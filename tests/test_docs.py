@@ -48,8 +48,8 @@ def test_every_relative_link_resolves_to_a_file_in_the_repository(page):
 
 def test_the_link_check_can_fail(tmp_path):
     page = tmp_path / "page.md"
-    page.write_text("See [math](../shared/MATH.md) and `[code](not/a/link.md)` and [web](https://example.org).\n")
-    assert relative_links(page) == ["../shared/MATH.md"]
+    page.write_text("See [math](../shared/docs/math.md) and `[code](not/a/link.md)` and [web](https://example.org).\n")
+    assert relative_links(page) == ["../shared/docs/math.md"]
 
 
 def split_row(line: str) -> list[str]:
@@ -161,5 +161,5 @@ def test_every_file_path_in_code_names_a_file_in_the_repository(page):
 
 def test_the_path_check_can_fail(tmp_path):
     page = tmp_path / "page.md"
-    page.write_text("The equations are those of `../shared/MATH.md`; see `evaluations.csv`.\n")
-    assert path_spans(page) == ["../shared/MATH.md"]
+    page.write_text("The equations are those of `../shared/docs/math.md`; see `evaluations.csv`.\n")
+    assert path_spans(page) == ["../shared/docs/math.md"]

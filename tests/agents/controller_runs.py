@@ -16,7 +16,7 @@ from agents import make_controller
 
 ENV_IDS = {"diff_drive": "mobile_envs/DiffDrive-v0", "tricycle": "mobile_envs/Tricycle-v0"}
 
-# The seed scenario (MATH.md) and the suggested robot sizes.
+# The seed scenario (docs/math.md) and the suggested robot sizes.
 RADIUS = 2.0  # R [m]
 ANGULAR_SPEED = 0.5  # ω^d [rad/s]
 OFFSET = 0.15  # d [m]

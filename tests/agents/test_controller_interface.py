@@ -240,7 +240,7 @@ def test_mid_period_steering_angle_follows_the_plant_onto_the_stop():
     fields.update(heading_error_cos=np.ones(1), steering_angle=np.full(1, beta),
                   reference_velocity_x=np.full(1, -3.9), reference_velocity_y=np.full(1, 4.2))
     observation = layout.pack(**fields)[0]
-    # The law (MATH.md): w = ḣ^d + K_p (h^d − P'), P' − O_m = (L + d cos β, d sin β), V = cos β (w·n).
+    # The law (docs/math.md): w = ḣ^d + K_p (h^d − P'), P' − O_m = (L + d cos β, d sin β), V = cos β (w·n).
     kp, d, wheelbase = controller.kp, controller.d, params.wheelbase
     wx = observation[4] - kp * (wheelbase + d * np.cos(beta))
     wy = observation[5] - kp * d * np.sin(beta)

@@ -1,4 +1,4 @@
-"""Static decoupling against its known answers (MATH.md, "Facts"), both robots."""
+"""Static decoupling against its known answers (docs/math.md, "Facts"), both robots."""
 
 from __future__ import annotations
 

@@ -156,7 +156,7 @@ def test_shipped_ppo_agent_runs_when_present(tmp_path):
 
 
 def test_rollout_of_the_agents_static_law_shows_math_md_facts():
-    """MATH.md, static decoupling on a circle R > d: P' → h^d, ‖h^d − O_m‖ → d, e_θ → asin(d/R)."""
+    """docs/math.md, static decoupling on a circle R > d: P' → h^d, ‖h^d − O_m‖ → d, e_θ → asin(d/R)."""
     env = gym.make_vec(DIFF_DRIVE, num_envs=2, vectorization_mode="vector_entry_point", episode_seconds=12.0)
     episodes = rollout(env, evaluate_module.make_policy("static", env))
     for result in map(episode_metrics, episodes):

@@ -1,4 +1,4 @@
-"""References: analytic values against MATH.md and against numerical derivatives of h^d."""
+"""References: analytic values against docs/math.md and against numerical derivatives of h^d."""
 
 from __future__ import annotations
 

@@ -24,7 +24,7 @@ def make(env_id: str = DIFF_DRIVE, num_envs: int | None = None, **kwargs):
 
 
 class Lyapunov:
-    """MATH.md's Lyapunov law for the (2,0) robot, written here from the observation (test policy).
+    """docs/math.md's Lyapunov law for the (2,0) robot, written here from the observation (test policy).
 
     V = V^d cos e_θ + K_x e_x, ω = ω^d + K_y V^d sinc(e_θ) e_y + K_θ e_θ, then the IKM.
     """
@@ -50,7 +50,7 @@ class Lyapunov:
 
 
 class StaticDecoupling(Lyapunov):
-    """MATH.md's static decoupling of the (2,0) robot at P' = O_m + d e_θ, in the robot frame.
+    """docs/math.md's static decoupling of the (2,0) robot at P' = O_m + d e_θ, in the robot frame.
 
     In the robot frame h^d − P' = e − (d, 0) and w = R(θ)ᵀ ḣ^d + K_p (e − (d, 0)); V = w_x, ω = w_y / d.
     """
@@ -96,7 +96,7 @@ def test_episode_holds_the_initial_state_and_has_consistent_shapes():
     assert isinstance(episode, Episode)
     assert episode.steps == 100 and not episode.terminated and episode.dt == 0.01
     assert episode.time.shape == (101,) and episode.time[0] == 0.0 and episode.time[-1] == pytest.approx(1.0)
-    np.testing.assert_allclose(episode.pose[0], [2.0, 0.0, np.pi])  # MATH.md's seed pose: O_m = (R, 0), θ0 = π
+    np.testing.assert_allclose(episode.pose[0], [2.0, 0.0, np.pi])  # docs/math.md's seed pose: O_m = (R, 0), θ0 = π
     np.testing.assert_allclose(episode.position_error[0], [0.0, 0.0], atol=1e-15)
     assert episode.reference_pose.shape == (101, 3) and episode.heading_error.shape == (101,)
     assert episode.observations.shape == (101, 12) and episode.actions.shape == (100, 2)
@@ -177,7 +177,7 @@ def test_max_steps_cuts_episodes():
 
 
 def test_static_decoupling_known_answers_on_the_seed_circle():
-    """MATH.md: P' → h^d, ‖h^d − O_m‖ → d, heading error → asin(d/R) (R = 2 m, d = 0.15 m)."""
+    """docs/math.md: P' → h^d, ‖h^d − O_m‖ → d, heading error → asin(d/R) (R = 2 m, d = 0.15 m)."""
     env = make(num_envs=1, episode_seconds=12.0)
     policy = StaticDecoupling(env)
     (episode,) = rollout(env, policy)
@@ -201,7 +201,7 @@ def test_lyapunov_converges_on_the_seed_circle():
 
 
 def test_model_error_residual_oscillates_at_the_reference_rate():
-    """MATH.md: with model error, errors constant in the robot frame are world-frame sinusoids at ω^d."""
+    """docs/math.md: with model error, errors constant in the robot frame are world-frame sinusoids at ω^d."""
     env = make(episode_seconds=40.0, model_error=0.1)
     (episode,) = rollout(env, Lyapunov(env, gains=(1.0, 2.0, 2.0)))
     result = episode_metrics(episode)
