@@ -59,11 +59,11 @@ from typing import Any
 import numpy as np
 
 from baselines.benchmark import CONTROLLERS, controllers_for
-
-DEFAULT_CONTROLLERS = tuple(name for name in CONTROLLERS if name != "mpc")
 from baselines.cli import add_robots_argument
 from baselines.markdown import markdown_table
 from baselines.scenarios import ROBOT_ENV_IDS, SEED, Scenario, scenario
+
+DEFAULT_CONTROLLERS = tuple(name for name in CONTROLLERS if name != "mpc")  # MPC: its cost (module docstring)
 
 EPISODES = 16
 QUICK_EPISODES = 2
