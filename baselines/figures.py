@@ -261,6 +261,8 @@ def plot_degradation(
     """
     from matplotlib.patches import Patch
 
+    from baselines.benchmark import TUNED_SUFFIX
+
     figure, axes = _figure(2, 1, size=(9.0, 8.0))
     full, zoom = axes[0, 0], axes[1, 0]
     controllers = list(dict.fromkeys(row["controller"] for row in rows))
@@ -276,14 +278,17 @@ def plot_degradation(
     limit = min(top, ZOOM_FACTOR * float(np.nanmedian(np.nanmin(worst, axis=0))))
     off_scale, stacked = [], {}
     for ax, cut in ((full, top), (zoom, limit)):
-        for i, controller in enumerate(controllers):
-            s, colour = series[controller], COLOURS[i % len(COLOURS)]
+        laws = list(dict.fromkeys(c.removesuffix(TUNED_SUFFIX) for c in controllers))  # a tuned row: its law's colour
+        for controller in controllers:
+            s = series[controller]
+            colour = COLOURS[laws.index(controller.removesuffix(TUNED_SUFFIX)) % len(COLOURS)]
+            style = "--" if controller.endswith(TUNED_SUFFIX) else "-"
             x, mean, bad = s["value"] * factor, s["rms_position_error"], s["cvar_rms_position_error"]
             if np.all(mean > cut):
                 off_scale.append(f"{controller} ({np.nanmin(mean):.3f}–{np.nanmax(bad):.3f} m)")
                 continue
             ax.fill_between(x, np.minimum(mean, cut), np.minimum(bad, cut), color=colour, alpha=0.18, linewidth=0)
-            ax.plot(x, np.minimum(mean, cut), color=colour, marker="o", markersize=4,
+            ax.plot(x, np.minimum(mean, cut), color=colour, marker="o", markersize=4, linestyle=style,
                     label=controller if ax is full else "_nolegend_")  # fmt: skip
             for xi, value in zip(x[mean > cut], mean[mean > cut], strict=True):
                 stacked[(id(ax), xi)] = below = stacked.get((id(ax), xi), -1) + 1  # labels at one x go downwards

@@ -21,6 +21,10 @@ stays the default robot's, and the controller list is the benchmark's
 (``baselines.benchmark.CONTROLLERS``), PPO included, except MPC by default
 (``DEFAULT_CONTROLLERS``): its solves (about 0.7 ms every five periods, one row at a time)
 would take the sweep to about four minutes on a 2-core machine; ``--controllers mpc …`` adds it.
+``--gains both`` (or ``tuned``) adds the analytic laws with the tuned gains of
+``agents/tuned_gains.yml`` as rows ``NAME (tuned)`` (the benchmark's labels; dashed in the
+figures, in their law's colour); the default is the report's gains, which keeps the full sweep
+within two minutes.
 A controller for one robot only (Stanley: the tricycle) runs on that robot only.
 
 Per (robot, axis, point, controller), from the episodes' ``mobile_envs.metrics``:
@@ -58,7 +62,7 @@ from typing import Any
 
 import numpy as np
 
-from baselines.benchmark import CONTROLLERS, controllers_for
+from baselines.benchmark import CONTROLLERS, GAINS, controller_labels, controllers_for
 from baselines.cli import add_robots_argument
 from baselines.markdown import markdown_table
 from baselines.scenarios import ROBOT_ENV_IDS, SEED, Scenario, scenario
@@ -355,6 +359,12 @@ def configure(parser: argparse.ArgumentParser) -> None:
         help=f"controllers to run (default: {', '.join(DEFAULT_CONTROLLERS)}: the benchmark's but MPC)",
     )
     parser.add_argument(
+        "--gains",
+        choices=GAINS,
+        default="report",
+        help="gain sets of the analytic laws: the report's, the tuned ones (NAME (tuned)) or both (default: report)",
+    )
+    parser.add_argument(
         "--axes",
         nargs="+",
         default=list(AXES),
@@ -381,7 +391,7 @@ def run(args: argparse.Namespace) -> int:
             raise ValueError(f"{name} must be an integer >= 1, got {value}")
     start = time.perf_counter()
     seconds = QUICK_SECONDS if args.quick else None
-    work = blocks(args.robots, args.axes, args.controllers, quick=args.quick)
+    work = blocks(args.robots, args.axes, controller_labels(args.controllers, args.gains), quick=args.quick)
     rows = run_blocks(work, episodes, seconds, args.jobs, progress=not args.no_progress)
     base = scenario(BASE_SCENARIO).kwargs_for(args.robots[0], seconds)
     result = {"base_scenario": BASE_SCENARIO, "seed": SEED, "episodes": episodes,

@@ -132,3 +132,21 @@ def test_the_quick_run_writes_tables_csv_json_and_one_figure_per_robot_and_axis(
 def test_bad_counts_are_one_line_errors(capsys):
     assert main(["robustness", "--episodes", "0", "--no-figures"]) == 2
     assert capsys.readouterr().err.strip() == "mobile-envs robustness: error: --episodes must be an integer >= 1, got 0"
+
+
+def test_tuned_rows_join_the_sweep_with_gains_both(tmp_path):
+    """``--gains both`` adds ``NAME (tuned)`` rows beside the report's gains; the default keeps the report's only."""
+    from baselines import cli
+
+    out = tmp_path / "sweep"
+    argv = ["robustness", "--quick", "--robots", "diff_drive", "--axes", "wheel_slip", "--controllers", "lyapunov",
+            "ppo", "--gains", "both", "--episodes", "1", "--jobs", "1", "--no-progress", "--out", str(out)]  # fmt: skip
+    assert cli.main(argv) == 0
+    import json
+
+    rows = json.loads((out / "metrics.json").read_text())["rows"]
+    assert {row["controller"] for row in rows} == {"lyapunov", "lyapunov (tuned)", "ppo"}
+    tuned = [row["rms_position_error"] for row in rows if row["controller"] == "lyapunov (tuned)"]
+    report = [row["rms_position_error"] for row in rows if row["controller"] == "lyapunov"]
+    assert tuned != report  # other gains, other errors
+    assert (out / "figures" / "diff_drive_wheel_slip.png").is_file()
