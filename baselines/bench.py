@@ -294,7 +294,33 @@ def bench_jax_section(robots: list[str], rounds: int, steps: int, sizes: list[in
             row = bench_jax(ROBOT_ENV_IDS[robot], n, rounds, vector_calls(n, steps))
             results[robot][str(n)] = row
             print(_vector_line(robot, str(jax.numpy.zeros(()).dtype), row))
+    results["trig"] = bench_jax_trig(TRIG_SIZE, rounds)
+    print(
+        f"jit(jnp.sin + jnp.cos) at N = {TRIG_SIZE}, float32: {results['trig']['jax_ns']:.2f} ns per element and pair "
+        f"(np.sin + np.cos in float32: {results['trig']['numpy_ns']:.2f} ns)"
+    )
     return results
+
+
+def bench_jax_trig(size: int, rounds: int, repeats: int = 50) -> dict[str, float]:
+    """Nanoseconds per element of a jitted sin and cos pair on ``size`` float32 values, and of numpy's."""
+    import jax
+    import jax.numpy as jnp
+    import numpy as np
+
+    values = np.random.default_rng(0).uniform(-math.pi, math.pi, size).astype(np.float32)
+    device_values = jnp.asarray(values)
+    pair = jax.jit(lambda x: jnp.sin(x) + jnp.cos(x))
+    jax.block_until_ready(pair(device_values))
+
+    def jax_run() -> float:
+        return timed_steps(lambda _: jax.block_until_ready(pair(device_values)), range(repeats)) / repeats
+
+    def numpy_run() -> float:
+        return timed_steps(lambda _: np.sin(values) + np.cos(values), range(repeats)) / repeats
+
+    numpy_time, jax_time = interleaved_median(numpy_run, jax_run, max(rounds, 3))
+    return {"jax_ns": jax_time / size * 1e9, "numpy_ns": numpy_time / size * 1e9}
 
 
 def bench_jax(env_id: str, num_envs: int, rounds: int, steps: int) -> dict[str, Any]:

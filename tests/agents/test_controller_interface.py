@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import warnings
 
 import gymnasium as gym
@@ -30,7 +31,9 @@ from mobile_envs.params import DiffDriveParams, TricycleParams
 from mobile_envs.task import DEFAULT_PREVIEW
 
 ROBOTS = ("diff_drive", "tricycle")
-LAWS = ("static", "dynamic", "hybrid", "lyapunov", "mpc", "pure_pursuit", "stanley")
+ALL_LAWS = ("static", "dynamic", "hybrid", "lyapunov", "mpc", "pure_pursuit", "stanley")
+HAS_CASADI = importlib.util.find_spec("casadi") is not None  # MPC needs the mpc extra
+LAWS = tuple(law for law in ALL_LAWS if law != "mpc" or HAS_CASADI)
 CLASSES = {"static": StaticDecoupling, "dynamic": DynamicDecoupling, "hybrid": DynamicDecoupling,
            "lyapunov": Lyapunov, "mpc": MPC, "pure_pursuit": PurePursuit, "stanley": Stanley}
 PARAMS = {"diff_drive": DiffDriveParams(), "tricycle": TricycleParams()}
@@ -51,7 +54,7 @@ def _direct(robot: str, law: str):
 
 
 def test_registry_names_and_unknown_name():
-    assert sorted(CONTROLLERS) == sorted(LAWS)
+    assert sorted(CONTROLLERS) == sorted(ALL_LAWS)
     env = gym.make(ENV_IDS["diff_drive"])
     assert make_controller("dynamic", env).start == "kick"
     assert make_controller("hybrid", env).start == "hybrid"
@@ -122,7 +125,7 @@ def test_vector_env_of_64_matches_single_envs(robot, law):
             observation, *_ = env.step(action)
 
 
-@pytest.mark.parametrize("law", ["hybrid", "mpc", "pure_pursuit", "stanley"])
+@pytest.mark.parametrize("law", [law for law in ("hybrid", "mpc", "pure_pursuit", "stanley") if law in LAWS])
 def test_evaluate_policy_resets_the_internal_state_between_episodes(law):
     """SB3's evaluate_policy passes episode_start: both episodes from the same start are equal."""
     from stable_baselines3.common.evaluation import evaluate_policy

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import sys
 
 import gymnasium as gym
@@ -18,6 +19,10 @@ from mobile_envs.metrics import episode_metrics
 from mobile_envs.params import DiffDriveParams
 from mobile_envs.rollout import rollout
 
+needs_casadi = pytest.mark.skipif(
+    importlib.util.find_spec("casadi") is None, reason='MPC needs CasADi (pip install "mobile-envs[mpc]")'
+)
+
 ROBOTS = ("diff_drive", "tricycle")
 
 
@@ -26,6 +31,7 @@ def _env(robot: str, **kwargs):
 
 
 @pytest.mark.parametrize("robot", ROBOTS)
+@needs_casadi
 def test_on_a_straight_line_from_the_reference_the_plan_is_the_feed_forward(robot):
     """Started on the line at its speed's pose, the optimum tracks it exactly: V = V^d = 1 m/s, no turn."""
     env = _env(robot, trajectory="line")
@@ -39,6 +45,7 @@ def test_on_a_straight_line_from_the_reference_the_plan_is_the_feed_forward(robo
 
 @pytest.mark.parametrize(("robot", "mpc_rms", "lyapunov_rms"), [("diff_drive", 0.0017, 0.0042),
                                                                  ("tricycle", 0.0069, 0.0311)])  # fmt: skip
+@needs_casadi
 def test_seed_circle_tracking_beats_lyapunov(robot, mpc_rms, lyapunov_rms):
     """The figures of the README and of ``mobile-envs mpc-timing`` (RMS position error of O_m, 20 s)."""
     env = _env(robot)
@@ -49,6 +56,7 @@ def test_seed_circle_tracking_beats_lyapunov(robot, mpc_rms, lyapunov_rms):
     assert episode_metrics(mpc)["final_position_error"] < 5e-4  # 0.3 mm: the plan is held over each 0.05 s stage
 
 
+@needs_casadi
 def test_one_solve_per_stage_holds_the_plan_in_between():
     env = _env("diff_drive", episode_seconds=0.2)
     controller = make_controller("mpc", env)
@@ -76,6 +84,7 @@ class _Broken:
 
 
 @pytest.mark.parametrize("mode", ["nan", "raise"])
+@needs_casadi
 def test_a_failed_solve_applies_the_shifted_previous_plan_and_is_counted(mode):
     env = _env("diff_drive")
     controller = make_controller("mpc", env, solve_every=1)
@@ -101,6 +110,7 @@ def test_a_failed_solve_applies_the_shifted_previous_plan_and_is_counted(mode):
     assert controller.solver_log()["status"][:3, 0].tolist() == [SOLVED] * 3
 
 
+@needs_casadi
 def test_a_first_solve_that_fails_applies_its_last_iterate_or_else_the_feed_forward_guess():
     env = _env("tricycle")
     controller = make_controller("mpc", env, max_iterations=1)  # the seed start needs ~20 iterations
@@ -119,6 +129,7 @@ def test_a_first_solve_that_fails_applies_its_last_iterate_or_else_the_feed_forw
     np.testing.assert_allclose(action, (1.0 / 0.1, 0.0))
 
 
+@needs_casadi
 def test_the_plan_of_a_row_depends_on_its_own_observations_only():
     """One solver per row and episode (qpOASES hot-starts from its last QP): batch rows equal fresh single runs."""
     env = _env("tricycle")
@@ -144,11 +155,13 @@ def test_the_plan_of_a_row_depends_on_its_own_observations_only():
         ({"solver": "snopt"}, r"solver must be one of \['sqp', 'ipopt'\]"),
     ],
 )
+@needs_casadi
 def test_bad_settings_name_the_keyword_value_and_range(keywords, message):
     with pytest.raises(ValueError, match=message):
         make_controller("mpc", _env("diff_drive"), **keywords)
 
 
+@needs_casadi
 def test_an_env_without_the_preview_is_refused_with_the_keyword_to_set():
     with pytest.raises(ValueError, match=r"the mpc controller reads the reference preview.*reference_preview=True"):
         make_controller("mpc", gym.make(ENV_IDS["tricycle"]))
@@ -160,6 +173,7 @@ def test_without_casadi_the_error_says_how_to_install_it(monkeypatch):
         make_controller("mpc", _env("diff_drive"))
 
 
+@needs_casadi
 def test_act_is_refused_with_the_reason():
     controller = make_controller("mpc", _env("diff_drive"))
     with pytest.raises(NotImplementedError, match="use predict"):
