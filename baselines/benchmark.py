@@ -83,10 +83,10 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--controllers",
         nargs="+",
-        default=list(CONTROLLERS),
+        default=None,
         choices=CONTROLLERS,
         metavar="NAME",
-        help=f"controllers to run (default: all of {', '.join(CONTROLLERS)})",
+        help=f"controllers to run (default: all of {', '.join(CONTROLLERS)}; mpc only with CasADi installed)",
     )
     add_robots_argument(parser, "to run")
     parser.add_argument(
@@ -117,7 +117,7 @@ def run(args: argparse.Namespace) -> int:
     result = run_benchmark(
         episodes=episodes,
         suite=QUICK_SUITE if args.quick else SUITE,
-        controllers=controller_labels(args.controllers, args.gains),
+        controllers=controller_labels(available_controllers(args.controllers, "benchmark"), args.gains),
         robots=args.robots,
         progress=not args.no_progress,
         episode_seconds=QUICK_SECONDS if args.quick else None,
@@ -297,6 +297,24 @@ def run_benchmark(
     suite_name = SUITE_VERSION if episode_seconds is None else f"{SUITE_VERSION} ({episode_seconds:g} s episodes)"
     result = {"suite": suite_name, "seed": SEED, "episodes": episodes, "rows": rows, "figures": figure_episodes}
     return {**result, "failures": sorted(failures, key=lambda failure: failure["cell"])}
+
+
+def available_controllers(requested: Sequence[str] | None, command: str) -> list[str]:
+    """The controllers to run: ``requested``, or by default all of ``CONTROLLERS`` but MPC when CasADi is
+    missing (said on stderr); MPC asked for by name without CasADi is ``DependencyNotInstalled``."""
+    import importlib.util
+
+    from gymnasium.error import DependencyNotInstalled
+
+    has_casadi = importlib.util.find_spec("casadi") is not None
+    if requested is None:
+        if not has_casadi:
+            print(f'mobile-envs {command}: MPC left out, CasADi is not installed (pip install "mobile-envs[mpc]")',
+                  file=sys.stderr)  # fmt: skip
+        return [name for name in CONTROLLERS if name != "mpc" or has_casadi]
+    if "mpc" in requested and not has_casadi:
+        raise DependencyNotInstalled('the mpc controller needs CasADi: pip install "mobile-envs[mpc]"')
+    return list(requested)
 
 
 def controllers_for(robot: str, controllers: Sequence[str]) -> tuple[str, ...]:

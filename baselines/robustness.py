@@ -62,7 +62,7 @@ from typing import Any
 
 import numpy as np
 
-from baselines.benchmark import CONTROLLERS, GAINS, controller_labels, controllers_for
+from baselines.benchmark import CONTROLLERS, GAINS, available_controllers, controller_labels, controllers_for
 from baselines.cli import add_robots_argument
 from baselines.markdown import markdown_table
 from baselines.scenarios import ROBOT_ENV_IDS, SEED, Scenario, scenario
@@ -391,7 +391,8 @@ def run(args: argparse.Namespace) -> int:
             raise ValueError(f"{name} must be an integer >= 1, got {value}")
     start = time.perf_counter()
     seconds = QUICK_SECONDS if args.quick else None
-    work = blocks(args.robots, args.axes, controller_labels(args.controllers, args.gains), quick=args.quick)
+    labels = controller_labels(available_controllers(args.controllers, "robustness"), args.gains)
+    work = blocks(args.robots, args.axes, labels, quick=args.quick)
     rows = run_blocks(work, episodes, seconds, args.jobs, progress=not args.no_progress)
     base = scenario(BASE_SCENARIO).kwargs_for(args.robots[0], seconds)
     result = {"base_scenario": BASE_SCENARIO, "seed": SEED, "episodes": episodes,

@@ -161,3 +161,17 @@ def test_the_plant_scenarios_scale_the_true_robot_not_the_model():
         episodes.append(rollout(env, make_controller("lyapunov", env))[0])
     np.testing.assert_allclose(episodes[0].position_error, episodes[1].position_error, atol=1e-9)
     assert np.max(np.abs(episodes[0].position_error[-1])) > 1e-3  # and the error is there to compare
+
+
+def test_without_casadi_the_default_leaves_mpc_out_and_asking_for_it_is_a_named_error(monkeypatch, capsys):
+    import importlib.util
+
+    from gymnasium.error import DependencyNotInstalled
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "casadi" else real(name, *a))
+    assert "mpc" not in benchmark.available_controllers(None, "benchmark")
+    assert "MPC left out, CasADi is not installed" in capsys.readouterr().err
+    with pytest.raises(DependencyNotInstalled, match=r"mobile-envs\[mpc\]"):
+        benchmark.available_controllers(["lyapunov", "mpc"], "benchmark")
+    assert benchmark.available_controllers(["lyapunov"], "benchmark") == ["lyapunov"]
