@@ -36,19 +36,14 @@ class ScalarNamespace:
     """The array functions the kernel uses, on Python floats (and bools), over ``math``."""
 
     pi = math.pi
-    inf = math.inf
-    float64 = float
 
     sin = staticmethod(math.sin)
     cos = staticmethod(math.cos)
-    tan = staticmethod(math.tan)
     arctan = staticmethod(math.atan)
     arctan2 = staticmethod(math.atan2)
     sqrt = staticmethod(math.sqrt)
     exp = staticmethod(math.exp)
-    log = staticmethod(math.log)
     floor = staticmethod(math.floor)
-    isfinite = staticmethod(math.isfinite)
 
     @staticmethod
     def abs(x: float) -> float:
@@ -81,22 +76,6 @@ class ScalarNamespace:
     @staticmethod
     def logical_and(a: bool, b: bool) -> bool:
         return bool(a and b)
-
-    @staticmethod
-    def logical_or(a: bool, b: bool) -> bool:
-        return bool(a or b)
-
-    @staticmethod
-    def zeros_like(x: float) -> float:
-        return 0.0
-
-    @staticmethod
-    def ones_like(x: float) -> float:
-        return 1.0
-
-    @staticmethod
-    def full_like(x: float, value: float) -> float:
-        return float(value)
 
 
 scalar = ScalarNamespace()
