@@ -43,7 +43,7 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-from baselines.cli import add_robots_argument
+from baselines.cli import add_robots_argument, check_counts
 from mobile_envs import ROBOT_ENV_IDS
 
 SIZES = (1, 256, 4096, 65536)
@@ -78,9 +78,7 @@ def run(args: argparse.Namespace) -> int:
     rounds = args.rounds if args.rounds is not None else (3 if args.quick else 7)
     steps = args.steps if args.steps is not None else (500 if args.quick else 2000)
     sizes = args.sizes if args.sizes is not None else [n for n in SIZES if not args.quick or n <= QUICK_MAX_SIZE]
-    for name, value in (("--rounds", rounds), ("--steps", steps), *(("--sizes", n) for n in sizes)):
-        if value < 1:
-            raise ValueError(f"{name} must be an integer >= 1, got {value}")
+    check_counts(("--rounds", rounds), ("--steps", steps), *(("--sizes", n) for n in sizes))
 
     import numpy as np
 

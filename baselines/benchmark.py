@@ -49,7 +49,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from baselines.cli import add_robots_argument
+from baselines.cli import add_robots_argument, check_counts
 from baselines.distributed import add_ray_argument
 from baselines.markdown import markdown_table
 from baselines.scenarios import QUICK_SUITE, ROBOT_ENV_IDS, SEED, SUITE, SUITE_VERSION, Scenario
@@ -110,9 +110,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run the suite, write the outputs, print the leaderboard; ValueError for a count < 1."""
     episodes = args.episodes if args.episodes is not None else (QUICK_EPISODES if args.quick else DEFAULT_EPISODES)
-    for name, value in (("--episodes", episodes), ("--jobs", args.jobs)):
-        if value < 1:
-            raise ValueError(f"{name} must be an integer >= 1, got {value}")
+    check_counts(("--episodes", episodes), ("--jobs", args.jobs))
     start = time.perf_counter()
     result = run_benchmark(
         episodes=episodes,

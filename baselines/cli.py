@@ -48,6 +48,13 @@ USER_ERRORS: tuple[type[BaseException], ...] = (ValueError, FileNotFoundError, D
 USER_ERROR_STATUS = 2
 
 
+def check_counts(*counts: tuple[str, int | None]) -> None:
+    """ValueError for the first (option, value) whose value is below 1 (None: not given, fine)."""
+    for name, value in counts:
+        if value is not None and value < 1:
+            raise ValueError(f"{name} must be an integer >= 1, got {value}")
+
+
 def add_robots_argument(parser: argparse.ArgumentParser, purpose: str) -> None:
     """``--robots ROBOT [ROBOT ...]``: a subset of the robots (default all), with help saying ``purpose``."""
     from mobile_envs import ROBOT_ENV_IDS

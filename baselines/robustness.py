@@ -63,7 +63,7 @@ from typing import Any
 import numpy as np
 
 from baselines.benchmark import CONTROLLERS, GAINS, available_controllers, controller_labels, controllers_for
-from baselines.cli import add_robots_argument
+from baselines.cli import add_robots_argument, check_counts
 from baselines.markdown import markdown_table
 from baselines.scenarios import ROBOT_ENV_IDS, SEED, Scenario, scenario
 
@@ -386,9 +386,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run the sweep, write the outputs, print the target check and the wall time."""
     episodes = args.episodes if args.episodes is not None else (QUICK_EPISODES if args.quick else EPISODES)
-    for name, value in (("--episodes", episodes), ("--jobs", args.jobs)):
-        if value < 1:
-            raise ValueError(f"{name} must be an integer >= 1, got {value}")
+    check_counts(("--episodes", episodes), ("--jobs", args.jobs))
     start = time.perf_counter()
     seconds = QUICK_SECONDS if args.quick else None
     labels = controller_labels(available_controllers(args.controllers, "robustness"), args.gains)

@@ -16,6 +16,8 @@ import argparse
 
 from gymnasium.error import DependencyNotInstalled
 
+from baselines.cli import check_counts
+
 ALGORITHMS = ("ppo",)
 
 
@@ -40,10 +42,7 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError("give --env and --out, or --resume DIR")
     if args.resume is not None and args.out is not None and args.out != args.resume:
         raise ValueError("--resume DIR writes into DIR; do not pass a different --out")
-    for name in ("timesteps", "n_envs"):
-        value = getattr(args, name)
-        if value is not None and value < 1:
-            raise ValueError(f"--{name.replace('_', '-')} must be an integer >= 1, got {value}")
+    check_counts(("--timesteps", args.timesteps), ("--n-envs", args.n_envs))
     from baselines.ppo import describe_run, train, write_training_curve
 
     out = args.resume or args.out
