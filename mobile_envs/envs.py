@@ -12,7 +12,8 @@ single env seeded ``seed + i``, under both autoreset modes and with observation 
 info dict has the same keys, dtypes and masks, ``final_obs`` / ``final_info`` included;
 ``np_random_seed`` is the tuple of the sub-envs' seeds; ``render`` returns one frame per
 sub-env. In float64 (the default) the two agree to the last bits of libm's sin and cos
-(the single env calls ``math``, the vector env numpy): 1e-12 m over an episode.
+(the single env calls ``math``, the vector env numpy): poses within 1e-12 m over the 2 s that
+``tests/mobile_envs/test_envs.py`` compares, observations to one float32 rounding.
 """
 
 from __future__ import annotations
@@ -74,11 +75,6 @@ class _TaskView:
     def observation_names(self) -> tuple[str, ...]:
         """Names of the observation entries, in order (see ``mobile_envs.observation``)."""
         return self.task.layout.names
-
-    @property
-    def dt(self) -> float:
-        """The control period [s]."""
-        return self.task.dt
 
     def _model_error(self) -> Any:
         raise NotImplementedError
@@ -295,8 +291,6 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
             rows = np.flatnonzero(mask)
         if seed is not None:
             seeds = [seed + i for i in range(self.num_envs)] if not isinstance(seed, (list, tuple)) else list(seed)
-            if isinstance(seed, (int, np.integer)):
-                _check_seed(seed)
             if len(seeds) != self.num_envs:
                 raise ValueError(f"seed must be an int or a list of {self.num_envs} ints, got {len(seeds)} seeds")
             for row in rows:

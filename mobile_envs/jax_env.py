@@ -4,6 +4,7 @@ The same kernel as the numpy envs (``mobile_envs.task``: robots, integrators, re
 observation, reward, termination), run with ``xp = jax.numpy``. Nothing here restates the
 physics: it binds the kernel to JAX's arrays, keys and pytrees.
 
+>>> import jax, jax.numpy as jnp
 >>> from mobile_envs.jax_env import make_jax
 >>> env = make_jax("mobile_envs/DiffDrive-v0", trajectory="random", initial_error=(0.3, 0.5))
 >>> params = env.default_params
@@ -133,7 +134,7 @@ class JaxTrackingEnv:
 
     def __init__(self, robot: str, **kwargs: Any) -> None:
         self.task = TrackingTask(check_choice("robot", robot, sorted(ROBOT_ENV_IDS)), **kwargs)
-        self.num_actions = 2
+        self.num_actions = 2  # gymnax's attribute
         self.action_space = self.task.action_space
         self.observation_space = self.task.observation_space
 
