@@ -1,7 +1,10 @@
 """mobile-envs: Gymnasium environments for benchmarking mobile-robot controllers.
 
-Importing the package registers ``mobile_envs/DiffDrive-v0`` and ``mobile_envs/Tricycle-v0``
-(each with a native vector entry point for ``gym.make_vec``).
+Importing the package registers, each with a native vector entry point for ``gym.make_vec``:
+``mobile_envs/DiffDrive-v0`` (2,0) and ``mobile_envs/Tricycle-v0`` (1,1), hand-written;
+``mobile_envs/Omni-v0`` (3,0), ``mobile_envs/SteerCastor-v0`` (2,1) and
+``mobile_envs/DoubleSteer-v0`` (1,2), built from their canonical wheel tables; and
+``mobile_envs/Wheeled-v0``, the robot of any wheel table (``wheel_table=...``).
 """
 
 from gymnasium.envs.registration import register, registry
@@ -13,17 +16,24 @@ from mobile_envs.references import REFERENCES, Reference, ReferenceState, make_r
 
 __version__ = "0.1.0"
 
-ROBOT_ENV_IDS = {"diff_drive": "mobile_envs/DiffDrive-v0", "tricycle": "mobile_envs/Tricycle-v0"}
+_ENV_CLASSES = {
+    "diff_drive": "DiffDrive",
+    "tricycle": "Tricycle",
+    "omni": "Omni",
+    "steer_castor": "SteerCastor",
+    "double_steer": "DoubleSteer",
+    "wheeled": "Wheeled",
+}
+ROBOT_ENV_IDS = {robot: f"mobile_envs/{name}-v0" for robot, name in _ENV_CLASSES.items()}
 ENV_IDS = tuple(ROBOT_ENV_IDS.values())
 
-for _id, _single, _vector in zip(
-    ENV_IDS,
-    ("mobile_envs.envs:DiffDriveEnv", "mobile_envs.envs:TricycleEnv"),
-    ("mobile_envs.envs:DiffDriveVectorEnv", "mobile_envs.envs:TricycleVectorEnv"),
-    strict=True,
-):
-    if _id not in registry:
-        register(id=_id, entry_point=_single, vector_entry_point=_vector)
+for _robot, _name in _ENV_CLASSES.items():
+    if ROBOT_ENV_IDS[_robot] not in registry:
+        register(
+            id=ROBOT_ENV_IDS[_robot],
+            entry_point=f"mobile_envs.envs:{_name}Env",
+            vector_entry_point=f"mobile_envs.envs:{_name}VectorEnv",
+        )
 
 __all__ = [
     "ENV_IDS",

@@ -130,18 +130,19 @@ class TrackingEnv(_TaskView, gym.Env):
         self._render_human()
         return observation, reward, terminated, truncated, self._info()
 
-    def _check_action(self, action: Any) -> tuple[float, float]:
-        if type(action) is np.ndarray and action.shape == (2,):
-            first, second = action.tolist()
+    def _check_action(self, action: Any) -> tuple[float, ...]:
+        size = (self.task.robot.n_actions,)
+        if type(action) is np.ndarray and action.shape == size:
+            values = action.tolist()
         else:
             array = np.asarray(action, dtype=np.float64) if is_numeric(action) else None
-            if array is None or array.shape != (2,):
+            if array is None or array.shape != size:
                 shape = "not numeric" if array is None else array.shape
-                raise ValueError(f"action must have shape (2,), got {shape}: {action!r}")
-            first, second = array.tolist()
-        if not math.isfinite(first + second):
+                raise ValueError(f"action must have shape {size}, got {shape}: {action!r}")
+            values = array.tolist()
+        if not math.isfinite(sum(values)):
             raise ValueError(self.task.action_error(action))
-        return first, second
+        return tuple(values)
 
     def _observe(self) -> np.ndarray:
         task, state = self.task, self.state
@@ -334,7 +335,7 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
             raise gym.error.ResetNeeded("call reset() before step()")
         task = self.task
         action = self._check_action(actions)
-        self.state = task.transition(np, self.state, (action[:, 0], action[:, 1]))
+        self.state = task.transition(np, self.state, tuple(action.T))
         restart = np.flatnonzero(self._needs_reset)
         if restart.size:  # NextStep: the action of a finished sub-env is ignored, it starts anew
             self._reset_rows(restart)
@@ -369,7 +370,7 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
 
     def _check_action(self, actions: Any) -> np.ndarray:
         array = np.asarray(actions, dtype=self.dtype) if is_numeric(actions) else None
-        shape = (self.num_envs, 2)
+        shape = (self.num_envs, self.task.robot.n_actions)
         if array is None or array.shape != shape:
             raise ValueError(f"action must have shape {shape}, got {'not numeric' if array is None else array.shape}")
         if not math.isfinite(np.add.reduce(array, axis=None)) and not np.all(np.isfinite(array)):
@@ -508,12 +509,24 @@ _TRICYCLE_ACTIONS = """
 
 
 _ROBOT_DOCS = {
-    "diff_drive": {"title": "type (2,0) differential-drive", "action_table": _DIFF_DRIVE_ACTIONS, "size": 12,
-                   "steer_option": "", "id": "DiffDrive-v0", "params": "DiffDriveParams",
-                   "integrator": "its exact arc under the zero-order hold"},
-    "tricycle": {"title": "type (1,1) tricycle", "action_table": _TRICYCLE_ACTIONS, "size": 13,
-                 "steer_option": ', "steering_angle": β', "id": "Tricycle-v0", "params": "TricycleParams",
-                 "integrator": "RK4"},
+    "diff_drive": {
+        "title": "type (2,0) differential-drive",
+        "action_table": _DIFF_DRIVE_ACTIONS,
+        "size": 12,
+        "steer_option": "",
+        "id": "DiffDrive-v0",
+        "params": "DiffDriveParams",
+        "integrator": "its exact arc under the zero-order hold",
+    },
+    "tricycle": {
+        "title": "type (1,1) tricycle",
+        "action_table": _TRICYCLE_ACTIONS,
+        "size": 13,
+        "steer_option": ', "steering_angle": β',
+        "id": "Tricycle-v0",
+        "params": "TricycleParams",
+        "integrator": "Simpson's rule with β and θ exact",
+    },
 }
 
 
@@ -537,3 +550,119 @@ class TricycleVectorEnv(TrackingVectorEnv):
     """Native vector env of ``TricycleEnv`` (see ``TrackingVectorEnv``)."""
 
     robot = "tricycle"
+
+
+# -- robots built from wheel tables (mobile_envs.wheeled) -------------------------------------------
+
+_TABLE_DOC = """Reference tracking with {title}, a robot built from its wheel table (``mobile_envs.wheeled``).
+
+    The task, the references, the keywords, ``info`` and the reward are those of ``DiffDriveEnv`` and
+    ``TricycleEnv`` (``mobile_envs.task``); the robot is the posture model of its wheel table.
+
+    ## Wheel table
+    Per wheel (index: kind, ℓ [m], α [rad], β [rad], γ [rad], d [m], r [m], driven / steered):
+{table}
+    Type (δ_m, δ_s) = {robot_type}; kernel basis Σ(β_s) in ``mobile_envs.wheels.kernel_basis``.
+
+    ## Posture model
+    {posture}
+    ż = (R(θ) Σ(β_s) u_m, β̇_s{castors}); u_m from the actuators' rates by A(β) u_m = b
+    (least squares when over-actuated: ``mobile_envs.wheeled``); integrator: {integrator}.
+
+    ## Action Space
+    ``Box(-u_max, u_max, ({n_actions},), float32)``: {actions} [rad/s]; |φ̇| ≤ max_wheel_speed
+    (300), |β̇| ≤ max_steering_rate (40); steerable wheels stop at ±max_steering_angle (1.4 rad).
+
+    ## Observation Space
+    ``Box(({size},), float32)``: the 12 common entries (``mobile_envs.observation``), then {measured}.
+
+    ## Arguments
+    >>> import gymnasium as gym, mobile_envs
+    >>> env = gym.make("mobile_envs/{id}", trajectory="seed-circle", model_error=0.1)
+
+    Keywords: ``mobile_envs.task.TrackingTask``'s and ``WheeledParams``' (``scale``,
+    ``max_wheel_speed``, ``max_steering_rate``, ``max_steering_angle``){wheel_table}.
+
+    ## Version History
+    * v0: initial release.
+"""
+
+_POSTURE = {
+    "omni": "Σ = I: u_m = ᵐξ̇ = (ᵐẋ, ᵐẏ, θ̇); each wheel φ̇_i = (−sin α_i ᵐẋ + cos α_i ᵐẏ + ℓ θ̇) / r.",
+    "steer_castor": "Σ = [(cos β, sin β, 0), (0, 0, 1)]: u_m = (the speed of O_m along the wheel, ω).",
+    "double_steer": "Σ = ±(c_front × c_rear): the rotation about the instantaneous centre the two axles meet at.",
+    "wheeled": "Σ from the table (``mobile_envs.wheels``); the default table is the report's Table 2.1.",
+}
+
+
+def _table_doc(robot: Any, env_id: str) -> str:
+    from mobile_envs.wheeled import make_wheeled_robot
+
+    robot = make_wheeled_robot(robot)
+    table = robot.table
+    rows = []
+    for i, w in enumerate(table.wheels):
+        role = "/".join(flag for flag, on in (("driven", w.driven), ("steered", w.steered)) if on) or "passive"
+        rows.append(
+            f"    {i}: {w.kind:9s} ℓ={w.ell:.3g} α={w.alpha:+.4f} β={w.beta:+.4f} γ={w.gamma:+.4f} d={w.d:.3g} "
+            f"r={w.radius:.3g} {role}"
+        )
+    measured = [name for name, _ in robot.measured_fields()]
+    return _TABLE_DOC.format(
+        title=table.name,
+        table="\n".join(rows),
+        robot_type=table.characteristics.robot_type,
+        posture=_POSTURE[robot.name],
+        castors=", β̇_c = D(β_c) R(θ)ᵀ ξ̇" if robot.state_castors else "",
+        integrator="its exact arc (constant twist)" if robot.constant_twist else "RK4",
+        n_actions=robot.n_actions,
+        actions=", ".join(robot.action_names),
+        size=12 + len(measured),
+        measured=", ".join(measured) or "nothing else",
+        id=env_id,
+        wheel_table=", and ``wheel_table``" if robot.name == "wheeled" else "",
+    )
+
+
+class OmniEnv(TrackingEnv):
+    robot = "omni"
+    __doc__ = _table_doc("omni", "Omni-v0")
+
+
+class SteerCastorEnv(TrackingEnv):
+    robot = "steer_castor"
+    __doc__ = _table_doc("steer_castor", "SteerCastor-v0")
+
+
+class DoubleSteerEnv(TrackingEnv):
+    robot = "double_steer"
+    __doc__ = _table_doc("double_steer", "DoubleSteer-v0")
+
+
+class WheeledEnv(TrackingEnv):
+    robot = "wheeled"
+    __doc__ = _table_doc("wheeled", "Wheeled-v0")
+
+
+class OmniVectorEnv(TrackingVectorEnv):
+    """Native vector env of ``OmniEnv`` (see ``TrackingVectorEnv``)."""
+
+    robot = "omni"
+
+
+class SteerCastorVectorEnv(TrackingVectorEnv):
+    """Native vector env of ``SteerCastorEnv`` (see ``TrackingVectorEnv``)."""
+
+    robot = "steer_castor"
+
+
+class DoubleSteerVectorEnv(TrackingVectorEnv):
+    """Native vector env of ``DoubleSteerEnv`` (see ``TrackingVectorEnv``)."""
+
+    robot = "double_steer"
+
+
+class WheeledVectorEnv(TrackingVectorEnv):
+    """Native vector env of ``WheeledEnv`` (see ``TrackingVectorEnv``)."""
+
+    robot = "wheeled"

@@ -22,6 +22,12 @@ Num   Name                       Unit     Meaning
 12    steering_angle             rad      β (tricycle only), measured
 ====  =========================  =======  ============================================
 
+A robot built from a wheel table (``mobile_envs.wheeled``) has, after ``yaw_rate``:
+``lateral_speed`` [m/s] (ᵐẏ of O_m, if the robot can move sideways), then its state's angles
+[rad]: ``steering_angle`` (one steerable wheel) or ``steering_angle_<i>`` (wheel i of the
+table), and ``castor_angle_<i>`` for each driven or steered castor. The (1,1) Table 2.1
+robot's observation is the tricycle's, entry for entry.
+
 Two options add entries after these (both off by default, so the observation above, and the
 agents trained on it, are unchanged):
 
@@ -35,6 +41,7 @@ agents trained on it, are unchanged):
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -54,23 +61,14 @@ COMMON_FIELDS: tuple[tuple[str, str], ...] = (
     ("speed", "m/s"),
     ("yaw_rate", "rad/s"),
 )
-ROBOT_FIELDS: dict[str, tuple[tuple[str, str], ...]] = {
-    "diff_drive": COMMON_FIELDS,
-    "tricycle": (*COMMON_FIELDS, ("steering_angle", "rad")),
-}
-
-
-ACTION_NAMES = {
-    "diff_drive": ("right_wheel_speed", "left_wheel_speed"),
-    "tricycle": ("drive_wheel_speed", "steering_rate"),
-}
 
 
 class ObservationLayout:
     """Names and units of a robot's observation entries, and access by name.
 
     Args:
-        robot: ``"diff_drive"`` or ``"tricycle"``.
+        robot: ``"diff_drive"``, ``"tricycle"`` or a robot (``mobile_envs.robots.Robot``, or a
+            ``mobile_envs.wheeled.WheeledRobot``): what it measures and its action's names.
         previous_action: add the last command (see the module docstring).
         preview_times: the look-ahead times τ [s] of the reference preview (none by default).
 
@@ -79,15 +77,19 @@ class ObservationLayout:
     10
     """
 
-    def __init__(self, robot: str, previous_action: bool = False, preview_times: Sequence[float] = ()) -> None:
-        if robot not in ROBOT_FIELDS:
-            raise ValueError(f"robot must be one of {sorted(ROBOT_FIELDS)}, got {robot!r}")
-        self.robot = robot
+    def __init__(self, robot: Any, previous_action: bool = False, preview_times: Sequence[float] = ()) -> None:
+        if isinstance(robot, str):
+            from mobile_envs.robots import ROBOTS
+
+            if robot not in ROBOTS:
+                raise ValueError(f"robot must be one of {sorted(ROBOTS)} or a robot object, got {robot!r}")
+            robot = ROBOTS[robot]
+        self.robot = robot.name
         self.previous_action = bool(previous_action)
         self.preview_times = tuple(float(t) for t in preview_times)
-        fields = list(ROBOT_FIELDS[robot])
+        fields = [*COMMON_FIELDS, *robot.measured_fields()]
         if self.previous_action:
-            fields += [(f"previous_{name}", "rad/s") for name in ACTION_NAMES[robot]]
+            fields += [(f"previous_{name}", "rad/s") for name in robot.action_names]
         for t in self.preview_times:
             fields += [(f"preview_x_{t:g}s", "m"), (f"preview_y_{t:g}s", "m"), (f"preview_heading_sin_{t:g}s", "1"),
                        (f"preview_heading_cos_{t:g}s", "1")]  # fmt: skip

@@ -28,12 +28,15 @@ P = TypeVar("P", "DiffDriveParams", "TricycleParams")
 MODEL_ERROR_FIELDS = {
     "DiffDriveParams": ("wheel_radius", "half_track"),
     "TricycleParams": ("wheel_radius", "rear_half_axle"),
+    "WheeledParams": ("scale",),
 }
 
 
-def _validate(params: Any, upper: dict[str, float] | None = None) -> None:
+def _validate(params: Any, upper: dict[str, float] | None = None, skip: tuple[str, ...] = ()) -> None:
     upper = upper or {}
     for field in dataclasses.fields(params):
+        if field.name in skip:
+            continue
         value = getattr(params, field.name)
         if isinstance(value, (bool, np.bool_, str, bytes)):
             raise ValueError(f"{field.name} must be a number [{field.metadata.get('unit', '')}], got {value!r}")
@@ -102,10 +105,13 @@ def params_class(robot: str) -> type:
     return classes[robot]
 
 
-def make_params(cls: type[P], overrides: dict[str, Any]) -> P:
-    """Build ``cls`` from keyword overrides (one robot: every value a real number), refusing unknown keys."""
+def make_params(cls: type[P], overrides: dict[str, Any], skip: tuple[str, ...] = ()) -> P:
+    """Build ``cls`` from keyword overrides (one robot: every value a real number but the ``skip`` fields),
+    refusing unknown keys."""
     check_known_keys(f"{cls.__name__} parameters", overrides, [f.name for f in dataclasses.fields(cls)])
     for name, value in overrides.items():
+        if name in skip:
+            continue
         unit = cls.__dataclass_fields__[name].metadata.get("unit", "")
         check_finite(name, value, unit)
     return cls(**overrides)

@@ -5,8 +5,9 @@ The controllers keep the nominal parameters (those of the robot the env was made
 an env keyword, fixed or drawn per reset (``randomize_plant``):
 
 - ``plant_scale`` δ: every length of the true robot is the nominal one × (1 + δ): the wheel
-  radius and the track (2,0); the wheel radius, the rear axle and the wheelbase (1,1) (a
-  robot built larger or smaller; the actuator limits, in rad/s, are unchanged).
+  radius and the track (2,0); the wheel radius, the rear axle and the wheelbase (1,1); the
+  table's ``scale`` for a robot built from a wheel table (every ℓ, d and r) (a robot built
+  larger or smaller; the actuator limits, in rad/s, are unchanged; ``Robot.scaled_fields``).
 - ``motor_time_constant`` τ [s]: each actuator (the two wheel speeds; the tricycle's drive
   speed and steering rate) follows its command u through a first-order lag, integrated
   exactly over the period: v⁺ = u + (v − u) e^{−dt/τ}. The posture integrator is fed the
@@ -16,7 +17,7 @@ an env keyword, fixed or drawn per reset (``randomize_plant``):
 - ``action_delay`` k (an integer ≥ 0): the command takes effect k periods after it is sent;
   during an episode's first k periods the motors are commanded zero.
 - ``wheel_slip`` s ∈ [0, 1): the driven wheels deliver (1 − s) of the commanded rim speed
-  (both wheels (2,0); the drive wheel (1,1), not its steering).
+  (both wheels (2,0); the drive wheel (1,1), not its steering; every driven wheel of a table).
 
 Order within a period: delay, then the actuator limits (clipping, flagged as ``saturated``),
 then the lag, then the slip, then the tricycle's steering stops. The values in force are in
@@ -39,15 +40,12 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from mobile_envs.params import replace_unchecked
+from mobile_envs.robots import any_changed
 from mobile_envs.validation import check_known_keys, check_range
 
 Value = Any
 
 PLANT_KEYWORDS = ("plant_scale", "motor_time_constant", "action_delay", "wheel_slip")
-SCALED_FIELDS = {
-    "diff_drive": ("wheel_radius", "half_track"),
-    "tricycle": ("wheel_radius", "wheelbase", "rear_half_axle"),
-}
 SCALE_RANGE = (-0.5, 1.0)  # δ, open interval: the true robot half to twice the nominal size
 MAX_DELAY = 100  # periods
 MAX_TIME_CONSTANT = 10.0  # [s]
@@ -67,14 +65,14 @@ class Plant:
 
     def __init__(
         self,
-        robot: str,
+        scaled_fields: tuple[str, ...],
         plant_scale: float = 0.0,
         motor_time_constant: float = 0.0,
         action_delay: int = 0,
         wheel_slip: float = 0.0,
         randomize_plant: Any = None,
     ) -> None:
-        self.robot = robot
+        self.scaled_fields = tuple(scaled_fields)
         self.fixed = PlantDraws(
             check_range("plant_scale", plant_scale, *SCALE_RANGE, low_inclusive=False, high_inclusive=False),
             check_range("motor_time_constant", motor_time_constant, 0.0, MAX_TIME_CONSTANT, "s"),
@@ -102,7 +100,7 @@ class Plant:
 
     def true_params(self, params: Any, scale: Value) -> Any:
         """The plant's parameters: the lengths of ``params`` × (1 + δ) (module docstring)."""
-        changes = {name: getattr(params, name) * (1.0 + scale) for name in SCALED_FIELDS[self.robot]}
+        changes = {name: getattr(params, name) * (1.0 + scale) for name in self.scaled_fields}
         return replace_unchecked(params, changes)
 
     def deliver(
@@ -122,7 +120,7 @@ class Plant:
         for periods, sent in enumerate(queue, start=1):  # the command sent k periods ago takes effect now
             effective = [xp.where(plant.delay == periods, old, new) for old, new in zip(sent, effective, strict=True)]
         limited = robot.limit(xp, tuple(effective), params)
-        saturated = (limited[0] != effective[0]) | (limited[1] != effective[1])
+        saturated = any_changed(effective, limited)
         mean = end = limited
         if self.lag:
             tau = plant.time_constant

@@ -15,8 +15,8 @@ from typing import Any, ClassVar, NamedTuple
 
 from mobile_envs.integrators import euler_step, rk4_step
 from mobile_envs.kinematics import diff_drive_dkm, sinc, tricycle_dkm, wrap_angle
-from mobile_envs.params import DiffDriveParams, TricycleParams
-from mobile_envs.validation import check_choice
+from mobile_envs.params import DiffDriveParams, TricycleParams, make_params
+from mobile_envs.validation import check_choice, check_range
 
 Value = Any
 
@@ -39,35 +39,68 @@ class TricycleState(NamedTuple):
 
 
 class Robot:
-    """What the task needs of a robot; ``DiffDrive`` and ``Tricycle`` fill it in."""
+    """What the task needs of a robot; ``DiffDrive`` and ``Tricycle`` fill it in, and
+    ``mobile_envs.wheeled.WheeledRobot`` (an instance per wheel table) has the same interface."""
 
     name: ClassVar[str]
     params_class: ClassVar[type]
     State: ClassVar[type]
     action_names: ClassVar[tuple[str, ...]]
     action_units: ClassVar[tuple[str, ...]] = ("rad/s", "rad/s")
+    n_actions: ClassVar[int] = 2
     integrators: ClassVar[tuple[str, ...]]
+    scaled_fields: ClassVar[tuple[str, ...]]  # the lengths that plant_scale multiplies
+    angle_names: ClassVar[tuple[str, ...]] = ()  # the state's fields after (x, y, θ), all angles [rad]
+    lateral: ClassVar[bool] = False  # whether O_m can move sideways (an observed lateral_speed)
+    slipping: ClassVar[tuple[bool, ...]]  # which actuators drive a wheel on the ground (wheel_slip)
+
+    @classmethod
+    def param_names(cls) -> tuple[str, ...]:
+        """The keyword overrides an env takes for the robot (its parameter class's fields)."""
+        return tuple(cls.params_class.__dataclass_fields__)
+
+    @classmethod
+    def make_params(cls, overrides: dict[str, Any]) -> Any:
+        """The robot's parameters with keyword overrides (real numbers)."""
+        return make_params(cls.params_class, overrides)
+
+    @classmethod
+    def measured_fields(cls) -> tuple[tuple[str, str], ...]:
+        """The observation's (name, unit) entries after V and ω: the state's angles."""
+        return tuple((name, "rad") for name in cls.angle_names)
+
+    @classmethod
+    def measured(cls, state: Any, lateral_speed: Value) -> list[Value]:
+        """The values of ``measured_fields`` at ``state``."""
+        return list(state[3:])
+
+    @classmethod
+    def initial_angles(cls, zero: Value, steering_angle: Any = None) -> tuple[Value, ...]:
+        """The state's angles after a reset (the tricycle's β: ``steering_angle``, default 0)."""
+        return tuple(zero + (0.0 if steering_angle is None else steering_angle) for _ in cls.angle_names)
+
+    @classmethod
+    def check_steering_angle(cls, value: Any, limit: float) -> float:
+        """The reset option ``steering_angle`` [rad], within the stops ±``limit``."""
+        return check_range("steering_angle", value, -limit, limit, "rad")
 
     @staticmethod
-    def action_high(params: Any) -> tuple[float, float]:
+    def action_high(params: Any) -> tuple[float, ...]:
         """Upper actuator bounds (the lower ones are their negatives) [rad/s]."""
         raise NotImplementedError
 
-    slipping: ClassVar[tuple[bool, bool]]  # which actuators drive a wheel on the ground (wheel_slip)
-
     @classmethod
-    def limit(cls, xp: Any, action: tuple[Value, Value], params: Any) -> tuple[Value, Value]:
+    def limit(cls, xp: Any, action: tuple, params: Any) -> tuple:
         """The command clipped to the actuator limits ±``action_high``."""
-        high = cls.action_high(params)
-        return xp.clip(action[0], -high[0], high[0]), xp.clip(action[1], -high[1], high[1])
+        return clip_actions(xp, action, cls.action_high(params))
 
     @classmethod
-    def stop(cls, xp: Any, state: Any, rates: tuple[Value, Value], params: Any, dt: float) -> tuple[Value, Value]:
+    def stop(cls, xp: Any, state: Any, rates: tuple, params: Any, dt: float) -> tuple:
         """The rates the mechanism lets through over the period (no stops: all of them)."""
         return rates
 
     @classmethod
-    def saturate(cls, xp: Any, state: Any, action: tuple[Value, Value], params: Any, dt: float) -> tuple[Value, Value]:
+    def saturate(cls, xp: Any, state: Any, action: tuple, params: Any, dt: float) -> tuple:
         """What the actuators deliver for the command ``action``: ``limit``, then ``stop``."""
         return cls.stop(xp, state, cls.limit(xp, action, params), params, dt)
 
@@ -120,6 +153,7 @@ class DiffDrive(Robot):
     State = DiffDriveState
     action_names = ("right_wheel_speed", "left_wheel_speed")
     integrators = ("exact", "rk4", "euler")
+    scaled_fields = ("wheel_radius", "half_track")
     slipping = (True, True)
 
     @staticmethod
@@ -173,6 +207,8 @@ class Tricycle(Robot):
     State = TricycleState
     action_names = ("drive_wheel_speed", "steering_rate")
     integrators = ("simpson", "rk4", "euler")
+    scaled_fields = ("wheel_radius", "wheelbase", "rear_half_axle")
+    angle_names = ("steering_angle",)
     slipping = (True, False)
 
     @staticmethod
@@ -195,7 +231,6 @@ class Tricycle(Robot):
         """ż = (V cos θ, V sin θ, V tan β / L, β̇) (report (2.14))."""
         speed, yaw_rate = tricycle_dkm(xp, applied[0], state.steering_angle, params)
         return TricycleState(speed * xp.cos(state.theta), speed * xp.sin(state.theta), yaw_rate, applied[1])
-
 
     @classmethod
     def closed_form_step(cls, xp: Any, state: TricycleState, applied: Any, params: Any, dt: float) -> TricycleState:
@@ -222,9 +257,23 @@ class Tricycle(Robot):
         return TricycleState(x, y, wrap_angle(xp, theta_end), state.steering_angle + dt * rate)
 
 
+def clip_actions(xp: Any, action: tuple, high: tuple) -> tuple:
+    """Each actuator's command clipped to ±its bound."""
+    return tuple(xp.clip(value, -bound, bound) for value, bound in zip(action, high, strict=True))
+
+
+def any_changed(before: tuple, after: tuple) -> Value:
+    """Whether any actuator's value differs (elementwise, a bool of the values' shape)."""
+    changed = before[0] != after[0]
+    for old, new in zip(before[1:], after[1:], strict=True):
+        changed = changed | (old != new)
+    return changed
+
+
 def steering_rate_to_stop(xp: Any, rate: Value, steering_angle: Value, limit: Value, dt: float) -> Value:
     """β̇ reduced so that β + β̇ dt stays within ±limit: clip(β̇, (−limit − β)/dt, (limit − β)/dt)."""
     return xp.clip(rate, (-limit - steering_angle) / dt, (limit - steering_angle) / dt)
 
 
 ROBOTS: dict[str, type[Robot]] = {robot.name: robot for robot in (DiffDrive, Tricycle)}
+"""The hand-written robots; ``mobile_envs.wheeled`` builds the others from wheel tables."""

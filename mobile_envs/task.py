@@ -16,8 +16,8 @@ Reward (per step, bounded in [−0.05, 1]):
 
     r = 0.6 exp(−‖h^d − O_m‖ / 0.1 m) + 0.4 (1 + cos e_θ) / 2 − 0.05 ‖u / u_max‖² / m
 
-with u the delivered (saturated) action, u_max the actuator limits and m = 2 the action's
-size. The reference moves, so standing still lets ‖h^d − O_m‖ grow until the episode
+with u the delivered (saturated) action, u_max the actuator limits and m the action's
+size (2 for the hand-written robots). The reference moves, so standing still lets ‖h^d − O_m‖ grow until the episode
 terminates, and spinning in place keeps (1 + cos e_θ)/2 at 1/2 on average with a growing
 position error.
 
@@ -28,7 +28,8 @@ Random draws at a reset, from the episode's generator, in this order: the refere
 (``Reference.draw``), the model error ε (with ``randomize_model_error``), the start offset
 (with ``initial_error``: radius ρ √u, u ~ U(0, 1), direction ~ U(−π, π), heading ~ U(−h, h)).
 Observation noise is drawn at every observation, after the reset's draws: one normal sample
-per measured entry (e_x, e_y, e_θ, V, ω, and β for the tricycle), in that order.
+per measured entry (e_x, e_y, e_θ, V, ω, then the robot's own: β for the tricycle, a wheel
+table's lateral speed and angles), in that order.
 """
 
 from __future__ import annotations
@@ -42,11 +43,12 @@ from gymnasium import spaces
 
 from mobile_envs.kinematics import rotate_to_robot, wrap_angle
 from mobile_envs.observation import ObservationLayout
-from mobile_envs.params import make_params, with_model_error
+from mobile_envs.params import with_model_error
 from mobile_envs.plant import PLANT_KEYWORDS, Plant
 from mobile_envs.references import Reference, ReferenceState, make_reference
-from mobile_envs.robots import ROBOTS
+from mobile_envs.robots import ROBOTS, any_changed
 from mobile_envs.validation import check_choice, check_known_keys, check_positive, check_range, is_numeric
+from mobile_envs.wheeled import TABLE_ROBOTS, make_wheeled_robot
 
 Value = Any
 
@@ -78,10 +80,11 @@ DEFAULT_PREVIEW = tuple(round(0.1 * k, 1) for k in range(1, 11))  # 0.1, 0.2, ..
 class TaskState(NamedTuple):
     """Everything that changes during an episode; every field a value of the backend's namespace."""
 
-    robot: Any  # DiffDriveState or TricycleState
+    robot: Any  # DiffDriveState, TricycleState or a WheeledRobot's State
     step: Value  # control periods since the reset, as a float (an exact integer)
     speed: Value  # V of O_m over the last period [m/s] (0 after a reset)
     yaw_rate: Value  # ω [rad/s]
+    lateral_speed: Value  # ᵐẏ of O_m [m/s] (0 for a robot that cannot move sideways)
     effort: Value  # ‖u / u_max‖² / m of the last delivered action
     saturated: Value  # bool: the last command was clipped
     model_error: Value  # ε of the controllers' nominal model
@@ -121,7 +124,11 @@ class TrackingTask:
     """Configuration of the tracking task for one robot, and its pure functions.
 
     Args:
-        robot: ``"diff_drive"`` or ``"tricycle"``.
+        robot: ``"diff_drive"``, ``"tricycle"``, a robot built from a canonical wheel table
+            (``"omni"`` (3,0), ``"steer_castor"`` (2,1), ``"double_steer"`` (1,2)), or
+            ``"wheeled"``, the robot of ``wheel_table`` (``mobile_envs.wheeled``).
+        wheel_table: ``"wheeled"`` only: a ``mobile_envs.wheels.WheelTable`` or a list of
+            ``Wheel``s or of dicts of their fields (default: the report's Table 2.1).
         trajectory: a name from ``mobile_envs.references.REFERENCES`` or a ``Reference``.
         dt: control period [s], in (0, 1]; the action is held over it (zero-order hold).
         episode_seconds: episode length before truncation [s].
@@ -167,12 +174,13 @@ class TrackingTask:
         action_delay: int = 0,
         wheel_slip: float = 0.0,
         randomize_plant: Any = None,
+        wheel_table: Any = None,
         **robot_params: Any,
     ) -> None:
-        self.robot = ROBOTS[check_choice("robot", robot, sorted(ROBOTS))]
-        field_names = list(self.robot.params_class.__dataclass_fields__)
+        self.robot = make_robot(robot, wheel_table)
+        field_names = list(self.robot.param_names())
         check_known_keys("keyword(s)", robot_params, field_names + list(TASK_KEYWORDS) + ["render_mode"])
-        self.params = make_params(self.robot.params_class, robot_params)
+        self.params = self.robot.make_params(robot_params)
         self.reference, self.trajectory_name = make_reference(trajectory)
         self.reference_params = self.reference.params()
         self.dt = check_range("dt", dt, 0.0, 1.0, "s", low_inclusive=False)
@@ -189,18 +197,21 @@ class TrackingTask:
         self.max_position_error = check_positive("max_position_error", max_position_error, "m")
         self.integrator_name = self.robot.check_integrator(integrator or self.robot.integrators[0])
 
-        self.plant = Plant(self.robot.name, plant_scale, motor_time_constant, action_delay, wheel_slip, randomize_plant)
+        self.plant = Plant(
+            self.robot.scaled_fields, plant_scale, motor_time_constant, action_delay, wheel_slip, randomize_plant
+        )
         if not isinstance(previous_action, (bool, np.bool_)):
             raise ValueError(f"previous_action must be True or False, got {previous_action!r}")
         self.preview_times = _preview_times(reference_preview)
-        self.layout = ObservationLayout(self.robot.name, bool(previous_action), self.preview_times)
+        self.layout = ObservationLayout(self.robot, bool(previous_action), self.preview_times)
         self.action_high = self.robot.action_high(self.params)
         high_action = np.array(self.action_high, dtype=np.float32)
         self.action_space = spaces.Box(-high_action, high_action, dtype=np.float32)
         high = np.full(len(self.layout), np.inf, dtype=np.float32)
         high[list(self.layout.unit_entries)] = 1.0
         self.observation_space = spaces.Box(-high, high, dtype=np.float32)
-        self.noise_size = 6 if self.robot.name == "tricycle" else 5  # e_x, e_y, e_θ and the measured V, ω (and β)
+        # e_x, e_y, e_θ and the measured V, ω (and the robot's own: lateral speed, angles)
+        self.noise_size = 5 + len(self.robot.measured_fields())
 
     # -- what controllers may read ---------------------------------------------------------
     def nominal_params(self, model_error: Value) -> Any:
@@ -242,16 +253,13 @@ class TrackingTask:
         if "pose" in options:
             x, y, theta = (zero + value for value in options["pose"])
         pose = (x + draws.offset_x, y + draws.offset_y, wrap_angle(xp, theta + draws.offset_theta))
-        if self.robot.name == "tricycle":
-            robot = self.robot.State(*pose, zero + options.get("steering_angle", 0.0))
-        else:
-            robot = self.robot.State(*pose)
-        rest = (zero, zero)
+        robot = self.robot.State(*pose, *self.robot.initial_angles(zero, options.get("steering_angle")))
+        rest = (zero,) * self.robot.n_actions
         plant = ()
         if self.plant.active:
             plant = type(draws.plant)(*(zero + value for value in draws.plant))
         return TaskState(
-            robot, zero, zero, zero, zero, zero != zero, zero + draws.model_error, draws.episode, rest,
+            robot, zero, zero, zero, zero, zero, zero != zero, zero + draws.model_error, draws.episode, rest,
             (rest,) * self.plant.max_delay, rest if self.plant.lag else (), plant,
         )  # fmt: skip
 
@@ -259,8 +267,9 @@ class TrackingTask:
         """The parameters of the plant the state's episode runs: ``params``, or them scaled by ``plant_scale``."""
         return self.plant.true_params(self.params, state.plant.scale) if self.plant.active else self.params
 
-    def transition(self, xp: Any, state: TaskState, action: tuple[Value, Value]) -> TaskState:
-        """Advance by dt with ``action`` (φ̇1, φ̇2) or (φ̇3, β̇) [rad/s] held; saturates as the motors do.
+    def transition(self, xp: Any, state: TaskState, action: tuple[Value, ...]) -> TaskState:
+        """Advance by dt with ``action`` (the actuators' rates, ``robot.action_names``) [rad/s] held;
+        saturates as the motors do.
 
         With the nominal plant the action is limited and held (``Robot.saturate``); otherwise the
         plant's delay, lag and slip act on it first (``mobile_envs.plant``).
@@ -270,19 +279,20 @@ class TrackingTask:
         if not self.plant.active:
             params = self.params
             limited = measured = applied = robot.saturate(xp, state.robot, action, params, dt)
-            saturated = (applied[0] != action[0]) | (applied[1] != action[1])
+            saturated = any_changed(action, applied)
         else:
             params = self.true_params(state)
             limited, applied, measured, queue, motor, saturated = self.plant.deliver(
                 xp, robot, state.robot, action, queue, motor, state.plant, params, dt
             )
         moved = robot.advance(xp, state.robot, applied, params, dt, self.integrator_name)
-        speed, yaw_rate = robot.velocities(xp, moved, measured, params)
-        u0, u1 = limited[0] / self.action_high[0], limited[1] / self.action_high[1]
-        effort = 0.5 * (u0 * u0 + u1 * u1)
+        speed, yaw_rate, *lateral = robot.velocities(xp, moved, measured, params)
+        lateral_speed = lateral[0] if lateral else state.lateral_speed
+        effort = sum((u / high) * (u / high) for u, high in zip(limited, self.action_high, strict=True))
+        effort = effort * (1.0 / len(limited))
         return TaskState(
-            moved, state.step + 1.0, speed, yaw_rate, effort, saturated, state.model_error, state.episode,
-            tuple(action), queue, motor, state.plant,
+            moved, state.step + 1.0, speed, yaw_rate, lateral_speed, effort, saturated, state.model_error,
+            state.episode, tuple(action), queue, motor, state.plant,
         )  # fmt: skip
 
     def track(self, xp: Any, state: TaskState) -> Tracking:
@@ -306,9 +316,7 @@ class TrackingTask:
         cos, sin = t.heading_cos, t.heading_sin
         error_x, error_y = rotate_to_robot(t.error_x, t.error_y, cos, sin)
         error_sin, error_cos = t.heading_error_sin, t.heading_error_cos
-        measured = [state.speed, state.yaw_rate]
-        if self.robot.name == "tricycle":
-            measured.append(state.robot.steering_angle)
+        measured = [state.speed, state.yaw_rate, *self.robot.measured(state.robot, state.lateral_speed)]
         if noise is not None:
             error_x, error_y = error_x + noise[0], error_y + noise[1]
             heading_error = t.heading_error + noise[2]
@@ -356,7 +364,8 @@ class TrackingTask:
         """Per-episode diagnostics in the world frame (true values, never noisy), as fields.
 
         pose (x, y, θ), reference_pose (x^d, y^d, θ^d wrapped), position_error h^d − O_m,
-        heading_error e_θ, time t [s], saturated, and steering_angle β for the tricycle.
+        heading_error e_θ, time t [s], saturated, and the robot's angles (the tricycle's
+        steering_angle β; a wheel table's steering and castor angles, by their observation names).
         """
         ref, pose = tracking.reference, state.robot
         info = {
@@ -367,8 +376,7 @@ class TrackingTask:
             "time": state.step * self.dt,
             "saturated": state.saturated,
         }
-        if self.robot.name == "tricycle":
-            info["steering_angle"] = pose.steering_angle
+        info.update(zip(self.robot.angle_names, pose[3:], strict=True))
         if self.plant.active:
             info.update(zip(PLANT_KEYWORDS, state.plant, strict=True))
         return info
@@ -376,7 +384,8 @@ class TrackingTask:
     # -- checks ---------------------------------------------------------------------------------
     def check_options(self, options: dict[str, Any] | None, num_envs: int = 1) -> dict[str, Any]:
         """Validated reset options: ``pose`` (x [m], y [m], θ [rad]), shape (3,) or, for a vector env,
-        (num_envs, 3) (one pose per sub-env), as a float64 array; the tricycle's ``steering_angle``."""
+        (num_envs, 3) (one pose per sub-env), as a float64 array; ``steering_angle`` [rad] of a robot
+        with steerable wheels (one angle, or for a wheel table one per steerable wheel)."""
         options = dict(options or {})
         check_known_keys("reset option(s)", options, RESET_OPTIONS)
         if "pose" in options:
@@ -389,19 +398,21 @@ class TrackingTask:
                 )
             options["pose"] = pose
         if "steering_angle" in options:
-            if self.robot.name != "tricycle":
-                raise ValueError("the reset option steering_angle is for the tricycle only")
+            if not any(name.startswith("steering_angle") for name in self.robot.angle_names):
+                raise ValueError(
+                    f"the reset option steering_angle is for robots with steerable wheels, not {self.robot.name}"
+                )
             limit = self.params.max_steering_angle
-            options["steering_angle"] = check_range("steering_angle", options["steering_angle"], -limit, limit, "rad")
+            options["steering_angle"] = self.robot.check_steering_angle(options["steering_angle"], limit)
         return options
 
     def action_error(self, action: Any) -> str:
         """The message for a non-finite action."""
-        (high0, high1), names = self.action_high, self.robot.action_names
-        return (
-            f"action must be finite ({', '.join(names)} in [-{high0:g}, {high0:g}] and [-{high1:g}, {high1:g}] "
-            f"rad/s), got {np.asarray(action).tolist()}"
+        bounds = ", ".join(
+            f"{name} in [-{high:g}, {high:g}]"
+            for name, high in zip(self.robot.action_names, self.action_high, strict=True)
         )
+        return f"action must be finite ({bounds} rad/s), got {np.asarray(action).tolist()}"
 
     def observation_error(self, rows: list[int], times: list[float], entries: dict[str, float]) -> str:
         """The message for a non-finite observation (a user reference's NaN, an overflow)."""
@@ -410,6 +421,19 @@ class TrackingTask:
             f"the observation of sub-env(s) {rows} is not finite at t = {times} s: the reference "
             f"{self.trajectory_name!r} or the state gave {bad} (first such sub-env); check the reference's evaluate"
         )
+
+
+ROBOT_NAMES = (*ROBOTS, *TABLE_ROBOTS, "wheeled")
+
+
+def make_robot(name: str, wheel_table: Any = None) -> Any:
+    """The robot called ``name`` (``ROBOT_NAMES``): a hand-written one, or one built from a wheel table."""
+    check_choice("robot", name, ROBOT_NAMES)
+    if name in ROBOTS:
+        if wheel_table is not None:
+            raise ValueError(f"wheel_table is a keyword of mobile_envs/Wheeled-v0, not of the {name} robot")
+        return ROBOTS[name]
+    return make_wheeled_robot(name, wheel_table)
 
 
 def _preview_times(value: Any) -> tuple[float, ...]:

@@ -415,6 +415,57 @@ CANONICAL_TABLES = {
 """The canonical table of each of Campion's five types, by type (δ_m, δ_s)."""
 
 
+# -- one wheel's constraint rows and the kernel basis, elementwise -----------------------------------
+#
+# These take one wheel (or the table) and values (floats or arrays of one batch shape) and return
+# lists of values: the robot of a wheel table (``mobile_envs.wheeled``) runs them on Python floats,
+# numpy and jax.numpy alike. ``scale`` multiplies every length of the table (ℓ, d, r) [1].
+
+
+def rolling_row(xp: Any, wheel: Wheel, beta: Value, scale: Value = 1.0) -> list[Value]:
+    """J₁'s row of ``wheel`` at steering angle β: (cos(ψ+η), sin(ψ+η), ℓ sin(β+γ+η) + d sin(γ+η)) [1, 1, m]."""
+    turn = beta + wheel.gamma + wheel.roller_angle  # ψ + η − α
+    arm = wheel.d * math.sin(wheel.gamma + wheel.roller_angle)
+    return [xp.cos(wheel.alpha + turn), xp.sin(wheel.alpha + turn), scale * (wheel.ell * xp.sin(turn) + arm)]
+
+
+def no_slip_row(xp: Any, wheel: Wheel, beta: Value, scale: Value = 1.0) -> list[Value]:
+    """C₁'s row of a conventional ``wheel`` at β: (−sin ψ, cos ψ, ℓ cos(β+γ) + d cos γ) [1, 1, m]."""
+    turn = beta + wheel.gamma  # ψ − α
+    arm = wheel.d * math.cos(wheel.gamma)
+    return [-xp.sin(wheel.alpha + turn), xp.cos(wheel.alpha + turn), scale * (wheel.ell * xp.cos(turn) + arm)]
+
+
+def wheel_rate_row(xp: Any, wheel: Wheel, beta: Value, scale: Value = 1.0) -> list[Value]:
+    """E's row of ``wheel``: φ̇ = E ᵐξ̇ [rad/s] with E = −J₂⁻¹ J₁ = J₁'s row / (r cos η) [1/m, 1/m, 1]."""
+    rim = scale * wheel.radius * math.cos(wheel.roller_angle)
+    return [entry / rim for entry in rolling_row(xp, wheel, beta, scale)]
+
+
+def castor_rate_row(xp: Any, wheel: Wheel, beta: Value, scale: Value = 1.0) -> list[Value]:
+    """D's row of a castor: β̇_c = D ᵐξ̇ [rad/s] with D = −C₂c⁻¹ C₁c = −C₁'s row / (d cos γ) [1/m, 1/m, 1]."""
+    arm = -scale * wheel.d * math.cos(wheel.gamma)
+    return [entry / arm for entry in no_slip_row(xp, wheel, beta, scale)]
+
+
+def kernel_columns(xp: Any, table: WheelTable, angles: Sequence[Value], scale: Value = 1.0) -> list[list[Value]]:
+    """Σ(β_s)'s δ_m columns, each (ᵐẋ, ᵐẏ, θ̇) per unit u_m, from every wheel's angle in table order.
+
+    The closed forms of the module docstring: I (δ_m = 3); a translation along the first
+    no-slip row's wheel plane and a unit rotation about its axle's nearest point (δ_m = 2);
+    the cross product of the two kernel rows (δ_m = 1). Lengths scale with ``scale``.
+    """
+    delta_m, sign = table.characteristics.delta_m, table.kernel_sign
+    if delta_m == 3:
+        return [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+    rows = [no_slip_row(xp, table.wheels[table.star[k]], angles[table.star[k]], scale) for k in table.kernel_rows]
+    if delta_m == 2:
+        ((cx, cy, cm),) = rows
+        return [[sign * cy, -sign * cx, 0.0], [-cm * cx, -cm * cy, cx * cx + cy * cy]]
+    (ax, ay, am), (bx, by, bm) = rows
+    return [[sign * (ay * bm - am * by), sign * (am * bx - ax * bm), sign * (ax * by - ay * bx)]]
+
+
 # -- constraint matrices ---------------------------------------------------------------------------
 
 
@@ -426,7 +477,7 @@ def rolling_constraints(
     J₁ row: (cos(ψ+η), sin(ψ+η), ℓ sin(β+γ+η) + d sin(γ+η)) [1, 1, m]; J₂ = diag(−r cos η) [m].
     """
     angles, shape = _wheel_angles(table, beta_s, beta_c)
-    rows = [_rolling_row(xp, wheel, beta) for wheel, beta in zip(table.wheels, angles, strict=True)]
+    rows = [rolling_row(xp, wheel, beta) for wheel, beta in zip(table.wheels, angles, strict=True)]
     return _matrix(xp, rows, shape), xp.asarray(np.diag(_j2_diagonal(table)))
 
 
@@ -461,19 +512,11 @@ def characteristics(table: WheelTable, beta_s: Sequence[float] | None = None) ->
 
 
 def kernel_basis(xp: Any, table: WheelTable, beta_s: Sequence[Value] = ()) -> Array:
-    """Σ(β_s) (..., 3, δ_m): a basis of ker C₁*(β_s), in closed form (module docstring)."""
+    """Σ(β_s) (..., 3, δ_m): a basis of ker C₁*(β_s), in closed form (``kernel_columns``)."""
     angles, shape = _wheel_angles(table, beta_s, table.nominal_beta_c)
-    delta_m, sign = table.characteristics.delta_m, table.kernel_sign
-    if delta_m == 3:
+    if table.characteristics.delta_m == 3:
         return xp.broadcast_to(xp.eye(3), (*shape, 3, 3))
-    rows = _no_slip_rows(xp, table, [table.star[k] for k in table.kernel_rows], angles)
-    if delta_m == 2:
-        ((cx, cy, cm),) = rows
-        columns = [[sign * cy, -sign * cx, 0.0], [-cm * cx, -cm * cy, cx * cx + cy * cy]]
-    else:
-        (ax, ay, am), (bx, by, bm) = rows
-        columns = [[sign * (ay * bm - am * by), sign * (am * bx - ax * bm), sign * (ax * by - ay * bx)]]
-    return xp.swapaxes(_matrix(xp, columns, shape), -1, -2)
+    return xp.swapaxes(_matrix(xp, kernel_columns(xp, table, angles), shape), -1, -2)
 
 
 def rotation(xp: Any, theta: Value) -> Array:
@@ -646,19 +689,8 @@ def _wheel_angles(
     return angles, np.broadcast_shapes(*(np.shape(value) for value in angles))
 
 
-def _rolling_row(xp: Any, wheel: Wheel, beta: Value) -> list[Value]:
-    turn = beta + wheel.gamma + wheel.roller_angle  # ψ + η − α
-    arm = wheel.d * math.sin(wheel.gamma + wheel.roller_angle)
-    return [xp.cos(wheel.alpha + turn), xp.sin(wheel.alpha + turn), wheel.ell * xp.sin(turn) + arm]
-
-
 def _no_slip_rows(xp: Any, table: WheelTable, indices: Sequence[int], angles: Sequence[Value]) -> list[list[Value]]:
-    rows = []
-    for i in indices:
-        wheel, turn = table.wheels[i], angles[i] + table.wheels[i].gamma  # ψ − α
-        arm = wheel.d * math.cos(wheel.gamma)
-        rows.append([-xp.sin(wheel.alpha + turn), xp.cos(wheel.alpha + turn), wheel.ell * xp.cos(turn) + arm])
-    return rows
+    return [no_slip_row(xp, table.wheels[i], angles[i]) for i in indices]
 
 
 def _matrix(xp: Any, rows: Sequence[Sequence[Value]], shape: tuple[int, ...], columns: int = 3) -> Array:

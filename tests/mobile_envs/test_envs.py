@@ -346,7 +346,7 @@ def test_out_of_range_actions_saturate_and_are_flagged():
         ({"pose": (1.0, 2.0)}, r"reset option pose must be finite \(x \[m\], y \[m\], theta \[rad\]\)"),
         ({"pose": (1.0, math.nan, 0.0)}, r"reset option pose must be finite"),
         ({"start": (0, 0, 0)}, r"unknown reset option\(s\) \['start'\]"),
-        ({"steering_angle": 0.1}, r"steering_angle is for the tricycle only"),
+        ({"steering_angle": 0.1}, r"steering_angle is for robots with steerable wheels"),
     ],
 )
 def test_invalid_reset_options(options, message):
