@@ -52,12 +52,12 @@ from typing import Any
 from baselines.cli import add_robots_argument, check_counts
 from baselines.distributed import add_ray_argument
 from baselines.markdown import markdown_table
+from baselines.robots import BENCHMARK_ROBOTS, TUNED_SUFFIX, drives
 from baselines.scenarios import QUICK_SUITE, ROBOT_ENV_IDS, SEED, SUITE, SUITE_VERSION, Scenario
 from mobile_envs.validation import check_choice
 
 CONTROLLERS = ("static", "dynamic", "hybrid", "lyapunov", "mpc", "pure_pursuit", "stanley", "ppo")
 GAINS = ("report", "tuned", "both")
-TUNED_SUFFIX = " (tuned)"
 FIGURE_CASES = {"nominal": "seed-circle", "+10 %": "seed-circle+10%", "−10 %": "seed-circle-10%"}
 LEADERBOARD_METRICS = (
     ("rms_position_error", "RMS position error of O_m [m]", 4),
@@ -88,7 +88,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
         metavar="NAME",
         help=f"controllers to run (default: all of {', '.join(CONTROLLERS)}; mpc only with CasADi installed)",
     )
-    add_robots_argument(parser, "to run")
+    add_robots_argument(parser, "to run", BENCHMARK_ROBOTS)
     parser.add_argument(
         "--jobs",
         type=int,
@@ -125,6 +125,8 @@ def run(args: argparse.Namespace) -> int:
     paths = write_outputs(result, Path(args.out), figures=not args.no_figures) if result["rows"] else []
     print(render_leaderboard(result["rows"]))
     print(f"wrote {len(paths)} files to {args.out}/ in {time.perf_counter() - start:.1f} s")
+    for item in result["skipped"]:
+        print(f"mobile-envs benchmark: {item['robot']} / {item['scenario']} skipped: {item['reason']}", file=sys.stderr)
     for failure in result["failures"]:
         print(f"mobile-envs benchmark: cell {failure['cell']} failed: {failure['error']}", file=sys.stderr)
     return 1 if result["failures"] else 0
@@ -251,7 +253,7 @@ def run_benchmark(
     episodes: int = DEFAULT_EPISODES,
     suite: Sequence[Scenario] = SUITE,
     controllers: Sequence[str] = CONTROLLERS,
-    robots: Sequence[str] = tuple(ROBOT_ENV_IDS),
+    robots: Sequence[str] = BENCHMARK_ROBOTS,
     progress: bool = False,
     episode_seconds: float | None = None,
     jobs: int = 1,
@@ -270,8 +272,15 @@ def run_benchmark(
     """
     from baselines.distributed import CellFailure, executor, gather
 
-    blocks = [(c,) for c in controllers] if ray_address is not None else [tuple(controllers)]
-    tasks = [(robot, episodes, item, block, episode_seconds) for robot in robots for item in suite for block in blocks]
+    def blocks(robot: str) -> list[tuple[str, ...]]:  # the controllers that drive the robot, one block or one each
+        mine = controllers_for(robot, controllers)
+        return [(c,) for c in mine] if ray_address is not None else [mine] if mine else []
+
+    cells = [(robot, item) for robot in robots for item in suite if item.applies(robot)]
+    tasks = [(robot, episodes, item, block, episode_seconds) for robot, item in cells for block in blocks(robot)]
+    skipped = [{"robot": robot, "scenario": item.name, "reason": f"{item.name} sets robot-specific keywords and has "
+                "none for this robot (baselines/scenarios.py)"} for robot in robots for item in suite
+               if not item.applies(robot)]  # fmt: skip
     report = Progress(len(tasks), progress)
     parts: list[Any] = [None] * len(tasks)
     failures: list[dict[str, str]] = []
@@ -286,7 +295,7 @@ def run_benchmark(
                     failures.append({"cell": f"{robot} / {item.name} / {', '.join(block)}", "error": outcome.error})
                 else:
                     parts[i] = outcome
-                report.finished(robot, item.name if len(blocks) == 1 else f"{item.name} {block[0]}")
+                report.finished(robot, item.name if ray_address is None else f"{item.name} {block[0]}")
     finally:
         report.close()
     done = [part for part in parts if part is not None]
@@ -294,7 +303,7 @@ def run_benchmark(
     figure_episodes = {key: value for _, part_figures in done for key, value in part_figures.items()}
     suite_name = SUITE_VERSION if episode_seconds is None else f"{SUITE_VERSION} ({episode_seconds:g} s episodes)"
     result = {"suite": suite_name, "seed": SEED, "episodes": episodes, "rows": rows, "figures": figure_episodes}
-    return {**result, "failures": sorted(failures, key=lambda failure: failure["cell"])}
+    return {**result, "skipped": skipped, "failures": sorted(failures, key=lambda failure: failure["cell"])}
 
 
 def available_controllers(requested: Sequence[str] | None, command: str) -> list[str]:
@@ -316,10 +325,10 @@ def available_controllers(requested: Sequence[str] | None, command: str) -> list
 
 
 def controllers_for(robot: str, controllers: Sequence[str]) -> tuple[str, ...]:
-    """The names of ``controllers`` that drive ``robot`` (``agents.ROBOT_ONLY``: stanley is for the tricycle)."""
-    from agents import ROBOT_ONLY
-
-    return tuple(name for name in controllers if ROBOT_ONLY.get(name, robot) == robot)
+    """The row labels of ``controllers`` that drive ``robot`` (``baselines.robots.drives``: the laws
+    ``agents.controllers_for`` names for it, their tuned rows where tuned gains exist, PPO where an
+    agent is shipped)."""
+    return tuple(label for label in controllers if drives(robot, label))
 
 
 @functools.cache

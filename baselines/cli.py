@@ -17,7 +17,8 @@ from collections.abc import Sequence
 from gymnasium.error import DependencyNotInstalled
 
 DESCRIPTION = (
-    "Gymnasium environments for mobile-robot controllers (a differential drive and a tricycle): "
+    "Gymnasium environments for mobile-robot controllers (the five wheeled robot types of Campion's "
+    "classification, from an omnidirectional robot to a two-steerable-wheel one): "
     "evaluate a controller, benchmark them all, check the lab report's claims, train a PPO agent, "
     "measure the envs' speed."
 )
@@ -55,11 +56,16 @@ def check_counts(*counts: tuple[str, int | None]) -> None:
             raise ValueError(f"{name} must be an integer >= 1, got {value}")
 
 
-def add_robots_argument(parser: argparse.ArgumentParser, purpose: str) -> None:
-    """``--robots ROBOT [ROBOT ...]``: a subset of the robots (default all), with help saying ``purpose``."""
-    from mobile_envs import ROBOT_ENV_IDS
+def add_robots_argument(parser: argparse.ArgumentParser, purpose: str, robots: Sequence[str] | None = None) -> None:
+    """``--robots ROBOT [ROBOT ...]``: a subset of ``robots`` (default all of them), with help saying ``purpose``.
 
-    robots = list(ROBOT_ENV_IDS)
+    ``robots`` defaults to ``baselines.robots.HAND_WRITTEN_ROBOTS`` (the (2,0) and (1,1) robots, which
+    ``bench``, ``reproduce`` and ``mpc-timing`` are written for); the benchmark and the robustness
+    sweep pass ``BENCHMARK_ROBOTS``, the five types.
+    """
+    from baselines.robots import HAND_WRITTEN_ROBOTS
+
+    robots = list(HAND_WRITTEN_ROBOTS if robots is None else robots)
     parser.add_argument(
         "--robots",
         nargs="+",

@@ -127,7 +127,12 @@ def plot_errors(episodes: Mapping[str, Any], title: str, path: str | Path) -> Pa
     return _save(figure, path)
 
 
-BAR_FIGURE_SIZE = (10.0, 8.0)  # [in]
+BAR_FIGURE_SIZE = (10.0, 8.0)  # [in] for two robots; bar_figure_size adds 3 in per further robot
+
+
+def bar_figure_size(robots: int) -> tuple[float, float]:
+    """The size [in] of ``plot_rms_bars``'s figure for ``robots`` panels: 10 in wide, 2 + 3 per panel high."""
+    return (BAR_FIGURE_SIZE[0], BAR_FIGURE_SIZE[1] + 3.0 * (robots - 2))
 
 
 def bar_axis_limit(values: Mapping[str, Sequence[float]]) -> float:
@@ -157,11 +162,12 @@ def plot_rms_bars(rows: Sequence[Mapping[str, Any]], path: str | Path, metric: s
     from matplotlib.colors import to_rgb
 
     from baselines.benchmark import TUNED_SUFFIX
+    from baselines.robots import robot_title
 
-    robots = sorted({row["robot"] for row in rows})
+    robots = list(dict.fromkeys(row["robot"] for row in rows))  # the rows' order (the benchmark's: Campion's)
     scenarios = list(dict.fromkeys(row["scenario"] for row in rows))
     controllers = list(dict.fromkeys(row["controller"] for row in rows))
-    figure, axes = _figure(len(robots), 1, size=BAR_FIGURE_SIZE)
+    figure, axes = _figure(len(robots), 1, size=bar_figure_size(len(robots)))
     width = 0.8 / max(len(controllers), 1)
     positions = np.arange(len(scenarios))
     index = {(r["robot"], r["scenario"], r["controller"]): r.get(metric, np.nan) for r in rows}
@@ -190,8 +196,8 @@ def plot_rms_bars(rows: Sequence[Mapping[str, Any]], path: str | Path, metric: s
         ax.set_ylim(0.0, limit)
         ax.set_xticks(positions, scenarios, rotation=30, ha="right", fontsize=8)
         ax.set_ylabel(f"{metric.replace('_', ' ')} [m]")
-        ax.set_title(f"{robot} (linear scale; hatched bars are cut at the top, their value written in them)",
-                     fontsize=10)
+        ax.set_title(f"{robot_title(robot)} (linear scale; hatched bars are cut at the top, their value written "
+                     "in them)", fontsize=10)  # fmt: skip
         ax.grid(True, axis="y", alpha=0.3)
     handles, names = axes[0, 0].get_legend_handles_labels()
     figure.legend(handles, names, loc="outside lower center", ncol=min(len(controllers), 5), fontsize=9)

@@ -275,10 +275,13 @@ def write_training_curve(run_dir: str | Path, output: str | Path | None = None) 
 
     The references are one seed-circle episode of the Lyapunov and dynamic (kick) laws at
     nominal parameters and of the Lyapunov law at +10 % model error, scored like the
-    evaluations (``evaluate_episode``). Returns None when the run has no evaluation yet.
+    evaluations (``evaluate_episode``), for the laws that drive the run's robot
+    (``baselines.robots.laws_for``; a robot none of them drives gets a curve without
+    references). Returns None when the run has no evaluation yet.
     """
     from agents import make_controller
     from baselines.figures import plot_training_curve
+    from baselines.robots import laws_for
 
     run_dir = Path(run_dir)
     rows = read_evaluations(run_dir)
@@ -286,12 +289,15 @@ def write_training_curve(run_dir: str | Path, output: str | Path | None = None) 
         return None
     env_id = json.loads((run_dir / "run.json").read_text())["env_id"]
     seconds = load_config(run_dir / "config.yml", env_id).eval_seconds
+    laws = laws_for(_robot_of(env_id))
     references = {}
     for label, law, model_error in (
         ("lyapunov (nominal)", "lyapunov", 0.0),
         ("dynamic (nominal)", "dynamic", 0.0),
         ("lyapunov (+10 %)", "lyapunov", 0.1),
     ):
+        if law not in laws:
+            continue
         env = make_env(env_id, trajectory="seed-circle", episode_seconds=seconds, model_error=model_error)
         references[label] = evaluate_episode(make_controller(law, env), env)
     title = f"PPO {env_id}: seed-circle evaluation ({seconds:g} s, nominal) during training"

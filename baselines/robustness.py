@@ -65,7 +65,8 @@ import numpy as np
 from baselines.benchmark import CONTROLLERS, GAINS, available_controllers, controller_labels, controllers_for
 from baselines.cli import add_robots_argument, check_counts
 from baselines.markdown import markdown_table
-from baselines.scenarios import ROBOT_ENV_IDS, SEED, Scenario, scenario
+from baselines.robots import BENCHMARK_ROBOTS
+from baselines.scenarios import SEED, Scenario, scenario
 
 DEFAULT_CONTROLLERS = tuple(name for name in CONTROLLERS if name != "mpc")  # MPC: its cost (module docstring)
 
@@ -134,7 +135,7 @@ def point_scenario(axis: str, value: float) -> Scenario:
 
 
 def blocks(
-    robots: Sequence[str] = tuple(ROBOT_ENV_IDS),
+    robots: Sequence[str] = BENCHMARK_ROBOTS,
     axes: Sequence[str] = tuple(AXES),
     controllers: Sequence[str] = DEFAULT_CONTROLLERS,
     quick: bool = False,
@@ -372,7 +373,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
         metavar="AXIS",
         help=f"plant keywords to sweep (default: all of {', '.join(AXES)})",
     )
-    add_robots_argument(parser, "to sweep")
+    add_robots_argument(parser, "to sweep", BENCHMARK_ROBOTS)
     parser.add_argument(
         "--jobs",
         type=int,

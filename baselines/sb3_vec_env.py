@@ -11,14 +11,16 @@ autoreset ``"SameStep"``) and speaks stable-baselines3's VecEnv dialect:
   ``OnPolicyAlgorithm.collect_rollouts``) for truncations only.
 * ``reset()`` uses the seeds given by ``seed(s)`` (sub-env i gets s + i) once, as SB3 does.
 
-Action scaling (the policy's action is not the env's). The env takes physical wheel speeds,
-with wide limits (diff drive ±500 rad/s; tricycle ±300 rad/s drive, ±40 rad/s steering rate),
-while tracking needs ~20 rad/s. A unit-variance Gaussian over ±500 rad/s is hopeless, so the
-policy acts in a = [−1, 1]^m and the env receives
+Action scaling (the policy's action is not the env's). The env takes m physical actuator
+rates (m = ``env.unwrapped.task.robot.n_actions``: 2 for the (2,0) and (1,1) robots, 3 for the
+(3,0) omni, 4 for the (2,1) and (1,2) robots; wheel speeds, then steering rates, in the order of
+``robot.action_names``), with wide limits (diff drive ±500 rad/s; the others ±300 rad/s wheel
+speed, ±40 rad/s steering rate), while tracking needs ~10–40 rad/s. A unit-variance Gaussian
+over ±500 rad/s is hopeless, so the policy acts in a = [−1, 1]^m and the env receives
 
     u = action_scale ⊙ clip(a, −1, 1)      [rad/s]
 
-with ``action_scale`` (a physical half-range ≤ the env's limit, per action) stored in the
+with ``action_scale`` (m physical half-ranges, each ≤ the env's limit of that action) stored in the
 training configuration and in the saved agent (``baselines.ppo``). ``physical_action`` is the
 one place this map lives; ``ScaledAction`` applies it to a single gymnasium env (for
 ``DummyVecEnv``), ``SB3VecEnv`` to the vector env, ``PPOAgent.predict`` to a loaded agent.
@@ -85,12 +87,12 @@ class ScaledAction(gym.ActionWrapper):
 
 
 class SB3VecEnv(VecEnv):
-    """stable-baselines3 ``VecEnv`` over a native ``DiffDriveVectorEnv``/``TricycleVectorEnv``.
+    """stable-baselines3 ``VecEnv`` over a native ``mobile_envs`` vector env (any robot, m actions).
 
     Args:
         env_id: a registered id, e.g. ``"mobile_envs/DiffDrive-v0"``.
         num_envs: N sub-envs, all in one batched ``TrackingTask``.
-        action_scale: physical half-range of each action [rad/s]; the VecEnv's action space is
+        action_scale: physical half-range of each of the m actions [rad/s]; the VecEnv's action space is
             [−1, 1]^m (see the module docstring). None keeps the physical action space.
         position_penalty: k_p [1/m] of the training reward (module docstring; 0: none).
         heading_penalty: k_θ [1/rad] of the training reward (module docstring; 0: none).

@@ -12,6 +12,7 @@ import pytest
 from baselines import benchmark
 from baselines.cli import main
 from baselines.evaluate import make_policy
+from baselines.robots import BENCHMARK_ROBOTS
 from baselines.scenarios import QUICK_SUITE, ROBOT_ENV_IDS, SEED
 from mobile_envs.metrics import episode_metrics
 from mobile_envs.rollout import rollout
@@ -30,15 +31,18 @@ def test_every_promised_file_exists(quick_run):
     labels = benchmark.controller_labels(benchmark.CONTROLLERS)  # the report's gains and the tuned ones
     assert labels == ["static", "static (tuned)", "dynamic", "dynamic (tuned)", "hybrid", "hybrid (tuned)",
                       "lyapunov", "lyapunov (tuned)", "mpc", "pure_pursuit", "stanley", "ppo"]
-    for robot in ROBOT_ENV_IDS:
+    for robot in BENCHMARK_ROBOTS:  # the five types, (3,0) to (1,2); "wheeled" (any table) is no row
+        assert "ppo" in benchmark.controllers_for(robot, labels)
         for label in benchmark.controllers_for(robot, labels):
             for kind in ("trajectory", "errors"):
                 assert (quick_run / "figures" / f"{robot}_{benchmark.figure_slug(label)}_{kind}.png").is_file()
     assert not (quick_run / "figures" / "diff_drive_stanley_trajectory.png").exists()  # stanley: tricycle only
     rows = json.loads((quick_run / "metrics.json").read_text())["rows"]
     cases = {(r["robot"], r["scenario"], r["controller"]) for r in rows}
-    assert cases == {(r, s.name, c) for r in ROBOT_ENV_IDS for s in QUICK_SUITE
+    assert cases == {(r, s.name, c) for r in BENCHMARK_ROBOTS for s in QUICK_SUITE
                      for c in benchmark.controllers_for(r, labels)}  # fmt: skip
+    assert [r["robot"] for r in rows if (r["scenario"], r["controller"]) == ("seed-circle", "ppo")] == list(
+        BENCHMARK_ROBOTS)  # in Campion's order
     assert all(row["solver_failures"] >= 0 for row in rows if row["controller"] == "mpc")
     assert "solver_failures" not in next(row for row in rows if row["controller"] == "lyapunov")
     header = (quick_run / "metrics.csv").read_text().splitlines()[0].split(",")
@@ -49,7 +53,8 @@ def test_every_promised_file_exists(quick_run):
     ("robot", "scenario", "controller", "gains"),
     [("tricycle", "seed-circle+10%", "lyapunov", "report"), ("diff_drive", "seed-circle", "hybrid (tuned)", "tuned"),
      ("diff_drive", "seed-circle-10%", "ppo", "report"), ("tricycle", "seed-circle", "mpc", "report"),
-     ("diff_drive", "seed-circle+10%", "pure_pursuit", "report")],
+     ("diff_drive", "seed-circle+10%", "pure_pursuit", "report"), ("omni", "seed-circle", "ppo", "report"),
+     ("steer_castor", "seed-circle-10%", "ppo", "report"), ("double_steer", "seed-circle+10%", "ppo", "report")],
 )  # fmt: skip
 def test_a_cell_is_what_the_evaluation_computes(quick_run, robot, scenario, controller, gains):
     """Recompute one cell on its own env (one controller, no mixing; the plain observation for the laws without
@@ -80,7 +85,11 @@ def test_a_cell_is_what_the_evaluation_computes(quick_run, robot, scenario, cont
 def test_figures_are_real_images_with_content(quick_run):
     from matplotlib.image import imread
 
-    sizes = {"trajectory": (600, 800), "errors": (800, 800), "bars": (800, 1000)}  # (height, width) [px]
+    from baselines.figures import bar_figure_size
+
+    bars = round(100 * bar_figure_size(len(BENCHMARK_ROBOTS))[1])  # 2 + 3 in per robot panel, 100 dpi
+    assert bars == 1700
+    sizes = {"trajectory": (600, 800), "errors": (800, 800), "bars": (bars, 1000)}  # (height, width) [px]
     for path in sorted((quick_run / "figures").glob("*.png")):
         image = imread(path)
         assert image.shape[:2] == sizes[path.stem.split("_")[-1]], path.name

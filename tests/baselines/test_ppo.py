@@ -10,6 +10,7 @@ import pytest
 pytest.importorskip("stable_baselines3")
 
 from baselines import ppo, ppo_agent, ppo_config
+from baselines.robots import BENCHMARK_ROBOTS
 from baselines.sb3_vec_env import SB3VecEnv
 from mobile_envs import ROBOT_ENV_IDS
 
@@ -18,8 +19,10 @@ TRICYCLE = "mobile_envs/Tricycle-v0"
 # Shipped agents (retrained on the randomized plant, issue 10) on the seed circle (nominal, 5 s,
 # deterministic): measured RMS position error 0.0110 m (diff drive) and 0.076 m (tricycle), RMS
 # heading error 0.122 and 0.271 rad (the start's pi/2 heading error dominates a short episode).
-# Bounds: about 2x the measured values.
-SHIPPED_BOUNDS = {"diff_drive": (0.022, 0.25), "tricycle": (0.15, 0.55)}  # (position [m], heading [rad])
+# Bounds: about 2x the measured values. The agents of the wheel-table robots (issue 13), measured the same way:
+# omni 0.0080 m / 0.191 rad, steer_castor 0.0000 m / 0.000 rad, double_steer 0.0000 m / 0.000 rad.
+SHIPPED_BOUNDS = {"diff_drive": (0.022, 0.25), "tricycle": (0.15, 0.55), "omni": (0.016, 0.4), "steer_castor": (0.0, 0.0),
+                  "double_steer": (0.0, 0.0)}  # (position [m], heading [rad])  # fmt: skip
 
 TINY = """
 {env_id}:
@@ -38,8 +41,13 @@ TINY = """
 """
 
 
+TINY_SCALES = {DIFF_DRIVE: "[60.0, 60.0]", TRICYCLE: "[30.0, 5.0]", "mobile_envs/Omni-v0": "[50.0, 40.0, 30.0]",
+               "mobile_envs/SteerCastor-v0": "[20.0, 60.0, 60.0, 5.0]",
+               "mobile_envs/DoubleSteer-v0": "[30.0, 20.0, 5.0, 4.0]"}  # fmt: skip
+
+
 def tiny_config(tmp_path: Path, env_id: str = DIFF_DRIVE, normalize: str = "true", **extra: str) -> Path:
-    scale = "[60.0, 60.0]" if env_id == DIFF_DRIVE else "[30.0, 5.0]"
+    scale = TINY_SCALES[env_id]
     text = TINY.format(env_id=env_id, normalize=normalize, scale=scale)
     text += "".join(f"  {key}: {value}\n" for key, value in extra.items())
     path = tmp_path / "tiny.yml"
@@ -146,6 +154,24 @@ def test_tiny_training_saves_and_loads(tmp_path):
     plain = PPO.load(final)
     assert plain.observation_space.shape == (12,)
     assert plain.mobile_envs["action_scale"] == [60.0, 60.0]
+
+
+@pytest.mark.parametrize("robot", ["omni", "steer_castor", "double_steer"])
+def test_tiny_training_with_m_actions_saves_and_loads(tmp_path, robot):
+    """The (3,0), (2,1) and (1,2) robots: 3 and 4 actions, each scaled by its own half-range."""
+    env_id = ROBOT_ENV_IDS[robot]
+    model, _ = ppo.train(env_id, tmp_path / "run", seed=0, config_path=tiny_config(tmp_path, env_id))
+    env = ppo_config.make_env(env_id)
+    m = env.unwrapped.task.robot.n_actions
+    scale = np.array(ppo_config.load_config(tmp_path / "tiny.yml", env_id).action_scale)
+    assert model.action_space.shape == (m,) == scale.shape and model.mobile_envs["robot"] == robot
+    agent = ppo_agent.load_agent(tmp_path / "run" / "final_model.zip", env)
+    observation, _ = env.reset(seed=0)
+    action, _ = agent.predict(observation)
+    raw, _ = agent.model.predict(agent.normalizer.normalize_obs(observation[None]), deterministic=True)
+    np.testing.assert_allclose(action, scale * np.clip(raw[0], -1, 1), rtol=1e-6)
+    assert action.shape == (m,) and env.action_space.contains(action)
+    assert ppo_agent.evaluate_episode(agent, env)["steps"] > 0
 
 
 class CtrlC:
@@ -303,7 +329,7 @@ def test_resume_restores_vecnormalize_statistics(tmp_path):
     assert after == pytest.approx(before + 2 + 64)
 
 
-@pytest.mark.parametrize("robot", ["diff_drive", "tricycle"])
+@pytest.mark.parametrize("robot", BENCHMARK_ROBOTS)
 def test_shipped_agent_tracks_the_seed_circle(robot):
     env = ppo_config.make_env(ROBOT_ENV_IDS[robot], trajectory="seed-circle", episode_seconds=5.0,
                               previous_action=True)
@@ -318,7 +344,8 @@ def test_shipped_agent_tracks_the_seed_circle(robot):
 def test_shipped_zip_loads_with_plain_ppo_load():
     from stable_baselines3 import PPO
 
-    for robot, size in (("diff_drive", 14), ("tricycle", 15)):  # with the two previous-action entries
+    sizes = {"omni": 16, "diff_drive": 14, "steer_castor": 20, "tricycle": 15, "double_steer": 19}
+    for robot, size in sizes.items():  # with the m previous-action entries
         model = PPO.load(ppo_agent.pretrained_path(robot))
         assert model.observation_space.shape == (size,)
         assert ppo_agent.pretrained_path(robot).stat().st_size < 400_000
@@ -402,7 +429,7 @@ def test_an_agent_keeps_its_observation_options_and_refuses_an_env_without_them(
 
 
 def test_shipped_agents_were_trained_with_the_previous_action():
-    for robot in ROBOT_ENV_IDS:
+    for robot in BENCHMARK_ROBOTS:  # every benchmarked robot has one; "wheeled" (the user's robot) has none
         assert ppo_agent.observation_kwargs(None, robot) == {"previous_action": True}
         with pytest.raises(ValueError, match="make the env with previous_action=True"):
             ppo_agent.load_agent(None, ppo_config.make_env(ROBOT_ENV_IDS[robot]))
@@ -432,7 +459,7 @@ def test_unknown_policy_kwargs_key_and_bad_action_scale(tmp_path):
 
 
 def test_committed_configs_load():
-    for env_id in (DIFF_DRIVE, TRICYCLE):
+    for env_id in (ROBOT_ENV_IDS[robot] for robot in BENCHMARK_ROBOTS):
         config = ppo_config.load_config(ppo_config.default_config_path(env_id), env_id)
         assert config.env_kwargs["trajectory"] == "random"
         assert config.env_kwargs["previous_action"] is True

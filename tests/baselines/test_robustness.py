@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 
 from baselines import robustness
-from baselines.benchmark import CONTROLLERS
+from baselines.benchmark import CONTROLLERS, controllers_for
 from baselines.cli import main
+from baselines.robots import BENCHMARK_ROBOTS
 from baselines.robustness import AXES, Block
 from baselines.scenarios import SEED
 
@@ -24,10 +25,14 @@ def test_the_grid_is_the_issues():
     assert AXES["action_delay"].values == (0, 1, 2, 4)
     assert AXES["wheel_slip"].values == (0.0, 0.02, 0.05, 0.1)
     work = robustness.blocks()
-    # robots × points × controllers: the benchmark's list but MPC, and Stanley on the tricycle only
-    assert len(work) == 22 * (2 * (len(CONTROLLERS) - 1) - 1)
+    # robots × points × controllers: the benchmark's list but MPC, each on the robots it drives
+    # (baselines.robots.drives: Stanley on the tricycle only, PPO on all five types)
+    per_robot = {robot: controllers_for(robot, robustness.DEFAULT_CONTROLLERS) for robot in BENCHMARK_ROBOTS}
+    assert len(work) == 22 * sum(len(names) for names in per_robot.values())
+    assert list(dict.fromkeys(b.robot for b in work)) == list(BENCHMARK_ROBOTS)
     assert {b.controller for b in work} == set(CONTROLLERS) - {"mpc"}  # PPO included
     assert {b.robot for b in work if b.controller == "stanley"} == {"tricycle"}
+    assert {b.robot for b in work if b.controller == "ppo"} == set(BENCHMARK_ROBOTS)
     assert robustness.EPISODES >= 16
 
 
@@ -115,7 +120,7 @@ def quick_run(tmp_path_factory):
 
 def test_the_quick_run_writes_tables_csv_json_and_one_figure_per_robot_and_axis(quick_run):
     text = (quick_run / "robustness.md").read_text()
-    assert text.count("\n|---|") == 1 + 2 * len(AXES)  # the target check, then one table per robot and axis
+    assert text.count("\n|---|") == 1 + len(BENCHMARK_ROBOTS) * len(AXES)  # the target check, one table per robot, axis
     with (quick_run / "metrics.csv").open() as handle:
         rows = list(csv.DictReader(handle))
     assert len(rows) == len(robustness.blocks(quick=True))
@@ -126,7 +131,7 @@ def test_the_quick_run_writes_tables_csv_json_and_one_figure_per_robot_and_axis(
         assert 0.0 <= row["failure_rate"] <= 1.0 and row["cvar_rms_position_error"] >= row["rms_position_error"]
         assert math.isfinite(row["rms_heading_error"])
     figures = sorted(p.name for p in (quick_run / "figures").glob("*.png"))
-    assert figures == sorted(f"{robot}_{axis}.png" for robot in ("diff_drive", "tricycle") for axis in AXES)
+    assert figures == sorted(f"{robot}_{axis}.png" for robot in BENCHMARK_ROBOTS for axis in AXES)
 
 
 def test_bad_counts_are_one_line_errors(capsys):

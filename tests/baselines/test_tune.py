@@ -15,6 +15,7 @@ from agents.gains import TUNED_GAINS_PATH, load_tuned_entries, tuned_gains
 from baselines import tune
 from baselines.cli import main
 from baselines.ppo_config import training_env_kwargs
+from baselines.robots import HAND_WRITTEN_ROBOTS
 from mobile_envs import ROBOT_ENV_IDS
 from mobile_envs.metrics import episode_metrics
 from mobile_envs.rollout import rollout
@@ -59,7 +60,7 @@ def test_objectives_mean_and_worst_half():
 @pytest.mark.parametrize("law", sorted(SEARCH_SPACES))
 def test_every_search_space_holds_the_reports_gains_of_both_robots(law):
     space = SEARCH_SPACES[law]
-    for env_id in ROBOT_ENV_IDS.values():
+    for env_id in (ROBOT_ENV_IDS[robot] for robot in HAND_WRITTEN_ROBOTS):  # the robots with tuned gains
         report = tune.report_gains(env_id, law, space)
         assert set(report) == set(space)
         for name, value in report.items():
@@ -190,11 +191,11 @@ SHIPPED = load_tuned_entries() if TUNED_GAINS_PATH.is_file() else {}
 
 def test_every_law_is_tuned_for_both_robots():
     assert {robot: sorted(laws) for robot, laws in SHIPPED.items()} == {
-        robot: sorted(SEARCH_SPACES) for robot in ROBOT_ENV_IDS
+        robot: sorted(SEARCH_SPACES) for robot in HAND_WRITTEN_ROBOTS  # the wheel-table robots have none yet
     }
 
 
-@pytest.mark.parametrize(("robot", "law"), [(r, law) for r in ROBOT_ENV_IDS for law in sorted(SEARCH_SPACES)])
+@pytest.mark.parametrize(("robot", "law"), [(r, law) for r in HAND_WRITTEN_ROBOTS for law in sorted(SEARCH_SPACES)])
 def test_tuned_gains_build_the_controller_inside_the_search_space(robot, law):
     entry = SHIPPED[robot][law]
     env = gym.make(ROBOT_ENV_IDS[robot])

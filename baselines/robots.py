@@ -1,0 +1,71 @@
+"""The robots the baselines score, and which controllers drive each.
+
+``BENCHMARK_ROBOTS`` are the five types of Campion's classification with a registered env, in
+his order (δ_m, δ_s) = (3,0), (2,0), (2,1), (1,1), (1,2). ``mobile_envs.ROBOT_ENV_IDS`` also
+holds ``"wheeled"`` (``mobile_envs/Wheeled-v0``, any wheel table: the user's own robot, by
+default the tricycle's table), which is not a type of its own and so no row of the benchmark;
+``--robots`` does not offer it. The commands built on the two hand-written robots' claims and
+solvers (``bench``, ``reproduce``, ``mpc-timing``) keep ``HAND_WRITTEN_ROBOTS``.
+
+Which controllers drive a robot (``drives``): PPO drives every robot that has a shipped agent;
+an analytic law drives the robots ``agents.controllers_for(robot)`` names. Before the agents
+package had that function, every law drove the two hand-written robots (Stanley the tricycle
+only, ``agents.ROBOT_ONLY``) and none drove the others; that rule is the fallback here. A law's
+tuned row (``NAME (tuned)``) needs the robot's entry in ``agents/tuned_gains.yml`` besides.
+"""
+
+from __future__ import annotations
+
+import functools
+
+BENCHMARK_ROBOTS = ("omni", "diff_drive", "steer_castor", "tricycle", "double_steer")
+ROBOT_TYPES = {"omni": (3, 0), "diff_drive": (2, 0), "steer_castor": (2, 1), "tricycle": (1, 1), "double_steer": (1, 2)}
+"""(δ_m, δ_s), degree of mobility and of steerability, of each benchmarked robot (its env's
+``task.robot.table.characteristics.robot_type`` for the wheel-table robots; a test checks it)."""
+HAND_WRITTEN_ROBOTS = ("diff_drive", "tricycle")
+TUNED_SUFFIX = " (tuned)"
+
+
+@functools.cache
+def laws_for(robot: str) -> tuple[str, ...]:
+    """The analytic controllers (names of ``agents.CONTROLLERS``) that drive ``robot``."""
+    import agents
+
+    named = getattr(agents, "controllers_for", None)
+    if named is not None:
+        return tuple(name for name in named(robot) if name in agents.CONTROLLERS)
+    if robot not in HAND_WRITTEN_ROBOTS:
+        return ()
+    return tuple(name for name in agents.CONTROLLERS if agents.ROBOT_ONLY.get(name, robot) == robot)
+
+
+@functools.cache
+def has_tuned_gains(robot: str, law: str) -> bool:
+    """Whether ``agents/tuned_gains.yml`` holds gains of ``law`` for ``robot``."""
+    from agents import tuned_gains
+
+    try:
+        tuned_gains(robot, law)
+    except ValueError:
+        return False
+    return True
+
+
+def robot_title(robot: str) -> str:
+    """``robot`` with its type, e.g. ``"omni (3,0)"``, for figure titles (the name alone if not benchmarked)."""
+    if robot not in ROBOT_TYPES:
+        return robot
+    mobility, steerability = ROBOT_TYPES[robot]
+    return f"{robot} ({mobility},{steerability})"
+
+
+def drives(robot: str, label: str) -> bool:
+    """Whether the row ``label`` (a controller name, ``NAME (tuned)`` or ``ppo``) applies to ``robot``."""
+    if label == "ppo":
+        from baselines.ppo_agent import pretrained_path
+
+        return pretrained_path(robot).is_file()
+    law = label.removesuffix(TUNED_SUFFIX)
+    if law not in laws_for(robot):
+        return False
+    return law == label or has_tuned_gains(robot, law)
