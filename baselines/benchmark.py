@@ -1,4 +1,14 @@
-"""``mobile-envs benchmark``: every controller on both robots over the suite; tables and figures.
+"""``mobile-envs benchmark``: every controller on the five robot types over the suite; tables and figures.
+
+Robots: ``baselines.robots.BENCHMARK_ROBOTS`` (omni, diff_drive, steer_castor, tricycle,
+double_steer: Campion's types (3,0), (2,0), (2,1), (1,1), (1,2), in that order), or
+``--robots``. On each robot run the rows that drive it (``controllers_for``, i.e.
+``baselines.robots.drives``): the analytic laws ``agents.controllers_for(robot)`` names, their
+tuned rows where ``agents/tuned_gains.yml`` has gains for the robot (the hand-written two
+only), and PPO where an agent is shipped (all five). A scenario defined for some robots only
+(``Scenario.applies``) is skipped on the others, and the skip and its reason are printed on
+stderr and kept in ``result["skipped"]``; with the shipped suite every scenario applies to all
+five.
 
 For each robot and scenario (``baselines.scenarios``) one native vector env runs every
 controller's episodes side by side (controller c drives sub-envs c K … c K + K − 1, and every

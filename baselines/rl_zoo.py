@@ -52,4 +52,7 @@ def zoo_section(env_id: str) -> dict[str, Any]:
     }
 
 
-hyperparams: dict[str, dict[str, Any]] = {env_id: zoo_section(env_id) for env_id in ENV_IDS}
+# Every id with a committed config: the five benchmarked types (Wheeled-v0, any wheel table, has none).
+hyperparams: dict[str, dict[str, Any]] = {
+    env_id: zoo_section(env_id) for env_id in ENV_IDS if default_config_path(env_id).is_file()
+}

@@ -25,7 +25,11 @@ would take the sweep to about four minutes on a 2-core machine; ``--controllers 
 ``agents/tuned_gains.yml`` as rows ``NAME (tuned)`` (the benchmark's labels; dashed in the
 figures, in their law's colour); the default is the report's gains, which keeps the full sweep
 within two minutes.
-A controller for one robot only (Stanley: the tricycle) runs on that robot only.
+The robots are the benchmark's five types (``baselines.robots.BENCHMARK_ROBOTS``), and a
+controller runs on the robots it drives (``baselines.benchmark.controllers_for``: Stanley on the
+tricycle only, the analytic laws where ``agents.controllers_for`` names them, PPO on all five).
+On a robot where PPO is the only controller there is nothing to compare it with, so the target
+check has no row for it.
 
 Per (robot, axis, point, controller), from the episodes' ``mobile_envs.metrics``:
 

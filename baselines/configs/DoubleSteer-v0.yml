@@ -8,7 +8,7 @@
 mobile_envs/DoubleSteer-v0:
   policy: MlpPolicy
   n_envs: 16
-  n_timesteps: 2000000
+  n_timesteps: 1200000
   normalize: {norm_obs: true, norm_reward: false}
   action_scale: [40.0, 40.0, 20.0, 20.0]  # front, rear wheel speed, front, rear steering rate half-ranges [rad/s]
   env_kwargs:

@@ -44,7 +44,9 @@ def test_benchmark_on_ray_equals_the_local_run_and_keeps_the_cells_of_a_failed_t
     assert local["failures"] == []
     # one task per robot x scenario x controller; the failed ones are named, the others' rows kept
     assert [f["cell"] for f in remote["failures"]] == sorted(
-        f"{robot} / broken / {label}" for robot in BENCHMARK_ROBOTS for label in benchmark.controllers_for(robot, LABELS)
+        f"{robot} / broken / {label}"
+        for robot in BENCHMARK_ROBOTS
+        for label in benchmark.controllers_for(robot, LABELS)
     )
     assert all(f["error"].startswith("ValueError: trajectory must be one of") for f in remote["failures"])
     assert strip(remote["rows"]) == strip(local["rows"])  # every metric of every episode, bit for bit

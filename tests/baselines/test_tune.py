@@ -15,7 +15,7 @@ from agents.gains import TUNED_GAINS_PATH, load_tuned_entries, tuned_gains
 from baselines import tune
 from baselines.cli import main
 from baselines.ppo_config import training_env_kwargs
-from baselines.robots import HAND_WRITTEN_ROBOTS
+from baselines.robots import BENCHMARK_ROBOTS, HAND_WRITTEN_ROBOTS
 from mobile_envs import ROBOT_ENV_IDS
 from mobile_envs.metrics import episode_metrics
 from mobile_envs.rollout import rollout
@@ -223,7 +223,7 @@ def test_rl_zoo_reads_the_same_ppo_configs():
     from baselines import rl_zoo
     from baselines.ppo_config import default_config_path, load_config
 
-    assert sorted(rl_zoo.hyperparams) == sorted(ROBOT_ENV_IDS.values())
+    assert sorted(rl_zoo.hyperparams) == sorted(ROBOT_ENV_IDS[robot] for robot in BENCHMARK_ROBOTS)  # not Wheeled-v0
     for env_id, section in rl_zoo.hyperparams.items():
         config = load_config(default_config_path(env_id), env_id)
         assert section["env_kwargs"] == config.env_kwargs and section["n_envs"] == config.n_envs
