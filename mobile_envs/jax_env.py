@@ -53,18 +53,22 @@ from mobile_envs import ROBOT_ENV_IDS
 from mobile_envs.params import DiffDriveParams, TricycleParams
 from mobile_envs.task import TaskState, TrackingTask
 from mobile_envs.validation import check_choice
+from mobile_envs.wheeled import WheeledParams
 
 
 def _register_params_pytrees() -> None:
-    """Make the robot parameter dataclasses pytrees (leaves: their fields; no re-validation on unflatten)."""
-    for cls in (DiffDriveParams, TricycleParams):
-        names = tuple(field.name for field in dataclasses.fields(cls))
+    """Make the robot parameter dataclasses pytrees (leaves: their numeric fields; no re-validation on
+    unflatten). A ``WheeledParams``' table is static (the pytree's auxiliary data): it sets the code."""
+    for cls in (DiffDriveParams, TricycleParams, WheeledParams):
+        names = tuple(field.name for field in dataclasses.fields(cls) if field.name != "table")
 
-        def flatten(params: Any, names: tuple[str, ...] = names) -> tuple[list[Any], None]:
-            return [getattr(params, name) for name in names], None
+        def flatten(params: Any, names: tuple[str, ...] = names) -> tuple[list[Any], Any]:
+            return [getattr(params, name) for name in names], getattr(params, "table", None)
 
-        def unflatten(_: None, children: Any, cls: type = cls, names: tuple[str, ...] = names) -> Any:
+        def unflatten(table: Any, children: Any, cls: type = cls, names: tuple[str, ...] = names) -> Any:
             out = object.__new__(cls)
+            if table is not None:
+                object.__setattr__(out, "table", table)
             for name, value in zip(names, children, strict=True):
                 object.__setattr__(out, name, value)
             return out
@@ -126,7 +130,8 @@ class JaxTrackingEnv:
     """The tracking task for one robot, functional and jit-able (see the module docstring).
 
     Args:
-        robot: ``"diff_drive"`` or ``"tricycle"``.
+        robot: a robot name of ``mobile_envs.ROBOT_ENV_IDS`` (the hand-written ones and those built
+            from wheel tables; ``"wheeled"`` takes ``wheel_table``).
         **kwargs: the task's keywords (``mobile_envs.task.TrackingTask``): trajectory, dt,
             episode_seconds, model_error, randomize_model_error, observation_noise,
             initial_error, max_position_error, integrator and the robot's parameters.
@@ -134,7 +139,7 @@ class JaxTrackingEnv:
 
     def __init__(self, robot: str, **kwargs: Any) -> None:
         self.task = TrackingTask(check_choice("robot", robot, sorted(ROBOT_ENV_IDS)), **kwargs)
-        self.num_actions = 2  # gymnax's attribute
+        self.num_actions = self.task.robot.n_actions  # gymnax's attribute
         self.action_space = self.task.action_space
         self.observation_space = self.task.observation_space
 
@@ -177,11 +182,12 @@ class JaxTrackingEnv:
         """One control period without autoreset: (observation, state, reward, done, info)."""
         task = self._bound(params)
         action = jnp.asarray(action)
-        if action.shape != (2,):
-            raise ValueError(f"action must have shape (2,) (use jax.vmap for a batch), got {action.shape}")
+        if action.shape != (self.num_actions,):
+            shape = (self.num_actions,)
+            raise ValueError(f"action must have shape {shape} (use jax.vmap for a batch), got {action.shape}")
         valid = jnp.all(jnp.isfinite(action))
         action = jnp.where(valid, action, 0.0)
-        state = task.transition(jnp, state, (action[0], action[1]))
+        state = task.transition(jnp, state, tuple(action[k] for k in range(self.num_actions)))
         tracking = task.track(jnp, state)
         observation = self._observe(task, state, key, tracking)
         reward = task.reward(jnp, state, tracking)
@@ -219,6 +225,6 @@ def _as_array(value: Any) -> Any:
 
 
 def make_jax(env_id: str, **kwargs: Any) -> JaxTrackingEnv:
-    """The JAX env of a registered id (``"mobile_envs/DiffDrive-v0"``, ``"mobile_envs/Tricycle-v0"``)."""
+    """The JAX env of a registered id (``"mobile_envs/DiffDrive-v0"``, ``"mobile_envs/Omni-v0"``, ...)."""
     robots = {env: robot for robot, env in ROBOT_ENV_IDS.items()}
     return JaxTrackingEnv(robots[check_choice("env_id", env_id, sorted(robots))], **kwargs)

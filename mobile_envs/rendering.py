@@ -25,6 +25,7 @@ row's state and tracking as Python floats.
 
 from __future__ import annotations
 
+import math
 import os
 from typing import Any
 
@@ -153,6 +154,9 @@ class Renderer:
     def _robot_reach(self) -> float:
         """Radius [m] around O_m that holds the whole drawn robot."""
         params = self._true_params()
+        if hasattr(self.task.robot, "wheel_poses"):  # a robot built from a wheel table
+            _, state, _ = self.env.render_view(self.row)
+            return max(math.hypot(x, y) + r for x, y, _, r in self.task.robot.wheel_poses(state.robot, params))
         if self.task.robot.name == "tricycle":
             return float(np.max(params.wheelbase + params.wheel_radius + params.rear_half_axle))
         return float(np.max(params.half_track + params.wheel_radius))
@@ -172,7 +176,10 @@ class Renderer:
         pygame.draw.lines(surface, PATH, False, self.world_to_pixel(self._path), 2)
         if len(self.trace) > 1:
             pygame.draw.lines(surface, TRACE, False, self.world_to_pixel(np.array(self.trace)), 2)
-        self._draw_robot(pose, getattr(robot, "steering_angle", 0.0))
+        if hasattr(task.robot, "wheel_poses"):
+            self._draw_table_robot(pose, task.robot.wheel_poses(robot, self._true_params()))
+        else:
+            self._draw_robot(pose, getattr(robot, "steering_angle", 0.0))
         pygame.draw.circle(surface, REFERENCE_POINT, self.world_to_pixel(reference_point)[0], 5)
         distance = np.hypot(*(reference_point - pose[:2]))
         self._draw_text(
@@ -243,6 +250,28 @@ class Renderer:
             across = 0.35 * radius * np.array([-np.sin(angle), np.cos(angle)])
             corners = np.array(centre) + np.array([along + across, along - across, -along - across, -along + across])
             pygame.draw.polygon(surface, WHEEL, to_pixels(world(corners)))
+        pygame.draw.circle(surface, OUTLINE, to_pixels(world([0.0, 0.0]))[0], 3)
+
+    def _draw_table_robot(self, pose: Array, wheels: list[tuple[float, float, float, float]]) -> None:
+        """A robot built from a wheel table: a disc through its outermost wheel, an arm from O_m to
+        each wheel, each wheel in its plane ψ at its contact point, and the heading e_θ."""
+        pygame, surface, to_pixels = self._pygame, self._surface, self.world_to_pixel
+        x, y, heading = pose
+        rotation = np.array([[np.cos(heading), -np.sin(heading)], [np.sin(heading), np.cos(heading)]])
+
+        def world(points: Array) -> Array:
+            return np.array([x, y]) + np.atleast_2d(points) @ rotation.T
+
+        extent = max([math.hypot(px, py) for px, py, _, _ in wheels] + [0.05])
+        pygame.draw.circle(surface, BODY, to_pixels(world([0.0, 0.0]))[0], extent * self._scale)
+        pygame.draw.circle(surface, OUTLINE, to_pixels(world([0.0, 0.0]))[0], extent * self._scale, 1)
+        for px, py, angle, radius in wheels:
+            pygame.draw.line(surface, OUTLINE, *to_pixels(world([[0.0, 0.0], [px, py]])), 2)
+            along = radius * np.array([np.cos(angle), np.sin(angle)])
+            across = 0.35 * radius * np.array([-np.sin(angle), np.cos(angle)])
+            corners = np.array([px, py]) + np.array([along + across, along - across, -along - across, -along + across])
+            pygame.draw.polygon(surface, WHEEL, to_pixels(world(corners)))
+        pygame.draw.line(surface, OUTLINE, *to_pixels(world([[0.0, 0.0], [0.8 * extent, 0.0]])), 2)
         pygame.draw.circle(surface, OUTLINE, to_pixels(world([0.0, 0.0]))[0], 3)
 
     def _draw_text(self, text: str, position: tuple[int, int]) -> int:

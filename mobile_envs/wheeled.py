@@ -136,9 +136,7 @@ class WheeledRobot:
         self.angle_names = tuple("steering_angle" if single else f"steering_angle_{i}" for i in steerable) + tuple(
             f"castor_angle_{i}" for i in self.state_castors
         )
-        self.State = NamedTuple(
-            f"{name.title().replace('_', '')}State", [(n, Any) for n in ("x", "y", "theta", *self.angle_names)]
-        )
+        self.State = state_class(self.angle_names)
         self.action_names = tuple(f"wheel_speed_{i}" for i in table.driven) + tuple(
             f"steering_rate_{i}" for i in table.steered
         )
@@ -308,6 +306,34 @@ class WheeledRobot:
         return tuple(check_range("steering_angle", v, -limit, limit, "rad") for v in values)
 
 
+_STATE_PREFIX = "WheeledState__"
+_STATE_CLASSES: dict[tuple[str, ...], type] = {}
+
+
+def state_class(angle_names: Sequence[str]) -> type:
+    """The named tuple (x, y, theta, *angle_names) of a table robot's state, one class per field set.
+
+    Its name spells its fields, so that pickle (vector envs in subprocesses, saved envs) finds
+    it again through this module's ``__getattr__``.
+    """
+    key = tuple(angle_names)
+    if key not in _STATE_CLASSES:
+        cls = NamedTuple(_STATE_PREFIX + "__".join(key), [(n, Any) for n in ("x", "y", "theta", *key)])
+        cls.__module__ = __name__
+        angles = ", ".join(key) or "no angles"
+        cls.__doc__ = f"State of a robot built from a wheel table: x, y [m], theta [rad], {angles} [rad]."
+        _STATE_CLASSES[key] = cls
+    return _STATE_CLASSES[key]
+
+
+def __getattr__(name: str) -> Any:
+    """``WheeledState__<angle>__<angle>...``: the state classes, made on demand (``state_class``)."""
+    if name.startswith(_STATE_PREFIX):
+        rest = name[len(_STATE_PREFIX) :]
+        return state_class(tuple(rest.split("__")) if rest else ())
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
 def least_squares(xp: Any, matrix: Sequence[Sequence[Value]], targets: Sequence[Value]) -> list[Value]:
     """u minimising ‖A u − b‖ for A (n × k, k ≤ 3, n ≥ k) given as rows of values: A⁻¹ b if square,
     else (AᵀA)⁻¹ Aᵀ b; Cramer's rule, elementwise; u = 0 where the determinant is exactly 0."""
@@ -334,6 +360,8 @@ def _cramer(xp: Any, m: Sequence[Sequence[Value]], b: Sequence[Value]) -> list[V
         numerators = [
             _det3([[b[r] if col == j else m[r][col] for col in range(3)] for r in range(3)]) for j in range(3)
         ]
+    if isinstance(det, (int, float)):  # a constant matrix: stay in Python floats (no dtype of their own)
+        return [numerator * (1.0 / det) if det != 0.0 else 0.0 * numerator for numerator in numerators]
     singular = det == 0.0
     safe = xp.where(singular, 1.0, det)
     return [xp.where(singular, 0.0, numerator / safe) for numerator in numerators]

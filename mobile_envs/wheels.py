@@ -424,6 +424,7 @@ CANONICAL_TABLES = {
 
 def rolling_row(xp: Any, wheel: Wheel, beta: Value, scale: Value = 1.0) -> list[Value]:
     """J₁'s row of ``wheel`` at steering angle β: (cos(ψ+η), sin(ψ+η), ℓ sin(β+γ+η) + d sin(γ+η)) [1, 1, m]."""
+    xp = math if isinstance(beta, (int, float)) else xp  # a constant angle: Python floats, which dtypes ignore
     turn = beta + wheel.gamma + wheel.roller_angle  # ψ + η − α
     arm = wheel.d * math.sin(wheel.gamma + wheel.roller_angle)
     return [xp.cos(wheel.alpha + turn), xp.sin(wheel.alpha + turn), scale * (wheel.ell * xp.sin(turn) + arm)]
@@ -431,6 +432,7 @@ def rolling_row(xp: Any, wheel: Wheel, beta: Value, scale: Value = 1.0) -> list[
 
 def no_slip_row(xp: Any, wheel: Wheel, beta: Value, scale: Value = 1.0) -> list[Value]:
     """C₁'s row of a conventional ``wheel`` at β: (−sin ψ, cos ψ, ℓ cos(β+γ) + d cos γ) [1, 1, m]."""
+    xp = math if isinstance(beta, (int, float)) else xp  # as rolling_row
     turn = beta + wheel.gamma  # ψ − α
     arm = wheel.d * math.cos(wheel.gamma)
     return [-xp.sin(wheel.alpha + turn), xp.cos(wheel.alpha + turn), scale * (wheel.ell * xp.cos(turn) + arm)]

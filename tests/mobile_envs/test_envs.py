@@ -9,6 +9,7 @@ import warnings
 import gymnasium as gym
 import numpy as np
 import pytest
+from env_commands import command_scale, straight_command
 from gymnasium.utils.env_checker import check_env as gym_check_env
 
 import mobile_envs
@@ -38,8 +39,8 @@ def make_vec(env_id: str, num_envs: int, **kwargs):
 def actions_for(env_id: str, steps: int, num: int) -> np.ndarray:
     """A fixed, varied command sequence (seeded) inside the actuator limits."""
     rng = np.random.default_rng(123)
-    scale = np.array([25.0, 3.0]) if "Tricycle" in env_id else np.array([25.0, 25.0])
-    return (rng.uniform(-0.2, 1.0, size=(steps, num, 2)) * scale).astype(np.float32)
+    scale = command_scale(env_id)
+    return (rng.uniform(-0.2, 1.0, size=(steps, num, len(scale))) * scale).astype(np.float32)
 
 
 def test_registry_holds_both_robots():
@@ -137,7 +138,7 @@ def test_reward_is_bounded_and_perfect_tracking_scores_one(env_id):
     env = make(env_id, trajectory="line")
     env.reset(seed=0)
     # On the line at its own pose: driving at V = 1 m/s straight keeps e = 0, e_θ = 0.
-    command = np.array([20.0, 20.0] if "DiffDrive" in env_id else [10.0, 0.0], dtype=np.float32)
+    command = straight_command(env_id, 1.0)
     _, reward, *_ = env.step(command)
     high = env.action_space.high
     assert reward == pytest.approx(1.0 - 0.05 * np.mean((command / high) ** 2), abs=1e-9)
@@ -165,7 +166,10 @@ def test_model_error_changes_what_controllers_read_not_the_plant(env_id):
         poses.append(info["pose"])
     np.testing.assert_array_equal(poses[0], poses[1])
     true, nominal = exact.unwrapped.task.params, wrong.unwrapped.nominal_params
-    assert nominal.wheel_radius == pytest.approx(1.1 * true.wheel_radius)
+    if hasattr(true, "table"):  # a wheel table: every length, through the scale
+        assert nominal.scale == pytest.approx(1.1 * true.scale) and nominal.table == true.table
+    else:
+        assert nominal.wheel_radius == pytest.approx(1.1 * true.wheel_radius)
     assert exact.unwrapped.nominal_params == true
 
 
@@ -322,7 +326,7 @@ def test_non_finite_actions_raise(env_id, bad):
     env = make(env_id)
     env.reset(seed=0)
     with pytest.raises(ValueError, match=r"action must be finite .* rad/s\), got"):
-        env.step(np.array([bad, 1.0], dtype=np.float32))
+        env.step(np.array([bad] + [1.0] * (env.action_space.shape[0] - 1), dtype=np.float32))
 
 
 def test_wrong_action_shape_raises():

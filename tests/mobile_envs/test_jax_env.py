@@ -7,6 +7,7 @@ import math
 import gymnasium as gym
 import numpy as np
 import pytest
+from env_commands import HAND_WRITTEN_IDS, command_scale
 
 import mobile_envs
 from mobile_envs.references import REFERENCES
@@ -22,8 +23,8 @@ STEPS = 300
 
 def actions_for(env_id: str, steps: int) -> np.ndarray:
     rng = np.random.default_rng(5)
-    scale = np.array([25.0, 3.0]) if "Tricycle" in env_id else np.array([25.0, 25.0])
-    return (rng.uniform(-0.2, 1.0, size=(steps, 2)) * scale).astype(np.float32)
+    scale = command_scale(env_id)
+    return (rng.uniform(-0.2, 1.0, size=(steps, len(scale))) * scale).astype(np.float32)
 
 
 @pytest.mark.parametrize("trajectory", sorted(REFERENCES))
@@ -127,7 +128,7 @@ def test_a_non_finite_action_stops_the_motors_and_is_flagged():
 
 
 @pytest.mark.parametrize("law", ["static", "hybrid", "lyapunov"])
-@pytest.mark.parametrize("env_id", mobile_envs.ENV_IDS)
+@pytest.mark.parametrize("env_id", HAND_WRITTEN_IDS)
 def test_an_analytic_law_closes_the_loop_inside_a_jitted_rollout(env_id, law):
     """Env and controller both jitted in one lax.scan (the law's ``act`` on jax.numpy, its state carried):
     the seed-circle episode's RMS position error equals the numpy rollout's to float32 accuracy."""

@@ -7,12 +7,12 @@ import math
 import gymnasium as gym
 import numpy as np
 import pytest
+from env_commands import command_scale, commanded_speed, straight_command
 
 import mobile_envs
 
 FAR = {"max_position_error": 1e6, "episode_seconds": 1e4}
-DRIVE = {"mobile_envs/DiffDrive-v0": np.array([20.0, 20.0], np.float32),
-         "mobile_envs/Tricycle-v0": np.array([10.0, 0.0], np.float32)}  # fmt: skip  # V = 1 m/s straight ahead
+DRIVE = {env_id: straight_command(env_id, 1.0) for env_id in mobile_envs.ENV_IDS}  # V = 1 m/s straight ahead
 
 
 def speeds(env_id: str, steps: int, action=None, **kwargs) -> tuple[list[float], list[np.ndarray]]:
@@ -33,7 +33,8 @@ def test_a_lagging_motor_reaches_63_percent_of_its_speed_after_tau(env_id):
     assert measured[10] == pytest.approx(1.0 - math.exp(-1.0), abs=1e-6)  # (a float32 observation)
     assert measured[30] == pytest.approx(1.0 - math.exp(-3.0), abs=1e-6)
     # The distance is the integral of the lagging speed: t − τ (1 − e^{−t/τ}) at t = 0.3 s.
-    assert poses[30][0] == pytest.approx(0.3 - 0.1 * (1.0 - math.exp(-3.0)), abs=1e-12)
+    # (V is 1 m/s up to the float32 rounding of the command: an omniwheel's rate is 17.32... rad/s.)
+    assert poses[30][0] == pytest.approx(commanded_speed(env_id) * (0.3 - 0.1 * (1.0 - math.exp(-3.0))), abs=1e-12)
     ideal, _ = speeds(env_id, 1)
     assert ideal[1] == pytest.approx(1.0, abs=1e-6)  # τ = 0 is the ideal motor
 
@@ -41,7 +42,8 @@ def test_a_lagging_motor_reaches_63_percent_of_its_speed_after_tau(env_id):
 @pytest.mark.parametrize("env_id", mobile_envs.ENV_IDS)
 def test_a_delay_of_k_periods_shifts_the_response_by_exactly_k_periods(env_id):
     rng = np.random.default_rng(4)
-    actions = (rng.uniform(-0.2, 1.0, (60, 2)) * (DRIVE[env_id] + [0.0, 2.0])).astype(np.float32)
+    scale = np.where(command_scale(env_id) > 5.0, DRIVE[env_id], 2.0)  # the wheels as DRIVE, steering ±2 rad/s
+    actions = (rng.uniform(-0.2, 1.0, (60, len(scale))) * scale).astype(np.float32)
 
     def run(delay):
         env = gym.make(env_id, action_delay=delay, **FAR)

@@ -7,6 +7,7 @@ import sys
 import gymnasium as gym
 import numpy as np
 import pytest
+from env_commands import command_scale, straight_command
 
 import mobile_envs
 from mobile_envs.backend import take_rows
@@ -35,7 +36,10 @@ def pose_of(env) -> np.ndarray:
 
 def forward_action(env_id: str) -> np.ndarray:
     """A command that drives the robot forward and turns it (diff drive: V = 1 m/s, ω = 2.5 rad/s)."""
-    return np.array([30.0, 10.0] if "DiffDrive" in env_id else [10.0, 2.0], dtype=np.float32)
+    if "DiffDrive" in env_id:
+        return np.array([30.0, 10.0], dtype=np.float32)
+    steering = command_scale(env_id) < 5.0
+    return np.where(steering, 2.0, 0.9 * straight_command(env_id, 1.0) + 5.0 * ~steering).astype(np.float32)
 
 
 @pytest.mark.parametrize("env_id", mobile_envs.ENV_IDS)

@@ -68,7 +68,8 @@ def run_side_by_side(
     if vectorization == "async":  # spawned workers: forking a process that has imported JAX can deadlock
         vector_kwargs["context"] = "spawn"
     other = gym.make_vec(env_id, num_envs, vectorization_mode=vectorization, vector_kwargs=vector_kwargs, **kwargs)
-    actions = np.random.default_rng(0).uniform(-5.0, 25.0, size=(steps, num_envs, 2)).astype(np.float32)
+    size = (steps, num_envs, gym.spec(env_id).make().action_space.shape[0])
+    actions = np.random.default_rng(0).uniform(-5.0, 25.0, size=size).astype(np.float32)
     assert_same(native.reset(seed=11), other.reset(seed=11))
     assert native.np_random_seed == other.np_random_seed == tuple(range(11, 11 + num_envs))
     ends = {"some": 0, "all": 0}
