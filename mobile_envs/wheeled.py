@@ -45,6 +45,8 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
+import numpy as np
+
 from mobile_envs.integrators import euler_step, rk4_step
 from mobile_envs.kinematics import sinc, wrap_angle
 from mobile_envs.params import _field, _validate, make_params
@@ -145,6 +147,7 @@ class WheeledRobot:
         self.slipping = (True,) * len(table.driven) + (False,) * len(table.steered)
         self.constant_twist = not steerable and not self.state_castors
         self.integrators = ("exact", "rk4", "euler") if self.constant_twist else ("rk4", "euler")
+        self._precompute()
         self.lateral = self._moves_sideways()
         self._measured_fields = (("lateral_speed", "m/s"),) * self.lateral + tuple((n, "rad") for n in self.angle_names)
         # Which action drives which wheel, and the steered castors' places in the action.
@@ -200,23 +203,44 @@ class WheeledRobot:
             angles[i] = state[3 + k]
         return angles
 
-    def _columns(self, xp: Any, angles: Sequence[Value], scale: Value) -> list[list[Value]]:
-        return kernel_columns(xp, self.table, angles, scale)
-
     def twist_of(self, xp: Any, state: Any, rates: tuple, params: WheeledParams) -> tuple[Value, Value, Value]:
-        """ᵐξ̇ = (ᵐẋ [m/s], ᵐẏ [m/s], θ̇ [rad/s]) = Σ u_m for the actuators' ``rates`` (module docstring)."""
-        table, scale = self.table, params.scale
-        angles = self.wheel_angles(state)
-        columns = self._columns(xp, angles, scale)
-        rows = [wheel_rate_row(xp, table.wheels[i], angles[i], scale) for i in table.driven]
-        targets = list(rates[: len(table.driven)])
-        for k, place in self._steered_castors:
-            i = self.state_castors[k]
-            rows.append(castor_rate_row(xp, table.wheels[i], angles[i], scale))
-            targets.append(rates[place])
-        matrix = [[_dot(row, column) for column in columns] for row in rows]
-        inputs = least_squares(xp, matrix, targets)
-        return tuple(sum(column[j] * u for column, u in zip(columns, inputs, strict=True)) for j in range(3))
+        """ᵐξ̇ = (ᵐẋ [m/s], ᵐẏ [m/s], θ̇ [rad/s]) = Σ u_m for the actuators' ``rates`` (module docstring).
+
+        The model is homogeneous in the table's lengths: scaling every ℓ, d and r by s scales
+        the linear velocities by s and leaves θ̇ and every wheel's rate as they are. So the
+        twist is solved on the table as given and its linear part multiplied by ``params.scale``.
+        """
+        forward, lateral, yaw_rate = self._unit_twist(xp, self.wheel_angles(state), rates)
+        scale = params.scale
+        return scale * forward, scale * lateral, yaw_rate
+
+    def _unit_twist(self, xp: Any, angles: Sequence[Value], rates: tuple) -> tuple[Value, Value, Value]:
+        """The twist of the table at scale 1; constant rows, Σ and A⁺ come precomputed (``_precompute``)."""
+        table = self.table
+        targets = [*rates[: len(table.driven)], *(rates[place] for _, place in self._steered_castors)]
+        columns = self._columns or kernel_columns(xp, table, angles)
+        if self._pseudo_inverse is not None:
+            inputs = [_combine(row, targets) for row in self._pseudo_inverse]
+        else:
+            rows = [self._rows.get(i) or wheel_rate_row(xp, table.wheels[i], angles[i]) for i in table.driven]
+            for k, _ in self._steered_castors:
+                i = self.state_castors[k]
+                rows.append(castor_rate_row(xp, table.wheels[i], angles[i]))
+            matrix = [[_dot(row, column) for column in columns] for row in rows]
+            inputs = least_squares(xp, matrix, targets)
+        return tuple(_combine([column[j] for column in columns], inputs) for j in range(3))
+
+    def _precompute(self) -> None:
+        """The parts of the model that no state changes, as Python floats: the rolling rows of wheels with
+        a constant angle, Σ without steerable wheels, and A's pseudo-inverse when A is constant too."""
+        table, angles = self.table, [wheel.beta for wheel in self.table.wheels]
+        variable = {*table.steerable, *self.state_castors}
+        self._rows = {i: wheel_rate_row(math, table.wheels[i], angles[i]) for i in table.driven if i not in variable}
+        self._columns = None if table.steerable else kernel_columns(math, table, angles)
+        self._pseudo_inverse = None
+        if self.constant_twist:
+            matrix = np.array([[_dot(self._rows[i], column) for column in self._columns] for i in table.driven])
+            self._pseudo_inverse = np.linalg.pinv(matrix).tolist()
 
     def velocities(self, xp: Any, state: Any, rates: tuple, params: WheeledParams) -> tuple[Value, ...]:
         """(V = ᵐẋ [m/s], ω [rad/s]) of O_m, and ᵐẏ [m/s] if the robot moves sideways (``lateral``)."""
@@ -224,14 +248,14 @@ class WheeledRobot:
         return (forward, yaw_rate, lateral) if self.lateral else (forward, yaw_rate)
 
     def derivative(self, xp: Any, state: Any, applied: tuple, params: WheeledParams) -> Any:
-        """ż = (R(θ) ᵐξ̇, β̇_s, D(β_c) ᵐξ̇)."""
-        forward, lateral, yaw_rate = twist = self.twist_of(xp, state, applied, params)
+        """ż = (R(θ) ᵐξ̇, β̇_s, D(β_c) ᵐξ̇) (β̇_c from the unit-scale twist: D scales as 1/s)."""
+        angles = self.wheel_angles(state)
+        unit = self._unit_twist(xp, angles, applied)
+        scale = params.scale
+        forward, lateral, yaw_rate = scale * unit[0], scale * unit[1], unit[2]
         cos, sin = xp.cos(state.theta), xp.sin(state.theta)
         steering = [applied[len(self.table.driven) + self.table.steered.index(i)] for i in self.table.steerable]
-        angles = self.wheel_angles(state)
-        castors = [
-            _dot(castor_rate_row(xp, self.table.wheels[i], angles[i], params.scale), twist) for i in self.state_castors
-        ]
+        castors = [_dot(castor_rate_row(xp, self.table.wheels[i], angles[i]), unit) for i in self.state_castors]
         return self.State(cos * forward - sin * lateral, sin * forward + cos * lateral, yaw_rate, *steering, *castors)
 
     def advance(self, xp: Any, state: Any, applied: tuple, params: WheeledParams, dt: float, integrator: str) -> Any:
@@ -290,7 +314,7 @@ class WheeledRobot:
         """Whether Σ(β_s) has a lateral entry (beyond round-off) at the table's angles or turned by 0.5, −1 rad."""
         for turn in (0.0, 0.5, -1.0):
             angles = [wheel.beta + turn * (wheel.kind == "steerable") for wheel in self.table.wheels]
-            if any(abs(column[1]) > SIDEWAYS_TOLERANCE for column in self._columns(math, angles, 1.0)):
+            if any(abs(column[1]) > SIDEWAYS_TOLERANCE for column in kernel_columns(math, self.table, angles)):
                 return True
         return False
 
@@ -374,6 +398,20 @@ def _det3(m: Sequence[Sequence[Value]]) -> Value:
 
 def _dot(a: Sequence[Value], b: Sequence[Value]) -> Value:
     return sum(x * y for x, y in zip(a, b, strict=True))
+
+
+def _combine(coefficients: Sequence[Value], values: Sequence[Value]) -> Value:
+    """Σ c_k v_k, skipping the constant coefficients 0 and not multiplying by a constant 1 (fewer array calls)."""
+    total: Value = 0.0
+    for c, v in zip(coefficients, values, strict=True):
+        if isinstance(c, (int, float)) and not isinstance(c, bool):
+            if c == 0.0:
+                continue
+            if c == 1.0:
+                total = total + v
+                continue
+        total = total + c * v
+    return total
 
 
 # The named robots of the types the hand-written models lack, from their canonical tables.
