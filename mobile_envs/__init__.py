@@ -9,10 +9,25 @@ Importing the package registers, each with a native vector entry point for ``gym
 
 from gymnasium.envs.registration import register, registry
 
-from mobile_envs.envs import DiffDriveEnv, DiffDriveVectorEnv, TricycleEnv, TricycleVectorEnv
+from mobile_envs.envs import (
+    DiffDriveEnv,
+    DiffDriveVectorEnv,
+    DoubleSteerEnv,
+    DoubleSteerVectorEnv,
+    OmniEnv,
+    OmniVectorEnv,
+    SteerCastorEnv,
+    SteerCastorVectorEnv,
+    TricycleEnv,
+    TricycleVectorEnv,
+    WheeledEnv,
+    WheeledVectorEnv,
+)
 from mobile_envs.observation import ObservationLayout
 from mobile_envs.params import DiffDriveParams, TricycleParams
 from mobile_envs.references import REFERENCES, Reference, ReferenceState, make_reference
+from mobile_envs.wheeled import WheeledParams
+from mobile_envs.wheels import Wheel, WheelTable
 
 __version__ = "0.1.0"
 
@@ -25,6 +40,8 @@ _ENV_CLASSES = {
     "wheeled": "Wheeled",
 }
 ROBOT_ENV_IDS = {robot: f"mobile_envs/{name}-v0" for robot, name in _ENV_CLASSES.items()}
+ROBOT_TYPES = {"omni": (3, 0), "diff_drive": (2, 0), "steer_castor": (2, 1), "tricycle": (1, 1), "double_steer": (1, 2)}
+"""Campion's type (δ_m, δ_s) of each named robot, in his order: one robot per type (``"wheeled"`` is the user's)."""
 ENV_IDS = tuple(ROBOT_ENV_IDS.values())
 
 for _robot, _name in _ENV_CLASSES.items():
@@ -39,14 +56,26 @@ __all__ = [
     "ENV_IDS",
     "REFERENCES",
     "ROBOT_ENV_IDS",
+    "ROBOT_TYPES",
     "DiffDriveEnv",
     "DiffDriveParams",
     "DiffDriveVectorEnv",
+    "DoubleSteerEnv",
+    "DoubleSteerVectorEnv",
     "ObservationLayout",
+    "OmniEnv",
+    "OmniVectorEnv",
     "Reference",
     "ReferenceState",
+    "SteerCastorEnv",
+    "SteerCastorVectorEnv",
     "TricycleEnv",
     "TricycleParams",
     "TricycleVectorEnv",
+    "Wheel",
+    "WheelTable",
+    "WheeledEnv",
+    "WheeledParams",
+    "WheeledVectorEnv",
     "make_reference",
 ]

@@ -86,7 +86,9 @@ Conventions: every function takes the array namespace ``xp`` first (``numpy`` or
 ``jax.numpy``). Per-wheel angles and rates are sequences of values (floats or arrays of one
 batch shape), one per steerable wheel (``beta_s``), castor (``beta_c``), driven wheel or
 steered wheel, in table order; vectors and matrices come back as arrays with a trailing
-vector or matrix shape, batched over the leading axes. Not on the env's hot path.
+vector or matrix shape, batched over the leading axes. The per-wheel rows and the kernel basis
+(``rolling_row`` ... ``kernel_columns``) are also written elementwise, for the plant of the
+envs built from tables (``mobile_envs.wheeled``): those run on floats, numpy and jax.numpy.
 """
 
 from __future__ import annotations
