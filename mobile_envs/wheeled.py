@@ -165,7 +165,14 @@ class WheeledRobot:
     def make_params(self, overrides: Mapping[str, Any]) -> WheeledParams:
         """``WheeledParams`` of this robot's table with keyword overrides (real numbers)."""
         check_known_keys("WheeledParams parameters", overrides, self.param_names())
-        return make_params(WheeledParams, {"table": self.table, **overrides}, skip=("table",))
+        params = make_params(WheeledParams, {"table": self.table, **overrides}, skip=("table",))
+        for i in self.table.steerable:
+            if abs(self.table.wheels[i].beta) > params.max_steering_angle:
+                raise ValueError(
+                    f"{self.table.label(i)} beta must be within the steering stops ±max_steering_angle = "
+                    f"±{params.max_steering_angle:g} rad, got {self.table.wheels[i].beta!r}"
+                )
+        return params
 
     @staticmethod
     def action_high(params: WheeledParams) -> tuple[float, ...]:

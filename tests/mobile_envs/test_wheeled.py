@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import gymnasium as gym
@@ -152,6 +153,10 @@ def test_wheeled_v0_takes_a_table_as_wheels_or_dicts_and_refuses_bad_ones():
         gym.make("mobile_envs/Omni-v0", wheel_table=wheels)
     with pytest.raises(ValueError, match=r"wheel_table is a keyword of mobile_envs/Wheeled-v0"):
         gym.make("mobile_envs/DiffDrive-v0", wheel_table=wheels)
+    table_2_1 = WheelTable.type_1_1().wheels
+    beyond = WheelTable((*table_2_1[:2], dataclasses.replace(table_2_1[2], beta=1.5)))
+    with pytest.raises(ValueError, match=r"wheel 2 \('3s'\) beta must be within the steering stops"):
+        gym.make("mobile_envs/Wheeled-v0", wheel_table=beyond)
     with pytest.raises(ValueError, match=r"scale must be > 0"):
         gym.make("mobile_envs/Omni-v0", scale=-1.0)
     with pytest.raises(ValueError, match=r"unknown keyword\(s\) \['wheel_radius'\]"):
