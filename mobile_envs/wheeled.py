@@ -404,6 +404,8 @@ def _det3(m: Sequence[Sequence[Value]]) -> Value:
 
 
 def _dot(a: Sequence[Value], b: Sequence[Value]) -> Value:
+    if len(a) == 3 == len(b):  # a wheel's row and a twist: the common case, unrolled
+        return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
     return sum(x * y for x, y in zip(a, b, strict=True))
 
 

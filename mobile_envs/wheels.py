@@ -94,6 +94,7 @@ envs built from tables (``mobile_envs.wheeled``): those run on floats, numpy and
 from __future__ import annotations
 
 import dataclasses
+import functools
 import itertools
 import math
 from collections.abc import Sequence
@@ -232,41 +233,41 @@ class WheelTable:
         """Indices of the wheels of the given kinds."""
         return tuple(i for i, wheel in enumerate(self.wheels) if wheel.kind in kinds)
 
-    @property
+    @functools.cached_property
     def fixed(self) -> tuple[int, ...]:
         return self.indices("fixed")
 
-    @property
+    @functools.cached_property
     def steerable(self) -> tuple[int, ...]:
         return self.indices("steerable")
 
-    @property
+    @functools.cached_property
     def castors(self) -> tuple[int, ...]:
         return self.indices("castor")
 
-    @property
+    @functools.cached_property
     def conventional(self) -> tuple[int, ...]:
         """The wheels with a no-slip constraint (the rows of C₁): all but the Swedish ones."""
         return self.indices("fixed", "steerable", "castor")
 
-    @property
+    @functools.cached_property
     def star(self) -> tuple[int, ...]:
         """The rows of C₁*: fixed and steerable wheels."""
         return self.indices("fixed", "steerable")
 
-    @property
+    @functools.cached_property
     def driven(self) -> tuple[int, ...]:
         return tuple(i for i, wheel in enumerate(self.wheels) if wheel.driven)
 
-    @property
+    @functools.cached_property
     def steered(self) -> tuple[int, ...]:
         return tuple(i for i, wheel in enumerate(self.wheels) if wheel.steered)
 
-    @property
+    @functools.cached_property
     def nominal_beta_s(self) -> tuple[float, ...]:
         return tuple(self.wheels[i].beta for i in self.steerable)
 
-    @property
+    @functools.cached_property
     def nominal_beta_c(self) -> tuple[float, ...]:
         return tuple(self.wheels[i].beta for i in self.castors)
 
