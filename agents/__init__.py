@@ -41,8 +41,16 @@ stanley       ``Stanley`` (tricycle only): k = 2.5 1/s, k_s = 0.5 m/s, V = V^d +
 ``reference_preview=True`` (``PREVIEW_CONTROLLERS``); ``ROBOT_ONLY`` names the laws that are
 for one robot.
 
+``controllers_for(robot_name)`` names the laws that drive a robot: every law for
+``"diff_drive"`` (Stanley's only for ``"tricycle"``), and ``static`` and ``lyapunov`` (written
+for every type, ``agents.table``) for the robots built from a wheel table: ``"omni"``,
+``"steer_castor"``, ``"double_steer"``, ``"wheeled"`` (Lyapunov only where the table admits
+the unicycle twist, which ``make_controller`` checks on the env's table).
+
 ``make_controller(name, env, gains="tuned")`` takes the gains tuned for the env's robot from
-the shipped ``agents/tuned_gains.yml`` instead of the report's.
+the shipped ``agents/tuned_gains.yml`` instead of the report's. The table robots have no
+tuned gains yet (the tuning helper does not cover them): for them ``"tuned"`` falls back to
+the report's gains (the laws' defaults).
 """
 
 from __future__ import annotations
@@ -50,7 +58,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-from agents.base import Controller
+from agents.base import ROBOT_NAMES, Controller
 from agents.dynamic_decoupling import HYBRID_SEARCH_SPACE, KICK_SEARCH_SPACE, DynamicDecoupling
 from agents.gains import GAIN_SETS, GainRange, tuned_gains
 from agents.lyapunov import LYAPUNOV_SEARCH_SPACE, Lyapunov
@@ -83,6 +91,23 @@ CONTROLLERS: dict[str, Callable[..., Controller]] = {
 PREVIEW_CONTROLLERS = ("mpc", "pure_pursuit", "stanley")
 # Controllers defined for one robot only (every other one drives both).
 ROBOT_ONLY = {"stanley": "tricycle"}
+# The laws written for the robots built from a wheel table (agents.table).
+TABLE_CONTROLLERS = ("static", "lyapunov")
+# The robots built from a wheel table (mobile_envs.wheeled): the named types and Wheeled-v0's.
+TABLE_ROBOT_NAMES = ("omni", "steer_castor", "double_steer", "wheeled")
+
+
+def controllers_for(robot_name: str) -> tuple[str, ...]:
+    """The names of the laws (keys of ``CONTROLLERS``) that drive the robot ``robot_name``.
+
+    ``"diff_drive"`` / ``"tricycle"``: every law but those of ``ROBOT_ONLY`` for the other one;
+    a table robot (``TABLE_ROBOT_NAMES``): ``TABLE_CONTROLLERS``.
+    """
+    if robot_name in ROBOT_NAMES:
+        return tuple(name for name in CONTROLLERS if ROBOT_ONLY.get(name, robot_name) == robot_name)
+    if robot_name in TABLE_ROBOT_NAMES:
+        return TABLE_CONTROLLERS
+    raise ValueError(f"robot_name must be one of {[*ROBOT_NAMES, *TABLE_ROBOT_NAMES]}, got {robot_name!r}")
 
 
 SEARCH_SPACES: dict[str, dict[str, GainRange]] = {
@@ -103,11 +128,14 @@ def make_controller(name: str, env: Any, gains: str = "report", **overrides: Any
     if name not in CONTROLLERS:
         raise ValueError(f"controller must be one of {sorted(CONTROLLERS)}, got {name!r}")
     check_choice("gains", gains, GAIN_SETS)
-    if gains == "tuned":
-        task = getattr(getattr(env, "unwrapped", env), "task", None)
-        robot = getattr(getattr(task, "robot", None), "name", None)
-        if robot is not None:  # (not a mobile_envs env: from_env below says so)
-            overrides = {**tuned_gains(robot, name), **overrides}
+    task = getattr(getattr(env, "unwrapped", env), "task", None)
+    robot = getattr(getattr(task, "robot", None), "name", None)
+    if robot is not None:  # (not a mobile_envs env: from_env below says so)
+        laws = controllers_for(robot) if robot in (*ROBOT_NAMES, *TABLE_ROBOT_NAMES) else ()
+        if name not in laws:
+            raise ValueError(f"the {name!r} law does not drive the {robot} robot; the laws that do are {list(laws)}")
+    if gains == "tuned" and robot is not None and robot not in TABLE_ROBOT_NAMES:
+        overrides = {**tuned_gains(robot, name), **overrides}
     return CONTROLLERS[name](env, **overrides)
 
 
@@ -116,6 +144,8 @@ __all__ = [
     "PREVIEW_CONTROLLERS",
     "ROBOT_ONLY",
     "SEARCH_SPACES",
+    "TABLE_CONTROLLERS",
+    "TABLE_ROBOT_NAMES",
     "Controller",
     "DynamicDecoupling",
     "GainRange",
@@ -123,6 +153,7 @@ __all__ = [
     "PurePursuit",
     "Stanley",
     "StaticDecoupling",
+    "controllers_for",
     "make_controller",
     "tuned_gains",
 ]

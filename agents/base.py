@@ -63,6 +63,7 @@ import numpy as np
 from gymnasium import spaces
 
 from agents.steering import measured_steering
+from agents.table import drive_commands, measured_angles
 from mobile_envs.backend import row_of, scalar, stack_rows, tree_map
 from mobile_envs.kinematics import diff_drive_ikm, tricycle_ikm
 from mobile_envs.observation import ObservationLayout
@@ -70,12 +71,13 @@ from mobile_envs.params import DiffDriveParams, TricycleParams
 from mobile_envs.robots import steering_rate_to_stop
 from mobile_envs.task import TrackingTask
 from mobile_envs.validation import check_positive
+from mobile_envs.wheeled import WheeledParams, WheeledRobot
 
 Array = np.ndarray
 Value = Any  # a float, or an array of any of the kernel's namespaces
 Fields = Mapping[str, Value] | Sequence[Value]
 
-ROBOT_NAMES = ("diff_drive", "tricycle")
+ROBOT_NAMES = ("diff_drive", "tricycle")  # the hand-written robots; the table robots are WheeledRobot objects
 PARAMS_CLASSES = {"diff_drive": DiffDriveParams, "tricycle": TricycleParams}
 
 # The report's offset of the controlled point (docs/math.md, seed scenario) [m].
@@ -109,10 +111,12 @@ class Controller:
     """
 
     name: ClassVar[str] = ""
+    # Whether the law is written for robots built from a wheel table (agents.table) too.
+    table_robots: ClassVar[bool] = False
 
     def __init__(
         self,
-        robot: str,
+        robot: str | WheeledRobot,
         nominal_params: Any,
         dt: float,
         action_low: Array | None = None,
@@ -120,22 +124,39 @@ class Controller:
         layout: ObservationLayout | None = None,
         **gains: Any,
     ) -> None:
-        if robot not in ROBOT_NAMES:
-            raise ValueError(f"robot must be one of {list(ROBOT_NAMES)}, got {robot!r}")
+        self.wheeled: WheeledRobot | None = robot if isinstance(robot, WheeledRobot) else None
+        if self.wheeled is not None:
+            if not self.table_robots:
+                raise ValueError(
+                    f"{type(self).__name__} is written for the diff_drive and tricycle robots only, not for the "
+                    f"{robot.name} robot ({robot.table.title}); agents.controllers_for({robot.name!r}) lists its laws"
+                )
+            robot = robot.name
+        elif robot not in ROBOT_NAMES:
+            raise ValueError(
+                f"robot must be one of {list(ROBOT_NAMES)} or a mobile_envs.wheeled.WheeledRobot, got {robot!r}"
+            )
         self.robot = robot
         self._params_source: Callable[[], Any] = nominal_params if callable(nominal_params) else lambda: nominal_params
         params = self.nominal_params
-        if not isinstance(params, PARAMS_CLASSES[robot]):
+        expected = WheeledParams if self.wheeled is not None else PARAMS_CLASSES[robot]
+        if not isinstance(params, expected):
             raise ValueError(
-                f"nominal_params must be a {PARAMS_CLASSES[robot].__name__} for the {robot} robot, "
-                f"got {type(params).__name__}"
+                f"nominal_params must be a {expected.__name__} for the {robot} robot, got {type(params).__name__}"
+            )
+        if self.wheeled is not None and params.table != self.wheeled.table:
+            raise ValueError(
+                f"nominal_params.table is {params.table.title}, not the robot's {self.wheeled.table.title}"
             )
         self.dt = check_positive("dt", dt, "s")
-        self.layout = ObservationLayout(robot) if layout is None else layout
+        self.layout = ObservationLayout(self.wheeled or robot) if layout is None else layout
         if self.layout.robot != robot:
             raise ValueError(f"layout is the {self.layout.robot} robot's observation, not the {robot} robot's")
+        self.n_actions = 2 if self.wheeled is None else self.wheeled.n_actions
         if action_high is None:
-            if robot == "diff_drive":
+            if self.wheeled is not None:
+                limits = self.wheeled.action_high(params)
+            elif robot == "diff_drive":
                 limits = (params.max_wheel_speed, params.max_wheel_speed)
             else:
                 limits = (params.max_drive_speed, params.max_steering_rate)
@@ -144,10 +165,11 @@ class Controller:
         low = -self.action_high if action_low is None else action_low
         self.action_low = np.asarray(low, dtype=np.float64).reshape(-1)
         high, low = self.action_high, self.action_low
-        if high.shape != (2,) or low.shape != (2,) or not np.all(low < high):
+        m = self.n_actions
+        if high.shape != (m,) or low.shape != (m,) or not np.all(low < high):
             raise ValueError(
-                f"action bounds must be two (low, high) pairs with low < high [rad/s], got low={low.tolist()}, "
-                f"high={high.tolist()}"
+                f"action bounds must be {m} (low, high) pairs with low < high [rad/s] for the {robot} robot, got "
+                f"low={low.tolist()}, high={high.tolist()}"
             )
         # Per observation entry, the bound |entry| <= limit: 1 for sin/cos e_θ, OBSERVATION_LIMIT else.
         unit_entries = ("heading_error_sin", "heading_error_cos")
@@ -206,7 +228,7 @@ class Controller:
         # A model error drawn anew at every reset changes the nominal parameters: follow them.
         live = task.randomize_model_error is not None
         return cls(
-            task.robot.name,
+            task.robot if isinstance(task.robot, WheeledRobot) else task.robot.name,
             (lambda: unwrapped.nominal_params) if live else unwrapped.nominal_params,
             task.dt,
             action_low=expected.low.astype(np.float64),
@@ -232,8 +254,19 @@ class Controller:
         """
         raise NotImplementedError
 
-    def act(self, xp: Any, params: Any, fields: Fields, state: Any) -> tuple[Value, Value, Any]:
-        """(action0, action1, state): the actuator commands [rad/s], within the bounds, and the next state.
+    def table_law(
+        self, xp: Any, params: Any, fields: Mapping[str, Value], angles: list[Value], state: Any
+    ) -> tuple[tuple[Value, Value, Value], tuple[Value, ...], Any]:
+        """A table robot's law (``table_robots``): the desired body twist (ᵐẋ [m/s], ᵐẏ [m/s], θ̇ [rad/s]) at the
+        measured ``angles`` (every wheel's β, table order, ``agents.table.measured_angles``), one rate β̇ [rad/s]
+        per steerable wheel (table order), and the new state; ``agents.table.drive_commands`` is the IKM."""
+        raise NotImplementedError
+
+    def act(self, xp: Any, params: Any, fields: Fields, state: Any) -> tuple[Any, ...]:
+        """(*actions, state): the m actuator commands [rad/s], within the bounds, and the next state.
+
+        The (2,0) and (1,1) robots: (φ̇1, φ̇2, state), (φ̇3, β̇, state). A table robot: its
+        ``action_names`` (driven wheels' φ̇, then steered wheels' β̇, table order), then the state.
 
         ``fields``: the observation's entries by name or in layout order (each a float or an
         array), saturated here at ±OBSERVATION_LIMIT (±1 for sin/cos e_θ); ``params``: the
@@ -246,10 +279,15 @@ class Controller:
             name: xp.clip(value, -bound, bound)
             for name, value, bound in zip(self.layout.names, values, self._bounds, strict=True)
         }
-        speed, command, state = self.law(xp, params, bounded, state)
-        action0, action1 = self.ikm(xp, params, speed, command, bounded)
-        (low0, high0), (low1, high1) = self._action_bounds
-        return xp.clip(action0, low0, high0), xp.clip(action1, low1, high1), state
+        if self.wheeled is None:
+            speed, command, state = self.law(xp, params, bounded, state)
+            actions = self.ikm(xp, params, speed, command, bounded)
+        else:
+            angles = measured_angles(xp, self.wheeled, bounded, params)
+            twist, steering, state = self.table_law(xp, params, bounded, angles, state)
+            actions = drive_commands(xp, self.wheeled, params, twist, steering, angles, self.dt)
+        clipped = (xp.clip(a, low, high) for a, (low, high) in zip(actions, self._action_bounds, strict=True))
+        return (*clipped, state)
 
     def ikm(
         self, xp: Any, params: Any, speed: Value, command: Value, fields: Mapping[str, Value]
@@ -282,7 +320,7 @@ class Controller:
         episode_start: Array | None = None,
         deterministic: bool = True,
     ) -> tuple[Array, None]:
-        """Actions for an observation (k,) or a batch (N, k): float32 (m,) or (N, m), within the bounds.
+        """Actions for an observation (k,) or a batch (N, k): float32 (m,) or (N, m), within the bounds (m actuators).
 
         ``episode_start`` (bool, shape (N,)) marks rows whose episode has just begun; their
         internal state is reset. A batch of another size than the previous call resets all
@@ -297,14 +335,14 @@ class Controller:
             if not all(map(math.isfinite, values)):
                 raise ValueError(f"observation must be finite, got {values}")
             law_state = self._begin(scalar, 1, episode_start)
-            action0, action1, self._state = self.act(scalar, params, values, law_state)
-            return np.array((action0, action1), dtype=np.float32), None
+            *actions, self._state = self.act(scalar, params, values, law_state)
+            return np.array(actions, dtype=np.float32), None
         if not np.all(np.isfinite(obs)):
             raise ValueError(f"observation must be finite, got {obs.tolist()}")
         columns = np.ascontiguousarray(np.atleast_2d(obs).T, dtype=np.float64)
         law_state = self._begin(np, columns.shape[1], episode_start)
-        action0, action1, self._state = self.act(np, params, list(columns), law_state)
-        action = np.stack(np.broadcast_arrays(action0, action1), axis=-1).astype(np.float32)
+        *actions, self._state = self.act(np, params, list(columns), law_state)
+        action = np.stack(np.broadcast_arrays(*actions), axis=-1).astype(np.float32)
         return (action[0] if obs.ndim == 1 else action), None
 
     def check_observation(self, observation: Array) -> Array:
@@ -343,7 +381,7 @@ class Controller:
     def _has_float_fields(self, params: Any) -> bool:
         """Whether every field of ``params`` is a Python float (the float path needs it); cached per object."""
         if self._float_params[0] is not params:
-            fields = vars(params).values()
+            fields = [value for name, value in vars(params).items() if name != "table"]
             self._float_params = (params, all(type(value) is float for value in fields))
         return self._float_params[1]
 

@@ -22,18 +22,48 @@ At the seed start (V^d cos e_θ = 0, e = 0) V grows from zero as the reference m
 and the steering follows as soon as |V| is a fraction of v_min.
 
 The law has no state; it is written once, elementwise over ``xp`` (``agents.base``).
+
+Every type of wheeled robot whose posture model reduces to the unicycle's
+------------------------------------------------------------------------
+A robot built from a wheel table (``mobile_envs.wheeled.WheeledRobot``) can move with O_m's
+unicycle twist ᵐξ̇ = (V, 0, ω) for every (V, ω) if every fixed wheel allows both e_x and e_θ:
+its no-slip row c = (−sin ψ, cos ψ, ℓ cos(β + γ)) has c_x = c_θ = 0, i.e. the wheel sits on
+the y_m axis with its plane along x_m (``lyapunov_applies`` checks this numerically, to
+``UNICYCLE_TOLERANCE``). Swedish wheels and castors add no condition (castors follow). Every
+steerable wheel (centre ℓ e(α)) is steered so that its axle passes through the instantaneous
+centre of rotation (0, V/ω) of that twist: with φ = β + γ,
+
+    tan φ = (ω ℓ − V sin α) / (V cos α)
+
+(``agents.table.icr_steering_angle``; the division guarded as above, so it needs cos α ≠ 0;
+Table 2.1: tan β = L ω / V, (2.36)), through the steering-rate loop of ``agents.steering``.
+The Kanayama (V, ω) is the law's twist; the drive rates come from the generic IKM
+(``agents.table.drive_commands``). The canonical (3,0), (2,0), (2,1), (1,1) and (1,2) tables all
+qualify; a table that does not is refused with a ValueError naming it.
+
+Known answer: on Table 2.1 the generic IKM holds the forward speed V over the period (δ_m = 1),
+φ̇3 = V / (r cos β̄) whatever the steering angle, so the actions equal ``Lyapunov`` on
+Tricycle-v0 exactly (tests: 1e-9 rad/s), also before the steering has reached its target.
+With δ_m = 2 ((2,0), (2,1)) the twist is fitted to Σ(β) by least squares, so ᵐẏ is dropped
+when the (2,1)'s wheel is not yet at its target β = 0.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
 from agents.base import Controller, Value
 from agents.gains import GainRange, search_space
 from agents.steering import check_steering_gain, guarded_inverse, measured_steering, steering_rate
+from agents.table import icr_steering_angle
 from mobile_envs.kinematics import sinc
 from mobile_envs.validation import check_positive
+from mobile_envs.wheels import no_slip_row
+
+# |c_x| and |c_θ| [1, m] of a fixed wheel's no-slip row below which it allows the unicycle twist.
+UNICYCLE_TOLERANCE = 1e-9
 
 # The report's gains (docs/math.md): K_x [1/s], K_y [1/m²], K_θ [1/s].
 LYAPUNOV_GAINS = {"kx": 5.4, "ky": 11.3, "ktheta": 44.8}
@@ -58,6 +88,7 @@ class Lyapunov(Controller):
     """
 
     name = "lyapunov"
+    table_robots = True
 
     def configure(
         self,
@@ -74,9 +105,11 @@ class Lyapunov(Controller):
         self.ktheta = check_positive("ktheta", ktheta, "1/s")
         self.min_speed = check_positive("min_speed", min_speed, "m/s")
         self.steering_gain = check_steering_gain(steering_gain, self.dt)
+        if self.wheeled is not None:
+            lyapunov_applies(self.wheeled.table, raise_error=True)
 
-    def law(self, xp: Any, params: Any, fields: Mapping[str, Value], state: tuple) -> tuple[Value, Value, tuple]:
-        """(V, ω) (2,0) or (V, β̇) (1,1) of the module docstring; no state."""
+    def unicycle(self, xp: Any, fields: Mapping[str, Value]) -> tuple[Value, Value]:
+        """The Kanayama (V [m/s], ω [rad/s]) of O_m (module docstring)."""
         heading_error = xp.arctan2(fields["heading_error_sin"], fields["heading_error_cos"])
         reference_speed = fields["reference_speed"]
         speed = reference_speed * xp.cos(heading_error) + self.kx * fields["position_error_x"]
@@ -85,8 +118,58 @@ class Lyapunov(Controller):
             + self.ky * reference_speed * sinc(xp, heading_error) * fields["position_error_y"]
             + self.ktheta * heading_error
         )
+        return speed, yaw_rate
+
+    def table_law(
+        self, xp: Any, params: Any, fields: Mapping[str, Value], angles: list[Value], state: tuple
+    ) -> tuple[tuple[Value, Value, Value], tuple[Value, ...], tuple]:
+        """The twist (V, 0, ω) and the steering rates toward the ICR angles (module docstring); no state."""
+        speed, yaw_rate = self.unicycle(xp, fields)
+        table = self.wheeled.table
+        steering = tuple(
+            steering_rate(
+                xp,
+                icr_steering_angle(xp, table.wheels[i], speed, yaw_rate, params.scale, self.min_speed),
+                angles[i],
+                self.steering_gain,
+                params,
+            )
+            for i in table.steerable
+        )
+        return (speed, 0.0 * speed, yaw_rate), steering, state
+
+    def law(self, xp: Any, params: Any, fields: Mapping[str, Value], state: tuple) -> tuple[Value, Value, tuple]:
+        """(V, ω) (2,0) or (V, β̇) (1,1) of the module docstring; no state."""
+        speed, yaw_rate = self.unicycle(xp, fields)
         if self.robot == "diff_drive":
             return speed, yaw_rate, state
         beta_des = xp.arctan(params.wheelbase * guarded_inverse(xp, yaw_rate, speed, self.min_speed))
         measured = measured_steering(xp, fields, params)
         return speed, steering_rate(xp, beta_des, measured, self.steering_gain, params), state
+
+
+def lyapunov_applies(table: Any, raise_error: bool = False) -> bool:
+    """Whether the robot of ``table`` realises the unicycle twist (V, 0, ω) (module docstring).
+
+    ``raise_error``: raise a ValueError naming the table and the wheel instead of returning False.
+    """
+    for i in table.fixed:
+        c_x, _, c_theta = no_slip_row(math, table.wheels[i], table.wheels[i].beta)
+        if abs(c_x) > UNICYCLE_TOLERANCE or abs(c_theta) > UNICYCLE_TOLERANCE:
+            if raise_error:
+                raise ValueError(
+                    f"the Lyapunov law needs the unicycle twist (V, 0, ω) of O_m, but {table.label(i)} of "
+                    f"{table.title} "
+                    f"is not on the y_m axis with its plane along x_m (its no-slip row has c_x = {c_x:.3g}, "
+                    f"c_θ = {c_theta:.3g} m); use the static law"
+                )
+            return False
+    for i in table.steerable:
+        if abs(math.cos(table.wheels[i].alpha)) < UNICYCLE_TOLERANCE:
+            if raise_error:
+                raise ValueError(
+                    f"the Lyapunov law's steering angle tan φ = (ω ℓ − V sin α) / (V cos α) needs cos α ≠ 0, but "
+                    f"{table.label(i)} of {table.title} has α = {table.wheels[i].alpha!r} rad; use the static law"
+                )
+            return False
+    return True
