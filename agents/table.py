@@ -34,6 +34,7 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from agents.steering import guarded_inverse
 from mobile_envs.robots import steering_rate_to_stop
 from mobile_envs.wheeled import least_squares
 from mobile_envs.wheels import castor_rate_row, kernel_columns, wheel_rate_row
@@ -116,9 +117,7 @@ def icr_steering_angle(xp: Any, wheel: Any, speed: Value, yaw_rate: Value, scale
     unicycle twist (V, 0, ω): with φ = β + γ, tan φ = (ω ℓ − V sin α) / (V cos α), wrapped modulo π
     into (−π/2, π/2]. The division is ``agents.steering.guarded_inverse``'s (0 at V = 0), so the
     angle is continuous through V = 0 and 0 − γ (mod π) at standstill; it needs cos α ≠ 0
-    (``check_icr_steering``). Table 2.1: β = atan(L ω / V) (2.36)."""
-    from agents.steering import guarded_inverse
-
+    (``agents.lyapunov.lyapunov_applies``). Table 2.1: β = atan(L ω / V) (2.36)."""
     cos_alpha = math.cos(wheel.alpha)
     across = yaw_rate * (scale * wheel.ell) - speed * math.sin(wheel.alpha)
     along = speed * cos_alpha

@@ -1,0 +1,331 @@
+"""The laws on robots built from a wheel table (agents.table, static decoupling, Lyapunov): known answers."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import mobile_envs  # noqa: F401  (registers the envs)
+from agents import (
+    CONTROLLERS,
+    TABLE_CONTROLLERS,
+    Lyapunov,
+    StaticDecoupling,
+    controllers_for,
+    make_controller,
+)
+from agents.lyapunov import lyapunov_applies
+from agents.static_decoupling import static_determinant
+from agents.table import drive_commands, icr_steering_angle
+from mobile_envs.backend import scalar
+from mobile_envs.kinematics import tricycle_ikm
+from mobile_envs.params import TricycleParams
+from mobile_envs.wheeled import WheeledParams, WheeledRobot
+from mobile_envs.wheels import CANONICAL_TABLES, Wheel, WheelTable
+
+TABLE_ENVS = {
+    "omni": ("mobile_envs/Omni-v0", {}),
+    "steer_castor": ("mobile_envs/SteerCastor-v0", {}),
+    "double_steer": ("mobile_envs/DoubleSteer-v0", {}),
+    "wheeled_2_0": ("mobile_envs/Wheeled-v0", {"wheel_table": WheelTable.type_2_0()}),
+    "wheeled_1_1": ("mobile_envs/Wheeled-v0", {}),
+}
+DT = 0.01
+
+
+def _env(key: str, **kwargs):
+    env_id, base = TABLE_ENVS[key]
+    return gym.make(env_id, **base, **kwargs)
+
+
+def _random_observations(names: tuple[str, ...], rows: int, seed: int = 0) -> np.ndarray:
+    """Plausible observations (N, k): errors ±0.5 m, velocities ±1.5 m/s, any e_θ, angles within ±1.35 rad."""
+    rng = np.random.default_rng(seed)
+    obs = rng.uniform(-1.5, 1.5, size=(rows, len(names)))
+    heading = rng.uniform(-math.pi, math.pi, size=rows)
+    for k, name in enumerate(names):
+        if name.startswith("position_error"):
+            obs[:, k] *= 1.0 / 3.0
+        if "angle" in name:
+            obs[:, k] *= 0.9
+    obs[:, names.index("heading_error_sin")] = np.sin(heading)
+    obs[:, names.index("heading_error_cos")] = np.cos(heading)
+    return obs
+
+
+def _act(controller, obs: np.ndarray) -> np.ndarray:
+    """float64 actions (N, m) through ``act`` on numpy (``predict`` rounds to float32)."""
+    *actions, _ = controller.act(np, controller.nominal_params, list(obs.T), controller.initial_state(np, 0.0))
+    return np.stack(np.broadcast_arrays(*actions), axis=-1)
+
+
+# -- the generic IKM ------------------------------------------------------------------------------
+
+
+def test_ikm_on_the_two_zero_table_is_the_differential_drive():
+    """φ̇1,2 = (V ± L ω) / r for the (2,0) table (r = 0.05 m, L = 0.2 m)."""
+    table = WheelTable.type_2_0()
+    robot, params = WheeledRobot(table), WheeledParams(table)
+    speed, yaw_rate = np.array([0.7, -1.2, 0.0]), np.array([0.5, 2.0, -3.0])
+    angles = [wheel.beta for wheel in table.wheels]
+    right, left = drive_commands(np, robot, params, (speed, 0.0 * speed, yaw_rate), (), angles, DT)
+    np.testing.assert_allclose(right, (speed + 0.2 * yaw_rate) / 0.05, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(left, (speed - 0.2 * yaw_rate) / 0.05, rtol=0, atol=1e-12)
+
+
+def test_ikm_on_table_2_1_is_the_tricycle_at_the_mid_period_angle():
+    """ᵐẋ = V held: φ̇3 = V / (r cos β̄), β̄ = β + ½ dt β̇_delivered (also where the stop cuts β̇)."""
+    table = WheelTable.type_1_1()
+    robot, params = WheeledRobot(table), WheeledParams(table)
+    beta = np.array([0.0, 0.6, -1.2, 1.39])
+    rate = np.array([30.0, -50.0, 10.0, 40.0])  # -50 is limited to -40; at 1.39 the stop cuts 40 to 1
+    speed = np.array([1.0, 0.8, -0.5, 1.3])
+    angles = [0.0, 0.0, beta]
+    twist = (speed, 0.0 * speed, speed * np.tan(beta) / 0.4)  # Σ(β) u_m with ᵐẋ = V
+    drive, steering = drive_commands(np, robot, params, twist, (rate,), angles, DT)
+    delivered = np.minimum(np.clip(rate, -40, 40), (1.4 - beta) / DT)
+    expected = tricycle_ikm(np, speed, beta + 0.5 * DT * delivered, TricycleParams())
+    np.testing.assert_allclose(drive, expected, rtol=1e-12)
+    np.testing.assert_array_equal(steering, rate)
+
+
+@pytest.mark.parametrize("robot_type", sorted(CANONICAL_TABLES))
+def test_icr_steering_realises_the_unicycle_twist(robot_type):
+    """With every steerable wheel at its ICR angle, the plant's twist of the IKM's rates is (V, 0, ω)."""
+    table = CANONICAL_TABLES[robot_type]()
+    assert lyapunov_applies(table)
+    robot, params = WheeledRobot(table), WheeledParams(table)
+    for speed, yaw_rate in ((1.0, 0.5), (-0.8, 0.3), (0.6, -1.0)):
+        steering = [icr_steering_angle(scalar, table.wheels[i], speed, yaw_rate, 1.0, 0.05) for i in table.steerable]
+        # Driven castors at their steady angle for that twist: the arm points against the contact
+        # point's velocity (a fixed point, as the contact point moves with the angle).
+        castors = []
+        for i in robot.state_castors:
+            wheel = table.wheels[i]
+            beta = wheel.beta
+            for _ in range(200):
+                x = wheel.ell * math.cos(wheel.alpha) + wheel.d * math.cos(wheel.alpha + beta)
+                y = wheel.ell * math.sin(wheel.alpha) + wheel.d * math.sin(wheel.alpha + beta)
+                beta = math.atan2(-yaw_rate * x, -(speed - yaw_rate * y)) - wheel.alpha
+            castors.append(beta)
+        angles = robot.wheel_angles(robot.State(0.0, 0.0, 0.0, *steering, *castors))
+        rates = drive_commands(scalar, robot, params, (speed, 0.0, yaw_rate), (0.0,) * len(steering), angles, DT)
+        state = robot.State(0.0, 0.0, 0.0, *[angles[i] for i in (*table.steerable, *robot.state_castors)])
+        twist = robot.twist_of(scalar, state, tuple(rates), params)
+        np.testing.assert_allclose(twist, (speed, 0.0, yaw_rate), rtol=0, atol=1e-12)
+
+
+def test_icr_angles_of_the_double_steer_robot():
+    """(1,2), wheels at ±L/2: tan β_front = ω L / (2V), tan β_rear = −ω L / (2V) (ICR at (0, V/ω))."""
+    table = WheelTable.type_1_2()
+    front, rear = (table.wheels[i] for i in table.steerable)
+    assert icr_steering_angle(scalar, front, 1.0, 0.5, 1.0, 0.05) == pytest.approx(math.atan(0.1), abs=1e-15)
+    assert icr_steering_angle(scalar, rear, 1.0, 0.5, 1.0, 0.05) == pytest.approx(-math.atan(0.1), abs=1e-15)
+    assert icr_steering_angle(scalar, front, 0.0, 0.5, 1.0, 0.05) == 0.0  # standstill: straight
+
+
+# -- the 1e-9 equalities with the hand-written laws ---------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("key", "hand_written"), [("wheeled_2_0", "mobile_envs/DiffDrive-v0"), ("wheeled_1_1", "mobile_envs/Tricycle-v0")]
+)
+@pytest.mark.parametrize("law", ["static", "lyapunov"])
+def test_generic_laws_equal_the_hand_written_ones(key, hand_written, law):
+    """Same observations (random, and along a closed-loop run) -> the same actions to 1e-9 rad/s."""
+    env = gym.make(hand_written)
+    # Wheeled-v0's wheel-speed limit is 300 rad/s, DiffDrive-v0's 500: give the table robot the same.
+    limit = env.unwrapped.action_space.high[0]
+    generic = make_controller(law, _env(key, max_wheel_speed=float(limit)))
+    reference = make_controller(law, env)
+    assert generic.layout.names == reference.layout.names
+    obs = _random_observations(generic.layout.names, 500)
+    observation, _ = env.reset(seed=0)
+    run = []
+    for _ in range(300):
+        run.append(observation)
+        action, _ = reference.predict(observation)
+        observation, *_ = env.step(action)
+    obs = np.concatenate([obs, np.asarray(run, dtype=np.float64)])
+    np.testing.assert_allclose(_act(generic, obs), _act(reference, obs), rtol=0, atol=1e-9)
+    # The float path of predict too (float32 actions).
+    np.testing.assert_allclose(generic.predict(obs[0])[0], reference.predict(obs[0])[0], rtol=1e-6)
+
+
+def test_static_determinants():
+    """det K: d on the (2,0) table, d cos β on the (2,1) (P on the body), ±d L on Table 2.1 (Σ₃), never 0 there."""
+    d = 0.15
+    table = WheelTable.type_2_0()
+    assert abs(static_determinant(table, "body", d, [w.beta for w in table.wheels])) == pytest.approx(d, rel=1e-12)
+    table = WheelTable.type_2_1()
+    for beta in (0.0, 0.7, -1.3):
+        angles = [beta, *[w.beta for w in table.wheels[1:]]]
+        assert abs(static_determinant(table, "body", d, angles)) == pytest.approx(d * math.cos(beta), rel=1e-12)
+    table = WheelTable.type_1_1()
+    for beta in (0.0, 0.9, -1.4):
+        assert abs(static_determinant(table, "wheel", d, [0.0, 0.0, beta])) == pytest.approx(d * 0.4, rel=1e-12)
+
+
+# -- closed loop on the new envs ----------------------------------------------------------------------
+
+
+def _run(key: str, law: str, steps: int = 2000):
+    env = _env(key)
+    controller = make_controller(law, env)
+    observation, info = env.reset(seed=0)
+    names = env.unwrapped.observation_names
+    point_errors, heading_errors, actions = [], [], []
+    for _ in range(steps):
+        action, _ = controller.predict(observation)
+        observation, _, terminated, truncated, info = env.step(action)
+        assert not terminated
+        actions.append(action)
+        if law == "static":
+            carried = controller.plan == "wheel"
+            beta = info[next(k for k in info if k.startswith("steering_angle"))] if carried else None
+            point = controller.controlled_point(np.atleast_2d(info["pose"]), beta)[0]
+        else:
+            point = info["pose"][:2]
+        point_errors.append(np.linalg.norm(info["reference_pose"][:2] - point))
+        heading_errors.append(info["heading_error"])
+    return np.asarray(point_errors), np.asarray(heading_errors), np.asarray(actions), names, controller
+
+
+@pytest.mark.parametrize("key", sorted(TABLE_ENVS))
+def test_static_law_tracks_the_seed_circle(key):
+    """P's error after 20 s is below dt (|ḧ^d| + V^d ω^d) / K_p.
+
+    Continuous time: ė = −K_p e, so the 0.15–0.55 m start error is gone (e^{−K_p 20 s}). What is
+    left is the zero-order hold: over one period the held w misses P's true velocity change by
+    about dt (|ḧ^d| + |Ṗ| ω) (the reference's turn, and the body's), and e_{k+1} = (1 − K_p dt) e_k
+    + that × dt settles at dt (|ḧ^d| + V^d ω^d) / K_p: 1e-4 m (K_p = 10), 2e-4 m (K_p = 5).
+    """
+    errors, heading, actions, _, controller = _run(key, "static")
+    bound = DT * (2.0 * 0.5**2 + 1.0 * 0.5) / controller.kp
+    assert errors[0] > 100 * bound  # it had something to correct
+    assert np.max(errors[-100:]) < bound
+    assert np.all(np.isfinite(actions))
+    if key == "omni":  # the heading is the third output: e_θ → 0 too
+        assert np.max(np.abs(heading[-100:])) < bound
+
+
+def test_omni_heading_error_contracts_by_one_minus_kp_dt():
+    """(3,0): θ̇ = ω^d + K_p e_θ held over the period and integrated exactly: e_{k+1} = (1 − K_p dt) e_k.
+
+    Exact up to the float32 observation and action (relative 1e-7); a second-order effect of the
+    hold would show at O(K_p dt)² = 1e-2."""
+    _, heading, _, _, controller = _run("omni", "static", steps=60)
+    ratios = heading[1:] / heading[:-1]
+    np.testing.assert_allclose(ratios, 1.0 - controller.kp * DT, rtol=0, atol=1e-6)  # float32 observations
+
+
+@pytest.mark.parametrize("key", sorted(TABLE_ENVS))
+def test_lyapunov_law_tracks_the_seed_circle(key):
+    """O_m's error over the last second is below V^d dt = 1 cm (the reference's motion in one period).
+
+    A standing robot would be 20 m behind; the sampled law lags the reference by less than one
+    period's motion once the transient (fastest pole K_θ) has died out.
+    """
+    errors, heading, actions, _, _ = _run(key, "lyapunov")
+    assert np.max(errors[-100:]) < 1.0 * DT
+    assert np.max(np.abs(heading[-100:])) < 0.05
+    assert np.all(np.isfinite(actions))
+
+
+# -- the controller interface on the table robots -------------------------------------------------------
+
+
+@pytest.mark.parametrize("key", sorted(TABLE_ENVS))
+@pytest.mark.parametrize("law", TABLE_CONTROLLERS)
+def test_predict_shapes_bounds_and_finite_actions(key, law):
+    env = _env(key)
+    controller = make_controller(law, env)
+    m = env.action_space.shape[0]
+    assert controller.action_high.shape == (m,)
+    observation, _ = env.reset(seed=1)
+    action, state = controller.predict(observation)
+    assert action.shape == (m,) and action.dtype == np.float32 and state is None
+    batch = _random_observations(controller.layout.names, 64, seed=2)
+    batch[:8] *= 1e12  # far outside any physical value: saturated, still finite
+    actions, _ = controller.predict(batch)
+    assert actions.shape == (64, m)
+    assert np.all(np.isfinite(actions))
+    assert np.all(actions <= env.action_space.high) and np.all(actions >= env.action_space.low)
+    # One row of the batch through the float path gives the same action.
+    np.testing.assert_allclose(controller.predict(batch[10])[0], actions[10], rtol=1e-6, atol=1e-5)
+    with pytest.raises(ValueError, match="observation must have shape"):
+        controller.predict(np.zeros(len(controller.layout.names) + 1))
+
+
+def test_vector_env_with_randomized_model_error():
+    """Nominal scale an array (N,): the batch path follows it row by row."""
+    env = gym.make_vec("mobile_envs/DoubleSteer-v0", num_envs=3, vectorization_mode="vector_entry_point",
+                       model_error=0.1)
+    controller = make_controller("static", env)
+    observation, _ = env.reset(seed=0)
+    action, _ = controller.predict(observation)
+    assert action.shape == (3, 4) and np.all(np.isfinite(action))
+
+
+def test_registry():
+    assert controllers_for("diff_drive") == tuple(name for name in CONTROLLERS if name != "stanley")
+    assert "stanley" in controllers_for("tricycle")
+    for robot in ("omni", "steer_castor", "double_steer", "wheeled"):
+        assert controllers_for(robot) == ("static", "lyapunov")
+    with pytest.raises(ValueError, match="robot_name must be one of"):
+        controllers_for("hovercraft")
+    with pytest.raises(ValueError, match=r"'dynamic' law does not drive the omni robot; .*\['static', 'lyapunov'\]"):
+        make_controller("dynamic", _env("omni"))
+    with pytest.raises(ValueError, match="written for the diff_drive and tricycle robots only"):
+        CONTROLLERS["hybrid"](_env("double_steer"))
+    # No tuned gains for the table robots: the report's.
+    tuned = make_controller("static", _env("steer_castor"), gains="tuned")
+    assert tuned.kp == 10.0 and tuned.d == 0.15
+    assert make_controller("static", _env("double_steer")).kp == 5.0
+
+
+def _sideways_table() -> WheelTable:
+    """Two driven fixed wheels on the x_m axis rolling along y_m: (2,0), moves sideways and turns."""
+    return WheelTable(
+        (
+            Wheel("fixed", 0.2, 0.0, 0.05, gamma=math.pi / 2, driven=True, name="front"),
+            Wheel("fixed", 0.2, math.pi, 0.05, gamma=-math.pi / 2, driven=True, name="rear"),
+        ),
+        name="sideways",
+    )
+
+
+def test_laws_refuse_tables_where_they_do_not_apply():
+    env = gym.make("mobile_envs/Wheeled-v0", wheel_table=_sideways_table())
+    with pytest.raises(ValueError, match=r"wheel 0 \('front'\) of wheel table 'sideways' is not on the y_m axis"):
+        Lyapunov.from_env(env)
+    # P = O_m + d e_θ lies on the wheels' axle: it can only move along y_m.
+    with pytest.raises(ValueError, match="static decoupling of wheel table 'sideways' is singular"):
+        StaticDecoupling.from_env(env)
+    with pytest.raises(ValueError, match="steering_target must be within the stops"):
+        StaticDecoupling.from_env(_env("steer_castor"), steering_target=2.0)
+    with pytest.raises(ValueError, match="has no gain"):
+        StaticDecoupling.from_env(_env("omni"), kx=1.0)
+
+
+def test_jax_act_matches_numpy():
+    """``act`` with xp = jax.numpy under jit (float32) equals the numpy path to float32 round-off."""
+    jax = pytest.importorskip("jax")
+    jnp = jax.numpy
+    for key in ("double_steer", "steer_castor", "omni"):
+        for law in TABLE_CONTROLLERS:
+            controller = make_controller(law, _env(key))
+            obs = _random_observations(controller.layout.names, 32, seed=3)
+            params = controller.nominal_params
+
+            @jax.jit
+            def act(columns, controller=controller, params=params):
+                *actions, _ = controller.act(jnp, params, list(columns), ())
+                return jnp.stack(jnp.broadcast_arrays(*actions), axis=-1)
+
+            result = np.asarray(act(jnp.asarray(obs.T, dtype=jnp.float32)))
+            assert result.dtype == np.float32
+            np.testing.assert_allclose(result, _act(controller, obs), rtol=1e-4, atol=1e-3)
