@@ -121,6 +121,11 @@ class StaticDecoupling(Controller):
         self.steering_target = check_finite("steering_target", steering_target, "rad")
         self.steering_gain = check_steering_gain(steering_gain, self.dt)
         if self.wheeled is None:
+            if steering_target != 0.0 or steering_gain is not None:
+                raise ValueError(
+                    f"steering_target and steering_gain are gains of the static law on a table robot, not on the "
+                    f"{self.robot} robot (its steering is the law's output); remove them"
+                )
             self.kp = robot_default(self.robot, STATIC_GAINS, kp, "kp", "1/s")
             return
         self.plan = static_plan(self.wheeled.table)

@@ -171,7 +171,8 @@ def test_bad_gains_raise_value_errors_that_say_what_to_change(law, gains, messag
 
 
 def test_unknown_gain_keyword_is_refused():
-    with pytest.raises(ValueError, match=r"StaticDecoupling has no gain\(s\) \['k_p'\]; its gains are \['kp', 'd', 'steering_target', 'steering_gain'\]"):
+    gains = r"\['kp', 'd', 'steering_target', 'steering_gain'\]"
+    with pytest.raises(ValueError, match=r"StaticDecoupling has no gain\(s\) \['k_p'\]; its gains are " + gains):
         make_controller("static", gym.make(ENV_IDS["diff_drive"]), k_p=3.0)
 
 

@@ -180,7 +180,7 @@ def _run(key: str, law: str, steps: int = 2000):
     point_errors, heading_errors, actions = [], [], []
     for _ in range(steps):
         action, _ = controller.predict(observation)
-        observation, _, terminated, truncated, info = env.step(action)
+        observation, _, terminated, _truncated, info = env.step(action)
         assert not terminated
         actions.append(action)
         if law == "static":
@@ -196,16 +196,17 @@ def _run(key: str, law: str, steps: int = 2000):
 
 @pytest.mark.parametrize("key", sorted(TABLE_ENVS))
 def test_static_law_tracks_the_seed_circle(key):
-    """P's error after 20 s is below dt (|ḧ^d| + V^d ω^d) / K_p.
+    """P's error over the last second of 20 s is below 1e-6 m.
 
-    Continuous time: ė = −K_p e, so the 0.15–0.55 m start error is gone (e^{−K_p 20 s}). What is
-    left is the zero-order hold: over one period the held w misses P's true velocity change by
-    about dt (|ḧ^d| + |Ṗ| ω) (the reference's turn, and the body's), and e_{k+1} = (1 − K_p dt) e_k
-    + that × dt settles at dt (|ḧ^d| + V^d ω^d) / K_p: 1e-4 m (K_p = 10), 2e-4 m (K_p = 5).
+    The 0.13–0.52 m start error decays as (1 − K_p dt)^k: below 1e-40 m after 20 s. The hold adds
+    nothing in the steady state: P on the circle, the body turning at ω^d and the steering still,
+    the twist is constant and the robot's arc over a period is the reference's arc. What is left
+    is the float32 rounding of the observation and of the action, relative 6e-8 of the 2 m circle
+    (1.2e-7 m), and the plant integrator's error (RK4, Table 2.1: measured 2.5e-8 m).
     """
-    errors, heading, actions, _, controller = _run(key, "static")
-    bound = DT * (2.0 * 0.5**2 + 1.0 * 0.5) / controller.kp
-    assert errors[0] > 100 * bound  # it had something to correct
+    errors, heading, actions, _, _ = _run(key, "static")
+    bound = 1e-6
+    assert errors[0] > 1e5 * bound  # it had something to correct
     assert np.max(errors[-100:]) < bound
     assert np.all(np.isfinite(actions))
     if key == "omni":  # the heading is the third output: e_θ → 0 too
@@ -224,14 +225,21 @@ def test_omni_heading_error_contracts_by_one_minus_kp_dt():
 
 @pytest.mark.parametrize("key", sorted(TABLE_ENVS))
 def test_lyapunov_law_tracks_the_seed_circle(key):
-    """O_m's error over the last second is below V^d dt = 1 cm (the reference's motion in one period).
+    """O_m's error decays at the slowest pole of the linearised error dynamics, the unicycle's.
 
-    A standing robot would be 20 m behind; the sampled law lags the reference by less than one
-    period's motion once the transient (fastest pole K_θ) has died out.
+    Every robot here realises the unicycle twist, so the errors obey the unicycle's error model;
+    linearised at e = 0 on the reference (V^d, ω^d) = (1 m/s, 0.5 rad/s),
+    ė = A e with A = [−K_x, ω^d, 0; −ω^d, 0, V^d; 0, −K_y V^d, −K_θ], eigenvalues −44.5, −5.35 and
+    λ = −0.303 1/s. From 10 s to 20 s only λ's mode is left: |e(20)| / |e(10)| = e^{10 λ} = 0.0483
+    (to 1 %: the steering's one-period lag and the hold shift it by 0.1 %), for e and e_θ alike.
     """
-    errors, heading, actions, _, _ = _run(key, "lyapunov")
-    assert np.max(errors[-100:]) < 1.0 * DT
-    assert np.max(np.abs(heading[-100:])) < 0.05
+    errors, heading, actions, _, controller = _run(key, "lyapunov")
+    a = np.array([[-controller.kx, 0.5, 0.0], [-0.5, 0.0, 1.0], [0.0, -controller.ky, -controller.ktheta]])
+    slowest = np.max(np.linalg.eigvals(a).real)
+    assert slowest == pytest.approx(-0.303, abs=1e-3)
+    assert errors[-1] / errors[999] == pytest.approx(math.exp(10.0 * slowest), rel=0.01)
+    assert heading[-1] / heading[999] == pytest.approx(math.exp(10.0 * slowest), rel=0.01)
+    assert np.max(errors[-100:]) < 1e-3
     assert np.all(np.isfinite(actions))
 
 
