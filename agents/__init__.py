@@ -15,18 +15,12 @@ under ``jit``), for rollouts outside the Gymnasium loop (``agents.base``):
 >>> state = controller.initial_state(np, np.zeros(1))
 >>> drive, steering_rate, state = controller.act(np, controller.nominal_params, fields, state)
 
+A robot with m actuators (a table robot, e.g. ``mobile_envs/Omni-v0``) returns its m actions
+then the state: ``*actions, state = controller.act(...)``.
+
 ``CONTROLLERS`` maps a name to a factory ``(env, **gains) -> Controller``, and
 ``SEARCH_SPACES`` the same names to the gains ``mobile-envs tune`` searches (``agents.gains``):
 
-static     ``StaticDecoupling``: P' ahead of O_m, K_p = 10 (2,0) / 5 (1,1), d = 0.15 m
-dynamic    ``DynamicDecoupling(start="kick")``: the report's 0.1 s open-loop kick
-hybrid     ``DynamicDecoupling`` (default ``start="hybrid"``): static until moving, then dynamic
-lyapunov   ``Lyapunov``: K_x = 5.4, K_y = 11.3, K_θ = 44.8
-=========  =======================================================================
-
-``make_controller(name, env, gains="tuned")`` takes the gains tuned for the env's robot from
-the shipped ``agents/tuned_gains.yml`` instead of the report's.
-=======
 ============  =======================================================================
 static        ``StaticDecoupling``: P' ahead of O_m, K_p = 10 (2,0) / 5 (1,1), d = 0.15 m
 dynamic       ``DynamicDecoupling(start="kick")``: the report's 0.1 s open-loop kick

@@ -17,6 +17,14 @@ actuator commands (``mobile_envs.kinematics.diff_drive_ikm`` / ``tricycle_ikm``)
 
 The actions are clipped to the action space.
 
+A robot built from a wheel table (``mobile_envs.wheeled.WheeledRobot``: the Omni-v0,
+SteerCastor-v0, DoubleSteer-v0 and Wheeled-v0 envs) has m actuators (its ``action_names``:
+the driven wheels' φ̇, then the steered wheels' β̇). A law written for it (``table_robots``:
+static decoupling and Lyapunov) implements ``table_law``, which gives a desired body twist and
+one steering rate per steerable wheel; the generic IKM of ``agents.table`` (the rolling
+constraints at the mid-period angles, nominal ``WheeledParams.scale``) turns them into the m
+commands. The other laws refuse a table robot with a ValueError naming the laws that apply.
+
 The functional interface (one definition of each law, three backends)
 --------------------------------------------------------------------
 Every law is written once, elementwise over an array namespace ``xp``
@@ -28,18 +36,18 @@ tuple (a JAX pytree). A controller object holds only its configuration (robot, g
 bounds), like ``mobile_envs.task.TrackingTask``:
 
     state = controller.initial_state(xp, zero)
-    action0, action1, state = controller.act(xp, params, fields, state)
+    *actions, state = controller.act(xp, params, fields, state)   # m actions, then the state
 
 - ``zero``: 0 of the backend's type and shape (``0.0``, ``np.zeros(N)``, ``jnp.zeros(N)``): it
   sets both for the state's fields. Stateless laws (static, Lyapunov) have the state ``()``;
   the dynamic law's is a ``DynamicState`` (integrator V, phase flag, step count).
-- ``params``: the nominal parameters (a ``DiffDriveParams`` / ``TricycleParams``, or anything
-  with the same attributes, e.g. a named tuple of arrays to vmap over).
+- ``params``: the nominal parameters (a ``DiffDriveParams`` / ``TricycleParams`` /
+  ``WheeledParams``, or anything with the same attributes, e.g. a named tuple of arrays to vmap over).
 - ``fields``: the observation's entries, a mapping by name (``mobile_envs.observation``) or a
   sequence in layout order (``TrackingTask.observation``'s tuple), each a float or an array.
   They are saturated at ±``OBSERVATION_LIMIT`` (±1 for sin/cos e_θ) inside ``act``, so every
   finite observation gives a finite action on every backend.
-- returns the actuator commands (φ̇1, φ̇2) or (φ̇3, β̇) [rad/s], clipped to the action bounds,
+- returns the actuator commands (φ̇1, φ̇2), (φ̇3, β̇) or a table robot's m [rad/s], clipped to the action bounds,
   and the state after this control period. ``act`` is pure: under ``jax.jit`` the gains are
   constants, and ``lax.scan`` carries the state. It never enables JAX's x64 mode: float32
   inputs give float32 actions.
@@ -91,16 +99,18 @@ OBSERVATION_LIMIT = 1e6
 
 
 class Controller:
-    """Base class of the analytic controllers (one subclass per law, both robots).
+    """Base class of the analytic controllers (one subclass per law, both robots, and table robots).
 
     Args:
-        robot: ``"diff_drive"`` or ``"tricycle"``.
-        nominal_params: the controller's model, a ``DiffDriveParams`` or ``TricycleParams``
+        robot: ``"diff_drive"`` or ``"tricycle"``, or a ``mobile_envs.wheeled.WheeledRobot`` (only for
+            the laws with ``table_robots``; ``self.robot`` is then its ``name``, ``self.wheeled`` the robot).
+        nominal_params: the controller's model, a ``DiffDriveParams``, ``TricycleParams`` or ``WheeledParams``
             (fields may be arrays of shape (N,), one value per batch row), or a callable
             returning one (read at every ``predict``, as ``from_env`` does, so that a model
             error drawn anew at every reset is followed).
         dt: control period [s] (the action is held over it).
-        action_low, action_high: actuator bounds, shape (2,) [rad/s]; default: the nominal
+        action_low, action_high: actuator bounds, shape (m,) [rad/s] (m = 2, or the table robot's
+            ``n_actions``); default: the nominal
             parameters' limits.
         layout: the observation's layout (``mobile_envs.observation.ObservationLayout``);
             default the robot's plain one. ``from_env`` passes the env's, so the laws read

@@ -148,7 +148,7 @@ def test_stanley_path_errors_from_the_preview():
         ("pure_pursuit", "tricycle", {"speed_gain": -1.0}, "speed_gain must be > 0"),
         ("stanley", "tricycle", {"cross_track_gain": 0.0}, "cross_track_gain must be > 0"),
         ("stanley", "tricycle", {"softening_speed": -0.5}, "softening_speed must be > 0"),
-        ("stanley", "diff_drive", {}, "for the tricycle robot only"),
+        ("stanley", "diff_drive", {}, "the .stanley. law does not drive the diff_drive robot; the laws that do are"),
     ],
 )  # fmt: skip
 def test_bad_keywords_name_the_keyword_value_and_range(law, robot, keywords, message):
