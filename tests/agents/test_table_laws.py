@@ -317,6 +317,17 @@ def test_laws_refuse_tables_where_they_do_not_apply():
         StaticDecoupling.from_env(_env("steer_castor"), steering_target=2.0)
     with pytest.raises(ValueError, match="has no gain"):
         StaticDecoupling.from_env(_env("omni"), kx=1.0)
+    robot = _env("omni").unwrapped.task.robot
+    with pytest.raises(ValueError, match="nominal_params must be a WheeledParams for the omni robot"):
+        StaticDecoupling(robot, TricycleParams(), DT)
+    with pytest.raises(ValueError, match=r"nominal_params\.table is"):
+        StaticDecoupling(robot, WheeledParams(WheelTable.type_2_0()), DT)
+    with pytest.raises(ValueError, match=r"action bounds must be 3 \(low, high\) pairs"):
+        StaticDecoupling(robot, WheeledParams(robot.table), DT, action_high=np.ones(2))
+    with pytest.raises(ValueError, match="observation must be finite"):
+        StaticDecoupling(robot, WheeledParams(robot.table), DT).predict(np.full(13, np.nan))
+    with pytest.raises(ValueError, match="steering_target and steering_gain are gains of the static law on a table"):
+        make_controller("static", gym.make("mobile_envs/DiffDrive-v0"), steering_gain=50.0)
 
 
 def test_jax_act_matches_numpy():
@@ -337,3 +348,35 @@ def test_jax_act_matches_numpy():
             result = np.asarray(act(jnp.asarray(obs.T, dtype=jnp.float32)))
             assert result.dtype == np.float32
             np.testing.assert_allclose(result, _act(controller, obs), rtol=1e-4, atol=1e-3)
+
+
+@pytest.mark.parametrize("key", ["omni", "double_steer"])
+def test_jitted_jax_rollout_of_the_static_law(key):
+    """20 s of the seed circle under ``jax.jit`` + ``lax.scan`` (the task's kernel on jax.numpy, float32):
+    at the end P is on the reference, so O_m's error is P's offset p, (d, 0) or ℓ e(α) + d n, to 1e-4 m."""
+    jax = pytest.importorskip("jax")
+    jnp = jax.numpy
+    from mobile_envs.jax_env import Sampler
+
+    env = _env(key)
+    controller = make_controller("static", env)
+    task, params = env.unwrapped.task, controller.nominal_params
+    names = env.unwrapped.observation_names
+    state = task.initial(jnp, task.draw_reset(jnp, Sampler(jax.random.PRNGKey(0))), jnp.zeros((), jnp.float32))
+    state = jax.tree_util.tree_map(jnp.asarray, state)
+
+    def step(s, _):
+        *actions, _ = controller.act(jnp, params, list(task.observation(jnp, s, task.track(jnp, s))), ())
+        s = task.transition(jnp, s, tuple(actions))
+        return s, jnp.stack(jnp.broadcast_arrays(*task.observation(jnp, s, task.track(jnp, s))))
+
+    _, observations = jax.jit(lambda s: jax.lax.scan(step, s, None, length=2000))(state)
+    last = dict(zip(names, np.asarray(observations[-1], dtype=np.float64), strict=True))
+    assert observations.dtype == jnp.float32
+    if controller.plan == "wheel":
+        wheel = controller.wheeled.table.wheels[controller.wheeled.table.steerable[0]]
+        beta = last["steering_angle_0"]
+        offset = (wheel.ell + controller.d * math.cos(beta), controller.d * math.sin(beta))
+    else:
+        offset = (controller.d, 0.0)
+    np.testing.assert_allclose((last["position_error_x"], last["position_error_y"]), offset, rtol=0, atol=1e-4)
