@@ -24,7 +24,7 @@ from mobile_envs.backend import scalar
 from mobile_envs.kinematics import tricycle_ikm
 from mobile_envs.params import TricycleParams
 from mobile_envs.wheeled import WheeledParams, WheeledRobot
-from mobile_envs.wheels import CANONICAL_TABLES, Wheel, WheelTable
+from mobile_envs.wheels import CANONICAL_TABLES, Wheel, WheelTable, kernel_columns, wheel_rate_row
 
 TABLE_ENVS = {
     "omni": ("mobile_envs/Omni-v0", {}),
@@ -167,6 +167,13 @@ def test_static_determinants():
     table = WheelTable.type_1_1()
     for beta in (0.0, 0.9, -1.4):
         assert abs(static_determinant(table, "wheel", d, [0.0, 0.0, beta])) == pytest.approx(d * 0.4, rel=1e-12)
+    # In general det K = d r (E₁ Σ): zero only where the carrying wheel would not roll.
+    table = WheelTable.type_1_2()
+    for front, rear in ((0.3, -0.5), (1.2, 0.4), (-1.4, 1.4)):
+        angles = [front, rear, table.wheels[2].beta]
+        (column,) = kernel_columns(scalar, table, angles)
+        rolling = sum(a * b for a, b in zip(wheel_rate_row(scalar, table.wheels[0], front), column, strict=True))
+        assert static_determinant(table, "wheel", d, angles) == pytest.approx(d * 0.1 * rolling, rel=1e-12)
 
 
 # -- closed loop on the new envs ----------------------------------------------------------------------
