@@ -49,7 +49,8 @@ class Episode:
         reference_pose: (x^d, y^d, θ^d), shape (T+1, 3).
         position_error: world-frame h^d − O_m [m], shape (T+1, 2).
         heading_error: wrapped θ^d − θ [rad], shape (T+1,).
-        steering_angle: β [rad], shape (T+1,), tricycle only (None for the (2,0) robot).
+        steering_angle: β [rad], shape (T+1,): the tricycle's, or a wheel table's first steerable
+            wheel's (None for a robot without steerable wheels).
         observations: what the policy saw, shape (T+1, k).
         actions: the policy's commands [rad/s], shape (T, m) (before saturation).
         rewards: shape (T,).
@@ -89,7 +90,9 @@ class _Recorder:
     """Pre-allocated (H+1, N, ...) buffers filled one time index at a time, for all N at once."""
 
     def __init__(self, horizon: int, num: int, observation: Array, info: dict[str, Any], action_size: int) -> None:
-        self.has_steering = "steering_angle" in info
+        # β of the tricycle, or of a wheel table's first steerable wheel (``steering_angle_<i>`` when it has several).
+        self.steering_key = next((key for key in info if key.startswith("steering_angle")), None)
+        self.has_steering = self.steering_key is not None
         shapes = {
             "time": (),
             "pose": (3,),
@@ -113,7 +116,7 @@ class _Recorder:
         for key in ("time", "pose", "reference_pose", "position_error", "heading_error"):
             states[key][index] = info[key]
         if self.has_steering:
-            states["steering_angle"][index] = info["steering_angle"]
+            states["steering_angle"][index] = info[self.steering_key]
 
     def record_points(self, policy: Any, filled: int) -> None:
         """h^d − P' for the first ``filled`` time indices, from one ``controlled_point`` call on all their poses."""

@@ -10,9 +10,6 @@ import numpy as np
 import mobile_envs  # noqa: F401  (registers the ids)
 from mobile_envs.wheels import wheel_rate_row
 
-HAND_WRITTEN_IDS = ("mobile_envs/DiffDrive-v0", "mobile_envs/Tricycle-v0")
-
-
 def robot_of(env_id: str):
     return gym.make(env_id).unwrapped.task.robot
 

@@ -7,7 +7,7 @@ import math
 import gymnasium as gym
 import numpy as np
 import pytest
-from env_commands import HAND_WRITTEN_IDS, command_scale
+from env_commands import command_scale
 
 import mobile_envs
 from mobile_envs.references import REFERENCES
@@ -127,8 +127,15 @@ def test_a_non_finite_action_stops_the_motors_and_is_flagged():
         env.step(jax.random.key(2), state, jnp.zeros(3))
 
 
-@pytest.mark.parametrize("law", ["static", "hybrid", "lyapunov"])
-@pytest.mark.parametrize("env_id", HAND_WRITTEN_IDS)
+def _law_cases() -> list[tuple[str, str]]:
+    from agents import controllers_for
+
+    robots = {env_id: robot for robot, env_id in mobile_envs.ROBOT_ENV_IDS.items()}
+    laws = ("static", "hybrid", "lyapunov")
+    return [(env_id, law) for env_id in mobile_envs.ENV_IDS for law in laws if law in controllers_for(robots[env_id])]
+
+
+@pytest.mark.parametrize(("env_id", "law"), _law_cases())
 def test_an_analytic_law_closes_the_loop_inside_a_jitted_rollout(env_id, law):
     """Env and controller both jitted in one lax.scan (the law's ``act`` on jax.numpy, its state carried):
     the seed-circle episode's RMS position error equals the numpy rollout's to float32 accuracy."""
@@ -136,12 +143,17 @@ def test_an_analytic_law_closes_the_loop_inside_a_jitted_rollout(env_id, law):
     from mobile_envs.metrics import episode_metrics
     from mobile_envs.rollout import rollout
 
-    numpy_env = gym.make(env_id, model_error=0.1, episode_seconds=5.0)
+    # The (2,1) robot under Lyapunov from the seed start (e_θ = −π/2, so ω ≈ K_θ π/2 = 70 rad/s): its driven
+    # castors saturate at ±300 rad/s and swing through their unstable leading angle, and a 2e-9 m difference
+    # at step 2 grows to 5 cm by step 10, in float64 too (docs/math.md). A reference started on the robot's
+    # own pose has no such transient.
+    trajectory = "circle" if (env_id, law) == ("mobile_envs/SteerCastor-v0", "lyapunov") else "seed-circle"
+    numpy_env = gym.make(env_id, model_error=0.1, episode_seconds=5.0, trajectory=trajectory)
     controller = make_controller(law, numpy_env)
     (episode,) = rollout(numpy_env, controller, seed=0)
     expected = episode_metrics(episode)["rms_position_error"]
 
-    env = make_jax(env_id, model_error=0.1, episode_seconds=5.0)
+    env = make_jax(env_id, model_error=0.1, episode_seconds=5.0, trajectory=trajectory)
     params = env.default_params
     nominal = controller.nominal_params  # the controller's model: true × (1 + ε)
 
@@ -151,8 +163,8 @@ def test_an_analytic_law_closes_the_loop_inside_a_jitted_rollout(env_id, law):
 
         def body(carry, key):
             obs, state, law_state = carry
-            action0, action1, law_state = controller.act(jnp, nominal, list(obs), law_state)
-            obs, state, _, _, info = env.step_env(key, state, jnp.stack([action0, action1]), params)
+            *actions, law_state = controller.act(jnp, nominal, list(obs), law_state)
+            obs, state, _, _, info = env.step_env(key, state, jnp.stack(actions), params)
             return (obs, state, law_state), info["position_error"]
 
         _, errors = jax.lax.scan(body, (obs, state, law_state), jax.random.split(key, env.task.max_steps))

@@ -182,3 +182,30 @@ def test_each_new_env_states_its_table_model_and_action():
         doc = getattr(mobile_envs.envs, name).__doc__
         for section in ("## Wheel table", "## Posture model", "## Action Space", "## Observation Space"):
             assert section in doc, (name, section)
+
+
+def test_the_2_1_robots_castors_are_sensitive_only_in_a_violent_transient():
+    """docs/math.md, "Driven castors": one RK4 period against 50 sub-steps along a Lyapunov episode from the seed
+    start. While the castor wheels saturate and the castors swing through their leading angle (the first 0.15 s)
+    the two differ by centimetres, however fine the one step; after 1 s by less than 1e-10 m."""
+    from agents import make_controller
+    from mobile_envs.backend import scalar
+
+    env = gym.make("mobile_envs/SteerCastor-v0", model_error=0.1, episode_seconds=2.0)
+    controller = make_controller("lyapunov", env)
+    obs, _ = env.reset(seed=0)
+    task = env.unwrapped.task
+    robot, params, dt = task.robot, task.params, task.dt
+    differences = []
+    for _ in range(150):
+        action, _ = controller.predict(obs)
+        state = env.unwrapped.state.robot
+        applied = robot.saturate(scalar, state, tuple(action.tolist()), params, dt)
+        one = robot.advance(scalar, state, applied, params, dt, "rk4")
+        fine = state
+        for _ in range(50):
+            fine = robot.advance(scalar, fine, applied, params, dt / 50, "rk4")
+        differences.append(math.hypot(one.x - fine.x, one.y - fine.y))
+        obs, *_ = env.step(action)
+    assert max(differences[:15]) > 0.01
+    assert max(differences[100:]) < 1e-10
