@@ -10,6 +10,7 @@ import numpy as np
 import mobile_envs  # noqa: F401  (registers the ids)
 from mobile_envs.wheels import wheel_rate_row
 
+
 def robot_of(env_id: str):
     return gym.make(env_id).unwrapped.task.robot
 
