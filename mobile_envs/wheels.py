@@ -86,12 +86,15 @@ Conventions: every function takes the array namespace ``xp`` first (``numpy`` or
 ``jax.numpy``). Per-wheel angles and rates are sequences of values (floats or arrays of one
 batch shape), one per steerable wheel (``beta_s``), castor (``beta_c``), driven wheel or
 steered wheel, in table order; vectors and matrices come back as arrays with a trailing
-vector or matrix shape, batched over the leading axes. Not on the env's hot path.
+vector or matrix shape, batched over the leading axes. The per-wheel rows and the kernel basis
+(``rolling_row`` ... ``kernel_columns``) are also written elementwise, for the plant of the
+envs built from tables (``mobile_envs.wheeled``): those run on floats, numpy and jax.numpy.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import itertools
 import math
 from collections.abc import Sequence
@@ -230,41 +233,41 @@ class WheelTable:
         """Indices of the wheels of the given kinds."""
         return tuple(i for i, wheel in enumerate(self.wheels) if wheel.kind in kinds)
 
-    @property
+    @functools.cached_property
     def fixed(self) -> tuple[int, ...]:
         return self.indices("fixed")
 
-    @property
+    @functools.cached_property
     def steerable(self) -> tuple[int, ...]:
         return self.indices("steerable")
 
-    @property
+    @functools.cached_property
     def castors(self) -> tuple[int, ...]:
         return self.indices("castor")
 
-    @property
+    @functools.cached_property
     def conventional(self) -> tuple[int, ...]:
         """The wheels with a no-slip constraint (the rows of C₁): all but the Swedish ones."""
         return self.indices("fixed", "steerable", "castor")
 
-    @property
+    @functools.cached_property
     def star(self) -> tuple[int, ...]:
         """The rows of C₁*: fixed and steerable wheels."""
         return self.indices("fixed", "steerable")
 
-    @property
+    @functools.cached_property
     def driven(self) -> tuple[int, ...]:
         return tuple(i for i, wheel in enumerate(self.wheels) if wheel.driven)
 
-    @property
+    @functools.cached_property
     def steered(self) -> tuple[int, ...]:
         return tuple(i for i, wheel in enumerate(self.wheels) if wheel.steered)
 
-    @property
+    @functools.cached_property
     def nominal_beta_s(self) -> tuple[float, ...]:
         return tuple(self.wheels[i].beta for i in self.steerable)
 
-    @property
+    @functools.cached_property
     def nominal_beta_c(self) -> tuple[float, ...]:
         return tuple(self.wheels[i].beta for i in self.castors)
 
@@ -424,6 +427,7 @@ CANONICAL_TABLES = {
 
 def rolling_row(xp: Any, wheel: Wheel, beta: Value, scale: Value = 1.0) -> list[Value]:
     """J₁'s row of ``wheel`` at steering angle β: (cos(ψ+η), sin(ψ+η), ℓ sin(β+γ+η) + d sin(γ+η)) [1, 1, m]."""
+    xp = math if isinstance(beta, (int, float)) else xp  # a constant angle: Python floats, which dtypes ignore
     turn = beta + wheel.gamma + wheel.roller_angle  # ψ + η − α
     arm = wheel.d * math.sin(wheel.gamma + wheel.roller_angle)
     return [xp.cos(wheel.alpha + turn), xp.sin(wheel.alpha + turn), scale * (wheel.ell * xp.sin(turn) + arm)]
@@ -431,6 +435,7 @@ def rolling_row(xp: Any, wheel: Wheel, beta: Value, scale: Value = 1.0) -> list[
 
 def no_slip_row(xp: Any, wheel: Wheel, beta: Value, scale: Value = 1.0) -> list[Value]:
     """C₁'s row of a conventional ``wheel`` at β: (−sin ψ, cos ψ, ℓ cos(β+γ) + d cos γ) [1, 1, m]."""
+    xp = math if isinstance(beta, (int, float)) else xp  # as rolling_row
     turn = beta + wheel.gamma  # ψ − α
     arm = wheel.d * math.cos(wheel.gamma)
     return [-xp.sin(wheel.alpha + turn), xp.cos(wheel.alpha + turn), scale * (wheel.ell * xp.cos(turn) + arm)]
