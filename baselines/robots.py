@@ -18,10 +18,9 @@ from __future__ import annotations
 
 import functools
 
+from mobile_envs import ROBOT_TYPES  # (δ_m, δ_s) of each named robot, in Campion's order
+
 BENCHMARK_ROBOTS = ("omni", "diff_drive", "steer_castor", "tricycle", "double_steer")
-ROBOT_TYPES = {"omni": (3, 0), "diff_drive": (2, 0), "steer_castor": (2, 1), "tricycle": (1, 1), "double_steer": (1, 2)}
-"""(δ_m, δ_s), degree of mobility and of steerability, of each benchmarked robot (its env's
-``task.robot.table.characteristics.robot_type`` for the wheel-table robots; a test checks it)."""
 HAND_WRITTEN_ROBOTS = ("diff_drive", "tricycle")
 TUNED_SUFFIX = " (tuned)"
 

@@ -3,16 +3,19 @@
 # steering rate) action_scale * a [rad/s]. The env allows +-300 and +-40 rad/s. The robot is
 # over-actuated (three driven wheels for two mobility inputs; the kernel fits the motion to them by
 # least squares), so the scales follow the wheels' radii: at V = 1 m/s the steerable wheel (r = 0.1 m)
-# turns at 10 rad/s and the castor wheels (r = 0.025 m) at ~40 rad/s; +-40 and +-160 rad/s give
-# |V| <= 4 m/s for each. +-20 rad/s steering rate sweeps the +-1.4 rad range in 0.14 s, as the (1,1)
-# config. n_timesteps fits the 10-minute wall-time budget on the 2-core development machine (README).
+# turns at 10 rad/s and the castor wheels (r = 0.025 m) at ~40 rad/s; +-40 and +-100 rad/s give
+# |V| <= 4 and 2.5 m/s (the random references reach about 2.3 m/s). +-20 rad/s steering rate sweeps
+# the +-1.4 rad range in 0.14 s, as the (1,1) config. A first run with +-160 rad/s castor scales and
+# log_std_init -1.5 (castor noise std 35 rad/s at the start; the castor rows dominate the least-squares
+# fit) tracked worse on every scenario checked (README, "PPO against the analytic laws").
+# n_timesteps fits the 10-minute wall-time budget on the 2-core development machine (README).
 # env_kwargs is the training distribution of the (2,0) and (1,1) configs.
 mobile_envs/SteerCastor-v0:
   policy: MlpPolicy
   n_envs: 16
   n_timesteps: 1600000
   normalize: {norm_obs: true, norm_reward: false}
-  action_scale: [40.0, 160.0, 160.0, 20.0]  # steerable, right castor, left castor wheel speed, steering rate half-ranges [rad/s]
+  action_scale: [40.0, 100.0, 100.0, 20.0]  # steerable, right castor, left castor wheel speed, steering rate half-ranges [rad/s]
   env_kwargs:
     trajectory: random                # random circles (radius, speed, direction) and smooth curves
     episode_seconds: 10.0
@@ -40,4 +43,4 @@ mobile_envs/SteerCastor-v0:
   policy_kwargs:
     net_arch: [64, 64]
     activation_fn: tanh
-    log_std_init: -1.5
+    log_std_init: -2.0

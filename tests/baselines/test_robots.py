@@ -12,6 +12,7 @@ from baselines.benchmark import CONTROLLERS, controller_labels, controllers_for
 def test_the_benchmarked_robots_are_the_five_types_in_campions_order():
     assert robots.BENCHMARK_ROBOTS == ("omni", "diff_drive", "steer_castor", "tricycle", "double_steer")
     assert [robots.ROBOT_TYPES[r] for r in robots.BENCHMARK_ROBOTS] == [(3, 0), (2, 0), (2, 1), (1, 1), (1, 2)]
+    assert tuple(mobile_envs.ROBOT_TYPES) == robots.BENCHMARK_ROBOTS
     assert set(mobile_envs.ROBOT_ENV_IDS) == {*robots.BENCHMARK_ROBOTS, "wheeled"}  # the user's robot: no row
     for robot in ("omni", "steer_castor", "double_steer"):  # the wheel-table robots say their own type
         env = gym.make(mobile_envs.ROBOT_ENV_IDS[robot])
