@@ -19,10 +19,10 @@ TRICYCLE = "mobile_envs/Tricycle-v0"
 # Shipped agents (retrained on the randomized plant, issue 10) on the seed circle (nominal, 5 s,
 # deterministic): measured RMS position error 0.0110 m (diff drive) and 0.076 m (tricycle), RMS
 # heading error 0.122 and 0.271 rad (the start's pi/2 heading error dominates a short episode).
-# Bounds: about 2x the measured values. The agents of the wheel-table robots (issue 13), measured the same way:
-# omni 0.0080 m / 0.191 rad, steer_castor 0.0000 m / 0.000 rad, double_steer 0.0000 m / 0.000 rad.
-SHIPPED_BOUNDS = {"diff_drive": (0.022, 0.25), "tricycle": (0.15, 0.55), "omni": (0.016, 0.4), "steer_castor": (0.0, 0.0),
-                  "double_steer": (0.0, 0.0)}  # (position [m], heading [rad])  # fmt: skip
+# Bounds: about 2x the measured values. The agents of the wheel-table robots (issue 13), measured the same
+# way: omni 0.0080 m / 0.191 rad, steer_castor 0.0726 m / 0.302 rad, double_steer 0.0708 m / 0.303 rad.
+SHIPPED_BOUNDS = {"diff_drive": (0.022, 0.25), "tricycle": (0.15, 0.55), "omni": (0.016, 0.4),
+                  "steer_castor": (0.15, 0.6), "double_steer": (0.15, 0.6)}  # (position [m], heading [rad])
 
 TINY = """
 {env_id}:
