@@ -248,6 +248,20 @@ def controller_labels(controllers: Sequence[str], gains: str = "both") -> list[s
     return labels
 
 
+def ordered_labels(labels: Sequence[str]) -> list[str]:
+    """``labels`` once each, in ``CONTROLLERS`` order, a law's tuned row after its report row, unknown
+    labels last in their order: the tables' row order whatever robot ran first (the (3,0) robot,
+    first in Campion's order, runs only three rows)."""
+    unique = list(dict.fromkeys(labels))
+
+    def key(label: str) -> tuple[int, int, int]:
+        law = label.removesuffix(TUNED_SUFFIX)
+        rank = CONTROLLERS.index(law) if law in CONTROLLERS else len(CONTROLLERS)
+        return rank, int(label != law), unique.index(label)
+
+    return sorted(unique, key=key)
+
+
 def make_row_policy(label: str, env: Any) -> Any:
     """The policy of a row label of ``controller_labels`` for ``env``."""
     from baselines.evaluate import make_policy
@@ -393,7 +407,13 @@ def _run_scenario(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tup
     sizes = [policy.observation_size if label == "ppo" else None for label, policy in pairs]
     mix = ControllerMix(policies, count, sizes)
     seeds = [SEED + j for _ in controllers for j in range(count)]
-    recorded = rollout(env, mix, seed=seeds)
+    if "ppo" in controllers:  # one torch thread per worker process (baselines.ppo_agent.one_torch_thread)
+        from baselines.ppo_agent import one_torch_thread
+
+        with one_torch_thread():
+            recorded = rollout(env, mix, seed=seeds)
+    else:
+        recorded = rollout(env, mix, seed=seeds)
     for i, controller in enumerate(controllers):
         mine = recorded[i * count : (i + 1) * count]
         if not hasattr(mix.policies[i], "controlled_point"):
@@ -421,7 +441,7 @@ def render_leaderboard(rows: Sequence[dict[str, Any]]) -> str:
     lines: list[str] = []
     robots = list(dict.fromkeys(row["robot"] for row in rows))
     scenarios = list(dict.fromkeys(row["scenario"] for row in rows))
-    controllers = list(dict.fromkeys(row["controller"] for row in rows))
+    controllers = ordered_labels([row["controller"] for row in rows])
     index = {(r["robot"], r["scenario"], r["controller"]): r for r in rows}
     for metric, label, digits in LEADERBOARD_METRICS:
         for robot in robots:

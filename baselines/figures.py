@@ -31,6 +31,16 @@ COLOURS = ("tab:blue", "tab:red", "tab:green", "tab:purple", "tab:orange", "tab:
            "tab:cyan", "tab:gray")  # fmt: skip
 
 
+def law_colour(label: str) -> str:
+    """One colour per law in every figure (its place in ``baselines.benchmark.CONTROLLERS``), so a law
+    has the same colour on every robot's panel; a tuned row (``NAME (tuned)``) has its law's."""
+    from baselines.benchmark import CONTROLLERS, TUNED_SUFFIX
+
+    law = label.removesuffix(TUNED_SUFFIX)
+    index = CONTROLLERS.index(law) if law in CONTROLLERS else len(CONTROLLERS) + sum(map(ord, law))
+    return COLOURS[index % len(COLOURS)]
+
+
 def _figure(rows: int = 1, columns: int = 1, size: tuple[float, float] = FIGURE_SIZE, **kwargs: Any) -> tuple[Any, Any]:
     try:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -161,20 +171,19 @@ def plot_rms_bars(rows: Sequence[Mapping[str, Any]], path: str | Path, metric: s
     """
     from matplotlib.colors import to_rgb
 
-    from baselines.benchmark import TUNED_SUFFIX
+    from baselines.benchmark import TUNED_SUFFIX, ordered_labels
     from baselines.robots import robot_title
 
     robots = list(dict.fromkeys(row["robot"] for row in rows))  # the rows' order (the benchmark's: Campion's)
     scenarios = list(dict.fromkeys(row["scenario"] for row in rows))
-    controllers = list(dict.fromkeys(row["controller"] for row in rows))
+    controllers = ordered_labels([row["controller"] for row in rows])
     figure, axes = _figure(len(robots), 1, size=bar_figure_size(len(robots)))
     width = 0.8 / max(len(controllers), 1)
     positions = np.arange(len(scenarios))
     index = {(r["robot"], r["scenario"], r["controller"]): r.get(metric, np.nan) for r in rows}
-    laws = list(dict.fromkeys(c.removesuffix(TUNED_SUFFIX) for c in controllers))
     colours = {}
     for c in controllers:
-        base = np.array(to_rgb(COLOURS[laws.index(c.removesuffix(TUNED_SUFFIX)) % len(COLOURS)]))
+        base = np.array(to_rgb(law_colour(c)))
         colours[c] = tuple(0.45 * base + 0.55) if c.endswith(TUNED_SUFFIX) else tuple(base)
     for ax, robot in zip(axes[:, 0], robots, strict=True):
         values = {c: [index.get((robot, s, c), np.nan) for s in scenarios] for c in controllers}
@@ -284,10 +293,9 @@ def plot_degradation(
     limit = min(top, ZOOM_FACTOR * float(np.nanmedian(np.nanmin(worst, axis=0))))
     off_scale, stacked = [], {}
     for ax, cut in ((full, top), (zoom, limit)):
-        laws = list(dict.fromkeys(c.removesuffix(TUNED_SUFFIX) for c in controllers))  # a tuned row: its law's colour
         for controller in controllers:
             s = series[controller]
-            colour = COLOURS[laws.index(controller.removesuffix(TUNED_SUFFIX)) % len(COLOURS)]
+            colour = law_colour(controller)  # a tuned row: its law's colour
             style = "--" if controller.endswith(TUNED_SUFFIX) else "-"
             x, mean, bad = s["value"] * factor, s["rms_position_error"], s["cvar_rms_position_error"]
             if np.all(mean > cut):

@@ -17,10 +17,11 @@ them from the zip (no torch), so the commands that build envs for the agent
 
 from __future__ import annotations
 
+import contextlib
 import json
 import pickle
 import zipfile
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -238,6 +239,26 @@ def check_model_zip(path: Path) -> None:
         )
     if damaged is not None:
         raise ValueError(f"PPO model file {path} is damaged: its entry {damaged!r} fails the CRC check")
+
+
+@contextlib.contextmanager
+def one_torch_thread() -> Iterator[None]:
+    """Run the block with ``torch.set_num_threads(1)`` and restore the caller's count after it.
+
+    The agents' networks are small (64 × 64): one thread is fastest, and where processes share
+    the cores (the benchmark's ``--jobs`` workers, other users' jobs) torch's default of one
+    thread per core lets the processes' spinning threads fight over them (measured on the
+    2-core machine: one 5 s robustness point of the (3,0) robot with PPO took 15.2 s beside a
+    sweep's two workers at two threads each, and 0.88 s on the quiet machine).
+    """
+    import torch
+
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(threads)
 
 
 # -- evaluation --------------------------------------------------------------------------------

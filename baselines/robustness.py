@@ -66,7 +66,14 @@ from typing import Any
 
 import numpy as np
 
-from baselines.benchmark import CONTROLLERS, GAINS, available_controllers, controller_labels, controllers_for
+from baselines.benchmark import (
+    CONTROLLERS,
+    GAINS,
+    available_controllers,
+    controller_labels,
+    controllers_for,
+    ordered_labels,
+)
 from baselines.cli import add_robots_argument, check_counts
 from baselines.markdown import markdown_table
 from baselines.robots import BENCHMARK_ROBOTS
@@ -231,7 +238,7 @@ def render_tables(rows: Sequence[dict[str, Any]]) -> str:
     """One markdown table per robot and axis: per point and controller, the four statistics;
     the lowest CVaR of each point in bold."""
     index, lines = _index(rows), []
-    controllers = _ordered(rows, "controller")
+    controllers = ordered_labels([row["controller"] for row in rows])
     for robot in _ordered(rows, "robot"):
         for axis in _ordered([r for r in rows if r["robot"] == robot], "axis"):
             values = _ordered([r for r in rows if r["robot"] == robot and r["axis"] == axis], "value")

@@ -499,3 +499,17 @@ def test_evaluate_episode_scores_like_the_benchmark():
     (episode,) = rollout(env, make_controller("lyapunov", env), seed=4)
     sample_mean = float(np.sqrt(np.mean(episode.heading_error[1:] ** 2)))
     assert result["rms_heading_error"] > sample_mean * 1.05
+
+
+def test_inference_runs_on_one_torch_thread_and_restores_the_callers():
+    import torch
+
+    before = torch.get_num_threads()
+    torch.set_num_threads(2)
+    try:
+        with pytest.raises(RuntimeError), ppo_agent.one_torch_thread():
+            assert torch.get_num_threads() == 1
+            raise RuntimeError  # restored after an error too
+        assert torch.get_num_threads() == 2
+    finally:
+        torch.set_num_threads(before)
