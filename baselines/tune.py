@@ -377,7 +377,9 @@ def merge_entry(path: Path, robot: str, law: str, entry: Mapping[str, Any]) -> N
 def configure(parser: argparse.ArgumentParser) -> None:
     """The arguments of ``mobile-envs tune``."""
     parser.add_argument("--controller", required=True, metavar="NAME", help="law: static, dynamic, hybrid, lyapunov")
-    parser.add_argument("--env", required=True, metavar="ID", help="env id, e.g. mobile_envs/DiffDrive-v0 or mobile_envs/Omni-v0")
+    parser.add_argument(
+        "--env", required=True, metavar="ID", help="env id, e.g. mobile_envs/DiffDrive-v0 or mobile_envs/Omni-v0"
+    )
     parser.add_argument("--trials", type=int, default=DEFAULT_TRIALS, help="finished trials (default %(default)s)")
     parser.add_argument("--out", required=True, metavar="DIR", help="run folder: study.db, trials.csv, tuned_gains.yml")
     parser.add_argument(
