@@ -42,9 +42,10 @@ for every type, ``agents.table``) for the robots built from a wheel table: ``"om
 the unicycle twist, which ``make_controller`` checks on the env's table).
 
 ``make_controller(name, env, gains="tuned")`` takes the gains tuned for the env's robot from
-the shipped ``agents/tuned_gains.yml`` instead of the report's. The table robots have no
-tuned gains yet (the tuning helper does not cover them): for them ``"tuned"`` falls back to
-the report's gains (the laws' defaults).
+the shipped ``agents/tuned_gains.yml`` instead of the report's. The file holds static and
+Lyapunov for the three named table robots (``omni``, ``steer_castor``, ``double_steer``); a
+table robot without an entry (``Wheeled-v0``'s user table) falls back to the report's gains
+(the laws' defaults), where a hand-written robot's missing entry is an error.
 """
 
 from __future__ import annotations
@@ -116,7 +117,8 @@ def make_controller(name: str, env: Any, gains: str = "report", **overrides: Any
     """The controller called ``name`` (a key of ``CONTROLLERS``) for ``env``.
 
     ``gains``: ``"report"`` (the report's gains, the laws' defaults) or ``"tuned"`` (the
-    entry for the env's robot in ``agents/tuned_gains.yml``, ``agents.gains.tuned_gains``).
+    entry for the env's robot in ``agents/tuned_gains.yml``, ``agents.gains.tuned_gains``; the
+    report's for a table robot without one).
     Keyword ``overrides`` (the law's ``configure`` keywords) take precedence over either.
     """
     if name not in CONTROLLERS:
@@ -128,8 +130,13 @@ def make_controller(name: str, env: Any, gains: str = "report", **overrides: Any
         laws = controllers_for(robot) if robot in (*ROBOT_NAMES, *TABLE_ROBOT_NAMES) else ()
         if name not in laws:
             raise ValueError(f"the {name!r} law does not drive the {robot} robot; the laws that do are {list(laws)}")
-    if gains == "tuned" and robot is not None and robot not in TABLE_ROBOT_NAMES:
-        overrides = {**tuned_gains(robot, name), **overrides}
+    if gains == "tuned" and robot is not None:
+        try:
+            overrides = {**tuned_gains(robot, name), **overrides}
+        except ValueError:
+            if robot not in TABLE_ROBOT_NAMES:  # a hand-written robot's gains are shipped: their absence is an error
+                raise
+            # A table robot without an entry (Wheeled-v0's user table, a law not tuned there): the report's gains.
     return CONTROLLERS[name](env, **overrides)
 
 

@@ -220,3 +220,198 @@ tricycle:
       worst_half_report: 0.547918}
     command: mobile-envs tune --controller static --env mobile_envs/Tricycle-v0 --trials 80 --out runs/tune/Tricycle-static
       --gains-file agents/tuned_gains.yml
+omni:
+  static:
+    gains: {kp: 21.1, d: 0.01012}
+    report_gains: {kp: 10.0, d: 0.15}
+    objective: mean RMS position error of O_m [m]
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
+      episodes: 64
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 80
+      pruned: 23
+      pruning_prefix_steps: 250
+      sub_env_steps: 4928000
+      sampler: TPE, seed 0
+      best_trial: 57
+      best_value: 0.0225797
+      report_value: 0.154508
+      wall_time_s: 0.0
+      new_trials: 0
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0246036, rms_report: 0.154947, worst_half_tuned: 0.0311937,
+      worst_half_report: 0.161476}
+    command: mobile-envs tune --controller static --env mobile_envs/Omni-v0 --trials 80 --out runs/tune/Omni-static
+      --gains-file agents/tuned_gains.yml
+  lyapunov:
+    gains: {kx: 26.42, ky: 41.17, ktheta: 11.12}
+    report_gains: {kx: 5.4, ky: 11.3, ktheta: 44.8}
+    objective: mean RMS position error of O_m [m]
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
+      episodes: 64
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 80
+      pruned: 28
+      pruning_prefix_steps: 250
+      sub_env_steps: 4608000
+      sampler: TPE, seed 0
+      best_trial: 79
+      best_value: 0.0273796
+      report_value: 0.199507
+      wall_time_s: 59.0
+      new_trials: 80
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0697087, rms_report: 0.267185, worst_half_tuned: 0.1231,
+      worst_half_report: 0.477763}
+    command: mobile-envs tune --controller lyapunov --env mobile_envs/Omni-v0 --trials 80 --out runs/tune/Omni-lyapunov
+      --gains-file agents/tuned_gains.yml
+steer_castor:
+  static:
+    gains: {kp: 1.544, d: 0.09806}
+    report_gains: {kp: 10.0, d: 0.15}
+    objective: mean RMS position error of O_m [m]
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
+      episodes: 64
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 80
+      pruned: 38
+      pruning_prefix_steps: 250
+      sub_env_steps: 3968000
+      sampler: TPE, seed 0
+      best_trial: 66
+      best_value: 0.129903
+      report_value: 0.277747
+      wall_time_s: 123.3
+      new_trials: 80
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.131247, rms_report: 0.186977, worst_half_tuned: 0.167597,
+      worst_half_report: 0.223934}
+    command: mobile-envs tune --controller static --env mobile_envs/SteerCastor-v0 --trials 80 --out runs/tune/SteerCastor-static
+      --gains-file agents/tuned_gains.yml
+  lyapunov:
+    gains: {kx: 10.46, ky: 23.99, ktheta: 7.342}
+    report_gains: {kx: 5.4, ky: 11.3, ktheta: 44.8}
+    objective: mean RMS position error of O_m [m]
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
+      episodes: 64
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 80
+      pruned: 21
+      pruning_prefix_steps: 250
+      sub_env_steps: 5056000
+      sampler: TPE, seed 0
+      best_trial: 72
+      best_value: 0.0346943
+      report_value: 0.450327
+      wall_time_s: 149.4
+      new_trials: 80
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0358807, rms_report: 0.58698, worst_half_tuned: 0.049314,
+      worst_half_report: 1.04533}
+    command: mobile-envs tune --controller lyapunov --env mobile_envs/SteerCastor-v0 --trials 80 --out
+      runs/tune/SteerCastor-lyapunov --gains-file agents/tuned_gains.yml
+double_steer:
+  static:
+    gains: {kp: 1.583, d: 0.05951}
+    report_gains: {kp: 5.0, d: 0.15}
+    objective: mean RMS position error of O_m [m]
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
+      episodes: 64
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 80
+      pruned: 32
+      pruning_prefix_steps: 250
+      sub_env_steps: 4352000
+      sampler: TPE, seed 0
+      best_trial: 12
+      best_value: 0.27696
+      report_value: 0.3516
+      wall_time_s: 110.7
+      new_trials: 80
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.319115, rms_report: 0.371225, worst_half_tuned: 0.394859,
+      worst_half_report: 0.401834}
+    command: mobile-envs tune --controller static --env mobile_envs/DoubleSteer-v0 --trials 80 --out runs/tune/DoubleSteer-static
+      --gains-file agents/tuned_gains.yml
+  lyapunov:
+    gains: {kx: 5.196, ky: 12.41, ktheta: 1.479}
+    report_gains: {kx: 5.4, ky: 11.3, ktheta: 44.8}
+    objective: mean RMS position error of O_m [m]
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
+      episodes: 64
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 80
+      pruned: 22
+      pruning_prefix_steps: 250
+      sub_env_steps: 4992000
+      sampler: TPE, seed 0
+      best_trial: 30
+      best_value: 0.107049
+      report_value: 0.417937
+      wall_time_s: 120.7
+      new_trials: 80
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.152821, rms_report: 0.608376, worst_half_tuned: 0.256556,
+      worst_half_report: 1.02717}
+    command: mobile-envs tune --controller lyapunov --env mobile_envs/DoubleSteer-v0 --trials 80 --out
+      runs/tune/DoubleSteer-lyapunov --gains-file agents/tuned_gains.yml

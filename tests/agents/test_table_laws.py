@@ -16,6 +16,7 @@ from agents import (
     StaticDecoupling,
     controllers_for,
     make_controller,
+    tuned_gains,
 )
 from agents.lyapunov import lyapunov_applies
 from agents.static_decoupling import static_determinant
@@ -296,9 +297,12 @@ def test_registry():
         make_controller("dynamic", _env("omni"))
     with pytest.raises(ValueError, match="written for the diff_drive and tricycle robots only"):
         CONTROLLERS["hybrid"](_env("double_steer"))
-    # No tuned gains for the table robots: the report's.
+    # The shipped tuned gains of a named table robot; the report's for Wheeled-v0's table, which has none.
     tuned = make_controller("static", _env("steer_castor"), gains="tuned")
-    assert tuned.kp == 10.0 and tuned.d == 0.15
+    assert (tuned.kp, tuned.d) == tuple(tuned_gains("steer_castor", "static")[key] for key in ("kp", "d"))
+    assert (tuned.kp, tuned.d) != (10.0, 0.15)
+    user = make_controller("static", gym.make("mobile_envs/Wheeled-v0"), gains="tuned")
+    assert (user.kp, user.d) == (5.0, 0.15)
     assert make_controller("static", _env("double_steer")).kp == 5.0
 
 
