@@ -200,8 +200,10 @@ def run_blocks(
     """The rows of ``work`` (any blocks, returned in their order), run by the benchmark's machinery.
 
     The blocks of one (robot, point) run in one vector env, and robots that share the same
-    points and controllers in one ``run_benchmark`` call (a full sweep is one call); a block's
-    row does not depend on this grouping (module docstring).
+    points in one ``run_benchmark`` call with the union of their controllers, when each robot's
+    own controllers are exactly those of the union that drive it (``controllers_for``; a full
+    sweep is one call, so its (robot, point) runs share the ``jobs`` workers from first to
+    last); a block's row does not depend on this grouping (module docstring).
     """
     from baselines.benchmark import run_benchmark
 
@@ -211,11 +213,19 @@ def run_blocks(
     points_of: dict[tuple[str, tuple[str, ...]], list[tuple[str, float]]] = {}
     for (robot, axis, value), controllers in controllers_at.items():
         points_of.setdefault((robot, tuple(controllers)), []).append((axis, value))
-    calls: dict[tuple[tuple[str, ...], tuple[tuple[str, float], ...]], list[str]] = {}
+    groups: dict[tuple[tuple[str, float], ...], list[tuple[str, tuple[str, ...]]]] = {}
     for (robot, controllers), points in points_of.items():
-        calls.setdefault((controllers, tuple(points)), []).append(robot)
+        groups.setdefault(tuple(points), []).append((robot, controllers))
+    calls: list[tuple[tuple[str, ...], tuple[tuple[str, float], ...], list[str]]] = []
+    for points, members in groups.items():
+        union = tuple(ordered_labels([c for _, controllers in members for c in controllers]))
+        shared = [robot for robot, controllers in members if set(controllers_for(robot, union)) == set(controllers)]
+        calls.append((union, points, shared))
+        calls += [(controllers, points, [robot]) for robot, controllers in members if robot not in shared]
     rows: dict[Block, dict[str, Any]] = {}
-    for (controllers, points), robots in calls.items():
+    for controllers, points, robots in calls:
+        if not robots:
+            continue
         suite = {point_scenario(axis, value).name: (axis, value) for axis, value in points}
         scenarios = [point_scenario(axis, value) for axis, value in points]
         result = run_benchmark(episodes, scenarios, controllers, robots, progress, episode_seconds, jobs)

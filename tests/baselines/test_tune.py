@@ -189,13 +189,21 @@ def test_unknown_gain_set_and_missing_entry_are_refused(tmp_path):
 SHIPPED = load_tuned_entries() if TUNED_GAINS_PATH.is_file() else {}
 
 
-def test_every_law_is_tuned_for_both_robots():
+def _tunable(robot):
+    """The tunable laws that drive ``robot`` (all four on the hand-written two, static and Lyapunov on the others)."""
+    from agents import controllers_for
+
+    return sorted(set(SEARCH_SPACES) & set(controllers_for(robot)))
+
+
+def test_every_law_is_tuned_for_every_benchmarked_robot():
     assert {robot: sorted(laws) for robot, laws in SHIPPED.items()} == {
-        robot: sorted(SEARCH_SPACES) for robot in HAND_WRITTEN_ROBOTS  # the wheel-table robots have none yet
+        robot: _tunable(robot) for robot in BENCHMARK_ROBOTS
     }
+    assert all(_tunable(robot) == sorted(SEARCH_SPACES) for robot in HAND_WRITTEN_ROBOTS)
 
 
-@pytest.mark.parametrize(("robot", "law"), [(r, law) for r in HAND_WRITTEN_ROBOTS for law in sorted(SEARCH_SPACES)])
+@pytest.mark.parametrize(("robot", "law"), [(r, law) for r in BENCHMARK_ROBOTS for law in _tunable(r)])
 def test_tuned_gains_build_the_controller_inside_the_search_space(robot, law):
     entry = SHIPPED[robot][law]
     env = gym.make(ROBOT_ENV_IDS[robot])
