@@ -67,7 +67,13 @@ def test_a_cell_is_what_the_evaluation_computes(quick_run, robot, scenario, cont
     options = {"reference_preview": True} if controller in PREVIEW_CONTROLLERS else {}
     if controller == "ppo":  # the observation the shipped agent was trained on
         options = observation_kwargs(None, robot)
-    env = gym.make(ROBOT_ENV_IDS[robot], **item.kwargs_for(robot, benchmark.QUICK_SECONDS), **options)
+    kwargs = {**item.kwargs_for(robot, benchmark.QUICK_SECONDS), **options}
+    if robot == "steer_castor":  # its driven castors amplify the float/numpy rounding difference of the single
+        # env (docs/math.md, "Driven castors": measured 0.0536 against 0.0544 m here), so the cell is checked
+        # against the same kernel path: the native vector env of one sub-env (evaluate --vector)
+        env = gym.make_vec(ROBOT_ENV_IDS[robot], num_envs=1, vectorization_mode="vector_entry_point", **kwargs)
+    else:
+        env = gym.make(ROBOT_ENV_IDS[robot], **kwargs)
     tuned = {"gains": "tuned"} if gains == "tuned" else {}
     policy = make_policy(controller.removesuffix(benchmark.TUNED_SUFFIX), env, **tuned)
     (episode,) = rollout(env, policy, episodes=1, seed=SEED)
