@@ -132,6 +132,11 @@ class TrackingEnv(_TaskView, gym.Env):
 
     def _check_action(self, action: Any) -> tuple[float, ...]:
         size = (self.task.robot.n_actions,)
+        if type(action) is np.ndarray and action.shape == (2,) == size:  # the hand-written robots' fast path
+            first, second = action.tolist()
+            if not math.isfinite(first + second):
+                raise ValueError(self.task.action_error(action))
+            return first, second
         if type(action) is np.ndarray and action.shape == size:
             values = action.tolist()
         else:

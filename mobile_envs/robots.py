@@ -259,11 +259,15 @@ class Tricycle(Robot):
 
 def clip_actions(xp: Any, action: tuple, high: tuple) -> tuple:
     """Each actuator's command clipped to ±its bound."""
+    if len(action) == 2:  # the hand-written robots: unrolled (the single env's step is a few µs)
+        return xp.clip(action[0], -high[0], high[0]), xp.clip(action[1], -high[1], high[1])
     return tuple(xp.clip(value, -bound, bound) for value, bound in zip(action, high, strict=True))
 
 
 def any_changed(before: tuple, after: tuple) -> Value:
     """Whether any actuator's value differs (elementwise, a bool of the values' shape)."""
+    if len(before) == 2:  # unrolled, as clip_actions
+        return (before[0] != after[0]) | (before[1] != after[1])
     changed = before[0] != after[0]
     for old, new in zip(before[1:], after[1:], strict=True):
         changed = changed | (old != new)

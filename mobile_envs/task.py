@@ -288,8 +288,7 @@ class TrackingTask:
         moved = robot.advance(xp, state.robot, applied, params, dt, self.integrator_name)
         speed, yaw_rate, *lateral = robot.velocities(xp, moved, measured, params)
         lateral_speed = lateral[0] if lateral else state.lateral_speed
-        effort = sum((u / high) * (u / high) for u, high in zip(limited, self.action_high, strict=True))
-        effort = effort * (1.0 / len(limited))
+        effort = _effort(limited, self.action_high)
         return TaskState(
             moved, state.step + 1.0, speed, yaw_rate, lateral_speed, effort, saturated, state.model_error,
             state.episode, tuple(action), queue, motor, state.plant,
@@ -316,7 +315,9 @@ class TrackingTask:
         cos, sin = t.heading_cos, t.heading_sin
         error_x, error_y = rotate_to_robot(t.error_x, t.error_y, cos, sin)
         error_sin, error_cos = t.heading_error_sin, t.heading_error_cos
-        measured = [state.speed, state.yaw_rate, *self.robot.measured(state.robot, state.lateral_speed)]
+        measured = [state.speed, state.yaw_rate]
+        if self.noise_size > 5:  # the robot measures more: the tricycle's β, a table's lateral speed and angles
+            measured += self.robot.measured(state.robot, state.lateral_speed)
         if noise is not None:
             error_x, error_y = error_x + noise[0], error_y + noise[1]
             heading_error = t.heading_error + noise[2]
@@ -376,7 +377,8 @@ class TrackingTask:
             "time": state.step * self.dt,
             "saturated": state.saturated,
         }
-        info.update(zip(self.robot.angle_names, pose[3:], strict=True))
+        if self.robot.angle_names:
+            info.update(zip(self.robot.angle_names, pose[3:], strict=True))
         if self.plant.active:
             info.update(zip(PLANT_KEYWORDS, state.plant, strict=True))
         return info
@@ -421,6 +423,14 @@ class TrackingTask:
             f"the observation of sub-env(s) {rows} is not finite at t = {times} s: the reference "
             f"{self.trajectory_name!r} or the state gave {bad} (first such sub-env); check the reference's evaluate"
         )
+
+
+def _effort(limited: tuple, high: tuple) -> Value:
+    """‖u / u_max‖² / m of the limited command (unrolled for m = 2, the hand-written robots)."""
+    if len(limited) == 2:
+        u0, u1 = limited[0] / high[0], limited[1] / high[1]
+        return 0.5 * (u0 * u0 + u1 * u1)
+    return sum((u / bound) * (u / bound) for u, bound in zip(limited, high, strict=True)) * (1.0 / len(limited))
 
 
 ROBOT_NAMES = (*ROBOTS, *TABLE_ROBOTS, "wheeled")
