@@ -61,6 +61,7 @@ from agents.pure_pursuit import PurePursuit
 from agents.stanley import Stanley
 from agents.static_decoupling import STATIC_SEARCH_SPACE, StaticDecoupling
 from mobile_envs.validation import check_choice
+from mobile_envs.wheeled import TABLE_ROBOTS
 
 
 def _kick(env: Any, **gains: Any) -> Controller:
@@ -89,7 +90,7 @@ ROBOT_ONLY = {"stanley": "tricycle"}
 # The laws written for the robots built from a wheel table (agents.table).
 TABLE_CONTROLLERS = ("static", "lyapunov")
 # The robots built from a wheel table (mobile_envs.wheeled): the named types and Wheeled-v0's.
-TABLE_ROBOT_NAMES = ("omni", "steer_castor", "double_steer", "wheeled")
+TABLE_ROBOT_NAMES = (*TABLE_ROBOTS, "wheeled")
 
 
 def controllers_for(robot_name: str) -> tuple[str, ...]:

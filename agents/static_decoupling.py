@@ -64,9 +64,8 @@ import numpy as np
 from agents.base import DEFAULT_OFFSET, Controller, Value, robot_default
 from agents.gains import GainRange, search_space
 from agents.steering import check_steering_gain, measured_steering, steering_rate
-from agents.table import twist_of_inputs
 from mobile_envs.validation import check_finite, check_positive
-from mobile_envs.wheeled import least_squares
+from mobile_envs.wheeled import least_squares, twist_from_inputs
 from mobile_envs.wheels import kernel_columns
 
 # |det K| (or the (2,0)-type table's) below which a plan is refused as singular at the table's angles.
@@ -260,7 +259,7 @@ def table_static_law(
         psi = wheel.alpha + beta + wheel.gamma
         moved.append([-d * xp.sin(psi), d * xp.cos(psi)])
     inputs = least_squares(xp, [[column[0] for column in moved], [column[1] for column in moved]], [wx, wy])
-    twist = twist_of_inputs(columns, inputs[: len(columns)])
+    twist = twist_from_inputs(columns, inputs[: len(columns)])
     return twist, (inputs[1] if plan == "wheel" else 0.0)
 
 

@@ -36,7 +36,7 @@ from typing import Any
 
 from agents.steering import guarded_inverse
 from mobile_envs.robots import steering_rate_to_stop
-from mobile_envs.wheeled import least_squares
+from mobile_envs.wheeled import dot, least_squares, twist_from_inputs
 from mobile_envs.wheels import castor_rate_row, kernel_columns, wheel_rate_row
 
 Value = Any
@@ -65,11 +65,6 @@ def measured_angles(xp: Any, robot: Any, fields: Mapping[str, Value], params: An
     for i, name in zip(robot.state_castors, castor_fields(robot), strict=True):
         angles[i] = fields[name]
     return angles
-
-
-def twist_of_inputs(columns: Sequence[Sequence[Value]], inputs: Sequence[Value]) -> tuple[Value, Value, Value]:
-    """ᵐξ̇ = Σ u_m from Σ's columns and u_m."""
-    return tuple(sum(column[j] * u for column, u in zip(columns, inputs, strict=True)) for j in range(3))
 
 
 def drive_commands(
@@ -101,12 +96,12 @@ def drive_commands(
             forward = later[0][0]
             guard = FORWARD_GUARD * scale
             inputs = [twist[0] * forward / xp.maximum(forward * forward, guard * guard)]
-        twist = twist_of_inputs(later, inputs)
+        twist = twist_from_inputs(later, inputs)
     castor_rates = {}
     for i in robot.state_castors:
-        castor_rates[i] = _dot(castor_rate_row(xp, table.wheels[i], angles[i], scale), twist)
+        castor_rates[i] = dot(castor_rate_row(xp, table.wheels[i], angles[i], scale), twist)
         mid[i] = angles[i] + (0.5 * dt) * castor_rates[i]
-    drives = [_dot(wheel_rate_row(xp, table.wheels[i], mid[i], scale), twist) for i in table.driven]
+    drives = [dot(wheel_rate_row(xp, table.wheels[i], mid[i], scale), twist) for i in table.driven]
     steering_by_wheel = dict(zip(table.steerable, steering, strict=True))
     rates = [steering_by_wheel[i] if i in steering_by_wheel else castor_rates[i] for i in table.steered]
     return [*drives, *rates]
@@ -128,6 +123,3 @@ def icr_steering_angle(xp: Any, wheel: Any, speed: Value, yaw_rate: Value, scale
     beta = phi - gamma  # in (−π, π): fold into (−π/2, π/2]
     return xp.where(beta > 0.5 * math.pi, beta - math.pi, xp.where(beta <= -0.5 * math.pi, beta + math.pi, beta))
 
-
-def _dot(a: Sequence[Value], b: Sequence[Value]) -> Value:
-    return sum(x * y for x, y in zip(a, b, strict=True))

@@ -20,7 +20,7 @@ import functools
 
 from mobile_envs import ROBOT_TYPES  # (δ_m, δ_s) of each named robot, in Campion's order
 
-BENCHMARK_ROBOTS = ("omni", "diff_drive", "steer_castor", "tricycle", "double_steer")
+BENCHMARK_ROBOTS = tuple(ROBOT_TYPES)
 HAND_WRITTEN_ROBOTS = ("diff_drive", "tricycle")
 TUNED_SUFFIX = " (tuned)"
 

@@ -210,7 +210,9 @@ class TrackingTask:
         high = np.full(len(self.layout), np.inf, dtype=np.float32)
         high[list(self.layout.unit_entries)] = 1.0
         self.observation_space = spaces.Box(-high, high, dtype=np.float32)
-        # e_x, e_y, e_θ and the measured V, ω (and the robot's own: lateral speed, angles)
+        # Whether the robot measures more than V and ω: the tricycle's β, a table's lateral speed and angles.
+        self.extra_measured = bool(self.robot.measured_fields())
+        # e_x, e_y, e_θ and the measured V, ω (and the robot's own entries)
         self.noise_size = 5 + len(self.robot.measured_fields())
 
     # -- what controllers may read ---------------------------------------------------------
@@ -316,7 +318,7 @@ class TrackingTask:
         error_x, error_y = rotate_to_robot(t.error_x, t.error_y, cos, sin)
         error_sin, error_cos = t.heading_error_sin, t.heading_error_cos
         measured = [state.speed, state.yaw_rate]
-        if self.noise_size > 5:  # the robot measures more: the tricycle's β, a table's lateral speed and angles
+        if self.extra_measured:
             measured += self.robot.measured(state.robot, state.lateral_speed)
         if noise is not None:
             error_x, error_y = error_x + noise[0], error_y + noise[1]
@@ -439,11 +441,9 @@ ROBOT_NAMES = (*ROBOTS, *TABLE_ROBOTS, "wheeled")
 def make_robot(name: str, wheel_table: Any = None) -> Any:
     """The robot called ``name`` (``ROBOT_NAMES``): a hand-written one, or one built from a wheel table."""
     check_choice("robot", name, ROBOT_NAMES)
-    if name in ROBOTS:
-        if wheel_table is not None:
-            raise ValueError(f"wheel_table is a keyword of mobile_envs/Wheeled-v0, not of the {name} robot")
-        return ROBOTS[name]
-    return make_wheeled_robot(name, wheel_table)
+    if wheel_table is not None and name != "wheeled":
+        raise ValueError(f"wheel_table is a keyword of mobile_envs/Wheeled-v0, not of the {name} robot")
+    return ROBOTS[name] if name in ROBOTS else make_wheeled_robot(name, wheel_table)
 
 
 def _preview_times(value: Any) -> tuple[float, ...]:

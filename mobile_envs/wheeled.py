@@ -150,7 +150,8 @@ class WheeledRobot:
         self._precompute()
         self.lateral = self._moves_sideways()
         self._measured_fields = (("lateral_speed", "m/s"),) * self.lateral + tuple((n, "rad") for n in self.angle_names)
-        # Which action drives which wheel, and the steered castors' places in the action.
+        # Where in the action each steerable wheel's rate is, and the steered castors' places.
+        self._steering_places = tuple(len(table.driven) + table.steered.index(i) for i in steerable)
         self._steered_castors = tuple(
             (k, len(table.driven) + table.steered.index(i))
             for k, i in enumerate(self.state_castors)
@@ -192,11 +193,8 @@ class WheeledRobot:
     def stop(self, xp: Any, state: Any, rates: tuple, params: WheeledParams, dt: float) -> tuple:
         """The steerable wheels' rates reduced to land on ±max_steering_angle rather than pass it."""
         rates = list(rates)
-        offset, steered = len(self.table.driven), self.table.steered
-        for k, i in enumerate(self.table.steerable):
-            place = offset + steered.index(i)
-            angle = state[3 + k]
-            rates[place] = steering_rate_to_stop(xp, rates[place], angle, params.max_steering_angle, dt)
+        for k, place in enumerate(self._steering_places):
+            rates[place] = steering_rate_to_stop(xp, rates[place], state[3 + k], params.max_steering_angle, dt)
         return tuple(rates)
 
     def saturate(self, xp: Any, state: Any, action: tuple, params: WheeledParams, dt: float) -> tuple:
@@ -233,9 +231,9 @@ class WheeledRobot:
             for k, _ in self._steered_castors:
                 i = self.state_castors[k]
                 rows.append(castor_rate_row(xp, table.wheels[i], angles[i]))
-            matrix = [[_dot(row, column) for column in columns] for row in rows]
+            matrix = [[dot(row, column) for column in columns] for row in rows]
             inputs = least_squares(xp, matrix, targets)
-        return tuple(_combine([column[j] for column in columns], inputs) for j in range(3))
+        return twist_from_inputs(columns, inputs)
 
     def _precompute(self) -> None:
         """The parts of the model that no state changes, as Python floats: the rolling rows of wheels with
@@ -246,7 +244,7 @@ class WheeledRobot:
         self._columns = None if table.steerable else kernel_columns(math, table, angles)
         self._pseudo_inverse = None
         if self.constant_twist:
-            matrix = np.array([[_dot(self._rows[i], column) for column in self._columns] for i in table.driven])
+            matrix = np.array([[dot(self._rows[i], column) for column in self._columns] for i in table.driven])
             self._pseudo_inverse = np.linalg.pinv(matrix).tolist()
 
     def velocities(self, xp: Any, state: Any, rates: tuple, params: WheeledParams) -> tuple[Value, ...]:
@@ -261,8 +259,8 @@ class WheeledRobot:
         scale = params.scale
         forward, lateral, yaw_rate = scale * unit[0], scale * unit[1], unit[2]
         cos, sin = xp.cos(state.theta), xp.sin(state.theta)
-        steering = [applied[len(self.table.driven) + self.table.steered.index(i)] for i in self.table.steerable]
-        castors = [_dot(castor_rate_row(xp, self.table.wheels[i], angles[i]), unit) for i in self.state_castors]
+        steering = [applied[place] for place in self._steering_places]
+        castors = [dot(castor_rate_row(xp, self.table.wheels[i], angles[i]), unit) for i in self.state_castors]
         return self.State(cos * forward - sin * lateral, sin * forward + cos * lateral, yaw_rate, *steering, *castors)
 
     def advance(self, xp: Any, state: Any, applied: tuple, params: WheeledParams, dt: float, integrator: str) -> Any:
@@ -371,8 +369,8 @@ def least_squares(xp: Any, matrix: Sequence[Sequence[Value]], targets: Sequence[
     size = len(matrix[0])
     if len(matrix) != size:
         columns = list(zip(*matrix, strict=True))
-        targets = [_dot(column, targets) for column in columns]
-        matrix = [[_dot(a, b) for b in columns] for a in columns]
+        targets = [dot(column, targets) for column in columns]
+        matrix = [[dot(a, b) for b in columns] for a in columns]
     return _cramer(xp, matrix, targets)
 
 
@@ -403,7 +401,13 @@ def _det3(m: Sequence[Sequence[Value]]) -> Value:
     return a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
 
 
-def _dot(a: Sequence[Value], b: Sequence[Value]) -> Value:
+def twist_from_inputs(columns: Sequence[Sequence[Value]], inputs: Sequence[Value]) -> tuple[Value, Value, Value]:
+    """ᵐξ̇ = Σ u_m [m/s, m/s, rad/s] from Σ's columns and the mobility inputs u_m."""
+    return tuple(_combine([column[j] for column in columns], inputs) for j in range(3))
+
+
+def dot(a: Sequence[Value], b: Sequence[Value]) -> Value:
+    """Σ a_k b_k of two sequences of values (a wheel's row and a twist, elementwise)."""
     if len(a) == 3 == len(b):  # a wheel's row and a twist: the common case, unrolled
         return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
     return sum(x * y for x, y in zip(a, b, strict=True))
@@ -428,10 +432,9 @@ TABLE_ROBOTS = {"omni": (3, 0), "steer_castor": (2, 1), "double_steer": (1, 2)}
 
 
 def make_wheeled_robot(name: str, wheel_table: Any = None) -> WheeledRobot:
-    """The robot ``name`` (a key of ``TABLE_ROBOTS``, or ``"wheeled"`` with ``wheel_table``, default Table 2.1)."""
+    """The robot ``name`` (a key of ``TABLE_ROBOTS``, or ``"wheeled"`` with ``wheel_table``, default Table 2.1;
+    ``mobile_envs.task.make_robot`` refuses a table for the others)."""
     if name == "wheeled":
         table = CANONICAL_TABLES[(1, 1)]() if wheel_table is None else as_wheel_table(wheel_table)
         return WheeledRobot(table, "wheeled")
-    if wheel_table is not None:
-        raise ValueError(f"wheel_table is a keyword of mobile_envs/Wheeled-v0, not of the {name} robot")
     return WheeledRobot(CANONICAL_TABLES[TABLE_ROBOTS[name]](), name)
