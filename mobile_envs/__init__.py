@@ -7,7 +7,7 @@ Importing the package registers, each with a native vector entry point for ``gym
 ``mobile_envs/Wheeled-v0``, the robot of any wheel table (``wheel_table=...``).
 """
 
-from gymnasium.envs.registration import register, registry
+from gymnasium.envs import registration as _registration
 
 from mobile_envs.envs import (
     DiffDriveEnv,
@@ -26,27 +26,15 @@ from mobile_envs.envs import (
 from mobile_envs.observation import ObservationLayout
 from mobile_envs.params import DiffDriveParams, TricycleParams
 from mobile_envs.references import REFERENCES, Reference, ReferenceState, make_reference
+from mobile_envs.registry import ENV_IDS, ROBOT_ENV_IDS, ROBOT_ENV_NAMES, ROBOT_TYPES
 from mobile_envs.wheeled import WheeledParams
 from mobile_envs.wheels import Wheel, WheelTable
 
 __version__ = "0.1.0"
 
-_ENV_CLASSES = {
-    "diff_drive": "DiffDrive",
-    "tricycle": "Tricycle",
-    "omni": "Omni",
-    "steer_castor": "SteerCastor",
-    "double_steer": "DoubleSteer",
-    "wheeled": "Wheeled",
-}
-ROBOT_ENV_IDS = {robot: f"mobile_envs/{name}-v0" for robot, name in _ENV_CLASSES.items()}
-ROBOT_TYPES = {"omni": (3, 0), "diff_drive": (2, 0), "steer_castor": (2, 1), "tricycle": (1, 1), "double_steer": (1, 2)}
-"""Campion's type (δ_m, δ_s) of each named robot, in his order: one robot per type (``"wheeled"`` is the user's)."""
-ENV_IDS = tuple(ROBOT_ENV_IDS.values())
-
-for _robot, _name in _ENV_CLASSES.items():
-    if ROBOT_ENV_IDS[_robot] not in registry:
-        register(
+for _robot, _name in ROBOT_ENV_NAMES.items():
+    if ROBOT_ENV_IDS[_robot] not in _registration.registry:
+        _registration.register(
             id=ROBOT_ENV_IDS[_robot],
             entry_point=f"mobile_envs.envs:{_name}Env",
             vector_entry_point=f"mobile_envs.envs:{_name}VectorEnv",

@@ -17,6 +17,7 @@ from mobile_envs.integrators import euler_step, rk4_step
 from mobile_envs.kinematics import diff_drive_dkm, sinc, tricycle_dkm, wrap_angle
 from mobile_envs.params import DiffDriveParams, TricycleParams, make_params
 from mobile_envs.validation import check_choice, check_range
+from mobile_envs.wheels import WheelTable
 
 Value = Any
 
@@ -43,6 +44,8 @@ class Robot:
     ``mobile_envs.wheeled.WheeledRobot`` (an instance per wheel table) has the same interface."""
 
     name: ClassVar[str]
+    table: ClassVar[WheelTable]  # its wheel table at the default parameters
+    robot_type: ClassVar[tuple[int, int]]  # Campion's (δ_m, δ_s)
     params_class: ClassVar[type]
     State: ClassVar[type]
     action_names: ClassVar[tuple[str, ...]]
@@ -149,6 +152,8 @@ class DiffDrive(Robot):
     """
 
     name = "diff_drive"
+    table = WheelTable.type_2_0()
+    robot_type = (2, 0)
     params_class = DiffDriveParams
     State = DiffDriveState
     action_names = ("right_wheel_speed", "left_wheel_speed")
@@ -203,6 +208,8 @@ class Tricycle(Robot):
     """
 
     name = "tricycle"
+    table = WheelTable.type_1_1()
+    robot_type = (1, 1)
     params_class = TricycleParams
     State = TricycleState
     action_names = ("drive_wheel_speed", "steering_rate")

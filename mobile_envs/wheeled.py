@@ -132,6 +132,7 @@ class WheeledRobot:
     def __init__(self, table: WheelTable, name: str = "wheeled") -> None:
         self.table = table
         self.name = name
+        self.robot_type = table.characteristics.robot_type
         steerable, castors = table.steerable, table.castors
         self.state_castors = tuple(i for i in castors if i in table.driven or i in table.steered)
         single = len(steerable) == 1
