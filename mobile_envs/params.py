@@ -5,9 +5,11 @@ differ only in that parameter (the vector env's nominal parameters when the mode
 drawn per sub-env). The kinematic functions broadcast either form.
 
 The default sizes are those suggested in docs/math.md (the report gives none). The default
-actuator limits are generous enough that none of the report's scenarios saturates them
-(the report's Simulink model had no limits); the ``actuator-saturation`` benchmark scenario
-lowers them.
+actuator limits are a maximum rim speed r |φ̇| of ``DEFAULT_MAX_RIM_SPEED`` = 3 m/s for every
+robot (a fast research platform; 3× the report's 1 m/s seed circle, so that a law has room to
+correct an error), i.e. 60 rad/s on the (2,0) robot's 0.05 m wheels and 30 rad/s on the
+tricycle's 0.1 m wheel (docs/math.md, "Actuator limits"); the ``actuator-saturation``
+benchmark scenario lowers them.
 """
 
 from __future__ import annotations
@@ -23,13 +25,8 @@ from mobile_envs.validation import check_finite, check_known_keys
 
 P = TypeVar("P", "DiffDriveParams", "TricycleParams")
 
-# Fields scaled by (1 + model_error) in the controller's (nominal) model: the wheel radius
-# and the track. For the tricycle the "track" is the rear axle, which its IKM does not use.
-MODEL_ERROR_FIELDS = {
-    "DiffDriveParams": ("wheel_radius", "half_track"),
-    "TricycleParams": ("wheel_radius", "rear_half_axle"),
-    "WheeledParams": ("scale",),
-}
+DEFAULT_MAX_RIM_SPEED = 3.0
+"""The rim speed r |φ̇| [m/s] every robot's default wheel-speed bound allows (module docstring)."""
 
 
 def _validate(params: Any, upper: dict[str, float] | None = None, skip: tuple[str, ...] = ()) -> None:
@@ -67,7 +64,7 @@ class DiffDriveParams:
 
     wheel_radius: float = _field(0.05, "m")
     half_track: float = _field(0.2, "m")
-    max_wheel_speed: float = _field(500.0, "rad/s")
+    max_wheel_speed: float = _field(DEFAULT_MAX_RIM_SPEED / 0.05, "rad/s")  # 60 rad/s: 3 m/s at r = 0.05 m
 
     def __post_init__(self) -> None:
         _validate(self)
@@ -89,7 +86,7 @@ class TricycleParams:
     wheel_radius: float = _field(0.1, "m")
     wheelbase: float = _field(0.4, "m")
     rear_half_axle: float = _field(0.2, "m")
-    max_drive_speed: float = _field(300.0, "rad/s")
+    max_drive_speed: float = _field(DEFAULT_MAX_RIM_SPEED / 0.1, "rad/s")  # 30 rad/s: 3 m/s at r = 0.1 m
     max_steering_angle: float = _field(1.4, "rad")
     max_steering_rate: float = _field(40.0, "rad/s")
 
@@ -118,14 +115,17 @@ def make_params(cls: type[P], overrides: dict[str, Any], skip: tuple[str, ...] =
 
 
 def with_model_error(params: P, model_error: Any) -> P:
-    """The controller's nominal parameters: wheel radius and track times (1 + model_error).
+    """The controller's nominal parameters: the lengths ε scales (wheel radius and track) times (1 + model_error).
 
     docs/math.md, "Model error": the report's "+10 % error in the IKM" means the IKM's wheel
-    radius and track are 10 % larger than the real robot's. ``model_error`` may be an array
-    of shape (N,) (one error per robot), which gives array-valued fields, or a JAX value
+    radius and track are 10 % larger than the real robot's. Which fields those are is the
+    robot's (``mobile_envs.registry.RobotSpec.model_error_fields``). ``model_error`` may be an
+    array of shape (N,) (one error per robot), which gives array-valued fields, or a JAX value
     (inside ``jit`` the fields are not validated again: the JAX env validated its inputs).
     """
-    names = MODEL_ERROR_FIELDS[type(params).__name__]
+    from mobile_envs.registry import spec_of_params
+
+    names = spec_of_params(params).model_error_fields
     if not isinstance(model_error, (int, float, np.ndarray, np.number)):  # a JAX array or tracer
         return replace_unchecked(params, {name: getattr(params, name) * (1.0 + model_error) for name in names})
     factor = 1.0 + np.asarray(model_error, dtype=np.float64)

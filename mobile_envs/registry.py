@@ -28,7 +28,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from mobile_envs.params import DiffDriveParams, TricycleParams
+from mobile_envs.params import DEFAULT_MAX_RIM_SPEED, DiffDriveParams, TricycleParams
 from mobile_envs.validation import check_choice
 from mobile_envs.wheels import CANONICAL_TABLES, WheelTable
 
@@ -65,7 +65,7 @@ class RobotSpec:
     drive_limit: str = "max_wheel_speed"
     steering_limit: str = "max_steering_rate"
     steering_stop: str = "max_steering_angle"
-    max_rim_speed: float = 30.0
+    max_rim_speed: float = DEFAULT_MAX_RIM_SPEED
     action_names: tuple[str, ...] | None = None
     state_class: Any = None
     user_table: bool = False
@@ -78,9 +78,12 @@ class RobotSpec:
 def _table_robot(name: str, env_name: str, robot_type: tuple[int, int], **kw: Any) -> RobotSpec:
     from mobile_envs.wheeled import WheeledParams
 
-    return RobotSpec(
-        name, env_name, robot_type, WheeledParams, lambda params: params.table, ("scale",), ("scale",), **kw
-    )
+    return RobotSpec(name, env_name, robot_type, WheeledParams, _scaled_table, ("scale",), ("scale",), **kw)
+
+
+def _scaled_table(params: Any) -> WheelTable:
+    """A table robot's table at its ``scale``."""
+    return params.table.scaled(params.scale)
 
 
 def _specs() -> dict[str, RobotSpec]:
@@ -90,18 +93,18 @@ def _specs() -> dict[str, RobotSpec]:
         RobotSpec(
             "diff_drive", "DiffDrive", (2, 0), DiffDriveParams, WheelTable.type_2_0,
             model_error_fields=("wheel_radius", "half_track"), scaled_fields=("wheel_radius", "half_track"),
-            max_rim_speed=25.0, action_names=("right_wheel_speed", "left_wheel_speed"), state_class=DiffDriveState,
+            action_names=("right_wheel_speed", "left_wheel_speed"), state_class=DiffDriveState,
         ),
         RobotSpec(
             "tricycle", "Tricycle", (1, 1), TricycleParams, WheelTable.type_1_1,
             model_error_fields=("wheel_radius", "rear_half_axle"),
             scaled_fields=("wheel_radius", "wheelbase", "rear_half_axle"), drive_limit="max_drive_speed",
-            max_rim_speed=30.0, action_names=("drive_wheel_speed", "steering_rate"), state_class=TricycleState,
+            action_names=("drive_wheel_speed", "steering_rate"), state_class=TricycleState,
         ),
-        _table_robot("omni", "Omni", (3, 0), max_rim_speed=15.0),
-        _table_robot("steer_castor", "SteerCastor", (2, 1), max_rim_speed=30.0),
-        _table_robot("double_steer", "DoubleSteer", (1, 2), max_rim_speed=30.0),
-        _table_robot("wheeled", "Wheeled", (1, 1), max_rim_speed=30.0, user_table=True),
+        _table_robot("omni", "Omni", (3, 0)),
+        _table_robot("steer_castor", "SteerCastor", (2, 1)),
+        _table_robot("double_steer", "DoubleSteer", (1, 2)),
+        _table_robot("wheeled", "Wheeled", (1, 1), user_table=True),
     ]  # fmt: skip
     return {spec.name: spec for spec in specs}
 
@@ -169,14 +172,44 @@ def default_table(name: str, wheel_table: Any = None) -> WheelTable:
     return CANONICAL_TABLES[item.robot_type]()
 
 
+LEGACY_ROBOTS = ("diff_drive", "tricycle")
+"""The robots that had hand-written models (their parameter classes and state classes are kept)."""
+
+_ROBOTS: dict[str, Any] = {}
+
+
 def make_robot(name: str, wheel_table: Any = None) -> Any:
-    """The robot called ``name`` (``ROBOT_NAMES``); ``wheel_table`` only for ``"wheeled"``."""
+    """The robot called ``name`` (``ROBOT_NAMES``); ``wheel_table`` only for ``"wheeled"``.
+
+    Robots hold no state, so the canonical ones are made once and shared.
+    """
     item = spec(name)
     if wheel_table is not None and not item.user_table:
         raise ValueError(f"wheel_table is a keyword of mobile_envs/Wheeled-v0, not of the {name} robot")
-    from mobile_envs.robots import ROBOTS
-    from mobile_envs.wheeled import WheeledRobot
+    if wheel_table is None and name in _ROBOTS:
+        return _ROBOTS[name]
+    from mobile_envs.robots import TableRobot
+    from mobile_envs.wheeled import WheeledParams, WheeledRobot
 
-    if name in ROBOTS:
-        return ROBOTS[name]
-    return WheeledRobot(default_table(name, wheel_table), name)
+    if item.params_class is WheeledParams:
+        robot = WheeledRobot(default_table(name, wheel_table), name)
+    else:
+        robot = TableRobot(item)
+    if wheel_table is None:
+        _ROBOTS[name] = robot
+    return robot
+
+
+def legacy_robot_by_class_name(class_name: str) -> Any:
+    """The robot a former class name stood for (``"DiffDrive"``, ``"Tricycle"``), or None."""
+    for name in LEGACY_ROBOTS:
+        if spec(name).env_name == class_name:
+            return make_robot(name)
+    return None
+
+
+def table_robot_types() -> dict[str, tuple[int, int]]:
+    """{name: type} of the named robots whose parameters are ``WheeledParams`` (not ``"wheeled"``)."""
+    from mobile_envs.wheeled import WheeledParams
+
+    return {n: s.robot_type for n, s in specs().items() if s.params_class is WheeledParams and not s.user_table}

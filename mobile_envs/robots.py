@@ -1,25 +1,80 @@
-"""The two robots as pure plant models, elementwise over an array namespace.
+"""Every robot is a wheel table: one robot class, a compiled posture model, integrators from structure.
 
-A robot class holds no state and no parameters: every method takes the namespace ``xp``,
-the state (a named tuple of fields), the action (a tuple of the actuator commands) and the
-parameters, and returns new values. The single env (Python floats), the vector env (numpy
-arrays of shape (N,)), the JAX env and the controllers share this one copy of the physics.
+``TableRobot(spec, table)`` runs the robot of a ``mobile_envs.wheels.WheelTable`` whose name,
+parameters and limits ``mobile_envs.registry`` gives (``spec``). It holds no episode state:
+every method takes the array namespace ``xp`` first and is elementwise, so the single env
+(Python floats), the vector env (numpy arrays of shape (N,)) and the JAX env run it, and a
+controller can evaluate it on its nominal parameters.
 
-Each period of ``dt`` seconds holds the action constant (zero-order hold). ``advance``
-saturates nothing: ``saturate`` first turns the command into what the actuators deliver.
+**State** z = (x, y, θ, β_s, β_c): the posture of O_m [m, m, rad], the steering angle of every
+steerable wheel [rad] and the angle of every castor that is driven or steered [rad]. A passive
+castor does not change how O_m moves (its no-slip row only sets its own β̇_c): not simulated.
+
+**Action**: the driven wheels' φ̇ [rad/s], then the steered wheels' β̇ [rad/s], table order;
+clipped to ±``drive_limit`` and ±``steering_limit`` (``limit``), and a steerable wheel's rate
+reduced to land on its stop ±``steering_stop`` rather than pass it (``stop``).
+
+**Model** (docs/math.md, "A wheel table as an env's plant"): the driven wheels' rates and the
+steered castors' rates b fix u_m by A(β) u_m = b (least squares if over-actuated), then
+ᵐξ̇ = Σ(β_s) u_m, ξ̇ = R(θ) ᵐξ̇, β̇_s = the steering rates, β̇_c = D(β_c) ᵐξ̇. It is written
+once, elementwise (``_solve``, ``_twist``, ``_derivative`` below, over the rows and kernel of
+``mobile_envs.wheels`` and the Cramer solve of ``mobile_envs.wheeled``), and compiled at
+construction (``mobile_envs.compile``) into flat functions of the state, the rates and the
+robot's lengths: the step of each integrator, ż, and (V, ω, ᵐẏ).
+
+**Lengths.** The robot's lengths are its ``scaled_fields`` (``DiffDriveParams``: r, L;
+``TricycleParams``: r, L, a; ``WheeledParams``: the table's ``scale``). Every length of the
+table (ℓ, r, d of each wheel) must be one of them times a constant, or a constant; this is
+found once by doubling each field (``length_map``). When a robot has one length field that
+every length is proportional to (the table robots' ``scale``), the model is evaluated on the
+table as given and its linear velocities multiplied by it (the model is homogeneous:
+scaling every length scales ᵐẋ, ᵐẏ and leaves θ̇ and every angular rate).
+
+**Integrators**, chosen from the table's structure, the default first:
+
+- ``"exact"``, when the twist is constant over a period (no steerable wheel, no simulated
+  castor: Σ and A do not depend on the state): O_m moves on the arc
+  x⁺ = x + dt sinc(ω dt / 2) R(θ + ω dt / 2) (ᵐẋ, ᵐẏ), θ⁺ = θ + ω dt.
+- ``"simpson"``, when one steering angle β is the only angle, A(β) does not depend on β (u_m is
+  constant over the period) and the twist is Σ(β) u_m = P cos β + Q sin β + C (Table 2.1's
+  structure; checked numerically at construction): with β = β0 + u t linear over the period,
+  θ(t) = θ0 + t [(P_θ cos β(t/2) + Q_θ sin β(t/2)) sinc(u t / 2) + C_θ] is exact, and x, y by
+  Simpson's rule on t = 0, dt/2, dt (local error O(dt⁵)).
+- ``"rk4"`` (the others' default) and ``"euler"``. A simulated castor's angle relaxes with the
+  time constant τ = d / v of its contact point's speed; RK4 then takes
+  n = ⌈dt / (CASTOR_STEP τ_min)⌉ equal sub-steps, τ_min = min d / (r max |φ̇|) at the actuator
+  limits (``substeps``), so that one period matches a fine reference (tests/mobile_envs).
 """
 
 from __future__ import annotations
 
-from typing import Any, ClassVar, NamedTuple
+import dataclasses
+import math
+import operator
+import types
+from collections.abc import Mapping, Sequence
+from typing import Any, NamedTuple
 
+import numpy as np
+
+from mobile_envs import compile as compiler
 from mobile_envs.integrators import euler_step, rk4_step
-from mobile_envs.kinematics import diff_drive_dkm, sinc, tricycle_dkm, wrap_angle
-from mobile_envs.params import DiffDriveParams, TricycleParams, make_params
-from mobile_envs.validation import check_choice, check_range
-from mobile_envs.wheels import WheelTable
+from mobile_envs.kinematics import wrap_angle
+from mobile_envs.params import make_params, replace_unchecked, with_model_error
+from mobile_envs.validation import check_choice, check_known_keys, check_range
+from mobile_envs.wheels import WheelTable, kernel_columns
 
 Value = Any
+
+CASTOR_STEP = 1.0 / 8.0
+"""RK4's sub-step as a fraction of the fastest simulated castor's time constant d / v (the
+one-period error falls as CASTOR_STEP⁴; docs/math.md, "Driven castors", gives the errors)."""
+STEERING_STEP = 0.1
+"""RK4's sub-step as a bound on the steering angles' change [rad] (max|β̇| h ≤ this)."""
+SIDEWAYS_TOLERANCE = 1e-9
+"""|ᵐẏ| per unit u_m [m/s] below which a kernel column counts as having no lateral motion."""
+STRUCTURE_TOLERANCE = 1e-10
+"""Relative tolerance of the numeric structure checks (A independent of β, Σ linear in cos β, sin β)."""
 
 
 class DiffDriveState(NamedTuple):
@@ -39,234 +94,530 @@ class TricycleState(NamedTuple):
     steering_angle: Value
 
 
-class Robot:
-    """What the task needs of a robot; ``DiffDrive`` and ``Tricycle`` fill it in, and
-    ``mobile_envs.wheeled.WheeledRobot`` (an instance per wheel table) has the same interface."""
+class TableRobot:
+    """The robot of a wheel table (module docstring): state, action, limits, the compiled model.
 
-    name: ClassVar[str]
-    table: ClassVar[WheelTable]  # its wheel table at the default parameters
-    robot_type: ClassVar[tuple[int, int]]  # Campion's (δ_m, δ_s)
-    params_class: ClassVar[type]
-    State: ClassVar[type]
-    action_names: ClassVar[tuple[str, ...]]
-    action_units: ClassVar[tuple[str, ...]] = ("rad/s", "rad/s")
-    n_actions: ClassVar[int] = 2
-    integrators: ClassVar[tuple[str, ...]]
-    scaled_fields: ClassVar[tuple[str, ...]]  # the lengths that plant_scale multiplies
-    angle_names: ClassVar[tuple[str, ...]] = ()  # the state's fields after (x, y, θ), all angles [rad]
-    lateral: ClassVar[bool] = False  # whether O_m can move sideways (an observed lateral_speed)
-    slipping: ClassVar[tuple[bool, ...]]  # which actuators drive a wheel on the ground (wheel_slip)
+    Args:
+        spec: the robot's ``mobile_envs.registry.RobotSpec`` (name, parameters, limits).
+        table: its ``WheelTable`` (default: the spec's table at the default parameters).
+        defaults: its parameters at their defaults (default: ``spec.params_class()``, or
+            ``WheeledParams(table)``).
+    """
 
-    @classmethod
-    def param_names(cls) -> tuple[str, ...]:
-        """The keyword overrides an env takes for the robot (its parameter class's fields)."""
-        return tuple(cls.params_class.__dataclass_fields__)
-
-    @classmethod
-    def make_params(cls, overrides: dict[str, Any]) -> Any:
-        """The robot's parameters with keyword overrides (real numbers)."""
-        return make_params(cls.params_class, overrides)
-
-    @classmethod
-    def measured_fields(cls) -> tuple[tuple[str, str], ...]:
-        """The observation's (name, unit) entries after V and ω: the state's angles."""
-        return tuple((name, "rad") for name in cls.angle_names)
-
-    @classmethod
-    def measured(cls, state: Any, lateral_speed: Value) -> list[Value]:
-        """The values of ``measured_fields`` at ``state``."""
-        return list(state[3:])
-
-    @classmethod
-    def initial_angles(cls, zero: Value, steering_angle: Any = None) -> tuple[Value, ...]:
-        """The state's angles after a reset (the tricycle's β: ``steering_angle``, default 0)."""
-        return tuple(zero + (0.0 if steering_angle is None else steering_angle) for _ in cls.angle_names)
-
-    @classmethod
-    def check_steering_angle(cls, value: Any, limit: float) -> float:
-        """The reset option ``steering_angle`` [rad], within the stops ±``limit``."""
-        return check_range("steering_angle", value, -limit, limit, "rad")
-
-    @staticmethod
-    def action_high(params: Any) -> tuple[float, ...]:
-        """Upper actuator bounds (the lower ones are their negatives) [rad/s]."""
-        raise NotImplementedError
-
-    @classmethod
-    def limit(cls, xp: Any, action: tuple, params: Any) -> tuple:
-        """The command clipped to the actuator limits ±``action_high``."""
-        return clip_actions(xp, action, cls.action_high(params))
-
-    @classmethod
-    def stop(cls, xp: Any, state: Any, rates: tuple, params: Any, dt: float) -> tuple:
-        """The rates the mechanism lets through over the period (no stops: all of them)."""
-        return rates
-
-    @classmethod
-    def saturate(cls, xp: Any, state: Any, action: tuple, params: Any, dt: float) -> tuple:
-        """What the actuators deliver for the command ``action``: ``limit``, then ``stop``."""
-        return cls.stop(xp, state, cls.limit(xp, action, params), params, dt)
-
-    @staticmethod
-    def velocities(xp: Any, state: Any, applied: tuple[Value, Value], params: Any) -> tuple[Value, Value]:
-        """(V [m/s], ω [rad/s]) of O_m for the delivered action at ``state``."""
-        raise NotImplementedError
-
-    @classmethod
-    def derivative(cls, xp: Any, state: Any, applied: tuple[Value, Value], params: Any) -> Any:
-        """ż, a ``State`` of rates."""
-        raise NotImplementedError
-
-    @classmethod
-    def check_integrator(cls, integrator: str) -> str:
-        """``integrator`` if the robot has it (``integrators``), else a ValueError listing them."""
-        return check_choice("integrator", integrator, cls.integrators)
-
-    @classmethod
-    def advance(cls, xp: Any, state: Any, applied: tuple[Value, Value], params: Any, dt: float, integrator: str) -> Any:
-        """The state ``dt`` seconds later with the delivered action held, by ``integrator``; θ wrapped."""
-        if integrator == "rk4":
-            new = rk4_step(xp, cls.derivative, state, applied, params, dt)
-        elif integrator == "euler":
-            new = euler_step(xp, cls.derivative, state, applied, params, dt)
+    def __init__(self, spec: Any, table: WheelTable | None = None, defaults: Any = None) -> None:
+        self.spec = spec
+        self.name = spec.name
+        self.params_class = spec.params_class
+        if defaults is None:
+            defaults = spec.params_class(table) if table is not None else spec.params_class()
+        self.defaults = defaults
+        self.table = table if table is not None else spec.table_of(defaults)
+        table = self.table
+        self.robot_type = table.characteristics.robot_type
+        self.scaled_fields = tuple(spec.scaled_fields)
+        self.model_error_fields = tuple(spec.model_error_fields)
+        steerable, castors = table.steerable, table.castors
+        self.state_castors = tuple(i for i in castors if i in table.driven or i in table.steered)
+        single = len(steerable) == 1
+        self.angle_names = tuple("steering_angle" if single else f"steering_angle_{i}" for i in steerable) + tuple(
+            f"castor_angle_{i}" for i in self.state_castors
+        )
+        self.State = spec.state_class or state_class(self.angle_names)
+        if tuple(self.State._fields) != ("x", "y", "theta", *self.angle_names):
+            raise ValueError(f"{spec.name}: state class {self.State.__name__} does not match the table's angles")
+        table_actions = tuple(f"wheel_speed_{i}" for i in table.driven) + tuple(
+            f"steering_rate_{i}" for i in table.steered
+        )
+        self.action_names = tuple(spec.action_names or table_actions)
+        self.n_actions = len(self.action_names)
+        if len(table_actions) != self.n_actions:
+            raise ValueError(f"{spec.name}: {self.n_actions} action names for {len(table_actions)} actuators")
+        self.action_units = ("rad/s",) * self.n_actions
+        self.slipping = (True,) * len(table.driven) + (False,) * len(table.steered)
+        self.constant_twist = not steerable and not self.state_castors
+        self._steering_places = tuple(len(table.driven) + table.steered.index(i) for i in steerable)
+        self._steered_castors = tuple(
+            (k, len(table.driven) + table.steered.index(i))
+            for k, i in enumerate(self.state_castors)
+            if i in table.steered
+        )
+        self._lengths_map = length_map(spec, defaults, table)
+        self.homogeneous = len(self.scaled_fields) == 1 and all(
+            not isinstance(v, float) or v == 0.0 for entry in self._lengths_map for v in entry.values()
+        )
+        get = operator.attrgetter(*self.scaled_fields)
+        self._lengths = get if len(self.scaled_fields) > 1 else (lambda params: (get(params),))
+        self.lateral = self._moves_sideways()
+        self._measured_fields = (("lateral_speed", "m/s"),) * self.lateral + tuple((n, "rad") for n in self.angle_names)
+        self.simpson = self._simpson_structure()
+        if self.constant_twist:
+            self.integrators: tuple[str, ...] = ("exact", "rk4", "euler")
+        elif self.simpson:
+            self.integrators = ("simpson", "rk4", "euler")
         else:
-            return cls.closed_form_step(xp, state, applied, params, dt)
-        return cls.State(new[0], new[1], wrap_angle(xp, new[2]), *new[3:])
+            self.integrators = ("rk4", "euler")
+        self._compile()
+        self._substeps_cache: dict[tuple[float, float], int] = {}
 
-    @classmethod
-    def closed_form_step(cls, xp: Any, state: Any, applied: Any, params: Any, dt: float) -> Any:
-        """The robot's own integrator (the first of ``integrators``), θ wrapped."""
-        raise NotImplementedError
+    # -- the model, written once, elementwise (traced by mobile_envs.compile) --------------------
+    def _wheels(self, lengths: Sequence[Value]) -> list[Any]:
+        """The wheels with their lengths from the length fields (unit lengths when ``homogeneous``)."""
+        if self.homogeneous:
+            lengths = (1.0,)
+        wheels = []
+        for wheel, entry in zip(self.table.wheels, self._lengths_map, strict=True):
+            values = {
+                attr: (value if isinstance(value, float) else value[0] * lengths[value[1]])
+                for attr, value in entry.items()
+            }
+            wheels.append(dataclasses.replace(wheel, **values) if values else wheel)
+        return wheels
 
+    def _kernel_view(self, wheels: Sequence[Any]) -> Any:
+        table = self.table
+        return types.SimpleNamespace(
+            characteristics=table.characteristics, kernel_sign=table.kernel_sign, kernel_rows=table.kernel_rows,
+            star=table.star, wheels=tuple(wheels),
+        )  # fmt: skip
 
-class DiffDrive(Robot):
-    """Type (2,0). State (x [m], y [m], θ [rad]); action (φ̇1 right, φ̇2 left) [rad/s].
+    def wheel_angles(self, state: Any) -> list[Value]:
+        """β of every wheel in table order: the state's for steerable and simulated castors, the table's else."""
+        angles: list[Value] = [wheel.beta for wheel in self.table.wheels]
+        for k, i in enumerate((*self.table.steerable, *self.state_castors)):
+            angles[i] = state[3 + k]
+        return angles
 
-    Integrators: ``"exact"`` (default), ``"rk4"``, ``"euler"``. With the wheel speeds held
-    over a period, V and ω are constant and O_m moves on a circular arc (docs/math.md):
+    def _solve(self, xp: Any, wheels: Sequence[Any], angles: Sequence[Value], rates: Sequence[Value]) -> tuple:
+        """(Σ's columns, u_m): A(β) u_m = b by ``least_squares`` (``mobile_envs.wheeled``)."""
+        from mobile_envs.wheeled import dot, least_squares
 
-        x⁺ = x + V dt sinc(ω dt / 2) cos(θ + ω dt / 2)
-        y⁺ = y + V dt sinc(ω dt / 2) sin(θ + ω dt / 2),     θ⁺ = θ + ω dt
+        from mobile_envs.wheels import castor_rate_row, wheel_rate_row
 
-    with sinc(u) = sin(u)/u (1 at 0): exact for every ω, straight lines included.
-    """
+        table = self.table
+        columns = kernel_columns(xp, self._kernel_view(wheels), angles)
+        rows = [wheel_rate_row(xp, wheels[i], angles[i]) for i in table.driven]
+        targets = list(rates[: len(table.driven)])
+        for k, place in self._steered_castors:
+            i = self.state_castors[k]
+            rows.append(castor_rate_row(xp, wheels[i], angles[i]))
+            targets.append(rates[place])
+        matrix = [[dot(row, column) for column in columns] for row in rows]
+        return columns, least_squares(xp, matrix, targets)
 
-    name = "diff_drive"
-    table = WheelTable.type_2_0()
-    robot_type = (2, 0)
-    params_class = DiffDriveParams
-    State = DiffDriveState
-    action_names = ("right_wheel_speed", "left_wheel_speed")
-    integrators = ("exact", "rk4", "euler")
-    scaled_fields = ("wheel_radius", "half_track")
-    slipping = (True, True)
+    def _twist(self, xp: Any, angles: Sequence[Value], rates: Sequence[Value], lengths: Sequence[Value]) -> tuple:
+        """(ᵐẋ, ᵐẏ, θ̇, β̇_c of each simulated castor) for the rates at the wheels' ``angles``."""
+        from mobile_envs.wheeled import dot, twist_from_inputs
 
-    @staticmethod
-    def action_high(params: DiffDriveParams) -> tuple[float, float]:
-        return params.max_wheel_speed, params.max_wheel_speed
+        from mobile_envs.wheels import castor_rate_row
 
-    @staticmethod
-    def velocities(xp: Any, state: Any, applied: tuple[Value, Value], params: Any) -> tuple[Value, Value]:
-        return diff_drive_dkm(applied[0], applied[1], params)
+        wheels = self._wheels(lengths)
+        columns, inputs = self._solve(xp, wheels, angles, rates)
+        twist = twist_from_inputs(columns, inputs)
+        castors = [dot(castor_rate_row(xp, wheels[i], angles[i]), twist) for i in self.state_castors]
+        forward, lateral, yaw_rate = twist
+        if self.homogeneous:
+            forward, lateral = lengths[0] * forward, lengths[0] * lateral
+        return (forward, lateral, yaw_rate, *castors)
 
-    @classmethod
-    def derivative(cls, xp: Any, state: DiffDriveState, applied: Any, params: Any) -> DiffDriveState:
-        """ξ̇ = (V cos θ, V sin θ, ω)."""
-        speed, yaw_rate = diff_drive_dkm(applied[0], applied[1], params)
-        return DiffDriveState(speed * xp.cos(state.theta), speed * xp.sin(state.theta), yaw_rate)
+    def _derivative(self, xp: Any, state: Any, applied: Sequence[Value], lengths: Sequence[Value]) -> Any:
+        """ż = (R(θ) ᵐξ̇, β̇_s, β̇_c)."""
+        forward, lateral, yaw_rate, *castors = self._twist(xp, self.wheel_angles(state), applied, lengths)
+        cos, sin = xp.cos(state.theta), xp.sin(state.theta)
+        steering = [applied[place] for place in self._steering_places]
+        return self.State(cos * forward - sin * lateral, sin * forward + cos * lateral, yaw_rate, *steering, *castors)
 
-    @classmethod
-    def closed_form_step(cls, xp: Any, state: DiffDriveState, applied: Any, params: Any, dt: float) -> DiffDriveState:
-        """``"exact"``: the arc of the class docstring."""
-        speed, yaw_rate = diff_drive_dkm(applied[0], applied[1], params)
+    def _wrap(self, xp: Any, new: Sequence[Value]) -> Any:
+        """θ and the castors' angles wrapped to (−π, π] (the steering angles stay within their stops)."""
+        n_s = len(self.table.steerable)
+        castors = [wrap_angle(xp, angle) for angle in new[3 + n_s :]]
+        return self.State(new[0], new[1], wrap_angle(xp, new[2]), *new[3 : 3 + n_s], *castors)
+
+    def _exact_step(self, xp: Any, state: Any, applied: Sequence[Value], lengths: Sequence[Value], dt: Value) -> Any:
+        """The arc of a constant twist (module docstring)."""
+        forward, lateral, yaw_rate = self._twist(xp, self.wheel_angles(state), applied, lengths)
         half = (0.5 * dt) * yaw_rate
-        chord = (speed * dt) * sinc(xp, half)
+        zero = half == 0.0
+        chord = dt * ((xp.sin(half) + zero) / (half + zero))  # dt sinc(ω dt / 2), as kinematics.sinc
         middle = state.theta + half
-        x, y = state.x + chord * xp.cos(middle), state.y + chord * xp.sin(middle)
-        return DiffDriveState(x, y, wrap_angle(xp, state.theta + 2.0 * half))
+        cos, sin = xp.cos(middle), xp.sin(middle)
+        x = state.x + chord * (cos * forward - sin * lateral)
+        y = state.y + chord * (sin * forward + cos * lateral)
+        return self.State(x, y, wrap_angle(xp, state.theta + 2.0 * half))
 
+    def _simpson_coefficients(self, xp: Any, rates: Sequence[Value], lengths: Sequence[Value]) -> list[tuple]:
+        """(P, Q, C) of each twist component: Σ(β) u_m = P cos β + Q sin β + C, u_m solved at β = 0."""
+        from mobile_envs.wheeled import twist_from_inputs
 
-class Tricycle(Robot):
-    """Type (1,1). State (x, y [m], θ, β [rad]); action (φ̇3 drive, β̇ steering rate) [rad/s].
+        (i,) = self.table.steerable
+        wheels = self._wheels(lengths)
 
-    The steering angle β is a state: the steering motor turns it at the commanded rate β̇
-    until a stop at ±max_steering_angle. With the zero-order hold the rate is constant over
-    a period, so a command that would pass a stop is reduced to the rate that lands exactly
-    on it at the end of the period (``saturate``); β then stays within the stops and is
-    linear in time over every period, which keeps the integrator's accuracy.
+        def angles(beta: float) -> list[Value]:
+            values: list[Value] = [wheel.beta for wheel in self.table.wheels]
+            values[i] = beta
+            return values
 
-    Integrators: ``"simpson"`` (default), ``"rk4"``, ``"euler"``. With φ̇3 = w and β̇ = u held
-    over the period, β and θ have closed forms (docs/math.md), V = r w cos β, and
+        _, inputs = self._solve(xp, wheels, angles(0.0), rates)
+        twists = [
+            twist_from_inputs(kernel_columns(xp, self._kernel_view(wheels), angles(beta)), inputs)
+            for beta in (0.0, 0.5 * math.pi, math.pi, -0.5 * math.pi)
+        ]
+        out = []
+        for j in range(3):
+            t0, t1, t2, t3 = (t[j] for t in twists)
+            p, q, c = 0.5 * (t0 - t2), 0.5 * (t1 - t3), 0.5 * (t0 + t2)
+            if self.homogeneous and j < 2:
+                p, q, c = lengths[0] * p, lengths[0] * q, lengths[0] * c
+            out.append((p, q, c))
+        return out
 
-        β(t) = β0 + u t,    θ(t) = θ0 + (r w t / L) sin(β0 + u t / 2) sinc(u t / 2),
-
-    (sinc(a) = sin(a)/a: no 1/u, exact at u = 0), but x and y do not (Fresnel-type
-    integrals). ``"simpson"`` keeps β and θ exact and integrates ẋ = V cos θ, ẏ = V sin θ by
-    Simpson's rule on the nodes t = 0, dt/2, dt, a local error O(dt⁵) like RK4's, with 10
-    sines and cosines where RK4 needs 16; the angles at the nodes come from products of the
-    sines and cosines of β0 and u dt / 4.
-    """
-
-    name = "tricycle"
-    table = WheelTable.type_1_1()
-    robot_type = (1, 1)
-    params_class = TricycleParams
-    State = TricycleState
-    action_names = ("drive_wheel_speed", "steering_rate")
-    integrators = ("simpson", "rk4", "euler")
-    scaled_fields = ("wheel_radius", "wheelbase", "rear_half_axle")
-    angle_names = ("steering_angle",)
-    slipping = (True, False)
-
-    @staticmethod
-    def action_high(params: TricycleParams) -> tuple[float, float]:
-        return params.max_drive_speed, params.max_steering_rate
-
-    @classmethod
-    def stop(cls, xp: Any, state: Any, rates: tuple[Value, Value], params: Any, dt: float) -> tuple[Value, Value]:
-        """The steering rate reduced to land on ±max_steering_angle rather than pass it."""
-        drive, rate = rates
-        return drive, steering_rate_to_stop(xp, rate, state.steering_angle, params.max_steering_angle, dt)
-
-    @staticmethod
-    def velocities(xp: Any, state: Any, applied: tuple[Value, Value], params: Any) -> tuple[Value, Value]:
-        """(V, ω) from the DKM at the state's steering angle."""
-        return tricycle_dkm(xp, applied[0], state.steering_angle, params)
-
-    @classmethod
-    def derivative(cls, xp: Any, state: TricycleState, applied: Any, params: Any) -> TricycleState:
-        """ż = (V cos θ, V sin θ, V tan β / L, β̇) (report (2.14))."""
-        speed, yaw_rate = tricycle_dkm(xp, applied[0], state.steering_angle, params)
-        return TricycleState(speed * xp.cos(state.theta), speed * xp.sin(state.theta), yaw_rate, applied[1])
-
-    @classmethod
-    def closed_form_step(cls, xp: Any, state: TricycleState, applied: Any, params: Any, dt: float) -> TricycleState:
-        """``"simpson"``: exact β and θ, Simpson's rule for x and y (class docstring)."""
-        drive, rate = applied
-        turn = params.wheel_radius * drive / params.wheelbase  # r w / L [rad/s]
+    def _simpson_step(self, xp: Any, state: Any, applied: Sequence[Value], lengths: Sequence[Value], dt: Value) -> Any:
+        """Exact β and θ, Simpson's rule for x and y (module docstring)."""
+        (px, qx, cx), (py, qy, cy), (pt, qt, ct) = self._simpson_coefficients(xp, applied, lengths)
+        rate = applied[self._steering_places[0]]
+        beta = state[3]
         quarter = (0.25 * dt) * rate  # u dt / 4
-        cos0, sin0 = xp.cos(state.steering_angle), xp.sin(state.steering_angle)
+        cos0, sin0 = xp.cos(beta), xp.sin(beta)
         cos4, sin4 = xp.cos(quarter), xp.sin(quarter)
         cos2, sin2 = cos4 * cos4 - sin4 * sin4, 2.0 * sin4 * cos4  # of u dt / 2
         zero = quarter == 0.0  # sinc(a) = (sin a + [a = 0]) / (a + [a = 0]), as kinematics.sinc
         sinc4 = (sin4 + zero) / (quarter + zero)
         sinc2 = (sin2 + zero) / (2.0 * quarter + zero)
+        cos_q, sin_q = cos0 * cos4 - sin0 * sin4, sin0 * cos4 + cos0 * sin4  # β(dt/4)
         cos_mid, sin_mid = cos0 * cos2 - sin0 * sin2, sin0 * cos2 + cos0 * sin2  # β(dt/2)
-        cos_end = cos_mid * cos2 - sin_mid * sin2  # β(dt)
-        theta_mid = state.theta + (0.5 * dt) * turn * (sin0 * cos4 + cos0 * sin4) * sinc4
-        theta_end = state.theta + dt * turn * sin_mid * sinc2
-        rim = params.wheel_radius * drive  # V = r w cos β
-        speeds = (rim * cos0, 4.0 * rim * cos_mid, rim * cos_end)  # Simpson's weights 1, 4, 1
-        headings = (state.theta, theta_mid, theta_end)
+        cos_end, sin_end = cos_mid * cos2 - sin_mid * sin2, sin_mid * cos2 + cos_mid * sin2  # β(dt)
+        theta_mid = state.theta + (0.5 * dt) * ((pt * cos_q + qt * sin_q) * sinc4 + ct)
+        theta_end = state.theta + dt * ((pt * cos_mid + qt * sin_mid) * sinc2 + ct)
+        nodes = ((cos0, sin0, state.theta, 1.0), (cos_mid, sin_mid, theta_mid, 4.0), (cos_end, sin_end, theta_end, 1.0))
+        dx, dy = 0.0, 0.0
+        for c, s, heading, weight in nodes:  # Simpson's weights 1, 4, 1
+            forward, lateral = px * c + qx * s + cx, py * c + qy * s + cy
+            cos, sin = xp.cos(heading), xp.sin(heading)
+            dx = dx + weight * (cos * forward - sin * lateral)
+            dy = dy + weight * (sin * forward + cos * lateral)
         sixth = dt / 6.0
-        x = state.x + sixth * sum(v * xp.cos(a) for v, a in zip(speeds, headings, strict=True))
-        y = state.y + sixth * sum(v * xp.sin(a) for v, a in zip(speeds, headings, strict=True))
-        return TricycleState(x, y, wrap_angle(xp, theta_end), state.steering_angle + dt * rate)
+        return self.State(
+            state.x + sixth * dx, state.y + sixth * dy, wrap_angle(xp, theta_end), beta + dt * rate
+        )
+
+    # -- compilation -----------------------------------------------------------------------------
+    def _compile(self) -> None:
+        """The flat functions of the model (``mobile_envs.compile``), cached by the table's structure."""
+        state_names = list(self.State._fields)
+        rates = [f"u{k}" for k in range(self.n_actions)]
+        lengths = [f"p{k}" for k in range(len(self.scaled_fields))]
+        n_state = len(state_names)
+        key = (self.table.wheels, tuple(map(tuple, (sorted(e.items()) for e in self._lengths_map))), self.homogeneous,
+               tuple(self.State._fields), self.n_actions)  # fmt: skip
+
+        def split(args: Sequence[Any]) -> tuple:
+            state = self.State(*args[:n_state])
+            return state, tuple(args[n_state : n_state + self.n_actions]), tuple(args[n_state + self.n_actions :])
+
+        def step_of(body: Any) -> Any:
+            def function(xp: Any, *args: Any) -> Any:
+                state, applied, rest = split(args)
+                return body(xp, state, applied, rest[:-1], rest[-1])
+
+            return function
+
+        def derivative(xp: Any, *args: Any) -> Any:
+            state, applied, rest = split(args)
+            return self._derivative(xp, state, applied, rest)
+
+        def velocities(xp: Any, *args: Any) -> Any:
+            state, applied, rest = split(args)
+            forward, lateral, yaw_rate, *_ = self._twist(xp, self.wheel_angles(state), applied, rest)
+            return (forward, yaw_rate, lateral) if self.lateral else (forward, yaw_rate)
+
+        def rk4(xp: Any, state: Any, applied: Any, rest: Any, dt: Any) -> Any:
+            return rk4_step(xp, self._derivative, state, applied, rest, dt)
+
+        def euler(xp: Any, state: Any, applied: Any, rest: Any, dt: Any) -> Any:
+            return euler_step(xp, self._derivative, state, applied, rest, dt)
+
+        names = [*state_names, *rates, *lengths]
+        stepped = [*names, "dt"]
+        self._functions = {
+            "derivative": compiler.compiled((key, "derivative"), derivative, names, state_names),
+            "velocities": compiler.compiled((key, "velocities"), velocities, names, state_names),
+            "rk4": compiler.compiled((key, "rk4"), step_of(rk4), stepped, state_names),
+            "euler": compiler.compiled((key, "euler"), step_of(euler), stepped, state_names),
+        }
+        if self.constant_twist:
+            self._functions["exact"] = compiler.compiled((key, "exact"), step_of(self._exact_step), stepped, state_names)
+        if self.simpson:
+            self._functions["simpson"] = compiler.compiled(
+                (key, "simpson"), step_of(self._simpson_step), stepped, state_names
+            )
+        self.compile_key = key
+
+    def source(self, function: str) -> str:
+        """The generated Python source of one compiled function (``"rk4"``, ``"derivative"``, ...)."""
+        return compiler.source((self.compile_key, function))
+
+    # -- the structure checks (numeric, at the default parameters) -------------------------------
+    def _moves_sideways(self) -> bool:
+        """Whether Σ(β_s) has a lateral entry (beyond round-off) at the table's angles or turned by 0.5, −1 rad."""
+        for turn in (0.0, 0.5, -1.0):
+            angles = [wheel.beta + turn * (wheel.kind == "steerable") for wheel in self.table.wheels]
+            if any(abs(column[1]) > SIDEWAYS_TOLERANCE for column in kernel_columns(math, self.table, angles)):
+                return True
+        return False
+
+    def _simpson_structure(self) -> bool:
+        """Table 2.1's structure: one steerable wheel, no simulated castor, A(β) constant, Σ linear in cos β, sin β."""
+        if len(self.table.steerable) != 1 or self.state_castors:
+            return False
+        (i,) = self.table.steerable
+        lengths = tuple(float(v) for v in self._lengths(self.defaults))
+        wheels = self._wheels(lengths)
+        rng = np.random.default_rng(1)
+        rates = [float(v) for v in rng.uniform(-1.0, 1.0, size=self.n_actions)]
+
+        def at(beta: float) -> tuple[list[float], list[float]]:
+            angles = [wheel.beta for wheel in self.table.wheels]
+            angles[i] = beta
+            columns, inputs = self._solve(math, wheels, angles, rates)
+            return [v for column in columns for v in column], list(inputs)
+
+        base = {beta: at(beta)[0] for beta in (0.0, 0.5 * math.pi, math.pi, -0.5 * math.pi)}
+        inputs0 = at(0.0)[1]
+        for beta in rng.uniform(-math.pi, math.pi, size=5):
+            columns, inputs = at(float(beta))
+            scale = 1.0 + max(abs(v) for v in inputs0)
+            if any(abs(a - b) > STRUCTURE_TOLERANCE * scale for a, b in zip(inputs, inputs0, strict=True)):
+                return False
+            for k, value in enumerate(columns):
+                t0, t1, t2, t3 = (base[b][k] for b in base)
+                fit = 0.5 * (t0 - t2) * math.cos(beta) + 0.5 * (t1 - t3) * math.sin(beta) + 0.5 * (t0 + t2)
+                if abs(fit - value) > STRUCTURE_TOLERANCE * (1.0 + abs(value)):
+                    return False
+        return True
+
+    # -- parameters ------------------------------------------------------------------------------
+    def param_names(self) -> tuple[str, ...]:
+        """The keyword overrides an env takes for this robot (its parameter class's numeric fields)."""
+        return tuple(name for name in self.params_class.__dataclass_fields__ if name != "table")
+
+    def make_params(self, overrides: Mapping[str, Any]) -> Any:
+        """The robot's parameters with keyword overrides (real numbers)."""
+        if "table" not in self.params_class.__dataclass_fields__:
+            return make_params(self.params_class, dict(overrides))
+        check_known_keys(f"{self.params_class.__name__} parameters", overrides, self.param_names())
+        params = make_params(self.params_class, {"table": self.table, **overrides}, skip=("table",))
+        stop = getattr(params, self.spec.steering_stop)
+        for i in self.table.steerable:
+            if abs(self.table.wheels[i].beta) > stop:
+                raise ValueError(
+                    f"{self.table.label(i)} beta must be within the steering stops ±{self.spec.steering_stop} = "
+                    f"±{stop:g} rad, got {self.table.wheels[i].beta!r}"
+                )
+        return params
+
+    def nominal_params(self, params: Any, model_error: Value) -> Any:
+        """The controllers' parameters: ``model_error_fields`` × (1 + ε) (elementwise; JAX-traceable)."""
+        return with_model_error(params, model_error)
+
+    def true_params(self, params: Any, plant_scale: Value) -> Any:
+        """The true plant's parameters: every length (``scaled_fields``) × (1 + δ) (elementwise; JAX-traceable)."""
+        return replace_unchecked(params, {name: getattr(params, name) * (1.0 + plant_scale) for name in self.scaled_fields})
+
+    def action_high(self, params: Any) -> tuple[Value, ...]:
+        """Upper actuator bounds [rad/s]: ``drive_limit`` per driven wheel, ``steering_limit`` per steered one."""
+        drive, steer = getattr(params, self.spec.drive_limit), None
+        if self.table.steered:
+            steer = getattr(params, self.spec.steering_limit)
+        return (drive,) * len(self.table.driven) + (steer,) * len(self.table.steered)
+
+    def check_integrator(self, integrator: str) -> str:
+        """``integrator`` if the robot has it (``integrators``), else a ValueError listing them."""
+        return check_choice("integrator", integrator, self.integrators)
+
+    def substeps(self, dt: float, params: Any) -> int:
+        """RK4's sub-steps per period (module docstring): the larger of ⌈dt / (CASTOR_STEP τ_min)⌉,
+        τ_min = min d / v over the simulated castors at the actuator limits (v = r max|φ̇| of a driven
+        castor; the fastest driven rim for a steered one), and ⌈dt max|β̇| / STEERING_STEP⌉.
+
+        Neither changes with ``plant_scale`` or ε (d and r scale alike); the limits are read from
+        ``params`` when they are numbers, else (JAX tracers) from the defaults.
+        """
+        if not self.state_castors and not self.table.steerable:
+            return 1
+        limits = []
+        for name in (self.spec.drive_limit, self.spec.steering_limit):
+            value = getattr(params, name, None)
+            try:
+                limits.append(float(np.max(value)))
+            except Exception:  # a traced value (or a robot without steering): the default limit
+                limits.append(float(getattr(self.defaults, name, 0.0) or 0.0))
+        key = (float(dt), *limits)
+        if key not in self._substeps_cache:
+            drive, steering = limits
+            wheels = self._wheels(tuple(float(v) for v in self._lengths(self.defaults)))
+            fastest = max(wheels[i].radius for i in self.table.driven) * drive  # the fastest rim [m/s]
+            rates = [(wheels[i].radius * drive if i in self.table.driven else fastest) / wheels[i].d
+                     for i in self.state_castors]  # fmt: skip
+            n = max([1] + [math.ceil(dt * rate / CASTOR_STEP - 1e-9) for rate in rates])
+            if self.table.steerable:
+                n = max(n, math.ceil(dt * steering / STEERING_STEP - 1e-9))
+            self._substeps_cache[key] = n
+        return self._substeps_cache[key]
+
+    # -- the protocol --------------------------------------------------------------------------------
+    def limit(self, xp: Any, action: tuple, params: Any) -> tuple:
+        """The command clipped to ±``action_high``."""
+        return clip_actions(xp, action, self.action_high(params))
+
+    def stop(self, xp: Any, state: Any, rates: tuple, params: Any, dt: float) -> tuple:
+        """The steerable wheels' rates reduced to land on ±``steering_stop`` rather than pass it."""
+        if not self._steering_places:
+            return rates
+        rates = list(rates)
+        stop = getattr(params, self.spec.steering_stop)
+        for k, place in enumerate(self._steering_places):
+            rates[place] = steering_rate_to_stop(xp, rates[place], state[3 + k], stop, dt)
+        return tuple(rates)
+
+    def saturate(self, xp: Any, state: Any, action: tuple, params: Any, dt: float) -> tuple:
+        """What the actuators deliver for ``action``: ``limit``, then ``stop``."""
+        return self.stop(xp, state, self.limit(xp, action, params), params, dt)
+
+    def velocities(self, xp: Any, state: Any, rates: tuple, params: Any) -> tuple[Value, ...]:
+        """(V = ᵐẋ [m/s], ω [rad/s]) of O_m, and ᵐẏ [m/s] if the robot moves sideways (``lateral``)."""
+        return self._functions["velocities"](xp, *state, *rates, *self._lengths(params))
+
+    def twist_of(self, xp: Any, state: Any, rates: tuple, params: Any) -> tuple[Value, Value, Value]:
+        """ᵐξ̇ = (ᵐẋ [m/s], ᵐẏ [m/s], θ̇ [rad/s]) for the actuators' ``rates`` at ``state``."""
+        values = self._functions["velocities"](xp, *state, *rates, *self._lengths(params))
+        return (values[0], values[2], values[1]) if self.lateral else (values[0], 0.0 * values[0], values[1])
+
+    def derivative(self, xp: Any, state: Any, applied: tuple, params: Any) -> Any:
+        """ż, a ``State`` of rates."""
+        return self.State(*self._functions["derivative"](xp, *state, *applied, *self._lengths(params)))
+
+    def advance(self, xp: Any, state: Any, applied: tuple, params: Any, dt: float, integrator: str) -> Any:
+        """The state ``dt`` seconds later with the delivered rates held, by ``integrator``; θ (and castors) wrapped."""
+        lengths = self._lengths(params)
+        if integrator == "rk4" or integrator == "euler":
+            n = self.substeps(dt, params) if integrator == "rk4" else 1
+            step, h = self._functions[integrator], dt / n
+            for _ in range(n):
+                state = step(xp, *state, *applied, *lengths, h)
+            return self._wrap(xp, state)
+        return self.State(*self._functions[integrator](xp, *state, *applied, *lengths, dt))
+
+    def closed_form_step(self, xp: Any, state: Any, applied: tuple, params: Any, dt: float) -> Any:
+        """One period by the robot's default integrator (``integrators[0]``)."""
+        return self.advance(xp, state, applied, params, dt, self.integrators[0])
+
+    # -- what the task and the renderer read --------------------------------------------------------
+    def initial_angles(self, zero: Value, steering_angle: Any = None) -> tuple[Value, ...]:
+        """The state's angles after a reset: the table's β (or ``steering_angle``, one value or one
+        per steerable wheel), the castors' wrapped to (−π, π]."""
+        steering = [self.table.wheels[i].beta for i in self.table.steerable]
+        if steering_angle is not None:
+            steering = (
+                list(steering_angle) if isinstance(steering_angle, (tuple, list)) else [steering_angle] * len(steering)
+            )
+        castors = [wrap_angle(math, self.table.wheels[i].beta) for i in self.state_castors]
+        return tuple(zero + value for value in (*steering, *castors))
+
+    def check_steering_angle(self, value: Any, limit: float) -> Any:
+        """The reset option ``steering_angle`` [rad] within the stops ±``limit``: one angle (a float
+        with one steerable wheel), or one per steerable wheel (a tuple)."""
+        count = len(self.table.steerable)
+        if count == 1 and not isinstance(value, (tuple, list)):
+            return check_range("steering_angle", value, -limit, limit, "rad")
+        values = list(value) if isinstance(value, (tuple, list)) else [value] * count
+        if len(values) != count:
+            raise ValueError(
+                f"the reset option steering_angle must be one angle or {count} (one per steerable wheel), got {value!r}"
+            )
+        return tuple(check_range("steering_angle", v, -limit, limit, "rad") for v in values)
+
+    def measured_fields(self) -> tuple[tuple[str, str], ...]:
+        """The observation's (name, unit) entries after V and ω: ``lateral_speed`` (if ``lateral``), the angles."""
+        return self._measured_fields
+
+    def measured(self, state: Any, lateral_speed: Value) -> list[Value]:
+        """The observation's entries after V and ω: ᵐẏ (if ``lateral``) and the state's angles."""
+        return [lateral_speed] * self.lateral + list(state[3:])
+
+    def wheel_poses(self, state: Any, params: Any) -> list[tuple[float, float, float, float]]:
+        """Per wheel, for drawing: (x [m], y [m]) of its contact point in the mobile frame, its plane's angle ψ [rad]
+        and its radius [m] (at ``params``' lengths, floats or arrays of one row); passive castors at their table angle."""
+        lengths = tuple(float(np.max(v)) for v in self._lengths(params))
+        wheels = self._wheels(lengths)
+        scale = lengths[0] if self.homogeneous else 1.0
+        poses = []
+        for wheel, beta in zip(wheels, self.wheel_angles(state), strict=True):
+            beta = float(beta)
+            x = scale * (wheel.ell * math.cos(wheel.alpha) + wheel.d * math.cos(wheel.alpha + beta))
+            y = scale * (wheel.ell * math.sin(wheel.alpha) + wheel.d * math.sin(wheel.alpha + beta))
+            poses.append((x, y, wheel.alpha + beta + wheel.gamma, scale * wheel.radius))
+        return poses
+
+
+def length_map(spec: Any, params: Any, table: WheelTable) -> list[dict[str, Any]]:
+    """Per wheel, {length: a constant [m], or (coefficient, k): coefficient × the k-th ``scaled_fields`` value}.
+
+    Found by doubling each length field in turn (``spec.table_of``): a length that doubles with
+    exactly one field and stays with the others is proportional to it; one that never changes
+    is a constant. Anything else, or an angle that changes, is refused (ValueError).
+    """
+    fields = tuple(spec.scaled_fields)
+    values = [float(getattr(params, name)) for name in fields]
+    base = table
+    doubled = []
+    for name, value in zip(fields, values, strict=True):
+        other = dataclasses.replace(params, **{name: 2.0 * value})
+        doubled.append(spec.table_of(other) if "table" not in params.__dataclass_fields__
+                       else params.table.scaled(2.0 * value) if name == "scale" else spec.table_of(other))  # fmt: skip
+    out = []
+    for i, wheel in enumerate(base.wheels):
+        entry: dict[str, Any] = {}
+        for attr in ("alpha", "beta", "gamma", "roller_angle"):
+            if any(not math.isclose(getattr(t.wheels[i], attr), getattr(wheel, attr), abs_tol=1e-12) for t in doubled):
+                raise ValueError(f"{spec.name}: {table.label(i)} {attr} changes with the lengths {fields}")
+        for attr in ("ell", "radius", "d"):
+            v0 = float(getattr(wheel, attr))
+            changed = [k for k, t in enumerate(doubled) if not math.isclose(getattr(t.wheels[i], attr), v0, rel_tol=1e-12)]
+            if v0 == 0.0 or not changed:
+                entry[attr] = v0
+            elif len(changed) == 1 and math.isclose(getattr(doubled[changed[0]].wheels[i], attr), 2.0 * v0, rel_tol=1e-12):
+                entry[attr] = (v0 / values[changed[0]], changed[0])
+            else:
+                raise ValueError(
+                    f"{spec.name}: {table.label(i)} {attr} is not one of {fields} times a constant; "
+                    "each length of a robot's table must be"
+                )
+        out.append(entry)
+    return out
+
+
+_STATE_PREFIX = "WheeledState__"
+_STATE_CLASSES: dict[tuple[str, ...], type] = {}
+
+
+def state_class(angle_names: Sequence[str]) -> type:
+    """The named tuple (x, y, theta, *angle_names) of a table robot's state, one class per field set.
+
+    Its name spells its fields, so that pickle (vector envs in subprocesses, saved envs) finds
+    it again through ``mobile_envs.wheeled``'s ``__getattr__``.
+    """
+    key = tuple(angle_names)
+    if key not in _STATE_CLASSES:
+        cls = NamedTuple(_STATE_PREFIX + "__".join(key), [(n, Any) for n in ("x", "y", "theta", *key)])
+        cls.__module__ = "mobile_envs.wheeled"
+        angles = ", ".join(key) or "no angles"
+        cls.__doc__ = f"State of a robot built from a wheel table: x, y [m], theta [rad], {angles} [rad]."
+        _STATE_CLASSES[key] = cls
+    return _STATE_CLASSES[key]
 
 
 def clip_actions(xp: Any, action: tuple, high: tuple) -> tuple:
     """Each actuator's command clipped to ±its bound."""
-    if len(action) == 2:  # the hand-written robots: unrolled (the single env's step is a few µs)
+    if len(action) == 2:  # unrolled (the single env's step is a few µs)
         return xp.clip(action[0], -high[0], high[0]), xp.clip(action[1], -high[1], high[1])
     return tuple(xp.clip(value, -bound, bound) for value, bound in zip(action, high, strict=True))
 
@@ -286,5 +637,15 @@ def steering_rate_to_stop(xp: Any, rate: Value, steering_angle: Value, limit: Va
     return xp.clip(rate, (-limit - steering_angle) / dt, (limit - steering_angle) / dt)
 
 
-ROBOTS: dict[str, type[Robot]] = {robot.name: robot for robot in (DiffDrive, Tricycle)}
-"""The hand-written robots; ``mobile_envs.wheeled`` builds the others from wheel tables."""
+def __getattr__(name: str) -> Any:
+    """``ROBOTS``, ``DiffDrive``, ``Tricycle``: the robots that were hand-written, from the registry (compatibility)."""
+    if name.startswith("__"):
+        raise AttributeError(name)
+    from mobile_envs import registry
+
+    if name == "ROBOTS":
+        return {robot: registry.make_robot(robot) for robot in registry.LEGACY_ROBOTS}
+    legacy = registry.legacy_robot_by_class_name(name)
+    if legacy is not None:
+        return legacy
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -283,6 +283,15 @@ class WheelTable:
     def labels(self, indices: Sequence[int]) -> str:
         return "[" + ", ".join(self.label(i) for i in indices) + "]"
 
+    def scaled(self, scale: float) -> WheelTable:
+        """The table with every length (ℓ, d, r) × ``scale`` (the same angles and roles)."""
+        if scale == 1.0:
+            return self
+        wheels = tuple(
+            dataclasses.replace(w, ell=w.ell * scale, radius=w.radius * scale, d=w.d * scale) for w in self.wheels
+        )
+        return WheelTable(wheels, name=self.name)
+
     # -- the canonical tables of the five types -----------------------------------------------------
 
     @classmethod
@@ -422,34 +431,38 @@ CANONICAL_TABLES = {
 #
 # These take one wheel (or the table) and values (floats or arrays of one batch shape) and return
 # lists of values: the robot of a wheel table (``mobile_envs.wheeled``) runs them on Python floats,
-# numpy and jax.numpy alike. ``scale`` multiplies every length of the table (ℓ, d, r) [1].
+# numpy and jax.numpy alike. ``scale`` multiplies every length of the table (ℓ, d, r) [1]. Constant
+# angles are evaluated with ``xp.constant_namespace`` if the namespace has one (the tracer of
+# ``mobile_envs.compile``, which snaps sin and cos of multiples of π/2), else with ``math``.
 
 
 def rolling_row(xp: Any, wheel: Wheel, beta: Value, scale: Value = 1.0) -> list[Value]:
     """J₁'s row of ``wheel`` at steering angle β: (cos(ψ+η), sin(ψ+η), ℓ sin(β+γ+η) + d sin(γ+η)) [1, 1, m]."""
-    xp = math if isinstance(beta, (int, float)) else xp  # a constant angle: Python floats, which dtypes ignore
+    cxp = getattr(xp, "constant_namespace", math)  # for constants: math (floats, which dtypes ignore)
+    xp = cxp if isinstance(beta, (int, float)) else xp
     turn = beta + wheel.gamma + wheel.roller_angle  # ψ + η − α
-    arm = wheel.d * math.sin(wheel.gamma + wheel.roller_angle)
+    arm = wheel.d * cxp.sin(wheel.gamma + wheel.roller_angle)
     return [xp.cos(wheel.alpha + turn), xp.sin(wheel.alpha + turn), scale * (wheel.ell * xp.sin(turn) + arm)]
 
 
 def no_slip_row(xp: Any, wheel: Wheel, beta: Value, scale: Value = 1.0) -> list[Value]:
     """C₁'s row of a conventional ``wheel`` at β: (−sin ψ, cos ψ, ℓ cos(β+γ) + d cos γ) [1, 1, m]."""
-    xp = math if isinstance(beta, (int, float)) else xp  # as rolling_row
+    cxp = getattr(xp, "constant_namespace", math)  # as rolling_row
+    xp = cxp if isinstance(beta, (int, float)) else xp
     turn = beta + wheel.gamma  # ψ − α
-    arm = wheel.d * math.cos(wheel.gamma)
+    arm = wheel.d * cxp.cos(wheel.gamma)
     return [-xp.sin(wheel.alpha + turn), xp.cos(wheel.alpha + turn), scale * (wheel.ell * xp.cos(turn) + arm)]
 
 
 def wheel_rate_row(xp: Any, wheel: Wheel, beta: Value, scale: Value = 1.0) -> list[Value]:
     """E's row of ``wheel``: φ̇ = E ᵐξ̇ [rad/s] with E = −J₂⁻¹ J₁ = J₁'s row / (r cos η) [1/m, 1/m, 1]."""
-    rim = scale * wheel.radius * math.cos(wheel.roller_angle)
+    rim = scale * wheel.radius * getattr(xp, "constant_namespace", math).cos(wheel.roller_angle)
     return [entry / rim for entry in rolling_row(xp, wheel, beta, scale)]
 
 
 def castor_rate_row(xp: Any, wheel: Wheel, beta: Value, scale: Value = 1.0) -> list[Value]:
     """D's row of a castor: β̇_c = D ᵐξ̇ [rad/s] with D = −C₂c⁻¹ C₁c = −C₁'s row / (d cos γ) [1/m, 1/m, 1]."""
-    arm = -scale * wheel.d * math.cos(wheel.gamma)
+    arm = -scale * wheel.d * getattr(xp, "constant_namespace", math).cos(wheel.gamma)
     return [entry / arm for entry in no_slip_row(xp, wheel, beta, scale)]
 
 
@@ -469,6 +482,78 @@ def kernel_columns(xp: Any, table: WheelTable, angles: Sequence[Value], scale: V
         return [[sign * cy, -sign * cx, 0.0], [-cm * cx, -cm * cy, cx * cx + cy * cy]]
     (ax, ay, am), (bx, by, bm) = rows
     return [[sign * (ay * bm - am * by), sign * (am * bx - ax * bm), sign * (ax * by - ay * bx)]]
+
+
+# -- the elementwise solve of the motorisation (A u_m = b) -------------------------------------------
+
+
+def least_squares(xp: Any, matrix: Sequence[Sequence[Value]], targets: Sequence[Value]) -> list[Value]:
+    """u minimising ‖A u − b‖ for A (n × k, k ≤ 3, n ≥ k) given as rows of values: A⁻¹ b if square,
+    else (AᵀA)⁻¹ Aᵀ b; Cramer's rule, elementwise; u = 0 where the determinant is exactly 0."""
+    size = len(matrix[0])
+    if len(matrix) != size:
+        columns = list(zip(*matrix, strict=True))
+        targets = [dot(column, targets) for column in columns]
+        matrix = [[dot(a, b) for b in columns] for a in columns]
+    return _cramer(xp, matrix, targets)
+
+
+def _cramer(xp: Any, m: Sequence[Sequence[Value]], b: Sequence[Value]) -> list[Value]:
+    """The solution of the square system m u = b (k ≤ 3) by Cramer's rule."""
+    size = len(m)
+    if size == 1:
+        det = m[0][0]
+        numerators = [b[0]]
+    elif size == 2:
+        (a, c), (d, e) = m
+        det = a * e - c * d
+        numerators = [b[0] * e - c * b[1], a * b[1] - b[0] * d]
+    else:
+        det = _det3(m)
+        numerators = [
+            _det3([[b[r] if col == j else m[r][col] for col in range(3)] for r in range(3)]) for j in range(3)
+        ]
+    if isinstance(det, (int, float)):  # a constant matrix: stay in Python floats (no dtype of their own)
+        return [numerator * (1.0 / det) if det != 0.0 else 0.0 * numerator for numerator in numerators]
+    static = getattr(xp, "is_static", None)  # the tracer: a determinant of the parameters only needs no guard
+    if static is not None and static(det):  # (nonzero: the actuation's rank is checked at construction)
+        inverse = 1.0 / det
+        return [numerator * inverse for numerator in numerators]
+    singular = det == 0.0
+    safe = xp.where(singular, 1.0, det)
+    return [xp.where(singular, 0.0, numerator / safe) for numerator in numerators]
+
+
+def _det3(m: Sequence[Sequence[Value]]) -> Value:
+    (a, b, c), (d, e, f), (g, h, i) = m
+    return a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+
+
+def twist_from_inputs(columns: Sequence[Sequence[Value]], inputs: Sequence[Value]) -> tuple[Value, Value, Value]:
+    """ᵐξ̇ = Σ u_m [m/s, m/s, rad/s] from Σ's columns and the mobility inputs u_m."""
+    return tuple(_combine([column[j] for column in columns], inputs) for j in range(3))
+
+
+def dot(a: Sequence[Value], b: Sequence[Value]) -> Value:
+    """Σ a_k b_k of two sequences of values (a wheel's row and a twist, elementwise)."""
+    if len(a) == 3 == len(b):  # a wheel's row and a twist: the common case, unrolled
+        return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+    return sum(x * y for x, y in zip(a, b, strict=True))
+
+
+def _combine(coefficients: Sequence[Value], values: Sequence[Value]) -> Value:
+    """Σ c_k v_k, skipping the constant coefficients 0 and not multiplying by a constant 1 (fewer array calls)."""
+    total: Value = 0.0
+    for c, v in zip(coefficients, values, strict=True):
+        if isinstance(c, (int, float)) and not isinstance(c, bool):
+            if c == 0.0:
+                continue
+            if c == 1.0:
+                total = total + v
+                continue
+        total = total + c * v
+    return total
+
 
 
 # -- constraint matrices ---------------------------------------------------------------------------

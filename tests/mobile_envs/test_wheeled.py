@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import mobile_envs
+from mobile_envs.backend import scalar
 from mobile_envs.wheeled import WheeledParams, least_squares, make_wheeled_robot
 from mobile_envs.wheels import Wheel, WheelTable, actuation_matrix, kernel_basis, wheel_rate_row
 
@@ -28,13 +29,19 @@ def run(env_id: str, actions: np.ndarray, seed: int = 0, **kwargs) -> tuple[np.n
 
 
 def test_wheeled_v0_with_table_2_1_moves_as_the_tricycle_over_an_episode():
-    """The report's Table 2.1 through the generic model equals the hand-written tricycle (same RK4) to
-    1e-9 m over a 20 s episode of commands that also run the steering into its stops."""
+    """The report's Table 2.1 as Wheeled-v0 (its ``scale`` parameters) equals Tricycle-v0 (its named
+    parameters; the same table) to 1e-9 m over a 20 s episode of commands that also run the steering
+    into its stops, by both integrators its structure allows (Simpson, the default, and RK4)."""
     rng = np.random.default_rng(7)
     actions = (rng.uniform(-1.0, 1.0, (2000, 2)) * [40.0, 6.0] + [20.0, 0.0]).astype(np.float32)
     actions[300:400, 1] = 5.0  # into the stop at +1.4 rad, and held there
-    for kwargs in ({}, {"plant_scale": 0.2, "motor_time_constant": 0.05, "trajectory": "random"}):
-        obs_t, poses_t = run("mobile_envs/Tricycle-v0", actions, integrator="rk4", **FAR, **kwargs)
+    for kwargs in (
+        {},
+        {"integrator": "rk4"},
+        {"plant_scale": 0.2, "motor_time_constant": 0.05, "trajectory": "random"},
+        {"plant_scale": 0.2, "motor_time_constant": 0.05, "trajectory": "random", "integrator": "rk4"},
+    ):
+        obs_t, poses_t = run("mobile_envs/Tricycle-v0", actions, **FAR, **kwargs)
         obs_w, poses_w = run("mobile_envs/Wheeled-v0", actions, **FAR, **kwargs)
         assert np.abs(poses_t[:, :2] - poses_t[0, :2]).max() > 1.0  # it went somewhere
         np.testing.assert_allclose(poses_w, poses_t, rtol=0, atol=1e-9)
@@ -91,7 +98,7 @@ def test_the_double_steer_robot_turns_about_the_centre_of_its_opposite_steering(
     params = WheeledParams(robot.table)
     beta, rate = 0.3, 10.0
     state = robot.State(0.0, 0.0, 0.0, beta, -beta)
-    forward, lateral, yaw_rate = robot.twist_of(math, state, (rate, rate, 0.0, 0.0), params)
+    forward, lateral, yaw_rate = robot.twist_of(scalar, state, (rate, rate, 0.0, 0.0), params)
     speed = 0.1 * rate * math.cos(beta)
     assert forward == pytest.approx(speed, rel=1e-12)
     assert lateral == pytest.approx(0.0, abs=1e-12)
@@ -106,13 +113,13 @@ def test_an_over_actuated_robot_takes_the_least_squares_twist():
     angles = robot.wheel_angles(state)
     twist = (0.7, 0.7 * math.tan(0.4), 0.3)  # along the steerable wheel at O_m: ᵐẏ / ᵐẋ = tan β
     rates = [float(np.dot(wheel_rate_row(math, robot.table.wheels[i], angles[i]), twist)) for i in (0, 1, 2)]
-    np.testing.assert_allclose(robot.twist_of(math, state, (*rates, 0.0), params), twist, atol=1e-12)
+    np.testing.assert_allclose(robot.twist_of(scalar, state, (*rates, 0.0), params), twist, atol=1e-12)
     # Rates that fight: the fit is numpy's least squares on the array model (QR there, Cramer here).
     fighting = np.array(rates) + np.array([5.0, 0.0, -1.0])
     matrix = actuation_matrix(np, robot.table, (0.4,), (0.3, -0.2))
     u_m = np.linalg.lstsq(matrix, fighting, rcond=None)[0]
     expected = kernel_basis(np, robot.table, (0.4,)) @ u_m
-    np.testing.assert_allclose(robot.twist_of(math, state, (*fighting, 0.0), params), expected, atol=1e-12)
+    np.testing.assert_allclose(robot.twist_of(scalar, state, (*fighting, 0.0), params), expected, atol=1e-12)
     assert np.linalg.norm(matrix @ u_m - fighting) > 1.0  # they do fight
 
 
@@ -182,30 +189,3 @@ def test_each_new_env_states_its_table_model_and_action():
         doc = getattr(mobile_envs.envs, name).__doc__
         for section in ("## Wheel table", "## Posture model", "## Action Space", "## Observation Space"):
             assert section in doc, (name, section)
-
-
-def test_the_2_1_robots_castors_are_sensitive_only_in_a_violent_transient():
-    """docs/math.md, "Driven castors": one RK4 period against 50 sub-steps along a Lyapunov episode from the seed
-    start. While the castor wheels saturate and the castors swing through their leading angle (the first 0.15 s)
-    the two differ by centimetres, however fine the one step; after 1 s by less than 1e-10 m."""
-    from agents import make_controller
-    from mobile_envs.backend import scalar
-
-    env = gym.make("mobile_envs/SteerCastor-v0", model_error=0.1, episode_seconds=2.0)
-    controller = make_controller("lyapunov", env)
-    obs, _ = env.reset(seed=0)
-    task = env.unwrapped.task
-    robot, params, dt = task.robot, task.params, task.dt
-    differences = []
-    for _ in range(150):
-        action, _ = controller.predict(obs)
-        state = env.unwrapped.state.robot
-        applied = robot.saturate(scalar, state, tuple(action.tolist()), params, dt)
-        one = robot.advance(scalar, state, applied, params, dt, "rk4")
-        fine = state
-        for _ in range(50):
-            fine = robot.advance(scalar, fine, applied, params, dt / 50, "rk4")
-        differences.append(math.hypot(one.x - fine.x, one.y - fine.y))
-        obs, *_ = env.step(action)
-    assert max(differences[:15]) > 0.01
-    assert max(differences[100:]) < 1e-10

@@ -1,0 +1,426 @@
+"""Compile an elementwise model function into one flat function over ``xp``, without SymPy.
+
+The robot's model is written once, elementwise, over an array namespace ``xp`` (the wheel
+rows and kernel basis of ``mobile_envs.wheels``, the Cramer solve of ``mobile_envs.wheeled``,
+the integrators of ``mobile_envs.robots``). Interpreting it at every call costs dozens of
+small calls per wheel; so each robot traces it **once**, at construction:
+
+1. ``trace(function, inputs)`` calls ``function`` with a tracer namespace ``TRACER`` and one
+   symbol (``Expr``) per input. Every arithmetic operation and every ``xp`` call builds an
+   ``Expr`` node instead of a number, with
+
+   - **constant folding**: an operation on constants (the table's angles and coefficients,
+     or lengths that the robot does not scale) is done at once, in float64; a sine or cosine of
+     a constant within 1e-15 of 0 or ±1 becomes exactly that (so cos(π/2) is 0, not 6e-17,
+     and a fixed wheel's row has no round-off entries);
+   - **algebraic identities** that hold for finite values: x + 0, x − 0, x · 1, x / 1 are x,
+     x · 0 and 0 / x are 0, −(−x) is x;
+   - **common-subexpression elimination by hashing**: a node is identified by its operation
+     and its arguments, so an expression computed twice is one node.
+
+2. ``emit`` turns the graph that the outputs reach into Python source: one assignment per node
+   used more than once, the others inlined, each operation written as the model wrote it
+   (``a * b``, ``xp.sin(a)``, ``xp.where(c, a, b)``), in the model's order of operations.
+
+3. ``exec`` makes it a function ``f(xp, *inputs) -> outputs``, cached by a key of the model's
+   structure (``compiled``), so a second robot of the same table reuses it.
+
+The generated code calls the same operations in the same order whatever ``xp`` is, so Python
+floats (``mobile_envs.backend.scalar``), numpy arrays and JAX tracers (under ``jax.jit``)
+give the same results; in particular the single env and a vector env are bit-identical. The
+branches that the hand-written model took on ``isinstance(value, float)`` are taken once, at
+trace time, on what is constant in the model, never on the backend. ``source(key)`` returns a
+compiled function's text (docs/math.md prints some).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from typing import Any
+
+Number = (int, float, bool)
+SNAP_TOLERANCE = 1e-15
+"""A constant sine or cosine this close to 0, 1 or −1 is taken as exactly that."""
+
+
+class Expr:
+    """A node of the traced graph: an operation and its arguments (Exprs or Python constants)."""
+
+    __slots__ = ("op", "args", "index", "inputs", "__weakref__")
+
+    def __init__(self, op: str, args: tuple, index: int, inputs: frozenset) -> None:
+        self.op, self.args, self.index, self.inputs = op, args, index, inputs
+
+    # arithmetic ---------------------------------------------------------------------------------
+    def __add__(self, other: Any) -> Any:
+        return _binary("add", self, other)
+
+    def __radd__(self, other: Any) -> Any:
+        return _binary("add", other, self)
+
+    def __sub__(self, other: Any) -> Any:
+        return _binary("sub", self, other)
+
+    def __rsub__(self, other: Any) -> Any:
+        return _binary("sub", other, self)
+
+    def __mul__(self, other: Any) -> Any:
+        return _binary("mul", self, other)
+
+    def __rmul__(self, other: Any) -> Any:
+        return _binary("mul", other, self)
+
+    def __truediv__(self, other: Any) -> Any:
+        return _binary("div", self, other)
+
+    def __rtruediv__(self, other: Any) -> Any:
+        return _binary("div", other, self)
+
+    def __pow__(self, other: Any) -> Any:
+        if other == 2:
+            return _binary("mul", self, self)
+        raise TypeError("the tracer only squares (x ** 2)")
+
+    def __neg__(self) -> Any:
+        return _node("neg", self)
+
+    def __pos__(self) -> Any:
+        return self
+
+    def __eq__(self, other: Any) -> Any:  # type: ignore[override]
+        return _binary("eq", self, other)
+
+    def __ne__(self, other: Any) -> Any:  # type: ignore[override]
+        return _binary("ne", self, other)
+
+    def __lt__(self, other: Any) -> Any:
+        return _binary("lt", self, other)
+
+    def __gt__(self, other: Any) -> Any:
+        return _binary("gt", self, other)
+
+    def __le__(self, other: Any) -> Any:
+        return _binary("le", self, other)
+
+    def __ge__(self, other: Any) -> Any:
+        return _binary("ge", self, other)
+
+    def __or__(self, other: Any) -> Any:
+        return _binary("or", self, other)
+
+    def __ror__(self, other: Any) -> Any:
+        return _binary("or", other, self)
+
+    def __hash__(self) -> int:
+        return self.index
+
+    def __bool__(self) -> bool:
+        raise TypeError("a traced value has no truth value: the model must branch with xp.where")
+
+    def __repr__(self) -> str:
+        return f"Expr({self.op}, #{self.index})"
+
+
+class _Graph:
+    """The nodes of one trace, hash-consed: (op, argument keys) -> Expr."""
+
+    def __init__(self) -> None:
+        self.nodes: dict[tuple, Expr] = {}
+        self.order: list[Expr] = []
+
+
+_GRAPH: _Graph | None = None
+
+
+def _key(value: Any) -> Any:
+    return ("e", value.index) if isinstance(value, Expr) else ("c", type(value).__name__, repr(value))
+
+
+def _node(op: str, *args: Any) -> Any:
+    folded = _fold(op, args)
+    if folded is not _NO_FOLD:
+        return folded
+    graph = _GRAPH
+    if graph is None:
+        raise RuntimeError("an Expr was used outside compile.trace")
+    key = (op, *(_key(a) for a in args))
+    node = graph.nodes.get(key)
+    if node is None:
+        inputs = frozenset().union(*(a.inputs for a in args if isinstance(a, Expr)))
+        node = Expr(op, args, len(graph.order), inputs)
+        graph.nodes[key] = node
+        graph.order.append(node)
+    return node
+
+
+def _binary(op: str, a: Any, b: Any) -> Any:
+    return _node(op, a, b)
+
+
+_NO_FOLD = object()
+
+
+def _is_constant(value: Any) -> bool:
+    return isinstance(value, Number)
+
+
+def _snap(value: float) -> float:
+    for exact in (0.0, 1.0, -1.0):
+        if abs(value - exact) < SNAP_TOLERANCE:
+            return exact
+    return value
+
+
+_CONSTANT_OPS: dict[str, Callable[..., Any]] = {
+    "add": lambda a, b: a + b,
+    "sub": lambda a, b: a - b,
+    "mul": lambda a, b: a * b,
+    "div": lambda a, b: a / b,
+    "neg": lambda a: -a,
+    "eq": lambda a, b: a == b,
+    "ne": lambda a, b: a != b,
+    "lt": lambda a, b: a < b,
+    "gt": lambda a, b: a > b,
+    "le": lambda a, b: a <= b,
+    "ge": lambda a, b: a >= b,
+    "or": lambda a, b: a or b,
+    "sin": lambda a: _snap(math.sin(a)),
+    "cos": lambda a: _snap(math.cos(a)),
+    "floor": lambda a: float(math.floor(a)),
+    "sqrt": math.sqrt,
+    "exp": math.exp,
+    "atan2": math.atan2,
+    "abs": abs,
+    "where": lambda c, a, b: a if c else b,
+    "clip": lambda x, low, high: low if x < low else (high if x > high else x),
+    "minimum": lambda a, b: a if a <= b else b,
+    "maximum": lambda a, b: a if a >= b else b,
+}
+
+
+def _fold(op: str, args: tuple) -> Any:
+    """The value of ``op(*args)`` if it is known at trace time (constants, identities), else ``_NO_FOLD``."""
+    if all(_is_constant(a) for a in args):
+        return _CONSTANT_OPS[op](*args)
+    if op == "where" and _is_constant(args[0]):
+        return args[1] if args[0] else args[2]
+    if len(args) != 2:
+        if op == "neg" and isinstance(args[0], Expr) and args[0].op == "neg":
+            return args[0].args[0]
+        return _NO_FOLD
+    a, b = args
+    neg_a = isinstance(a, Expr) and a.op == "neg"
+    neg_b = isinstance(b, Expr) and b.op == "neg"
+    # Signs moved outwards (exact in IEEE arithmetic: −(a b) = (−a) b, a + (−b) = a − b), so that
+    # a − a and a + (−a) are seen as 0.
+    if op in ("mul", "div") and (neg_a or neg_b) and not (neg_a and neg_b):
+        return _node("neg", _node(op, a.args[0] if neg_a else a, b.args[0] if neg_b else b))
+    if op in ("mul", "div") and neg_a and neg_b:
+        return _node(op, a.args[0], b.args[0])
+    if op == "add" and neg_b:
+        return _node("sub", a, b.args[0])
+    if op == "add" and neg_a:
+        return _node("sub", b, a.args[0])
+    if op == "sub" and neg_b:
+        return _node("add", a, b.args[0])
+    zero_a = _is_constant(a) and not isinstance(a, bool) and a == 0.0
+    zero_b = _is_constant(b) and not isinstance(b, bool) and b == 0.0
+    if op == "add":
+        if zero_a:
+            return b
+        if zero_b:
+            return a
+    elif op == "sub":
+        if zero_b:
+            return a
+        if zero_a:
+            return _node("neg", b)
+        if a is b:
+            return 0.0
+    elif op == "mul":
+        if zero_a or zero_b:
+            return 0.0
+        if _is_constant(a) and a == 1.0 and not isinstance(a, bool):
+            return b
+        if _is_constant(b) and b == 1.0 and not isinstance(b, bool):
+            return a
+        if _is_constant(a) and a == -1.0:
+            return _node("neg", b)
+        if _is_constant(b) and b == -1.0:
+            return _node("neg", a)
+    elif op == "div":
+        if zero_a:
+            return 0.0
+        if _is_constant(b) and b == 1.0:
+            return a
+    return _NO_FOLD
+
+
+class TracerNamespace:
+    """The array namespace of a trace: the functions the model calls, building ``Expr`` nodes.
+
+    ``constant_namespace`` is what ``mobile_envs.wheels`` uses for constant angles (``math``
+    elsewhere): here the tracer itself, so that constant sines and cosines are snapped.
+    ``is_static(value)``: whether a value depends on no state (only on parameters), which lets
+    a solve divide without a guard (a parameter-only determinant was checked at construction).
+    """
+
+    pi = math.pi
+
+    def __init__(self) -> None:
+        self.constant_namespace = self
+        self.state_inputs: frozenset = frozenset()
+
+    def is_static(self, value: Any) -> bool:
+        return not isinstance(value, Expr) or not (value.inputs & self.state_inputs)
+
+    @staticmethod
+    def sin(x: Any) -> Any:
+        return _node("sin", x)
+
+    @staticmethod
+    def cos(x: Any) -> Any:
+        return _node("cos", x)
+
+    @staticmethod
+    def floor(x: Any) -> Any:
+        return _node("floor", x)
+
+    @staticmethod
+    def sqrt(x: Any) -> Any:
+        return _node("sqrt", x)
+
+    @staticmethod
+    def exp(x: Any) -> Any:
+        return _node("exp", x)
+
+    @staticmethod
+    def arctan2(y: Any, x: Any) -> Any:
+        return _node("atan2", y, x)
+
+    @staticmethod
+    def abs(x: Any) -> Any:
+        return _node("abs", x)
+
+    @staticmethod
+    def where(condition: Any, a: Any, b: Any) -> Any:
+        return _node("where", condition, a, b)
+
+    @staticmethod
+    def clip(x: Any, low: Any, high: Any) -> Any:
+        return _node("clip", x, low, high)
+
+    @staticmethod
+    def minimum(a: Any, b: Any) -> Any:
+        return _node("minimum", a, b)
+
+    @staticmethod
+    def maximum(a: Any, b: Any) -> Any:
+        return _node("maximum", a, b)
+
+
+TRACER = TracerNamespace()
+
+_INFIX = {"add": "+", "sub": "-", "mul": "*", "div": "/", "eq": "==", "ne": "!=", "lt": "<", "gt": ">", "le": "<=", "ge": ">=",
+          "or": "|"}  # fmt: skip
+_CALLS = {"sin": "xp.sin", "cos": "xp.cos", "floor": "xp.floor", "sqrt": "xp.sqrt", "exp": "xp.exp",
+          "atan2": "xp.arctan2", "abs": "xp.abs", "where": "xp.where", "clip": "xp.clip", "minimum": "xp.minimum",
+          "maximum": "xp.maximum"}  # fmt: skip
+
+
+def trace(
+    function: Callable[..., Sequence[Any]], names: Sequence[str], state_names: Sequence[str] = ()
+) -> tuple[list[Any], list[str]]:
+    """Run ``function(TRACER, *symbols)`` (one symbol per name) and emit its outputs' code.
+
+    Returns (outputs, source lines of the body); ``state_names`` are the inputs that vary
+    along a trajectory (``TracerNamespace.is_static``).
+    """
+    global _GRAPH
+    previous, _GRAPH = _GRAPH, _Graph()
+    tracer_inputs = TRACER.state_inputs
+    try:
+        symbols = [_node_input(name) for name in names]
+        TRACER.state_inputs = frozenset(state_names)
+        outputs = list(function(TRACER, *symbols))
+        return outputs, _emit(outputs, names)
+    finally:
+        _GRAPH = previous
+        TRACER.state_inputs = tracer_inputs
+
+
+def _node_input(name: str) -> Expr:
+    graph = _GRAPH
+    assert graph is not None
+    node = Expr("input", (name,), len(graph.order), frozenset([name]))
+    graph.nodes[("input", name)] = node
+    graph.order.append(node)
+    return node
+
+
+def _emit(outputs: Sequence[Any], names: Sequence[str]) -> list[str]:
+    """The body's lines: reachable nodes in trace order, shared ones assigned, single-use ones inlined."""
+    uses: dict[int, int] = {}
+    reachable: dict[int, Expr] = {}
+    stack = [o for o in outputs if isinstance(o, Expr)]
+    while stack:
+        node = stack.pop()
+        if node.index in reachable:
+            continue
+        reachable[node.index] = node
+        for a in node.args:
+            if isinstance(a, Expr):
+                uses[a.index] = uses.get(a.index, 0) + 1
+                stack.append(a)
+    for o in outputs:
+        if isinstance(o, Expr):
+            uses[o.index] = uses.get(o.index, 0) + 2  # outputs are always assigned
+    text: dict[int, str] = {}
+    lines: list[str] = []
+
+    def arg(value: Any) -> str:
+        if isinstance(value, Expr):
+            return text[value.index]
+        return repr(value)
+
+    for index in sorted(reachable):
+        node = reachable[index]
+        if node.op == "input":
+            text[index] = node.args[0]
+            continue
+        if node.op in _INFIX:
+            code = f"({arg(node.args[0])} {_INFIX[node.op]} {arg(node.args[1])})"
+        elif node.op == "neg":
+            code = f"(-{arg(node.args[0])})"
+        else:
+            code = f"{_CALLS[node.op]}({', '.join(arg(a) for a in node.args)})"
+        if uses.get(index, 0) > 1:
+            lines.append(f"    t{index} = {code}")
+            text[index] = f"t{index}"
+        else:
+            text[index] = code
+    lines.append(f"    return ({', '.join(arg(o) for o in outputs)},)")
+    return lines
+
+
+_CACHE: dict[Any, tuple[Callable[..., tuple], str]] = {}
+
+
+def compiled(key: Any, function: Callable[..., Sequence[Any]], names: Sequence[str],
+             state_names: Sequence[str] = ()) -> Callable[..., tuple]:  # fmt: skip
+    """``function`` traced over ``names`` and compiled to ``f(xp, *names) -> tuple`` (cached by ``key``)."""
+    if key in _CACHE:
+        return _CACHE[key][0]
+    _, body = trace(function, names, state_names)
+    name = "compiled_model"
+    source = f"def {name}(xp, {', '.join(names)}):\n" + "\n".join(body) + "\n"
+    namespace: dict[str, Any] = {}
+    exec(compile(source, f"<mobile_envs.compile {len(_CACHE)}>", "exec"), namespace)  # noqa: S102
+    _CACHE[key] = (namespace[name], source)
+    return namespace[name]
+
+
+def source(key: Any) -> str:
+    """The Python source of the function compiled under ``key``."""
+    return _CACHE[key][1]

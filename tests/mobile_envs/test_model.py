@@ -1,0 +1,232 @@
+"""The compiled posture model (mobile_envs.robots, mobile_envs.compile): known answers, exactness, backends."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from mobile_envs import registry
+from mobile_envs.backend import scalar
+from mobile_envs.compile import TRACER, trace
+
+DT = 0.01
+FINE = 1000  # RK4 sub-steps of the reference period
+
+
+def random_state(robot, rng):
+    """A state with every steering angle within the stops and every castor angle anywhere in (−π, π]."""
+    params = robot.defaults
+    n_s = len(robot.table.steerable)
+    stop = getattr(params, robot.spec.steering_stop, 1.0)
+    angles = [rng.uniform(-stop, stop) for _ in range(n_s)]
+    angles += [rng.uniform(-math.pi, math.pi) for _ in robot.state_castors]
+    return robot.State(rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-math.pi, math.pi), *angles)
+
+
+def random_action(robot, rng, corner=False):
+    high = np.array(robot.action_high(robot.defaults), dtype=float)
+    if corner:
+        return tuple((high * rng.choice([-1.0, 1.0], size=high.size)).tolist())
+    return tuple((high * rng.uniform(-1.0, 1.0, size=high.size)).tolist())
+
+
+def reference_period(robot, state, applied, params, dt=DT, steps=FINE):
+    """One period by FINE RK4 steps of the compiled derivative, without sub-steps of its own."""
+    h = dt / steps
+    step = robot._functions["rk4"]
+    lengths = robot._lengths(params)
+    for _ in range(steps):
+        state = step(scalar, *state, *applied, *lengths, h)
+    return robot._wrap(scalar, state)
+
+
+def angle_difference(a, b):
+    return abs((a - b + math.pi) % (2 * math.pi) - math.pi)
+
+
+# -- known answers: the hand-written models of the (2,0) and (1,1) robots -------------------------
+
+
+def diff_drive_arc(state, right, left, r, half_track, dt):
+    """The former hand-written DiffDrive step: V, ω from the DKM and the exact arc."""
+    speed, yaw_rate = 0.5 * r * (right + left), 0.5 * r * (right - left) / half_track
+    half = 0.5 * dt * yaw_rate
+    chord = speed * dt * (math.sin(half) / half if half != 0.0 else 1.0)
+    return (state.x + chord * math.cos(state.theta + half), state.y + chord * math.sin(state.theta + half),
+            state.theta + 2 * half)  # fmt: skip
+
+
+def tricycle_simpson(state, drive, rate, r, wheelbase, dt):
+    """The former hand-written Tricycle step: exact β, θ; Simpson's rule for x, y (direct trigonometry)."""
+    beta0, theta0 = state.steering_angle, state.theta
+
+    def theta(t):
+        a = 0.5 * rate * t
+        sinc = math.sin(a) / a if a != 0.0 else 1.0
+        return theta0 + (r * drive * t / wheelbase) * math.sin(beta0 + a) * sinc
+
+    nodes = [(0.0, 1.0), (0.5 * dt, 4.0), (dt, 1.0)]
+    x = state.x + dt / 6 * sum(w * r * drive * math.cos(beta0 + rate * t) * math.cos(theta(t)) for t, w in nodes)
+    y = state.y + dt / 6 * sum(w * r * drive * math.cos(beta0 + rate * t) * math.sin(theta(t)) for t, w in nodes)
+    return x, y, theta(dt), beta0 + rate * dt
+
+
+def test_the_2_0_robots_compiled_model_is_its_dkm_and_arc():
+    robot = registry.make_robot("diff_drive")
+    params = robot.make_params({"wheel_radius": 0.06, "half_track": 0.23})
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        state, (right, left) = random_state(robot, rng), random_action(robot, rng)
+        speed, yaw_rate = robot.velocities(scalar, state, (right, left), params)
+        assert speed == pytest.approx(0.5 * 0.06 * (right + left), rel=1e-12, abs=1e-12)
+        assert yaw_rate == pytest.approx(0.5 * 0.06 * (right - left) / 0.23, rel=1e-12, abs=1e-12)
+        new = robot.advance(scalar, state, (right, left), params, DT, "exact")
+        x, y, theta = diff_drive_arc(state, right, left, 0.06, 0.23, DT)
+        assert (new.x, new.y) == pytest.approx((x, y), abs=1e-12)
+        assert angle_difference(new.theta, theta) < 1e-12
+    straight = robot.advance(scalar, robot.State(0.0, 0.0, 0.0), (10.0, 10.0), params, 1.0, "exact")
+    assert straight == (pytest.approx(0.6), 0.0, 0.0)  # V = r φ̇, exactly straight: no round-off rotation
+
+
+def test_the_1_1_robots_compiled_model_is_its_dkm_and_closed_form_step():
+    robot = registry.make_robot("tricycle")
+    assert robot.integrators[0] == "simpson"  # chosen from the table's structure
+    params = robot.make_params({"wheel_radius": 0.12, "wheelbase": 0.45})
+    rng = np.random.default_rng(1)
+    for k in range(200):
+        state, (drive, rate) = random_state(robot, rng), random_action(robot, rng)
+        rate = 0.0 if k % 10 == 0 else rate  # u = 0: the sinc at 0
+        speed, yaw_rate = robot.velocities(scalar, state, (drive, rate), params)
+        beta = state.steering_angle
+        assert speed == pytest.approx(0.12 * drive * math.cos(beta), rel=1e-12, abs=1e-12)
+        assert yaw_rate == pytest.approx(0.12 * drive * math.sin(beta) / 0.45, rel=1e-12, abs=1e-12)
+        new = robot.advance(scalar, state, (drive, rate), params, DT, "simpson")
+        x, y, theta, beta1 = tricycle_simpson(state, drive, rate, 0.12, 0.45, DT)
+        assert (new.x, new.y, new.steering_angle) == pytest.approx((x, y, beta1), abs=1e-12)
+        assert angle_difference(new.theta, theta) < 1e-12
+
+
+def test_a_tables_integrators_follow_from_its_structure():
+    expected = {"diff_drive": "exact", "omni": "exact", "tricycle": "simpson", "wheeled": "simpson",
+                "steer_castor": "rk4", "double_steer": "rk4"}  # fmt: skip
+    for name in registry.ROBOT_NAMES:
+        assert registry.make_robot(name).integrators[0] == expected[name], name
+    # A rear-driven tricycle: its drive rows depend on β, so u_m is not constant: RK4.
+    from mobile_envs.wheels import Wheel, WheelTable
+
+    table = WheelTable(
+        (Wheel("fixed", 0.2, math.pi / 2, 0.1, gamma=-math.pi / 2, driven=True),
+         Wheel("fixed", 0.2, -math.pi / 2, 0.1, gamma=math.pi / 2),
+         Wheel("steerable", 0.4, 0.0, 0.1, steered=True)),
+    )  # fmt: skip
+    assert registry.make_robot("wheeled", table).integrators[0] == "rk4"
+
+
+# -- exactness: one period against a 1000-step reference ---------------------------------------------
+
+
+EXACT = [name for name in registry.ROBOT_NAMES if name != "steer_castor"]
+
+
+def period_errors(robot, params, samples=40, seed=2):
+    """The worst of |Δx|, |Δy| and every angle's difference, one period against the fine reference, per sample."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for k in range(samples):
+        state = random_state(robot, rng)
+        applied = robot.saturate(scalar, state, random_action(robot, rng, corner=k % 2 == 1), params, DT)
+        new = robot.advance(scalar, state, applied, params, DT, robot.integrators[0])
+        fine = reference_period(robot, state, applied, params)
+        errors = [abs(new.x - fine.x), abs(new.y - fine.y)]
+        errors += [angle_difference(a, b) for a, b in zip(new[2:], fine[2:], strict=True)]
+        out.append(max(errors))
+    return np.array(out)
+
+
+@pytest.mark.parametrize("name", EXACT)
+def test_one_period_equals_a_fine_rk4_reference(name):
+    """Over the full action box (random and corner commands) at the documented limits and random states:
+    the default integrator's period is within 1e-6 m and 1e-6 rad of 1000 RK4 steps."""
+    robot = registry.make_robot(name)
+    worst = period_errors(robot, robot.defaults).max()
+    assert worst < 1e-6, worst
+
+
+def test_the_2_1_robots_castor_substeps_converge_at_fourth_order():
+    """The (2,1) robot's driven castors under arbitrary (fighting) commands from arbitrary castor angles are
+    stiff: its period is NOT within 1e-6 of the reference everywhere (docs/math.md, "Driven castors", gives the
+    measured errors). What holds: the error falls as n⁻⁴ with the RK4 sub-steps n chosen from d / v."""
+    robot = registry.make_robot("steer_castor")
+    params = robot.defaults
+    n = robot.substeps(DT, params)
+    assert n == 5  # ⌈dt v / (d CASTOR_STEP)⌉: v = 0.025 m × 120 rad/s = 3 m/s, d = 0.05 m, CASTOR_STEP = 1/8
+    errors = {}
+    for k in (1, 4):
+        robot._substeps_cache[(DT, *(float(v) for v in robot.action_high(params)[-2:]))] = k * n
+        errors[k] = period_errors(robot, params, samples=20)
+    robot._substeps_cache.clear()
+    assert np.median(errors[4]) < np.median(errors[1]) / 50.0  # 4⁴ = 256 in the asymptotic range
+    assert np.median(errors[1]) < 1e-3  # measured 3e-4 (worst 6e-3): see docs/math.md
+
+
+# -- one compiled body on every backend ------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", registry.ROBOT_NAMES)
+def test_floats_and_numpy_rows_are_bit_identical(name):
+    robot = registry.make_robot(name)
+    params = robot.defaults
+    rng = np.random.default_rng(3)
+    states = [random_state(robot, rng) for _ in range(16)]
+    actions = [robot.saturate(scalar, s, random_action(robot, rng), params, DT) for s in states]
+    batch_state = robot.State(*(np.array(v) for v in zip(*states, strict=True)))
+    batch_action = tuple(np.array(v) for v in zip(*actions, strict=True))
+    for integrator in robot.integrators:
+        rows = [robot.advance(scalar, s, a, params, DT, integrator) for s, a in zip(states, actions, strict=True)]
+        batch = robot.advance(np, batch_state, batch_action, params, DT, integrator)
+        for field, column in zip(batch, zip(*rows, strict=True), strict=True):
+            assert np.array_equal(field, np.array(column)), (name, integrator)
+        velocities = [robot.velocities(scalar, s, a, params) for s, a in zip(states, actions, strict=True)]
+        batch_velocities = robot.velocities(np, batch_state, batch_action, params)
+        for field, column in zip(batch_velocities, zip(*velocities, strict=True), strict=True):
+            assert np.array_equal(field, np.array(column))
+
+
+@pytest.mark.parametrize("name", ["tricycle", pytest.param("steer_castor", marks=pytest.mark.slow)])
+def test_the_compiled_step_runs_under_jax_jit(name):
+    jax = pytest.importorskip("jax")
+    import jax.numpy as jnp
+
+    jax.config.update("jax_enable_x64", True)
+    try:
+        robot = registry.make_robot(name)
+        params = robot.defaults
+        rng = np.random.default_rng(4)
+        state = random_state(robot, rng)
+        applied = robot.saturate(scalar, state, random_action(robot, rng), params, DT)
+
+        @jax.jit
+        def step(state, applied, scale):
+            return robot.advance(jnp, state, applied, robot.true_params(params, scale), DT, robot.integrators[0])
+
+        out = step(robot.State(*map(jnp.asarray, state)), tuple(map(jnp.asarray, applied)), jnp.asarray(0.0))
+        expected = robot.advance(scalar, state, applied, params, DT, robot.integrators[0])
+        np.testing.assert_allclose(np.array(out), np.array(expected), rtol=0, atol=1e-12)
+    finally:
+        jax.config.update("jax_enable_x64", False)
+
+
+def test_the_tracer_folds_constants_and_shares_subexpressions():
+    def model(xp, a, b):
+        c = xp.sin(a) * b
+        d = xp.sin(a) * b  # the same expression: one node
+        return c + d, xp.cos(0.5 * math.pi) * a + 0.0 * b, 1.0 * a - a
+
+    outputs, lines = trace(model, ["a", "b"])
+    assert outputs[1] == 0.0 and outputs[2] == 0.0  # cos(π/2) snapped to 0; a − a = 0
+    assert sum("xp.sin" in line for line in lines) == 1
+    with pytest.raises(TypeError, match="xp.where"):
+        trace(lambda xp, a: (a if a > 0 else -a,), ["a"])
+    assert TRACER.is_static(1.0)
