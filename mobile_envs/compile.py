@@ -47,7 +47,7 @@ SNAP_TOLERANCE = 1e-15
 class Expr:
     """A node of the traced graph: an operation and its arguments (Exprs or Python constants)."""
 
-    __slots__ = ("op", "args", "index", "inputs", "__weakref__")
+    __slots__ = ("__weakref__", "args", "index", "inputs", "op")
 
     def __init__(self, op: str, args: tuple, index: int, inputs: frozenset) -> None:
         self.op, self.args, self.index, self.inputs = op, args, index, inputs
@@ -322,7 +322,8 @@ class TracerNamespace:
 
 TRACER = TracerNamespace()
 
-_INFIX = {"add": "+", "sub": "-", "mul": "*", "div": "/", "eq": "==", "ne": "!=", "lt": "<", "gt": ">", "le": "<=", "ge": ">=",
+_INFIX = {"add": "+", "sub": "-", "mul": "*", "div": "/", "eq": "==", "ne": "!=", "lt": "<", "gt": ">", "le": "<=",
+          "ge": ">=",
           "or": "|"}  # fmt: skip
 _CALLS = {"sin": "xp.sin", "cos": "xp.cos", "floor": "xp.floor", "sqrt": "xp.sqrt", "exp": "xp.exp",
           "atan2": "xp.arctan2", "abs": "xp.abs", "where": "xp.where", "clip": "xp.clip", "minimum": "xp.minimum",
@@ -416,7 +417,7 @@ def compiled(key: Any, function: Callable[..., Sequence[Any]], names: Sequence[s
     name = "compiled_model"
     source = f"def {name}(xp, {', '.join(names)}):\n" + "\n".join(body) + "\n"
     namespace: dict[str, Any] = {}
-    exec(compile(source, f"<mobile_envs.compile {len(_CACHE)}>", "exec"), namespace)  # noqa: S102
+    exec(compile(source, f"<mobile_envs.compile {len(_CACHE)}>", "exec"), namespace)
     _CACHE[key] = (namespace[name], source)
     return namespace[name]
 

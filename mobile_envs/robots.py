@@ -58,6 +58,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from mobile_envs import compile as compiler
+from mobile_envs.backend import scalar
 from mobile_envs.integrators import euler_step, rk4_step
 from mobile_envs.kinematics import wrap_angle
 from mobile_envs.params import make_params, replace_unchecked, with_model_error
@@ -159,6 +160,15 @@ class TableRobot:
         self._compile()
         self._substeps_cache: dict[tuple[float, float], int] = {}
 
+    def __reduce__(self) -> tuple:
+        """Pickled by name (its compiled functions are rebuilt, from the cache, when unpickled)."""
+        from mobile_envs import registry
+
+        return registry.make_robot, (self.name,)
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.name!r}, {self.table.title}, type {self.robot_type})"
+
     # -- the model, written once, elementwise (traced by mobile_envs.compile) --------------------
     def _wheels(self, lengths: Sequence[Value]) -> list[Any]:
         """The wheels with their lengths from the length fields (unit lengths when ``homogeneous``)."""
@@ -190,7 +200,6 @@ class TableRobot:
     def _solve(self, xp: Any, wheels: Sequence[Any], angles: Sequence[Value], rates: Sequence[Value]) -> tuple:
         """(Σ's columns, u_m): A(β) u_m = b by ``least_squares`` (``mobile_envs.wheeled``)."""
         from mobile_envs.wheeled import dot, least_squares
-
         from mobile_envs.wheels import castor_rate_row, wheel_rate_row
 
         table = self.table
@@ -207,7 +216,6 @@ class TableRobot:
     def _twist(self, xp: Any, angles: Sequence[Value], rates: Sequence[Value], lengths: Sequence[Value]) -> tuple:
         """(ᵐẋ, ᵐẏ, θ̇, β̇_c of each simulated castor) for the rates at the wheels' ``angles``."""
         from mobile_envs.wheeled import dot, twist_from_inputs
-
         from mobile_envs.wheels import castor_rate_row
 
         wheels = self._wheels(lengths)
@@ -344,7 +352,9 @@ class TableRobot:
             "euler": compiler.compiled((key, "euler"), step_of(euler), stepped, state_names),
         }
         if self.constant_twist:
-            self._functions["exact"] = compiler.compiled((key, "exact"), step_of(self._exact_step), stepped, state_names)
+            self._functions["exact"] = compiler.compiled(
+                (key, "exact"), step_of(self._exact_step), stepped, state_names
+            )
         if self.simpson:
             self._functions["simpson"] = compiler.compiled(
                 (key, "simpson"), step_of(self._simpson_step), stepped, state_names
@@ -420,7 +430,8 @@ class TableRobot:
 
     def true_params(self, params: Any, plant_scale: Value) -> Any:
         """The true plant's parameters: every length (``scaled_fields``) × (1 + δ) (elementwise; JAX-traceable)."""
-        return replace_unchecked(params, {name: getattr(params, name) * (1.0 + plant_scale) for name in self.scaled_fields})
+        factor = 1.0 + plant_scale
+        return replace_unchecked(params, {name: getattr(params, name) * factor for name in self.scaled_fields})
 
     def action_high(self, params: Any) -> tuple[Value, ...]:
         """Upper actuator bounds [rad/s]: ``drive_limit`` per driven wheel, ``steering_limit`` per steered one."""
@@ -484,19 +495,23 @@ class TableRobot:
 
     def velocities(self, xp: Any, state: Any, rates: tuple, params: Any) -> tuple[Value, ...]:
         """(V = ᵐẋ [m/s], ω [rad/s]) of O_m, and ᵐẏ [m/s] if the robot moves sideways (``lateral``)."""
+        xp = scalar if xp is math else xp  # ``math`` lacks ``where``: its floats run on backend.scalar
         return self._functions["velocities"](xp, *state, *rates, *self._lengths(params))
 
     def twist_of(self, xp: Any, state: Any, rates: tuple, params: Any) -> tuple[Value, Value, Value]:
         """ᵐξ̇ = (ᵐẋ [m/s], ᵐẏ [m/s], θ̇ [rad/s]) for the actuators' ``rates`` at ``state``."""
+        xp = scalar if xp is math else xp
         values = self._functions["velocities"](xp, *state, *rates, *self._lengths(params))
         return (values[0], values[2], values[1]) if self.lateral else (values[0], 0.0 * values[0], values[1])
 
     def derivative(self, xp: Any, state: Any, applied: tuple, params: Any) -> Any:
         """ż, a ``State`` of rates."""
+        xp = scalar if xp is math else xp
         return self.State(*self._functions["derivative"](xp, *state, *applied, *self._lengths(params)))
 
     def advance(self, xp: Any, state: Any, applied: tuple, params: Any, dt: float, integrator: str) -> Any:
         """The state ``dt`` seconds later with the delivered rates held, by ``integrator``; θ (and castors) wrapped."""
+        xp = scalar if xp is math else xp
         lengths = self._lengths(params)
         if integrator == "rk4" or integrator == "euler":
             n = self.substeps(dt, params) if integrator == "rk4" else 1
@@ -545,7 +560,8 @@ class TableRobot:
 
     def wheel_poses(self, state: Any, params: Any) -> list[tuple[float, float, float, float]]:
         """Per wheel, for drawing: (x [m], y [m]) of its contact point in the mobile frame, its plane's angle ψ [rad]
-        and its radius [m] (at ``params``' lengths, floats or arrays of one row); passive castors at their table angle."""
+        and its radius [m] (at ``params``' lengths, floats or arrays of one row); passive castors at their
+        table angle."""
         lengths = tuple(float(np.max(v)) for v in self._lengths(params))
         wheels = self._wheels(lengths)
         scale = lengths[0] if self.homogeneous else 1.0
@@ -568,11 +584,10 @@ def length_map(spec: Any, params: Any, table: WheelTable) -> list[dict[str, Any]
     fields = tuple(spec.scaled_fields)
     values = [float(getattr(params, name)) for name in fields]
     base = table
-    doubled = []
-    for name, value in zip(fields, values, strict=True):
-        other = dataclasses.replace(params, **{name: 2.0 * value})
-        doubled.append(spec.table_of(other) if "table" not in params.__dataclass_fields__
-                       else params.table.scaled(2.0 * value) if name == "scale" else spec.table_of(other))  # fmt: skip
+    doubled = [
+        spec.table_of(dataclasses.replace(params, **{name: 2.0 * value}))
+        for name, value in zip(fields, values, strict=True)
+    ]
     out = []
     for i, wheel in enumerate(base.wheels):
         entry: dict[str, Any] = {}
@@ -581,10 +596,11 @@ def length_map(spec: Any, params: Any, table: WheelTable) -> list[dict[str, Any]
                 raise ValueError(f"{spec.name}: {table.label(i)} {attr} changes with the lengths {fields}")
         for attr in ("ell", "radius", "d"):
             v0 = float(getattr(wheel, attr))
-            changed = [k for k, t in enumerate(doubled) if not math.isclose(getattr(t.wheels[i], attr), v0, rel_tol=1e-12)]
+            values_doubled = [float(getattr(t.wheels[i], attr)) for t in doubled]
+            changed = [k for k, v in enumerate(values_doubled) if not math.isclose(v, v0, rel_tol=1e-12)]
             if v0 == 0.0 or not changed:
                 entry[attr] = v0
-            elif len(changed) == 1 and math.isclose(getattr(doubled[changed[0]].wheels[i], attr), 2.0 * v0, rel_tol=1e-12):
+            elif len(changed) == 1 and math.isclose(values_doubled[changed[0]], 2.0 * v0, rel_tol=1e-12):
                 entry[attr] = (v0 / values[changed[0]], changed[0])
             else:
                 raise ValueError(

@@ -49,7 +49,6 @@ from mobile_envs.robots import TableRobot, state_class
 from mobile_envs.wheels import Wheel, WheelTable, _cramer, _det3, dot, least_squares, twist_from_inputs
 
 __all__ = [
-    "TABLE_ROBOTS",
     "WheeledParams",
     "WheeledRobot",
     "as_wheel_table",
@@ -130,6 +129,9 @@ class WheeledRobot(TableRobot):
         from mobile_envs import registry
 
         super().__init__(registry.spec(name), table, WheeledParams(table))
+
+    def __reduce__(self) -> tuple:
+        return WheeledRobot, (self.table, self.name)
 
 
 def __getattr__(name: str) -> Any:

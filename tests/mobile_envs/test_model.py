@@ -227,6 +227,6 @@ def test_the_tracer_folds_constants_and_shares_subexpressions():
     outputs, lines = trace(model, ["a", "b"])
     assert outputs[1] == 0.0 and outputs[2] == 0.0  # cos(π/2) snapped to 0; a − a = 0
     assert sum("xp.sin" in line for line in lines) == 1
-    with pytest.raises(TypeError, match="xp.where"):
+    with pytest.raises(TypeError, match=r"xp\.where"):
         trace(lambda xp, a: (a if a > 0 else -a,), ["a"])
     assert TRACER.is_static(1.0)
