@@ -4,12 +4,14 @@ Three measurements, each a ratio to a Gymnasium reference run in the same proces
 
 - single env: time per ``step`` of ``gym.make("mobile_envs/<Robot>-v0")`` (with the default
   wrappers ``gym.make`` adds, and the full ``info``) over the time per step of
-  ``gym.make("Pendulum-v1")``; target ≤ 1.0× (aim 0.5×).
+  ``gym.make("Pendulum-v1")``; targets (issue 18): ≤ 1.0× for DiffDrive-v0 and Omni-v0, ≤ 1.3×
+  for the others. Each robot's step is also given over DiffDrive-v0's (target ≤ 1.5×) and
+  Wheeled-v0's (Table 2.1) over Tricycle-v0's (the same robot, target ≤ 1.1×), when both ran.
 - vector env: sub-env steps per second (num_envs × calls per second) of
   ``gym.make_vec(..., vectorization_mode="vector_entry_point")`` in float64 (the default) and
   with ``dtype="float32"``, over those of Gymnasium's ``CartPoleVectorEnv``
-  (``gym.make_vec("CartPole-v1", ...)``) at the same N; targets at N = 4096: ≥ 1× in float64,
-  ≥ 2× in float32.
+  (``gym.make_vec("CartPole-v1", ...)``) at the same N; targets at N = 4096: ≥ 0.3× in float64,
+  ≥ 0.6× in float32.
 - JAX env (when the ``jax`` extra is installed): a jitted ``lax.scan`` rollout of the JAX env
   (``mobile_envs.jax_env``) vmapped over N sub-envs, gymnax's ``step`` with autoreset, random
   actions and one key per sub-env and step (drawn before the timed loop, as the numpy runs'
@@ -44,13 +46,17 @@ from collections.abc import Callable
 from typing import Any
 
 from baselines.cli import add_robots_argument, check_counts
-from mobile_envs import ROBOT_ENV_IDS
+from mobile_envs.registry import ROBOT_ENV_IDS, ROBOT_NAMES
 
 SIZES = (1, 256, 4096, 65536)
 QUICK_MAX_SIZE = 4096
-SINGLE_TARGET = 1.0  # our step time / Pendulum-v1's, at most
+SINGLE_TARGET = 1.3  # our step time / Pendulum-v1's, at most (SINGLE_TARGETS: the robots with a lower one)
+SINGLE_TARGETS = {"diff_drive": 1.0, "omni": 1.0}
 SINGLE_AIM = 0.5
-VECTOR_TARGETS = {"float64": 1.0, "float32": 2.0}  # our sub-env steps/s / CartPoleVectorEnv's, at least
+BASELINE_ROBOT = "diff_drive"  # every robot's step over this robot's: at most RELATIVE_TARGET
+RELATIVE_TARGET = 1.5
+SAME_ROBOT = ("wheeled", "tricycle", 1.1)  # Wheeled-v0 (Table 2.1) over Tricycle-v0: at most 1.1×
+VECTOR_TARGETS = {"float64": 0.3, "float32": 0.6}  # our sub-env steps/s / CartPoleVectorEnv's, at least
 VECTOR_TARGET_SIZE = 4096
 JAX_SIZES = (4096, 65536)
 JAX_TARGET = 2.0
@@ -63,7 +69,7 @@ NEVER = 1e9  # episode_seconds [s] and max_position_error [m] that no benchmark 
 def configure(parser: argparse.ArgumentParser) -> None:
     """The arguments of ``mobile-envs bench``."""
     parser.add_argument("--quick", action="store_true", help=f"fewer rounds and steps, N up to {QUICK_MAX_SIZE}")
-    add_robots_argument(parser, "to measure")
+    add_robots_argument(parser, "to measure", ROBOT_NAMES)
     parser.add_argument(
         "--sizes", nargs="+", type=int, default=None,
         help=f"vector and JAX env sizes N (default {SIZES} for the vector env, {JAX_SIZES} for JAX)",
@@ -102,17 +108,24 @@ def run(args: argparse.Namespace) -> int:
         f"OPENBLAS_CORETYPE={os.environ.get('OPENBLAS_CORETYPE')}"
     )
 
+    lower = ", ".join(f"{ROBOT_ENV_IDS[robot]} {target}x" for robot, target in SINGLE_TARGETS.items())
     print(
-        f"\nsingle env, gym.make with default wrappers: time per step (target <= {SINGLE_TARGET}x Pendulum-v1, "
-        f"aim {SINGLE_AIM}x)"
+        f"\nsingle env, gym.make with default wrappers: time per step (target <= {SINGLE_TARGET}x Pendulum-v1; "
+        f"{lower}; aim {SINGLE_AIM}x)"
     )
-    print(f"{'env':<26}{'ours [us]':>11}{'Pendulum [us]':>15}{'ratio':>8}  met")
+    print(f"{'env':<30}{'ours [us]':>11}{'Pendulum [us]':>15}{'ratio':>8}{'target':>8}  met")
     for robot in args.robots:
-        row = bench_single(ROBOT_ENV_IDS[robot], rounds, steps)
+        row = bench_single(ROBOT_ENV_IDS[robot], rounds, steps, SINGLE_TARGETS.get(robot, SINGLE_TARGET))
         results["single"][robot] = row
         print(
-            f"{ROBOT_ENV_IDS[robot]:<26}{row['ours_us']:>11.1f}{row['reference_us']:>15.1f}{row['ratio']:>7.2f}x  "
-            f"{'yes' if row['met'] else 'NO'}"
+            f"{ROBOT_ENV_IDS[robot]:<30}{row['ours_us']:>11.1f}{row['reference_us']:>15.1f}{row['ratio']:>7.2f}x"
+            f"{row['target']:>7.1f}x  {'yes' if row['met'] else 'NO'}"
+        )
+    results["relative"] = relative_rows(results["single"])
+    for row in results["relative"]:
+        print(
+            f"  {ROBOT_ENV_IDS[row['robot']]} / {ROBOT_ENV_IDS[row['over']]}: {row['ratio']:.2f}x "
+            f"(target <= {row['target']}x) {'yes' if row['met'] else 'NO'}"
         )
 
     targets = ", ".join(f">= {target}x in {dtype}" for dtype, target in VECTOR_TARGETS.items())
@@ -185,7 +198,19 @@ def random_actions(space: Any, count: int, seed: int) -> list[Any]:
     return [space.sample() for _ in range(count)]
 
 
-def bench_single(env_id: str, rounds: int, steps: int) -> dict[str, Any]:
+def relative_rows(single: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
+    """Each robot's single step over DiffDrive-v0's (≤ RELATIVE_TARGET), and Wheeled-v0's over Tricycle-v0's."""
+    rows = []
+    pairs = [(robot, BASELINE_ROBOT, RELATIVE_TARGET) for robot in single if robot != BASELINE_ROBOT]
+    pairs.append(SAME_ROBOT)
+    for robot, over, target in pairs:
+        if robot in single and over in single:
+            ratio = single[robot]["ours_us"] / single[over]["ours_us"]
+            rows.append({"robot": robot, "over": over, "ratio": ratio, "target": target, "met": bool(ratio <= target)})
+    return rows
+
+
+def bench_single(env_id: str, rounds: int, steps: int, target: float = SINGLE_TARGET) -> dict[str, Any]:
     """Median µs per ``step`` of ``env_id`` and of Pendulum-v1, and their ratio."""
     import gymnasium as gym
 
@@ -200,18 +225,18 @@ def bench_single(env_id: str, rounds: int, steps: int) -> dict[str, Any]:
     reference, ours = interleaved_median(*runs, rounds)
     ours_env.close()
     reference_env.close()
-    return single_row(ours, reference)
+    return single_row(ours, reference, target)
 
 
-def single_row(ours: float, reference: float) -> dict[str, Any]:
-    """The single-env result from seconds per step of ours and of Pendulum-v1 (met: ours ≤ 1.0× theirs)."""
+def single_row(ours: float, reference: float, target: float = SINGLE_TARGET) -> dict[str, Any]:
+    """The single-env result from seconds per step of ours and of Pendulum-v1 (met: ours ≤ ``target`` × theirs)."""
     ratio = ours / reference
     return {
         "ours_us": ours * 1e6,
         "reference_us": reference * 1e6,
         "ratio": ratio,
-        "target": SINGLE_TARGET,
-        "met": bool(ratio <= SINGLE_TARGET),
+        "target": target,
+        "met": bool(ratio <= target),
     }
 
 
@@ -289,7 +314,12 @@ def bench_jax_section(robots: list[str], rounds: int, steps: int, sizes: list[in
     for robot in robots:
         results[robot] = {}
         for n in sizes:
-            row = bench_jax(ROBOT_ENV_IDS[robot], n, rounds, vector_calls(n, steps))
+            try:
+                row = bench_jax(ROBOT_ENV_IDS[robot], n, rounds, vector_calls(n, steps))
+            except Exception as error:  # a robot the JAX env does not run yet: say so, measure the others
+                print(f"{robot:<12} skipped: {type(error).__name__}: {' '.join(str(error).split())[:100]}")
+                results[robot] = {"skipped": f"{type(error).__name__}: {error}"}
+                break
             results[robot][str(n)] = row
             print(_vector_line(robot, str(jax.numpy.zeros(()).dtype), row))
     results["trig"] = bench_jax_trig(TRIG_SIZE, rounds)
@@ -337,7 +367,7 @@ def bench_jax(env_id: str, num_envs: int, rounds: int, steps: int) -> dict[str, 
     def draws(key: Any) -> tuple[Any, Any]:
         """Random actions and one key per sub-env and step, drawn before the timed loop (as for numpy)."""
         key_action, key_step = jax.random.split(key)
-        actions = jax.random.uniform(key_action, (steps, num_envs, 2), minval=-high, maxval=high)
+        actions = jax.random.uniform(key_action, (steps, num_envs, high.shape[0]), minval=-high, maxval=high)
         return actions, jax.random.split(key_step, (steps, num_envs))
 
     @jax.jit

@@ -8,6 +8,7 @@ import math
 import pytest
 
 from baselines import bench, cli
+from mobile_envs import registry
 
 
 def test_quick_bench_prints_and_writes_every_number(tmp_path, capsys):
@@ -17,8 +18,16 @@ def test_quick_bench_prints_and_writes_every_number(tmp_path, capsys):
     printed = capsys.readouterr().out
     results = json.loads(path.read_text())
 
-    assert set(results) == {"meta", "single", "vector", "trig", "jax"}
-    assert set(results["single"]) == set(results["vector"]) == {"diff_drive", "tricycle"}
+    assert set(results) == {"meta", "single", "relative", "vector", "trig", "jax"}
+    assert set(results["single"]) == set(results["vector"]) == set(registry.ROBOT_NAMES)  # all six ids
+    assert {(row["robot"], row["over"]) for row in results["relative"]} == {
+        *((robot, "diff_drive") for robot in registry.ROBOT_NAMES if robot != "diff_drive"),
+        ("wheeled", "tricycle"),
+    }
+    for row in results["relative"]:
+        ratio = results["single"][row["robot"]]["ours_us"] / results["single"][row["over"]]["ours_us"]
+        assert row["ratio"] == pytest.approx(ratio) and row["met"] == (ratio <= row["target"])
+    assert results["single"]["diff_drive"]["target"] == 1.0 and results["single"]["tricycle"]["target"] == 1.3
     for robot, row in results["single"].items():
         assert bench.ROBOT_ENV_IDS[robot] in printed
         for key in ("ours_us", "reference_us", "ratio"):
@@ -37,7 +46,9 @@ def test_quick_bench_prints_and_writes_every_number(tmp_path, capsys):
                 assert row["met"] is None  # the target is stated at N = 4096 only
     if results["jax"]:  # with the jax extra: its rows at the same sizes, and the device
         assert "cpu" in results["jax"]["device"].lower() or "gpu" in results["jax"]["device"].lower()
-        for robot in ("diff_drive", "tricycle"):
+        for robot in registry.ROBOT_NAMES:
+            if "skipped" in results["jax"][robot]:
+                continue
             assert set(results["jax"][robot]) == {"1", "8"}
             assert all(row["ours_steps_per_s"] > 0 and row["met"] is None for row in results["jax"][robot].values())
         assert "JAX env" in printed
