@@ -95,11 +95,10 @@ class TricycleParams:
 
 
 def params_class(robot: str) -> type:
-    """The parameter class of a robot name (``"diff_drive"`` or ``"tricycle"``)."""
-    classes = {"diff_drive": DiffDriveParams, "tricycle": TricycleParams}
-    if robot not in classes:
-        raise ValueError(f"robot must be one of {sorted(classes)}, got {robot!r}")
-    return classes[robot]
+    """The parameter class of a robot name (``mobile_envs.registry.ROBOT_NAMES``)."""
+    from mobile_envs.registry import spec
+
+    return spec(robot).params_class
 
 
 def make_params(cls: type[P], overrides: dict[str, Any], skip: tuple[str, ...] = ()) -> P:
@@ -138,3 +137,44 @@ def replace_unchecked(params: P, changes: dict[str, Any]) -> P:
     for field in dataclasses.fields(params):
         object.__setattr__(out, field.name, changes.get(field.name, getattr(params, field.name)))
     return out
+
+
+_PYTREES_REGISTERED: set[type] = set()
+
+
+def register_jax_pytrees(*classes: type) -> None:
+    """Make robot parameter dataclasses JAX pytrees (leaves: their numeric fields, no re-validation on
+    unflatten; a ``WheeledParams``' table is static auxiliary data), so JAX can vmap over a parameter.
+
+    Called with no argument: every class of ``mobile_envs.registry``. Idempotent. It runs when
+    ``mobile_envs.robots`` is imported after JAX, and whenever a robot's ``nominal_params`` or
+    ``true_params`` is given a JAX value (``TableRobot``): JAX stays an optional extra.
+    """
+    import jax
+
+    if not classes:
+        from mobile_envs.registry import specs
+
+        classes = tuple(dict.fromkeys(item.params_class for item in specs().values()))
+    for cls in classes:
+        if cls in _PYTREES_REGISTERED:
+            continue
+        names = tuple(field.name for field in dataclasses.fields(cls) if field.name != "table")
+
+        def flatten(params: Any, names: tuple[str, ...] = names) -> tuple[list[Any], Any]:
+            return [getattr(params, name) for name in names], getattr(params, "table", None)
+
+        def unflatten(table: Any, children: Any, cls: type = cls, names: tuple[str, ...] = names) -> Any:
+            out = object.__new__(cls)
+            if table is not None:
+                object.__setattr__(out, "table", table)
+            for name, value in zip(names, children, strict=True):
+                object.__setattr__(out, name, value)
+            return out
+
+        try:
+            jax.tree_util.register_pytree_node(cls, flatten, unflatten)
+        except ValueError:  # already registered (by mobile_envs.jax_env, or a reload)
+            pass
+        _PYTREES_REGISTERED.add(cls)
+

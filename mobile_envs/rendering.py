@@ -4,11 +4,11 @@ The frame shows, in the world frame with equal scales on both axes and a 1 m gri
 
 - the reference path h^d(t) over the episode (grey) and the current reference point (red);
 - the robot's trace: the positions of O_m recorded since the episode started (blue);
-- the robot, drawn with its TRUE parameters (``task.params``; drawing is not a policy):
-  differential drive: a disc of radius L (half track) with the two wheels at ±L on the
-  axle; tricycle: the rear axle with its two passive wheels at ±a and the steerable front
-  wheel at the wheelbase L ahead of O_m, turned by the steering angle β = state[row, 3].
-  A wheel is a rectangle of length 2r (its diameter) in the wheel's plane.
+- the robot, drawn with its TRUE parameters (drawing is not a policy) from the robot protocol's
+  ``wheel_poses(state, params)`` (every robot is a wheel table): a disc through its outermost
+  wheel, an arm from O_m to each wheel's contact point, each wheel a rectangle of length 2r
+  (its diameter) in its plane ψ (steerable wheels and simulated castors at their state's
+  angles, passive castors at their table angle), and the heading e_θ.
 
 The view is fitted once per episode to the reference path (with a margin) and grows, until
 the next episode, whenever the robot would leave it. An episode change is seen either by
@@ -154,12 +154,8 @@ class Renderer:
     def _robot_reach(self) -> float:
         """Radius [m] around O_m that holds the whole drawn robot."""
         params = self._true_params()
-        if hasattr(self.task.robot, "wheel_poses"):  # a robot built from a wheel table
-            _, state, _ = self.env.render_view(self.row)
-            return max(math.hypot(x, y) + r for x, y, _, r in self.task.robot.wheel_poses(state.robot, params))
-        if self.task.robot.name == "tricycle":
-            return float(np.max(params.wheelbase + params.wheel_radius + params.rear_half_axle))
-        return float(np.max(params.half_track + params.wheel_radius))
+        _, state, _ = self.env.render_view(self.row)
+        return max(math.hypot(x, y) + r for x, y, _, r in self.task.robot.wheel_poses(state.robot, params))
 
     # -- drawing --------------------------------------------------------------------------------
     def draw(self) -> Array | None:
@@ -176,10 +172,7 @@ class Renderer:
         pygame.draw.lines(surface, PATH, False, self.world_to_pixel(self._path), 2)
         if len(self.trace) > 1:
             pygame.draw.lines(surface, TRACE, False, self.world_to_pixel(np.array(self.trace)), 2)
-        if hasattr(task.robot, "wheel_poses"):
-            self._draw_table_robot(pose, task.robot.wheel_poses(robot, self._true_params()))
-        else:
-            self._draw_robot(pose, getattr(robot, "steering_angle", 0.0))
+        self._draw_robot(pose, task.robot.wheel_poses(robot, self._true_params()))
         pygame.draw.circle(surface, REFERENCE_POINT, self.world_to_pixel(reference_point)[0], 5)
         distance = np.hypot(*(reference_point - pose[:2]))
         self._draw_text(
@@ -219,41 +212,8 @@ class Renderer:
             self._pygame.draw.line(self._surface, colour, (x, y + 8), (x + 18, y + 8), 4)
             x = self._draw_text(label, (x + 24, y)) + 14
 
-    def _draw_robot(self, pose: Array, steering: float) -> None:
-        """The body and wheels at pose (x, y, θ); robot-frame points p map to O_m + R(θ) p."""
-        pygame, surface, to_pixels = self._pygame, self._surface, self.world_to_pixel
-        x, y, heading = pose
-        rotation = np.array([[np.cos(heading), -np.sin(heading)], [np.sin(heading), np.cos(heading)]])
-
-        def world(points: Array) -> Array:
-            return np.array([x, y]) + np.atleast_2d(points) @ rotation.T
-
-        params = self._true_params()
-        radius = float(np.max(params.wheel_radius))
-        if self.task.robot.name == "tricycle":
-            wheelbase, half_axle = float(np.max(params.wheelbase)), float(np.max(params.rear_half_axle))
-            body = np.array([[-0.5 * radius, half_axle], [-0.5 * radius, -half_axle], [wheelbase, 0.0]])
-            pygame.draw.polygon(surface, BODY, to_pixels(world(body)))
-            pygame.draw.polygon(surface, OUTLINE, to_pixels(world(body)), 1)
-            pygame.draw.line(surface, OUTLINE, *to_pixels(world([[0.0, half_axle], [0.0, -half_axle]])), 2)
-            pygame.draw.line(surface, OUTLINE, *to_pixels(world([[0.0, 0.0], [wheelbase, 0.0]])), 2)
-            wheels = [((0.0, half_axle), 0.0), ((0.0, -half_axle), 0.0), ((wheelbase, 0.0), steering)]
-        else:
-            half_track = float(np.max(params.half_track))
-            pygame.draw.circle(surface, BODY, to_pixels(world([0.0, 0.0]))[0], half_track * self._scale)
-            pygame.draw.line(surface, OUTLINE, *to_pixels(world([[0.0, half_track], [0.0, -half_track]])), 2)
-            wheels = [((0.0, half_track), 0.0), ((0.0, -half_track), 0.0)]
-            nose = world([[0.0, 0.0], [0.8 * half_track, 0.0]])  # heading e_θ
-            pygame.draw.line(surface, OUTLINE, *to_pixels(nose), 2)
-        for centre, angle in wheels:
-            along = radius * np.array([np.cos(angle), np.sin(angle)])
-            across = 0.35 * radius * np.array([-np.sin(angle), np.cos(angle)])
-            corners = np.array(centre) + np.array([along + across, along - across, -along - across, -along + across])
-            pygame.draw.polygon(surface, WHEEL, to_pixels(world(corners)))
-        pygame.draw.circle(surface, OUTLINE, to_pixels(world([0.0, 0.0]))[0], 3)
-
-    def _draw_table_robot(self, pose: Array, wheels: list[tuple[float, float, float, float]]) -> None:
-        """A robot built from a wheel table: a disc through its outermost wheel, an arm from O_m to
+    def _draw_robot(self, pose: Array, wheels: list[tuple[float, float, float, float]]) -> None:
+        """The robot from its wheel poses: a disc through its outermost wheel, an arm from O_m to
         each wheel, each wheel in its plane ψ at its contact point, and the heading e_θ."""
         pygame, surface, to_pixels = self._pygame, self._surface, self.world_to_pixel
         x, y, heading = pose

@@ -61,7 +61,7 @@ from mobile_envs import compile as compiler
 from mobile_envs.backend import scalar
 from mobile_envs.integrators import euler_step, rk4_step
 from mobile_envs.kinematics import wrap_angle
-from mobile_envs.params import make_params, replace_unchecked, with_model_error
+from mobile_envs.params import make_params, register_jax_pytrees, replace_unchecked, with_model_error
 from mobile_envs.validation import check_choice, check_known_keys, check_range
 from mobile_envs.wheels import WheelTable, kernel_columns
 
@@ -426,10 +426,12 @@ class TableRobot:
 
     def nominal_params(self, params: Any, model_error: Value) -> Any:
         """The controllers' parameters: ``model_error_fields`` × (1 + ε) (elementwise; JAX-traceable)."""
+        _register_if_jax(model_error)
         return with_model_error(params, model_error)
 
     def true_params(self, params: Any, plant_scale: Value) -> Any:
         """The true plant's parameters: every length (``scaled_fields``) × (1 + δ) (elementwise; JAX-traceable)."""
+        _register_if_jax(plant_scale)
         factor = 1.0 + plant_scale
         return replace_unchecked(params, {name: getattr(params, name) * factor for name in self.scaled_fields})
 
@@ -629,6 +631,16 @@ def state_class(angle_names: Sequence[str]) -> type:
         cls.__doc__ = f"State of a robot built from a wheel table: x, y [m], theta [rad], {angles} [rad]."
         _STATE_CLASSES[key] = cls
     return _STATE_CLASSES[key]
+
+
+def _register_if_jax(value: Any) -> None:
+    """Register the parameter pytrees (``params.register_jax_pytrees``) the first time a JAX value comes."""
+    if not _JAX_REGISTERED and type(value).__module__.startswith("jax"):
+        register_jax_pytrees()
+        _JAX_REGISTERED.append(True)
+
+
+_JAX_REGISTERED: list[bool] = []
 
 
 def clip_actions(xp: Any, action: tuple, high: tuple) -> tuple:

@@ -230,3 +230,22 @@ def test_the_tracer_folds_constants_and_shares_subexpressions():
     with pytest.raises(TypeError, match=r"xp\.where"):
         trace(lambda xp, a: (a if a > 0 else -a,), ["a"])
     assert TRACER.is_static(1.0)
+
+
+def test_params_are_pytrees_that_jax_can_vmap_over_a_parameter():
+    jax = pytest.importorskip("jax")
+    import jax.numpy as jnp
+
+    robot = registry.make_robot("tricycle")
+    params = robot.defaults
+    state = robot.State(0.0, 0.0, 0.0, 0.3)
+
+    def final_x(scale):
+        true = robot.true_params(params, scale)  # a TricycleParams with traced lengths: a pytree
+        return robot.advance(jnp, state, (10.0, 1.0), true, DT, "simpson").x, true
+
+    xs, trues = jax.vmap(final_x)(jnp.array([0.0, 0.5]))
+    assert trues.wheel_radius.shape == (2,) and isinstance(trues, type(params))
+    assert float(xs[1]) == pytest.approx(1.5 * float(xs[0]), rel=1e-5)  # x ∝ r at a fixed β path
+    nominal = jax.jit(lambda eps: robot.nominal_params(params, eps))(jnp.asarray(0.1))
+    assert float(nominal.wheel_radius) == pytest.approx(0.11, rel=1e-6)
