@@ -16,7 +16,10 @@ small calls per wheel; so each robot traces it **once**, at construction:
    - **algebraic identities** that hold for finite values: x + 0, x − 0, x · 1, x / 1 are x,
      x · 0 and 0 / x are 0, −(−x) is x;
    - **common-subexpression elimination by hashing**: a node is identified by its operation
-     and its arguments, so an expression computed twice is one node.
+     and its arguments, so an expression computed twice is one node;
+   - **angle addition**: the sine or cosine of an angle plus a constant (a wheel's α + β + γ)
+     is written with the sine and cosine of the angle (``_shifted``), so each state angle costs
+     one sine and one cosine however many rows use it.
 
 2. ``emit`` turns the graph that the outputs reach into Python source: one assignment per node
    used more than once, the others inlined, each operation written as the model wrote it
@@ -137,7 +140,34 @@ def _key(value: Any) -> Any:
     return ("e", value.index) if isinstance(value, Expr) else ("c", type(value).__name__, repr(value))
 
 
+def _shifted(op: str, x: Any) -> Any:
+    """sin or cos of x = y ± c (c a constant) by the angle-addition formulas in sin y and cos y, or ``_NO_FOLD``.
+
+    sin(y + c) = sin y cos c + cos y sin c, cos(y + c) = cos y cos c − sin y sin c: an angle with
+    constant offsets (a wheel's α + γ + β) costs one sine and one cosine of the state's angle,
+    shared by every row that uses it (CSE); with cos c, sin c snapped, π/2 and π are exact swaps.
+    """
+    if not isinstance(x, Expr) or x.op not in ("add", "sub"):
+        return _NO_FOLD
+    a, b = x.args
+    if _is_constant(b):
+        y, c = a, (b if x.op == "add" else -b)
+    elif _is_constant(a) and x.op == "add":
+        y, c = b, a
+    else:
+        return _NO_FOLD
+    sin_y, cos_y = _node("sin", y), _node("cos", y)
+    sin_c, cos_c = _snap(math.sin(c)), _snap(math.cos(c))
+    if op == "sin":
+        return _node("add", _node("mul", sin_y, cos_c), _node("mul", cos_y, sin_c))
+    return _node("sub", _node("mul", cos_y, cos_c), _node("mul", sin_y, sin_c))
+
+
 def _node(op: str, *args: Any) -> Any:
+    if op in ("sin", "cos"):
+        shifted = _shifted(op, args[0])
+        if shifted is not _NO_FOLD:
+            return shifted
     folded = _fold(op, args)
     if folded is not _NO_FOLD:
         return folded
