@@ -85,10 +85,20 @@ def test_single_row_known_answers():
     row = bench.single_row(1e-4, 4e-4)
     assert row["ours_us"] == pytest.approx(100.0) and row["reference_us"] == pytest.approx(400.0)
     assert row["ratio"] == pytest.approx(0.25) and row["met"] is True
-    # 500 µs vs 400 µs: 1.25x, slower than the target allows
-    row = bench.single_row(5e-4, 4e-4)
-    assert row["ratio"] == pytest.approx(1.25) and row["met"] is False
-    assert bench.single_row(4e-4, 4e-4)["met"] is True  # exactly on the target counts as met
+    # 500 µs vs 400 µs: 1.25x, slower than a 1.0x target allows, within the default 1.3x
+    row = bench.single_row(5e-4, 4e-4, 1.0)
+    assert row["ratio"] == pytest.approx(1.25) and row["met"] is False and row["target"] == 1.0
+    assert bench.single_row(5e-4, 4e-4)["met"] is True and bench.single_row(5e-4, 4e-4)["target"] == 1.3
+    assert bench.single_row(4e-4, 4e-4, 1.0)["met"] is True  # exactly on the target counts as met
+
+
+def test_relative_rows_compare_with_diff_drive_and_wheeled_with_tricycle():
+    single = {name: {"ours_us": us} for name, us in (("diff_drive", 10.0), ("tricycle", 14.0), ("wheeled", 16.0))}
+    rows = {(row["robot"], row["over"]): row for row in bench.relative_rows(single)}
+    assert set(rows) == {("tricycle", "diff_drive"), ("wheeled", "diff_drive"), ("wheeled", "tricycle")}
+    assert rows[("tricycle", "diff_drive")]["ratio"] == pytest.approx(1.4) and rows[("tricycle", "diff_drive")]["met"]
+    assert rows[("wheeled", "diff_drive")]["met"] is False  # 1.6x > 1.5x
+    assert rows[("wheeled", "tricycle")]["ratio"] == pytest.approx(16 / 14) and not rows[("wheeled", "tricycle")]["met"]
 
 
 def test_vector_row_known_answers():
