@@ -15,6 +15,10 @@ Type (1,1), tricycle (front wheel of radius r at L ahead of O_m, driven φ̇3 an
     rear wheels (passive, radius r): φ̇1f = (V − a ω) / r, φ̇2f = (V + a ω) / r
 
 Posture model of both: ẋ = V cos θ, ẏ = V sin θ, θ̇ = ω (and β̇ = u_s for the tricycle).
+
+The plant does not use these: every robot's model is compiled from its wheel table
+(``mobile_envs.robots``). They are the laws' closed forms (the IKM a controller inverts), and
+``tests/mobile_envs/test_model.py`` checks that the DKMs equal the compiled model.
 """
 
 from __future__ import annotations

@@ -249,3 +249,17 @@ def test_params_are_pytrees_that_jax_can_vmap_over_a_parameter():
     assert float(xs[1]) == pytest.approx(1.5 * float(xs[0]), rel=1e-5)  # x ∝ r at a fixed β path
     nominal = jax.jit(lambda eps: robot.nominal_params(params, eps))(jnp.asarray(0.1))
     assert float(nominal.wheel_radius) == pytest.approx(0.11, rel=1e-6)
+
+
+def test_the_laws_closed_form_dkms_equal_the_compiled_model():
+    from mobile_envs.kinematics import diff_drive_dkm, tricycle_dkm
+
+    rng = np.random.default_rng(5)
+    for name, dkm in (("diff_drive", lambda s, a, p: diff_drive_dkm(a[0], a[1], p)),
+                      ("tricycle", lambda s, a, p: tricycle_dkm(scalar, a[0], s.steering_angle, p))):  # fmt: skip
+        robot = registry.make_robot(name)
+        for _ in range(50):
+            state, action = random_state(robot, rng), random_action(robot, rng)
+            assert robot.velocities(scalar, state, action, robot.defaults) == pytest.approx(
+                dkm(state, action, robot.defaults), rel=1e-12, abs=1e-12
+            )
