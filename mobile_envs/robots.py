@@ -518,6 +518,14 @@ class TableRobot:
         if integrator == "rk4" or integrator == "euler":
             n = self.substeps(dt, params) if integrator == "rk4" else 1
             step, h = self._functions[integrator], dt / n
+            if n > 1 and getattr(xp, "__name__", "") == "jax.numpy":  # a traced loop, not n unrolled copies
+                import jax
+
+                def body(_: Any, fields: tuple) -> tuple:
+                    return tuple(step(xp, *fields, *applied, *lengths, h))
+
+                start = tuple(xp.asarray(value) for value in state)
+                return self._wrap(xp, jax.lax.fori_loop(0, n, body, start))
             for _ in range(n):
                 state = step(xp, *state, *applied, *lengths, h)
             return self._wrap(xp, state)
