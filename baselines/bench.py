@@ -331,7 +331,7 @@ def bench_jax(env_id: str, num_envs: int, rounds: int, steps: int) -> dict[str, 
 
     env = make_jax(env_id)
     params = env.default_params
-    high = jnp.asarray(env.action_space.high)
+    high = jnp.asarray(env.action_space(params).high)
 
     @jax.jit
     def draws(key: Any) -> tuple[Any, Any]:
@@ -346,7 +346,7 @@ def bench_jax(env_id: str, num_envs: int, rounds: int, steps: int) -> dict[str, 
 
         def body(state: Any, inputs: tuple[Any, Any]) -> tuple[Any, Any]:
             action, step_keys = inputs
-            _, state, reward, _, _ = jax.vmap(env.step, in_axes=(0, 0, 0, None))(step_keys, state, action, params)
+            _, state, reward, *_ = jax.vmap(env.step, in_axes=(0, 0, 0, None))(step_keys, state, action, params)
             return state, reward.sum()
 
         return jax.lax.scan(body, state, (actions, keys))[1]

@@ -9,20 +9,7 @@ Importing the package registers, each with a native vector entry point for ``gym
 
 from gymnasium.envs.registration import register, registry
 
-from mobile_envs.envs import (
-    DiffDriveEnv,
-    DiffDriveVectorEnv,
-    DoubleSteerEnv,
-    DoubleSteerVectorEnv,
-    OmniEnv,
-    OmniVectorEnv,
-    SteerCastorEnv,
-    SteerCastorVectorEnv,
-    TricycleEnv,
-    TricycleVectorEnv,
-    WheeledEnv,
-    WheeledVectorEnv,
-)
+from mobile_envs.envs import TrackingEnv, TrackingVectorEnv
 from mobile_envs.observation import ObservationLayout
 from mobile_envs.params import DiffDriveParams, TricycleParams
 from mobile_envs.references import REFERENCES, Reference, ReferenceState, make_reference
@@ -44,13 +31,22 @@ ROBOT_TYPES = {"omni": (3, 0), "diff_drive": (2, 0), "steer_castor": (2, 1), "tr
 """Campion's type (δ_m, δ_s) of each named robot, in his order: one robot per type (``"wheeled"`` is the user's)."""
 ENV_IDS = tuple(ROBOT_ENV_IDS.values())
 
-for _robot, _name in _ENV_CLASSES.items():
-    if ROBOT_ENV_IDS[_robot] not in registry:
+for _robot, _id in ROBOT_ENV_IDS.items():
+    if _id not in registry:
         register(
-            id=ROBOT_ENV_IDS[_robot],
-            entry_point=f"mobile_envs.envs:{_name}Env",
-            vector_entry_point=f"mobile_envs.envs:{_name}VectorEnv",
+            id=_id,
+            entry_point="mobile_envs.envs:TrackingEnv",
+            vector_entry_point="mobile_envs.envs:TrackingVectorEnv",
+            kwargs={"robot": _robot},
         )
+
+
+def __getattr__(name: str) -> type:
+    """The per-robot aliases of ``mobile_envs.envs`` (``DiffDriveEnv``, ...), made on first use."""
+    from mobile_envs import envs
+
+    return getattr(envs, name)
+
 
 __all__ = [
     "ENV_IDS",
@@ -69,6 +65,8 @@ __all__ = [
     "ReferenceState",
     "SteerCastorEnv",
     "SteerCastorVectorEnv",
+    "TrackingEnv",
+    "TrackingVectorEnv",
     "TricycleEnv",
     "TricycleParams",
     "TricycleVectorEnv",

@@ -17,6 +17,13 @@ in place. The same body then runs
 they are for arrays, so a branch must be finite even where it is not selected (guard
 divisions with ``xp.where`` on the divisor, never on the quotient).
 
+Randomness is explicit: a function that needs random values declares them as ``Draw``
+specifications (standard variates: U[0, 1), N(0, 1), Dirichlet(1, …, 1), or integers in a
+range) in a documented order, and receives their values. ``draw_numpy`` makes them from a
+``numpy.random.Generator``, one call per specification in order (so a seeded numpy run gives
+the numbers ``rng.uniform(low, high)`` would: low + (high − low) u, bit for bit);
+``mobile_envs.jax_env`` makes them from a JAX key, one subkey per specification.
+
 A *tree* here is a (named) tuple whose leaves are values or further tuples: the robot's
 state, the reference's per-episode draws, the task state. ``tree_map``, ``stack_rows``
 and ``take_rows`` are the few tree operations the numpy shells need; JAX has its own
@@ -27,7 +34,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -79,6 +86,35 @@ class ScalarNamespace:
 
 
 scalar = ScalarNamespace()
+
+
+class Draw(NamedTuple):
+    """One random value (or ``size`` of them) that a kernel function needs.
+
+    ``kind``: ``"uniform"`` (U[0, 1)), ``"normal"`` (N(0, 1)), ``"dirichlet"`` (Dirichlet(1, …, 1)
+    over ``size`` entries) or ``"integers"`` (uniform on {low, …, high}, returned as a float).
+    ``size`` 0 gives one value, else a tuple of ``size`` values.
+    """
+
+    kind: str
+    size: int = 0
+    low: Any = 0
+    high: Any = 0
+
+
+def draw_numpy(rng: np.random.Generator, specs: Sequence[Draw]) -> tuple[Any, ...]:
+    """The values of ``specs`` from ``rng``, in order, as Python floats (tuples for sized draws)."""
+    values: list[Any] = []
+    for spec in specs:
+        if spec.kind == "integers":
+            values.append(float(rng.integers(int(spec.low), int(spec.high) + 1)))
+            continue
+        if spec.kind == "dirichlet":
+            values.append(tuple(rng.dirichlet(np.ones(spec.size)).tolist()))
+            continue
+        draw = rng.random if spec.kind == "uniform" else rng.standard_normal
+        values.append(draw() if spec.size == 0 else tuple(draw(spec.size).tolist()))
+    return tuple(values)
 
 
 def is_tree(value: Any) -> bool:

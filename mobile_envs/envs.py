@@ -1,19 +1,24 @@
-"""Gymnasium shells around ``TrackingTask``: a single env and a native vector env per robot.
+"""Gymnasium shells around ``TrackingTask``: one single env and one native vector env for every robot.
 
-Both shells hold a ``TrackingTask`` (configuration and pure functions) and the episode
-state, and add only what Gymnasium asks of them: seeding, spaces, autoreset, info and
+``TrackingEnv`` and ``TrackingVectorEnv`` take the robot as a keyword (``robot="tricycle"``);
+``mobile_envs`` registers them once per id with ``kwargs={"robot": name}``. Both hold a
+``TrackingTask`` (configuration and pure functions), its ``EnvParams`` (``params``) and the
+episode state, and add only what Gymnasium asks of them: seeding, spaces, autoreset, info and
 rendering. The single env runs the task's functions on Python floats (``backend.scalar``),
 the vector env on numpy arrays of shape (N,). The physics, observation, reward and episode
-end live once, in ``mobile_envs.task`` and the modules it calls.
+end live once, in ``mobile_envs.task`` and the modules it calls. What each id is (its
+actions, observation, reward, start and end, in Gymnasium's order) is
+``mobile_envs.describe.describe(robot)``, also the ``__doc__`` of the per-robot aliases
+(``mobile_envs.envs.DiffDriveEnv``, ...), kept for code that names them.
 
 The native vector env returns what ``gym.make_vec(id, N, vectorization_mode="sync")``
 returns for the same seeds and actions: sub-env i seeded ``seed + i`` makes the draws of a
 single env seeded ``seed + i``, under both autoreset modes and with observation noise; the
 info dict has the same keys, dtypes and masks, ``final_obs`` / ``final_info`` included;
 ``np_random_seed`` is the tuple of the sub-envs' seeds; ``render`` returns one frame per
-sub-env. In float64 (the default) the two agree to the last bits of libm's sin and cos
-(the single env calls ``math``, the vector env numpy): poses within 1e-12 m over the 2 s that
-``tests/mobile_envs/test_envs.py`` compares, observations to one float32 rounding.
+sub-env. In float64 (the default) the float and numpy paths do the same operations in the
+same order, so sub-env i and the single env agree bit for bit
+(``tests/mobile_envs/test_single_equals_vector.py``).
 """
 
 from __future__ import annotations
@@ -29,7 +34,7 @@ from gymnasium.vector.utils import batch_space
 
 from mobile_envs.backend import put_rows, row_of, scalar, stack_rows, take_rows, tree_map
 from mobile_envs.observation import pack_rows
-from mobile_envs.task import DTYPES, TaskState, TrackingTask
+from mobile_envs.task import DTYPES, EnvParams, TaskState, TrackingTask
 from mobile_envs.validation import check_choice, is_numeric
 
 RENDER_MODES = ["human", "rgb_array"]
@@ -51,11 +56,6 @@ def _check_seed(seed: Any) -> int | None:
     return int(seed)
 
 
-def _python(tree: Any) -> Any:
-    """A tree of numpy scalars (one reset's draws) as Python scalars."""
-    return tree_map(lambda value: np.asarray(value).item(), tree)
-
-
 class _TaskView:
     """What a policy may read from either shell: the nominal parameters and the observation's names."""
 
@@ -72,6 +72,11 @@ class _TaskView:
         return self._nominal[1]
 
     @property
+    def params(self) -> EnvParams:
+        """The task's parameters this env runs (``mobile_envs.task.EnvParams``)."""
+        return self._params
+
+    @property
     def observation_names(self) -> tuple[str, ...]:
         """Names of the observation entries, in order (see ``mobile_envs.observation``)."""
         return self.task.layout.names
@@ -81,14 +86,21 @@ class _TaskView:
 
 
 class TrackingEnv(_TaskView, gym.Env):
-    """Shared single-env shell; ``DiffDriveEnv`` and ``TricycleEnv`` choose the robot."""
+    """The tracking task for one robot as a Gymnasium env (``mobile_envs.describe.describe(robot)``).
 
-    robot: str = ""
+    Args:
+        robot: a robot name (``mobile_envs.task.ROBOT_NAMES``); the registered ids set it.
+        render_mode: ``"human"`` or ``"rgb_array"``.
+        **kwargs: the task's keywords (``mobile_envs.task.TrackingTask``).
+    """
+
+    robot: str = "diff_drive"  # the default robot (the per-robot aliases set theirs)
     metadata: ClassVar[dict[str, Any]] = {"render_modes": RENDER_MODES, "render_fps": 100}
 
-    def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
+    def __init__(self, robot: str | None = None, render_mode: str | None = None, **kwargs: Any) -> None:
         self.render_mode = _check_render_mode(render_mode, RENDER_MODES)
-        self.task = TrackingTask(self.robot, **kwargs)
+        self.task = TrackingTask(robot or self.robot, **kwargs)
+        self._params = self.task.default_params
         self.action_space = self.task.action_space
         self.observation_space = self.task.observation_space
         # Real time: one frame per control period.
@@ -109,8 +121,7 @@ class TrackingEnv(_TaskView, gym.Env):
         options = task.check_options(options)
         if "pose" in options:
             options["pose"] = tuple(options["pose"].tolist())
-        draws = _python(task.draw_reset(np, self.np_random))
-        self.state = task.initial(scalar, draws, 0.0, options)
+        self.state = task.initial(scalar, self._params, task.draw_reset(self._params, self.np_random), 0.0, options)
         if self._renderer is not None:
             self._renderer.reset()
         observation = self._observe()
@@ -120,13 +131,13 @@ class TrackingEnv(_TaskView, gym.Env):
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self.state is None:
             raise gym.error.ResetNeeded("call reset() before step()")
-        task = self.task
-        state = self.state = task.transition(scalar, self.state, self._check_action(action))
+        task, params = self.task, self._params
+        state = self.state = task.transition(scalar, params, self.state, self._check_action(action))
         observation = self._observe()
         tracking = self._tracking
-        reward = task.reward(scalar, state, tracking)
-        terminated = bool(task.terminal(scalar, state, tracking))
-        truncated = bool(task.truncated(scalar, state))
+        reward = task.reward(scalar, params, state, tracking)
+        terminated = bool(task.terminal(scalar, params, state, tracking))
+        truncated = bool(task.truncated(scalar, params, state))
         self._render_human()
         return observation, reward, terminated, truncated, self._info()
 
@@ -150,16 +161,17 @@ class TrackingEnv(_TaskView, gym.Env):
         return tuple(values)
 
     def _observe(self) -> np.ndarray:
-        task, state = self.task, self.state
-        self._tracking = task.track(scalar, state)
-        entries = task.observation(scalar, state, self._tracking, task.draw_noise(self.np_random))
+        task, state, params = self.task, self.state, self._params
+        self._tracking = task.track(scalar, params, state)
+        noise = task.noise(params, task.draw_noise(self.np_random))
+        entries = task.observation(scalar, params, state, self._tracking, noise)
         if not sum(map(abs, entries)) < FLOAT32_MAX:
             times = [state.step * task.dt]
             raise ValueError(task.observation_error([0], times, dict(zip(task.layout.names, entries, strict=True))))
         return np.array(entries, dtype=np.float32)
 
     def _info(self) -> dict[str, Any]:
-        fields = self.task.info_fields(scalar, self.state, self._tracking)
+        fields = self.task.info_fields(scalar, self._params, self.state, self._tracking)
         values = np.array((*fields["pose"], *fields["reference_pose"], *fields["position_error"]))
         fields["pose"], fields["reference_pose"], fields["position_error"] = values[:3], values[3:6], values[6:]
         fields["saturated"] = bool(fields["saturated"])
@@ -212,6 +224,7 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
 
     Args:
         num_envs: N.
+        robot: a robot name (``mobile_envs.task.ROBOT_NAMES``); the registered ids set it.
         render_mode: ``"rgb_array"``: ``render()`` returns a tuple of N frames.
         autoreset_mode: ``"NextStep"`` or ``"SameStep"``.
         dtype: ``"float64"`` (default) or ``"float32"``: the precision of the state and the
@@ -220,7 +233,7 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
         **kwargs: the task's keywords (``mobile_envs.task.TrackingTask``).
     """
 
-    robot: str = ""
+    robot: str = "diff_drive"
     metadata: ClassVar[dict[str, Any]] = {
         "render_modes": ["rgb_array"],
         "render_fps": 100,
@@ -230,6 +243,7 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
     def __init__(
         self,
         num_envs: int = 1,
+        robot: str | None = None,
         render_mode: str | None = None,
         autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
         dtype: str = "float64",
@@ -242,7 +256,8 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
         mode = autoreset_mode.value if isinstance(autoreset_mode, AutoresetMode) else autoreset_mode
         self.autoreset_mode = modes[check_choice("autoreset_mode", mode, list(modes))]
         self.dtype = np.dtype(check_choice("dtype", dtype, DTYPES))
-        self.task = TrackingTask(self.robot, **kwargs)
+        self.task = TrackingTask(robot or self.robot, **kwargs)
+        self._params = self.task.default_params
         self.num_envs = int(num_envs)
         self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode, "render_fps": 1.0 / self.task.dt}
         self.single_action_space = self.task.action_space
@@ -308,7 +323,7 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
         else:  # the other sub-envs keep their last observation, as in SyncVectorEnv
             observation = self._observation.copy()
             observation[rows] = self._observe_rows(rows)
-            self._tracking = self.task.track(np, self.state)
+            self._tracking = self.task.track(np, self._params, self.state)
         self._observation = observation
         self._needs_reset[rows] = False
         for renderer in self._renderers.values():
@@ -324,31 +339,34 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
         if options and "pose" in options:
             pose = options["pose"]
             options = {**options, "pose": tuple(pose[rows].T if pose.ndim == 2 else pose.tolist())}
-        draws = [_python(task.draw_reset(np, self._rngs[row])) for row in rows]
-        batch = stack_rows(draws, self.dtype)
-        fresh = task.initial(np, batch, np.zeros(len(rows), dtype=self.dtype), options)
+        params = self._params
+        draws = stack_rows([task.draw_reset(params, self._rngs[row]) for row in rows])
+        fresh = task.initial(np, params, draws, np.zeros(len(rows)), options)
+        if self.dtype != np.float64:  # drawn and mapped in float64, as the single env, then stored in dtype
+            fresh = tree_map(lambda leaf: leaf.astype(self.dtype) if leaf.dtype.kind == "f" else leaf, fresh)
         self.state = fresh if self.state is None else put_rows(self.state, rows, fresh)
 
     def _draw_noise(self, rows: Any) -> Any:
         """Noise for the observations of ``rows`` only, from each row's generator, shape (noise_size, len(rows))."""
         if self.task.observation_noise == 0.0:
             return None
-        return np.array([self.task.draw_noise(self._rngs[row]) for row in rows], dtype=self.dtype).T
+        variates = np.array([self.task.draw_noise(self._rngs[row]) for row in rows]).T
+        return self.task.noise(self._params, variates).astype(self.dtype, copy=False)
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         if self.state is None:
             raise gym.error.ResetNeeded("call reset() before step()")
-        task = self.task
+        task, params = self.task, self._params
         action = self._check_action(actions)
-        self.state = task.transition(np, self.state, tuple(action.T))
+        self.state = task.transition(np, params, self.state, tuple(action.T))
         restart = np.flatnonzero(self._needs_reset)
         if restart.size:  # NextStep: the action of a finished sub-env is ignored, it starts anew
             self._reset_rows(restart)
         observation = self._observe_all()
         tracking = self._tracking
-        reward = np.asarray(task.reward(np, self.state, tracking), dtype=np.float64)
-        terminated = np.asarray(task.terminal(np, self.state, tracking))
-        truncated = np.asarray(task.truncated(np, self.state))
+        reward = np.asarray(task.reward(np, params, self.state, tracking), dtype=np.float64)
+        terminated = np.asarray(task.terminal(np, params, self.state, tracking))
+        truncated = np.asarray(task.truncated(np, params, self.state))
         if restart.size:
             reward[restart] = 0.0
             terminated[restart] = truncated[restart] = False
@@ -362,7 +380,7 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
             final_info = _masked(info, done)
             self._reset_rows(rows)
             observation[rows] = self._observe_rows(rows)
-            self._tracking = task.track(np, self.state)
+            self._tracking = task.track(np, params, self.state)
             info = self._info()
             info["final_obs"], info["_final_obs"] = final_obs, done.copy()
             info["final_info"], info["_final_info"] = final_info, done.copy()
@@ -384,17 +402,17 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
 
     def _observe_all(self) -> np.ndarray:
         """Every row's observation (noise drawn for every row); keeps the tracking for the reward and info."""
-        tracking = self._tracking = self.task.track(np, self.state)
+        tracking = self._tracking = self.task.track(np, self._params, self.state)
         return self._observation_of(self.state, tracking, range(self.num_envs))
 
     def _observe_rows(self, rows: np.ndarray) -> np.ndarray:
         """The observations of ``rows`` only (noise drawn for those rows only)."""
         state = take_rows(self.state, rows)
-        return self._observation_of(state, self.task.track(np, state), rows)
+        return self._observation_of(state, self.task.track(np, self._params, state), rows)
 
     def _observation_of(self, state: TaskState, tracking: Any, rows: Any) -> np.ndarray:
         task = self.task
-        observation = pack_rows(task.observation(np, state, tracking, self._draw_noise(rows)))
+        observation = pack_rows(task.observation(np, self._params, state, tracking, self._draw_noise(rows)))
         if not abs(np.add.reduce(observation, axis=None)) < math.inf:  # one sum: cheap when all is well
             bad = np.flatnonzero(~np.isfinite(observation).all(axis=1))
             if bad.size:
@@ -404,7 +422,7 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
         return observation
 
     def _info(self) -> dict[str, Any]:
-        fields = self.task.info_fields(np, self.state, self._tracking)
+        fields = self.task.info_fields(np, self._params, self.state, self._tracking)
         info: dict[str, Any] = {}
         mask = np.ones(self.num_envs, dtype=bool)
         for key, value in fields.items():
@@ -454,220 +472,16 @@ def _masked(info: dict[str, Any], rows: np.ndarray) -> dict[str, Any]:
     return out
 
 
-_DOC = """Reference tracking with the {title} robot, kinematic model (docs/math.md).
+def __getattr__(name: str) -> Any:
+    """The per-robot aliases of earlier versions (``DiffDriveEnv``, ``OmniVectorEnv``, ...), made on first use:
+    ``TrackingEnv`` / ``TrackingVectorEnv`` with the robot set, documented by ``describe(robot)``."""
+    from mobile_envs.describe import ALIASES, describe
 
-    ## Description
-    The robot must follow a reference trajectory h^d(t) (default: the report's seed circle,
-    R = 2 m at ω^d = 0.5 rad/s, started at O_m = (2, 0) with θ = π). The plant integrates
-    the kinematic model with the true parameters ({integrator} by default); ``nominal_params``
-    (true × (1 + model_error)) is what controllers may read.
-
-    ## Action Space
-    ``Box(-u_max, u_max, (2,), float32)``; out-of-range commands saturate as a motor would
-    (clipped, and flagged in ``info["saturated"]``); NaN or inf raises ``ValueError``.
-{action_table}
-    ## Observation Space
-    ``Box(({size},), float32)`` in the robot frame; table in ``mobile_envs.observation``;
-    names in ``env.unwrapped.observation_names``.
-
-    ## Rewards
-    r = 0.6 exp(−‖h^d − O_m‖ / 0.1 m) + 0.4 (1 + cos e_θ)/2 − 0.05 mean((u/u_max)²),
-    in [−0.05, 1] (``mobile_envs.task``).
-
-    ## Starting State
-    The reference's start pose (the seed pose for seed scenarios), or ``options={{"pose":
-    (x, y, θ){steer_option}}}`` in ``reset``; ``initial_error=(m, rad)`` adds a uniform random
-    offset at every reset, to either.
-
-    ## Episode End
-    Terminated when ‖h^d − O_m‖ > ``max_position_error`` (2 m); truncated after
-    ``episode_seconds`` (20 s) by the env itself. The spec sets no ``max_episode_steps``;
-    wrappers that read it (``TimeAwareObservation``) need ``gym.make(id,
-    max_episode_steps=round(episode_seconds / dt))``, which adds a ``TimeLimit`` at the same step.
-
-    ## Arguments
-    >>> import gymnasium as gym, mobile_envs
-    >>> env = gym.make("mobile_envs/{id}", trajectory="seed-circle", dt=0.01, model_error=0.1)
-    >>> envs = gym.make_vec("mobile_envs/{id}", num_envs=8, vectorization_mode="vector_entry_point")
-
-    Keywords: see ``mobile_envs.task.TrackingTask`` and ``{params}`` (robot overrides);
-    the vector env also takes ``autoreset_mode`` and ``dtype``.
-
-    ## Version History
-    * v0: initial release.
-"""
-
-_DIFF_DRIVE_ACTIONS = """
-    | Num | Action                   | Min               | Max              | Unit  |
-    |-----|--------------------------|-------------------|------------------|-------|
-    | 0   | right wheel speed φ̇1     | -max_wheel_speed  | max_wheel_speed  | rad/s |
-    | 1   | left wheel speed φ̇2      | -max_wheel_speed  | max_wheel_speed  | rad/s |
-"""
-_TRICYCLE_ACTIONS = """
-    | Num | Action                   | Min                | Max               | Unit  |
-    |-----|--------------------------|--------------------|-------------------|-------|
-    | 0   | front wheel speed φ̇3     | -max_drive_speed   | max_drive_speed   | rad/s |
-    | 1   | steering rate β̇          | -max_steering_rate | max_steering_rate | rad/s |
-
-    The steering angle β stops at ±max_steering_angle (1.4 rad).
-"""
-
-
-_ROBOT_DOCS = {
-    "diff_drive": {
-        "title": "type (2,0) differential-drive",
-        "action_table": _DIFF_DRIVE_ACTIONS,
-        "size": 12,
-        "steer_option": "",
-        "id": "DiffDrive-v0",
-        "params": "DiffDriveParams",
-        "integrator": "its exact arc under the zero-order hold",
-    },
-    "tricycle": {
-        "title": "type (1,1) tricycle",
-        "action_table": _TRICYCLE_ACTIONS,
-        "size": 13,
-        "steer_option": ', "steering_angle": β',
-        "id": "Tricycle-v0",
-        "params": "TricycleParams",
-        "integrator": "Simpson's rule with β and θ exact",
-    },
-}
-
-
-class DiffDriveEnv(TrackingEnv):
-    robot = "diff_drive"
-    __doc__ = _DOC.format(**_ROBOT_DOCS["diff_drive"])
-
-
-class TricycleEnv(TrackingEnv):
-    robot = "tricycle"
-    __doc__ = _DOC.format(**_ROBOT_DOCS["tricycle"])
-
-
-class DiffDriveVectorEnv(TrackingVectorEnv):
-    """Native vector env of ``DiffDriveEnv`` (see ``TrackingVectorEnv``)."""
-
-    robot = "diff_drive"
-
-
-class TricycleVectorEnv(TrackingVectorEnv):
-    """Native vector env of ``TricycleEnv`` (see ``TrackingVectorEnv``)."""
-
-    robot = "tricycle"
-
-
-# -- robots built from wheel tables (mobile_envs.wheeled) -------------------------------------------
-
-_TABLE_DOC = """Reference tracking with {title}, a robot built from its wheel table (``mobile_envs.wheeled``).
-
-    The task, the references, the keywords, ``info`` and the reward are those of ``DiffDriveEnv`` and
-    ``TricycleEnv`` (``mobile_envs.task``); the robot is the posture model of its wheel table.
-
-    ## Wheel table
-    Per wheel (index: kind, ℓ [m], α [rad], β [rad], γ [rad], d [m], r [m], driven / steered):
-{table}
-    Type (δ_m, δ_s) = {robot_type}; kernel basis Σ(β_s) in ``mobile_envs.wheels.kernel_basis``.
-
-    ## Posture model
-    {posture}
-    ż = (R(θ) Σ(β_s) u_m, β̇_s{castors}); u_m from the actuators' rates by A(β) u_m = b
-    (least squares when over-actuated: ``mobile_envs.wheeled``); integrator: {integrator}.
-
-    ## Action Space
-    ``Box(-u_max, u_max, ({n_actions},), float32)``: {actions} [rad/s]; |φ̇| ≤ max_wheel_speed
-    (300), |β̇| ≤ max_steering_rate (40); steerable wheels stop at ±max_steering_angle (1.4 rad).
-
-    ## Observation Space
-    ``Box(({size},), float32)``: the 12 common entries (``mobile_envs.observation``), then {measured}.
-
-    ## Arguments
-    >>> import gymnasium as gym, mobile_envs
-    >>> env = gym.make("mobile_envs/{id}", trajectory="seed-circle", model_error=0.1)
-
-    Keywords: ``mobile_envs.task.TrackingTask``'s and ``WheeledParams``' (``scale``,
-    ``max_wheel_speed``, ``max_steering_rate``, ``max_steering_angle``){wheel_table}.
-
-    ## Version History
-    * v0: initial release.
-"""
-
-_POSTURE = {
-    "omni": "Σ = I: u_m = ᵐξ̇ = (ᵐẋ, ᵐẏ, θ̇); each wheel φ̇_i = (−sin α_i ᵐẋ + cos α_i ᵐẏ + ℓ θ̇) / r.",
-    "steer_castor": "Σ = [(cos β, sin β, 0), (0, 0, 1)]: u_m = (the speed of O_m along the wheel, ω).",
-    "double_steer": "Σ = ±(c_front × c_rear): the rotation about the instantaneous centre the two axles meet at.",
-    "wheeled": "Σ from the table (``mobile_envs.wheels``); the default table is the report's Table 2.1.",
-}
-
-
-def _table_doc(robot: Any, env_id: str) -> str:
-    from mobile_envs.wheeled import make_wheeled_robot
-
-    robot = make_wheeled_robot(robot)
-    table = robot.table
-    rows = []
-    for i, w in enumerate(table.wheels):
-        role = "/".join(flag for flag, on in (("driven", w.driven), ("steered", w.steered)) if on) or "passive"
-        rows.append(
-            f"    {i}: {w.kind:9s} ℓ={w.ell:.3g} α={w.alpha:+.4f} β={w.beta:+.4f} γ={w.gamma:+.4f} d={w.d:.3g} "
-            f"r={w.radius:.3g} {role}"
-        )
-    measured = [name for name, _ in robot.measured_fields()]
-    return _TABLE_DOC.format(
-        title=table.name,
-        table="\n".join(rows),
-        robot_type=table.characteristics.robot_type,
-        posture=_POSTURE[robot.name],
-        castors=", β̇_c = D(β_c) R(θ)ᵀ ξ̇" if robot.state_castors else "",
-        integrator="its exact arc (constant twist)" if robot.constant_twist else "RK4",
-        n_actions=robot.n_actions,
-        actions=", ".join(robot.action_names),
-        size=12 + len(measured),
-        measured=", ".join(measured) or "nothing else",
-        id=env_id,
-        wheel_table=", and ``wheel_table``" if robot.name == "wheeled" else "",
-    )
-
-
-class OmniEnv(TrackingEnv):
-    robot = "omni"
-    __doc__ = _table_doc("omni", "Omni-v0")
-
-
-class SteerCastorEnv(TrackingEnv):
-    robot = "steer_castor"
-    __doc__ = _table_doc("steer_castor", "SteerCastor-v0")
-
-
-class DoubleSteerEnv(TrackingEnv):
-    robot = "double_steer"
-    __doc__ = _table_doc("double_steer", "DoubleSteer-v0")
-
-
-class WheeledEnv(TrackingEnv):
-    robot = "wheeled"
-    __doc__ = _table_doc("wheeled", "Wheeled-v0")
-
-
-class OmniVectorEnv(TrackingVectorEnv):
-    """Native vector env of ``OmniEnv`` (see ``TrackingVectorEnv``)."""
-
-    robot = "omni"
-
-
-class SteerCastorVectorEnv(TrackingVectorEnv):
-    """Native vector env of ``SteerCastorEnv`` (see ``TrackingVectorEnv``)."""
-
-    robot = "steer_castor"
-
-
-class DoubleSteerVectorEnv(TrackingVectorEnv):
-    """Native vector env of ``DoubleSteerEnv`` (see ``TrackingVectorEnv``)."""
-
-    robot = "double_steer"
-
-
-class WheeledVectorEnv(TrackingVectorEnv):
-    """Native vector env of ``WheeledEnv`` (see ``TrackingVectorEnv``)."""
-
-    robot = "wheeled"
+    if name not in ALIASES:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    robot, vector = ALIASES[name]
+    base = TrackingVectorEnv if vector else TrackingEnv
+    doc = f"Native vector env of ``{name[: -len('VectorEnv')]}Env`` (see ``TrackingVectorEnv``)." if vector else None
+    alias = type(name, (base,), {"robot": robot, "__doc__": doc or describe(robot), "__module__": __name__})
+    globals()[name] = alias
+    return alias

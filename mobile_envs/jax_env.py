@@ -1,45 +1,52 @@
-"""The tracking task as a jit-able JAX env with gymnax's API (optional extra ``jax``).
+"""The tracking task as a gymnax ``Environment`` (optional extra ``jax``: JAX and gymnax ≥ 1.0).
 
 The same kernel as the numpy envs (``mobile_envs.task``: robots, integrators, references,
-observation, reward, termination), run with ``xp = jax.numpy``. Nothing here restates the
-physics: it binds the kernel to JAX's arrays, keys and pytrees.
+plant, observation, reward, termination), run with ``xp = jax.numpy``. Nothing here restates
+the physics or copies the task: ``reset_env`` and ``step_env`` call its pure functions with
+the ``EnvParams`` they are given and with variates drawn from their key.
 
 >>> import jax, jax.numpy as jnp
 >>> from mobile_envs.jax_env import make_jax
 >>> env = make_jax("mobile_envs/DiffDrive-v0", trajectory="random", initial_error=(0.3, 0.5))
 >>> params = env.default_params
 >>> obs, state = env.reset(jax.random.key(0), params)
->>> obs, state, reward, done, info = env.step(jax.random.key(1), state, jnp.array([20.0, 20.0]), params)
+>>> action = jnp.array([20.0, 20.0])
+>>> obs, state, reward, terminated, truncated, info = env.step(jax.random.key(1), state, action, params)
 
-API (gymnax's ``Environment``): ``reset(key, params) -> (obs, state)``, ``step(key, state,
-action, params) -> (obs, state, reward, done, info)`` with autoreset (a finished episode
-returns the first observation of the next one; ``info`` holds the finished step's
-diagnostics, ``terminated``, ``truncated`` and ``discount``), ``reset_env`` / ``step_env``
-without autoreset. One env is one episode; ``jax.vmap`` makes a batch (one key per
-sub-env), ``jax.lax.scan`` a rollout.
+API (gymnax ≥ 1.0's ``Environment``, which this class subclasses): ``reset(key, params) ->
+(obs, state)``; ``step(key, state, action, params) -> (obs, state, reward, terminated,
+truncated, info)`` with gymnax's autoreset (a finished episode returns the first observation
+of the next one, and ``info["final_observation"]`` the last of the finished one); truncation
+at ``params.max_steps_in_episode`` (``is_truncated``); ``info["discount"]`` is 0 only on
+termination. ``reset_env`` / ``step_env`` are the kernel without autoreset;
+``action_space(params)`` and ``observation_space(params)`` are gymnax spaces (the action
+bounds follow a vmapped limit). One env is one episode; ``jax.vmap`` makes a batch (one key
+per sub-env), ``jax.lax.scan`` a rollout. ``FiveTupleStep`` adapts the env to libraries that
+still unpack gymnax's old ``(obs, state, reward, done, info)``.
 
-``EnvParams`` is a pytree: the true robot parameters, the reference's parameters, the model
-error ε, the termination distance and the observation noise's standard deviation can be
-vmapped over (``params._replace(robot=...)``). What sets shapes or code paths is static, fixed
-at construction: the robot, the reference's kind, dt, the episode length, the integrator,
-which randomisations are on and their ranges.
+``EnvParams`` (``mobile_envs.task.EnvParams``) is a pytree: the robot's parameters and limits,
+the reference's parameters, ε and its range, the start offset, the termination distance, the
+noise, the plant's values and ranges and the episode length can be vmapped over
+(``params.replace(robot=...)``). What sets shapes or code paths is static, fixed at
+construction: the robot, the reference's kind, dt, the integrator, which randomisations and
+plant effects are on, and the longest action delay.
+
+Random draws: one subkey per variate of ``TrackingTask.reset_specs`` (in its documented
+order) and of the noise; no key is stored anywhere. The same seed gives the same episode within
+this backend, not the numpy envs' episodes (their generators differ); the kernel is the same
+(tested by running the numpy envs' episode states through this env).
 
 Precision: float32 by default; float64 where the user has enabled JAX's x64 mode
 (``jax.config.update("jax_enable_x64", True)``; this library never flips that flag). The
 keywords are validated once, at construction, by the same checks and messages as the numpy
 envs; inside ``jit`` nothing can raise, so a non-finite action is applied as zero (the motors
 stop) and flagged in ``info["invalid_action"]``, never propagated as NaN.
-
-Random draws use JAX's keys: the same seed gives the same episode within this backend, but
-not the numpy envs' episodes (their generators differ); the kernel is the same (tested by
-running the numpy envs' episode states through this env, ``tests/mobile_envs/test_jax_env.py``).
 """
 
 from __future__ import annotations
 
-import copy
 import dataclasses
-from typing import Any, NamedTuple
+from typing import Any
 
 from gymnasium.error import DependencyNotInstalled
 
@@ -48,12 +55,19 @@ try:
     import jax.numpy as jnp
 except ImportError as error:  # pragma: no cover - exercised by the test that hides jax
     raise DependencyNotInstalled('JAX is not installed, run `pip install "mobile-envs[jax]"`') from error
+try:
+    from gymnax.environments import spaces
+    from gymnax.environments.environment import Environment
+except ImportError as error:  # pragma: no cover - exercised by the test that hides gymnax
+    raise DependencyNotInstalled('gymnax >= 1.0 is not installed, run `pip install "mobile-envs[jax]"`') from error
 
-from mobile_envs import ROBOT_ENV_IDS
+from mobile_envs.backend import Draw
 from mobile_envs.params import DiffDriveParams, TricycleParams
-from mobile_envs.task import TaskState, TrackingTask
+from mobile_envs.task import ROBOT_NAMES, EnvParams, ResetDraws, TaskState, TrackingTask
 from mobile_envs.validation import check_choice
 from mobile_envs.wheeled import WheeledParams
+
+__all__ = ["EnvParams", "FiveTupleStep", "JaxTrackingEnv", "draw_jax", "make_jax"]
 
 
 def _register_params_pytrees() -> None:
@@ -82,141 +96,120 @@ def _register_params_pytrees() -> None:
 _register_params_pytrees()
 
 
-class EnvParams(NamedTuple):
-    """What a rollout may vmap over (see the module docstring)."""
-
-    robot: Any  # DiffDriveParams or TricycleParams: the true plant
-    reference: Any  # the reference's parameters (a named tuple)
-    model_error: Any  # ε of the controllers' nominal model (ignored with randomize_model_error)
-    max_position_error: Any  # [m]
-    observation_noise: Any  # standard deviation (0 when the env was made without noise)
-
-
-class Sampler:
-    """The part of ``numpy.random.Generator`` that the kernel's draws use, over a JAX key.
-
-    Each call consumes a fresh subkey, so a sequence of draws from one ``Sampler`` is
-    deterministic in its key.
-    """
-
-    def __init__(self, key: Any) -> None:
-        self.key = key
-
-    def _next(self) -> Any:
-        self.key, key = jax.random.split(self.key)
-        return key
-
-    def random(self) -> Any:
-        return jax.random.uniform(self._next(), dtype=_float())
-
-    def uniform(self, low: Any = 0.0, high: Any = 1.0, size: Any = None) -> Any:
-        shape = () if size is None else tuple(size) if isinstance(size, tuple) else (size,)
-        return jax.random.uniform(self._next(), shape, dtype=_float(), minval=low, maxval=high)
-
-    def normal(self, loc: Any = 0.0, scale: Any = 1.0, size: Any = None) -> Any:
-        shape = () if size is None else tuple(size) if isinstance(size, tuple) else (size,)
-        return loc + scale * jax.random.normal(self._next(), shape, dtype=_float())
-
-    def dirichlet(self, alpha: Any) -> Any:
-        return jax.random.dirichlet(self._next(), jnp.asarray(alpha, dtype=_float()))
-
-
 def _float() -> Any:
     """The default float: float32, or float64 when the user enabled x64."""
     return jnp.zeros(()).dtype
 
 
-class JaxTrackingEnv:
-    """The tracking task for one robot, functional and jit-able (see the module docstring).
+def draw_jax(key: Any, specs: tuple[Draw, ...]) -> tuple[Any, ...]:
+    """The values of ``specs`` (``mobile_envs.backend.Draw``), one subkey of ``key`` each, in order."""
+    if not specs:
+        return ()
+    values = []
+    for subkey, spec in zip(jax.random.split(key, len(specs)), specs, strict=True):
+        shape = (spec.size,) if spec.size else ()
+        if spec.kind == "uniform":
+            value = jax.random.uniform(subkey, shape, dtype=_float())
+        elif spec.kind == "normal":
+            value = jax.random.normal(subkey, shape, dtype=_float())
+        elif spec.kind == "dirichlet":
+            value = jax.random.dirichlet(subkey, jnp.ones(spec.size, dtype=_float()))
+        else:  # integers on {low, …, high}
+            low, high = jnp.asarray(spec.low).astype(int), jnp.asarray(spec.high).astype(int)
+            value = jax.random.randint(subkey, (), low, high + 1).astype(_float())
+        values.append(tuple(value[i] for i in range(spec.size)) if spec.size and spec.kind != "normal" else value)
+    return tuple(values)
+
+
+class JaxTrackingEnv(Environment):
+    """The tracking task for one robot, a gymnax ``Environment`` (see the module docstring).
 
     Args:
-        robot: a robot name of ``mobile_envs.ROBOT_ENV_IDS`` (the hand-written ones and those built
-            from wheel tables; ``"wheeled"`` takes ``wheel_table``).
-        **kwargs: the task's keywords (``mobile_envs.task.TrackingTask``): trajectory, dt,
-            episode_seconds, model_error, randomize_model_error, observation_noise,
-            initial_error, max_position_error, integrator and the robot's parameters.
+        robot: a robot name (``mobile_envs.task.ROBOT_NAMES``; ``"wheeled"`` takes ``wheel_table``).
+        **kwargs: the task's keywords (``mobile_envs.task.TrackingTask``), every one the numpy
+            envs take: trajectory, dt, episode_seconds, model_error, randomize_model_error,
+            observation_noise, initial_error, max_position_error, integrator, previous_action,
+            reference_preview, the plant's (plant_scale, motor_time_constant, action_delay,
+            wheel_slip, randomize_plant) and the robot's parameters.
     """
 
     def __init__(self, robot: str, **kwargs: Any) -> None:
-        self.task = TrackingTask(check_choice("robot", robot, sorted(ROBOT_ENV_IDS)), **kwargs)
-        self.num_actions = self.task.robot.n_actions  # gymnax's attribute
-        self.action_space = self.task.action_space
-        self.observation_space = self.task.observation_space
+        self.task = TrackingTask(check_choice("robot", robot, ROBOT_NAMES), **kwargs)
+        if self.task.legacy_draw:
+            raise ValueError(
+                f"the reference {self.task.trajectory_name!r} overrides draw(); the JAX env needs its "
+                "draw_specs() and episode() (mobile_envs.references.Reference)"
+            )
 
+    # -- gymnax's Environment -------------------------------------------------------------------
     @property
     def name(self) -> str:
-        return ROBOT_ENV_IDS[self.task.robot.name]
+        from mobile_envs import ROBOT_ENV_IDS
+
+        return ROBOT_ENV_IDS.get(self.task.robot.name, self.task.robot.name)
+
+    @property
+    def num_actions(self) -> int:
+        return self.task.robot.n_actions
 
     @property
     def default_params(self) -> EnvParams:
         """The parameters the env was made with."""
-        task = self.task
-        return EnvParams(
-            task.params, task.reference_params, task.model_error, task.max_position_error, task.observation_noise
-        )
+        return self.task.default_params
 
-    def _bound(self, params: EnvParams | None) -> TrackingTask:
-        """The kernel with ``params``' (possibly traced) values in place of the constructed ones."""
-        if params is None:
-            return self.task
-        task = copy.copy(self.task)
-        task.params = params.robot
-        task.reference_params = params.reference
-        task.model_error = params.model_error
-        task.max_position_error = params.max_position_error
-        task.observation_noise = params.observation_noise
-        task.action_high = task.robot.action_high(params.robot)
-        return task
+    def action_space(self, params: EnvParams | None = None) -> spaces.Box:
+        """Box(−u_max, u_max, (m,), float32): the actuators' limits of ``params.robot``."""
+        params = self.default_params if params is None else params
+        high = jnp.asarray(self.task.robot.action_high(params.robot), dtype=jnp.float32)
+        return spaces.Box(-high, high, (self.num_actions,), jnp.float32)
 
-    # -- gymnax's API ---------------------------------------------------------------------------
-    def reset_env(self, key: Any, params: EnvParams | None = None) -> tuple[Any, TaskState]:
+    def observation_space(self, params: EnvParams | None = None) -> spaces.Box:
+        """Box((k,), float32): ±1 for the sines and cosines, unbounded otherwise (``mobile_envs.observation``)."""
+        high = jnp.asarray(self.task.observation_space.high)
+        return spaces.Box(-high, high, (len(self.task.layout),), jnp.float32)
+
+    def reset_env(self, key: Any, params: EnvParams) -> tuple[Any, TaskState]:
         """A new episode: (observation, state), without autoreset logic."""
-        task = self._bound(params)
+        task = self.task
         key_reset, key_noise = jax.random.split(key)
-        draws = task.draw_reset(jnp, Sampler(key_reset))
-        state = task.initial(jnp, draws, jnp.zeros((), dtype=_float()))
-        state = jax.tree_util.tree_map(lambda leaf: jnp.asarray(leaf), state)
-        return self._observe(task, state, key_noise), state
+        specs = task.reset_specs(params)
+        keys = jax.random.split(key_reset, len(specs))
+        draws = ResetDraws(*(draw_jax(k, group) for k, group in zip(keys, specs, strict=True)))
+        state = task.initial(jnp, params, draws, jnp.zeros((), dtype=_float()))
+        state = jax.tree_util.tree_map(jnp.asarray, state)
+        return self._observe(params, state, key_noise), state
 
-    def step_env(self, key: Any, state: TaskState, action: Any, params: EnvParams | None = None) -> tuple:
-        """One control period without autoreset: (observation, state, reward, done, info)."""
-        task = self._bound(params)
-        action = jnp.asarray(action)
+    def step_env(self, key: Any, state: TaskState, action: Any, params: EnvParams) -> tuple:
+        """One control period without autoreset: (observation, state, reward, terminated, info)."""
+        task = self.task
+        action = jnp.asarray(action, dtype=_float())
         if action.shape != (self.num_actions,):
             shape = (self.num_actions,)
             raise ValueError(f"action must have shape {shape} (use jax.vmap for a batch), got {action.shape}")
         valid = jnp.all(jnp.isfinite(action))
         action = jnp.where(valid, action, 0.0)
-        state = task.transition(jnp, state, tuple(action[k] for k in range(self.num_actions)))
-        tracking = task.track(jnp, state)
-        observation = self._observe(task, state, key, tracking)
-        reward = task.reward(jnp, state, tracking)
-        terminated = task.terminal(jnp, state, tracking)
-        truncated = task.truncated(jnp, state)
-        info = {key: _as_array(value) for key, value in task.info_fields(jnp, state, tracking).items()}
-        info.update(terminated=terminated, truncated=truncated, invalid_action=~valid)
-        info["discount"] = jnp.where(terminated, 0.0, 1.0)
-        return observation, state, reward, terminated | truncated, info
+        state = task.transition(jnp, params, state, tuple(action[k] for k in range(self.num_actions)))
+        tracking = task.track(jnp, params, state)
+        observation = self._observe(params, state, key, tracking)
+        reward = task.reward(jnp, params, state, tracking)
+        terminated = task.terminal(jnp, params, state, tracking)
+        info = {name: _as_array(value) for name, value in task.info_fields(jnp, params, state, tracking).items()}
+        info.update(invalid_action=~valid, discount=jnp.where(terminated, 0.0, 1.0))
+        return observation, state, reward, terminated, info
 
-    def reset(self, key: Any, params: EnvParams | None = None) -> tuple[Any, TaskState]:
-        """gymnax's ``reset``: ``reset_env`` with the default parameters when ``params`` is None."""
-        return self.reset_env(key, self.default_params if params is None else params)
+    def is_truncated(self, state: TaskState, params: EnvParams) -> Any:
+        """The time limit: step ≥ ``params.max_steps_in_episode``."""
+        return self.task.truncated(jnp, params, state)
 
-    def step(self, key: Any, state: TaskState, action: Any, params: EnvParams | None = None) -> tuple:
-        """gymnax's ``step``: ``step_env``, then a reset where the episode ended (same-step autoreset)."""
-        params = self.default_params if params is None else params
-        key_step, key_reset = jax.random.split(key)
-        obs_step, state_step, reward, done, info = self.step_env(key_step, state, action, params)
-        obs_reset, state_reset = self.reset_env(key_reset, params)
-        state = jax.tree_util.tree_map(lambda new, old: jnp.where(done, new, old), state_reset, state_step)
-        return jnp.where(done, obs_reset, obs_step), state, reward, done, info
+    def is_terminated(self, state: TaskState, params: EnvParams) -> Any:
+        """Tracking lost: ‖h^d − O_m‖ > ``params.max_position_error``."""
+        return self.task.terminal(jnp, params, state, self.task.track(jnp, params, state))
 
-    def _observe(self, task: TrackingTask, state: TaskState, key: Any, tracking: Any = None) -> Any:
-        tracking = task.track(jnp, state) if tracking is None else tracking
-        noise = None
-        if self.task.observation_noise > 0.0:  # static: the env was made with noise
-            noise = task.observation_noise * jax.random.normal(key, (task.noise_size,), dtype=_float())
-        entries = task.observation(jnp, state, tracking, noise)
+    def _observe(self, params: EnvParams, state: TaskState, key: Any, tracking: Any = None) -> Any:
+        task = self.task
+        tracking = task.track(jnp, params, state) if tracking is None else tracking
+        (variates,) = draw_jax(key, task.noise_specs()) or (None,)
+        entries = task.observation(jnp, params, state, tracking, task.noise(params, variates))
         return jnp.stack(jnp.broadcast_arrays(*entries)).astype(jnp.float32)
 
 
@@ -224,7 +217,29 @@ def _as_array(value: Any) -> Any:
     return jnp.stack(jnp.broadcast_arrays(*value)) if isinstance(value, tuple) else jnp.asarray(value)
 
 
+class FiveTupleStep:
+    """The env with gymnax's pre-1.0 ``step``: ``(obs, state, reward, done, info)``, done = terminated | truncated
+    (``info`` keeps ``terminated``, ``truncated`` and ``final_observation``), for libraries written for it.
+    Everything else is the wrapped env's."""
+
+    def __init__(self, env: JaxTrackingEnv) -> None:
+        self.env = env
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.env, name)
+
+    def step(self, key: Any, state: TaskState, action: Any, params: EnvParams | None = None) -> tuple:
+        obs, state, reward, terminated, truncated, info = self.env.step(key, state, action, params)
+        return obs, state, reward, jnp.logical_or(terminated, truncated), info
+
+
 def make_jax(env_id: str, **kwargs: Any) -> JaxTrackingEnv:
-    """The JAX env of a registered id (``"mobile_envs/DiffDrive-v0"``, ``"mobile_envs/Omni-v0"``, ...)."""
-    robots = {env: robot for robot, env in ROBOT_ENV_IDS.items()}
-    return JaxTrackingEnv(robots[check_choice("env_id", env_id, sorted(robots))], **kwargs)
+    """The JAX env of a registered id (``"mobile_envs/DiffDrive-v0"``, ``"mobile_envs/Omni-v0"``, ...)
+    with the keywords ``gym.make`` takes for it."""
+    from gymnasium.envs.registration import registry
+
+    import mobile_envs  # noqa: F401  (registers the ids)
+
+    ids = sorted(env for env in registry if env.startswith("mobile_envs/"))
+    spec = registry[check_choice("env_id", env_id, ids)]
+    return JaxTrackingEnv(**{**spec.kwargs, **kwargs})

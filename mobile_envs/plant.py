@@ -19,8 +19,14 @@ an env keyword, fixed or drawn per reset (``randomize_plant``):
 - ``wheel_slip`` s ∈ [0, 1): the driven wheels deliver (1 − s) of the commanded rim speed
   (both wheels (2,0); the drive wheel (1,1), not its steering; every driven wheel of a table).
 
-Order within a period: delay, then the actuator limits (clipping, flagged as ``saturated``),
-then the lag, then the slip, then the tricycle's steering stops. The values in force are in
+Order within a period: delay, then the actuator limits and the steering stops (the command
+the motors are asked for: ``saturated`` when the limits or a stop changed the command in
+effect, and the effort ‖u/u_max‖²/m is of this command), then the lag, then the slip, then
+the stops again on the lagged steering rates (so β still lands on a stop rather than pass it).
+The nominal robot is this plant with every effect at zero: each effect is decided statically
+(a zero effect costs nothing and changes no bit), so ``saturated`` and the effort are the same
+functions of the command with and without a plant effect, and a robustness curve is
+continuous at δ = 0. The values in force are in
 ``info`` (``plant_scale``, ``motor_time_constant``, ``action_delay``, ``wheel_slip``), never
 in the observation.
 
@@ -28,7 +34,10 @@ in the observation.
 range for the size alone, or a dict with any of the four keywords as keys and ranges as
 values: δ as above; τ and s a half-width m for U(0, m) or (low, high); the delay a whole
 number m for {0, …, m} or (low, high) inclusive. Draws come after the reset's other draws,
-in the order size, lag, delay, slip.
+in the order size, lag, delay, slip: U[0, 1) variates u, mapped to low + (high − low) u (the
+numbers of ``Generator.uniform(low, high)``), the delay an integer draw. The ranges are
+``EnvParams`` fields (``plant_low``, ``plant_high``), so a JAX batch can vary them; which
+keywords are randomized, whether there is a lag and the longest delay are fixed at construction.
 """
 
 from __future__ import annotations
@@ -39,6 +48,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from mobile_envs.backend import Draw
 from mobile_envs.params import replace_unchecked
 from mobile_envs.robots import any_changed
 from mobile_envs.validation import check_known_keys, check_range
@@ -84,19 +94,38 @@ class Plant:
             if keyword in self.ranges and value != default:
                 raise ValueError(f"give {keyword} or randomize_plant[{keyword!r}], not both")
         self.active = bool(self.ranges) or self.fixed != PlantDraws(0.0, 0.0, 0.0, 0.0)
-        self.lag = "motor_time_constant" in self.ranges or self.fixed.time_constant > 0.0
+        on = [keyword in self.ranges or value != 0.0 for keyword, value in zip(PLANT_KEYWORDS, self.fixed, strict=True)]
+        self.scaled, self.lag, delayed, self.slips = on
         delays = self.ranges.get("action_delay", (self.fixed.delay, self.fixed.delay))
-        self.max_delay = int(delays[1])
+        self.max_delay = int(delays[1]) if delayed else 0
+        ranges = [self.ranges.get(keyword, (v, v)) for keyword, v in zip(PLANT_KEYWORDS, self.fixed, strict=True)]
+        self.low = PlantDraws(*(low for low, _ in ranges))  # the fixed values where nothing is drawn
+        self.high = PlantDraws(*(high for _, high in ranges))
 
-    def draw(self, rng: Any) -> PlantDraws:
-        """This episode's plant: the fixed values, with the randomized ones drawn from ``rng`` in order."""
-        values = list(self.fixed)
+    def draw_specs(self, low: PlantDraws, high: PlantDraws) -> tuple[Draw, ...]:
+        """The variates of one episode's plant (module docstring), for the randomized keywords in order."""
+        return tuple(
+            Draw("integers", 0, low.delay, high.delay) if keyword == "action_delay" else Draw("uniform")
+            for keyword in PLANT_KEYWORDS
+            if keyword in self.ranges
+        )
+
+    def episode(self, fixed: PlantDraws, low: PlantDraws, high: PlantDraws, draws: tuple[Any, ...]) -> PlantDraws:
+        """This episode's plant: ``fixed``, with the randomized keywords from ``draws`` (``draw_specs``)."""
+        values = list(fixed)
+        draws = iter(draws)
         for index, keyword in enumerate(PLANT_KEYWORDS):
             if keyword in self.ranges:
-                low, high = self.ranges[keyword]
-                draw = rng.integers(int(low), int(high) + 1) if keyword == "action_delay" else rng.uniform(low, high)
-                values[index] = 1.0 * draw
+                value = next(draws)
+                spread = high[index] - low[index]
+                values[index] = 1.0 * value if keyword == "action_delay" else low[index] + spread * value
         return PlantDraws(*values)
+
+    def draw(self, rng: Any) -> PlantDraws:
+        """This episode's plant from a numpy generator (the env's own parameters)."""
+        from mobile_envs.backend import draw_numpy
+
+        return self.episode(self.fixed, self.low, self.high, draw_numpy(rng, self.draw_specs(self.low, self.high)))
 
     def true_params(self, params: Any, scale: Value) -> Any:
         """The plant's parameters: the lengths of ``params`` × (1 + δ) (module docstring)."""
@@ -104,25 +133,34 @@ class Plant:
         return replace_unchecked(params, changes)
 
     def deliver(
-        self, xp: Any, robot: Any, pose: Any, action: Any, queue: tuple, motor: tuple, plant: PlantDraws, params: Any,
+        self, xp: Any, robot: Any, pose: Any, action: Any, queue: tuple, motor: tuple, plant: Any, params: Any,
         dt: float,
     ) -> tuple[tuple, tuple, tuple, tuple, tuple, Value]:  # fmt: skip
         """What the actuators deliver over one period for the policy's ``action`` (module docstring).
 
-        Returns (limited, applied, measured, queue, motor, saturated): the command after the
-        delay and the limits (the one the motors are asked for), the mean rates the posture
-        integrator holds over the period (lag, slip and the steering stops applied), the
-        actuators' rates at the end of the period (what V and ω are measured from), the new
-        queue of pending commands (sent 1, 2, … periods ago), the new lag state, and whether
-        the limits clipped the command in effect.
+        Returns (commanded, applied, measured, queue, motor, saturated): the command after the
+        delay, the limits and the stops (the one the motors are asked for, whose effort the
+        reward counts), the mean rates the posture integrator holds over the period (lag, slip
+        and the stops applied), the actuators' rates at the end of the period (what V and ω are
+        measured from), the new queue of pending commands (sent 1, 2, … periods ago), the new
+        lag state, and whether the limits or the stops changed the command in effect. Every
+        effect that is off (``scaled``, ``lag``, ``max_delay``, ``slips``) is skipped here, so
+        with none the nominal robot's step is ``robot.saturate`` alone.
         """
-        effective = list(action)
+        effective = tuple(action)
         for periods, sent in enumerate(queue, start=1):  # the command sent k periods ago takes effect now
-            effective = [xp.where(plant.delay == periods, old, new) for old, new in zip(sent, effective, strict=True)]
-        limited = robot.limit(xp, tuple(effective), params)
-        saturated = any_changed(effective, limited)
-        mean = end = limited
+            effective = tuple(
+                xp.where(plant.delay == periods, old, new) for old, new in zip(sent, effective, strict=True)
+            )
+        commanded = robot.saturate(xp, pose, effective, params, dt)
+        saturated = any_changed(effective, commanded)
+        if queue:
+            queue = (tuple(action), *queue[:-1])
+        if not (self.lag or self.slips):
+            return commanded, commanded, commanded, queue, motor, saturated
+        mean = end = commanded
         if self.lag:
+            limited = robot.limit(xp, effective, params)
             tau = plant.time_constant
             lagging = tau > 0.0
             safe = xp.where(lagging, tau, 1.0)
@@ -131,12 +169,12 @@ class Plant:
             end = tuple(u + (v - u) * decay for u, v in zip(limited, motor, strict=True))
             mean = tuple(u + (v - u) * average for u, v in zip(limited, motor, strict=True))
             motor = end
-        grip = 1.0 - plant.slip
-        slipped = [tuple(v * grip if slips else v for v, slips in zip(rates, robot.slipping, strict=True))
-                   for rates in (mean, end)]  # fmt: skip
-        applied = robot.stop(xp, pose, slipped[0], params, dt)
-        queue = (tuple(action), *queue[:-1]) if queue else ()
-        return limited, applied, slipped[1], queue, motor, saturated
+        if self.slips:
+            grip = 1.0 - plant.slip
+            mean, end = (tuple(v * grip if slips else v for v, slips in zip(rates, robot.slipping, strict=True))
+                         for rates in (mean, end))  # fmt: skip
+        applied = robot.stop(xp, pose, mean, params, dt) if self.lag else mean  # the stops commute with the slip
+        return commanded, applied, end, queue, motor, saturated
 
 
 def _check_delay(name: str, value: Any) -> int:

@@ -26,13 +26,16 @@ A reference is an object with three pure methods, each written against an array 
 ``jax.jit``:
 
 - ``params()``: its constant parameters, a named tuple (a pytree the JAX env can vmap over);
-- ``draw(xp, rng, params)``: its per-episode random parameters, a named tuple (empty for a
-  deterministic reference), from ``rng``, a ``numpy.random.Generator`` (or the JAX env's
-  sampler with the same methods: ``random``, ``uniform``, ``normal``, ``dirichlet``);
+- ``draw_specs(params)`` and ``episode(xp, params, draws)``: its per-episode randomness, as
+  the standard variates it needs (``mobile_envs.backend.Draw``, in order) and the named tuple
+  they make (empty for a deterministic reference); the envs draw the values from a numpy
+  generator or a JAX key, so one definition serves both;
 - ``evaluate(xp, params, episode, t) -> ReferenceState``.
 
-A user's own reference subclasses ``Reference`` and implements ``evaluate`` (and, if it
-has any, ``params`` and ``draw``); ``path_state`` completes a path given by h^d, ḣ^d, ḧ^d.
+``draw(xp, rng, params)`` draws an episode from a ``numpy.random.Generator``. A user's own
+reference subclasses ``Reference`` and implements ``evaluate`` (and, if it has any,
+``params``, ``draw_specs`` and ``episode``; a reference that overrides ``draw`` instead runs
+on the numpy envs only); ``path_state`` completes a path given by h^d, ḣ^d, ḧ^d.
 """
 
 from __future__ import annotations
@@ -40,8 +43,7 @@ from __future__ import annotations
 import math
 from typing import Any, NamedTuple
 
-import numpy as np
-
+from mobile_envs.backend import Draw, draw_numpy
 from mobile_envs.validation import check_choice, check_finite, check_positive, check_range
 
 Value = Any
@@ -79,9 +81,17 @@ class Reference:
         """The constant parameters, a named tuple of floats."""
         return NoParams()
 
-    def draw(self, xp: Any, rng: Any, params: Any) -> Any:
-        """Per-episode random parameters drawn from ``rng`` (a deterministic reference: none)."""
+    def draw_specs(self, params: Any) -> tuple[Draw, ...]:
+        """The standard variates one episode needs, in order (a deterministic reference: none)."""
+        return ()
+
+    def episode(self, xp: Any, params: Any, draws: tuple[Any, ...]) -> Any:
+        """The per-episode parameters made from the values of ``draw_specs`` (none by default)."""
         return NoParams()
+
+    def draw(self, xp: Any, rng: Any, params: Any) -> Any:
+        """Per-episode random parameters drawn from ``rng``, a ``numpy.random.Generator``."""
+        return self.episode(xp, params, draw_numpy(rng, self.draw_specs(params)))
 
     def evaluate(self, xp: Any, params: Any, episode: Any, t: Value) -> ReferenceState:
         """The reference at time ``t`` [s]."""
@@ -349,23 +359,30 @@ class RandomReference(Reference):
     def params(self) -> RandomParams:
         return self._params
 
-    def draw(self, xp: Any, rng: Any, params: RandomParams) -> RandomEpisode:
+    def draw_specs(self, params: RandomParams) -> tuple[Draw, ...]:
+        """In order: the shape, the radius, the speed, the direction, the phase, the drift heading
+        (U[0, 1) each), the 2 × 3 wave frequencies (U[0, 1)), the amplitude weights (Dirichlet over
+        six), the 2 × 3 wave phases (U[0, 1))."""
+        k = 2 * self.WAVES
+        return (*(Draw("uniform"),) * 6, Draw("uniform", k), Draw("dirichlet", k), Draw("uniform", k))
+
+    def episode(self, xp: Any, params: RandomParams, draws: tuple[Any, ...]) -> RandomEpisode:
+        u_circle, u_radius, u_speed, u_sign, u_phase, u_heading, u_frequency, weights, u_wave_phase = draws
+        is_circle = u_circle < params.circle_probability
+        radius = params.radius_low + (params.radius_high - params.radius_low) * u_radius
+        speed = params.speed_low + (params.speed_high - params.speed_low) * u_speed
+        sign = xp.where(u_sign < 0.5, 1.0, -1.0)
+        phase = _uniform(-math.pi, math.pi, u_phase)
+        heading = _uniform(-math.pi, math.pi, u_heading)
+        frequency = tuple(_uniform(0.1, 1.0, u) for u in u_frequency)
+        amplitude = tuple(w * (0.5 * speed) / nu for w, nu in zip(weights, frequency, strict=True))  # Σ a ν = v0 / 2
+        wave_phase = tuple(_uniform(-math.pi, math.pi, u) for u in u_wave_phase)
         k = self.WAVES
-        is_circle = rng.random() < params.circle_probability
-        radius = rng.uniform(params.radius_low, params.radius_high)
-        speed = rng.uniform(params.speed_low, params.speed_high)
-        sign = xp.where(rng.random() < 0.5, 1.0, -1.0)
-        phase = rng.uniform(-math.pi, math.pi)
-        heading = rng.uniform(-math.pi, math.pi)
-        frequency = rng.uniform(0.1, 1.0, size=(2, k))
-        weights = rng.dirichlet(np.ones(2 * k)).reshape(2, k)
-        amplitude = weights * (0.5 * speed) / frequency  # Σ a ν over both axes = v0 / 2
-        wave_phase = rng.uniform(-math.pi, math.pi, size=(2, k))
-        offset = (amplitude * xp.sin(wave_phase)).sum(axis=-1)
+        terms = [a * xp.sin(p) for a, p in zip(amplitude, wave_phase, strict=True)]
+        offset_x, offset_y = terms[0] + terms[1] + terms[2], terms[k] + terms[k + 1] + terms[k + 2]
         return RandomEpisode(
             is_circle, radius, sign * speed / radius, radius * xp.cos(phase), radius * xp.sin(phase), phase,
-            speed * xp.cos(heading), speed * xp.sin(heading), offset[0], offset[1],
-            *(tuple(array[i, j] for i in range(2) for j in range(k)) for array in (amplitude, frequency, wave_phase)),
+            speed * xp.cos(heading), speed * xp.sin(heading), offset_x, offset_y, amplitude, frequency, wave_phase,
         )  # fmt: skip
 
     def evaluate(self, xp: Any, params: RandomParams, episode: RandomEpisode, t: Value) -> ReferenceState:
@@ -396,6 +413,11 @@ class RandomReference(Reference):
     @property
     def name(self) -> str:
         return "random"
+
+
+def _uniform(low: float, high: float, u: Value) -> Value:
+    """low + (high − low) u: U(low, high) from U[0, 1), as numpy's ``Generator.uniform`` computes it."""
+    return low + (high - low) * u
 
 
 def _interval(name: str, value: tuple[float, float], unit: str) -> tuple[float, float]:

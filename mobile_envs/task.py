@@ -8,9 +8,17 @@ each is written once, elementwise against an array namespace ``xp``
 single env calls them on Python floats, the native vector env on numpy arrays of shape (N,),
 the JAX env under ``jax.jit``.
 
-One step:  ``state = transition(xp, state, action)``; ``tracking = track(xp, state)`` (the
-reference and the errors, computed once); then ``observation``, ``reward``, ``terminal``,
-``truncated`` and ``info`` read ``tracking``.
+The functions take the env's parameters explicitly, as Gymnasium's ``FuncEnv`` and gymnax
+do: ``EnvParams`` (a named tuple, so a JAX pytree) holds every number a batch may vary (the
+robot's parameters, the reference's, ε and its range, the start offset, the limits inside the
+robot's parameters, the noise, the plant's values and ranges, the episode length); what sets
+shapes or code paths (the robot, the reference's kind, dt, the integrator, which
+randomizations and plant effects are on) is fixed at construction. ``default_params`` are the
+ones the env was made with.
+
+One step:  ``state = transition(xp, params, state, action)``; ``tracking = track(xp, params,
+state)`` (the reference and the errors, computed once); then ``observation``, ``reward``,
+``terminal``, ``truncated`` and ``info_fields`` read ``tracking``.
 
 Reward (per step, bounded in [−0.05, 1]):
 
@@ -24,12 +32,18 @@ position error.
 Episode end: terminated when ‖h^d − O_m‖ > ``max_position_error`` (tracking lost);
 truncated after ``episode_seconds``.
 
-Random draws at a reset, from the episode's generator, in this order: the reference's
-(``Reference.draw``), the model error ε (with ``randomize_model_error``), the start offset
-(with ``initial_error``: radius ρ √u, u ~ U(0, 1), direction ~ U(−π, π), heading ~ U(−h, h)).
-Observation noise is drawn at every observation, after the reset's draws: one normal sample
-per measured entry (e_x, e_y, e_θ, V, ω, then the robot's own: β for the tricycle, a wheel
-table's lateral speed and angles), in that order.
+Random draws are standard variates (``mobile_envs.backend.Draw``), declared by
+``reset_specs`` and ``noise_specs`` and made by the shell: from each sub-env's numpy generator
+(``backend.draw_numpy``, one call per variate in order) or from a JAX key (one subkey per
+variate, ``mobile_envs.jax_env``). ``initial`` maps them to the episode with ``params``. The
+order at a reset: the reference's (``Reference.draw_specs``), the model error ε (with
+``randomize_model_error``: one U[0, 1) u, ε = low + (high − low) u), the start offset (with
+``initial_error``: radius ρ √u, direction −π + 2π u, heading −h + 2h u, three u's), then the
+plant's (``mobile_envs.plant``). This is the order, and these are the numbers, of the numpy
+generator's ``random`` / ``uniform`` calls of earlier versions, so seeded numpy runs keep
+their episodes. Observation noise is drawn at every observation, after the reset's draws:
+one N(0, 1) sample per measured entry (e_x, e_y, e_θ, V, ω, then the robot's own: β for the
+tricycle, a wheel table's lateral speed and angles), in that order, times σ.
 """
 
 from __future__ import annotations
@@ -41,12 +55,13 @@ from typing import Any, NamedTuple
 import numpy as np
 from gymnasium import spaces
 
+from mobile_envs.backend import Draw, draw_numpy
 from mobile_envs.kinematics import rotate_to_robot, wrap_angle
 from mobile_envs.observation import ObservationLayout
 from mobile_envs.params import with_model_error
-from mobile_envs.plant import PLANT_KEYWORDS, Plant
+from mobile_envs.plant import PLANT_KEYWORDS, Plant, PlantDraws
 from mobile_envs.references import Reference, ReferenceState, make_reference
-from mobile_envs.robots import ROBOTS, any_changed
+from mobile_envs.robots import ROBOTS
 from mobile_envs.validation import check_choice, check_known_keys, check_positive, check_range, is_numeric
 from mobile_envs.wheeled import TABLE_ROBOTS, make_wheeled_robot
 
@@ -96,14 +111,32 @@ class TaskState(NamedTuple):
 
 
 class ResetDraws(NamedTuple):
-    """The random values of one reset (see the module docstring)."""
+    """The standard variates of one reset, in ``TrackingTask.reset_specs`` order (module docstring)."""
 
-    episode: Any
-    model_error: Value
-    offset_x: Value  # [m]
-    offset_y: Value  # [m]
-    offset_theta: Value  # [rad]
-    plant: Any  # PlantDraws, or () when the plant is the nominal robot
+    episode: tuple  # the reference's (Reference.draw_specs), or its drawn episode (a reference overriding draw)
+    model_error: tuple  # (u,) with randomize_model_error, else ()
+    offset: tuple  # (u_radius, u_direction, u_heading) with initial_error, else ()
+    plant: tuple  # one per randomized plant keyword (Plant.draw_specs)
+
+
+class EnvParams(NamedTuple):
+    """Every number of the task that a batch may vary (module docstring); a JAX pytree."""
+
+    robot: Any  # the robot's parameters (DiffDriveParams, ...): the true plant before plant_scale, and the limits
+    reference: Any  # the reference's parameters (a named tuple)
+    model_error: Value  # ε of the controllers' nominal model (unused with randomize_model_error)
+    model_error_range: tuple  # (low, high) of ε with randomize_model_error, else (0, 0)
+    initial_error: tuple  # (position [m], heading [rad]) half-widths of the start offset (with initial_error)
+    max_position_error: Value  # [m]
+    observation_noise: Value  # σ (noise is drawn only if the env was made with σ > 0)
+    plant: Any  # PlantDraws: the plant's fixed values
+    plant_low: Any  # PlantDraws: the randomized ranges' low ends (the fixed values elsewhere)
+    plant_high: Any  # PlantDraws: the high ends
+    max_steps_in_episode: Value  # control periods before truncation
+
+    def replace(self, **changes: Any) -> EnvParams:
+        """These parameters with ``changes`` (gymnax's ``params.replace``)."""
+        return self._replace(**changes)
 
 
 class Tracking(NamedTuple):
@@ -214,6 +247,14 @@ class TrackingTask:
         self.extra_measured = bool(self.robot.measured_fields())
         # e_x, e_y, e_θ and the measured V, ω (and the robot's own entries)
         self.noise_size = 5 + len(self.robot.measured_fields())
+        # A user reference that overrides draw (and declares no draw_specs) draws its episode itself (numpy only).
+        self.legacy_draw = type(self.reference).draw is not Reference.draw
+        model_error_range = self.randomize_model_error or (0.0, 0.0)
+        self.default_params = EnvParams(
+            self.params, self.reference_params, self.model_error, model_error_range, self.initial_error or (0.0, 0.0),
+            self.max_position_error, self.observation_noise, self.plant.fixed, self.plant.low, self.plant.high,
+            self.max_steps,
+        )  # fmt: skip
 
     # -- what controllers may read ---------------------------------------------------------
     def nominal_params(self, model_error: Value) -> Any:
@@ -221,84 +262,97 @@ class TrackingTask:
         return with_model_error(self.params, model_error)
 
     # -- randomness -------------------------------------------------------------------------
-    def draw_reset(self, xp: Any, rng: Any) -> ResetDraws:
-        """The random values of one reset, from ``rng`` (a numpy Generator, or the JAX env's sampler)."""
-        episode = self.reference.draw(xp, rng, self.reference_params)
-        model_error = self.model_error
-        if self.randomize_model_error is not None:
-            model_error = rng.uniform(*self.randomize_model_error)
-        offset_x = offset_y = offset_theta = 0.0
-        if self.initial_error is not None:
-            position, heading = self.initial_error
-            radius = position * xp.sqrt(rng.random())
-            angle = rng.uniform(-math.pi, math.pi)
-            offset_x, offset_y = radius * xp.cos(angle), radius * xp.sin(angle)
-            offset_theta = rng.uniform(-heading, heading)
-        plant = self.plant.draw(rng) if self.plant.active else ()
-        return ResetDraws(episode, model_error, offset_x, offset_y, offset_theta, plant)
+    def reset_specs(self, params: EnvParams) -> ResetDraws:
+        """The variates of one reset (module docstring), grouped as ``ResetDraws`` (empty groups when off)."""
+        episode = () if self.legacy_draw else self.reference.draw_specs(params.reference)
+        model_error = (Draw("uniform"),) if self.randomize_model_error is not None else ()
+        offset = (Draw("uniform"),) * 3 if self.initial_error is not None else ()
+        plant = self.plant.draw_specs(params.plant_low, params.plant_high)
+        return ResetDraws(episode, model_error, offset, plant)
 
-    def draw_noise(self, rng: Any) -> Any:
-        """One observation's noise, shape (noise_size,), from ``rng``; None without noise."""
-        if self.observation_noise == 0.0:
-            return None
-        return rng.normal(0.0, self.observation_noise, self.noise_size)
+    def noise_specs(self) -> tuple[Draw, ...]:
+        """The variates of one observation's noise (none without noise)."""
+        return (Draw("normal", self.noise_size),) if self.observation_noise > 0.0 else ()
+
+    def draw_reset(self, params: EnvParams, rng: np.random.Generator) -> ResetDraws:
+        """One reset's variates from a numpy generator, in order (Python floats)."""
+        specs = self.reset_specs(params)
+        episode = self.reference.draw(np, rng, params.reference) if self.legacy_draw else draw_numpy(rng, specs.episode)
+        return ResetDraws(episode, *(draw_numpy(rng, group) for group in specs[1:]))
+
+    def draw_noise(self, rng: np.random.Generator) -> Any:
+        """One observation's N(0, 1) variates, shape (noise_size,), from ``rng``; None without noise."""
+        return rng.standard_normal(self.noise_size) if self.observation_noise > 0.0 else None
+
+    def noise(self, params: EnvParams, variates: Any) -> Any:
+        """The observation noise σ z of the variates z (None stays None)."""
+        return None if variates is None else params.observation_noise * variates
 
     # -- the functional env -------------------------------------------------------------------
-    def initial(self, xp: Any, draws: ResetDraws, zero: Value, options: dict[str, Any] | None = None) -> TaskState:
-        """The state after a reset; ``zero`` is 0 of the backend's type and shape (it sets both).
+    def initial(
+        self, xp: Any, params: EnvParams, draws: ResetDraws, zero: Value, options: dict[str, Any] | None = None
+    ) -> TaskState:
+        """The state after a reset, from the reset's variates; ``zero`` is 0 of the backend's type and shape.
 
         ``options`` may hold ``pose``, three values (x, y, θ) (or columns, one value per row), and
         the tricycle's ``steering_angle``; both are checked by ``check_options``.
         """
         options = options or {}
-        x, y, theta = self.reference.start_pose(xp, self.reference_params, draws.episode, zero)
+        episode = draws.episode if self.legacy_draw else self.reference.episode(xp, params.reference, draws.episode)
+        model_error = params.model_error
+        if draws.model_error:
+            low, high = params.model_error_range
+            model_error = low + (high - low) * draws.model_error[0]
+        x, y, theta = self.reference.start_pose(xp, params.reference, episode, zero)
         if "pose" in options:
             x, y, theta = (zero + value for value in options["pose"])
-        pose = (x + draws.offset_x, y + draws.offset_y, wrap_angle(xp, theta + draws.offset_theta))
+        if draws.offset:
+            position, heading = params.initial_error
+            u_radius, u_direction, u_heading = draws.offset
+            radius = position * xp.sqrt(u_radius)
+            angle = -math.pi + (math.pi - -math.pi) * u_direction  # U(−π, π), as Generator.uniform
+            x, y = x + radius * xp.cos(angle), y + radius * xp.sin(angle)
+            theta = theta + (-heading + (heading + heading) * u_heading)
+        pose = (x, y, wrap_angle(xp, theta))
         robot = self.robot.State(*pose, *self.robot.initial_angles(zero, options.get("steering_angle")))
         rest = (zero,) * self.robot.n_actions
         plant = ()
         if self.plant.active:
-            plant = type(draws.plant)(*(zero + value for value in draws.plant))
+            drawn = self.plant.episode(params.plant, params.plant_low, params.plant_high, draws.plant)
+            plant = PlantDraws(*(zero + value for value in drawn))
         return TaskState(
-            robot, zero, zero, zero, zero, zero, zero != zero, zero + draws.model_error, draws.episode, rest,
+            robot, zero, zero, zero, zero, zero, zero != zero, zero + model_error, episode, rest,
             (rest,) * self.plant.max_delay, rest if self.plant.lag else (), plant,
         )  # fmt: skip
 
-    def true_params(self, state: TaskState) -> Any:
-        """The parameters of the plant the state's episode runs: ``params``, or them scaled by ``plant_scale``."""
-        return self.plant.true_params(self.params, state.plant.scale) if self.plant.active else self.params
+    def true_params(self, state: TaskState, params: EnvParams | None = None) -> Any:
+        """The parameters of the plant the state's episode runs: the robot's, scaled by ``plant_scale``."""
+        robot = (params or self.default_params).robot
+        return self.plant.true_params(robot, state.plant.scale) if self.plant.scaled else robot
 
-    def transition(self, xp: Any, state: TaskState, action: tuple[Value, ...]) -> TaskState:
-        """Advance by dt with ``action`` (the actuators' rates, ``robot.action_names``) [rad/s] held;
-        saturates as the motors do.
+    def transition(self, xp: Any, params: EnvParams, state: TaskState, action: tuple[Value, ...]) -> TaskState:
+        """Advance by dt with ``action`` (the actuators' rates, ``robot.action_names``) [rad/s] held.
 
-        With the nominal plant the action is limited and held (``Robot.saturate``); otherwise the
-        plant's delay, lag and slip act on it first (``mobile_envs.plant``).
+        One delivery path (``Plant.deliver``): delay, limits and stops, lag, slip; the effects that
+        are off are skipped statically, so the nominal robot is the plant with every effect at zero.
         """
         robot, dt = self.robot, self.dt
-        queue, motor = state.queue, state.motor
-        if not self.plant.active:
-            params = self.params
-            limited = measured = applied = robot.saturate(xp, state.robot, action, params, dt)
-            saturated = any_changed(action, applied)
-        else:
-            params = self.true_params(state)
-            limited, applied, measured, queue, motor, saturated = self.plant.deliver(
-                xp, robot, state.robot, action, queue, motor, state.plant, params, dt
-            )
-        moved = robot.advance(xp, state.robot, applied, params, dt, self.integrator_name)
-        speed, yaw_rate, *lateral = robot.velocities(xp, moved, measured, params)
+        true = self.true_params(state, params)
+        commanded, applied, measured, queue, motor, saturated = self.plant.deliver(
+            xp, robot, state.robot, action, state.queue, state.motor, state.plant, true, dt
+        )
+        moved = robot.advance(xp, state.robot, applied, true, dt, self.integrator_name)
+        speed, yaw_rate, *lateral = robot.velocities(xp, moved, measured, true)
         lateral_speed = lateral[0] if lateral else state.lateral_speed
-        effort = _effort(limited, self.action_high)
+        effort = _effort(commanded, robot.action_high(params.robot))
         return TaskState(
             moved, state.step + 1.0, speed, yaw_rate, lateral_speed, effort, saturated, state.model_error,
             state.episode, tuple(action), queue, motor, state.plant,
         )  # fmt: skip
 
-    def track(self, xp: Any, state: TaskState) -> Tracking:
+    def track(self, xp: Any, params: EnvParams, state: TaskState) -> Tracking:
         """The reference at the state's time and the errors of O_m, world frame."""
-        reference = self.reference.evaluate(xp, self.reference_params, state.episode, state.step * self.dt)
+        reference = self.reference.evaluate(xp, params.reference, state.episode, state.step * self.dt)
         pose = state.robot
         error_x, error_y = reference.x - pose.x, reference.y - pose.y
         cos, sin = xp.cos(pose.theta), xp.sin(pose.theta)
@@ -308,10 +362,12 @@ class TrackingTask:
         distance = xp.sqrt(error_x * error_x + error_y * error_y)
         return Tracking(reference, error_x, error_y, cos, sin, heading_error, error_cos, error_sin, distance)
 
-    def observation(self, xp: Any, state: TaskState, tracking: Tracking, noise: Any = None) -> tuple[Value, ...]:
+    def observation(
+        self, xp: Any, params: EnvParams, state: TaskState, tracking: Tracking, noise: Any = None
+    ) -> tuple[Value, ...]:
         """The observation's entries, in ``layout`` order (robot frame; see ``mobile_envs.observation``).
 
-        ``noise`` is None or the entries' noise (e_x, e_y, e_θ, V, ω[, β]), indexable by entry.
+        ``noise`` is None or the entries' noise σ z (``noise``: e_x, e_y, e_θ, V, ω[, β]), indexable by entry.
         """
         t, ref = tracking, tracking.reference
         cos, sin = t.heading_cos, t.heading_sin
@@ -331,23 +387,23 @@ class TrackingTask:
         if self.layout.previous_action:
             entries += tuple(state.command)
         if self.preview_times:
-            entries += self.preview(xp, state, tracking)
+            entries += self.preview(xp, params, state, tracking)
         return entries
 
-    def preview(self, xp: Any, state: TaskState, tracking: Tracking) -> tuple[Value, ...]:
+    def preview(self, xp: Any, params: EnvParams, state: TaskState, tracking: Tracking) -> tuple[Value, ...]:
         """The reference at t + τ for each preview time τ, seen from the robot now (``mobile_envs.observation``)."""
         pose, cos, sin = state.robot, tracking.heading_cos, tracking.heading_sin
         time = state.step * self.dt
         entries: tuple[Value, ...] = ()
         for ahead in self.preview_times:
-            future = self.reference.evaluate(xp, self.reference_params, state.episode, time + ahead)
+            future = self.reference.evaluate(xp, params.reference, state.episode, time + ahead)
             x, y = rotate_to_robot(future.x - pose.x, future.y - pose.y, cos, sin)
             heading_sin = future.heading_sin * cos - future.heading_cos * sin
             heading_cos = future.heading_cos * cos + future.heading_sin * sin
             entries += (x, y, heading_sin, heading_cos)
         return entries
 
-    def reward(self, xp: Any, state: TaskState, tracking: Tracking) -> Value:
+    def reward(self, xp: Any, params: EnvParams, state: TaskState, tracking: Tracking) -> Value:
         """r = 0.6 exp(−‖e‖/0.1) + 0.4 (1 + cos e_θ)/2 − 0.05 effort (module docstring)."""
         return (
             POSITION_REWARD_WEIGHT * xp.exp(tracking.distance * (-1.0 / POSITION_REWARD_SCALE))
@@ -355,20 +411,21 @@ class TrackingTask:
             - EFFORT_PENALTY_WEIGHT * state.effort
         )
 
-    def terminal(self, xp: Any, state: TaskState, tracking: Tracking) -> Value:
+    def terminal(self, xp: Any, params: EnvParams, state: TaskState, tracking: Tracking) -> Value:
         """Tracking lost: ‖h^d − O_m‖ > max_position_error."""
-        return tracking.distance > self.max_position_error
+        return tracking.distance > params.max_position_error
 
-    def truncated(self, xp: Any, state: TaskState) -> Value:
-        """The episode's time is up: step ≥ episode_seconds / dt."""
-        return state.step >= self.max_steps
+    def truncated(self, xp: Any, params: EnvParams, state: TaskState) -> Value:
+        """The episode's time is up: step ≥ max_steps_in_episode (episode_seconds / dt)."""
+        return state.step >= params.max_steps_in_episode
 
-    def info_fields(self, xp: Any, state: TaskState, tracking: Tracking) -> dict[str, Any]:
+    def info_fields(self, xp: Any, params: EnvParams, state: TaskState, tracking: Tracking) -> dict[str, Any]:
         """Per-episode diagnostics in the world frame (true values, never noisy), as fields.
 
         pose (x, y, θ), reference_pose (x^d, y^d, θ^d wrapped), position_error h^d − O_m,
-        heading_error e_θ, time t [s], saturated, and the robot's angles (the tricycle's
-        steering_angle β; a wheel table's steering and castor angles, by their observation names).
+        heading_error e_θ, time t [s], saturated (the limits or a stop changed the command), the
+        robot's angles (the tricycle's steering_angle β; a wheel table's steering and castor
+        angles, by their observation names), and the plant's values when the plant has an effect.
         """
         ref, pose = tracking.reference, state.robot
         info = {

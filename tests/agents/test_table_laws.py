@@ -367,19 +367,22 @@ def test_jitted_jax_rollout_of_the_static_law(key):
     at the end P is on the reference, so O_m's error is P's offset p, (d, 0) or ℓ e(α) + d n, to 1e-4 m."""
     jax = pytest.importorskip("jax")
     jnp = jax.numpy
-    from mobile_envs.jax_env import Sampler
+    from mobile_envs.jax_env import JaxTrackingEnv
 
     env = _env(key)
     controller = make_controller("static", env)
     task, params = env.unwrapped.task, controller.nominal_params
     names = env.unwrapped.observation_names
-    state = task.initial(jnp, task.draw_reset(jnp, Sampler(jax.random.PRNGKey(0))), jnp.zeros((), jnp.float32))
-    state = jax.tree_util.tree_map(jnp.asarray, state)
+    env_params = task.default_params
+    _, state = JaxTrackingEnv(task.robot.name).reset_env(jax.random.PRNGKey(0), env_params)
+
+    def observe(s):
+        return task.observation(jnp, env_params, s, task.track(jnp, env_params, s))
 
     def step(s, _):
-        *actions, _ = controller.act(jnp, params, list(task.observation(jnp, s, task.track(jnp, s))), ())
-        s = task.transition(jnp, s, tuple(actions))
-        return s, jnp.stack(jnp.broadcast_arrays(*task.observation(jnp, s, task.track(jnp, s))))
+        *actions, _ = controller.act(jnp, params, list(observe(s)), ())
+        s = task.transition(jnp, env_params, s, tuple(actions))
+        return s, jnp.stack(jnp.broadcast_arrays(*observe(s)))
 
     _, observations = jax.jit(lambda s: jax.lax.scan(step, s, None, length=2000))(state)
     last = dict(zip(names, np.asarray(observations[-1], dtype=np.float64), strict=True))

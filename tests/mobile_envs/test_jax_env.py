@@ -67,8 +67,7 @@ def test_jit_vmap_scan_rollout_with_autoreset_and_vmapped_params():
     radii = jnp.linspace(0.04, 0.06, 8)
     params = base._replace(robot=replace_unchecked(base.robot, {"wheel_radius": radii}))
     robot_axes = replace_unchecked(base.robot, {"wheel_radius": 0, "half_track": None, "max_wheel_speed": None})
-    axes = base._replace(robot=robot_axes, reference=None, model_error=None, max_position_error=None,
-                         observation_noise=None)  # fmt: skip
+    axes = jax.tree_util.tree_map(lambda _: None, base)._replace(robot=robot_axes)
 
     def rollout(key):
         keys = jax.random.split(key, 8)
@@ -77,8 +76,10 @@ def test_jit_vmap_scan_rollout_with_autoreset_and_vmapped_params():
         def body(state, key):
             keys = jax.random.split(key, 8)
             action = jnp.full((8, 2), 20.0)
-            obs, state, reward, done, info = jax.vmap(env.step, in_axes=(0, 0, 0, axes))(keys, state, action, params)
-            return state, (obs, reward, done, info["pose"])
+            obs, state, reward, terminated, truncated, info = jax.vmap(env.step, in_axes=(0, 0, 0, axes))(
+                keys, state, action, params
+            )
+            return state, (obs, reward, terminated | truncated, info["pose"])
 
         return jax.lax.scan(body, state, jax.random.split(key, 150))
 
@@ -120,7 +121,7 @@ def test_keywords_are_validated_at_construction_with_the_numpy_envs_messages(kwa
 def test_a_non_finite_action_stops_the_motors_and_is_flagged():
     env = make_jax("mobile_envs/DiffDrive-v0")
     obs, state = env.reset(jax.random.key(0))
-    obs, state, _, _, info = jax.jit(env.step)(jax.random.key(1), state, jnp.array([jnp.nan, 1.0]))
+    obs, state, _, _, _, info = jax.jit(env.step)(jax.random.key(1), state, jnp.array([jnp.nan, 1.0]))
     assert bool(info["invalid_action"]) and np.isfinite(np.asarray(obs)).all()
     assert float(obs[10]) == 0.0  # V = 0: the command was replaced by zero
     with pytest.raises(ValueError, match=r"action must have shape \(2,\)"):
@@ -177,3 +178,103 @@ def test_an_analytic_law_closes_the_loop_inside_a_jitted_rollout(env_id, law):
     samples = np.concatenate([[start], distance])
     rms = np.sqrt(np.trapezoid(samples**2, dx=env.task.dt) / (env.task.max_steps * env.task.dt))
     assert rms == pytest.approx(expected, rel=2e-3, abs=1e-5)
+
+
+@pytest.mark.parametrize("env_id", mobile_envs.ENV_IDS)
+def test_gymnax_api_checks(env_id):
+    """The checks gymnax's own tests make of its envs (it ships no checker): a subclass of its Environment;
+    reset and step under jit with actions sampled from ``action_space(params)``; observations in
+    ``observation_space(params)``; then its autoreset: truncation at ``max_steps_in_episode`` with
+    ``final_observation``, ``discount`` 1 on truncation and 0 only on termination; vmap over keys."""
+    from gymnax.environments import spaces
+    from gymnax.environments.environment import Environment
+
+    env = make_jax(env_id, episode_seconds=0.05)
+    params = env.default_params
+    assert isinstance(env, Environment) and env.name == env_id
+    action_space, observation_space = env.action_space(params), env.observation_space(params)
+    assert isinstance(action_space, spaces.Box) and isinstance(observation_space, spaces.Box)
+    assert action_space.shape == (env.num_actions,) and observation_space.shape == env.task.observation_space.shape
+    assert params.max_steps_in_episode == 5
+    key = jax.random.key(0)
+    for _ in range(2):  # two episodes, as gymnax's tests loop over episodes
+        key, key_reset = jax.random.split(key)
+        obs, state = env.reset(key_reset, params)
+        assert bool(observation_space.contains(obs))
+        for t in range(5):
+            key, key_action, key_step = jax.random.split(key, 3)
+            action = action_space.sample(key_action)
+            assert bool(action_space.contains(action))
+            obs, state, reward, terminated, truncated, info = env.step(key_step, state, action, params)
+            assert bool(observation_space.contains(obs)) and bool(observation_space.contains(info["final_observation"]))
+            assert np.isfinite(float(reward)) and not bool(terminated)
+            assert bool(truncated) == (t == 4) and float(info["discount"]) == 1.0
+        assert float(state.step) == 0.0  # autoreset after the 5th step
+        assert not np.array_equal(np.asarray(obs), np.asarray(info["final_observation"]))
+    # Termination: a 1 mm tolerance is lost at once; discount 0.
+    lost = params.replace(max_position_error=1e-3)
+    obs, state = env.reset(jax.random.key(1), lost)
+    *_, terminated, truncated, info = env.step(jax.random.key(2), state, action_space.high, lost)
+    assert bool(terminated) and float(info["discount"]) == 0.0
+    # vmap over keys, jit of the whole step.
+    keys = jax.random.split(jax.random.key(3), 4)
+    obs, states = jax.vmap(env.reset, in_axes=(0, None))(keys, params)
+    actions = jnp.zeros((4, env.num_actions))
+    obs, *_ = jax.jit(jax.vmap(env.step, in_axes=(0, 0, 0, None)))(keys, states, actions, params)
+    assert obs.shape == (4, *observation_space.shape)
+
+
+def test_a_vmapped_limit_changes_the_action_space_and_the_clip():
+    env = make_jax("mobile_envs/DiffDrive-v0")
+    params = env.default_params.replace(robot=replace_unchecked(env.default_params.robot, {"max_wheel_speed": 10.0}))
+    assert float(env.action_space(params).high[0]) == 10.0
+    _, state = env.reset(jax.random.key(0), params)
+    _, state, *_ = env.step_env(jax.random.key(1), state, jnp.array([50.0, 50.0]), params)
+    assert float(state.speed) == pytest.approx(10.0 * 0.05, rel=1e-6) and bool(state.saturated)
+
+
+def test_randomize_plant_with_action_delay_on_the_jax_env():
+    """Issue 18: ``randomize_plant={"action_delay": [0, 2]}`` raised AttributeError. Every delay in {0, 1, 2}
+    is drawn, and each episode's robot starts moving exactly after its delay."""
+    env = make_jax("mobile_envs/DiffDrive-v0", randomize_plant={"action_delay": [0, 2]}, max_position_error=50.0)
+    params = env.default_params
+    keys = jax.random.split(jax.random.key(0), 64)
+    _, states = jax.vmap(env.reset, in_axes=(0, None))(keys, params)
+    delays = np.asarray(states.plant.delay)
+    assert set(delays.tolist()) == {0.0, 1.0, 2.0}
+
+    def moved_at(state, key):
+        def body(state, key):
+            _, state, *_ = env.step_env(key, state, jnp.array([20.0, 20.0]), params)
+            return state, state.speed
+
+        return jax.lax.scan(body, state, jax.random.split(key, 4))[1]
+
+    speeds = np.asarray(jax.vmap(moved_at)(states, keys))  # (64, 4): V after each step
+    first_moving = np.argmax(speeds > 0.0, axis=1)
+    np.testing.assert_array_equal(first_moving, delays)  # a delay of k: the k+1-th period is the first to move
+    # The ranges are parameters: a batch whose high end is 0 has no delay at all.
+    none = params.replace(plant_high=params.plant_high._replace(delay=0.0))
+    _, state = env.reset(jax.random.key(1), none)
+    assert float(state.plant.delay) == 0.0
+
+
+def test_every_randomize_plant_entry_runs_on_the_jax_env():
+    spec = {"plant_scale": 0.2, "motor_time_constant": 0.05, "action_delay": 3, "wheel_slip": 0.2}
+    for env_id in ("mobile_envs/Tricycle-v0", "mobile_envs/Omni-v0"):
+        env = make_jax(env_id, randomize_plant=spec, trajectory="random", initial_error=(0.2, 0.2),
+                       randomize_model_error=0.1, observation_noise=0.01)  # fmt: skip
+        obs, state = env.reset(jax.random.key(0), env.default_params)
+        action = env.action_space(env.default_params).sample(jax.random.key(1))
+        obs, state, *_, info = env.step(jax.random.key(2), state, action, env.default_params)
+        assert np.isfinite(np.asarray(obs)).all() and set(spec) <= set(info)
+
+
+def test_five_tuple_adapter_for_libraries_of_the_old_gymnax_api():
+    from mobile_envs.jax_env import FiveTupleStep
+
+    env = FiveTupleStep(make_jax("mobile_envs/DiffDrive-v0", episode_seconds=0.02))
+    _, state = env.reset(jax.random.key(0), env.default_params)
+    for t in range(2):
+        _, state, _, done, info = env.step(jax.random.key(t), state, jnp.zeros(2), env.default_params)
+    assert bool(done) and bool(info["truncated"]) and env.num_actions == 2

@@ -203,3 +203,42 @@ def test_the_jax_env_runs_the_same_plant():
         *_, info = single.step(action)
         _, state, _, _, info_jax = step(jax.random.key(t), state, action, env.default_params)
     np.testing.assert_allclose(np.asarray(info_jax["pose"]), info["pose"], atol=1e-4)
+
+
+@pytest.mark.parametrize(
+    "effect", [{}, {"wheel_slip": 1e-12}, {"motor_time_constant": 1e-9}, {"plant_scale": 1e-9}, {"action_delay": 0}]
+)
+def test_saturation_and_effort_are_one_definition_with_and_without_a_plant_effect(effect):
+    """Issue 18's case: the tricycle at β = 1.39 rad commanded (10, 5) rad/s. The steering stop (1.4 rad)
+    lets β̇ = 0.01 rad / 0.01 s = 1 rad/s through: the command is changed, so ``saturated``, and the
+    effort is of the delivered (10, 1): ((10/300)² + (1/40)²) / 2 = 8.68e-4, with any plant effect
+    or none (no jump of a robustness curve at δ = 0)."""
+    env = gym.make("mobile_envs/Tricycle-v0", **FAR, **effect)
+    env.reset(seed=0, options={"pose": (0.0, 0.0, 0.0), "steering_angle": 1.39})
+    _, reward, *_, info = env.step(np.array([10.0, 5.0], np.float32))
+    state = env.unwrapped.state
+    assert bool(info["saturated"]) is True
+    assert state.effort == pytest.approx(0.5 * ((10.0 / 300.0) ** 2 + (1.0 / 40.0) ** 2), rel=1e-6)
+    assert info["steering_angle"] == pytest.approx(1.4, abs=1e-9)
+    nominal = gym.make("mobile_envs/Tricycle-v0", **FAR)
+    nominal.reset(seed=0, options={"pose": (0.0, 0.0, 0.0), "steering_angle": 1.39})
+    _, nominal_reward, *_ = nominal.step(np.array([10.0, 5.0], np.float32))
+    assert reward == pytest.approx(nominal_reward, abs=1e-7)
+    # Within the limits and away from the stops nothing is flagged.
+    _, _, *_, info = env.step(np.array([10.0, -5.0], np.float32))
+    assert bool(info["saturated"]) is False
+
+
+def test_a_static_law_episode_scores_the_same_with_a_vanishing_plant_effect():
+    """The robustness sweep's δ → 0 limit: the nominal env and plant_scale = 1e-9 give the same saturated
+    steps and the same reward sum to 1e-6 (issue 18 measured 24 against 0 steps and 194.7906 against 194.7765)."""
+    from agents import make_controller
+    from mobile_envs.rollout import rollout
+
+    results = []
+    for effect in ({}, {"plant_scale": 1e-9}):
+        env = gym.make("mobile_envs/Tricycle-v0", episode_seconds=5.0, model_error=0.1, **effect)
+        (episode,) = rollout(env, make_controller("static", env), seed=0)
+        results.append((int(np.sum(episode.saturated)), float(np.sum(episode.rewards))))
+    (steps, total), (steps_scaled, total_scaled) = results
+    assert steps == steps_scaled and total == pytest.approx(total_scaled, abs=1e-6)
