@@ -16,16 +16,11 @@ from __future__ import annotations
 
 from typing import Any
 
+from mobile_envs.registry import ROBOT_ENV_IDS, ROBOT_ENV_NAMES, spec
+
 ALIASES: dict[str, tuple[str, bool]] = {
-    f"{prefix}{suffix}": (robot, suffix == "VectorEnv")
-    for robot, prefix in (
-        ("diff_drive", "DiffDrive"),
-        ("tricycle", "Tricycle"),
-        ("omni", "Omni"),
-        ("steer_castor", "SteerCastor"),
-        ("double_steer", "DoubleSteer"),
-        ("wheeled", "Wheeled"),
-    )
+    f"{env_name}{suffix}": (robot, suffix == "VectorEnv")
+    for robot, env_name in ROBOT_ENV_NAMES.items()
     for suffix in ("Env", "VectorEnv")
 }
 """The per-robot class names of earlier versions: name → (robot, whether the vector env)."""
@@ -50,7 +45,6 @@ def _wheel_rows(table: Any) -> str:
 
 def describe(robot: str, env_id: str | None = None) -> str:
     """The documentation of the env of ``robot`` (a name of ``mobile_envs.task.ROBOT_NAMES``)."""
-    from mobile_envs import ROBOT_ENV_IDS
     from mobile_envs.task import TrackingTask
 
     task = TrackingTask(robot)
@@ -117,9 +111,9 @@ def describe(robot: str, env_id: str | None = None) -> str:
         "    (``mobile_envs.task``), u the command after the limits and the stops.",
         "",
         "    ## Starting State",
-        '    The reference\'s start pose (the seed pose for seed scenarios), or ``options={"pose": (x, y, θ)'
-        + (', "steering_angle": β' if steering else "")
-        + "}`` in ``reset``; ``initial_error=(m, rad)`` adds a",
+        "    The reference's start pose (the seed pose for seed scenarios), or, in ``reset``,",
+        '    ``options={"pose": (x, y, θ)' + (', "steering_angle": β' if steering else "") + "}``;"
+        " ``initial_error=(m, rad)`` adds a",
         "    uniform random offset at every reset, to either.",
         "",
         "    ## Episode End",
@@ -133,7 +127,9 @@ def describe(robot: str, env_id: str | None = None) -> str:
         f'    >>> envs = gym.make_vec("{env_id}", num_envs=8, vectorization_mode="vector_entry_point")',
         "",
         f"    Keywords: ``mobile_envs.task.TrackingTask``'s and ``{type(task.params).__name__}``'s (robot overrides)"
-        + " (``Wheeled-v0``: and ``wheel_table``); the vector env also takes",
+        + (", and ``wheel_table``" if spec(robot).user_table else "")
+        + ";",
+        "    the vector env also takes",
         "    ``autoreset_mode`` and ``dtype``; ``mobile_envs.jax_env.make_jax`` the same keywords.",
         "",
         "    ## Version History",

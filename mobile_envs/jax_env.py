@@ -63,7 +63,8 @@ except ImportError as error:  # pragma: no cover - exercised by the test that hi
 
 from mobile_envs.backend import Draw
 from mobile_envs.params import DiffDriveParams, TricycleParams
-from mobile_envs.task import ROBOT_NAMES, EnvParams, ResetDraws, TaskState, TrackingTask
+from mobile_envs.registry import ROBOT_NAMES, spec, spec_for_id
+from mobile_envs.task import EnvParams, ResetDraws, TaskState, TrackingTask
 from mobile_envs.validation import check_choice
 from mobile_envs.wheeled import WheeledParams
 
@@ -106,18 +107,18 @@ def draw_jax(key: Any, specs: tuple[Draw, ...]) -> tuple[Any, ...]:
     if not specs:
         return ()
     values = []
-    for subkey, spec in zip(jax.random.split(key, len(specs)), specs, strict=True):
-        shape = (spec.size,) if spec.size else ()
-        if spec.kind == "uniform":
+    for subkey, item in zip(jax.random.split(key, len(specs)), specs, strict=True):
+        shape = (item.size,) if item.size else ()
+        if item.kind == "uniform":
             value = jax.random.uniform(subkey, shape, dtype=_float())
-        elif spec.kind == "normal":
+        elif item.kind == "normal":
             value = jax.random.normal(subkey, shape, dtype=_float())
-        elif spec.kind == "dirichlet":
-            value = jax.random.dirichlet(subkey, jnp.ones(spec.size, dtype=_float()))
+        elif item.kind == "dirichlet":
+            value = jax.random.dirichlet(subkey, jnp.ones(item.size, dtype=_float()))
         else:  # integers on {low, …, high}
-            low, high = jnp.asarray(spec.low).astype(int), jnp.asarray(spec.high).astype(int)
+            low, high = jnp.asarray(item.low).astype(int), jnp.asarray(item.high).astype(int)
             value = jax.random.randint(subkey, (), low, high + 1).astype(_float())
-        values.append(tuple(value[i] for i in range(spec.size)) if spec.size and spec.kind != "normal" else value)
+        values.append(tuple(value[i] for i in range(item.size)) if item.size and item.kind != "normal" else value)
     return tuple(values)
 
 
@@ -144,9 +145,7 @@ class JaxTrackingEnv(Environment):
     # -- gymnax's Environment -------------------------------------------------------------------
     @property
     def name(self) -> str:
-        from mobile_envs import ROBOT_ENV_IDS
-
-        return ROBOT_ENV_IDS.get(self.task.robot.name, self.task.robot.name)
+        return spec(self.task.robot.name).env_id
 
     @property
     def num_actions(self) -> int:
@@ -236,10 +235,6 @@ class FiveTupleStep:
 def make_jax(env_id: str, **kwargs: Any) -> JaxTrackingEnv:
     """The JAX env of a registered id (``"mobile_envs/DiffDrive-v0"``, ``"mobile_envs/Omni-v0"``, ...)
     with the keywords ``gym.make`` takes for it."""
-    from gymnasium.envs.registration import registry
+    from mobile_envs.registry import ENV_IDS
 
-    import mobile_envs  # noqa: F401  (registers the ids)
-
-    ids = sorted(env for env in registry if env.startswith("mobile_envs/"))
-    spec = registry[check_choice("env_id", env_id, ids)]
-    return JaxTrackingEnv(**{**spec.kwargs, **kwargs})
+    return JaxTrackingEnv(spec_for_id(check_choice("env_id", env_id, sorted(ENV_IDS))).name, **kwargs)

@@ -55,15 +55,15 @@ from typing import Any, NamedTuple
 import numpy as np
 from gymnasium import spaces
 
+from mobile_envs import registry
 from mobile_envs.backend import Draw, draw_numpy
 from mobile_envs.kinematics import rotate_to_robot, wrap_angle
 from mobile_envs.observation import ObservationLayout
 from mobile_envs.params import with_model_error
 from mobile_envs.plant import PLANT_KEYWORDS, Plant, PlantDraws
 from mobile_envs.references import Reference, ReferenceState, make_reference
-from mobile_envs.robots import ROBOTS
+from mobile_envs.registry import ROBOT_NAMES
 from mobile_envs.validation import check_choice, check_known_keys, check_positive, check_range, is_numeric
-from mobile_envs.wheeled import TABLE_ROBOTS, make_wheeled_robot
 
 Value = Any
 
@@ -492,15 +492,10 @@ def _effort(limited: tuple, high: tuple) -> Value:
     return sum((u / bound) * (u / bound) for u, bound in zip(limited, high, strict=True)) * (1.0 / len(limited))
 
 
-ROBOT_NAMES = (*ROBOTS, *TABLE_ROBOTS, "wheeled")
-
-
 def make_robot(name: str, wheel_table: Any = None) -> Any:
-    """The robot called ``name`` (``ROBOT_NAMES``): a hand-written one, or one built from a wheel table."""
+    """The robot called ``name`` (``ROBOT_NAMES``), from the registry (``mobile_envs.registry.make_robot``)."""
     check_choice("robot", name, ROBOT_NAMES)
-    if wheel_table is not None and name != "wheeled":
-        raise ValueError(f"wheel_table is a keyword of mobile_envs/Wheeled-v0, not of the {name} robot")
-    return ROBOTS[name] if name in ROBOTS else make_wheeled_robot(name, wheel_table)
+    return registry.make_robot(name, wheel_table)
 
 
 def _preview_times(value: Any) -> tuple[float, ...]:

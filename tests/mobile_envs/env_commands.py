@@ -28,7 +28,7 @@ def straight_command(env_id: str, speed: float) -> np.ndarray:
     """
     env = gym.make(env_id)
     robot, params = env.unwrapped.task.robot, env.unwrapped.task.params
-    if not hasattr(robot, "table"):
+    if not hasattr(robot, "wheel_angles"):  # a hand-written robot (before every robot is a table robot)
         rate = speed / params.wheel_radius
         return np.array([rate, rate] if robot.name == "diff_drive" else [rate, 0.0], dtype=np.float32)
     angles = robot.wheel_angles(robot.State(0.0, 0.0, 0.0, *robot.initial_angles(0.0)))
@@ -41,6 +41,6 @@ def commanded_speed(env_id: str) -> float:
     env = gym.make(env_id)
     robot, params = env.unwrapped.task.robot, env.unwrapped.task.params
     command = tuple(float(rate) for rate in straight_command(env_id, 1.0))
-    if not hasattr(robot, "table"):
+    if not hasattr(robot, "wheel_angles"):  # a hand-written robot (before every robot is a table robot)
         return command[0] * params.wheel_radius
     return robot.twist_of(math, robot.State(0.0, 0.0, 0.0, *robot.initial_angles(0.0)), command, params)[0]
