@@ -23,6 +23,7 @@ same order, so sub-env i and the single env agree bit for bit
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any, ClassVar
 
@@ -34,11 +35,36 @@ from gymnasium.vector.utils import batch_space
 
 from mobile_envs.backend import put_rows, row_of, scalar, stack_rows, take_rows, tree_map
 from mobile_envs.observation import pack_rows
+from mobile_envs.params import replace_unchecked, with_model_error
 from mobile_envs.task import DTYPES, EnvParams, TaskState, TrackingTask
 from mobile_envs.validation import check_choice, is_numeric
 
 RENDER_MODES = ["human", "rgb_array"]
 FLOAT32_MAX = float(np.finfo(np.float32).max)
+
+
+def _leaves(tree: Any) -> list[Any]:
+    """The numeric leaves of an ``EnvParams`` (its named tuples and the robot's parameter dataclass)."""
+    if isinstance(tree, tuple):
+        return [leaf for child in tree for leaf in _leaves(child)]
+    if dataclasses.is_dataclass(tree):
+        return [getattr(tree, field.name) for field in dataclasses.fields(tree) if field.name != "table"]
+    return [tree]
+
+
+def _param_rows(params: EnvParams, rows: Any) -> EnvParams:
+    """``params`` restricted to ``rows`` where a value is one per sub-env (shape (N,)); the others as they are."""
+
+    def take(tree: Any) -> Any:
+        if isinstance(tree, tuple):
+            children = [take(child) for child in tree]
+            return type(tree)(*children) if hasattr(tree, "_fields") else type(tree)(children)
+        if dataclasses.is_dataclass(tree):
+            names = [field.name for field in dataclasses.fields(tree) if field.name != "table"]
+            return replace_unchecked(tree, {name: take(getattr(tree, name)) for name in names})
+        return tree[rows] if np.ndim(tree) else tree
+
+    return take(params)
 
 
 def _check_render_mode(render_mode: str | None, modes: list[str]) -> str | None:
@@ -68,13 +94,30 @@ class _TaskView:
         ``randomize_model_error`` in a vector env, fields are arrays of shape (N,)."""
         error = self._model_error()
         if self._nominal is None or self._nominal[0] is not error:
-            self._nominal = (error, self.task.nominal_params(error))
+            self._nominal = (error, with_model_error(self._params.robot, error))
         return self._nominal[1]
 
     @property
     def params(self) -> EnvParams:
-        """The task's parameters this env runs (``mobile_envs.task.EnvParams``)."""
+        """The task's parameters this env runs (``mobile_envs.task.EnvParams``; ``task.default_params`` at first).
+
+        Settable, for a study that varies them: the single env takes numbers; the vector env numbers or
+        arrays of shape (N,), one value per sub-env (the robot's fields too), e.g.
+        ``env.params = env.params.replace(max_position_error=np.linspace(0.5, 2.0, N))``. Values take
+        effect at once; those drawn or set at a reset (ε, the plant, the start) at the next reset.
+        """
         return self._params
+
+    @params.setter
+    def params(self, value: EnvParams) -> None:
+        if not isinstance(value, EnvParams):
+            raise ValueError(f"params must be a mobile_envs.task.EnvParams (env.params.replace(...)), got {value!r}")
+        sizes = {np.shape(leaf) for leaf in _leaves(value)}
+        allowed = {()} | ({(self.num_envs,)} if isinstance(self, VectorEnv) else set())
+        if not sizes <= allowed:
+            raise ValueError(f"params values must have a shape in {sorted(allowed)}, got {sorted(sizes - allowed)}")
+        self._params, self._nominal = value, None
+        self._varied = (self.num_envs,) in sizes if isinstance(self, VectorEnv) else False
 
     @property
     def observation_names(self) -> tuple[str, ...]:
@@ -258,6 +301,7 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
         self.dtype = np.dtype(check_choice("dtype", dtype, DTYPES))
         self.task = TrackingTask(robot or self.robot, **kwargs)
         self._params = self.task.default_params
+        self._varied = False  # whether some parameter is an array of one value per sub-env
         self.num_envs = int(num_envs)
         self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode, "render_fps": 1.0 / self.task.dt}
         self.single_action_space = self.task.action_space
@@ -339,19 +383,24 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
         if options and "pose" in options:
             pose = options["pose"]
             options = {**options, "pose": tuple(pose[rows].T if pose.ndim == 2 else pose.tolist())}
-        params = self._params
-        draws = stack_rows([task.draw_reset(params, self._rngs[row]) for row in rows])
+        params = self._rows_of(rows)
+        per_row = [_param_rows(self._params, row) for row in rows] if self._varied else [params] * len(rows)
+        draws = stack_rows([task.draw_reset(p, self._rngs[row]) for p, row in zip(per_row, rows, strict=True)])
         fresh = task.initial(np, params, draws, np.zeros(len(rows)), options)
         if self.dtype != np.float64:  # drawn and mapped in float64, as the single env, then stored in dtype
             fresh = tree_map(lambda leaf: leaf.astype(self.dtype) if leaf.dtype.kind == "f" else leaf, fresh)
         self.state = fresh if self.state is None else put_rows(self.state, rows, fresh)
 
-    def _draw_noise(self, rows: Any) -> Any:
+    def _rows_of(self, rows: Any) -> EnvParams:
+        """The parameters of ``rows`` (all of them as they are unless some vary per sub-env)."""
+        return _param_rows(self._params, rows) if self._varied else self._params
+
+    def _draw_noise(self, rows: Any, params: EnvParams) -> Any:
         """Noise for the observations of ``rows`` only, from each row's generator, shape (noise_size, len(rows))."""
         if self.task.observation_noise == 0.0:
             return None
         variates = np.array([self.task.draw_noise(self._rngs[row]) for row in rows]).T
-        return self.task.noise(self._params, variates).astype(self.dtype, copy=False)
+        return self.task.noise(params, variates).astype(self.dtype, copy=False)
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         if self.state is None:
@@ -408,11 +457,14 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
     def _observe_rows(self, rows: np.ndarray) -> np.ndarray:
         """The observations of ``rows`` only (noise drawn for those rows only)."""
         state = take_rows(self.state, rows)
-        return self._observation_of(state, self.task.track(np, self._params, state), rows)
+        params = self._rows_of(rows)
+        return self._observation_of(state, self.task.track(np, params, state), rows, params)
 
-    def _observation_of(self, state: TaskState, tracking: Any, rows: Any) -> np.ndarray:
-        task = self.task
-        observation = pack_rows(task.observation(np, self._params, state, tracking, self._draw_noise(rows)))
+    def _observation_of(
+        self, state: TaskState, tracking: Any, rows: Any, params: EnvParams | None = None
+    ) -> np.ndarray:
+        task, params = self.task, self._params if params is None else params
+        observation = pack_rows(task.observation(np, params, state, tracking, self._draw_noise(rows, params)))
         if not abs(np.add.reduce(observation, axis=None)) < math.inf:  # one sum: cheap when all is well
             bad = np.flatnonzero(~np.isfinite(observation).all(axis=1))
             if bad.size:

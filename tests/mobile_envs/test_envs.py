@@ -443,3 +443,38 @@ def test_float32_vector_env_tracks_the_float64_one(env_id):
     np.testing.assert_allclose(poses["float32"][:, :2], poses["float64"][:, :2], atol=1e-4)
     with pytest.raises(ValueError, match=r"dtype must be one of \['float64', 'float32'\], got 'float16'"):
         make_vec(env_id, 2, dtype="float16")
+
+
+def test_env_params_are_explicit_and_vary_per_sub_env():
+    """``env.params`` (an EnvParams) is what the kernel runs: a vector env takes one value per sub-env, and a
+    sub-env with the default values stays the single env, bit for bit."""
+    from mobile_envs.params import replace_unchecked
+    from mobile_envs.task import EnvParams
+
+    vector = make_vec("mobile_envs/DiffDrive-v0", 3, episode_seconds=1.0)
+    base = vector.unwrapped.params
+    assert isinstance(base, EnvParams) and base.max_steps_in_episode == 100
+    vector.unwrapped.params = base.replace(
+        max_position_error=np.array([1e-3, 2.0, 2.0]),
+        robot=replace_unchecked(base.robot, {"wheel_radius": np.array([0.05, 0.05, 0.1])}),
+    )
+    single = make("mobile_envs/DiffDrive-v0", episode_seconds=1.0)
+    single.reset(seed=4)
+    vector.reset(seed=[None, 4, None])
+    action = np.array([20.0, 20.0], np.float32)
+    lost = []
+    for _ in range(3):
+        obs, reward, terminated, _, _ = vector.step(np.tile(action, (3, 1)))
+        obs_single, reward_single, *_ = single.step(action)
+        assert np.array_equal(obs[1], obs_single) and reward[1] == reward_single
+        lost.append(terminated.tolist())
+    assert lost == [[True, False, False], [False, False, False], [True, False, False]]  # 1 mm lost at once; NextStep
+    assert obs[2, 10] == pytest.approx(2.0, rel=1e-6) and obs[1, 10] == pytest.approx(1.0, rel=1e-6)  # V = r φ̇
+    assert vector.unwrapped.nominal_params.wheel_radius[2] == 0.1  # the controllers see the row's own robot
+    with pytest.raises(ValueError, match=r"params values must have a shape in \[\(\), \(3,\)\]"):
+        vector.unwrapped.params = base.replace(max_position_error=np.ones(4))
+    with pytest.raises(ValueError, match=r"params must be a mobile_envs.task.EnvParams"):
+        single.unwrapped.params = {"max_position_error": 1.0}
+    single.unwrapped.params = single.unwrapped.params.replace(max_steps_in_episode=4)
+    *_, truncated, _ = single.step(action)
+    assert truncated  # the 4th step of the episode

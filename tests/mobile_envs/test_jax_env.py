@@ -278,3 +278,32 @@ def test_five_tuple_adapter_for_libraries_of_the_old_gymnax_api():
     for t in range(2):
         _, state, _, done, info = env.step(jax.random.key(t), state, jnp.zeros(2), env.default_params)
     assert bool(done) and bool(info["truncated"]) and env.num_actions == 2
+
+
+@pytest.mark.parametrize("missing", ["jax", "gymnax"])
+def test_a_missing_jax_extra_names_the_pip_command(monkeypatch, missing):
+    import importlib
+    import sys
+
+    monkeypatch.delitem(sys.modules, "mobile_envs.jax_env", raising=False)
+    for name in [m for m in sys.modules if m == missing or m.startswith(f"{missing}.")]:
+        monkeypatch.setitem(sys.modules, name, None)
+    monkeypatch.setitem(sys.modules, missing, None)  # makes `import <missing>` fail
+    with pytest.raises(gym.error.DependencyNotInstalled, match=r'pip install "mobile-envs\[jax\]"'):
+        importlib.import_module("mobile_envs.jax_env")
+
+
+def test_make_jax_takes_every_keyword_gym_make_takes():
+    kwargs = {
+        "trajectory": "figure-eight", "dt": 0.02, "episode_seconds": 1.0, "randomize_model_error": (-0.1, 0.1),
+        "observation_noise": 0.01, "initial_error": (0.1, 0.1), "max_position_error": 3.0, "integrator": "rk4",
+        "previous_action": True, "reference_preview": (0.1, 0.5), "plant_scale": 0.1, "motor_time_constant": 0.02,
+        "action_delay": 1, "wheel_slip": 0.05, "max_drive_speed": 200.0,
+    }  # fmt: skip
+    env = make_jax("mobile_envs/Tricycle-v0", **kwargs)
+    numpy_env = gym.make("mobile_envs/Tricycle-v0", **kwargs)
+    params = env.default_params
+    obs, state = env.reset(jax.random.key(0), params)
+    assert obs.shape == numpy_env.observation_space.shape and params.max_steps_in_episode == 50
+    obs, *_ = env.step(jax.random.key(1), state, jnp.array([250.0, 1.0]), params)
+    assert np.isfinite(np.asarray(obs)).all() and float(env.action_space(params).high[0]) == 200.0
