@@ -206,7 +206,7 @@ class TrackingEnv(_TaskView, gym.Env):
     def _observe(self) -> np.ndarray:
         task, state, params = self.task, self.state, self._params
         self._tracking = task.track(scalar, params, state)
-        noise = task.noise(params, task.draw_noise(self.np_random))
+        noise = task.noise(params, task.draw_noise(self.np_random)) if task.observation_noise > 0.0 else None
         entries = task.observation(scalar, params, state, self._tracking, noise)
         if not sum(map(abs, entries)) < FLOAT32_MAX:
             times = [state.step * task.dt]
@@ -384,8 +384,13 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
             pose = options["pose"]
             options = {**options, "pose": tuple(pose[rows].T if pose.ndim == 2 else pose.tolist())}
         params = self._rows_of(rows)
-        per_row = [_param_rows(self._params, row) for row in rows] if self._varied else [params] * len(rows)
-        draws = stack_rows([task.draw_reset(p, self._rngs[row]) for p, row in zip(per_row, rows, strict=True)])
+        if self._varied:  # each row's own ranges
+            rows_params = [_param_rows(self._params, row) for row in rows]
+            draws = [task.draw_reset(p, self._rngs[row]) for p, row in zip(rows_params, rows, strict=True)]
+        else:
+            specs = task.reset_specs(params)
+            draws = [task.draw_reset(params, self._rngs[row], specs) for row in rows]
+        draws = stack_rows(draws)
         fresh = task.initial(np, params, draws, np.zeros(len(rows)), options)
         if self.dtype != np.float64:  # drawn and mapped in float64, as the single env, then stored in dtype
             fresh = tree_map(lambda leaf: leaf.astype(self.dtype) if leaf.dtype.kind == "f" else leaf, fresh)

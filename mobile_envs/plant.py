@@ -132,6 +132,14 @@ class Plant:
         changes = {name: getattr(params, name) * (1.0 + scale) for name in self.scaled_fields}
         return replace_unchecked(params, changes)
 
+    @staticmethod
+    def command(xp: Any, robot: Any, pose: Any, effective: tuple, params: Any, dt: float) -> tuple[tuple, Value]:
+        """The command the motors are asked for and whether it was changed: the limits, then the stops
+        (``robot.saturate``), of the command in effect. The one definition of ``saturated`` and of the
+        command whose effort the reward counts; with every effect off, it is the whole delivery."""
+        commanded = robot.saturate(xp, pose, effective, params, dt)
+        return commanded, any_changed(effective, commanded)
+
     def deliver(
         self, xp: Any, robot: Any, pose: Any, action: Any, queue: tuple, motor: tuple, plant: Any, params: Any,
         dt: float,
@@ -145,15 +153,15 @@ class Plant:
         measured from), the new queue of pending commands (sent 1, 2, … periods ago), the new
         lag state, and whether the limits or the stops changed the command in effect. Every
         effect that is off (``scaled``, ``lag``, ``max_delay``, ``slips``) is skipped here, so
-        with none the nominal robot's step is ``robot.saturate`` alone.
+        with none the delivery is ``command`` alone (which ``TrackingTask.transition`` then calls
+        directly).
         """
         effective = tuple(action)
         for periods, sent in enumerate(queue, start=1):  # the command sent k periods ago takes effect now
             effective = tuple(
                 xp.where(plant.delay == periods, old, new) for old, new in zip(sent, effective, strict=True)
             )
-        commanded = robot.saturate(xp, pose, effective, params, dt)
-        saturated = any_changed(effective, commanded)
+        commanded, saturated = self.command(xp, robot, pose, effective, params, dt)
         if queue:
             queue = (tuple(action), *queue[:-1])
         if not (self.lag or self.slips):

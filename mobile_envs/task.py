@@ -274,9 +274,9 @@ class TrackingTask:
         """The variates of one observation's noise (none without noise)."""
         return (Draw("normal", self.noise_size),) if self.observation_noise > 0.0 else ()
 
-    def draw_reset(self, params: EnvParams, rng: np.random.Generator) -> ResetDraws:
-        """One reset's variates from a numpy generator, in order (Python floats)."""
-        specs = self.reset_specs(params)
+    def draw_reset(self, params: EnvParams, rng: np.random.Generator, specs: ResetDraws | None = None) -> ResetDraws:
+        """One reset's variates from a numpy generator, in order (Python floats); ``specs``: ``reset_specs(params)``."""
+        specs = self.reset_specs(params) if specs is None else specs
         episode = self.reference.draw(np, rng, params.reference) if self.legacy_draw else draw_numpy(rng, specs.episode)
         return ResetDraws(episode, *(draw_numpy(rng, group) for group in specs[1:]))
 
@@ -333,14 +333,20 @@ class TrackingTask:
     def transition(self, xp: Any, params: EnvParams, state: TaskState, action: tuple[Value, ...]) -> TaskState:
         """Advance by dt with ``action`` (the actuators' rates, ``robot.action_names``) [rad/s] held.
 
-        One delivery path (``Plant.deliver``): delay, limits and stops, lag, slip; the effects that
-        are off are skipped statically, so the nominal robot is the plant with every effect at zero.
+        One delivery path (``Plant.deliver``): delay, limits and stops (``Plant.command``), lag, slip;
+        the effects that are off are skipped statically, so the nominal robot is the plant with every
+        effect at zero, and ``saturated`` and the effort are defined once.
         """
-        robot, dt = self.robot, self.dt
-        true = self.true_params(state, params)
-        commanded, applied, measured, queue, motor, saturated = self.plant.deliver(
-            xp, robot, state.robot, action, state.queue, state.motor, state.plant, true, dt
-        )
+        robot, dt, plant = self.robot, self.dt, self.plant
+        true = plant.true_params(params.robot, state.plant.scale) if plant.scaled else params.robot
+        if plant.active:
+            commanded, applied, measured, queue, motor, saturated = plant.deliver(
+                xp, robot, state.robot, action, state.queue, state.motor, state.plant, true, dt
+            )
+        else:  # every effect at zero: the delivery is its first stage alone (Plant.command)
+            commanded, saturated = plant.command(xp, robot, state.robot, action, true, dt)
+            applied = measured = commanded
+            queue, motor = state.queue, state.motor
         moved = robot.advance(xp, state.robot, applied, true, dt, self.integrator_name)
         speed, yaw_rate, *lateral = robot.velocities(xp, moved, measured, true)
         lateral_speed = lateral[0] if lateral else state.lateral_speed
