@@ -16,9 +16,11 @@ returns for the same seeds and actions: sub-env i seeded ``seed + i`` makes the 
 single env seeded ``seed + i``, under both autoreset modes and with observation noise; the
 info dict has the same keys, dtypes and masks, ``final_obs`` / ``final_info`` included;
 ``np_random_seed`` is the tuple of the sub-envs' seeds; ``render`` returns one frame per
-sub-env. In float64 (the default) the float and numpy paths do the same operations in the
-same order, so sub-env i and the single env agree bit for bit
-(``tests/mobile_envs/test_single_equals_vector.py``).
+sub-env. In float64 (the default) the task's float and numpy paths do the same operations in
+the same order, so sub-env i and the single env agree bit for bit
+(``tests/mobile_envs/test_single_equals_vector.py``; for the (2,1), (1,2) and user wheel-table
+robots up to the last bits of their posture model, which the float and numpy paths still
+compute in different orders).
 """
 
 from __future__ import annotations

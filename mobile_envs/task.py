@@ -24,9 +24,9 @@ Reward (per step, bounded in [−0.05, 1]):
 
     r = 0.6 exp(−‖h^d − O_m‖ / 0.1 m) + 0.4 (1 + cos e_θ) / 2 − 0.05 ‖u / u_max‖² / m
 
-with u the delivered (saturated) action, u_max the actuator limits and m the action's
-size (2 for the hand-written robots). The reference moves, so standing still lets ‖h^d − O_m‖ grow until the episode
-terminates, and spinning in place keeps (1 + cos e_θ)/2 at 1/2 on average with a growing
+with u the command after the actuator limits and the steering stops (``Plant.command``: the
+same with and without a plant effect), u_max the actuator limits and m the action's size.
+The reference moves, so standing still lets ‖h^d − O_m‖ grow until the episode terminates, and spinning in place keeps (1 + cos e_θ)/2 at 1/2 on average with a growing
 position error.
 
 Episode end: terminated when ‖h^d − O_m‖ > ``max_position_error`` (tracking lost);
