@@ -67,8 +67,8 @@ class ObservationLayout:
     """Names and units of a robot's observation entries, and access by name.
 
     Args:
-        robot: ``"diff_drive"``, ``"tricycle"`` or a robot (``mobile_envs.robots.Robot``, or a
-            ``mobile_envs.wheeled.WheeledRobot``): what it measures and its action's names.
+        robot: a robot name (``mobile_envs.registry.ROBOT_NAMES``) or a robot object: what it
+            measures and its action's names.
         previous_action: add the last command (see the module docstring).
         preview_times: the look-ahead times τ [s] of the reference preview (none by default).
 
@@ -79,11 +79,11 @@ class ObservationLayout:
 
     def __init__(self, robot: Any, previous_action: bool = False, preview_times: Sequence[float] = ()) -> None:
         if isinstance(robot, str):
-            from mobile_envs.robots import ROBOTS
+            from mobile_envs.registry import ROBOT_NAMES, make_robot
 
-            if robot not in ROBOTS:
-                raise ValueError(f"robot must be one of {sorted(ROBOTS)} or a robot object, got {robot!r}")
-            robot = ROBOTS[robot]
+            if robot not in ROBOT_NAMES:
+                raise ValueError(f"robot must be one of {sorted(ROBOT_NAMES)} or a robot object, got {robot!r}")
+            robot = make_robot(robot)
         self.robot = robot.name
         self.previous_action = bool(previous_action)
         self.preview_times = tuple(float(t) for t in preview_times)
