@@ -26,8 +26,8 @@ Reward (per step, bounded in [−0.05, 1]):
 
 with u the command after the actuator limits and the steering stops (``Plant.command``: the
 same with and without a plant effect), u_max the actuator limits and m the action's size.
-The reference moves, so standing still lets ‖h^d − O_m‖ grow until the episode terminates, and spinning in place keeps (1 + cos e_θ)/2 at 1/2 on average with a growing
-position error.
+The reference moves, so standing still lets ‖h^d − O_m‖ grow until the episode terminates,
+and spinning in place keeps (1 + cos e_θ)/2 at 1/2 on average with a growing position error.
 
 Episode end: terminated when ‖h^d − O_m‖ > ``max_position_error`` (tracking lost);
 truncated after ``episode_seconds``.

@@ -211,14 +211,16 @@ def test_the_jax_env_runs_the_same_plant():
 def test_saturation_and_effort_are_one_definition_with_and_without_a_plant_effect(effect):
     """Issue 18's case: the tricycle at β = 1.39 rad commanded (10, 5) rad/s. The steering stop (1.4 rad)
     lets β̇ = 0.01 rad / 0.01 s = 1 rad/s through: the command is changed, so ``saturated``, and the
-    effort is of the delivered (10, 1): ((10/300)² + (1/40)²) / 2 = 8.68e-4, with any plant effect
-    or none (no jump of a robustness curve at δ = 0)."""
+    effort is of the delivered (10, 1): ((10/u_max)² + (1/β̇_max)²) / 2 (8.68e-4 with the limits 300 and
+    40 rad/s of issue 18's measurement), with any plant effect or none (no jump of a robustness curve at δ = 0)."""
     env = gym.make("mobile_envs/Tricycle-v0", **FAR, **effect)
     env.reset(seed=0, options={"pose": (0.0, 0.0, 0.0), "steering_angle": 1.39})
     _, reward, *_, info = env.step(np.array([10.0, 5.0], np.float32))
     state = env.unwrapped.state
     assert bool(info["saturated"]) is True
-    assert state.effort == pytest.approx(0.5 * ((10.0 / 300.0) ** 2 + (1.0 / 40.0) ** 2), rel=1e-6)
+    drive_limit, steering_limit = env.unwrapped.task.action_high
+    assert 10.0 < drive_limit and 5.0 < steering_limit  # the stop, not the limits, changes this command
+    assert state.effort == pytest.approx(0.5 * ((10.0 / drive_limit) ** 2 + (1.0 / steering_limit) ** 2), rel=1e-6)
     assert info["steering_angle"] == pytest.approx(1.4, abs=1e-9)
     nominal = gym.make("mobile_envs/Tricycle-v0", **FAR)
     nominal.reset(seed=0, options={"pose": (0.0, 0.0, 0.0), "steering_angle": 1.39})

@@ -30,19 +30,6 @@ EFFECTS = {
         "randomize_plant": {"plant_scale": 0.2, "motor_time_constant": 0.05, "action_delay": 2, "wheel_slip": 0.1},
     },
 }
-MODEL_ORDER = (
-    "the wheel-table models (2,1), (1,2) and Wheeled-v0's compute different float and numpy operations in the last "
-    "bits "
-    "(mobile_envs.wheeled, the model helper's branch makes them one compiled function)"
-)
-XFAIL = {"mobile_envs/SteerCastor-v0", "mobile_envs/DoubleSteer-v0", "mobile_envs/Wheeled-v0"}
-
-
-def _ids() -> list[Any]:
-    return [
-        pytest.param(env_id, marks=pytest.mark.xfail(reason=MODEL_ORDER, strict=False)) if env_id in XFAIL else env_id
-        for env_id in mobile_envs.ENV_IDS
-    ]
 
 
 def row(info: dict[str, Any], i: int = 0) -> dict[str, Any]:
@@ -63,7 +50,7 @@ def assert_identical(vector: Any, single: Any, what: str) -> None:
 
 @pytest.mark.parametrize("effects", sorted(EFFECTS))
 @pytest.mark.parametrize("mode", ["NextStep", "SameStep"])
-@pytest.mark.parametrize("env_id", _ids())
+@pytest.mark.parametrize("env_id", mobile_envs.ENV_IDS)
 def test_a_single_env_equals_sub_env_0_of_a_vector_env_bit_for_bit(env_id, mode, effects):
     kwargs = {"episode_seconds": 0.6, **EFFECTS[effects]}
     single = gym.make(env_id, **kwargs)
