@@ -37,7 +37,7 @@ from gymnasium.vector.utils import batch_space
 
 from mobile_envs.backend import put_rows, row_of, scalar, stack_rows, take_rows, tree_map
 from mobile_envs.observation import pack_rows
-from mobile_envs.params import replace_unchecked, with_model_error
+from mobile_envs.params import replace_unchecked
 from mobile_envs.task import DTYPES, EnvParams, TaskState, TrackingTask
 from mobile_envs.validation import check_choice, is_numeric
 
@@ -96,7 +96,7 @@ class _TaskView:
         ``randomize_model_error`` in a vector env, fields are arrays of shape (N,)."""
         error = self._model_error()
         if self._nominal is None or self._nominal[0] is not error:
-            self._nominal = (error, with_model_error(self._params.robot, error))
+            self._nominal = (error, self.task.robot.nominal_params(self._params.robot, error))
         return self._nominal[1]
 
     @property

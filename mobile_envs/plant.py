@@ -7,7 +7,7 @@ an env keyword, fixed or drawn per reset (``randomize_plant``):
 - ``plant_scale`` δ: every length of the true robot is the nominal one × (1 + δ): the wheel
   radius and the track (2,0); the wheel radius, the rear axle and the wheelbase (1,1); the
   table's ``scale`` for a robot built from a wheel table (every ℓ, d and r) (a robot built
-  larger or smaller; the actuator limits, in rad/s, are unchanged; ``Robot.scaled_fields``).
+  larger or smaller; the actuator limits, in rad/s, are unchanged; ``robot.true_params``).
 - ``motor_time_constant`` τ [s]: each actuator (the two wheel speeds; the tricycle's drive
   speed and steering rate) follows its command u through a first-order lag, integrated
   exactly over the period: v⁺ = u + (v − u) e^{−dt/τ}. The posture integrator is fed the
@@ -49,7 +49,6 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from mobile_envs.backend import Draw
-from mobile_envs.params import replace_unchecked
 from mobile_envs.robots import any_changed
 from mobile_envs.validation import check_known_keys, check_range
 
@@ -75,14 +74,12 @@ class Plant:
 
     def __init__(
         self,
-        scaled_fields: tuple[str, ...],
         plant_scale: float = 0.0,
         motor_time_constant: float = 0.0,
         action_delay: int = 0,
         wheel_slip: float = 0.0,
         randomize_plant: Any = None,
     ) -> None:
-        self.scaled_fields = tuple(scaled_fields)
         self.fixed = PlantDraws(
             check_range("plant_scale", plant_scale, *SCALE_RANGE, low_inclusive=False, high_inclusive=False),
             check_range("motor_time_constant", motor_time_constant, 0.0, MAX_TIME_CONSTANT, "s"),
@@ -126,11 +123,6 @@ class Plant:
         from mobile_envs.backend import draw_numpy
 
         return self.episode(self.fixed, self.low, self.high, draw_numpy(rng, self.draw_specs(self.low, self.high)))
-
-    def true_params(self, params: Any, scale: Value) -> Any:
-        """The plant's parameters: the lengths of ``params`` × (1 + δ) (module docstring)."""
-        changes = {name: getattr(params, name) * (1.0 + scale) for name in self.scaled_fields}
-        return replace_unchecked(params, changes)
 
     @staticmethod
     def command(xp: Any, robot: Any, pose: Any, effective: tuple, params: Any, dt: float) -> tuple[tuple, Value]:

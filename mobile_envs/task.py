@@ -59,7 +59,6 @@ from mobile_envs import registry
 from mobile_envs.backend import Draw, draw_numpy
 from mobile_envs.kinematics import rotate_to_robot, wrap_angle
 from mobile_envs.observation import ObservationLayout
-from mobile_envs.params import with_model_error
 from mobile_envs.plant import PLANT_KEYWORDS, Plant, PlantDraws
 from mobile_envs.references import Reference, ReferenceState, make_reference
 from mobile_envs.registry import ROBOT_NAMES
@@ -230,9 +229,7 @@ class TrackingTask:
         self.max_position_error = check_positive("max_position_error", max_position_error, "m")
         self.integrator_name = self.robot.check_integrator(integrator or self.robot.integrators[0])
 
-        self.plant = Plant(
-            self.robot.scaled_fields, plant_scale, motor_time_constant, action_delay, wheel_slip, randomize_plant
-        )
+        self.plant = Plant(plant_scale, motor_time_constant, action_delay, wheel_slip, randomize_plant)
         if not isinstance(previous_action, (bool, np.bool_)):
             raise ValueError(f"previous_action must be True or False, got {previous_action!r}")
         self.preview_times = _preview_times(reference_preview)
@@ -259,7 +256,7 @@ class TrackingTask:
     # -- what controllers may read ---------------------------------------------------------
     def nominal_params(self, model_error: Value) -> Any:
         """The controller's parameters: true wheel radius and track × (1 + ε) (docs/math.md)."""
-        return with_model_error(self.params, model_error)
+        return self.robot.nominal_params(self.params, model_error)
 
     # -- randomness -------------------------------------------------------------------------
     def reset_specs(self, params: EnvParams) -> ResetDraws:
@@ -328,7 +325,7 @@ class TrackingTask:
     def true_params(self, state: TaskState, params: EnvParams | None = None) -> Any:
         """The parameters of the plant the state's episode runs: the robot's, scaled by ``plant_scale``."""
         robot = (params or self.default_params).robot
-        return self.plant.true_params(robot, state.plant.scale) if self.plant.scaled else robot
+        return self.robot.true_params(robot, state.plant.scale) if self.plant.scaled else robot
 
     def transition(self, xp: Any, params: EnvParams, state: TaskState, action: tuple[Value, ...]) -> TaskState:
         """Advance by dt with ``action`` (the actuators' rates, ``robot.action_names``) [rad/s] held.
@@ -338,7 +335,7 @@ class TrackingTask:
         effect at zero, and ``saturated`` and the effort are defined once.
         """
         robot, dt, plant = self.robot, self.dt, self.plant
-        true = plant.true_params(params.robot, state.plant.scale) if plant.scaled else params.robot
+        true = robot.true_params(params.robot, state.plant.scale) if plant.scaled else params.robot
         if plant.active:
             commanded, applied, measured, queue, motor, saturated = plant.deliver(
                 xp, robot, state.robot, action, state.queue, state.motor, state.plant, true, dt
