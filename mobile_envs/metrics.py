@@ -232,7 +232,7 @@ def episode_metrics(
     - ``oscillation_frequency`` [rad/s], ``oscillation_fit_amplitude`` [m]: ``sinusoid_fit``
       over ``frequency_window`` s (default the second half of the episode).
     - ``control_effort`` [(rad/s)²], ``normalized_control_effort`` [1].
-    - ``saturated_fraction`` [1]: fraction of steps whose command was clipped.
+    - ``saturated_fraction`` [1]: fraction of steps whose command was clipped or stopped (``info["saturated"]``).
     - ``mean_reward``, ``return``.
     - Only when the episode has a controlled point (static decoupling): ``rms_point_error``,
       ``final_point_error`` [m], ``point_settling_time`` [s] of P'. The keys are absent, not

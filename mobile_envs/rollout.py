@@ -54,7 +54,7 @@ class Episode:
         observations: what the policy saw, shape (T+1, k).
         actions: the policy's commands [rad/s], shape (T, m) (before saturation).
         rewards: shape (T,).
-        saturated: True where the env clipped the command, shape (T,).
+        saturated: True where the limits clipped the command or a steering stop cut it, shape (T,).
         terminated: the env ended the episode (tracking lost); False if it was truncated
             or cut at ``max_steps``.
         dt: control period [s].
