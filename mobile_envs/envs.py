@@ -485,7 +485,7 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
         info: dict[str, Any] = {}
         mask = np.ones(self.num_envs, dtype=bool)
         for key, value in fields.items():
-            info[key] = np.stack(value, axis=-1) if isinstance(value, tuple) else np.array(value)
+            info[key] = _columns(value, self.num_envs) if isinstance(value, tuple) else np.array(value)
             info[f"_{key}"] = mask.copy()
         if "action_delay" in info:  # an integer, as the single env reports it
             info["action_delay"] = info["action_delay"].astype(np.int64)
@@ -516,6 +516,14 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
         for renderer in self._renderers.values():
             renderer.close()
         self._renderers = {}
+
+
+def _columns(values: tuple, num_envs: int) -> np.ndarray:
+    """The (N, k) array whose column j is ``values[j]`` (``np.stack(values, axis=-1)``, filled column by column)."""
+    out = np.empty((num_envs, len(values)), dtype=np.result_type(*values))
+    for j, value in enumerate(values):
+        out[:, j] = value
+    return out
 
 
 def _masked(info: dict[str, Any], rows: np.ndarray) -> dict[str, Any]:
