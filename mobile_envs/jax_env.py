@@ -45,7 +45,6 @@ stop) and flagged in ``info["invalid_action"]``, never propagated as NaN.
 
 from __future__ import annotations
 
-import dataclasses
 from typing import Any
 
 from gymnasium.error import DependencyNotInstalled
@@ -62,39 +61,15 @@ except ImportError as error:  # pragma: no cover - exercised by the test that hi
     raise DependencyNotInstalled('gymnax >= 1.0 is not installed, run `pip install "mobile-envs[jax]"`') from error
 
 from mobile_envs.backend import Draw
-from mobile_envs.params import DiffDriveParams, TricycleParams
+from mobile_envs.params import register_jax_pytrees
 from mobile_envs.registry import ROBOT_NAMES, spec, spec_for_id
 from mobile_envs.task import EnvParams, ResetDraws, TaskState, TrackingTask
 from mobile_envs.validation import check_choice
-from mobile_envs.wheeled import WheeledParams
 
 __all__ = ["EnvParams", "FiveTupleStep", "JaxTrackingEnv", "draw_jax", "make_jax"]
 
 
-def _register_params_pytrees() -> None:
-    """Make the robot parameter dataclasses pytrees (leaves: their numeric fields; no re-validation on
-    unflatten). A ``WheeledParams``' table is static (the pytree's auxiliary data): it sets the code."""
-    for cls in (DiffDriveParams, TricycleParams, WheeledParams):
-        names = tuple(field.name for field in dataclasses.fields(cls) if field.name != "table")
-
-        def flatten(params: Any, names: tuple[str, ...] = names) -> tuple[list[Any], Any]:
-            return [getattr(params, name) for name in names], getattr(params, "table", None)
-
-        def unflatten(table: Any, children: Any, cls: type = cls, names: tuple[str, ...] = names) -> Any:
-            out = object.__new__(cls)
-            if table is not None:
-                object.__setattr__(out, "table", table)
-            for name, value in zip(names, children, strict=True):
-                object.__setattr__(out, name, value)
-            return out
-
-        try:
-            jax.tree_util.register_pytree_node(cls, flatten, unflatten)
-        except ValueError:  # already registered (module reloaded)
-            pass
-
-
-_register_params_pytrees()
+register_jax_pytrees()  # the robot parameter dataclasses as pytrees (mobile_envs.params)
 
 
 def _float() -> Any:
