@@ -38,6 +38,7 @@ from gymnasium.vector.utils import batch_space
 from mobile_envs.backend import put_rows, row_of, scalar, stack_rows, take_rows, tree_map
 from mobile_envs.observation import pack_rows
 from mobile_envs.params import replace_unchecked
+from mobile_envs.registry import ROBOT_NAMES
 from mobile_envs.task import DTYPES, EnvParams, TaskState, TrackingTask
 from mobile_envs.validation import check_choice, is_numeric
 
@@ -139,7 +140,7 @@ class TrackingEnv(_TaskView, gym.Env):
         **kwargs: the task's keywords (``mobile_envs.task.TrackingTask``).
     """
 
-    robot: str = "diff_drive"  # the default robot (the per-robot aliases set theirs)
+    robot: str = ROBOT_NAMES[0]  # the default robot (the per-robot aliases set theirs)
     metadata: ClassVar[dict[str, Any]] = {"render_modes": RENDER_MODES, "render_fps": 100}
 
     def __init__(self, robot: str | None = None, render_mode: str | None = None, **kwargs: Any) -> None:
@@ -278,7 +279,7 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
         **kwargs: the task's keywords (``mobile_envs.task.TrackingTask``).
     """
 
-    robot: str = "diff_drive"
+    robot: str = ROBOT_NAMES[0]
     metadata: ClassVar[dict[str, Any]] = {
         "render_modes": ["rgb_array"],
         "render_fps": 100,

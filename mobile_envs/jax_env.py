@@ -179,6 +179,10 @@ class JaxTrackingEnv(Environment):
         """Tracking lost: ‖h^d − O_m‖ > ``params.max_position_error``."""
         return self.task.terminal(jnp, params, state, self.task.track(jnp, params, state))
 
+    def observe(self, key: Any, state: TaskState, action: Any, params: EnvParams) -> Any:
+        """gymnax's observation hook: the observation of ``state`` (noise from ``key``; ``action`` unused)."""
+        return self._observe(params, state, key)
+
     def _observe(self, params: EnvParams, state: TaskState, key: Any, tracking: Any = None) -> Any:
         task = self.task
         tracking = task.track(jnp, params, state) if tracking is None else tracking

@@ -210,6 +210,7 @@ def test_gymnax_api_checks(env_id):
             assert np.isfinite(float(reward)) and not bool(terminated)
             assert bool(truncated) == (t == 4) and float(info["discount"]) == 1.0
         assert float(state.step) == 0.0  # autoreset after the 5th step
+        np.testing.assert_array_equal(np.asarray(env.observe(key, state, None, params)), np.asarray(obs))
         assert not np.array_equal(np.asarray(obs), np.asarray(info["final_observation"]))
     # Termination: a 1 mm tolerance is lost at once; discount 0.
     lost = params.replace(max_position_error=1e-3)
