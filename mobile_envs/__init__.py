@@ -9,36 +9,32 @@ Importing the package registers, each with a native vector entry point for ``gym
 
 from gymnasium.envs import registration as _registration
 
-from mobile_envs.envs import (
-    DiffDriveEnv,
-    DiffDriveVectorEnv,
-    DoubleSteerEnv,
-    DoubleSteerVectorEnv,
-    OmniEnv,
-    OmniVectorEnv,
-    SteerCastorEnv,
-    SteerCastorVectorEnv,
-    TricycleEnv,
-    TricycleVectorEnv,
-    WheeledEnv,
-    WheeledVectorEnv,
-)
+from mobile_envs.envs import TrackingEnv, TrackingVectorEnv
 from mobile_envs.observation import ObservationLayout
 from mobile_envs.params import DiffDriveParams, TricycleParams
 from mobile_envs.references import REFERENCES, Reference, ReferenceState, make_reference
-from mobile_envs.registry import ENV_IDS, ROBOT_ENV_IDS, ROBOT_ENV_NAMES, ROBOT_TYPES
+from mobile_envs.registry import ENV_IDS, ROBOT_ENV_IDS, ROBOT_TYPES
 from mobile_envs.wheeled import WheeledParams
 from mobile_envs.wheels import Wheel, WheelTable
 
 __version__ = "0.1.0"
 
-for _robot, _name in ROBOT_ENV_NAMES.items():
-    if ROBOT_ENV_IDS[_robot] not in _registration.registry:
+for _robot, _id in ROBOT_ENV_IDS.items():
+    if _id not in _registration.registry:
         _registration.register(
-            id=ROBOT_ENV_IDS[_robot],
-            entry_point=f"mobile_envs.envs:{_name}Env",
-            vector_entry_point=f"mobile_envs.envs:{_name}VectorEnv",
+            id=_id,
+            entry_point="mobile_envs.envs:TrackingEnv",
+            vector_entry_point="mobile_envs.envs:TrackingVectorEnv",
+            kwargs={"robot": _robot},
         )
+
+
+def __getattr__(name: str) -> type:
+    """The per-robot aliases of ``mobile_envs.envs`` (``DiffDriveEnv``, ...), made on first use."""
+    from mobile_envs import envs
+
+    return getattr(envs, name)
+
 
 __all__ = [
     "ENV_IDS",
@@ -57,6 +53,8 @@ __all__ = [
     "ReferenceState",
     "SteerCastorEnv",
     "SteerCastorVectorEnv",
+    "TrackingEnv",
+    "TrackingVectorEnv",
     "TricycleEnv",
     "TricycleParams",
     "TricycleVectorEnv",

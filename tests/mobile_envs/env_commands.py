@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import math
-
 import gymnasium as gym
 import numpy as np
 
 import mobile_envs  # noqa: F401  (registers the ids)
+from mobile_envs.backend import scalar
 from mobile_envs.wheels import wheel_rate_row
 
 
@@ -28,11 +27,11 @@ def straight_command(env_id: str, speed: float) -> np.ndarray:
     """
     env = gym.make(env_id)
     robot, params = env.unwrapped.task.robot, env.unwrapped.task.params
-    if not hasattr(robot, "table"):
+    if not hasattr(robot, "wheel_angles"):  # a hand-written robot (before every robot is a table robot)
         rate = speed / params.wheel_radius
         return np.array([rate, rate] if robot.name == "diff_drive" else [rate, 0.0], dtype=np.float32)
     angles = robot.wheel_angles(robot.State(0.0, 0.0, 0.0, *robot.initial_angles(0.0)))
-    rates = [speed * wheel_rate_row(math, robot.table.wheels[i], angles[i])[0] for i in robot.table.driven]
+    rates = [speed * wheel_rate_row(scalar, robot.table.wheels[i], angles[i])[0] for i in robot.table.driven]
     return np.array(rates + [0.0] * len(robot.table.steered), dtype=np.float32)
 
 
@@ -41,6 +40,6 @@ def commanded_speed(env_id: str) -> float:
     env = gym.make(env_id)
     robot, params = env.unwrapped.task.robot, env.unwrapped.task.params
     command = tuple(float(rate) for rate in straight_command(env_id, 1.0))
-    if not hasattr(robot, "table"):
+    if not hasattr(robot, "wheel_angles"):  # a hand-written robot (before every robot is a table robot)
         return command[0] * params.wheel_radius
-    return robot.twist_of(math, robot.State(0.0, 0.0, 0.0, *robot.initial_angles(0.0)), command, params)[0]
+    return robot.twist_of(scalar, robot.State(0.0, 0.0, 0.0, *robot.initial_angles(0.0)), command, params)[0]
