@@ -1,7 +1,7 @@
 """What every analytic controller shares: construction from an env, ``predict``, the IKM, ``act``.
 
 A controller is a scripted policy with SB3's interface,
-``predict(observation, state=None, episode_start=None, deterministic=True) -> (action, state)``,
+``predict(observation, state=None, episode_start=None, deterministic=False) -> (action, state)``,
 so PPO and the analytic laws are scored by the same evaluation code
 (``stable_baselines3.common.evaluation.evaluate_policy`` works with it).
 
@@ -53,11 +53,16 @@ bounds), like ``mobile_envs.task.TrackingTask``:
   inputs give float32 actions.
 
 ``predict`` is a shell around ``act``: one observation of shape (k,) runs on Python floats
-(``backend.scalar``; a few microseconds), a batch (N, k) on numpy. It keeps the state per
-batch row inside the controller (``state_rows()``), resets the rows where ``episode_start``
-is true, all rows when the batch size changes, or with ``reset()``; it returns ``None`` as
-SB3's recurrent ``state``. The two paths agree to the last bits of libm's and numpy's sin,
-cos and atan (1e-15 relative).
+(``backend.scalar``; a few microseconds), a batch (N, k) on numpy. As SB3's recurrent
+policies do, it takes the law's state in and gives it out (``state=None``: new episodes;
+``episode_start`` resets rows; None for a stateless law), and the object keeps none of it:
+
+    state = None
+    action, state = controller.predict(observation, state, episode_start)
+
+so one controller drives any number of independent rollouts (two envs stepped alternately
+with one controller get the actions of two controllers). The two paths agree to the last
+bits of libm's and numpy's sin, cos and atan (1e-15 relative).
 """
 
 from __future__ import annotations
@@ -72,7 +77,7 @@ from gymnasium import spaces
 
 from agents.steering import measured_steering
 from agents.table import drive_commands, measured_angles
-from mobile_envs.backend import row_of, scalar, stack_rows, tree_map
+from mobile_envs.backend import is_tree, row_of, scalar, stack_rows, tree_map
 from mobile_envs.kinematics import diff_drive_ikm, tricycle_ikm
 from mobile_envs.observation import ObservationLayout
 from mobile_envs.params import DiffDriveParams, TricycleParams
@@ -185,9 +190,6 @@ class Controller:
         unit_entries = ("heading_error_sin", "heading_error_cos")
         self._bounds = tuple(1.0 if name in unit_entries else OBSERVATION_LIMIT for name in self.layout.names)
         self._action_bounds = tuple(zip(self.action_low.tolist(), self.action_high.tolist(), strict=True))
-        self._rows = 0  # batch rows of the stored state (0: none)
-        self._state: Any = None  # the state of those rows: a tree of floats (one row) or of (N,) arrays
-        self._state_xp: Any = None  # the namespace of ``_state``: backend.scalar or numpy
         self._float_params: tuple[Any, bool] = (None, False)  # (params, all its fields are floats)
         valid = [name for name in inspect.signature(self.configure).parameters]
         unknown = sorted(set(gains) - set(valid))
@@ -328,15 +330,20 @@ class Controller:
         observation: Array,
         state: Any = None,
         episode_start: Array | None = None,
-        deterministic: bool = True,
-    ) -> tuple[Array, None]:
-        """Actions for an observation (k,) or a batch (N, k): float32 (m,) or (N, m), within the bounds (m actuators).
+        deterministic: bool = False,
+    ) -> tuple[Array, Any]:
+        """(actions, state): float32 (m,) or (N, m) within the bounds for an observation (k,) or a batch (N, k).
 
-        ``episode_start`` (bool, shape (N,)) marks rows whose episode has just begun; their
-        internal state is reset. A batch of another size than the previous call resets all
-        rows. ``state`` and ``deterministic`` are accepted for SB3's interface (the laws are
-        deterministic and keep their state inside the controller). One observation runs the
-        law on Python floats, a batch on numpy (module docstring).
+        SB3's contract, state in and state out: ``state`` is the law's state returned by the
+        previous call for the same rollout (None: every row starts a new episode), and the
+        returned state is the one to pass with the next observation of that rollout. The
+        controller object keeps none of it, so one object drives any number of independent
+        rollouts. ``episode_start`` (bool, shape (N,)) resets the rows whose episode has just
+        begun. A stateless law (static, Lyapunov, pure pursuit, Stanley) returns None. The
+        state is a tree of floats after a single observation, of (N,) arrays after a batch;
+        a single row may pass between the two. ``deterministic`` is accepted for SB3's
+        interface (the laws are deterministic). One observation runs the law on Python floats,
+        a batch on numpy (module docstring).
         """
         obs = self.check_observation(observation)
         params = self.nominal_params
@@ -344,16 +351,16 @@ class Controller:
             values = obs.tolist()
             if not all(map(math.isfinite, values)):
                 raise ValueError(f"observation must be finite, got {values}")
-            law_state = self._begin(scalar, 1, episode_start)
-            *actions, self._state = self.act(scalar, params, values, law_state)
-            return np.array(actions, dtype=np.float32), None
+            law_state = self.begin_state(scalar, 1, state, episode_start)
+            *actions, law_state = self.act(scalar, params, values, law_state)
+            return np.array(actions, dtype=np.float32), (None if law_state == () else law_state)
         if not np.all(np.isfinite(obs)):
             raise ValueError(f"observation must be finite, got {obs.tolist()}")
         columns = np.ascontiguousarray(np.atleast_2d(obs).T, dtype=np.float64)
-        law_state = self._begin(np, columns.shape[1], episode_start)
-        *actions, self._state = self.act(np, params, list(columns), law_state)
+        law_state = self.begin_state(np, columns.shape[1], state, episode_start)
+        *actions, law_state = self.act(np, params, list(columns), law_state)
         action = np.stack(np.broadcast_arrays(*actions), axis=-1).astype(np.float32)
-        return (action[0] if obs.ndim == 1 else action), None
+        return (action[0] if obs.ndim == 1 else action), (None if law_state == () else law_state)
 
     def check_observation(self, observation: Array) -> Array:
         """``observation`` as an array of shape (k,) or (N, k), or a ValueError naming the layout's entries."""
@@ -376,17 +383,6 @@ class Controller:
             raise ValueError(f"episode_start must have shape ({rows},), got {np.shape(episode_start)}")
         return start
 
-    def reset(self) -> None:
-        """Forget the internal state of every row (the next ``predict`` starts new episodes)."""
-        self._rows = 0
-        self._state = self._state_xp = None
-
-    def state_rows(self) -> Any:
-        """The internal state of the rows of the last ``predict``, as a tree of numpy arrays of shape (N,)."""
-        if self._state is None:
-            return self.initial_state(np, np.zeros(0))
-        return stack_rows([self._state]) if self._state_xp is scalar else self._state
-
     # -- helpers ----------------------------------------------------------------------------------
     def _has_float_fields(self, params: Any) -> bool:
         """Whether every field of ``params`` is a Python float (the float path needs it); cached per object."""
@@ -395,21 +391,36 @@ class Controller:
             self._float_params = (params, all(type(value) is float for value in fields))
         return self._float_params[1]
 
-    def _begin(self, xp: Any, rows: int, episode_start: Array | None) -> Any:
-        """The state of ``rows`` rows for the namespace ``xp``, with the rows whose episode starts reset."""
+    def begin_state(self, xp: Any, rows: int, state: Any, episode_start: Array | None) -> Any:
+        """The law's state for ``rows`` rows on ``xp`` (``scalar`` or numpy): ``state`` (None: new episodes) with
+        the rows whose episode starts reset; a ValueError if ``state`` holds another number of rows."""
         start = self.start_flags(rows, episode_start)
         zero = 0.0 if xp is scalar else np.zeros(rows)
-        state = self._state
-        if state is None or rows != self._rows:
-            self._rows = rows
-            state = self.initial_state(xp, zero)
-        elif xp is not self._state_xp:  # one row, moving between the float path and the numpy one
-            state = row_of(state, 0) if xp is scalar else stack_rows([state])
-        self._state_xp = xp
+        fresh = self.initial_state(xp, zero)
+        if state is None or fresh == ():
+            return fresh
+        leaves = [np.shape(leaf) for leaf in tree_leaves(state)]
+        held = {shape[0] if shape else None for shape in leaves}  # None: a row of floats
+        if len(held) != 1 or not ({None, rows} >= held if rows == 1 else held == {rows}):
+            raise ValueError(
+                f"state must be the state predict returned for the same {rows} row(s), got leaves of shapes {leaves}; "
+                "pass state=None to start new episodes"
+            )
+        if xp is scalar and held != {None}:  # one row, from the numpy path to the float one
+            state = row_of(state, 0)
+        elif xp is not scalar and held == {None}:  # one row, from the float path to the numpy one
+            state = stack_rows([state])
         if start is not None and start.any():
             mask = bool(start[0]) if xp is scalar else start
-            state = tree_map(lambda new, old: xp.where(mask, new, old), self.initial_state(xp, zero), state)
+            state = tree_map(lambda new, old: xp.where(mask, new, old), fresh, state)
         return state
+
+
+def tree_leaves(tree: Any) -> list[Any]:
+    """The leaves of a state tree (named or plain tuples of floats or arrays), in order."""
+    if is_tree(tree):
+        return [leaf for child in tree for leaf in tree_leaves(child)]
+    return [tree]
 
 
 def robot_default(robot: str, defaults: dict[str, float], value: float | None, name: str, unit: str = "") -> float:

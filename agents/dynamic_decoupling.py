@@ -145,22 +145,6 @@ class DynamicDecoupling(Controller):
         """A new episode: V = 0, start phase, step count 0 (``zero`` sets the type and shape)."""
         return DynamicState(speed=zero, dynamic=zero != zero, steps=zero)
 
-    # The state of the rows of the last ``predict``, as numpy arrays of shape (N,).
-    @property
-    def speed(self) -> np.ndarray:
-        """Per row: the integrator V [m/s] after the last ``predict``."""
-        return self.state_rows().speed
-
-    @property
-    def dynamic(self) -> np.ndarray:
-        """Per row: past the start phase after the last ``predict`` (bool)."""
-        return self.state_rows().dynamic
-
-    @property
-    def steps(self) -> np.ndarray:
-        """Per row: control periods since the episode began, after the last ``predict``."""
-        return self.state_rows().steps
-
     def _max_speed(self, params: Any) -> Value:
         """V_max = r φ̇_max [m/s], the speed the actuators can give in the nominal model."""
         wheel_speed = params.max_wheel_speed if self.robot == "diff_drive" else params.max_drive_speed

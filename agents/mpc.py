@@ -52,9 +52,9 @@ solves fail) it applies the first input of the failed solve's last iterate, whic
 the bounds and the (linear) steering stops as every SQP iterate from a feasible guess does, or,
 if the solver raised, the feed-forward guess (the reference's (V^d, ω^d) through the IKM; for the
 tricycle φ̇3 = V^d / (r cos β), β̇ = 0). Each period's
-solver status is in ``diagnostics`` (one ``SolveReport`` per row), the whole history in
-``solver_log()``, and ``failures()`` counts the fallbacks; the benchmark reports them as the
-metric ``solver_failures``. No action is ever NaN: the observation is saturated like the
+solver status is in ``diagnostics`` (one ``SolveReport`` per row), the history since the last
+``predict`` with ``state=None`` in ``solver_log()``, and ``failures()`` counts the fallbacks; the
+benchmark reports them as the metric ``solver_failures``. No action is ever NaN: the observation is saturated like the
 analytic laws' (``agents.base``), the applied plan is always a finite one, clipped to the
 action bounds.
 """
@@ -62,6 +62,7 @@ action bounds.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import functools
 import math
 import os
@@ -312,7 +313,7 @@ class MPC(Controller):
         self._after = np.array([[self.layout.index(n) for n in names] for _, names, _ in brackets])
         self._weight = np.array([[w] for _, _, w in brackets])
         self._current = np.array([self.layout.index(n) for n in CURRENT_SAMPLE])
-        self._memory: list[_RowMemory] = []
+        # Diagnostics of the calls to predict since the last one with state=None (the law's state is predict's):
         self.diagnostics: list[SolveReport] = []
         self._log: list[tuple[Array, Array, Array]] = []  # per period: status codes, solve times [s], iterations
 
@@ -325,44 +326,55 @@ class MPC(Controller):
     def predict(
         self,
         observation: Array,
-        state: Any = None,
+        state: tuple[_RowMemory, ...] | None = None,
         episode_start: Array | None = None,
-        deterministic: bool = True,
-    ) -> tuple[Array, None]:
-        """Actions for an observation (k,) or a batch (N, k) (one solve per row), float32, within the bounds.
+        deterministic: bool = False,
+    ) -> tuple[Array, tuple[_RowMemory, ...]]:
+        """(actions, state) for an observation (k,) or a batch (N, k) (one solve per row), float32, within the bounds.
 
-        ``episode_start`` (bool, shape (N,)) forgets the plan of the rows whose episode begins;
-        a batch of another size than the previous call starts over (and clears ``solver_log``).
+        SB3's contract (``Controller.predict``): ``state`` is what the previous call of the same
+        rollout returned, one ``_RowMemory`` per row (the row's solver, plan and warm start;
+        None: new episodes, and the solver log starts over). ``episode_start`` (bool, shape
+        (N,)) forgets the plan of the rows whose episode begins. The returned memories are new
+        objects, but each keeps its row's solver, whose QP hot start moves on with every solve:
+        pass a state on once, as the rollout goes.
         """
         obs = self.check_observation(observation)
         if not np.all(np.isfinite(obs)):
             raise ValueError(f"observation must be finite, got {obs.tolist()}")
         rows = np.atleast_2d(obs).astype(np.float64)
         start = self.start_flags(len(rows), episode_start)
-        if len(rows) != len(self._memory):
-            self.reset()
-            self._memory = [_RowMemory() for _ in rows]
+        if state is None:
+            self.clear_log()
+            memories = [_RowMemory() for _ in rows]
+        elif isinstance(state, tuple) and len(state) == len(rows) and all(isinstance(m, _RowMemory) for m in state):
+            memories = [dataclasses.replace(memory) for memory in state]
+        else:
+            raise ValueError(
+                f"state must be the state MPC.predict returned for the same {len(rows)} row(s), got "
+                f"{type(state).__name__}; pass state=None to start new episodes"
+            )
         params = self.nominal_params
-        reports, actions = [], np.empty((len(rows), 2))
+        reports, actions = [], np.empty((len(rows), self.n_actions))
         for i, row in enumerate(rows):
             if start is not None and start[i]:
-                self._memory[i] = _RowMemory()
-            actions[i], report = self._control(self._memory[i], np.clip(row, -OBSERVATION_LIMIT, OBSERVATION_LIMIT),
+                memories[i] = _RowMemory()
+            actions[i], report = self._control(memories[i], np.clip(row, -OBSERVATION_LIMIT, OBSERVATION_LIMIT),
                                                _row_params(params, i))  # fmt: skip
             reports.append(report)
         self.diagnostics = reports
         self._log.append((np.array([_code(r) for r in reports]), np.array([r.solve_time for r in reports]),
                           np.array([r.iterations for r in reports])))  # fmt: skip
         action = actions.astype(np.float32)
-        return (action[0] if obs.ndim == 1 else action), None
+        return (action[0] if obs.ndim == 1 else action), tuple(memories)
 
-    def reset(self) -> None:
-        """Forget every row's plan and the solver log."""
-        super().reset()
-        self._memory, self.diagnostics, self._log = [], [], []
+    def clear_log(self) -> None:
+        """Forget the solver log and ``diagnostics`` (done by every ``predict`` with ``state=None``)."""
+        self.diagnostics, self._log = [], []
 
     def solver_log(self) -> dict[str, Array]:
-        """(T, N) arrays since the last reset: ``status`` (SOLVED, FAILED, HELD), ``solve_time`` [s], ``iterations``."""
+        """(T, N) arrays since the last ``predict`` with ``state=None``: ``status`` (SOLVED, FAILED, HELD),
+        ``solve_time`` [s], ``iterations``."""
         if not self._log:
             empty = np.zeros((0, 0), dtype=int)
             return {"status": empty, "solve_time": np.zeros((0, 0)), "iterations": empty}

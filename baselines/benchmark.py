@@ -199,10 +199,11 @@ class ControllerMix:
 
     def predict(
         self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True
-    ) -> tuple[Any, None]:
+    ) -> tuple[Any, list[Any]]:
+        """The blocks' actions, and ``state`` as one entry per policy (its own ``predict`` state)."""
         import numpy as np
 
-        parts = []
+        parts, states = [], []
         for i, policy in enumerate(self.policies):
             rows = slice(i * self.block, (i + 1) * self.block)
             start = None if episode_start is None else episode_start[rows]
@@ -210,9 +211,11 @@ class ControllerMix:
             # A block of one row is passed as one observation: the analytic laws then run on floats
             # (agents.base), microseconds instead of a chain of numpy calls on arrays of one.
             own = observation[i, columns] if self.block == 1 else observation[rows, columns]
-            action, _ = policy.predict(own, episode_start=start, deterministic=deterministic)
+            own_state = None if state is None else state[i]
+            action, own_state = policy.predict(own, state=own_state, episode_start=start, deterministic=deterministic)
             parts.append(np.asarray(action, dtype=np.float64).reshape(self.block, -1))
-        return np.concatenate(parts), None
+            states.append(own_state)
+        return np.concatenate(parts), states
 
     def controlled_point(self, pose: Any, steering_angle: Any) -> Any:
         """P' per block; ``pose`` rows are time-major, so row j belongs to sub-env j mod N."""

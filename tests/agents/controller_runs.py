@@ -31,8 +31,9 @@ def _run(robot: str, law: str, model_error: float, trajectory: str, steps: int, 
     observation, info = env.reset(seed=0)
     keys = ("t", "e", "e_point", "eth", "speed", "steering", "action", "terminated")
     log: dict[str, list] = {key: [] for key in keys}
+    state = None
     for _ in range(steps):
-        action, _ = controller.predict(observation)
+        action, state = controller.predict(observation, state)
         observation, _, terminated, truncated, info = env.step(action)
         pose = np.atleast_2d(info["pose"])
         point = controller.controlled_point(pose, info.get("steering_angle"))[0] if law == "static" else pose[0, :2]

@@ -43,10 +43,10 @@ def recorded(robot: str, law: str):
                        model_error=0.1, observation_noise=0.01, reference_preview=True)
     controller = make_controller(law, env)
     observation, _ = env.reset(seed=0, options={"pose": POSES})
-    observations = []
+    observations, state = [], None
     for _ in range(STEPS):
         observations.append(observation)
-        action, _ = controller.predict(observation)
+        action, state = controller.predict(observation, state)
         observation, *_ = env.step(action)
     env.close()
     return controller, np.array(observations)
@@ -119,8 +119,9 @@ def test_predict_on_one_observation_is_the_float_path(robot, law):
     _, observations = recorded(robot, law)
     fresh = make_controller(law, gym.make(ENV_IDS[robot], model_error=0.1, reference_preview=True))
     expected, _ = scalar_run(robot, law)
+    state = None
     for k in range(20):
-        action, _ = fresh.predict(observations[k, 0])
+        action, state = fresh.predict(observations[k, 0], state)
         np.testing.assert_array_equal(action, expected[k, 0].astype(np.float32))
 
 
@@ -161,8 +162,9 @@ def test_predict_keeps_the_state_when_one_row_moves_between_the_float_and_numpy_
     _, observations = recorded("tricycle", "hybrid")
     expected, _ = numpy_run("tricycle", "hybrid")
     mixed = DynamicDecoupling.from_env(env)
+    state = None
     for k in range(40):
         row = observations[k, 0]
-        action, _ = mixed.predict(row if k % 2 else row[None, :])
+        action, state = mixed.predict(row if k % 2 else row[None, :], state)
         np.testing.assert_allclose(action.reshape(2), expected[k, 0], rtol=1e-6, atol=1e-6)
-    assert mixed.steps.tolist() == [40]
+    assert state.steps == 40.0 and isinstance(state.steps, float)  # the last call (k = 39) was one row: floats

@@ -40,6 +40,7 @@ PARAMS = {"diff_drive": DiffDriveParams(), "tricycle": TricycleParams()}
 SIZES = {"diff_drive": 12, "tricycle": 13}
 # Every (robot, law) pair that exists: stanley is for the tricycle only.
 PAIRS = [(robot, law) for robot in ROBOTS for law in LAWS if ROBOT_ONLY.get(law, robot) == robot]
+STATELESS = ("static", "lyapunov", "pure_pursuit", "stanley")  # predict returns None as their state
 
 
 def _env(robot: str, **kwargs):
@@ -69,7 +70,8 @@ def test_predict_shapes_dtype_bounds_and_batch_rows(robot, law):
     controller = make_controller(law, env)
     observation, _ = env.reset(seed=0)
     action, state = controller.predict(observation)
-    assert action.shape == (2,) and action.dtype == np.float32 and state is None
+    assert action.shape == (2,) and action.dtype == np.float32
+    assert (state is None) == (law in STATELESS)  # SB3: None for a policy without state
     assert env.action_space.contains(action)
     batch = np.stack([observation, observation * 0.5, observation * 2.0])
     fresh = make_controller(law, env)
@@ -112,17 +114,87 @@ def test_vector_env_of_64_matches_single_envs(robot, law):
     observation, _ = vector.reset(seed=0, options={"pose": poses})
     steps = 120
     vector_actions = np.empty((steps, 64, 2), dtype=np.float32)
+    state = None
     for k in range(steps):
-        vector_actions[k], _ = controller.predict(observation, episode_start=np.full(64, k == 0))
+        vector_actions[k], state = controller.predict(observation, state, episode_start=np.full(64, k == 0))
         observation, *_ = vector.step(vector_actions[k])
     for row in (0, 31, 63):
         env = _env(robot)
         single = make_controller(law, env)
         observation, _ = env.reset(seed=row, options={"pose": poses[row]})
+        state = None
         for k in range(steps):
-            action, _ = single.predict(observation)
+            action, state = single.predict(observation, state)
             np.testing.assert_allclose(action, vector_actions[k, row], rtol=1e-9, atol=1e-9)
             observation, *_ = env.step(action)
+
+
+@pytest.mark.parametrize(("robot", "law"), [(robot, law) for robot, law in PAIRS if law not in STATELESS])
+@pytest.mark.parametrize("batch", [False, True])
+def test_one_controller_drives_two_envs_stepped_alternately_as_two_controllers_do(robot, law, batch):
+    """SB3's contract: the state is predict's, not the object's. Two envs from different starts, stepped
+    alternately with one controller, get exactly the actions of one controller each (single envs: the float
+    path; ``batch``: vector envs of 2, the numpy path, with an episode_start on one row half-way)."""
+    steps = 40
+    starts = [(2.0, 0.0, np.pi), (2.2, -0.1, np.pi - 0.4)]
+
+    def make(k: int):
+        if not batch:
+            env = _env(robot)
+            return env, env.reset(seed=k, options={"pose": starts[k]})[0]
+        env = gym.make_vec(ENV_IDS[robot], num_envs=2, vectorization_mode="vector_entry_point", reference_preview=True)
+        return env, env.reset(seed=k, options={"pose": np.array([starts[k], starts[1 - k]])})[0]
+
+    def flags(t: int):
+        if not batch:
+            return None
+        return np.array([t == 0, t in (0, steps // 2)])
+
+    shared = make_controller(law, _env(robot))
+    envs = [make(0), make(1)]
+    observations = [observation for _, observation in envs]
+    states, actions = [None, None], [[], []]
+    for t in range(steps):
+        for k, (env, _) in enumerate(envs):
+            action, states[k] = shared.predict(observations[k], states[k], episode_start=flags(t))
+            actions[k].append(action)
+            observations[k], *_ = env.step(action)
+    for k in range(2):
+        own = make_controller(law, _env(robot))
+        env, observation = make(k)
+        state = None
+        for t in range(steps):
+            action, state = own.predict(observation, state, episode_start=flags(t))
+            np.testing.assert_array_equal(action, actions[k][t])
+            observation, *_ = env.step(action)
+    assert np.ptp(np.array(actions[0]), axis=0).max() > 0.1  # the laws did act
+
+
+@pytest.mark.parametrize("law", ["dynamic", "hybrid"])
+def test_state_none_and_episode_start_give_the_first_action_again(law):
+    env = _env("tricycle")
+    controller = make_controller(law, env)
+    observation, _ = env.reset(seed=0)
+    state = None
+    for _ in range(60):  # past the kick and the hybrid's switch: the dynamic law, its integrator running
+        action, state = controller.predict(observation, state)
+        observation, *_ = env.step(action)
+    assert bool(state.dynamic) and state.steps == 60.0
+    fresh, _ = controller.predict(observation)  # state=None: a new episode starts here
+    carried_on, _ = controller.predict(observation, state)
+    assert not np.array_equal(carried_on, fresh)
+    np.testing.assert_array_equal(controller.predict(observation, state, episode_start=np.array([True]))[0], fresh)
+
+
+def test_a_state_of_other_rows_is_refused():
+    controller = make_controller("hybrid", gym.make(ENV_IDS["diff_drive"]))
+    size = SIZES["diff_drive"]
+    _, state = controller.predict(np.zeros((3, size)))
+    with pytest.raises(ValueError, match=r"state must be the state predict returned for the same 2 row\(s\)"):
+        controller.predict(np.zeros((2, size)), state)
+    _, one = controller.predict(np.zeros(size))  # one row of floats: a (1, k) batch may carry it on
+    _, carried = controller.predict(np.zeros((1, size)), one)
+    assert carried.steps.tolist() == [2.0]
 
 
 @pytest.mark.parametrize("law", [law for law in ("hybrid", "mpc", "pure_pursuit", "stanley") if law in LAWS])
@@ -140,9 +212,9 @@ def test_evaluate_policy_resets_the_internal_state_between_episodes(law):
     # The same return as our own loop.
     own = make_controller(law, env)
     observation, _ = env.reset()
-    total = 0.0
+    total, state = 0.0, None
     for _ in range(100):
-        action, _ = own.predict(observation)
+        action, state = own.predict(observation, state)
         observation, reward, *_ = env.step(action)
         total += reward
     assert rewards[0] == pytest.approx(total, rel=1e-6)
@@ -219,9 +291,12 @@ def _observations(size: int):
 def test_no_finite_observation_gives_a_non_finite_or_out_of_range_action(robot, law, data):
     controller = _direct(robot, law)
     high = controller.action_high
+    state, shape = None, None
     for _ in range(3):  # a few calls, so the dynamic law's integrator and phases run
         observation = data.draw(_observations(len(controller.layout)))
-        action, _ = controller.predict(observation)
+        state = state if observation.shape == shape else None  # a state belongs to its rows
+        action, state = controller.predict(observation, state)
+        shape = observation.shape
         assert action.shape == (*observation.shape[:-1], 2)
         assert np.all(np.isfinite(action))
         assert np.all(np.abs(action) <= high.astype(np.float32))

@@ -89,12 +89,12 @@ def test_lateral_acceleration_is_exact_at_every_dynamic_step_with_the_model_erro
     env = gym.make(ENV_IDS["diff_drive"], model_error=model_error)
     controller = DynamicDecoupling.from_env(env)
     observation, _ = env.reset(seed=0)
-    ratios = []
+    ratios, state = [], None
     for _ in range(400):
-        action, _ = controller.predict(observation)
+        action, state = controller.predict(observation, state)
         lateral = observation[7] + kd * observation[5] + kp * observation[1]  # w_⊥ [m/s²]
         speed = observation[10]
-        dynamic = bool(controller.dynamic[0])
+        dynamic = bool(state.dynamic)
         observation, *_ = env.step(action)
         if dynamic and abs(speed) >= 0.05 and abs(lateral) > 0.1:
             ratios.append(speed * observation[11] / lateral)
@@ -106,12 +106,12 @@ def _trace(robot: str, start: str, steps: int):
     env = gym.make(ENV_IDS[robot])
     controller = DynamicDecoupling.from_env(env, start=start)
     observation, _ = env.reset(seed=0)
-    dynamic, speed, measured, actions = [], [], [], []
+    dynamic, speed, measured, actions, state = [], [], [], [], None
     for _ in range(steps):
         measured.append(observation[10])
-        action, _ = controller.predict(observation)
-        dynamic.append(bool(controller.dynamic[0]))
-        speed.append(float(controller.speed[0]))
+        action, state = controller.predict(observation, state)
+        dynamic.append(bool(state.dynamic))
+        speed.append(float(state.speed))
         actions.append(action)
         observation, *_ = env.step(action)
     return np.array(dynamic), np.array(speed), np.array(measured), np.array(actions)
@@ -180,19 +180,20 @@ def test_integrator_resets_on_episode_start_rows_only():
     env = gym.make_vec(ENV_IDS["diff_drive"], num_envs=3, vectorization_mode="vector_entry_point")
     controller = DynamicDecoupling.from_env(env, start="kick")
     observation, _ = env.reset(seed=0)
+    state = None
     for _ in range(20):
-        action, _ = controller.predict(observation)
+        action, state = controller.predict(observation, state)
         observation, *_ = env.step(action)
-    before = controller.speed.copy()
-    controller.predict(observation, episode_start=np.array([False, True, False]))
-    assert controller.steps.tolist() == [21, 1, 21]
-    assert controller.speed[1] == pytest.approx(RADIUS * ANGULAR_SPEED)  # kicking again
-    assert controller.speed[0] != before[0]  # integrating on
-    controller.reset()
-    controller.predict(observation)
-    assert controller.steps.tolist() == [1, 1, 1]
-    assert controller.dynamic.tolist() == [False, False, False]  # every row kicking again
-    np.testing.assert_allclose(controller.speed, observation[:, 8])  # at its V^d
+    before = state
+    _, state = controller.predict(observation, state, episode_start=np.array([False, True, False]))
+    assert state.steps.tolist() == [21, 1, 21]
+    assert state.speed[1] == pytest.approx(RADIUS * ANGULAR_SPEED)  # kicking again
+    assert state.speed[0] != before.speed[0]  # integrating on
+    assert before.steps.tolist() == [20, 20, 20]  # the state passed in is not changed
+    _, state = controller.predict(observation)  # state=None: every row starts anew
+    assert state.steps.tolist() == [1, 1, 1]
+    assert state.dynamic.tolist() == [False, False, False]  # every row kicking again
+    np.testing.assert_allclose(state.speed, observation[:, 8])  # at its V^d
 
 
 @pytest.mark.parametrize(("dt", "kicking_steps"), [(0.01, 10), (0.02, 5), (0.03, 4)])
@@ -201,10 +202,10 @@ def test_kick_lasts_kick_duration_whatever_the_control_period(dt, kicking_steps)
     env = gym.make(ENV_IDS["diff_drive"], dt=dt)
     controller = DynamicDecoupling.from_env(env, start="kick")
     observation, _ = env.reset(seed=0)
-    phases = []
+    phases, state = [], None
     for _ in range(kicking_steps + 3):
-        action, _ = controller.predict(observation)
-        phases.append(bool(controller.dynamic[0]))
+        action, state = controller.predict(observation, state)
+        phases.append(bool(state.dynamic))
         observation, *_ = env.step(action)
     assert phases == [False] * kicking_steps + [True] * 3
 
@@ -223,8 +224,9 @@ def test_hybrid_turns_round_where_the_kick_ends_up_tracking_backwards(robot):
         env = gym.make(ENV_IDS[robot])
         controller = DynamicDecoupling.from_env(env, start="kick" if law == "dynamic" else "hybrid")
         observation, info = env.reset(seed=0, options={"pose": (RADIUS, 0.0, -np.pi / 2)})
+        state = None
         for _ in range(1000):
-            action, _ = controller.predict(observation)
+            action, state = controller.predict(observation, state)
             observation, _, terminated, _, info = env.step(action)
             assert not terminated
         results[law] = (np.linalg.norm(info["position_error"]), abs(info["heading_error"]), observation[10])

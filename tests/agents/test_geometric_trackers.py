@@ -21,9 +21,9 @@ def steady_circle(robot: str, law: str, model_error: float = 0.0, seconds: float
     env = gym.make(ENV_IDS[robot], reference_preview=True, model_error=model_error, episode_seconds=seconds)
     controller = make_controller(law, env, **gains)
     observation, _ = env.reset(seed=0)
-    radii, along = [], []
+    radii, along, state = [], [], None
     for k in range(round(seconds / 0.01)):
-        action, _ = controller.predict(observation)
+        action, state = controller.predict(observation, state)
         observation, _, terminated, _, info = env.step(action)
         assert not terminated
         if k >= round((seconds - 5.0) / 0.01):
@@ -99,9 +99,9 @@ def test_stanley_on_a_straight_line_ends_with_zero_heading_and_cross_track_error
     env = gym.make(ENV_IDS["tricycle"], trajectory="line", reference_preview=True, episode_seconds=15.0)
     controller = make_controller("stanley", env)
     observation, _ = env.reset(seed=0, options={"pose": (0.0, 0.3, 0.3)})
-    headings, lateral, largest = [], [], 0.0
+    headings, lateral, largest, state = [], [], 0.0, None
     for k in range(1500):
-        action, _ = controller.predict(observation)
+        action, state = controller.predict(observation, state)
         observation, _, terminated, _, info = env.step(action)
         assert not terminated
         largest = max(largest, abs(info["heading_error"]))

@@ -89,16 +89,16 @@ def test_a_failed_solve_applies_the_shifted_previous_plan_and_is_counted(mode):
     env = _env("diff_drive")
     controller = make_controller("mpc", env, solve_every=1)
     observation, _ = env.reset(seed=0)
-    actions = []
+    actions, state = [], None
     for _ in range(3):
-        action, _ = controller.predict(observation)
+        action, state = controller.predict(observation, state)
         actions.append(action)
         observation, *_ = env.step(action)
-    memory = controller._memory[0]
+    memory = state[0]
     plan = memory.plan.copy()
     memory.solver = _Broken(mode, plan.size)
     for k in range(12):  # 12 periods of 0.01 s: stages 0, 1 and 2 of the 0.05 s plan, made 1 period ago
-        action, _ = controller.predict(observation)
+        action, state = controller.predict(observation, state)
         report = controller.diagnostics[0]
         assert not report.success and report.fallback
         stage = (k + 1) // 5
@@ -115,17 +115,16 @@ def test_a_first_solve_that_fails_applies_its_last_iterate_or_else_the_feed_forw
     env = _env("tricycle")
     controller = make_controller("mpc", env, max_iterations=1)  # the seed start needs ~20 iterations
     observation, _ = env.reset(seed=0)
-    action, _ = controller.predict(observation)
+    action, state = controller.predict(observation)
     assert controller.diagnostics[0].status == "Maximum_Iterations_Exceeded"
     assert controller.solver_log()["status"][0, 0] == FAILED
-    iterate = controller._memory[0].warm[0]
+    iterate = state[0].warm[0]
     np.testing.assert_array_equal(action, iterate[:2].astype(np.float32))  # feasible: within the bounds
     assert np.all(np.abs(action) <= controller.action_high) and not np.allclose(action, (10.0, 0.0))
     # A solver that raises leaves no iterate: the feed-forward guess φ̇3 = V^d / (r cos β), β̇ = 0.
     fresh = make_controller("mpc", env)
-    fresh.predict(observation)  # makes the row's memory
-    fresh._memory[0] = type(fresh._memory[0])(solver=_Broken("raise", 40))
-    action, _ = fresh.predict(observation)
+    _, state = fresh.predict(observation)  # makes the row's memory
+    action, _ = fresh.predict(observation, (type(state[0])(solver=_Broken("raise", 40)),))
     np.testing.assert_allclose(action, (1.0 / 0.1, 0.0))
 
 
