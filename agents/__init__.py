@@ -28,24 +28,26 @@ hybrid        ``DynamicDecoupling`` (default ``start="hybrid"``): static until m
 lyapunov      ``Lyapunov``: K_x = 5.4, K_y = 11.3, K_θ = 44.8
 mpc           ``MPC``: nonlinear MPC on CasADi (optional extra ``mpc``), 20 stages of 0.05 s
 pure_pursuit  ``PurePursuit``: the preview's point 0.3 s ahead, V = V^d + 2 e_x
-stanley       ``Stanley`` (tricycle only): k = 2.5 1/s, k_s = 0.5 m/s, V = V^d + 2 e_x
+stanley       ``Stanley`` (the (1,1) form only): k = 2.5 1/s, k_s = 0.5 m/s, V = V^d + 2 e_x
 ============  =======================================================================
 
 ``mpc``, ``pure_pursuit`` and ``stanley`` read the reference preview: make their env with
-``reference_preview=True`` (``PREVIEW_CONTROLLERS``); ``ROBOT_ONLY`` names the laws that are
-for one robot.
+``reference_preview=True`` (``PREVIEW_CONTROLLERS``).
 
-``controllers_for(robot_name)`` names the laws that drive a robot: every law for
-``"diff_drive"`` (Stanley's only for ``"tricycle"``), and ``static`` and ``lyapunov`` (written
-for every type, ``agents.table``) for the robots built from a wheel table: ``"omni"``,
-``"steer_castor"``, ``"double_steer"``, ``"wheeled"`` (Lyapunov only where the table admits
-the unicycle twist, which ``make_controller`` checks on the env's table).
+``controllers_for(robot)`` names the laws that drive a robot (a robot object, or a registered
+name resolved through ``mobile_envs.registry``), decided from its wheel table, never from its
+name (``APPLIES``): ``static`` every table with two outputs to decouple, ``lyapunov`` every
+table that admits O_m's unicycle twist; dynamic and hybrid decoupling, pure pursuit and MPC
+the (2,0) form (a fixed axle through O_m) and the (1,1) form (a steerable, driven wheel ahead
+of that axle) of ``agents.table.drive_form``, MPC where the robot's step has a closed form;
+Stanley the (1,1) form only. So DiffDrive-v0 gets all but Stanley, Tricycle-v0 and Wheeled-v0
+(Table 2.1) all seven, Omni-v0, SteerCastor-v0 and DoubleSteer-v0 static and Lyapunov.
 
 ``make_controller(name, env, gains="tuned")`` takes the gains tuned for the env's robot from
-the shipped ``agents/tuned_gains.yml`` instead of the report's. The file holds static and
-Lyapunov for the three named table robots (``omni``, ``steer_castor``, ``double_steer``); a
-table robot without an entry (``Wheeled-v0``'s user table) falls back to the report's gains
-(the laws' defaults), where a hand-written robot's missing entry is an error.
+the shipped ``agents/tuned_gains.yml`` (keyed by registered name) instead of the report's. A
+robot without an entry for the law falls back to the report's gains (the laws' defaults)
+where the file has no entry for that robot at all (Wheeled-v0's user table); a robot with
+entries for other laws but not this one is an error naming the command that makes it.
 """
 
 from __future__ import annotations
@@ -53,15 +55,16 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-from agents.base import ROBOT_NAMES, Controller
+from agents import dynamic_decoupling, mpc, pure_pursuit, stanley
+from agents.base import DEFAULT_OFFSET, Controller, resolve_robot
 from agents.dynamic_decoupling import HYBRID_SEARCH_SPACE, KICK_SEARCH_SPACE, DynamicDecoupling
-from agents.gains import GAIN_SETS, GainRange, tuned_gains
-from agents.lyapunov import LYAPUNOV_SEARCH_SPACE, Lyapunov
+from agents.gains import GAIN_SETS, GainRange, load_tuned_entries, tuned_gains
+from agents.lyapunov import LYAPUNOV_SEARCH_SPACE, Lyapunov, lyapunov_applies
 from agents.pure_pursuit import PurePursuit
 from agents.stanley import Stanley
-from agents.static_decoupling import STATIC_SEARCH_SPACE, StaticDecoupling
+from agents.static_decoupling import STATIC_SEARCH_SPACE, StaticDecoupling, check_static_plan, static_plan
+from agents.table import drive_form
 from mobile_envs.validation import check_choice
-from mobile_envs.wheeled import TABLE_ROBOTS
 
 
 def _kick(env: Any, **gains: Any) -> Controller:
@@ -85,25 +88,39 @@ CONTROLLERS: dict[str, Callable[..., Controller]] = {
 }
 # Controllers that read the reference preview (their env needs reference_preview=True).
 PREVIEW_CONTROLLERS = ("mpc", "pure_pursuit", "stanley")
-# Controllers defined for one robot only (every other one drives both).
-ROBOT_ONLY = {"stanley": "tricycle"}
-# The laws written for the robots built from a wheel table (agents.table).
+# The laws written for every type of robot (agents.table): they drive the table robots.
 TABLE_CONTROLLERS = ("static", "lyapunov")
-# The robots built from a wheel table (mobile_envs.wheeled): the named types and Wheeled-v0's.
-TABLE_ROBOT_NAMES = (*TABLE_ROBOTS, "wheeled")
 
 
-def controllers_for(robot_name: str) -> tuple[str, ...]:
-    """The names of the laws (keys of ``CONTROLLERS``) that drive the robot ``robot_name``.
+def _static_applies(robot: Any) -> bool:
+    try:
+        check_static_plan(robot.table, static_plan(robot.table), DEFAULT_OFFSET, 0.0)
+    except ValueError:
+        return False
+    return True
 
-    ``"diff_drive"`` / ``"tricycle"``: every law but those of ``ROBOT_ONLY`` for the other one;
-    a table robot (``TABLE_ROBOT_NAMES``): ``TABLE_CONTROLLERS``.
-    """
-    if robot_name in ROBOT_NAMES:
-        return tuple(name for name in CONTROLLERS if ROBOT_ONLY.get(name, robot_name) == robot_name)
-    if robot_name in TABLE_ROBOT_NAMES:
-        return TABLE_CONTROLLERS
-    raise ValueError(f"robot_name must be one of {[*ROBOT_NAMES, *TABLE_ROBOT_NAMES]}, got {robot_name!r}")
+
+def _closed_form(robot: Any) -> bool:
+    """Whether the robot's own step (its first integrator) is a closed form, the model MPC optimises over."""
+    return robot.integrators[0] in ("exact", "simpson")
+
+
+APPLIES: dict[str, Callable[[Any], bool]] = {
+    "static": _static_applies,
+    "dynamic": lambda robot: drive_form(robot.table) in dynamic_decoupling.FORMS,
+    "hybrid": lambda robot: drive_form(robot.table) in dynamic_decoupling.FORMS,
+    "lyapunov": lambda robot: lyapunov_applies(robot.table),
+    "mpc": lambda robot: drive_form(robot.table) in mpc.FORMS and _closed_form(robot),
+    "pure_pursuit": lambda robot: drive_form(robot.table) in pure_pursuit.FORMS,
+    "stanley": lambda robot: drive_form(robot.table) in stanley.FORMS,
+}
+"""Per law, whether it drives a robot, from the robot's protocol (its table's structure, its integrators)."""
+
+
+def controllers_for(robot: Any) -> tuple[str, ...]:
+    """The names of the laws (keys of ``CONTROLLERS``) that drive ``robot`` (a robot, or a registered name)."""
+    model = resolve_robot(robot)
+    return tuple(name for name in CONTROLLERS if APPLIES[name](model))
 
 
 SEARCH_SPACES: dict[str, dict[str, GainRange]] = {
@@ -119,35 +136,36 @@ def make_controller(name: str, env: Any, gains: str = "report", **overrides: Any
 
     ``gains``: ``"report"`` (the report's gains, the laws' defaults) or ``"tuned"`` (the
     entry for the env's robot in ``agents/tuned_gains.yml``, ``agents.gains.tuned_gains``; the
-    report's for a table robot without one).
+    report's for a robot the file has no entry for).
     Keyword ``overrides`` (the law's ``configure`` keywords) take precedence over either.
     """
     if name not in CONTROLLERS:
         raise ValueError(f"controller must be one of {sorted(CONTROLLERS)}, got {name!r}")
     check_choice("gains", gains, GAIN_SETS)
     task = getattr(getattr(env, "unwrapped", env), "task", None)
-    robot = getattr(getattr(task, "robot", None), "name", None)
+    robot = getattr(task, "robot", None)
     if robot is not None:  # (not a mobile_envs env: from_env below says so)
-        laws = controllers_for(robot) if robot in (*ROBOT_NAMES, *TABLE_ROBOT_NAMES) else ()
+        laws = controllers_for(robot)
         if name not in laws:
-            raise ValueError(f"the {name!r} law does not drive the {robot} robot; the laws that do are {list(laws)}")
+            raise ValueError(
+                f"the {name!r} law does not drive the {robot.name} robot; the laws that do are {list(laws)}"
+            )
     if gains == "tuned" and robot is not None:
         try:
-            overrides = {**tuned_gains(robot, name), **overrides}
+            overrides = {**tuned_gains(robot.name, name), **overrides}
         except ValueError:
-            if robot not in TABLE_ROBOT_NAMES:  # a hand-written robot's gains are shipped: their absence is an error
+            if robot.name in load_tuned_entries():  # the robot's gains are shipped: a missing law is an error
                 raise
-            # A table robot without an entry (Wheeled-v0's user table, a law not tuned there): the report's gains.
+            # A robot the file does not hold (Wheeled-v0's user table): the report's gains.
     return CONTROLLERS[name](env, **overrides)
 
 
 __all__ = [
+    "APPLIES",
     "CONTROLLERS",
     "PREVIEW_CONTROLLERS",
-    "ROBOT_ONLY",
     "SEARCH_SPACES",
     "TABLE_CONTROLLERS",
-    "TABLE_ROBOT_NAMES",
     "Controller",
     "DynamicDecoupling",
     "GainRange",

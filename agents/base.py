@@ -7,23 +7,18 @@ so PPO and the analytic laws are scored by the same evaluation code
 
 What a controller may read (docs/math.md, "Model error"): the observation (robot frame, see
 ``mobile_envs.observation``), the env's NOMINAL parameters, the control period ``dt`` and the
-action bounds; never the true ``task.params``. A law turns the observation into the
-velocities of its model, (V [m/s], ω [rad/s]) for the (2,0) robot or (V [m/s], β̇ [rad/s])
-for the (1,1) robot, and the controller's IKM with the nominal parameters turns them into
-actuator commands (``mobile_envs.kinematics.diff_drive_ikm`` / ``tricycle_ikm``):
+action bounds; never the true ``task.params``.
 
-    (2,0):  φ̇1 = (V + L ω) / r,  φ̇2 = (V − L ω) / r
-    (1,1):  φ̇3 = V / (r cos β̄),  β̇ as computed, β̄ = β + ½ dt β̇_delivered (see ``Controller.ikm``)
-
-The actions are clipped to the action space.
-
-A robot built from a wheel table (``mobile_envs.wheeled.WheeledRobot``: the Omni-v0,
-SteerCastor-v0, DoubleSteer-v0 and Wheeled-v0 envs) has m actuators (its ``action_names``:
-the driven wheels' φ̇, then the steered wheels' β̇). A law written for it (``table_robots``:
-static decoupling and Lyapunov) implements ``table_law``, which gives a desired body twist and
-one steering rate per steerable wheel; the generic IKM of ``agents.table`` (the rolling
-constraints at the mid-period angles, nominal ``WheeledParams.scale``) turns them into the m
-commands. The other laws refuse a table robot with a ValueError naming the laws that apply.
+Every robot is a wheel table (``robot.table``; m actuators, its ``action_names``: the driven
+wheels' φ̇, then the steered wheels' β̇). A law reads the table's structure (its Campion type,
+which wheels are fixed, steerable, driven; ``agents.table.drive_form``) and decides from that,
+never from the robot's name. It gives a desired body twist ᵐξ̇ = (ᵐẋ, ᵐẏ, θ̇) and one steering
+rate per steerable wheel; the one IKM of ``agents.table`` (``drive_commands``: the rolling
+constraints at the mid-period angles, nominal lengths) turns them into the m commands. On the
+(2,0) table that is φ̇1,2 = (V ± L ω) / r; on Table 2.1 (ᵐẋ = V held over the period)
+φ̇3 = V / (r cos β̄), β̄ = β + ½ dt β̇_delivered (docs/math.md). The actions are clipped to the
+action space. A law that needs a structure the table lacks refuses it with a ValueError
+naming what it needs (``agents.controllers_for`` lists the laws that drive a robot).
 
 The functional interface (one definition of each law, three backends)
 --------------------------------------------------------------------
@@ -75,23 +70,17 @@ from typing import Any, ClassVar
 import numpy as np
 from gymnasium import spaces
 
-from agents.steering import measured_steering
-from agents.table import drive_commands, measured_angles
+from agents.table import NominalTable, TableGeometry, drive_commands, measured_angles
+from mobile_envs import registry
 from mobile_envs.backend import is_tree, row_of, scalar, stack_rows, tree_map
-from mobile_envs.kinematics import diff_drive_ikm, tricycle_ikm
 from mobile_envs.observation import ObservationLayout
-from mobile_envs.params import DiffDriveParams, TricycleParams
-from mobile_envs.robots import steering_rate_to_stop
 from mobile_envs.task import TrackingTask
 from mobile_envs.validation import check_positive
-from mobile_envs.wheeled import WheeledParams, WheeledRobot
+from mobile_envs.wheels import WheelTable
 
 Array = np.ndarray
 Value = Any  # a float, or an array of any of the kernel's namespaces
 Fields = Mapping[str, Value] | Sequence[Value]
-
-ROBOT_NAMES = ("diff_drive", "tricycle")  # the hand-written robots; the table robots are WheeledRobot objects
-PARAMS_CLASSES = {"diff_drive": DiffDriveParams, "tricycle": TricycleParams}
 
 # The report's offset of the controlled point (docs/math.md, seed scenario) [m].
 DEFAULT_OFFSET = 0.15
@@ -107,8 +96,9 @@ class Controller:
     """Base class of the analytic controllers (one subclass per law, both robots, and table robots).
 
     Args:
-        robot: ``"diff_drive"`` or ``"tricycle"``, or a ``mobile_envs.wheeled.WheeledRobot`` (only for
-            the laws with ``table_robots``; ``self.robot`` is then its ``name``, ``self.wheeled`` the robot).
+        robot: a robot of ``mobile_envs`` (``env.unwrapped.task.robot``) or a registered name
+            (``mobile_envs.registry``); ``self.robot`` is its name, ``self.robot_model`` the robot,
+            ``self.table`` its wheel table.
         nominal_params: the controller's model, a ``DiffDriveParams``, ``TricycleParams`` or ``WheeledParams``
             (fields may be arrays of shape (N,), one value per batch row), or a callable
             returning one (read at every ``predict``, as ``from_env`` does, so that a model
@@ -126,12 +116,10 @@ class Controller:
     """
 
     name: ClassVar[str] = ""
-    # Whether the law is written for robots built from a wheel table (agents.table) too.
-    table_robots: ClassVar[bool] = False
 
     def __init__(
         self,
-        robot: str | WheeledRobot,
+        robot: Any,
         nominal_params: Any,
         dt: float,
         action_low: Array | None = None,
@@ -139,43 +127,26 @@ class Controller:
         layout: ObservationLayout | None = None,
         **gains: Any,
     ) -> None:
-        self.wheeled: WheeledRobot | None = robot if isinstance(robot, WheeledRobot) else None
-        if self.wheeled is not None:
-            if not self.table_robots:
-                raise ValueError(
-                    f"{type(self).__name__} is written for the diff_drive and tricycle robots only, not for the "
-                    f"{robot.name} robot ({robot.table.title}); agents.controllers_for({robot.name!r}) lists its laws"
-                )
-            robot = robot.name
-        elif robot not in ROBOT_NAMES:
-            raise ValueError(
-                f"robot must be one of {list(ROBOT_NAMES)} or a mobile_envs.wheeled.WheeledRobot, got {robot!r}"
-            )
-        self.robot = robot
+        self.robot_model = resolve_robot(robot)
+        robot = self.robot = self.robot_model.name
+        self.geometry = TableGeometry(self.robot_model)
+        self.table = self.robot_model.table
         self._params_source: Callable[[], Any] = nominal_params if callable(nominal_params) else lambda: nominal_params
         params = self.nominal_params
-        expected = WheeledParams if self.wheeled is not None else PARAMS_CLASSES[robot]
+        expected = self.robot_model.params_class
         if not isinstance(params, expected):
             raise ValueError(
                 f"nominal_params must be a {expected.__name__} for the {robot} robot, got {type(params).__name__}"
             )
-        if self.wheeled is not None and params.table != self.wheeled.table:
-            raise ValueError(
-                f"nominal_params.table is {params.table.title}, not the robot's {self.wheeled.table.title}"
-            )
+        if getattr(params, "table", self.table) != self.table:  # the table robots' params hold their table
+            raise ValueError(f"nominal_params.table is {params.table.title}, not the robot's {self.table.title}")
         self.dt = check_positive("dt", dt, "s")
-        self.layout = ObservationLayout(self.wheeled or robot) if layout is None else layout
+        self.layout = ObservationLayout(self.robot_model) if layout is None else layout
         if self.layout.robot != robot:
             raise ValueError(f"layout is the {self.layout.robot} robot's observation, not the {robot} robot's")
-        self.n_actions = 2 if self.wheeled is None else self.wheeled.n_actions
+        self.n_actions = self.robot_model.n_actions
         if action_high is None:
-            if self.wheeled is not None:
-                limits = self.wheeled.action_high(params)
-            elif robot == "diff_drive":
-                limits = (params.max_wheel_speed, params.max_wheel_speed)
-            else:
-                limits = (params.max_drive_speed, params.max_steering_rate)
-            action_high = [np.max(limit) for limit in limits]
+            action_high = [np.max(limit) for limit in self.robot_model.action_high(params)]
         self.action_high = np.asarray(action_high, dtype=np.float64).reshape(-1)
         low = -self.action_high if action_low is None else action_low
         self.action_low = np.asarray(low, dtype=np.float64).reshape(-1)
@@ -240,7 +211,7 @@ class Controller:
         # A model error drawn anew at every reset changes the nominal parameters: follow them.
         live = task.randomize_model_error is not None
         return cls(
-            task.robot if isinstance(task.robot, WheeledRobot) else task.robot.name,
+            task.robot,
             (lambda: unwrapped.nominal_params) if live else unwrapped.nominal_params,
             task.dt,
             action_low=expected.low.astype(np.float64),
@@ -259,26 +230,23 @@ class Controller:
         """The law's state at the start of an episode, of ``zero``'s type and shape (stateless: ``()``)."""
         return ()
 
-    def law(self, xp: Any, params: Any, fields: Mapping[str, Value], state: Any) -> tuple[Value, Value, Any]:
-        """(V [m/s], ω [rad/s]) for the (2,0) robot or (V [m/s], β̇ [rad/s]) for the (1,1) robot, and the new state.
-
-        ``fields`` are the bounded observation entries by name (see ``act``).
-        """
-        raise NotImplementedError
-
-    def table_law(
-        self, xp: Any, params: Any, fields: Mapping[str, Value], angles: list[Value], state: Any
+    def law(
+        self, xp: Any, nominal: NominalTable, fields: Mapping[str, Value], angles: list[Value], state: Any
     ) -> tuple[tuple[Value, Value, Value], tuple[Value, ...], Any]:
-        """A table robot's law (``table_robots``): the desired body twist (ᵐẋ [m/s], ᵐẏ [m/s], θ̇ [rad/s]) at the
-        measured ``angles`` (every wheel's β, table order, ``agents.table.measured_angles``), one rate β̇ [rad/s]
-        per steerable wheel (table order), and the new state; ``agents.table.drive_commands`` is the IKM."""
+        """The desired body twist (ᵐẋ [m/s], ᵐẏ [m/s], θ̇ [rad/s]) at the measured ``angles`` (every wheel's β,
+        table order, ``agents.table.measured_angles``), one rate β̇ [rad/s] per steerable wheel (table order),
+        and the new state; ``agents.table.drive_commands`` is the IKM.
+
+        ``nominal``: the table at the nominal lengths, its scale and the nominal parameters
+        (``agents.table.NominalTable``); ``fields``: the bounded observation entries by name.
+        """
         raise NotImplementedError
 
     def act(self, xp: Any, params: Any, fields: Fields, state: Any) -> tuple[Any, ...]:
         """(*actions, state): the m actuator commands [rad/s], within the bounds, and the next state.
 
-        The (2,0) and (1,1) robots: (φ̇1, φ̇2, state), (φ̇3, β̇, state). A table robot: its
-        ``action_names`` (driven wheels' φ̇, then steered wheels' β̇, table order), then the state.
+        The robot's ``action_names`` (driven wheels' φ̇, then steered wheels' β̇, table order): (φ̇1, φ̇2, state)
+        on the (2,0) robot, (φ̇3, β̇, state) on the (1,1) robot.
 
         ``fields``: the observation's entries by name or in layout order (each a float or an
         array), saturated here at ±OBSERVATION_LIMIT (±1 for sin/cos e_θ); ``params``: the
@@ -291,38 +259,12 @@ class Controller:
             name: xp.clip(value, -bound, bound)
             for name, value, bound in zip(self.layout.names, values, self._bounds, strict=True)
         }
-        if self.wheeled is None:
-            speed, command, state = self.law(xp, params, bounded, state)
-            actions = self.ikm(xp, params, speed, command, bounded)
-        else:
-            angles = measured_angles(xp, self.wheeled, bounded, params)
-            twist, steering, state = self.table_law(xp, params, bounded, angles, state)
-            actions = drive_commands(xp, self.wheeled, params, twist, steering, angles, self.dt)
+        nominal = self.geometry.nominal(params)
+        angles = measured_angles(xp, self.geometry, bounded, params)
+        twist, steering, state = self.law(xp, nominal, bounded, angles, state)
+        actions = drive_commands(xp, self.geometry, nominal, twist, steering, angles, self.dt)
         clipped = (xp.clip(a, low, high) for a, (low, high) in zip(actions, self._action_bounds, strict=True))
         return (*clipped, state)
-
-    def ikm(
-        self, xp: Any, params: Any, speed: Value, command: Value, fields: Mapping[str, Value]
-    ) -> tuple[Value, Value]:
-        """Actuator commands from the law's (V, ω) or (V, β̇) through the nominal IKM [rad/s].
-
-        (2,0): ``diff_drive_ikm``. (1,1): φ̇3 = V / (r cos β̄) with β̄ the steering angle at the
-        middle of the control period, β̄ = β + ½ dt β̇_delivered: β is the measured angle
-        (within the nominal stops) and β̇_delivered the rate the plant will deliver, the
-        command limited to ±β̇_max and then, by the plant's own rule
-        (``mobile_envs.robots.steering_rate_to_stop``), reduced so that β lands exactly on a
-        stop instead of passing it. The steering angle is then linear over the period and the
-        plant's V = r φ̇3 cos β(t) averages V to second order, also while the wheel turns fast
-        (β̇ dt is up to 0.4 rad at the defaults) and when it runs into a stop. β̄ lies between
-        two angles within the stops, which are below π/2, so cos β̄ > 0. The rate command is
-        returned as given (the plant reduces it itself).
-        """
-        if self.robot == "diff_drive":
-            return diff_drive_ikm(speed, command, params)
-        beta = measured_steering(xp, fields, params)
-        rate = xp.clip(command, -params.max_steering_rate, params.max_steering_rate)
-        delivered = steering_rate_to_stop(xp, rate, beta, params.max_steering_angle, self.dt)
-        return tricycle_ikm(xp, speed, beta + (0.5 * self.dt) * delivered, params), command
 
     # -- the policy interface -----------------------------------------------------------------
     def predict(
@@ -423,6 +365,19 @@ def tree_leaves(tree: Any) -> list[Any]:
     return [tree]
 
 
-def robot_default(robot: str, defaults: dict[str, float], value: float | None, name: str, unit: str = "") -> float:
-    """``value`` checked > 0, or the report's default for ``robot`` when None."""
-    return check_positive(name, defaults[robot] if value is None else value, unit)
+def resolve_robot(robot: Any) -> Any:
+    """``robot`` itself (any robot of ``mobile_envs``: it has a ``table``), or the robot a registered name makes
+    (``mobile_envs.registry.make_robot``; ``"wheeled"`` is Table 2.1's)."""
+    if isinstance(robot, str):
+        return registry.make_robot(robot)
+    if not isinstance(getattr(robot, "table", None), WheelTable):
+        raise ValueError(
+            f"robot must be a registered name {list(registry.ROBOT_NAMES)} or a mobile_envs robot (with a wheel "
+            f"table), got {robot!r}"
+        )
+    return robot
+
+
+def default_gain(defaults: Mapping[Any, float], key: Any, value: float | None, name: str, unit: str = "") -> float:
+    """``value`` checked > 0, or ``defaults[key]`` (the report's gain for that kind of robot) when None."""
+    return check_positive(name, defaults[key] if value is None else value, unit)

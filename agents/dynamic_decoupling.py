@@ -64,14 +64,17 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from agents.base import DEFAULT_OFFSET, Controller, Value, robot_default
+from agents.base import DEFAULT_OFFSET, Controller, Value, default_gain
 from agents.gains import GainRange, search_space
-from agents.static_decoupling import OFFSET_RANGE, STATIC_GAIN_RANGE, STATIC_GAINS, static_law
-from agents.steering import check_steering_gain, guarded_inverse, measured_steering, steering_rate
+from agents.static_decoupling import OFFSET_RANGE, STATIC_GAIN_RANGE, STATIC_GAINS, static_plan, table_static_law
+from agents.steering import check_steering_gain, guarded_inverse, steering_rate
+from agents.table import NominalTable, check_form, top_speed
 from mobile_envs.validation import check_choice, check_positive, check_range
 
-# The report's dynamic gains (K_p [1/s²], K_d [1/s]) (docs/math.md).
-DYNAMIC_GAINS = {"diff_drive": (20.0, 10.0), "tricycle": (25.0, 10.0)}
+# The report's dynamic gains (K_p [1/s²], K_d [1/s]) by Campion type (docs/math.md).
+DYNAMIC_GAINS = {(2, 0): (20.0, 10.0), (1, 1): (25.0, 10.0)}
+# The tables the law is written for (agents.table.drive_form): the (2,0) and (1,1) forms of docs/math.md.
+FORMS = ("unicycle", "bicycle")
 STARTS = ("hybrid", "kick")
 
 # What ``mobile-envs tune`` searches (``agents.gains``): the kick start (``dynamic``) tunes
@@ -126,12 +129,13 @@ class DynamicDecoupling(Controller):
         steering_gain: float | None = None,
     ) -> None:
         """The law's gains (see the class docstring), validated; called by ``Controller.__init__``."""
-        robot = self.robot
-        default_kp, default_kd = DYNAMIC_GAINS[robot]
+        self.form = check_form("dynamic decoupling", self.table, FORMS)
+        default_kp, default_kd = DYNAMIC_GAINS[self.table.characteristics.robot_type]
         self.kp = check_positive("kp", default_kp if kp is None else kp, "1/s^2")
         self.kd = check_positive("kd", default_kd if kd is None else kd, "1/s")
         self.start = check_choice("start", start, STARTS)
-        self.static_kp = robot_default(robot, STATIC_GAINS, static_kp, "static_kp", "1/s")
+        self.static_plan = static_plan(self.table)
+        self.static_kp = default_gain(STATIC_GAINS, self.static_plan, static_kp, "static_kp", "1/s")
         self.d = check_positive("d (offset of the hybrid's static point P')", d, "m")
         self.switch_fraction = check_range("switch_fraction", switch_fraction, 0.0, 1.0, low_inclusive=False)
         self.kick_duration = check_range("kick_duration", kick_duration, 0.0, np.inf, "s", high_inclusive=False)
@@ -145,28 +149,27 @@ class DynamicDecoupling(Controller):
         """A new episode: V = 0, start phase, step count 0 (``zero`` sets the type and shape)."""
         return DynamicState(speed=zero, dynamic=zero != zero, steps=zero)
 
-    def _max_speed(self, params: Any) -> Value:
-        """V_max = r φ̇_max [m/s], the speed the actuators can give in the nominal model."""
-        wheel_speed = params.max_wheel_speed if self.robot == "diff_drive" else params.max_drive_speed
-        return params.wheel_radius * wheel_speed
-
     def law(
-        self, xp: Any, params: Any, fields: Mapping[str, Value], state: DynamicState
-    ) -> tuple[Value, Value, DynamicState]:
-        """(V, ω) (2,0) or (V, β̇) (1,1) of the module docstring, and the state after this period."""
+        self, xp: Any, nominal: NominalTable, fields: Mapping[str, Value], angles: list[Value], state: DynamicState
+    ) -> tuple[tuple[Value, Value, Value], tuple[Value, ...], DynamicState]:
+        """The twist (V, 0, ω) (``"unicycle"``) or (V, 0, 0) and β̇ (``"bicycle"``: the IKM holds ᵐẋ = V) of the
+        module docstring, and the state after this period."""
+        table, _, params = nominal
+        bicycle = self.form == "bicycle"
         reference_speed = fields["reference_speed"]
         measured_speed = fields["speed"]
-        limit = self._max_speed(params)
-        if self.robot == "tricycle":
-            measured = measured_steering(xp, fields, params)
+        limit = top_speed(xp, self.geometry, nominal)  # V_max = r φ̇_max
+        if bicycle:
+            steer = table.steerable[0]
+            measured = angles[steer]  # β, within the nominal stops
+            wheelbase = nominal.scale * table.wheels[steer].ell  # L [m]
 
         if self.start == "kick":
             dynamic = state.steps >= self.kick_steps
             # The first dynamic step starts the integrator at the kick's V, V^d.
             integrator = xp.where(state.dynamic, state.speed, reference_speed)
             start_speed = reference_speed  # straight ahead: ω = 0, the tricycle steers to β = 0
-            start_command = 0.0 if self.robot == "diff_drive" else steering_rate(
-                xp, 0.0, measured, self.steering_gain, params)
+            start_command = steering_rate(xp, 0.0, measured, self.steering_gain, params) if bicycle else 0.0
         else:
             along = measured_speed * xp.sign(reference_speed)  # speed along the reference's direction
             fraction = self.switch_fraction * xp.abs(reference_speed)
@@ -174,7 +177,9 @@ class DynamicDecoupling(Controller):
             falling_back = xp.logical_and(xp.abs(reference_speed) >= self.min_speed, along < 0.5 * fraction)
             dynamic = xp.where(state.dynamic, xp.logical_not(falling_back), switching)
             integrator = state.speed
-            start_speed, start_command = static_law(xp, self.robot, fields, params, self.static_kp, self.d)
+            twist, carried = table_static_law(xp, nominal, self.static_plan, fields, angles, self.static_kp, self.d)
+            # The static law's (V, ω) (2,0) or (V, β̇) (1,1): ᵐẋ = V in both, ω or β̇ as the second.
+            start_speed, start_command = twist[0], (carried if bicycle else twist[2])
 
         # w = ḧ^d + K_d (ḣ^d − ḣ) + K_p (h^d − h), robot frame, ḣ = (V_meas, 0).
         wx = (
@@ -188,15 +193,18 @@ class DynamicDecoupling(Controller):
             + self.kp * fields["position_error_y"]
         )
         dynamic_speed = xp.clip(integrator + self.dt * wx, -limit, limit)
-        if self.robot == "diff_drive":
-            dynamic_command = guarded_inverse(xp, wy, measured_speed, self.min_speed)
-        else:
+        if bicycle:
             squared = xp.maximum(measured_speed * measured_speed, self.min_speed * self.min_speed)
-            beta_des = xp.arctan(params.wheelbase * wy / squared)
+            beta_des = xp.arctan(wheelbase * wy / squared)
             dynamic_command = steering_rate(xp, beta_des, measured, self.steering_gain, params)
+        else:
+            dynamic_command = guarded_inverse(xp, wy, measured_speed, self.min_speed)
 
         speed = xp.where(dynamic, dynamic_speed, start_speed)
         command = xp.where(dynamic, dynamic_command, start_command)
         # The integrator holds the commanded V in every phase, so the switch has no jump in V.
         new_state = DynamicState(xp.clip(speed, -limit, limit), dynamic, state.steps + 1.0)
-        return speed, command, new_state
+        zero = 0.0 * speed
+        if bicycle:
+            return (speed, zero, zero), (command,), new_state
+        return (speed, zero, command), (), new_state

@@ -42,8 +42,8 @@ The Kanayama (V, ω) is the law's twist; the drive rates come from the generic I
 qualify; a table that does not is refused with a ValueError naming it.
 
 Known answer: on Table 2.1 the generic IKM holds the forward speed V over the period (δ_m = 1),
-φ̇3 = V / (r cos β̄) whatever the steering angle, so the actions equal ``Lyapunov`` on
-Tricycle-v0 exactly (tests: 1e-9 rad/s), also before the steering has reached its target.
+φ̇3 = V / (r cos β̄) whatever the steering angle, and the ICR angle is β = atan(L ω / V):
+the (1,1) law of docs/math.md (tests: 1e-9 rad/s), also before the steering has reached its target.
 With δ_m = 2 ((2,0), (2,1)) the twist is fitted to Σ(β) by least squares, so ᵐẏ is dropped
 when the (2,1)'s wheel is not yet at its target β = 0.
 """
@@ -56,14 +56,13 @@ from typing import Any
 
 from agents.base import Controller, Value
 from agents.gains import GainRange, search_space
-from agents.steering import check_steering_gain, guarded_inverse, measured_steering, steering_rate
-from agents.table import icr_steering_angle
+from agents.steering import check_steering_gain, steering_rate
+from agents.table import STRUCTURE_TOLERANCE, NominalTable, icr_steering_angle, unicycle_obstacle
 from mobile_envs.kinematics import sinc
 from mobile_envs.validation import check_positive
-from mobile_envs.wheels import no_slip_row
 
-# |c_x| and |c_θ| [1, m] of a fixed wheel's no-slip row below which it allows the unicycle twist.
-UNICYCLE_TOLERANCE = 1e-9
+UNICYCLE_TOLERANCE = STRUCTURE_TOLERANCE
+"""|c_x| and |c_θ| [1, m] of a fixed wheel's no-slip row below which it allows the unicycle twist."""
 
 # The report's gains (docs/math.md): K_x [1/s], K_y [1/m²], K_θ [1/s].
 LYAPUNOV_GAINS = {"kx": 5.4, "ky": 11.3, "ktheta": 44.8}
@@ -78,7 +77,7 @@ LYAPUNOV_SEARCH_SPACE = search_space(
 
 
 class Lyapunov(Controller):
-    """Lyapunov tracking law of O_m's posture (docs/math.md), both robots.
+    """Lyapunov tracking law of O_m's posture (docs/math.md), every table that admits the unicycle twist.
 
     Args:
         robot, nominal_params, dt, action_low, action_high: see ``Controller``.
@@ -105,8 +104,7 @@ class Lyapunov(Controller):
         self.ktheta = check_positive("ktheta", ktheta, "1/s")
         self.min_speed = check_positive("min_speed", min_speed, "m/s")
         self.steering_gain = check_steering_gain(steering_gain, self.dt)
-        if self.wheeled is not None:
-            lyapunov_applies(self.wheeled.table, raise_error=True)
+        lyapunov_applies(self.table, raise_error=True)
 
     def unicycle(self, xp: Any, fields: Mapping[str, Value]) -> tuple[Value, Value]:
         """The Kanayama (V [m/s], ω [rad/s]) of O_m (module docstring)."""
@@ -120,16 +118,16 @@ class Lyapunov(Controller):
         )
         return speed, yaw_rate
 
-    def table_law(
-        self, xp: Any, params: Any, fields: Mapping[str, Value], angles: list[Value], state: tuple
+    def law(
+        self, xp: Any, nominal: NominalTable, fields: Mapping[str, Value], angles: list[Value], state: tuple
     ) -> tuple[tuple[Value, Value, Value], tuple[Value, ...], tuple]:
         """The twist (V, 0, ω) and the steering rates toward the ICR angles (module docstring); no state."""
         speed, yaw_rate = self.unicycle(xp, fields)
-        table = self.wheeled.table
+        table, scale, params = nominal
         steering = tuple(
             steering_rate(
                 xp,
-                icr_steering_angle(xp, table.wheels[i], speed, yaw_rate, params.scale, self.min_speed),
+                icr_steering_angle(xp, table.wheels[i], speed, yaw_rate, scale, self.min_speed),
                 angles[i],
                 self.steering_gain,
                 params,
@@ -138,32 +136,22 @@ class Lyapunov(Controller):
         )
         return (speed, 0.0 * speed, yaw_rate), steering, state
 
-    def law(self, xp: Any, params: Any, fields: Mapping[str, Value], state: tuple) -> tuple[Value, Value, tuple]:
-        """(V, ω) (2,0) or (V, β̇) (1,1) of the module docstring; no state."""
-        speed, yaw_rate = self.unicycle(xp, fields)
-        if self.robot == "diff_drive":
-            return speed, yaw_rate, state
-        beta_des = xp.arctan(params.wheelbase * guarded_inverse(xp, yaw_rate, speed, self.min_speed))
-        measured = measured_steering(xp, fields, params)
-        return speed, steering_rate(xp, beta_des, measured, self.steering_gain, params), state
-
 
 def lyapunov_applies(table: Any, raise_error: bool = False) -> bool:
     """Whether the robot of ``table`` realises the unicycle twist (V, 0, ω) (module docstring).
 
     ``raise_error``: raise a ValueError naming the table and the wheel instead of returning False.
     """
-    for i in table.fixed:
-        c_x, _, c_theta = no_slip_row(math, table.wheels[i], table.wheels[i].beta)
-        if abs(c_x) > UNICYCLE_TOLERANCE or abs(c_theta) > UNICYCLE_TOLERANCE:
-            if raise_error:
-                raise ValueError(
-                    f"the Lyapunov law needs the unicycle twist (V, 0, ω) of O_m, but {table.label(i)} of "
-                    f"{table.title} "
-                    f"is not on the y_m axis with its plane along x_m (its no-slip row has c_x = {c_x:.3g}, "
-                    f"c_θ = {c_theta:.3g} m); use the static law"
-                )
-            return False
+    obstacle = unicycle_obstacle(table)
+    if obstacle is not None:
+        if raise_error:
+            i, c_x, c_theta = obstacle
+            raise ValueError(
+                f"the Lyapunov law needs the unicycle twist (V, 0, ω) of O_m, but {table.label(i)} of {table.title} "
+                f"is not on the y_m axis with its plane along x_m (its no-slip row has c_x = {c_x:.3g}, "
+                f"c_θ = {c_theta:.3g} m); use the static law"
+            )
+        return False
     for i in table.steerable:
         if abs(math.cos(table.wheels[i].alpha)) < UNICYCLE_TOLERANCE:
             if raise_error:

@@ -76,14 +76,16 @@ from gymnasium.error import DependencyNotInstalled
 
 from agents.base import OBSERVATION_LIMIT, Array, Controller
 from agents.preview import CURRENT_SAMPLE, bracket, check_lookahead
-from mobile_envs.kinematics import diff_drive_dkm, diff_drive_ikm, tricycle_dkm
-from mobile_envs.params import DiffDriveParams, TricycleParams, replace_unchecked
-from mobile_envs.robots import ROBOTS
+from agents.table import check_form, drive_commands
+from mobile_envs.backend import scalar
+from mobile_envs.params import replace_unchecked
 from mobile_envs.validation import check_choice, check_positive, check_range
 
 # Status codes of ``solver_log()["status"]``.
 SOLVED, FAILED, HELD = 0, 1, 2
 SOLVERS = ("sqp", "ipopt")
+# The tables the problem is written for (agents.table.drive_form): the (2,0) and (1,1) forms of docs/math.md.
+FORMS = ("unicycle", "bicycle")
 DEFAULT_WEIGHTS = {"position_weight": 100.0, "heading_weight": 1.0, "speed_weight": 0.01, "turn_weight": 1e-4}
 
 
@@ -131,7 +133,7 @@ class _CasadiNamespace:
         self.sin, self.cos, self.floor = casadi.sin, casadi.cos, casadi.floor
 
 
-def build_solver(robot: str, horizon: int, step: float, weights: tuple[float, float, float, float],
+def build_solver(plant: Any, form: str, horizon: int, step: float, weights: tuple[float, float, float, float],
                  max_iterations: int, tolerance: float, solver: str = "sqp") -> Any:  # fmt: skip
     """A new CasADi ``nlpsol`` of the problem in the module docstring (~10 ms; the symbolic problem is cached).
 
@@ -142,51 +144,51 @@ def build_solver(robot: str, horizon: int, step: float, weights: tuple[float, fl
     does not depend on ``--jobs``).
     """
     ca = import_casadi()
-    name, plugin, problem, options = _problem(robot, horizon, step, weights, max_iterations, tolerance, solver)
+    name, plugin, problem, options = _problem(plant, form, horizon, step, weights, max_iterations, tolerance, solver)
     with _quiet_stdout():  # qpOASES prints its licence banner when the QP solver is made
         return ca.nlpsol(name, plugin, problem, options)
 
 
 @functools.lru_cache(maxsize=32)
-def _problem(robot: str, horizon: int, step: float, weights: tuple[float, float, float, float],
+def _problem(plant: Any, form: str, horizon: int, step: float, weights: tuple[float, float, float, float],
              max_iterations: int, tolerance: float, solver: str) -> tuple[str, str, dict, dict]:  # fmt: skip
     """(name, plugin, problem, options) for ``nlpsol``: the symbolic problem (building takes ~0.1 s, so cached).
 
-    Parameters p = [p^d_k, sin/cos of θ^d_k for k = 1..N (4N) | r, L (half track or wheelbase) |
-    β_0 | u_{−1} (2)]; variables x = (u_0, …, u_{N−1}); constraints g = (β_1, …, β_N) (tricycle).
+    ``plant``: the robot (its ``closed_form_step`` and ``velocities`` are the model), ``form`` its
+    ``agents.table.drive_form``. Parameters p = [p^d_k, sin/cos of θ^d_k, V^d_k, w^d_k for k = 1..N (6N) |
+    the length fields the model reads (``model_fields``) | β_0]; variables x = (u_0, …, u_{N−1}); constraints
+    g = (β_1, …, β_N) (``"bicycle"``).
     """
     ca = import_casadi()
     xp = _CasadiNamespace(ca)
     position, heading, speed_weight, turn_weight = (math.sqrt(w) for w in weights)
-    inputs = ca.SX.sym("u", 2, horizon)
-    p = ca.SX.sym("p", 6 * horizon + 3)
-    radius, length, beta0 = p[6 * horizon], p[6 * horizon + 1], p[6 * horizon + 2]
-    plant = ROBOTS[robot]
-    if robot == "diff_drive":
-        params = replace_unchecked(DiffDriveParams(), {"wheel_radius": radius, "half_track": length})
-        state = plant.State(0.0, 0.0, 0.0)
-    else:
-        params = replace_unchecked(TricycleParams(), {"wheel_radius": radius, "wheelbase": length})
-        state = plant.State(0.0, 0.0, 0.0, beta0)
+    fields = model_fields(plant, form)
+    m = plant.n_actions
+    inputs = ca.SX.sym("u", m, horizon)
+    p = ca.SX.sym("p", 6 * horizon + len(fields) + 1)
+    lengths = {name: p[6 * horizon + k] for k, name in enumerate(fields)}
+    beta0 = p[6 * horizon + len(fields)]
+    params = replace_unchecked(plant.make_params({}), lengths)
+    bicycle = form == "bicycle"
+    state = _start(plant, form, beta0)
 
-    def body(u0: Any, u1: Any, beta: Any) -> tuple[Any, Any]:
-        """(V, w): w = ω for the (2,0) robot, β̇ for the (1,1) robot."""
-        if robot == "diff_drive":
-            return diff_drive_dkm(u0, u1, params)
-        return tricycle_dkm(xp, u0, beta, params)[0], u1
+    def body(u: Any, state: Any) -> tuple[Any, Any]:
+        """(V, w): w = ω (``"unicycle"``), β̇ (``"bicycle"``)."""
+        speed, yaw_rate = plant.velocities(xp, state, u, params)[:2]
+        return speed, (u[1] if bicycle else yaw_rate)
 
     residuals, stops = [], []
     for k in range(horizon):
-        u0, u1 = inputs[0, k], inputs[1, k]
-        speed, turn = body(u0, u1, getattr(state, "steering_angle", None))
+        u = tuple(inputs[j, k] for j in range(m))
+        speed, turn = body(u, state)
         speed_ref, turn_ref = p[6 * k + 4], p[6 * k + 5]
         residuals += [speed_weight * (speed - speed_ref), turn_weight * (turn - turn_ref)]
-        state = plant.closed_form_step(xp, state, (u0, u1), params, step)
+        state = plant.closed_form_step(xp, state, u, params, step)
         x_ref, y_ref, sin_ref, cos_ref = (p[6 * k + i] for i in range(4))
         residuals += [position * (state.x - x_ref), position * (state.y - y_ref),
                       heading * (ca.cos(state.theta) - cos_ref), heading * (ca.sin(state.theta) - sin_ref)]  # fmt: skip
-        if robot == "tricycle":
-            stops.append(state.steering_angle)
+        if bicycle:
+            stops.append(state[3])
     residual = ca.vertcat(*residuals)
     variables = ca.vec(inputs)
     jacobian = ca.jacobian(residual, variables)
@@ -200,7 +202,7 @@ def _problem(robot: str, horizon: int, step: float, weights: tuple[float, float,
     if solver == "ipopt":  # the same problem and Hessian, for the timing comparison (baselines/mpc_timing.py)
         options = {"hess_lag": gauss_newton, "print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
                    "ipopt.max_iter": max_iterations, "ipopt.tol": tolerance, "ipopt.warm_start_init_point": "yes"}
-        return f"mpc_{robot}_ipopt", "ipopt", problem, options
+        return f"mpc_{plant.name}_ipopt", "ipopt", problem, options
     options = {
         "hess_lag": gauss_newton,
         "qpsol": "qpoases",
@@ -215,7 +217,28 @@ def _problem(robot: str, horizon: int, step: float, weights: tuple[float, float,
         "print_time": False,
         "error_on_fail": False,
     }
-    return f"mpc_{robot}", "sqpmethod", problem, options
+    return f"mpc_{plant.name}", "sqpmethod", problem, options
+
+
+def _start(plant: Any, form: str, beta0: Any) -> Any:
+    """The plan's first state in the robot frame: O_m at the origin heading along x, the steering angle β_0."""
+    angles = [beta0 if form == "bicycle" else 0.0] * len(plant.angle_names)
+    return plant.State(0.0, 0.0, 0.0, *angles)
+
+
+@functools.lru_cache(maxsize=32)
+def model_fields(plant: Any, form: str) -> tuple[str, ...]:
+    """The robot's length fields (``scaled_fields``) its step and velocities depend on (the (2,0): r, L; the
+    (1,1): r, L, not the rear half-axle a), found symbolically from one step; the problem's parameters."""
+    ca = import_casadi()
+    xp = _CasadiNamespace(ca)
+    symbols = {name: ca.SX.sym(name) for name in plant.scaled_fields}
+    params = replace_unchecked(plant.make_params({}), symbols)
+    state = _start(plant, form, ca.SX.sym("beta0"))
+    u = tuple(ca.SX.sym(f"u{j}") for j in range(plant.n_actions))
+    after = plant.closed_form_step(xp, state, u, params, 0.05)
+    model = ca.vertcat(*plant.velocities(xp, state, u, params), *after)
+    return tuple(name for name, symbol in symbols.items() if ca.depends_on(model, symbol))
 
 
 @contextlib.contextmanager
@@ -304,8 +327,9 @@ class MPC(Controller):
         default = max(1, round(self.step / self.dt))
         self.solve_every = _check_count("solve_every", default if solve_every is None else solve_every)
         self.solver_name = check_choice("solver", solver, SOLVERS)
-        self._settings = (self.robot, self.horizon, self.step, self.weights, self.max_iterations, self.tolerance,
-                          self.solver_name)  # fmt: skip
+        self.form = check_form("mpc", self.table, FORMS)
+        self._settings = (self.robot_model, self.form, self.horizon, self.step, self.weights, self.max_iterations,
+                          self.tolerance, self.solver_name)  # fmt: skip
         build_solver(*self._settings)  # builds the symbolic problem now, so a bad setting fails here
         # The preview entries each stage's reference is interpolated from: indices (N, 4) and λ (N, 1).
         brackets = [bracket(self.layout, (k + 1) * self.step) for k in range(self.horizon)]
@@ -395,10 +419,12 @@ class MPC(Controller):
             memory.started, memory.since_solve = True, 0
             report = self._solve(memory, row, params)
         if memory.plan is None:  # no plan yet (the solves so far failed): the last iterate, else the feed-forward
-            action = self._guess(row, params)[:2] if memory.warm is None else memory.warm[0][:2]
+            m = self.n_actions
+            action = self._guess(row, params)[:m] if memory.warm is None else memory.warm[0][:m]
         else:
             stage = min(int((memory.age * self.dt + 1e-9) // self.step), self.horizon - 1)
-            action = memory.plan[2 * stage : 2 * stage + 2]
+            m = self.n_actions
+            action = memory.plan[m * stage : m * stage + m]
         action = np.clip(action, self.action_low, self.action_high)
         memory.age += 1
         memory.warm_age += 1
@@ -407,16 +433,12 @@ class MPC(Controller):
 
     def _solve(self, memory: _RowMemory, row: Array, params: Any) -> SolveReport:
         """One solve from the warm start; on success the new plan replaces ``memory.plan``."""
-        beta = 0.0
-        if self.robot == "tricycle":
-            limit = params.max_steering_angle
-            beta = float(np.clip(row[self.layout.index("steering_angle")], -limit, limit))
-            length = params.wheelbase
-        else:
-            length = params.half_track
-        p = np.concatenate([self.stage_references(row).ravel(), [params.wheel_radius, length, beta]])
+        bicycle = self.form == "bicycle"
+        beta = self._steering_angle(row, params) if bicycle else 0.0
+        lengths = [float(getattr(params, name)) for name in model_fields(self.robot_model, self.form)]
+        p = np.concatenate([self.stage_references(row).ravel(), lengths, [beta]])
         guess, lam_x, lam_g = self._warm_start(memory, row, params)
-        if self.robot == "tricycle":
+        if bicycle:
             stops = np.full(self.horizon, params.max_steering_angle)
             lower_g, upper_g = -stops, stops
         else:
@@ -450,7 +472,7 @@ class MPC(Controller):
         Positions and headings from the preview (interpolated, heading renormalised); V^d_k the
         stage's mean reference speed, the displacement between the reference at kΔ and (k+1)Δ
         along their mean heading over Δ (signed; 0 once the reference stops); w^d_k the heading
-        change over Δ for the (2,0) robot (ω^d), 0 for the tricycle (its w is β̇).
+        change over Δ for the ``"unicycle"`` form (ω^d), 0 for the ``"bicycle"`` (its w is β̇).
         """
         ends = (1.0 - self._weight) * row[self._before] + self._weight * row[self._after]  # (N, 4): x, y, sin, cos
         ends[:, 2:] /= np.maximum(np.hypot(ends[:, 2], ends[:, 3]), 1e-12)[:, None]
@@ -459,7 +481,7 @@ class MPC(Controller):
         norm = np.maximum(np.hypot(mean_sin, mean_cos), 1e-12)
         moved = (ends[:, 0] - starts[:, 0]) * mean_cos + (ends[:, 1] - starts[:, 1]) * mean_sin
         speed = moved / (norm * self.step)
-        if self.robot == "diff_drive":
+        if self.form == "unicycle":
             turn = np.arctan2(ends[:, 2] * starts[:, 3] - ends[:, 3] * starts[:, 2],
                               ends[:, 3] * starts[:, 3] + ends[:, 2] * starts[:, 2]) / self.step  # fmt: skip
         else:
@@ -469,9 +491,10 @@ class MPC(Controller):
     def _warm_start(self, memory: _RowMemory, row: Array, params: Any) -> tuple[Array, Array, Array]:
         """(u guess, λ_x, λ_g): the last solve's final iterate (the plan, or where a failed solve stopped)
         shifted by the stages that have passed since, or the feed-forward guess."""
-        stops = self.horizon if self.robot == "tricycle" else 0
+        stops = self.horizon if self.form == "bicycle" else 0
+        m = self.n_actions
         if memory.warm is None:
-            return self._guess(row, params), np.zeros(2 * self.horizon), np.zeros(stops)
+            return self._guess(row, params), np.zeros(m * self.horizon), np.zeros(stops)
         shift = min(int((memory.warm_age * self.dt + 1e-9) // self.step), self.horizon - 1)
 
         def shifted(values: Array, width: int) -> Array:
@@ -480,17 +503,26 @@ class MPC(Controller):
             return np.concatenate([values[shift * width :], np.tile(values[-width:], shift)])
 
         plan, lam_x, lam_g = memory.warm
-        return shifted(plan, 2), shifted(lam_x, 2), shifted(lam_g, 1)
+        return shifted(plan, m), shifted(lam_x, m), shifted(lam_g, 1)
+
+    def _steering_angle(self, row: Array, params: Any) -> float:
+        """The measured β of the ``"bicycle"``'s steerable wheel [rad], within the nominal stops."""
+        limit = params.max_steering_angle
+        return float(np.clip(row[self.layout.index(self.geometry.steering_fields[0])], -limit, limit))
 
     def _guess(self, row: Array, params: Any) -> Array:
-        """The feed-forward inputs, repeated over the horizon: IKM(V^d, ω^d) (2,0), (V^d/(r cos β), 0) (1,1)."""
-        speed = row[self.layout.index("reference_speed")]
-        if self.robot == "diff_drive":
-            first = diff_drive_ikm(speed, row[self.layout.index("reference_yaw_rate")], params)
+        """The feed-forward inputs, repeated over the horizon: the IKM (``agents.table.drive_commands``) of the
+        twist (V^d, 0, ω^d) (``"unicycle"``); (V^d / (r cos β), 0) with r the steerable wheel's radius
+        (``"bicycle"``)."""
+        speed = float(row[self.layout.index("reference_speed")])
+        nominal = self.geometry.nominal(params)
+        if self.form == "unicycle":
+            twist = (speed, 0.0, float(row[self.layout.index("reference_yaw_rate")]))
+            angles = [wheel.beta for wheel in self.table.wheels]
+            first = drive_commands(scalar, self.geometry, nominal, twist, (), angles, self.dt)
         else:
-            limit = params.max_steering_angle
-            beta = np.clip(row[self.layout.index("steering_angle")], -limit, limit)
-            first = (speed / (params.wheel_radius * math.cos(beta)), 0.0)
+            radius = nominal.scale * nominal.table.wheels[self.table.steerable[0]].radius
+            first = (speed / (radius * math.cos(self._steering_angle(row, params))), 0.0)
         return np.clip(np.tile(np.asarray(first, dtype=np.float64), self.horizon),
                        np.tile(self.action_low, self.horizon), np.tile(self.action_high, self.horizon))  # fmt: skip
 

@@ -48,11 +48,14 @@ from typing import Any
 
 from agents.base import Controller, Value
 from agents.preview import bracket, check_lookahead, reference_at, timing_speed
-from agents.steering import check_steering_gain, measured_steering, steering_rate
+from agents.steering import check_steering_gain, steering_rate
+from agents.table import NominalTable, check_form
 from mobile_envs.validation import check_positive
 
 DEFAULT_LOOKAHEAD = 0.3  # τ_ℓ [s]: ℓ ≈ V^d τ_ℓ = 0.3 m on the seed circle
 DEFAULT_SPEED_GAIN = 2.0  # k_v [1/s]
+# The tables the law is written for (agents.table.drive_form): the (2,0) and (1,1) forms above.
+FORMS = ("unicycle", "bicycle")
 
 
 class PurePursuit(Controller):
@@ -87,6 +90,7 @@ class PurePursuit(Controller):
         self.speed_gain = check_positive("speed_gain", speed_gain, "1/s")
         self.min_chord = check_positive("min_chord", min_chord, "m")
         self.steering_gain = check_steering_gain(steering_gain, self.dt)
+        self.form = check_form("pure pursuit", self.table, FORMS)
 
     def curvature(self, xp: Any, fields: Mapping[str, Value]) -> Value:
         """κ = 2 y_g / max(ℓ², ℓ_min²) [1/m] of the arc from O_m through the goal point."""
@@ -94,12 +98,18 @@ class PurePursuit(Controller):
         chord = xp.maximum(x * x + y * y, self.min_chord * self.min_chord)
         return 2.0 * y / chord
 
-    def law(self, xp: Any, params: Any, fields: Mapping[str, Value], state: tuple) -> tuple[Value, Value, tuple]:
-        """(V, ω = V κ) (2,0) or (V, β̇ toward β = atan(L κ)) (1,1); no state."""
+    def law(
+        self, xp: Any, nominal: NominalTable, fields: Mapping[str, Value], angles: list[Value], state: tuple
+    ) -> tuple[tuple[Value, Value, Value], tuple[Value, ...], tuple]:
+        """The twist (V, 0, ω = V κ) (``"unicycle"``) or (V, 0, 0) and β̇ toward β = atan(L κ) (``"bicycle"``: the
+        IKM holds ᵐẋ = V); no state."""
         speed = timing_speed(xp, fields, self.speed_gain)
         curvature = self.curvature(xp, fields)
-        if self.robot == "diff_drive":
-            return speed, speed * curvature, state
-        beta_des = xp.arctan(params.wheelbase * curvature)
-        measured = measured_steering(xp, fields, params)
-        return speed, steering_rate(xp, beta_des, measured, self.steering_gain, params), state
+        zero = 0.0 * speed
+        if self.form == "unicycle":
+            return (speed, zero, speed * curvature), (), state
+        table = nominal.table
+        steer = table.steerable[0]
+        beta_des = xp.arctan(nominal.scale * table.wheels[steer].ell * curvature)
+        rate = steering_rate(xp, beta_des, angles[steer], self.steering_gain, nominal.params)
+        return (speed, zero, zero), (rate,), state

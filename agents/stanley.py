@@ -45,15 +45,20 @@ from typing import Any
 from agents.base import Controller, Value
 from agents.preview import require_preview, sample_names, timing_speed
 from agents.pure_pursuit import DEFAULT_SPEED_GAIN
-from agents.steering import check_steering_gain, measured_steering, steering_rate
+from agents.steering import check_steering_gain, steering_rate
+from agents.table import NominalTable, check_form
 from mobile_envs.validation import check_positive
+
+# The tables the law is written for (agents.table.drive_form): a steerable, driven front wheel ahead of a fixed axle.
+FORMS = ("bicycle",)
 
 
 class Stanley(Controller):
-    """The Stanley law of the front wheel (module docstring); the (1,1) robot only.
+    """The Stanley law of the front wheel (module docstring): a (1,1)-type table with a fixed axle through O_m and
+    one steerable, driven wheel on x_m ahead of it (``agents.table.drive_form`` ``"bicycle"``).
 
     Args:
-        robot: ``"tricycle"``; nominal_params, dt, action_low, action_high, layout: see
+        robot, nominal_params, dt, action_low, action_high, layout: see
             ``Controller`` (the layout must hold the reference preview).
         cross_track_gain: k > 0 [1/s] (default 2.5, Hoffmann et al.'s value).
         softening_speed: k_s > 0 [m/s] (default 0.5).
@@ -75,11 +80,7 @@ class Stanley(Controller):
         steering_gain: float | None = None,
     ) -> None:
         """The law's parameters (see the class docstring), validated; called by ``Controller.__init__``."""
-        if self.robot != "tricycle":
-            raise ValueError(
-                f"the stanley controller steers a front wheel: it is for the tricycle robot only, not {self.robot!r}; "
-                "use pure_pursuit for the diff_drive robot"
-            )
+        check_form("stanley", self.table, FORMS)  # it steers a front wheel
         require_preview(self.layout, self.name)
         self._samples = [names for _, names in sample_names(self.layout)]
         self.cross_track_gain = check_positive("cross_track_gain", cross_track_gain, "1/s")
@@ -108,11 +109,15 @@ class Stanley(Controller):
         side = xp.where(behind, side0, side)
         return -side, xp.arctan2(xp.where(behind, sin0, sin), xp.where(behind, cos0, cos))
 
-    def law(self, xp: Any, params: Any, fields: Mapping[str, Value], state: tuple) -> tuple[Value, Value, tuple]:
-        """(V, β̇ toward β = ψ + atan(k e / (k_s + |V|))); no state."""
-        cross_track, heading = self.path_errors(xp, fields, params.wheelbase)
+    def law(
+        self, xp: Any, nominal: NominalTable, fields: Mapping[str, Value], angles: list[Value], state: tuple
+    ) -> tuple[tuple[Value, Value, Value], tuple[Value, ...], tuple]:
+        """(V, 0, 0) (the IKM holds ᵐẋ = V) and β̇ toward β = ψ + atan(k e / (k_s + |V|)); no state."""
+        table = nominal.table
+        steer = table.steerable[0]
+        cross_track, heading = self.path_errors(xp, fields, nominal.scale * table.wheels[steer].ell)
         damping = self.softening_speed + xp.abs(fields["speed"])
         beta_des = heading + xp.arctan(self.cross_track_gain * cross_track / damping)
         speed = timing_speed(xp, fields, self.speed_gain)
-        measured = measured_steering(xp, fields, params)
-        return speed, steering_rate(xp, beta_des, measured, self.steering_gain, params), state
+        rate = steering_rate(xp, beta_des, angles[steer], self.steering_gain, nominal.params)
+        return (speed, 0.0 * speed, 0.0 * speed), (rate,), state

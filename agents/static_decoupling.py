@@ -17,11 +17,12 @@ Continuous time: ė = −K_p e, so P' converges; O_m does not (its heading error
 constant on a circle, docs/math.md "Facts"). Sampled with a zero-order hold at period dt the error
 recursion is, to first order in dt, e_{k+1} = (1 − K_p dt) e_k: stable only for K_p dt < 2.
 
-``static_law`` is the one definition, elementwise over ``xp`` (``agents.base``); the hybrid
-start of ``agents.dynamic_decoupling`` calls it with its own K_p and d. The law has no state.
+``table_static_law`` below is the one definition, for every robot (the two above are its
+(2,0) and Table 2.1 cases), elementwise over ``xp`` (``agents.base``); the hybrid start of
+``agents.dynamic_decoupling`` calls it with its own K_p and d. The law has no state.
 
-Every type of wheeled robot (a ``mobile_envs.wheeled.WheeledRobot``; ``table_static_law``)
----------------------------------------------------------------------------------------
+Every type of wheeled robot (``table_static_law``)
+--------------------------------------------------
 The report's construction, generalised. With p = P − O_m in the robot frame, P's velocity in
 the robot frame is M(p) ᵐξ̇ (+ ∂p/∂β β̇ when P rides on a wheel), M(p) = [1, 0, −p_y; 0, 1, p_x],
 and ᵐξ̇ = Σ(β_s) u_m (``mobile_envs.wheels.kernel_columns``, nominal scale, measured angles).
@@ -49,8 +50,9 @@ where det K is exactly 0). Three plans, chosen from the table's type (δ_m, δ_s
   so det K ≠ 0 within the stops.
 
 The law outputs the twist ᵐξ̇ = Σ u_m and the steering rates; ``agents.table.drive_commands`` is
-the IKM. Known answers (tests/agents/test_table_laws.py): on the (2,0) table and on Table 2.1
-the actions equal ``StaticDecoupling`` on DiffDrive-v0 / Tricycle-v0 to 1e-9 rad/s.
+the IKM. Known answers (tests/agents/test_static_decoupling.py, test_table_laws.py): on the (2,0)
+table and on Table 2.1 the actions are the equations above (docs/math.md) through the IKM
+φ̇1,2 = (V ± L ω) / r, φ̇3 = V / (r cos β̄), to 1e-9 rad/s.
 """
 
 from __future__ import annotations
@@ -61,9 +63,10 @@ from typing import Any
 
 import numpy as np
 
-from agents.base import DEFAULT_OFFSET, Controller, Value, robot_default
+from agents.base import DEFAULT_OFFSET, Controller, Value, default_gain
 from agents.gains import GainRange, search_space
-from agents.steering import check_steering_gain, measured_steering, steering_rate
+from agents.steering import check_steering_gain, steering_rate
+from agents.table import NominalTable
 from mobile_envs.validation import check_finite, check_positive
 from mobile_envs.wheeled import least_squares, twist_from_inputs
 from mobile_envs.wheels import kernel_columns
@@ -71,10 +74,9 @@ from mobile_envs.wheels import kernel_columns
 # |det K| (or the (2,0)-type table's) below which a plan is refused as singular at the table's angles.
 SINGULAR_TOLERANCE = 1e-9
 
-# The report's static gains K_p [1/s] (docs/math.md).
-STATIC_GAINS = {"diff_drive": 10.0, "tricycle": 5.0}
-# A table robot's default K_p [1/s]: the (2,0)'s when P is on the body (δ_m ≥ 2), the (1,1)'s when on a wheel.
-TABLE_STATIC_GAINS = {"heading": 10.0, "body": 10.0, "wheel": 5.0}
+# The default K_p [1/s] per plan: the report's (2,0) gain, 10, when P is on the body (δ_m ≥ 2), its (1,1) gain,
+# 5, when P rides on a steerable wheel (δ_m = 1) (docs/math.md).
+STATIC_GAINS = {"heading": 10.0, "body": 10.0, "wheel": 5.0}
 
 # What ``mobile-envs tune`` searches (``agents.gains``). K_p: sampled, e_{k+1} = (1 − K_p dt) e_k
 # is stable for K_p < 2/dt = 200 s⁻¹ at dt = 0.01 s; the range stops at half that. d: the
@@ -86,18 +88,16 @@ STATIC_SEARCH_SPACE = search_space(STATIC_GAIN_RANGE, OFFSET_RANGE)
 
 
 class StaticDecoupling(Controller):
-    """Static decoupling of P' (docs/math.md); the report's K_p = 10 (2,0) / 5 (1,1), d = 0.15 m.
-
-    Every type of robot built from a wheel table too (module docstring, ``table_static_law``).
+    """Static decoupling of a point P (module docstring), every type of robot.
 
     Args:
         robot, nominal_params, dt, action_low, action_high: see ``Controller``.
-        kp: K_p > 0 [1/s], default the report's gain for the robot (a table robot: 10 when P is
-            on the body, δ_m ≥ 2; 5 when P rides on a steerable wheel, δ_m = 1).
-        d: offset of P' > 0 [m]: ahead of O_m (2,0), or from the steering wheel's centre
-            along the wheel's plane (1,1).
-        steering_target: a table robot's angle [rad] for the steerable wheels that do not carry
-            P (0: see the module docstring), within the stops.
+        kp: K_p > 0 [1/s], default the report's: 10 when P is on the body (δ_m ≥ 2: (2,0)),
+            5 when P rides on a steerable wheel (δ_m = 1: (1,1)) (``STATIC_GAINS``).
+        d: offset of P > 0 [m]: ahead of O_m (δ_m ≥ 2), or from the carrying wheel's centre
+            along its plane (δ_m = 1).
+        steering_target: the angle [rad] for the steerable wheels that do not carry P (0: see
+            the module docstring), within the stops.
         steering_gain: k_β of their steering loop [1/s] (default 1/dt).
 
     >>> import gymnasium as gym, mobile_envs
@@ -105,7 +105,6 @@ class StaticDecoupling(Controller):
     """
 
     name = "static"
-    table_robots = True
 
     def configure(
         self,
@@ -119,88 +118,50 @@ class StaticDecoupling(Controller):
         self.d = check_positive("d (offset of the controlled point P')", d, "m")
         self.steering_target = check_finite("steering_target", steering_target, "rad")
         self.steering_gain = check_steering_gain(steering_gain, self.dt)
-        if self.wheeled is None:
-            if steering_target != 0.0 or steering_gain is not None:
-                raise ValueError(
-                    f"steering_target and steering_gain are gains of the static law on a table robot, not on the "
-                    f"{self.robot} robot (its steering is the law's output); remove them"
-                )
-            self.kp = robot_default(self.robot, STATIC_GAINS, kp, "kp", "1/s")
-            return
-        self.plan = static_plan(self.wheeled.table)
-        self.kp = robot_default(self.plan, TABLE_STATIC_GAINS, kp, "kp", "1/s")
-        limit = float(np.min(self.nominal_params.max_steering_angle))
-        if abs(self.steering_target) > limit:
-            raise ValueError(f"steering_target must be within the stops ±{limit} rad, got {steering_target!r}")
-        check_static_plan(self.wheeled.table, self.plan, self.d, self.steering_target)
+        table = self.table
+        self.plan = static_plan(table)
+        self.kp = default_gain(STATIC_GAINS, self.plan, kp, "kp", "1/s")
+        others = table.steerable[1:] if self.plan == "wheel" else table.steerable
+        if not others and (steering_target != 0.0 or steering_gain is not None):
+            raise ValueError(
+                f"steering_target and steering_gain steer the wheels that do not carry P, but the {self.robot} robot "
+                f"({table.title}) has none; remove them"
+            )
+        if table.steerable:
+            limit = float(np.min(self.nominal_params.max_steering_angle))
+            if abs(self.steering_target) > limit:
+                raise ValueError(f"steering_target must be within the stops ±{limit} rad, got {steering_target!r}")
+        check_static_plan(table, self.plan, self.d, self.steering_target)
 
-    def law(self, xp: Any, params: Any, fields: Mapping[str, Value], state: tuple) -> tuple[Value, Value, tuple]:
-        return (*static_law(xp, self.robot, fields, params, self.kp, self.d), state)
-
-    def table_law(
-        self, xp: Any, params: Any, fields: Mapping[str, Value], angles: list[Value], state: tuple
+    def law(
+        self, xp: Any, nominal: NominalTable, fields: Mapping[str, Value], angles: list[Value], state: tuple
     ) -> tuple[tuple[Value, Value, Value], tuple[Value, ...], tuple]:
-        twist, carried = table_static_law(xp, self.wheeled.table, self.plan, fields, angles, params, self.kp, self.d)
+        twist, carried = table_static_law(xp, nominal, self.plan, fields, angles, self.kp, self.d)
         steering = []
-        for k, i in enumerate(self.wheeled.table.steerable):
+        for k, i in enumerate(nominal.table.steerable):
             if k == 0 and self.plan == "wheel":
                 steering.append(carried)
             else:
-                steering.append(steering_rate(xp, self.steering_target, angles[i], self.steering_gain, params))
+                steering.append(steering_rate(xp, self.steering_target, angles[i], self.steering_gain, nominal.params))
         return twist, tuple(steering), state
 
     def controlled_point(self, pose: np.ndarray, steering_angle: np.ndarray | None = None) -> np.ndarray:
-        """P' in the world frame [m], (N, 2), from poses (x, y, θ) (N, 3): O_m + d e_θ (2,0), O_m + L e_θ + d n
-        (1,1, nominal L; needs β [rad], one per pose)."""
+        """P in the world frame [m], (N, 2), from poses (x, y, θ) (N, 3): O_m + d e_θ on the body, O_m + ℓ e(α) +
+        d e(ψ) on the carrying wheel (the (1,1) robot: O_m + L e_θ + d n; needs that wheel's β [rad], one per pose,
+        the state's first steering angle). Nominal lengths."""
         pose = np.asarray(pose, dtype=np.float64).reshape(-1, 3)
-        carried = self.robot == "tricycle" or (self.wheeled is not None and self.plan == "wheel")
-        if carried and steering_angle is None:
+        if self.plan == "wheel" and steering_angle is None:
             raise ValueError(
                 f"the {self.robot} robot's controlled point needs the carrying wheel's steering angle β "
                 "(the state's first steering angle)"
             )
         beta = 0.0 if steering_angle is None else np.asarray(steering_angle, dtype=np.float64).reshape(-1)
-        if self.wheeled is not None:
-            table = self.wheeled.table
-            wheel = table.wheels[table.steerable[0]] if self.plan == "wheel" else None
-            offset_x, offset_y = table_point_offset(np, wheel, beta, self.nominal_params.scale, self.d)
-        else:
-            offset_x, offset_y = static_point_offset(
-                self.robot, self.nominal_params, self.d, np.cos(beta), np.sin(beta)
-            )
+        table, scale, _ = self.geometry.nominal(self.nominal_params)
+        wheel = table.wheels[table.steerable[0]] if self.plan == "wheel" else None
+        offset_x, offset_y = table_point_offset(np, wheel, beta, scale, self.d)
         cos, sin = np.cos(pose[:, 2]), np.sin(pose[:, 2])
         return np.stack([pose[:, 0] + cos * offset_x - sin * offset_y, pose[:, 1] + sin * offset_x + cos * offset_y],
                         axis=-1)
-
-
-def static_point_offset(robot: str, params: Any, d: float, cos_beta: Value, sin_beta: Value) -> tuple[Value, Value]:
-    """P' − O_m in the robot frame [m]: (d, 0) for (2,0), (L + d cos β, d sin β) for (1,1)."""
-    if robot == "diff_drive":
-        return d, 0.0
-    return params.wheelbase + d * cos_beta, d * sin_beta
-
-
-def static_law(
-    xp: Any, robot: str, fields: Mapping[str, Value], params: Any, kp: float, d: float
-) -> tuple[Value, Value]:
-    """(V [m/s], ω [rad/s]) for (2,0) or (V [m/s], β̇ [rad/s]) for (1,1) of static decoupling.
-
-    ``fields``: the observation's entries by name; ``kp`` K_p [1/s], ``d`` the offset of P' [m].
-    """
-    if robot == "diff_drive":
-        cos = sin = 0.0  # unused: P' − O_m = (d, 0)
-    else:
-        beta = measured_steering(xp, fields, params)
-        cos, sin = xp.cos(beta), xp.sin(beta)
-    offset_x, offset_y = static_point_offset(robot, params, d, cos, sin)
-    # w in the robot frame: R(θ)ᵀ ḣ^d + K_p R(θ)ᵀ (h^d − P').
-    wx = fields["reference_velocity_x"] + kp * (fields["position_error_x"] - offset_x)
-    wy = fields["reference_velocity_y"] + kp * (fields["position_error_y"] - offset_y)
-    if robot == "diff_drive":
-        return wx, wy / d
-    along = cos * wx + sin * wy  # w·n
-    across = cos * wy - sin * wx  # w·n_⊥
-    return cos * along, across / d - sin * along / params.wheelbase
 
 
 def static_plan(table: Any) -> str:
@@ -229,20 +190,19 @@ def table_point_offset(xp: Any, wheel: Any, beta: Value, scale: Value, d: float)
 
 def table_static_law(
     xp: Any,
-    table: Any,
+    nominal: NominalTable,
     plan: str,
     fields: Mapping[str, Value],
     angles: list[Value],
-    params: Any,
     kp: float,
     d: float,
 ) -> tuple[tuple[Value, Value, Value], Value]:
     """(ᵐξ̇ (ᵐẋ [m/s], ᵐẏ [m/s], θ̇ [rad/s]), β̇ of the carrying wheel [rad/s] (0 unless ``plan`` is ``"wheel"``)).
 
-    ``angles``: every wheel's measured β in table order [rad]; ``kp`` K_p [1/s]; ``d`` [m]. See the module
-    docstring for the three plans.
+    ``nominal``: the table at the nominal lengths (``agents.table.NominalTable``); ``angles``: every wheel's
+    measured β in table order [rad]; ``kp`` K_p [1/s]; ``d`` [m]. See the module docstring for the three plans.
     """
-    scale = params.scale
+    table, scale = nominal.table, nominal.scale
     wheel = table.wheels[table.steerable[0]] if plan == "wheel" else None
     beta = angles[table.steerable[0]] if plan == "wheel" else 0.0
     px, py = table_point_offset(xp, wheel, beta, scale, d)

@@ -25,52 +25,144 @@ Each driven wheel then turns at φ̇_i = E_i(β̄_i) · ᵐξ̇ (``mobile_envs.w
 nominal scale; a driven castor at its mid-period angle β̄_c = β_c + ½ dt D(β_c) · ᵐξ̇; a steered
 castor's rate command is D(β_c) · ᵐξ̇ (its no-slip constraint). On the (2,0) table this is
 φ̇ = (V ± L ω) / r; on Table 2.1, with ᵐẋ = V held, φ̇3 = L u_m / r = V / (r cos β̄): the
-tricycle's ``Controller.ikm`` (tests/agents/test_table_laws.py checks both to 1e-9 rad/s).
+tricycle's IKM φ̇3 = V / (r cos β̄) (docs/math.md; tests/agents/test_table_laws.py checks both).
+
+**Lengths from the nominal parameters** (``TableGeometry``). Every robot is a wheel table
+(``robot.table``); a law reads its structure from the table and its lengths from the
+controller's NOMINAL parameters: the table robots' ``WheeledParams.scale`` multiplies every
+length; the (2,0) and (1,1) robots' named lengths (``DiffDriveParams``: r, L;
+``TricycleParams``: r, L, a, the registry's ``scaled_fields``) each make some of the table's
+lengths, found once by doubling each field (``length_map``). The laws then run on the wheels
+with those lengths (floats, or arrays of one value per row under a randomised model error).
+
+**Two forms the older laws are written for** (dynamic decoupling, MPC, pure pursuit,
+Stanley), recognised from the table's structure, never from a name (``drive_form``):
+
+- ``"unicycle"``: a (2,0)-type table whose fixed wheels' axle passes through O_m along y_m,
+  so Σ = [e_x, e_θ] and u_m = (V, ω) of O_m (the differential drive);
+- ``"bicycle"``: a (1,1)-type table with that fixed axle and one steerable, driven wheel on
+  x_m a distance L > 0 ahead of O_m (α = 0, γ = 0): θ̇ = V tan β / L (Table 2.1, the tricycle).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import types
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import Any, NamedTuple
 
 from agents.steering import guarded_inverse
+from mobile_envs import registry
 from mobile_envs.robots import steering_rate_to_stop
 from mobile_envs.wheeled import dot, least_squares, twist_from_inputs
-from mobile_envs.wheels import castor_rate_row, kernel_columns, wheel_rate_row
+from mobile_envs.wheels import WheelTable, castor_rate_row, kernel_columns, no_slip_row, wheel_rate_row
 
 Value = Any
 
 FORWARD_GUARD = 1e-6
 """ε [m] of the δ_m = 1 IKM's guarded division by Σ_x(β̄) (Σ's column is a cross product of no-slip rows, in m)."""
+STRUCTURE_TOLERANCE = 1e-9
+"""|entries| [1, m] below which a structural test on a table (an axle through O_m, a wheel on x_m) counts as 0."""
+LENGTHS = ("ell", "radius", "d")
+"""A wheel's lengths [m] (its angles are the table's, whatever the parameters)."""
 
 
-def steering_fields(robot: Any) -> tuple[str, ...]:
-    """The observation's name of each steerable wheel's angle, in table order."""
-    return robot.angle_names[: len(robot.table.steerable)]
+class NominalTable(NamedTuple):
+    """The robot as the law sees it at the nominal parameters: the wheels with their lengths, and the scale."""
+
+    table: Any  # the structure of ``robot.table``, with ``wheels`` of the nominal lengths (floats or arrays)
+    scale: Value  # × every length of ``table`` [1] (the table robots' ``WheeledParams.scale``; else 1)
+    params: Any  # the nominal parameters themselves (limits: ``max_steering_rate``, ``max_steering_angle``)
 
 
-def castor_fields(robot: Any) -> tuple[str, ...]:
-    """The observation's name of each simulated (driven or steered) castor's angle, in ``robot.state_castors`` order."""
-    return robot.angle_names[len(robot.table.steerable) :]
+class TableGeometry:
+    """A robot's table for the laws: its structure, the observation's angle names, and its nominal lengths.
+
+    ``robot``: any robot of ``mobile_envs`` (``robot.table``, ``robot.name``, ``robot.angle_names``,
+    ``robot.action_high``). ``nominal(params)`` gives the ``NominalTable`` at the nominal parameters.
+    """
+
+    def __init__(self, robot: Any) -> None:
+        table = robot.table
+        self.robot, self.table = robot, table
+        self.steering_fields = tuple(robot.angle_names[: len(table.steerable)])
+        # The castors the plant simulates (driven or steered); their angles follow in the observation.
+        self.castors = tuple(i for i in table.castors if i in table.driven or i in table.steered)
+        self.castor_fields = tuple(robot.angle_names[len(table.steerable) :])
+        if len(self.castor_fields) != len(self.castors):
+            raise ValueError(f"the {robot.name} robot's angles {robot.angle_names} do not match {table.title}")
+        spec = registry.spec(robot.name)
+        self.fields = tuple(spec.scaled_fields)
+        self.scaled = self.fields == ("scale",)  # every length × params.scale
+        self._map = None if self.scaled else length_map(spec.table_of, spec.params_class(), self.fields, table)
+
+    def nominal(self, params: Any) -> NominalTable:
+        """The table with the lengths of ``params`` (fields floats, or arrays of one value per row)."""
+        if self.scaled:
+            return NominalTable(self.table, params.scale, params)
+        values = [getattr(params, name) for name in self.fields]
+        wheels = []
+        for wheel, entry in zip(self.table.wheels, self._map, strict=True):
+            lengths = {attr: coefficient * values[k] for attr, (coefficient, k) in entry.items()}
+            wheels.append(dataclasses.replace(wheel, **lengths) if lengths else wheel)
+        return NominalTable(table_view(self.table, wheels), 1.0, params)
 
 
-def measured_angles(xp: Any, robot: Any, fields: Mapping[str, Value], params: Any) -> list[Value]:
+def table_view(table: WheelTable, wheels: Sequence[Any]) -> Any:
+    """``table``'s structure (indices, characteristics, kernel rows) with other ``wheels`` (unchecked lengths)."""
+    names = ("characteristics", "kernel_sign", "kernel_rows", "star", "fixed", "steerable", "castors", "driven",
+             "steered", "title")  # fmt: skip
+    return types.SimpleNamespace(wheels=tuple(wheels), **{name: getattr(table, name) for name in names})
+
+
+def length_map(
+    table_of: Any, params: Any, fields: Sequence[str], table: WheelTable
+) -> list[dict[str, tuple[float, int]]]:
+    """Per wheel, {length: (c, k)}: that length is c × the k-th of ``fields`` [m] (lengths absent: constants).
+
+    Found by doubling each field of ``params`` in turn (``table_of(params)`` is the table): a length
+    that doubles with exactly one field and no other is proportional to it. A length that moves
+    otherwise, or an angle that moves, is a ValueError (the table is not linear in its lengths).
+    """
+    values = [float(getattr(params, name)) for name in fields]
+    doubled = [table_of(dataclasses.replace(params, **{name: 2.0 * value}))
+               for name, value in zip(fields, values, strict=True)]  # fmt: skip
+    out = []
+    for i, wheel in enumerate(table.wheels):
+        entry = {}
+        for attr in dataclasses.fields(wheel):
+            base = getattr(wheel, attr.name)
+            moved = [k for k, other in enumerate(doubled) if getattr(other.wheels[i], attr.name) != base]
+            if not moved:
+                continue
+            if attr.name not in LENGTHS or len(moved) != 1 or not math.isclose(
+                    getattr(doubled[moved[0]].wheels[i], attr.name), 2.0 * base, rel_tol=1e-12):  # fmt: skip
+                raise ValueError(f"{table.label(i)} {attr.name} of {table.title} is not one of {list(fields)} times a "
+                                 "constant")  # fmt: skip
+            entry[attr.name] = (base / values[moved[0]], moved[0])
+        out.append(entry)
+    return out
+
+
+def measured_angles(xp: Any, geometry: TableGeometry, fields: Mapping[str, Value], params: Any) -> list[Value]:
     """β of every wheel in table order [rad]: the steerable wheels' measured angles clipped to the
     nominal stops, the simulated castors' measured angles, the table's β for the others."""
-    angles: list[Value] = [wheel.beta for wheel in robot.table.wheels]
-    limit = params.max_steering_angle
-    for i, name in zip(robot.table.steerable, steering_fields(robot), strict=True):
-        angles[i] = xp.clip(fields[name], -limit, limit)
-    for i, name in zip(robot.state_castors, castor_fields(robot), strict=True):
+    table = geometry.table
+    angles: list[Value] = [wheel.beta for wheel in table.wheels]
+    if table.steerable:
+        limit = params.max_steering_angle
+        for i, name in zip(table.steerable, geometry.steering_fields, strict=True):
+            angles[i] = xp.clip(fields[name], -limit, limit)
+    for i, name in zip(geometry.castors, geometry.castor_fields, strict=True):
         angles[i] = fields[name]
     return angles
 
 
 def drive_commands(
     xp: Any,
-    robot: Any,
-    params: Any,
+    geometry: TableGeometry,
+    nominal: NominalTable,
     twist: Sequence[Value],
     steering: Sequence[Value],
     angles: Sequence[Value],
@@ -78,9 +170,10 @@ def drive_commands(
 ) -> list[Value]:
     """The actuator commands [rad/s] in the action's order (driven φ̇, then steered β̇) from the law's
     ``twist`` (at the measured ``angles``, every wheel's, table order) and ``steering`` (one rate per
-    steerable wheel, table order): the generic IKM of the module docstring. Steering rates are
-    returned as given (the caller clips to the action bounds; the plant applies its stop rule)."""
-    table, scale = robot.table, params.scale
+    steerable wheel, table order): the generic IKM of the module docstring, at the ``nominal`` lengths.
+    Steering rates are returned as given (the caller clips to the action bounds; the plant applies
+    its stop rule)."""
+    table, scale, params = nominal
     mid = list(angles)
     for i, rate in zip(table.steerable, steering, strict=True):
         limited = xp.clip(rate, -params.max_steering_rate, params.max_steering_rate)
@@ -98,13 +191,79 @@ def drive_commands(
             inputs = [twist[0] * forward / xp.maximum(forward * forward, guard * guard)]
         twist = twist_from_inputs(later, inputs)
     castor_rates = {}
-    for i in robot.state_castors:
+    for i in geometry.castors:
         castor_rates[i] = dot(castor_rate_row(xp, table.wheels[i], angles[i], scale), twist)
         mid[i] = angles[i] + (0.5 * dt) * castor_rates[i]
     drives = [dot(wheel_rate_row(xp, table.wheels[i], mid[i], scale), twist) for i in table.driven]
     steering_by_wheel = dict(zip(table.steerable, steering, strict=True))
     rates = [steering_by_wheel[i] if i in steering_by_wheel else castor_rates[i] for i in table.steered]
     return [*drives, *rates]
+
+
+def top_speed(xp: Any, geometry: TableGeometry, nominal: NominalTable) -> Value:
+    """V_max [m/s]: the largest forward speed ᵐẋ of O_m (ᵐẏ = θ̇ = 0, wheels at the table's angles) that no
+    driven wheel's bound forbids, min_i φ̇_max,i / |E_i,x| (the (2,0) and (1,1) robots: r φ̇_max)."""
+    table, scale, params = nominal
+    limits = geometry.robot.action_high(params)[: len(table.driven)]
+    speeds = []
+    for i, limit in zip(table.driven, limits, strict=True):
+        wheel = table.wheels[i]
+        per_speed = wheel_rate_row(xp, wheel, wheel.beta, scale)[0]  # φ̇_i per unit ᵐẋ [rad/m]
+        speeds.append(limit / xp.maximum(xp.abs(per_speed), 1e-12))
+    top = speeds[0]
+    for speed in speeds[1:]:
+        top = xp.minimum(top, speed)
+    return top
+
+
+def unicycle_obstacle(table: WheelTable) -> tuple[int, float, float] | None:
+    """The first fixed wheel that forbids O_m's unicycle twist (V, 0, ω), as (index, c_x, c_θ [m]), or None.
+
+    A fixed wheel allows it iff its no-slip row c = (−sin ψ, cos ψ, ℓ cos(β + γ)) has c_x = c_θ = 0 (the
+    wheel on the y_m axis, its plane along x_m)."""
+    for i in table.fixed:
+        c_x, _, c_theta = no_slip_row(math, table.wheels[i], table.wheels[i].beta)
+        if abs(c_x) > STRUCTURE_TOLERANCE or abs(c_theta) > STRUCTURE_TOLERANCE:
+            return i, c_x, c_theta
+    return None
+
+
+def allows_unicycle_twist(table: WheelTable) -> bool:
+    """Whether every fixed wheel allows O_m's unicycle twist (V, 0, ω) (``unicycle_obstacle``)."""
+    return unicycle_obstacle(table) is None
+
+
+def drive_form(table: WheelTable) -> str | None:
+    """``"unicycle"``, ``"bicycle"`` (module docstring) or None, from the table's structure."""
+    if not table.fixed or not allows_unicycle_twist(table):
+        return None
+    robot_type = table.characteristics.robot_type
+    if robot_type == (2, 0):
+        return "unicycle"
+    if robot_type == (1, 1) and len(table.steerable) == 1:
+        wheel = table.wheels[table.steerable[0]]
+        on_axis = abs(wheel.alpha) <= STRUCTURE_TOLERANCE and abs(wheel.gamma) <= STRUCTURE_TOLERANCE
+        if on_axis and wheel.ell > 0.0 and table.steerable[0] in table.driven:
+            return "bicycle"
+    return None
+
+
+FORMS = {
+    "unicycle": "a (2,0)-type table whose fixed wheels' axle passes through O_m (u_m = (V, ω))",
+    "bicycle": "a (1,1)-type table with a fixed axle through O_m and one steerable, driven wheel on x_m ahead of O_m",
+}
+
+
+def check_form(law: str, table: WheelTable, forms: Sequence[str]) -> str:
+    """The table's ``drive_form`` if it is one of ``forms``, else a ValueError naming what the law needs."""
+    form = drive_form(table)
+    if form not in forms:
+        needs = " or ".join(FORMS[name] for name in forms)
+        raise ValueError(
+            f"the {law} law is written for {needs}; {table.title} (type {table.characteristics.robot_type}) is not "
+            "one; agents.controllers_for(robot) lists the laws that drive it"
+        )
+    return form
 
 
 def icr_steering_angle(xp: Any, wheel: Any, speed: Value, yaw_rate: Value, scale: Value, min_speed: float) -> Value:

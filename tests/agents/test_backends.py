@@ -24,13 +24,13 @@ import pytest
 from controller_runs import ENV_IDS
 
 import mobile_envs  # noqa: F401
-from agents import ROBOT_ONLY, DynamicDecoupling, make_controller
+from agents import DynamicDecoupling, controllers_for, make_controller
 from agents.dynamic_decoupling import DynamicState
 from mobile_envs.backend import scalar
 
 ROBOTS = ("diff_drive", "tricycle")
 LAWS = ("static", "dynamic", "hybrid", "lyapunov", "pure_pursuit", "stanley")  # the elementwise ones (not mpc)
-PAIRS = [(robot, law) for robot in ROBOTS for law in LAWS if ROBOT_ONLY.get(law, robot) == robot]
+PAIRS = [(robot, law) for robot in ROBOTS for law in LAWS if law in controllers_for(robot)]
 # Seed start (facing the centre), along the reference, against it, and off the circle.
 POSES = np.array([[2.0, 0.0, np.pi], [2.0, 0.0, np.pi / 2], [2.0, 0.0, -np.pi / 2], [2.3, -0.2, 2.5]])
 STEPS = 100  # 4 rows × 100 steps = 400 observations per (robot, law)

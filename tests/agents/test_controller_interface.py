@@ -17,12 +17,12 @@ import mobile_envs  # noqa: F401
 from agents import (
     CONTROLLERS,
     PREVIEW_CONTROLLERS,
-    ROBOT_ONLY,
     DynamicDecoupling,
     Lyapunov,
     PurePursuit,
     Stanley,
     StaticDecoupling,  # fmt: skip
+    controllers_for,
     make_controller,
 )
 from agents.mpc import MPC
@@ -39,7 +39,7 @@ CLASSES = {"static": StaticDecoupling, "dynamic": DynamicDecoupling, "hybrid": D
 PARAMS = {"diff_drive": DiffDriveParams(), "tricycle": TricycleParams()}
 SIZES = {"diff_drive": 12, "tricycle": 13}
 # Every (robot, law) pair that exists: stanley is for the tricycle only.
-PAIRS = [(robot, law) for robot in ROBOTS for law in LAWS if ROBOT_ONLY.get(law, robot) == robot]
+PAIRS = [(robot, law) for robot in ROBOTS for law in LAWS if law in controllers_for(robot)]
 STATELESS = ("static", "lyapunov", "pure_pursuit", "stanley")  # predict returns None as their state
 
 

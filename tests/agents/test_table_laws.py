@@ -20,7 +20,7 @@ from agents import (
 )
 from agents.lyapunov import lyapunov_applies
 from agents.static_decoupling import static_determinant
-from agents.table import drive_commands, icr_steering_angle
+from agents.table import TableGeometry, drive_commands, icr_steering_angle
 from mobile_envs.backend import scalar
 from mobile_envs.kinematics import tricycle_ikm
 from mobile_envs.params import TricycleParams
@@ -69,10 +69,11 @@ def _act(controller, obs: np.ndarray) -> np.ndarray:
 def test_ikm_on_the_two_zero_table_is_the_differential_drive():
     """φ̇1,2 = (V ± L ω) / r for the (2,0) table (r = 0.05 m, L = 0.2 m)."""
     table = WheelTable.type_2_0()
-    robot, params = WheeledRobot(table), WheeledParams(table)
+    geometry, params = TableGeometry(WheeledRobot(table)), WheeledParams(table)
     speed, yaw_rate = np.array([0.7, -1.2, 0.0]), np.array([0.5, 2.0, -3.0])
     angles = [wheel.beta for wheel in table.wheels]
-    right, left = drive_commands(np, robot, params, (speed, 0.0 * speed, yaw_rate), (), angles, DT)
+    nominal = geometry.nominal(params)
+    right, left = drive_commands(np, geometry, nominal, (speed, 0.0 * speed, yaw_rate), (), angles, DT)
     np.testing.assert_allclose(right, (speed + 0.2 * yaw_rate) / 0.05, rtol=0, atol=1e-12)
     np.testing.assert_allclose(left, (speed - 0.2 * yaw_rate) / 0.05, rtol=0, atol=1e-12)
 
@@ -80,13 +81,13 @@ def test_ikm_on_the_two_zero_table_is_the_differential_drive():
 def test_ikm_on_table_2_1_is_the_tricycle_at_the_mid_period_angle():
     """ᵐẋ = V held: φ̇3 = V / (r cos β̄), β̄ = β + ½ dt β̇_delivered (also where the stop cuts β̇)."""
     table = WheelTable.type_1_1()
-    robot, params = WheeledRobot(table), WheeledParams(table)
+    geometry, params = TableGeometry(WheeledRobot(table)), WheeledParams(table)
     beta = np.array([0.0, 0.6, -1.2, 1.39])
     rate = np.array([30.0, -50.0, 10.0, 40.0])  # -50 is limited to -40; at 1.39 the stop cuts 40 to 1
     speed = np.array([1.0, 0.8, -0.5, 1.3])
     angles = [0.0, 0.0, beta]
     twist = (speed, 0.0 * speed, speed * np.tan(beta) / 0.4)  # Σ(β) u_m with ᵐẋ = V
-    drive, steering = drive_commands(np, robot, params, twist, (rate,), angles, DT)
+    drive, steering = drive_commands(np, geometry, geometry.nominal(params), twist, (rate,), angles, DT)
     delivered = np.minimum(np.clip(rate, -40, 40), (1.4 - beta) / DT)
     expected = tricycle_ikm(np, speed, beta + 0.5 * DT * delivered, TricycleParams())
     np.testing.assert_allclose(drive, expected, rtol=1e-12)
@@ -113,7 +114,9 @@ def test_icr_steering_realises_the_unicycle_twist(robot_type):
                 beta = math.atan2(-yaw_rate * x, -(speed - yaw_rate * y)) - wheel.alpha
             castors.append(beta)
         angles = robot.wheel_angles(robot.State(0.0, 0.0, 0.0, *steering, *castors))
-        rates = drive_commands(scalar, robot, params, (speed, 0.0, yaw_rate), (0.0,) * len(steering), angles, DT)
+        geometry = TableGeometry(robot)
+        rates = drive_commands(scalar, geometry, geometry.nominal(params), (speed, 0.0, yaw_rate),
+                               (0.0,) * len(steering), angles, DT)  # fmt: skip
         state = robot.State(0.0, 0.0, 0.0, *[angles[i] for i in (*table.steerable, *robot.state_castors)])
         twist = robot.twist_of(scalar, state, tuple(rates), params)
         np.testing.assert_allclose(twist, (speed, 0.0, yaw_rate), rtol=0, atol=1e-12)
@@ -128,32 +131,82 @@ def test_icr_angles_of_the_double_steer_robot():
     assert icr_steering_angle(scalar, front, 0.0, 0.5, 1.0, 0.05) == 0.0  # standstill: straight
 
 
-# -- the 1e-9 equalities with the hand-written laws ---------------------------------------------------
+# -- known answers: the (2,0) and (1,1) equations of docs/math.md -------------------------------------
 
 
-@pytest.mark.parametrize(
-    ("key", "hand_written"), [("wheeled_2_0", "mobile_envs/DiffDrive-v0"), ("wheeled_1_1", "mobile_envs/Tricycle-v0")]
-)
+KNOWN_ANSWER_ENVS = {  # env, (r, L) of the nominal model from its parameters [m]
+    "diff_drive": ("mobile_envs/DiffDrive-v0", {}, lambda p: (p.wheel_radius, p.half_track)),
+    "tricycle": ("mobile_envs/Tricycle-v0", {}, lambda p: (p.wheel_radius, p.wheelbase)),
+    "wheeled_2_0": ("mobile_envs/Wheeled-v0", {"wheel_table": WheelTable.type_2_0()},
+                    lambda p: (0.05 * p.scale, 0.2 * p.scale)),
+    "wheeled_1_1": ("mobile_envs/Wheeled-v0", {}, lambda p: (0.1 * p.scale, 0.4 * p.scale)),
+}  # fmt: skip
+
+
+def _math_md_actions(law: str, controller, obs: np.ndarray, radius: float, length: float) -> np.ndarray:
+    """The actions (N, 2) of docs/math.md's laws and IKMs, written out here from the equations.
+
+    (2,0) static: w = ḣ^d + K_p (h^d − P'), V = w·e_θ, ω = w·e_⊥ / d; Lyapunov: V = V^d cos e_θ + K_x e_x,
+    ω = ω^d + K_y V^d sinc(e_θ) e_y + K_θ e_θ; IKM φ̇1,2 = (V ± L ω)/r. (1,1) static: V = cos β (w·n),
+    β̇ = (w·n_⊥)/d − sin β (w·n)/L; Lyapunov: β_des = atan(L ω V / max(V², v_min²)), β̇ = k_β (β_des − β)
+    (clipped to the stops and the rate limit); IKM φ̇3 = V / (r cos β̄), β̄ = β + ½ dt β̇_delivered."""
+    f = {name: obs[:, k] for k, name in enumerate(controller.layout.names)}
+    params = controller.nominal_params
+    heading = np.arctan2(f["heading_error_sin"], f["heading_error_cos"])
+    bicycle = "steering_angle" in f
+    if bicycle:
+        stop, rate_limit = params.max_steering_angle, params.max_steering_rate
+        beta = np.clip(f["steering_angle"], -stop, stop)
+    if law == "static":
+        kp, d = controller.kp, controller.d
+        if not bicycle:
+            wx = f["reference_velocity_x"] + kp * (f["position_error_x"] - d)
+            wy = f["reference_velocity_y"] + kp * f["position_error_y"]
+            speed, second = wx, wy / d
+        else:
+            wx = f["reference_velocity_x"] + kp * (f["position_error_x"] - length - d * np.cos(beta))
+            wy = f["reference_velocity_y"] + kp * (f["position_error_y"] - d * np.sin(beta))
+            along, across = np.cos(beta) * wx + np.sin(beta) * wy, np.cos(beta) * wy - np.sin(beta) * wx
+            speed, second = np.cos(beta) * along, across / d - np.sin(beta) * along / length
+    else:
+        speed = f["reference_speed"] * np.cos(heading) + controller.kx * f["position_error_x"]
+        sinc = np.sinc(heading / np.pi)
+        second = (f["reference_yaw_rate"] + controller.ky * f["reference_speed"] * sinc * f["position_error_y"]
+                  + controller.ktheta * heading)  # fmt: skip
+        if bicycle:
+            desired = np.arctan(length * second * speed / np.maximum(speed**2, controller.min_speed**2))
+            second = controller.steering_gain * (np.clip(desired, -stop, stop) - beta)
+    if not bicycle:
+        actions = np.stack([(speed + length * second) / radius, (speed - length * second) / radius], axis=-1)
+    else:
+        rate = np.clip(second, -rate_limit, rate_limit)
+        delivered = np.clip(rate, (-stop - beta) / DT, (stop - beta) / DT)  # lands on a stop, never past it
+        actions = np.stack([speed / (radius * np.cos(beta + 0.5 * DT * delivered)), second], axis=-1)
+    return np.clip(actions, controller.action_low, controller.action_high)
+
+
+@pytest.mark.parametrize("key", sorted(KNOWN_ANSWER_ENVS))
 @pytest.mark.parametrize("law", ["static", "lyapunov"])
-def test_generic_laws_equal_the_hand_written_ones(key, hand_written, law):
-    """Same observations (random, and along a closed-loop run) -> the same actions to 1e-9 rad/s."""
-    env = gym.make(hand_written)
-    # Wheeled-v0's wheel-speed limit is 300 rad/s, DiffDrive-v0's 500: give the table robot the same.
-    limit = env.unwrapped.action_space.high[0]
-    generic = make_controller(law, _env(key, max_wheel_speed=float(limit)))
-    reference = make_controller(law, env)
-    assert generic.layout.names == reference.layout.names
-    obs = _random_observations(generic.layout.names, 500)
+@pytest.mark.parametrize("model_error", [0.0, 0.1])
+def test_laws_on_the_two_zero_and_one_one_tables_are_the_equations_of_math_md(key, law, model_error):
+    """Random observations and a closed-loop run's -> docs/math.md's actions to 1e-9 rad/s (nominal model with ε)."""
+    env_id, kwargs, sizes = KNOWN_ANSWER_ENVS[key]
+    env = gym.make(env_id, model_error=model_error, **kwargs)
+    controller = make_controller(law, env)
+    radius, length = sizes(controller.nominal_params)
+    obs = _random_observations(controller.layout.names, 500)
     observation, _ = env.reset(seed=0)
-    run = []
+    run, state = [], None
     for _ in range(300):
         run.append(observation)
-        action, _ = reference.predict(observation)
+        action, state = controller.predict(observation, state)
         observation, *_ = env.step(action)
     obs = np.concatenate([obs, np.asarray(run, dtype=np.float64)])
-    np.testing.assert_allclose(_act(generic, obs), _act(reference, obs), rtol=0, atol=1e-9)
+    expected = _math_md_actions(law, controller, obs, radius, length)
+    assert np.ptp(expected, axis=0).min() > 1.0  # the data exercise both actuators
+    np.testing.assert_allclose(_act(controller, obs), expected, rtol=1e-12, atol=1e-9)
     # The float path of predict too (float32 actions).
-    np.testing.assert_allclose(generic.predict(obs[0])[0], reference.predict(obs[0])[0], rtol=1e-6)
+    np.testing.assert_allclose(controller.predict(obs[0])[0], expected[0], rtol=1e-6)
 
 
 def test_static_determinants():
@@ -186,8 +239,9 @@ def _run(key: str, law: str, steps: int = 2000):
     observation, info = env.reset(seed=0)
     names = env.unwrapped.observation_names
     point_errors, heading_errors, actions = [], [], []
+    state = None
     for _ in range(steps):
-        action, _ = controller.predict(observation)
+        action, state = controller.predict(observation, state)
         observation, _, terminated, _truncated, info = env.step(action)
         assert not terminated
         actions.append(action)
@@ -288,15 +342,22 @@ def test_vector_env_with_randomized_model_error():
 
 def test_registry():
     assert controllers_for("diff_drive") == tuple(name for name in CONTROLLERS if name != "stanley")
-    assert "stanley" in controllers_for("tricycle")
-    for robot in ("omni", "steer_castor", "double_steer", "wheeled"):
+    assert controllers_for("tricycle") == tuple(CONTROLLERS)
+    for robot in ("omni", "steer_castor", "double_steer"):
         assert controllers_for(robot) == ("static", "lyapunov")
-    with pytest.raises(ValueError, match="robot_name must be one of"):
+    # Decided from the table, not the name: Wheeled-v0 with Table 2.1 is the (1,1) form, with the (2,0) table the
+    # (2,0) form (MPC where the robot's step has a closed form: the (2,0) table's arc).
+    assert set(controllers_for(gym.make("mobile_envs/Wheeled-v0").unwrapped.task.robot)) >= set(CONTROLLERS) - {"mpc"}
+    two_zero = controllers_for(_env("wheeled_2_0").unwrapped.task.robot)
+    assert two_zero == controllers_for("diff_drive")
+    with pytest.raises(ValueError, match="robot must be one of"):
         controllers_for("hovercraft")
     with pytest.raises(ValueError, match=r"'dynamic' law does not drive the omni robot; .*\['static', 'lyapunov'\]"):
         make_controller("dynamic", _env("omni"))
-    with pytest.raises(ValueError, match="written for the diff_drive and tricycle robots only"):
+    with pytest.raises(ValueError, match="the dynamic decoupling law is written for a \\(2,0\\)-type table"):
         CONTROLLERS["hybrid"](_env("double_steer"))
+    with pytest.raises(ValueError, match="the stanley law is written for a \\(1,1\\)-type table"):
+        CONTROLLERS["stanley"](_env("wheeled_2_0", reference_preview=True))
     # The shipped tuned gains of a named table robot; the report's for Wheeled-v0's table, which has none.
     tuned = make_controller("static", _env("steer_castor"), gains="tuned")
     assert (tuned.kp, tuned.d) == tuple(tuned_gains("steer_castor", "static")[key] for key in ("kp", "d"))
@@ -337,7 +398,7 @@ def test_laws_refuse_tables_where_they_do_not_apply():
         StaticDecoupling(robot, WheeledParams(robot.table), DT, action_high=np.ones(2))
     with pytest.raises(ValueError, match="observation must be finite"):
         StaticDecoupling(robot, WheeledParams(robot.table), DT).predict(np.full(13, np.nan))
-    with pytest.raises(ValueError, match="steering_target and steering_gain are gains of the static law on a table"):
+    with pytest.raises(ValueError, match="steering_target and steering_gain steer the wheels that do not carry P"):
         make_controller("static", gym.make("mobile_envs/DiffDrive-v0"), steering_gain=50.0)
 
 
@@ -385,7 +446,7 @@ def test_jitted_jax_rollout_of_the_static_law(key):
     last = dict(zip(names, np.asarray(observations[-1], dtype=np.float64), strict=True))
     assert observations.dtype == jnp.float32
     if controller.plan == "wheel":
-        wheel = controller.wheeled.table.wheels[controller.wheeled.table.steerable[0]]
+        wheel = controller.table.wheels[controller.table.steerable[0]]
         beta = last["steering_angle_0"]
         offset = (wheel.ell + controller.d * math.cos(beta), controller.d * math.sin(beta))
     else:
