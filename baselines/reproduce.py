@@ -30,7 +30,10 @@ from baselines.cli import add_robots_argument
 from baselines.markdown import markdown_table
 from mobile_envs import ROBOT_ENV_IDS
 
-ROBOT_TITLES = {"diff_drive": "(2,0)", "tricycle": "(1,1)"}
+# The report has a section per Campion type (δ_m, δ_s): a robot's claims are its type's (mobile_envs.registry).
+TWO_ZERO, ONE_ONE = (2, 0), (1, 1)
+STATIC_KP = {TWO_ZERO: 10.0, ONE_ONE: 5.0}  # the report's static gains K_p [1/s]
+DYNAMIC_GAINS = {TWO_ZERO: (20.0, 10.0), ONE_ONE: (25.0, 10.0)}  # the report's (K_p [1/s²], K_d [1/s])
 RADIUS, ANGULAR_SPEED, OFFSET = 2.0, 0.5, 0.15  # [m], [rad/s], [m]
 PERIOD = 2 * math.pi / ANGULAR_SPEED  # [s]
 TOLERANCE = 0.01  # [m] and [rad]
@@ -40,6 +43,23 @@ NEAR = 0.25  # a magnitude the report read off a plot "holds" within ±25 %
 SPEED = RADIUS * ANGULAR_SPEED  # [m/s] V^d of the seed circle
 STOP_TIME = 10.0  # [s] when seed-stop stops
 LAG_TIME_CONSTANTS = (0.02, 0.05, 0.1, 0.2)  # [s] motor lags τ of the abrupt-stop rows (τ = 0 is the kinematic row)
+
+
+def report_section(robot: str) -> tuple[int, int]:
+    """The report's section of ``robot``: its Campion type (δ_m, δ_s), from the registry; a ValueError for a
+    robot whose type the report does not treat."""
+    from mobile_envs import registry
+
+    robot_type = registry.spec(robot).robot_type
+    if robot_type not in (TWO_ZERO, ONE_ONE):
+        raise ValueError(f"the report treats the (2,0) and (1,1) types, not the {robot} robot's {robot_type}")
+    return robot_type
+
+
+def type_title(robot: str) -> str:
+    """``"(2,0)"`` or ``"(1,1)"``: the robot's type, as the table's robot column shows it."""
+    mobility, steerability = report_section(robot)
+    return f"({mobility},{steerability})"
 
 
 def near(measured: float, reported: float) -> bool:
@@ -157,8 +177,9 @@ def _s(value: float, unit: str, digits: int = 3) -> str:
 
 # -- the claims -------------------------------------------------------------------------------
 def static_claims(robot: str) -> list[Claim]:
-    title = ROBOT_TITLES[robot]
-    kp = 10.0 if robot == "diff_drive" else 5.0
+    kind = report_section(robot)  # the report's section: (2,0) or (1,1)
+    title = type_title(robot)
+    kp = STATIC_KP[kind]
     claims: list[Claim] = []
     nominal = episode(robot, "static")
     error = point_error(nominal)
@@ -169,8 +190,8 @@ def static_claims(robot: str) -> list[Claim]:
         Claim(
             title,
             "static",
-            f"K_p = {kp:g}: P' converges fast without overshoot" + (" (x within 1 s)" if robot == "diff_drive" else ""),
-            "settles within 1 s, no overshoot" if robot == "diff_drive" else "converges in a very short time",
+            f"K_p = {kp:g}: P' converges fast without overshoot" + (" (x within 1 s)" if kind == TWO_ZERO else ""),
+            "settles within 1 s, no overshoot" if kind == TWO_ZERO else "converges in a very short time",
             f"P' settles in {_s(settle, 's')}; x overshoot {x_overshoot:.1e} m",
             settle <= 1.0 and x_overshoot < 1e-3,
             "the sampled law converges as (1 − K_p dt)^k",
@@ -178,7 +199,7 @@ def static_claims(robot: str) -> list[Claim]:
     )
     steady = nominal.time >= nominal.time[-1] - STEADY_WINDOW
     lateral = float(np.max(np.abs(error[steady, 1])))
-    if robot == "diff_drive":
+    if kind == TWO_ZERO:
         claims.append(
             Claim(
                 title,
@@ -193,7 +214,7 @@ def static_claims(robot: str) -> list[Claim]:
             )
         )
     heading = steady_heading(nominal)
-    if robot == "diff_drive":
+    if kind == TWO_ZERO:
         expected, report = math.asin(OFFSET / RADIUS), "constant ≈ 0.8 rad"
         formula = "asin(d/R)"
     else:
@@ -203,7 +224,7 @@ def static_claims(robot: str) -> list[Claim]:
         rear = math.sqrt(RADIUS**2 - wheelbase**2 - OFFSET**2)
         expected = math.atan(wheelbase / rear) + math.atan(OFFSET / math.hypot(rear, wheelbase))
         report, formula = "constant ≈ 0.14 rad", "atan(L/R_O) + atan(d/R_F)"
-    report_value = 0.8 if robot == "diff_drive" else 0.14
+    report_value = 0.8 if kind == TWO_ZERO else 0.14
     claims.append(
         Claim(
             title,
@@ -214,7 +235,7 @@ def static_claims(robot: str) -> list[Claim]:
             abs(heading - report_value) < 0.1 * report_value,
             "docs/math.md: the steady heading error is asin(d/R) = 0.075 rad for d = 0.15 m, R = 2 m; the report's own "
             "±10 % value, 0.08 rad, suggests 0.8 is a misprint of 0.08"
-            if robot == "diff_drive"
+            if kind == TWO_ZERO
             else "on the circle P', the front wheel and O_m turn about the centre "
             "(R_O = √(R² − L² − d²), R_F = √(R_O² + L²));"
             " with the suggested wheelbase L = 0.4 m (docs/math.md) this is 0.277 rad; 0.14 rad needs L ≈ 0.13 m "
@@ -226,9 +247,9 @@ def static_claims(robot: str) -> list[Claim]:
         ep = episode(robot, "static", seconds=40.0, model_error=error_sign)
         amplitudes.append(oscillation(ep, point_error(ep)))
         headings.append(steady_heading(ep))
-    report_amplitude = 0.01 if robot == "diff_drive" else 0.02
+    report_amplitude = 0.01 if kind == TWO_ZERO else 0.02
     predicted = static_residual(robot, 0.1, kp)
-    along = "ḣ^d·e_θ = ω^d √(R² − d²)" if robot == "diff_drive" else "ḣ^d·n ≈ R ω^d"
+    along = "ḣ^d·e_θ = ω^d √(R² − d²)" if kind == TWO_ZERO else "ḣ^d·n ≈ R ω^d"
     claims.append(
         Claim(
             title,
@@ -242,7 +263,7 @@ def static_claims(robot: str) -> list[Claim]:
             "K_p e = ε ḣ^d along the driven direction; it scales with 1/K_p",
         )
     )
-    if robot == "diff_drive":
+    if kind == TWO_ZERO:
         ok = all(abs(h - 0.08) < 0.15 * 0.08 for h in headings)
         claims.append(
             Claim(
@@ -269,14 +290,14 @@ def static_claims(robot: str) -> list[Claim]:
     claims += stop_claims(robot, kp)
     claims += lagged_stop_claims(robot, kp)
     claims += moving_law_stop_claims(robot)
-    if robot == "diff_drive":
+    if kind == TWO_ZERO:
         claims += solver_claims()
     return claims
 
 
 def stop_claims(robot: str, kp: float) -> list[Claim]:
     """The abrupt stop at a final point (seed-stop: the circle stopped at t = 10 s)."""
-    title = ROBOT_TITLES[robot]
+    title = type_title(robot)
     rows = []
     for gain in (kp, kp / 2):
         ep = episode(robot, "static", gains={"kp": gain}, trajectory="seed-stop")
@@ -319,7 +340,7 @@ def stop_overshoot(ep: Any, stop_time: float = STOP_TIME) -> tuple[float, float,
 def lagged_stop_claims(robot: str, kp: float) -> list[Claim]:
     """The abrupt stop with a first-order motor lag τ (``motor_time_constant``): does the report's
     overshoot appear, from which τ on, and does the robot return?"""
-    title = ROBOT_TITLES[robot]
+    title = type_title(robot)
     claims, finals, overshooting = [], [], []
     for tau in LAG_TIME_CONSTANTS:
         measured = {}
@@ -371,7 +392,7 @@ def lagged_stop_claims(robot: str, kp: float) -> list[Claim]:
 
 def moving_law_stop_claims(robot: str) -> list[Claim]:
     """The abrupt stop for the dynamic and Lyapunov laws (the report describes only the static law's)."""
-    title = ROBOT_TITLES[robot]
+    title = type_title(robot)
     measured = {}
     for law in ("dynamic", "hybrid", "lyapunov"):
         ep = episode(robot, law, trajectory="seed-stop")
@@ -470,24 +491,25 @@ def solver_claims() -> list[Claim]:
 
 
 def dynamic_claims(robot: str) -> list[Claim]:
-    title = ROBOT_TITLES[robot]
-    kp, kd = (20.0, 10.0) if robot == "diff_drive" else (25.0, 10.0)
+    kind = report_section(robot)  # the report's section: (2,0) or (1,1)
+    title = type_title(robot)
+    kp, kd = DYNAMIC_GAINS[kind]
     claims = []
     kick = episode(robot, "dynamic")
     heading_settle = settling(kick, kick.heading_error)
     x_settle = settling(kick, kick.position_error[:, 0])
     overshoot = peak_y(kick)
-    within = 2.0 if robot == "diff_drive" else 3.0
+    within = 2.0 if kind == TWO_ZERO else 3.0
     claims.append(
         Claim(
             title,
             "dynamic (kick)",
             f"K_p = {kp:g}, K_d = {kd:g}: heading and position converge "
-            f"(θ within {within:g} s" + (", x within 2.5 s)" if robot == "diff_drive" else ")"),
-            "θ within 2 s, x within 2.5 s" if robot == "diff_drive" else "all errors below 3 s",
+            f"(θ within {within:g} s" + (", x within 2.5 s)" if kind == TWO_ZERO else ")"),
+            "θ within 2 s, x within 2.5 s" if kind == TWO_ZERO else "all errors below 3 s",
             f"θ settles in {_s(heading_settle, 's')}, x in {_s(x_settle, 's')}, "
             f"‖e‖ in {_s(settling(kick, kick.position_error), 's')}",
-            heading_settle <= within and (robot != "diff_drive" or x_settle <= 2.5),
+            heading_settle <= within and (kind != TWO_ZERO or x_settle <= 2.5),
         )
     )
     claims.append(
@@ -538,7 +560,7 @@ def dynamic_claims(robot: str) -> list[Claim]:
             "ḧ^d goes through the wrong model",
         )
     )
-    if robot == "tricycle":
+    if kind == ONE_ONE:
         from mobile_envs.params import TricycleParams
 
         ep = episode(robot, "dynamic", seconds=40.0, nominal_params=TricycleParams(wheel_radius=1.5))
@@ -574,7 +596,8 @@ def _rms(ep: Any) -> float:
 
 
 def lyapunov_claims(robot: str) -> list[Claim]:
-    title = ROBOT_TITLES[robot]
+    kind = report_section(robot)  # the report's section: (2,0) or (1,1)
+    title = type_title(robot)
     nominal = episode(robot, "lyapunov")
     x_settle, heading_settle = settling(nominal, nominal.position_error[:, 0]), settling(nominal, nominal.heading_error)
     overshoot = peak_y(nominal)
@@ -600,7 +623,7 @@ def lyapunov_claims(robot: str) -> list[Claim]:
             near(overshoot, 0.03),
             "the peak depends on the start transient: the (2,0) robot turns on the spot first (K_θ e_θ) and "
             "barely leaves the circle"
-            if robot == "diff_drive"
+            if kind == TWO_ZERO
             else "the peak depends on the start transient: the tricycle cannot turn on the spot and rolls round "
             "on its steering stop while the reference runs ahead",
         ),
@@ -611,7 +634,7 @@ def lyapunov_claims(robot: str) -> list[Claim]:
         amplitudes.append(oscillation(ep, ep.position_error))
         headings.append(steady_heading(ep))
     predicted = ""
-    if robot == "diff_drive":
+    if kind == TWO_ZERO:
         predicted = "; small-error steady state " + ", ".join(
             f"{e:+.0%}: {lyapunov_steady_error(e):.4f} m" for e in (0.1, -0.1)
         )
@@ -626,7 +649,7 @@ def lyapunov_claims(robot: str) -> list[Claim]:
             "the errors are constant in the robot frame (a sinusoid of amplitude ‖e‖ in the world): for (2,0), "
             "V = V_c/(1+ε), ω = ω_c give e_x = εV^d / (K_x + (1+ε)K_θ(ω^d)²/(K_y (V^d)²)), "
             "e_y = −K_θ ω^d e_x / (K_y (V^d)²), ‖e‖ ≈ 0.034 m with the report's gains"
-            if robot == "diff_drive"
+            if kind == TWO_ZERO
             else "the errors are constant in the robot frame (a sinusoid of amplitude ‖e‖ in the world), as for "
             "(2,0): the law must command V_c = (1+ε) V^d, which needs a steady e_x ≈ ε V^d / K_x",
         )
@@ -654,7 +677,8 @@ def static_residual(robot: str, model_error: float, kp: float) -> float:
     |e| = |ε| (ḣ^d·e_θ) / K_p with ḣ^d·e_θ = ω^d √(R² − d²) for the (2,0) robot (heading
     error asin(d/R)), and to leading order |ε| R ω^d / K_p along n for the tricycle.
     """
-    if robot == "diff_drive":
+    kind = report_section(robot)  # the report's section: (2,0) or (1,1)
+    if kind == TWO_ZERO:
         along = ANGULAR_SPEED * math.sqrt(RADIUS**2 - OFFSET**2)
     else:
         along = RADIUS * ANGULAR_SPEED

@@ -452,3 +452,23 @@ def test_jitted_jax_rollout_of_the_static_law(key):
     else:
         offset = (controller.d, 0.0)
     np.testing.assert_allclose((last["position_error_x"], last["position_error_y"]), offset, rtol=0, atol=1e-4)
+
+
+@pytest.mark.parametrize("law", [law for law in CONTROLLERS if law != "stanley"])
+def test_a_law_on_the_two_zero_table_drives_wheeled_v0_as_it_drives_diff_drive_v0(law):
+    """The laws read the robot's table, not its name: Wheeled-v0 with the (2,0) table (same r, L; DiffDrive-v0's
+    wheel-speed bound) is DiffDrive-v0 to the plant's round-off, for every law that drives it."""
+    if law == "mpc":
+        pytest.importorskip("casadi")
+    from mobile_envs.rollout import rollout
+
+    kwargs = {"reference_preview": True, "episode_seconds": 5.0}
+    named = gym.make("mobile_envs/DiffDrive-v0", **kwargs)
+    table = gym.make("mobile_envs/Wheeled-v0", wheel_table=WheelTable.type_2_0(),
+                     max_wheel_speed=float(named.action_space.high[0]), **kwargs)  # fmt: skip
+    assert law in controllers_for(table.unwrapped.task.robot)
+    (expected,) = rollout(named, make_controller(law, named), episodes=1, seed=0)
+    (episode,) = rollout(table, make_controller(law, table), episodes=1, seed=0)
+    assert np.ptp(expected.actions) > 1.0
+    np.testing.assert_allclose(episode.actions, expected.actions, rtol=1e-6, atol=1e-6)
+    np.testing.assert_allclose(episode.pose, expected.pose, rtol=0, atol=1e-9)
