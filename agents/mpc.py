@@ -126,11 +126,16 @@ class _RowMemory:
 
 
 class _CasadiNamespace:
-    """The functions ``Robot.closed_form_step`` calls, on CasADi symbols."""
+    """The array namespace (``mobile_envs.backend``'s functions) on CasADi symbols: the robot's step and
+    velocities, written over ``xp``, evaluated symbolically."""
 
     def __init__(self, casadi: Any) -> None:
         self.pi = math.pi
         self.sin, self.cos, self.floor = casadi.sin, casadi.cos, casadi.floor
+        self.sqrt, self.exp = casadi.sqrt, casadi.exp
+        self.arctan2, self.abs, self.minimum, self.maximum = casadi.atan2, casadi.fabs, casadi.fmin, casadi.fmax
+        self.where = casadi.if_else
+        self.clip = lambda value, low, high: casadi.fmin(casadi.fmax(value, low), high)
 
 
 def build_solver(plant: Any, form: str, horizon: int, step: float, weights: tuple[float, float, float, float],
