@@ -42,7 +42,7 @@ bounds), like ``mobile_envs.task.TrackingTask``:
   sequence in layout order (``TrackingTask.observation``'s tuple), each a float or an array.
   They are saturated at ±``OBSERVATION_LIMIT`` (±1 for sin/cos e_θ) inside ``act``, so every
   finite observation gives a finite action on every backend.
-- returns the actuator commands (φ̇1, φ̇2), (φ̇3, β̇) or a table robot's m [rad/s], clipped to the action bounds,
+- returns the robot's m actuator commands [rad/s] ((φ̇1, φ̇2), (φ̇3, β̇), ...), clipped to the action bounds,
   and the state after this control period. ``act`` is pure: under ``jax.jit`` the gains are
   constants, and ``lax.scan`` carries the state. It never enables JAX's x64 mode: float32
   inputs give float32 actions.
@@ -93,7 +93,7 @@ OBSERVATION_LIMIT = 1e6
 
 
 class Controller:
-    """Base class of the analytic controllers (one subclass per law, both robots, and table robots).
+    """Base class of the analytic controllers (one subclass per law, written against the robot's table).
 
     Args:
         robot: a robot of ``mobile_envs`` (``env.unwrapped.task.robot``) or a registered name
@@ -104,7 +104,7 @@ class Controller:
             returning one (read at every ``predict``, as ``from_env`` does, so that a model
             error drawn anew at every reset is followed).
         dt: control period [s] (the action is held over it).
-        action_low, action_high: actuator bounds, shape (m,) [rad/s] (m = 2, or the table robot's
+        action_low, action_high: actuator bounds, shape (m,) [rad/s] (m: the robot's
             ``n_actions``); default: the nominal
             parameters' limits.
         layout: the observation's layout (``mobile_envs.observation.ObservationLayout``);

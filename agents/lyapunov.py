@@ -25,7 +25,7 @@ The law has no state; it is written once, elementwise over ``xp`` (``agents.base
 
 Every type of wheeled robot whose posture model reduces to the unicycle's
 ------------------------------------------------------------------------
-A robot built from a wheel table (``mobile_envs.wheeled.WheeledRobot``) can move with O_m's
+A robot (every robot is a wheel table, ``robot.table``) can move with O_m's
 unicycle twist ᵐξ̇ = (V, 0, ω) for every (V, ω) if every fixed wheel allows both e_x and e_θ:
 its no-slip row c = (−sin ψ, cos ψ, ℓ cos(β + γ)) has c_x = c_θ = 0, i.e. the wheel sits on
 the y_m axis with its plane along x_m (``lyapunov_applies`` checks this numerically, to

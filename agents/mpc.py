@@ -1,4 +1,4 @@
-"""Nonlinear model predictive control on CasADi, both robots.
+"""Nonlinear model predictive control on CasADi: the (2,0) and (1,1) forms (``agents.table.drive_form``).
 
 Not an elementwise law: MPC solves an optimisation problem at run time, so it
 does not run over ``xp`` (no JAX, no numpy broadcasting). ``predict`` solves one problem per
@@ -272,7 +272,7 @@ def _flush_c_stdout() -> None:
 
 
 class MPC(Controller):
-    """Nonlinear MPC on CasADi (module docstring), both robots; not elementwise-xp (a solver).
+    """Nonlinear MPC on CasADi (module docstring), the (2,0) and (1,1) forms; not elementwise-xp (a solver).
 
     Args:
         robot, nominal_params, dt, action_low, action_high, layout: see ``Controller``; the

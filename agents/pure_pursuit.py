@@ -1,4 +1,4 @@
-"""Pure pursuit from the reference preview, both robots.
+"""Pure pursuit from the reference preview: the (2,0) and (1,1) forms (``agents.table.drive_form``).
 
 Geometry (Coulter, "Implementation of the pure pursuit path tracking algorithm",
 CMU-RI-TR-92-01, 1992; Snider, CMU-RI-TR-09-08, 2009, section 2.2; as in PythonRobotics'
@@ -59,7 +59,7 @@ FORMS = ("unicycle", "bicycle")
 
 
 class PurePursuit(Controller):
-    """Pure pursuit of the preview's point τ_ℓ ahead (module docstring), both robots.
+    """Pure pursuit of the preview's point τ_ℓ ahead (module docstring), the (2,0) and (1,1) forms.
 
     Args:
         robot, nominal_params, dt, action_low, action_high, layout: see ``Controller``; the

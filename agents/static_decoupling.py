@@ -1,6 +1,6 @@
 """Static decoupling (static state feedback linearisation) of a point P' ahead of O_m.
 
-docs/math.md, both robots, with w = ḣ^d + K_p (h^d − h) the desired velocity of P' = h:
+docs/math.md, the report's two robots, with w = ḣ^d + K_p (h^d − h) the desired velocity of P' = h:
 
 (2,0)  P' = O_m + d e_θ,  ḣ = V e_θ + d ω e_⊥, so
        V = w·e_θ,  ω = (w·e_⊥) / d.

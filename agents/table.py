@@ -1,8 +1,8 @@
-"""The laws' side of a robot built from a wheel table: measured angles, the generic IKM, steering targets.
+"""The laws' side of a robot's wheel table: its lengths, measured angles, the generic IKM, its forms.
 
 Every function is elementwise over an array namespace ``xp`` (floats, numpy, ``jax.numpy``)
-and pure (``agents.base``). ``robot`` is a ``mobile_envs.wheeled.WheeledRobot``, ``params`` its
-NOMINAL ``WheeledParams`` (``scale`` may be an array of shape (N,)).
+and pure (``agents.base``). ``geometry`` is a robot's ``TableGeometry`` (every robot is a wheel
+table), ``params`` its NOMINAL parameters (fields may be arrays of shape (N,)).
 
 **What a law outputs.** A desired body twist ᵐξ̇ = (ᵐẋ [m/s], ᵐẏ [m/s], θ̇ [rad/s]) evaluated at
 the measured steering angles β, and one rate β̇ [rad/s] per steerable wheel (table order).
