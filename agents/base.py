@@ -341,12 +341,15 @@ class Controller:
         fresh = self.initial_state(xp, zero)
         if state is None or fresh == ():
             return fresh
-        leaves = [np.shape(leaf) for leaf in tree_leaves(state)]
-        held = {shape[0] if shape else None for shape in leaves}  # None: a row of floats
+        leaves = tree_leaves(state)
+        if all(type(leaf) in (float, bool) for leaf in leaves):
+            held = {None}  # a row of Python values (the float path's)
+        else:
+            held = {np.shape(leaf)[0] if np.ndim(leaf) else None for leaf in leaves}
         if len(held) != 1 or not ({None, rows} >= held if rows == 1 else held == {rows}):
             raise ValueError(
-                f"state must be the state predict returned for the same {rows} row(s), got leaves of shapes {leaves}; "
-                "pass state=None to start new episodes"
+                f"state must be the state predict returned for the same {rows} row(s), got leaves of shapes "
+                f"{[np.shape(leaf) for leaf in leaves]}; pass state=None to start new episodes"
             )
         if xp is scalar and held != {None}:  # one row, from the numpy path to the float one
             state = row_of(state, 0)

@@ -64,6 +64,8 @@ FORWARD_GUARD = 1e-6
 """ε [m] of the δ_m = 1 IKM's guarded division by Σ_x(β̄) (Σ's column is a cross product of no-slip rows, in m)."""
 STRUCTURE_TOLERANCE = 1e-9
 """|entries| [1, m] below which a structural test on a table (an axle through O_m, a wheel on x_m) counts as 0."""
+VIEWS = 64
+"""Tables at float lengths a ``TableGeometry`` keeps (a model error drawn at every reset makes a new one each)."""
 LENGTHS = ("ell", "radius", "d")
 """A wheel's lengths [m] (its angles are the table's, whatever the parameters)."""
 
@@ -96,24 +98,35 @@ class TableGeometry:
         self.fields = tuple(spec.scaled_fields)
         self.scaled = self.fields == ("scale",)  # every length × params.scale
         self._map = None if self.scaled else length_map(spec.table_of, spec.params_class(), self.fields, table)
+        names = ("characteristics", "kernel_sign", "kernel_rows", "star", "fixed", "steerable", "castors", "driven",
+                 "steered", "title")  # fmt: skip
+        self._structure = {name: getattr(table, name) for name in names}
+        self._wheel_fields = [{f.name: getattr(wheel, f.name) for f in dataclasses.fields(wheel)}
+                              for wheel in table.wheels]  # fmt: skip
+        self._views: dict[tuple[Any, ...], Any] = {}
 
     def nominal(self, params: Any) -> NominalTable:
-        """The table with the lengths of ``params`` (fields floats, or arrays of one value per row)."""
+        """The table with the lengths of ``params`` (fields floats, or arrays of one value per row).
+
+        With float lengths the view is kept by value (the lengths' tuple, at most ``VIEWS`` of them), so the
+        float path of ``predict`` does not rebuild it at every call."""
         if self.scaled:
             return NominalTable(self.table, params.scale, params)
-        values = [getattr(params, name) for name in self.fields]
-        wheels = []
-        for wheel, entry in zip(self.table.wheels, self._map, strict=True):
-            lengths = {attr: coefficient * values[k] for attr, (coefficient, k) in entry.items()}
-            wheels.append(dataclasses.replace(wheel, **lengths) if lengths else wheel)
-        return NominalTable(table_view(self.table, wheels), 1.0, params)
-
-
-def table_view(table: WheelTable, wheels: Sequence[Any]) -> Any:
-    """``table``'s structure (indices, characteristics, kernel rows) with other ``wheels`` (unchecked lengths)."""
-    names = ("characteristics", "kernel_sign", "kernel_rows", "star", "fixed", "steerable", "castors", "driven",
-             "steered", "title")  # fmt: skip
-    return types.SimpleNamespace(wheels=tuple(wheels), **{name: getattr(table, name) for name in names})
+        values = tuple(getattr(params, name) for name in self.fields)
+        floats = all(type(value) is float for value in values)
+        view = self._views.get(values) if floats else None
+        if view is None:
+            wheels = []
+            for fields, entry in zip(self._wheel_fields, self._map, strict=True):
+                lengths = {attr: coefficient * values[k] for attr, (coefficient, k) in entry.items()}
+                wheels.append(types.SimpleNamespace(**{**fields, **lengths}))
+            # The table's structure (indices, characteristics, kernel rows) with the wheels at these lengths.
+            view = types.SimpleNamespace(wheels=tuple(wheels), **self._structure)
+            if floats:
+                if len(self._views) >= VIEWS:
+                    self._views.clear()
+                self._views[values] = view
+        return NominalTable(view, 1.0, params)
 
 
 def length_map(
@@ -205,14 +218,14 @@ def top_speed(xp: Any, geometry: TableGeometry, nominal: NominalTable) -> Value:
     driven wheel's bound forbids, min_i φ̇_max,i / |E_i,x| (the (2,0) and (1,1) robots: r φ̇_max)."""
     table, scale, params = nominal
     limits = geometry.robot.action_high(params)[: len(table.driven)]
-    speeds = []
+    top = None
     for i, limit in zip(table.driven, limits, strict=True):
         wheel = table.wheels[i]
-        per_speed = wheel_rate_row(xp, wheel, wheel.beta, scale)[0]  # φ̇_i per unit ᵐẋ [rad/m]
-        speeds.append(limit / xp.maximum(xp.abs(per_speed), 1e-12))
-    top = speeds[0]
-    for speed in speeds[1:]:
-        top = xp.minimum(top, speed)
+        # φ̇_i per unit ᵐẋ [rad/m]: E_i,x = cos(ψ + η) / (r cos η) (``wheel_rate_row``), at the table's angle.
+        per_speed = math.cos(wheel.alpha + wheel.beta + wheel.gamma + wheel.roller_angle) / (
+            scale * wheel.radius * math.cos(wheel.roller_angle))
+        speed = limit / xp.maximum(xp.abs(per_speed), 1e-12)
+        top = speed if top is None else xp.minimum(top, speed)
     return top
 
 
