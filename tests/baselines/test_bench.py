@@ -8,6 +8,7 @@ import math
 import pytest
 
 from baselines import bench, cli
+from mobile_envs import registry
 
 
 def test_quick_bench_prints_and_writes_every_number(tmp_path, capsys):
@@ -17,8 +18,16 @@ def test_quick_bench_prints_and_writes_every_number(tmp_path, capsys):
     printed = capsys.readouterr().out
     results = json.loads(path.read_text())
 
-    assert set(results) == {"meta", "single", "vector", "trig", "jax"}
-    assert set(results["single"]) == set(results["vector"]) == {"diff_drive", "tricycle"}
+    assert set(results) == {"meta", "single", "relative", "vector", "trig", "jax"}
+    assert set(results["single"]) == set(results["vector"]) == set(registry.ROBOT_NAMES)  # all six ids
+    assert {(row["robot"], row["over"]) for row in results["relative"]} == {
+        *((robot, "diff_drive") for robot in registry.ROBOT_NAMES if robot != "diff_drive"),
+        ("wheeled", "tricycle"),
+    }
+    for row in results["relative"]:
+        ratio = results["single"][row["robot"]]["ours_us"] / results["single"][row["over"]]["ours_us"]
+        assert row["ratio"] == pytest.approx(ratio) and row["met"] == (ratio <= row["target"])
+    assert results["single"]["diff_drive"]["target"] == 1.0 and results["single"]["tricycle"]["target"] == 1.3
     for robot, row in results["single"].items():
         assert bench.ROBOT_ENV_IDS[robot] in printed
         for key in ("ours_us", "reference_us", "ratio"):
@@ -37,7 +46,9 @@ def test_quick_bench_prints_and_writes_every_number(tmp_path, capsys):
                 assert row["met"] is None  # the target is stated at N = 4096 only
     if results["jax"]:  # with the jax extra: its rows at the same sizes, and the device
         assert "cpu" in results["jax"]["device"].lower() or "gpu" in results["jax"]["device"].lower()
-        for robot in ("diff_drive", "tricycle"):
+        for robot in registry.ROBOT_NAMES:
+            if "skipped" in results["jax"][robot]:
+                continue
             assert set(results["jax"][robot]) == {"1", "8"}
             assert all(row["ours_steps_per_s"] > 0 and row["met"] is None for row in results["jax"][robot].values())
         assert "JAX env" in printed
@@ -74,10 +85,20 @@ def test_single_row_known_answers():
     row = bench.single_row(1e-4, 4e-4)
     assert row["ours_us"] == pytest.approx(100.0) and row["reference_us"] == pytest.approx(400.0)
     assert row["ratio"] == pytest.approx(0.25) and row["met"] is True
-    # 500 µs vs 400 µs: 1.25x, slower than the target allows
-    row = bench.single_row(5e-4, 4e-4)
-    assert row["ratio"] == pytest.approx(1.25) and row["met"] is False
-    assert bench.single_row(4e-4, 4e-4)["met"] is True  # exactly on the target counts as met
+    # 500 µs vs 400 µs: 1.25x, slower than a 1.0x target allows, within the default 1.3x
+    row = bench.single_row(5e-4, 4e-4, 1.0)
+    assert row["ratio"] == pytest.approx(1.25) and row["met"] is False and row["target"] == 1.0
+    assert bench.single_row(5e-4, 4e-4)["met"] is True and bench.single_row(5e-4, 4e-4)["target"] == 1.3
+    assert bench.single_row(4e-4, 4e-4, 1.0)["met"] is True  # exactly on the target counts as met
+
+
+def test_relative_rows_compare_with_diff_drive_and_wheeled_with_tricycle():
+    single = {name: {"ours_us": us} for name, us in (("diff_drive", 10.0), ("tricycle", 14.0), ("wheeled", 16.0))}
+    rows = {(row["robot"], row["over"]): row for row in bench.relative_rows(single)}
+    assert set(rows) == {("tricycle", "diff_drive"), ("wheeled", "diff_drive"), ("wheeled", "tricycle")}
+    assert rows[("tricycle", "diff_drive")]["ratio"] == pytest.approx(1.4) and rows[("tricycle", "diff_drive")]["met"]
+    assert rows[("wheeled", "diff_drive")]["met"] is False  # 1.6x > 1.5x
+    assert rows[("wheeled", "tricycle")]["ratio"] == pytest.approx(16 / 14) and not rows[("wheeled", "tricycle")]["met"]
 
 
 def test_vector_row_known_answers():
