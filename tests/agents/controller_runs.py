@@ -22,11 +22,15 @@ ANGULAR_SPEED = 0.5  # ω^d [rad/s]
 OFFSET = 0.15  # d [m]
 WHEELBASE = 0.4  # L of the tricycle [m]
 DT = 0.01  # [s]
+# Actuators fast enough that the seed start does not saturate them (the rim speeds 25 m/s and 30 m/s of the
+# limits before issue 18's 3 m/s): the tests of a law's sampled error recursion need the law unsaturated.
+FAST = {"diff_drive": {"max_wheel_speed": 500.0}, "tricycle": {"max_drive_speed": 300.0}}
 
 
 @functools.cache
-def _run(robot: str, law: str, model_error: float, trajectory: str, steps: int, gains: tuple) -> SimpleNamespace:
-    env = gym.make(ENV_IDS[robot], model_error=model_error, trajectory=trajectory)
+def _run(robot: str, law: str, model_error: float, trajectory: str, steps: int, gains: tuple,
+         fast: bool = False) -> SimpleNamespace:  # fmt: skip
+    env = gym.make(ENV_IDS[robot], model_error=model_error, trajectory=trajectory, **(FAST[robot] if fast else {}))
     controller = make_controller(law, env, **dict(gains))
     observation, info = env.reset(seed=0)
     keys = ("t", "e", "e_point", "eth", "speed", "steering", "action", "terminated")
@@ -52,9 +56,11 @@ def _run(robot: str, law: str, model_error: float, trajectory: str, steps: int, 
 
 
 def run_episode(robot: str, law: str, model_error: float = 0.0, trajectory: str = "seed-circle", steps: int = 2000,
-                **gains: float) -> SimpleNamespace:
-    """One episode (seed 0, default start) of ``law`` on ``robot``; arrays per step (after the step)."""
-    return _run(robot, law, model_error, trajectory, steps, tuple(sorted(gains.items())))
+                fast: bool = False, **gains: float) -> SimpleNamespace:
+    """One episode (seed 0, default start) of ``law`` on ``robot``; arrays per step (after the step).
+
+    ``fast``: actuator limits that the start does not reach (``FAST``)."""
+    return _run(robot, law, model_error, trajectory, steps, tuple(sorted(gains.items())), fast)
 
 
 def dominant_frequency(t: np.ndarray, signal: np.ndarray) -> tuple[float, float]:

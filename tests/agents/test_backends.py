@@ -129,8 +129,10 @@ def test_predict_on_one_observation_is_the_float_path(robot, law):
 def test_jitted_jax_act_matches_numpy_within_float32_tolerance(robot, law):
     expected, _ = numpy_run(robot, law)
     actions, _ = jax_run(robot, law)
-    scale = np.max(np.abs(expected), axis=(0, 1))  # per actuator [rad/s]
-    np.testing.assert_allclose(actions, expected, rtol=1e-5, atol=2e-6 * float(np.max(scale)))
+    # float32 round-off: 1e-5 relative, and 6e-4 rad/s absolute, an angle's float32 error (a few 1e-6 rad on the
+    # observed values) times the steering loop's gain k_β = 1/dt = 100 1/s (the tolerance is no longer tied to the
+    # drive's bound, 300 rad/s before issue 18's 3 m/s rim speed, now 30-60 rad/s).
+    np.testing.assert_allclose(actions, expected, rtol=1e-5, atol=6e-4)
 
 
 @pytest.mark.parametrize("robot", ROBOTS)

@@ -43,16 +43,18 @@ def test_on_a_straight_line_from_the_reference_the_plan_is_the_feed_forward(robo
     np.testing.assert_allclose(action, expected, atol=1e-4)
 
 
-@pytest.mark.parametrize(("robot", "mpc_rms", "lyapunov_rms"), [("diff_drive", 0.0017, 0.0042),
-                                                                 ("tricycle", 0.0069, 0.0311)])  # fmt: skip
+@pytest.mark.parametrize(("robot", "mpc_rms", "lyapunov_rms"), [("diff_drive", 0.0046, 0.0081),
+                                                                 ("tricycle", 0.0154, 0.0393)])  # fmt: skip
 @needs_casadi
 def test_seed_circle_tracking_beats_lyapunov(robot, mpc_rms, lyapunov_rms):
-    """The figures of the README and of ``mobile-envs mpc-timing`` (RMS position error of O_m, 20 s)."""
+    """The figures of ``mobile-envs mpc-timing`` (RMS position error of O_m, 20 s), at the default actuator limits
+    (3 m/s rim speed since issue 18; with the former 25-30 m/s they were 1.7 / 4.2 mm and 6.9 / 31.1 mm)."""
     env = _env(robot)
     (mpc,) = rollout(env, make_controller("mpc", env), episodes=1, seed=0)
     (lyapunov,) = rollout(env, make_controller("lyapunov", env), episodes=1, seed=0)
     assert episode_metrics(mpc)["rms_position_error"] == pytest.approx(mpc_rms, abs=2e-4)
     assert episode_metrics(lyapunov)["rms_position_error"] == pytest.approx(lyapunov_rms, abs=1e-4)
+    assert episode_metrics(mpc)["rms_position_error"] < episode_metrics(lyapunov)["rms_position_error"]
     assert episode_metrics(mpc)["final_position_error"] < 5e-4  # 0.3 mm: the plan is held over each 0.05 s stage
 
 

@@ -60,7 +60,7 @@ def test_sampled_error_recursion_contracts_by_one_minus_kp_dt(robot, kp_dt):
     Measured over steps 2..5 (the first step may saturate the wheels), while the error is
     large enough that the O(dt²) terms are negligible.
     """
-    log = run_episode(robot, "static", steps=8, kp=kp_dt / DT)
+    log = run_episode(robot, "static", steps=8, fast=True, kp=kp_dt / DT)
     error = np.linalg.norm(log.e_point, axis=-1)
     ratio = (error[5] / error[2]) ** (1.0 / 3.0)
     assert ratio == pytest.approx(abs(1.0 - kp_dt), rel=0.06)
@@ -68,8 +68,8 @@ def test_sampled_error_recursion_contracts_by_one_minus_kp_dt(robot, kp_dt):
 
 @pytest.mark.parametrize("robot", ["diff_drive", "tricycle"])
 def test_sampled_law_converges_below_kp_dt_2_and_not_above(robot):
-    stable = run_episode(robot, "static", steps=300, kp=1.8 / DT)
-    unstable = run_episode(robot, "static", steps=300, kp=2.2 / DT)
+    stable = run_episode(robot, "static", steps=300, fast=True, kp=1.8 / DT)
+    unstable = run_episode(robot, "static", steps=300, fast=True, kp=2.2 / DT)
     assert np.linalg.norm(stable.e_point[-1]) < 1e-6
     assert np.all(np.isfinite(unstable.action))
     assert np.min(np.linalg.norm(unstable.e_point[-100:], axis=-1)) > 0.05  # never settles
@@ -86,8 +86,8 @@ def test_diff_drive_stability_threshold_includes_the_arc_of_the_held_command():
     speed = ANGULAR_SPEED * math.sqrt(RADIUS**2 - OFFSET**2)
     threshold = 2.0 / (1.0 + speed * DT / (2.0 * OFFSET))
     assert 1.92 < threshold < 1.96
-    assert np.linalg.norm(run_episode("diff_drive", "static", steps=1000, kp=1.92 / DT).e_point[-1]) < 1e-6
-    assert np.linalg.norm(run_episode("diff_drive", "static", steps=1000, kp=1.96 / DT).e_point[-1]) > 1e-2
+    assert np.linalg.norm(run_episode("diff_drive", "static", steps=1000, fast=True, kp=1.92 / DT).e_point[-1]) < 1e-6
+    assert np.linalg.norm(run_episode("diff_drive", "static", steps=1000, fast=True, kp=1.96 / DT).e_point[-1]) > 1e-2
 
 
 @pytest.mark.parametrize("model_error", [0.1, -0.1])

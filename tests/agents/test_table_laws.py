@@ -233,8 +233,13 @@ def test_static_determinants():
 # -- closed loop on the new envs ----------------------------------------------------------------------
 
 
-def _run(key: str, law: str, steps: int = 2000):
-    env = _env(key)
+# The table robots' wheel-speed bound before issue 18's 3 m/s rim speed: the linear analyses below need the
+# start unsaturated.
+FAST = {"max_wheel_speed": 300.0}
+
+
+def _run(key: str, law: str, steps: int = 2000, **env_kwargs):
+    env = _env(key, **env_kwargs)
     controller = make_controller(law, env)
     observation, info = env.reset(seed=0)
     names = env.unwrapped.observation_names
@@ -280,7 +285,7 @@ def test_omni_heading_error_contracts_by_one_minus_kp_dt():
 
     Exact up to the float32 observation and action (relative 1e-7); a second-order effect of the
     hold would show at O(K_p dt)² = 1e-2."""
-    _, heading, _, _, controller = _run("omni", "static", steps=60)
+    _, heading, _, _, controller = _run("omni", "static", steps=60, **FAST)
     ratios = heading[1:] / heading[:-1]
     np.testing.assert_allclose(ratios, 1.0 - controller.kp * DT, rtol=0, atol=1e-6)  # float32 observations
 
@@ -295,13 +300,14 @@ def test_lyapunov_law_tracks_the_seed_circle(key):
     λ = −0.303 1/s. From 10 s to 20 s only λ's mode is left: |e(20)| / |e(10)| = e^{10 λ} = 0.0483
     (to 1 %: the steering's one-period lag and the hold shift it by 0.1 %), for e and e_θ alike.
     """
-    errors, heading, actions, _, controller = _run(key, "lyapunov")
+    errors, heading, actions, _, controller = _run(key, "lyapunov", **FAST)
     a = np.array([[-controller.kx, 0.5, 0.0], [-0.5, 0.0, 1.0], [0.0, -controller.ky, -controller.ktheta]])
     slowest = np.max(np.linalg.eigvals(a).real)
     assert slowest == pytest.approx(-0.303, abs=1e-3)
     assert errors[-1] / errors[999] == pytest.approx(math.exp(10.0 * slowest), rel=0.01)
     assert heading[-1] / heading[999] == pytest.approx(math.exp(10.0 * slowest), rel=0.01)
-    assert np.max(errors[-100:]) < 1e-3
+    # The last second within the slow mode's decay from 10 s (one second of margin): no other mode is left.
+    assert np.max(errors[-100:]) < errors[999] * math.exp(9.0 * slowest)
     assert np.all(np.isfinite(actions))
 
 
