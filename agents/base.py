@@ -1,29 +1,24 @@
 """What every analytic controller shares: construction from an env, ``predict``, the IKM, ``act``.
 
 A controller is a scripted policy with SB3's interface,
-``predict(observation, state=None, episode_start=None, deterministic=True) -> (action, state)``,
+``predict(observation, state=None, episode_start=None, deterministic=False) -> (action, state)``,
 so PPO and the analytic laws are scored by the same evaluation code
 (``stable_baselines3.common.evaluation.evaluate_policy`` works with it).
 
 What a controller may read (docs/math.md, "Model error"): the observation (robot frame, see
 ``mobile_envs.observation``), the env's NOMINAL parameters, the control period ``dt`` and the
-action bounds; never the true ``task.params``. A law turns the observation into the
-velocities of its model, (V [m/s], ω [rad/s]) for the (2,0) robot or (V [m/s], β̇ [rad/s])
-for the (1,1) robot, and the controller's IKM with the nominal parameters turns them into
-actuator commands (``mobile_envs.kinematics.diff_drive_ikm`` / ``tricycle_ikm``):
+action bounds; never the true ``task.params``.
 
-    (2,0):  φ̇1 = (V + L ω) / r,  φ̇2 = (V − L ω) / r
-    (1,1):  φ̇3 = V / (r cos β̄),  β̇ as computed, β̄ = β + ½ dt β̇_delivered (see ``Controller.ikm``)
-
-The actions are clipped to the action space.
-
-A robot built from a wheel table (``mobile_envs.wheeled.WheeledRobot``: the Omni-v0,
-SteerCastor-v0, DoubleSteer-v0 and Wheeled-v0 envs) has m actuators (its ``action_names``:
-the driven wheels' φ̇, then the steered wheels' β̇). A law written for it (``table_robots``:
-static decoupling and Lyapunov) implements ``table_law``, which gives a desired body twist and
-one steering rate per steerable wheel; the generic IKM of ``agents.table`` (the rolling
-constraints at the mid-period angles, nominal ``WheeledParams.scale``) turns them into the m
-commands. The other laws refuse a table robot with a ValueError naming the laws that apply.
+Every robot is a wheel table (``robot.table``; m actuators, its ``action_names``: the driven
+wheels' φ̇, then the steered wheels' β̇). A law reads the table's structure (its Campion type,
+which wheels are fixed, steerable, driven; ``agents.table.drive_form``) and decides from that,
+never from the robot's name. It gives a desired body twist ᵐξ̇ = (ᵐẋ, ᵐẏ, θ̇) and one steering
+rate per steerable wheel; the one IKM of ``agents.table`` (``drive_commands``: the rolling
+constraints at the mid-period angles, nominal lengths) turns them into the m commands. On the
+(2,0) table that is φ̇1,2 = (V ± L ω) / r; on Table 2.1 (ᵐẋ = V held over the period)
+φ̇3 = V / (r cos β̄), β̄ = β + ½ dt β̇_delivered (docs/math.md). The actions are clipped to the
+action space. A law that needs a structure the table lacks refuses it with a ValueError
+naming what it needs (``agents.controllers_for`` lists the laws that drive a robot).
 
 The functional interface (one definition of each law, three backends)
 --------------------------------------------------------------------
@@ -47,17 +42,22 @@ bounds), like ``mobile_envs.task.TrackingTask``:
   sequence in layout order (``TrackingTask.observation``'s tuple), each a float or an array.
   They are saturated at ±``OBSERVATION_LIMIT`` (±1 for sin/cos e_θ) inside ``act``, so every
   finite observation gives a finite action on every backend.
-- returns the actuator commands (φ̇1, φ̇2), (φ̇3, β̇) or a table robot's m [rad/s], clipped to the action bounds,
+- returns the robot's m actuator commands [rad/s] ((φ̇1, φ̇2), (φ̇3, β̇), ...), clipped to the action bounds,
   and the state after this control period. ``act`` is pure: under ``jax.jit`` the gains are
   constants, and ``lax.scan`` carries the state. It never enables JAX's x64 mode: float32
   inputs give float32 actions.
 
 ``predict`` is a shell around ``act``: one observation of shape (k,) runs on Python floats
-(``backend.scalar``; a few microseconds), a batch (N, k) on numpy. It keeps the state per
-batch row inside the controller (``state_rows()``), resets the rows where ``episode_start``
-is true, all rows when the batch size changes, or with ``reset()``; it returns ``None`` as
-SB3's recurrent ``state``. The two paths agree to the last bits of libm's and numpy's sin,
-cos and atan (1e-15 relative).
+(``backend.scalar``; a few microseconds), a batch (N, k) on numpy. As SB3's recurrent
+policies do, it takes the law's state in and gives it out (``state=None``: new episodes;
+``episode_start`` resets rows; None for a stateless law), and the object keeps none of it:
+
+    state = None
+    action, state = controller.predict(observation, state, episode_start)
+
+so one controller drives any number of independent rollouts (two envs stepped alternately
+with one controller get the actions of two controllers). The two paths agree to the last
+bits of libm's and numpy's sin, cos and atan (1e-15 relative).
 """
 
 from __future__ import annotations
@@ -70,23 +70,17 @@ from typing import Any, ClassVar
 import numpy as np
 from gymnasium import spaces
 
-from agents.steering import measured_steering
-from agents.table import drive_commands, measured_angles
-from mobile_envs.backend import row_of, scalar, stack_rows, tree_map
-from mobile_envs.kinematics import diff_drive_ikm, tricycle_ikm
+from agents.table import NominalTable, TableGeometry, drive_commands, measured_angles
+from mobile_envs import registry
+from mobile_envs.backend import is_tree, row_of, scalar, stack_rows, tree_map
 from mobile_envs.observation import ObservationLayout
-from mobile_envs.params import DiffDriveParams, TricycleParams
-from mobile_envs.robots import steering_rate_to_stop
 from mobile_envs.task import TrackingTask
 from mobile_envs.validation import check_positive
-from mobile_envs.wheeled import WheeledParams, WheeledRobot
+from mobile_envs.wheels import WheelTable
 
 Array = np.ndarray
 Value = Any  # a float, or an array of any of the kernel's namespaces
 Fields = Mapping[str, Value] | Sequence[Value]
-
-ROBOT_NAMES = ("diff_drive", "tricycle")  # the hand-written robots; the table robots are WheeledRobot objects
-PARAMS_CLASSES = {"diff_drive": DiffDriveParams, "tricycle": TricycleParams}
 
 # The report's offset of the controlled point (docs/math.md, seed scenario) [m].
 DEFAULT_OFFSET = 0.15
@@ -99,17 +93,18 @@ OBSERVATION_LIMIT = 1e6
 
 
 class Controller:
-    """Base class of the analytic controllers (one subclass per law, both robots, and table robots).
+    """Base class of the analytic controllers (one subclass per law, written against the robot's table).
 
     Args:
-        robot: ``"diff_drive"`` or ``"tricycle"``, or a ``mobile_envs.wheeled.WheeledRobot`` (only for
-            the laws with ``table_robots``; ``self.robot`` is then its ``name``, ``self.wheeled`` the robot).
+        robot: a robot of ``mobile_envs`` (``env.unwrapped.task.robot``) or a registered name
+            (``mobile_envs.registry``); ``self.robot`` is its name, ``self.robot_model`` the robot,
+            ``self.table`` its wheel table.
         nominal_params: the controller's model, a ``DiffDriveParams``, ``TricycleParams`` or ``WheeledParams``
             (fields may be arrays of shape (N,), one value per batch row), or a callable
             returning one (read at every ``predict``, as ``from_env`` does, so that a model
             error drawn anew at every reset is followed).
         dt: control period [s] (the action is held over it).
-        action_low, action_high: actuator bounds, shape (m,) [rad/s] (m = 2, or the table robot's
+        action_low, action_high: actuator bounds, shape (m,) [rad/s] (m: the robot's
             ``n_actions``); default: the nominal
             parameters' limits.
         layout: the observation's layout (``mobile_envs.observation.ObservationLayout``);
@@ -121,12 +116,10 @@ class Controller:
     """
 
     name: ClassVar[str] = ""
-    # Whether the law is written for robots built from a wheel table (agents.table) too.
-    table_robots: ClassVar[bool] = False
 
     def __init__(
         self,
-        robot: str | WheeledRobot,
+        robot: Any,
         nominal_params: Any,
         dt: float,
         action_low: Array | None = None,
@@ -134,43 +127,26 @@ class Controller:
         layout: ObservationLayout | None = None,
         **gains: Any,
     ) -> None:
-        self.wheeled: WheeledRobot | None = robot if isinstance(robot, WheeledRobot) else None
-        if self.wheeled is not None:
-            if not self.table_robots:
-                raise ValueError(
-                    f"{type(self).__name__} is written for the diff_drive and tricycle robots only, not for the "
-                    f"{robot.name} robot ({robot.table.title}); agents.controllers_for({robot.name!r}) lists its laws"
-                )
-            robot = robot.name
-        elif robot not in ROBOT_NAMES:
-            raise ValueError(
-                f"robot must be one of {list(ROBOT_NAMES)} or a mobile_envs.wheeled.WheeledRobot, got {robot!r}"
-            )
-        self.robot = robot
+        self.robot_model = resolve_robot(robot)
+        robot = self.robot = self.robot_model.name
+        self.geometry = TableGeometry(self.robot_model)
+        self.table = self.robot_model.table
         self._params_source: Callable[[], Any] = nominal_params if callable(nominal_params) else lambda: nominal_params
         params = self.nominal_params
-        expected = WheeledParams if self.wheeled is not None else PARAMS_CLASSES[robot]
+        expected = self.robot_model.params_class
         if not isinstance(params, expected):
             raise ValueError(
                 f"nominal_params must be a {expected.__name__} for the {robot} robot, got {type(params).__name__}"
             )
-        if self.wheeled is not None and params.table != self.wheeled.table:
-            raise ValueError(
-                f"nominal_params.table is {params.table.title}, not the robot's {self.wheeled.table.title}"
-            )
+        if getattr(params, "table", self.table) != self.table:  # the table robots' params hold their table
+            raise ValueError(f"nominal_params.table is {params.table.title}, not the robot's {self.table.title}")
         self.dt = check_positive("dt", dt, "s")
-        self.layout = ObservationLayout(self.wheeled or robot) if layout is None else layout
+        self.layout = ObservationLayout(self.robot_model) if layout is None else layout
         if self.layout.robot != robot:
             raise ValueError(f"layout is the {self.layout.robot} robot's observation, not the {robot} robot's")
-        self.n_actions = 2 if self.wheeled is None else self.wheeled.n_actions
+        self.n_actions = self.robot_model.n_actions
         if action_high is None:
-            if self.wheeled is not None:
-                limits = self.wheeled.action_high(params)
-            elif robot == "diff_drive":
-                limits = (params.max_wheel_speed, params.max_wheel_speed)
-            else:
-                limits = (params.max_drive_speed, params.max_steering_rate)
-            action_high = [np.max(limit) for limit in limits]
+            action_high = [np.max(limit) for limit in self.robot_model.action_high(params)]
         self.action_high = np.asarray(action_high, dtype=np.float64).reshape(-1)
         low = -self.action_high if action_low is None else action_low
         self.action_low = np.asarray(low, dtype=np.float64).reshape(-1)
@@ -185,9 +161,6 @@ class Controller:
         unit_entries = ("heading_error_sin", "heading_error_cos")
         self._bounds = tuple(1.0 if name in unit_entries else OBSERVATION_LIMIT for name in self.layout.names)
         self._action_bounds = tuple(zip(self.action_low.tolist(), self.action_high.tolist(), strict=True))
-        self._rows = 0  # batch rows of the stored state (0: none)
-        self._state: Any = None  # the state of those rows: a tree of floats (one row) or of (N,) arrays
-        self._state_xp: Any = None  # the namespace of ``_state``: backend.scalar or numpy
         self._float_params: tuple[Any, bool] = (None, False)  # (params, all its fields are floats)
         valid = [name for name in inspect.signature(self.configure).parameters]
         unknown = sorted(set(gains) - set(valid))
@@ -238,7 +211,7 @@ class Controller:
         # A model error drawn anew at every reset changes the nominal parameters: follow them.
         live = task.randomize_model_error is not None
         return cls(
-            task.robot if isinstance(task.robot, WheeledRobot) else task.robot.name,
+            task.robot,
             (lambda: unwrapped.nominal_params) if live else unwrapped.nominal_params,
             task.dt,
             action_low=expected.low.astype(np.float64),
@@ -257,26 +230,23 @@ class Controller:
         """The law's state at the start of an episode, of ``zero``'s type and shape (stateless: ``()``)."""
         return ()
 
-    def law(self, xp: Any, params: Any, fields: Mapping[str, Value], state: Any) -> tuple[Value, Value, Any]:
-        """(V [m/s], ω [rad/s]) for the (2,0) robot or (V [m/s], β̇ [rad/s]) for the (1,1) robot, and the new state.
-
-        ``fields`` are the bounded observation entries by name (see ``act``).
-        """
-        raise NotImplementedError
-
-    def table_law(
-        self, xp: Any, params: Any, fields: Mapping[str, Value], angles: list[Value], state: Any
+    def law(
+        self, xp: Any, nominal: NominalTable, fields: Mapping[str, Value], angles: list[Value], state: Any
     ) -> tuple[tuple[Value, Value, Value], tuple[Value, ...], Any]:
-        """A table robot's law (``table_robots``): the desired body twist (ᵐẋ [m/s], ᵐẏ [m/s], θ̇ [rad/s]) at the
-        measured ``angles`` (every wheel's β, table order, ``agents.table.measured_angles``), one rate β̇ [rad/s]
-        per steerable wheel (table order), and the new state; ``agents.table.drive_commands`` is the IKM."""
+        """The desired body twist (ᵐẋ [m/s], ᵐẏ [m/s], θ̇ [rad/s]) at the measured ``angles`` (every wheel's β,
+        table order, ``agents.table.measured_angles``), one rate β̇ [rad/s] per steerable wheel (table order),
+        and the new state; ``agents.table.drive_commands`` is the IKM.
+
+        ``nominal``: the table at the nominal lengths, its scale and the nominal parameters
+        (``agents.table.NominalTable``); ``fields``: the bounded observation entries by name.
+        """
         raise NotImplementedError
 
     def act(self, xp: Any, params: Any, fields: Fields, state: Any) -> tuple[Any, ...]:
         """(*actions, state): the m actuator commands [rad/s], within the bounds, and the next state.
 
-        The (2,0) and (1,1) robots: (φ̇1, φ̇2, state), (φ̇3, β̇, state). A table robot: its
-        ``action_names`` (driven wheels' φ̇, then steered wheels' β̇, table order), then the state.
+        The robot's ``action_names`` (driven wheels' φ̇, then steered wheels' β̇, table order): (φ̇1, φ̇2, state)
+        on the (2,0) robot, (φ̇3, β̇, state) on the (1,1) robot.
 
         ``fields``: the observation's entries by name or in layout order (each a float or an
         array), saturated here at ±OBSERVATION_LIMIT (±1 for sin/cos e_θ); ``params``: the
@@ -289,38 +259,12 @@ class Controller:
             name: xp.clip(value, -bound, bound)
             for name, value, bound in zip(self.layout.names, values, self._bounds, strict=True)
         }
-        if self.wheeled is None:
-            speed, command, state = self.law(xp, params, bounded, state)
-            actions = self.ikm(xp, params, speed, command, bounded)
-        else:
-            angles = measured_angles(xp, self.wheeled, bounded, params)
-            twist, steering, state = self.table_law(xp, params, bounded, angles, state)
-            actions = drive_commands(xp, self.wheeled, params, twist, steering, angles, self.dt)
+        nominal = self.geometry.nominal(params)
+        angles = measured_angles(xp, self.geometry, bounded, params)
+        twist, steering, state = self.law(xp, nominal, bounded, angles, state)
+        actions = drive_commands(xp, self.geometry, nominal, twist, steering, angles, self.dt)
         clipped = (xp.clip(a, low, high) for a, (low, high) in zip(actions, self._action_bounds, strict=True))
         return (*clipped, state)
-
-    def ikm(
-        self, xp: Any, params: Any, speed: Value, command: Value, fields: Mapping[str, Value]
-    ) -> tuple[Value, Value]:
-        """Actuator commands from the law's (V, ω) or (V, β̇) through the nominal IKM [rad/s].
-
-        (2,0): ``diff_drive_ikm``. (1,1): φ̇3 = V / (r cos β̄) with β̄ the steering angle at the
-        middle of the control period, β̄ = β + ½ dt β̇_delivered: β is the measured angle
-        (within the nominal stops) and β̇_delivered the rate the plant will deliver, the
-        command limited to ±β̇_max and then, by the plant's own rule
-        (``mobile_envs.robots.steering_rate_to_stop``), reduced so that β lands exactly on a
-        stop instead of passing it. The steering angle is then linear over the period and the
-        plant's V = r φ̇3 cos β(t) averages V to second order, also while the wheel turns fast
-        (β̇ dt is up to 0.4 rad at the defaults) and when it runs into a stop. β̄ lies between
-        two angles within the stops, which are below π/2, so cos β̄ > 0. The rate command is
-        returned as given (the plant reduces it itself).
-        """
-        if self.robot == "diff_drive":
-            return diff_drive_ikm(speed, command, params)
-        beta = measured_steering(xp, fields, params)
-        rate = xp.clip(command, -params.max_steering_rate, params.max_steering_rate)
-        delivered = steering_rate_to_stop(xp, rate, beta, params.max_steering_angle, self.dt)
-        return tricycle_ikm(xp, speed, beta + (0.5 * self.dt) * delivered, params), command
 
     # -- the policy interface -----------------------------------------------------------------
     def predict(
@@ -328,15 +272,20 @@ class Controller:
         observation: Array,
         state: Any = None,
         episode_start: Array | None = None,
-        deterministic: bool = True,
-    ) -> tuple[Array, None]:
-        """Actions for an observation (k,) or a batch (N, k): float32 (m,) or (N, m), within the bounds (m actuators).
+        deterministic: bool = False,
+    ) -> tuple[Array, Any]:
+        """(actions, state): float32 (m,) or (N, m) within the bounds for an observation (k,) or a batch (N, k).
 
-        ``episode_start`` (bool, shape (N,)) marks rows whose episode has just begun; their
-        internal state is reset. A batch of another size than the previous call resets all
-        rows. ``state`` and ``deterministic`` are accepted for SB3's interface (the laws are
-        deterministic and keep their state inside the controller). One observation runs the
-        law on Python floats, a batch on numpy (module docstring).
+        SB3's contract, state in and state out: ``state`` is the law's state returned by the
+        previous call for the same rollout (None: every row starts a new episode), and the
+        returned state is the one to pass with the next observation of that rollout. The
+        controller object keeps none of it, so one object drives any number of independent
+        rollouts. ``episode_start`` (bool, shape (N,)) resets the rows whose episode has just
+        begun. A stateless law (static, Lyapunov, pure pursuit, Stanley) returns None. The
+        state is a tree of floats after a single observation, of (N,) arrays after a batch;
+        a single row may pass between the two. ``deterministic`` is accepted for SB3's
+        interface (the laws are deterministic). One observation runs the law on Python floats,
+        a batch on numpy (module docstring).
         """
         obs = self.check_observation(observation)
         params = self.nominal_params
@@ -344,16 +293,16 @@ class Controller:
             values = obs.tolist()
             if not all(map(math.isfinite, values)):
                 raise ValueError(f"observation must be finite, got {values}")
-            law_state = self._begin(scalar, 1, episode_start)
-            *actions, self._state = self.act(scalar, params, values, law_state)
-            return np.array(actions, dtype=np.float32), None
+            law_state = self.begin_state(scalar, 1, state, episode_start)
+            *actions, law_state = self.act(scalar, params, values, law_state)
+            return np.array(actions, dtype=np.float32), (None if law_state == () else law_state)
         if not np.all(np.isfinite(obs)):
             raise ValueError(f"observation must be finite, got {obs.tolist()}")
         columns = np.ascontiguousarray(np.atleast_2d(obs).T, dtype=np.float64)
-        law_state = self._begin(np, columns.shape[1], episode_start)
-        *actions, self._state = self.act(np, params, list(columns), law_state)
+        law_state = self.begin_state(np, columns.shape[1], state, episode_start)
+        *actions, law_state = self.act(np, params, list(columns), law_state)
         action = np.stack(np.broadcast_arrays(*actions), axis=-1).astype(np.float32)
-        return (action[0] if obs.ndim == 1 else action), None
+        return (action[0] if obs.ndim == 1 else action), (None if law_state == () else law_state)
 
     def check_observation(self, observation: Array) -> Array:
         """``observation`` as an array of shape (k,) or (N, k), or a ValueError naming the layout's entries."""
@@ -376,17 +325,6 @@ class Controller:
             raise ValueError(f"episode_start must have shape ({rows},), got {np.shape(episode_start)}")
         return start
 
-    def reset(self) -> None:
-        """Forget the internal state of every row (the next ``predict`` starts new episodes)."""
-        self._rows = 0
-        self._state = self._state_xp = None
-
-    def state_rows(self) -> Any:
-        """The internal state of the rows of the last ``predict``, as a tree of numpy arrays of shape (N,)."""
-        if self._state is None:
-            return self.initial_state(np, np.zeros(0))
-        return stack_rows([self._state]) if self._state_xp is scalar else self._state
-
     # -- helpers ----------------------------------------------------------------------------------
     def _has_float_fields(self, params: Any) -> bool:
         """Whether every field of ``params`` is a Python float (the float path needs it); cached per object."""
@@ -395,23 +333,54 @@ class Controller:
             self._float_params = (params, all(type(value) is float for value in fields))
         return self._float_params[1]
 
-    def _begin(self, xp: Any, rows: int, episode_start: Array | None) -> Any:
-        """The state of ``rows`` rows for the namespace ``xp``, with the rows whose episode starts reset."""
+    def begin_state(self, xp: Any, rows: int, state: Any, episode_start: Array | None) -> Any:
+        """The law's state for ``rows`` rows on ``xp`` (``scalar`` or numpy): ``state`` (None: new episodes) with
+        the rows whose episode starts reset; a ValueError if ``state`` holds another number of rows."""
         start = self.start_flags(rows, episode_start)
         zero = 0.0 if xp is scalar else np.zeros(rows)
-        state = self._state
-        if state is None or rows != self._rows:
-            self._rows = rows
-            state = self.initial_state(xp, zero)
-        elif xp is not self._state_xp:  # one row, moving between the float path and the numpy one
-            state = row_of(state, 0) if xp is scalar else stack_rows([state])
-        self._state_xp = xp
+        fresh = self.initial_state(xp, zero)
+        if state is None or fresh == ():
+            return fresh
+        leaves = tree_leaves(state)
+        if all(type(leaf) in (float, bool) for leaf in leaves):
+            held = {None}  # a row of Python values (the float path's)
+        else:
+            held = {np.shape(leaf)[0] if np.ndim(leaf) else None for leaf in leaves}
+        if len(held) != 1 or not ({None, rows} >= held if rows == 1 else held == {rows}):
+            raise ValueError(
+                f"state must be the state predict returned for the same {rows} row(s), got leaves of shapes "
+                f"{[np.shape(leaf) for leaf in leaves]}; pass state=None to start new episodes"
+            )
+        if xp is scalar and held != {None}:  # one row, from the numpy path to the float one
+            state = row_of(state, 0)
+        elif xp is not scalar and held == {None}:  # one row, from the float path to the numpy one
+            state = stack_rows([state])
         if start is not None and start.any():
             mask = bool(start[0]) if xp is scalar else start
-            state = tree_map(lambda new, old: xp.where(mask, new, old), self.initial_state(xp, zero), state)
+            state = tree_map(lambda new, old: xp.where(mask, new, old), fresh, state)
         return state
 
 
-def robot_default(robot: str, defaults: dict[str, float], value: float | None, name: str, unit: str = "") -> float:
-    """``value`` checked > 0, or the report's default for ``robot`` when None."""
-    return check_positive(name, defaults[robot] if value is None else value, unit)
+def tree_leaves(tree: Any) -> list[Any]:
+    """The leaves of a state tree (named or plain tuples of floats or arrays), in order."""
+    if is_tree(tree):
+        return [leaf for child in tree for leaf in tree_leaves(child)]
+    return [tree]
+
+
+def resolve_robot(robot: Any) -> Any:
+    """``robot`` itself (any robot of ``mobile_envs``: it has a ``table``), or the robot a registered name makes
+    (``mobile_envs.registry.make_robot``; ``"wheeled"`` is Table 2.1's)."""
+    if isinstance(robot, str):
+        return registry.make_robot(robot)
+    if not isinstance(getattr(robot, "table", None), WheelTable):
+        raise ValueError(
+            f"robot must be a registered name {list(registry.ROBOT_NAMES)} or a mobile_envs robot (with a wheel "
+            f"table), got {robot!r}"
+        )
+    return robot
+
+
+def default_gain(defaults: Mapping[Any, float], key: Any, value: float | None, name: str, unit: str = "") -> float:
+    """``value`` checked > 0, or ``defaults[key]`` (the report's gain for that kind of robot) when None."""
+    return check_positive(name, defaults[key] if value is None else value, unit)

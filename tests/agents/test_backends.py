@@ -24,13 +24,13 @@ import pytest
 from controller_runs import ENV_IDS
 
 import mobile_envs  # noqa: F401
-from agents import ROBOT_ONLY, DynamicDecoupling, make_controller
+from agents import DynamicDecoupling, controllers_for, make_controller
 from agents.dynamic_decoupling import DynamicState
 from mobile_envs.backend import scalar
 
 ROBOTS = ("diff_drive", "tricycle")
 LAWS = ("static", "dynamic", "hybrid", "lyapunov", "pure_pursuit", "stanley")  # the elementwise ones (not mpc)
-PAIRS = [(robot, law) for robot in ROBOTS for law in LAWS if ROBOT_ONLY.get(law, robot) == robot]
+PAIRS = [(robot, law) for robot in ROBOTS for law in LAWS if law in controllers_for(robot)]
 # Seed start (facing the centre), along the reference, against it, and off the circle.
 POSES = np.array([[2.0, 0.0, np.pi], [2.0, 0.0, np.pi / 2], [2.0, 0.0, -np.pi / 2], [2.3, -0.2, 2.5]])
 STEPS = 100  # 4 rows × 100 steps = 400 observations per (robot, law)
@@ -43,10 +43,10 @@ def recorded(robot: str, law: str):
                        model_error=0.1, observation_noise=0.01, reference_preview=True)
     controller = make_controller(law, env)
     observation, _ = env.reset(seed=0, options={"pose": POSES})
-    observations = []
+    observations, state = [], None
     for _ in range(STEPS):
         observations.append(observation)
-        action, _ = controller.predict(observation)
+        action, state = controller.predict(observation, state)
         observation, *_ = env.step(action)
     env.close()
     return controller, np.array(observations)
@@ -119,8 +119,9 @@ def test_predict_on_one_observation_is_the_float_path(robot, law):
     _, observations = recorded(robot, law)
     fresh = make_controller(law, gym.make(ENV_IDS[robot], model_error=0.1, reference_preview=True))
     expected, _ = scalar_run(robot, law)
+    state = None
     for k in range(20):
-        action, _ = fresh.predict(observations[k, 0])
+        action, state = fresh.predict(observations[k, 0], state)
         np.testing.assert_array_equal(action, expected[k, 0].astype(np.float32))
 
 
@@ -128,8 +129,10 @@ def test_predict_on_one_observation_is_the_float_path(robot, law):
 def test_jitted_jax_act_matches_numpy_within_float32_tolerance(robot, law):
     expected, _ = numpy_run(robot, law)
     actions, _ = jax_run(robot, law)
-    scale = np.max(np.abs(expected), axis=(0, 1))  # per actuator [rad/s]
-    np.testing.assert_allclose(actions, expected, rtol=1e-5, atol=2e-6 * float(np.max(scale)))
+    # float32 round-off: 1e-5 relative, and 6e-4 rad/s absolute, an angle's float32 error (a few 1e-6 rad on the
+    # observed values) times the steering loop's gain k_β = 1/dt = 100 1/s (the tolerance is no longer tied to the
+    # drive's bound, 300 rad/s before issue 18's 3 m/s rim speed, now 30-60 rad/s).
+    np.testing.assert_allclose(actions, expected, rtol=1e-5, atol=6e-4)
 
 
 @pytest.mark.parametrize("robot", ROBOTS)
@@ -161,8 +164,9 @@ def test_predict_keeps_the_state_when_one_row_moves_between_the_float_and_numpy_
     _, observations = recorded("tricycle", "hybrid")
     expected, _ = numpy_run("tricycle", "hybrid")
     mixed = DynamicDecoupling.from_env(env)
+    state = None
     for k in range(40):
         row = observations[k, 0]
-        action, _ = mixed.predict(row if k % 2 else row[None, :])
+        action, state = mixed.predict(row if k % 2 else row[None, :], state)
         np.testing.assert_allclose(action.reshape(2), expected[k, 0], rtol=1e-6, atol=1e-6)
-    assert mixed.steps.tolist() == [40]
+    assert state.steps == 40.0 and isinstance(state.steps, float)  # the last call (k = 39) was one row: floats
