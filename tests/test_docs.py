@@ -12,6 +12,8 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
 DOCS = sorted((ROOT / "docs").rglob("*.md"))
+# Pages and images tools/docs_hooks.py generates into the site at build time (not files of the repository).
+GENERATED = ("docs/robots/", "docs/api/", "docs/cli.md", "docs/pretrained/")
 PAGES = [README, *DOCS]
 LINK = re.compile(r"!?\[[^\]]*\]\(([^)\s]+)(?:\s+\"[^\"]*\")?\)")
 
@@ -41,6 +43,8 @@ def test_every_relative_link_resolves_to_a_file_in_the_repository(page):
         path_part, _, anchor = target.partition("#")
         resolved = (page.parent / path_part).resolve() if path_part else page
         assert resolved.is_relative_to(ROOT), f"{page.name}: {target} points outside the repository"
+        if str(resolved.relative_to(ROOT)).startswith(GENERATED):
+            continue
         assert resolved.exists(), f"{page.name}: {target} does not exist"
         if anchor and resolved.suffix == ".md":
             assert anchor in anchors(resolved.read_text()), f"{page.name}: no heading for #{anchor} in {resolved.name}"
@@ -101,10 +105,10 @@ def test_the_written_tables_escape_a_pipe_in_a_cell():
         assert_tables_keep_their_columns("| a | b |\n|---|---|\n| peak |y| | 1 |\n", "broken")
 
 
-def test_the_readme_copy_of_the_reproduction_table_is_the_generated_one():
+def test_the_site_includes_the_generated_reproduction_table_from_its_file():
     generated = (ROOT / "docs" / "reproduction.md").read_text().strip()
     assert generated.startswith("| robot | law | claim |")
-    assert generated in README.read_text()
+    assert '--8<-- "docs/reproduction.md"' in (ROOT / "docs" / "report.md").read_text()
 
 
 def pyproject_list(key: str) -> list[str]:
@@ -137,8 +141,9 @@ def test_the_readme_names_every_package_of_the_distribution():
     include = pyproject_list("include")
     packages = [name.rstrip("*") for name in include]
     assert packages == ["mobile_envs", "agents", "baselines"]
-    section = README.read_text().split("**One distribution, three packages.**")[1].split("\n\n## ")[0]
-    assert "mobile-envs` (the distribution" in section
+    section = (ROOT / "docs" / "getting-started.md").read_text().split("**One distribution, three packages.**")[1]
+    section = section.split("\n\n## ")[0]
+    assert "distribution `mobile-envs`" in section
     assert 'name = "mobile-envs"' in (ROOT / "pyproject.toml").read_text()
     for name in packages:
         assert f"| `{name}` |" in section
