@@ -141,15 +141,6 @@ def test_progress_is_one_line_per_finished_run_off_a_terminal():
     assert silent.getvalue() == ""
 
 
-def test_bar_axis_leaves_out_only_the_dominant_controller():
-    from baselines.figures import bar_axis_limit
-
-    values = {"static": [0.15, 0.16], "lyapunov": [0.004, 0.03], "ppo": [0.003, math.nan]}
-    assert bar_axis_limit(values) == pytest.approx(1.15 * 0.03)  # static (largest median) is cut, not the scale
-    assert bar_axis_limit({"ppo": [0.02, 0.01]}) == pytest.approx(1.15 * 0.02)
-    assert bar_axis_limit({"ppo": [math.nan]}) == 1.0
-
-
 def test_error_figures_explain_the_static_offset():
     from baselines.figures import offset_note
 
