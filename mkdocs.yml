@@ -19,6 +19,9 @@ theme:
   palette:
     primary: indigo
 
+extra_css:
+  - stylesheets/extra.css
+
 hooks:
   - tools/docs_hooks.py
 

@@ -147,17 +147,14 @@ def robot_page(env_id: str) -> tuple[str, str]:
     characteristics = table.characteristics
     kind = characteristics.robot_type
     title = f"({kind[0]},{kind[1]}) {env_id.split('/')[-1]}"
-    fields = ("name", "kind", "ell", "alpha", "beta", "gamma", "d", "radius", "driven", "steered")
+    fields = ("name", "kind", "ell", "alpha", "beta", "gamma", "d", "radius")
     rows = []
     for wheel in table.wheels:
-        row = []
-        for field in fields:
-            value = getattr(wheel, field)
-            row.append(("yes" if value else "no") if isinstance(value, bool) else
-                       number(value) if isinstance(value, float) else str(value))  # fmt: skip
-        rows.append(row)
-    wheels = markdown_table(["wheel", "kind", "ℓ [m]", "α [rad]", "β [rad]", "γ [rad]", "d [m]", "r [m]", "driven",
-                             "steered"], rows)  # fmt: skip
+        row = [number(v) if isinstance(v, float) else str(v) for v in (getattr(wheel, f) for f in fields)]
+        actuated = [word for word, flag in (("driven", wheel.driven), ("steered", wheel.steered)) if flag]
+        rows.append([*row, ", ".join(actuated) or "passive"])
+    wheels = markdown_table(["wheel", "kind", "ℓ [m]", "α [rad]", "β [rad]", "γ [rad]", "d [m]", "r [m]", "actuated"],
+                            rows)  # fmt: skip
     names = list(unwrapped.observation_names)
     layout = getattr(unwrapped, "observation_layout", None)
     if layout is None:
@@ -180,7 +177,12 @@ def robot_page(env_id: str) -> tuple[str, str]:
     slug = robot_slug(env_id)
     doc = (unwrapped.__class__.__doc__ or "").strip().split("\n\n")[0]
     env.close()
-    text = f"""# {title}
+    text = f"""---
+hide:
+  - toc
+---
+
+# {title}
 
 {" ".join(doc.split())}
 
@@ -232,8 +234,8 @@ def robots_index(pages: list[tuple[str, str, str]]) -> str:
 
 
 def cli_page() -> str:
-    """Every sub-command's ``--help`` as argparse prints it (80 columns)."""
-    os.environ["COLUMNS"] = "100"
+    """Every sub-command's ``--help`` as argparse prints it (78 columns)."""
+    os.environ["COLUMNS"] = "78"  # the code block's width in the content column
     from baselines.cli import build_parser
 
     parser = build_parser()
@@ -307,7 +309,7 @@ def on_config(config: Any) -> Any:
     _PAGES.clear()
     _PAGES.update(generated_pages())
     robots = ["robots/index.md"] + [
-        {text.splitlines()[0].removeprefix("# "): path}
+        {next(line for line in text.splitlines() if line.startswith("# ")).removeprefix("# "): path}
         for path, text in _PAGES.items()
         if path.startswith("robots/") and path.endswith(".md") and path != "robots/index.md"
     ]
