@@ -84,8 +84,8 @@ def robot_object(env: Any) -> Any:
 
 
 def robot_name(env: Any) -> str:
-    robot = env.unwrapped.robot
-    return robot if isinstance(robot, str) else robot.name
+    """The robot's registry name (``steer_castor``), read from the robot object the env steps."""
+    return robot_object(env).name
 
 
 def number(value: float) -> str:
@@ -135,10 +135,25 @@ def render_frame(env_id: str) -> bytes:
     return buffer.getvalue()
 
 
+def description(env: Any) -> str:
+    """The env's description: the first line and the Description section of ``mobile_envs.describe.describe``
+    where the package has it, else the first paragraph of the env class's docstring."""
+    try:
+        from mobile_envs.describe import describe
+    except ImportError:
+        return " ".join((env.unwrapped.__class__.__doc__ or "").strip().split("\n\n")[0].split())
+    text = describe(robot_name(env))
+    first = text.strip().splitlines()[0].replace("(docs/math.md)", "([the equations](../math.md))")
+    section = text.split("## Description", 1)[1].split("## ", 1)[0] if "## Description" in text else ""
+    return f"{first}\n\n{' '.join(section.split())}".strip()
+
+
 def robot_page(env_id: str) -> tuple[str, str]:
     """(title, markdown) of one robot's page."""
     import gymnasium as gym
     import numpy as np
+
+    import mobile_envs  # noqa: F401  (registers the ids)
 
     env = gym.make(env_id)
     unwrapped = env.unwrapped
@@ -175,7 +190,7 @@ def robot_page(env_id: str) -> tuple[str, str]:
          for i, (name, unit) in enumerate(zip(robot.action_names, robot.action_units, strict=True))],
     )  # fmt: skip
     slug = robot_slug(env_id)
-    doc = (unwrapped.__class__.__doc__ or "").strip().split("\n\n")[0]
+    doc = description(env)
     env.close()
     text = f"""---
 hide:
@@ -184,7 +199,7 @@ hide:
 
 # {title}
 
-{" ".join(doc.split())}
+{doc}
 
 ```python
 import gymnasium as gym
