@@ -85,7 +85,9 @@ def headline_table(metrics: Mapping[str, Any], link: str = "docs/benchmark/leade
         lines.append("| " + " | ".join(cells) + " |")
     caption = (
         f"RMS position error of O_m [m], mean over each scenario's episodes (suite {metrics.get('suite', '?')}, "
-        f"seed {metrics.get('seed', '?')}), from `mobile-envs benchmark --out docs/benchmark`; \"best law\" is the "
+        f"seed {metrics.get('seed', '?')}), from `mobile-envs benchmark --out docs/benchmark`"
+        + (f" run on {metrics['date']}" if metrics.get("date") else "")
+        + "; \"best law\" is the "
         "lowest row other than PPO, tuned gains and MPC included, among the rows not flagged wrong way; "
         "\"lost\": episodes ended by the 2 m position-error limit."
     )
