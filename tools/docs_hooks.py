@@ -359,8 +359,15 @@ def headline_table() -> str:
     return module.headline_table(module.load_metrics(), link="benchmark/leaderboard.md")
 
 
+WIDE_PAGES = ("benchmark/leaderboard.md", "robustness/robustness.md", "report.md")
+"""Pages of wide tables, written by the commands (no front matter of their own): shown without the right-hand TOC."""
+
+
 def on_page_markdown(markdown: str, page: Any, config: Any, files: Any) -> str:
-    """The landing page's ``<!-- headline-table -->`` becomes the generated results table."""
+    """The landing page's ``<!-- headline-table -->`` becomes the generated results table; ``WIDE_PAGES``
+    hide the table of contents, so their tables get the column's full width."""
+    if page.file.src_uri in WIDE_PAGES:
+        page.meta.setdefault("hide", []).append("toc")
     if "<!-- headline-table -->" in markdown:
         markdown = markdown.replace("<!-- headline-table -->", headline_table())
     return markdown
