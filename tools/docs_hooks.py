@@ -288,8 +288,22 @@ def modules_of(package: str) -> list[str]:
     return sorted(set(names), key=lambda name: (name.count("."), name))
 
 
+def summary(module: str) -> str:
+    """The first line of ``module``'s docstring, read from its source (nothing is imported)."""
+    import ast
+
+    parts = module.split(".")
+    path = ROOT.joinpath(*parts).with_suffix(".py")
+    if not path.exists():
+        path = ROOT.joinpath(*parts, "__init__.py")
+    doc = ast.get_docstring(ast.parse(path.read_text())) or ""
+    return doc.strip().splitlines()[0].replace("|", "\\|") if doc.strip() else ""
+
+
 def api_page(package: str) -> str:
-    blocks = [f"# `{package}`", "", "Generated from the docstrings (mkdocstrings); one section per module.", ""]
+    rows = [[f"`{module}`", summary(module)] for module in modules_of(package)]
+    blocks = [f"# `{package}`", "", "Generated from the docstrings (mkdocstrings); one section per module.", "",
+              markdown_table(["module", "what it is"], rows), ""]  # fmt: skip
     for module in modules_of(package):
         blocks += [f"::: {module}", "    options:", "      heading_level: 2", "      show_root_full_path: true", ""]
     return "\n".join(blocks)
