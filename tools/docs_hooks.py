@@ -348,7 +348,7 @@ def on_config(config: Any) -> Any:
         out = []
         for entry in entries:
             if isinstance(entry, dict):
-                (key, value), = entry.items()
+                ((key, value),) = entry.items()
                 if value == "robots/index.md":
                     value = robots
                 elif value == "api/index.md":

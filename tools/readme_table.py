@@ -39,7 +39,7 @@ def wrong_way(row: Mapping[str, Any]) -> bool:
 
 
 def lost(row: Mapping[str, Any]) -> str:
-    """" (k of n lost)" for a row with episodes ended by the position-error limit, else ""."""
+    """ " (k of n lost)" for a row with episodes ended by the position-error limit, else ""."""
     episodes = int(row.get("episodes", 1))
     count = round(float(row.get("terminated", 0.0)) * episodes)
     return f" ({count} of {episodes} lost)" if count else ""
@@ -87,9 +87,9 @@ def headline_table(metrics: Mapping[str, Any], link: str = "docs/benchmark/leade
         f"RMS position error of O_m [m], mean over each scenario's episodes (suite {metrics.get('suite', '?')}, "
         f"seed {metrics.get('seed', '?')}), from `mobile-envs benchmark --out docs/benchmark`"
         + (f" run on {metrics['date']}" if metrics.get("date") else "")
-        + "; \"best law\" is the "
+        + '; "best law" is the '
         "lowest row other than PPO, tuned gains and MPC included, among the rows not flagged wrong way; "
-        "\"lost\": episodes ended by the 2 m position-error limit."
+        '"lost": episodes ended by the 2 m position-error limit.'
     )
     if flagged:
         caption += " † wrong way: the row drives against the reference or ends heading ≈ π off; never ranked."
