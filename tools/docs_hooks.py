@@ -148,6 +148,40 @@ def description(env: Any) -> str:
     return f"{first}\n\n{' '.join(section.split())}".strip()
 
 
+DESCRIBED = ("Rewards", "Starting State", "Episode End", "Arguments", "Version History")
+"""The sections of ``mobile_envs.describe.describe`` a robot page shows (it builds its own tables)."""
+
+
+def described_sections(env: Any) -> str:
+    """``DESCRIBED``'s sections of ``describe(robot)`` as markdown (doctest lines as a code block);
+    empty where the package has no ``mobile_envs.describe``."""
+    import textwrap
+
+    try:
+        from mobile_envs.describe import describe
+    except ImportError:
+        return ""
+    parts = describe(robot_name(env)).split("## ")[1:]
+    out = []
+    for part in parts:
+        title, _, body = part.partition("\n")
+        if title.strip() not in DESCRIBED:
+            continue
+        lines, code = [], []
+        for line in textwrap.dedent(body).strip().splitlines():
+            if line.startswith(">>> "):
+                code.append(line.removeprefix(">>> "))
+                continue
+            if code:
+                lines += ["```python", *code, "```", ""]
+                code = []
+            lines.append(line)
+        if code:
+            lines += ["```python", *code, "```"]
+        out += [f"## {title.strip()}", "", *lines, ""]
+    return "\n".join(out)
+
+
 def robot_page(env_id: str) -> tuple[str, str]:
     """(title, markdown) of one robot's page."""
     import gymnasium as gym
@@ -191,6 +225,7 @@ def robot_page(env_id: str) -> tuple[str, str]:
     )  # fmt: skip
     slug = robot_slug(env_id)
     doc = description(env)
+    sections = described_sections(env)
     env.close()
     text = f"""---
 hide:
@@ -235,7 +270,8 @@ wheel's orientation convention, d the castor offset.
 ## Action ({int(np.prod(env.action_space.shape))} floats)
 
 {action}
-"""
+
+{sections}"""
     return title, text
 
 
