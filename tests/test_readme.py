@@ -40,11 +40,26 @@ def test_the_minimal_example_needs_only_gymnasium_and_numpy():
     assert namespace["obs"].shape == (12,)
 
 
+def stated_number(block: str) -> tuple[float, float]:
+    """The number the block's print line states in its comment (``# 0.03 m: ...``) and half a unit of
+    its last written digit: the README's number is right to the digits it writes."""
+    line = next(line for line in block.splitlines() if line.startswith("print(") and "#" in line)
+    text = re.search(r"#\s*([0-9]+\.([0-9]+))", line)
+    assert text, f"no stated number in {line!r}"
+    return float(text.group(1)), 0.5 * 10.0 ** -len(text.group(2))
+
+
 def test_quick_start_runs(capsys):
     quick = next(block for block in python_blocks() if "make_controller" in block)
     exec(compile(quick, "README.md", "exec"), {})
     printed = capsys.readouterr().out.splitlines()
-    assert float(printed[-1]) == pytest.approx(0.0320, abs=5e-5)  # the number the README states
+    value, tolerance = stated_number(quick)
+    assert float(printed[-1]) == pytest.approx(value, abs=tolerance)  # the number the README states
+
+
+def test_the_stated_number_rule_can_fail():
+    assert stated_number("print(x)  # 0.0320 m: text") == (0.032, pytest.approx(5e-5))
+    assert abs(0.0331 - stated_number("print(x)  # 0.0320 m")[0]) > stated_number("print(x)  # 0.0320 m")[1]
 
 
 def test_the_results_table_is_the_generated_one():
