@@ -18,10 +18,18 @@ import argparse
 import io
 import logging
 import os
+import sys
 from pathlib import Path
 from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
+
+
+def use_this_checkout() -> None:
+    """Import this checkout's packages, not another installed copy (the ``mkdocs`` script's path starts at
+    its venv's bin/, and mkdocs restores ``sys.path`` after loading this module, so this runs in on_config)."""
+    if str(ROOT) not in sys.path[:1]:
+        sys.path.insert(0, str(ROOT))
 PACKAGES = ("mobile_envs", "agents", "baselines")
 FRAME_STEPS = 300  # 3 s at dt = 0.01 s: enough of the trace to see the robot follow the reference
 
@@ -371,6 +379,7 @@ _PAGES: dict[str, str | bytes] = {}
 
 def on_config(config: Any) -> Any:
     """Generate the pages once and put them into the nav where it says ``robots/index.md`` and ``api/index.md``."""
+    use_this_checkout()
     _PAGES.clear()
     _PAGES.update(generated_pages())
     robots = ["robots/index.md"] + [
