@@ -379,6 +379,7 @@ def _run_scenario(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tup
 
     import mobile_envs  # noqa: F401  (registers the envs)
     from agents import PREVIEW_CONTROLLERS
+    from baselines.direction import direction_metrics, row_flags
     from mobile_envs.metrics import episode_metrics
     from mobile_envs.rollout import rollout
 
@@ -419,13 +420,13 @@ def _run_scenario(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tup
         if not hasattr(mix.policies[i], "controlled_point"):
             for episode in mine:  # the mix gave this block O_m itself: no controlled point of its own
                 episode.controlled_point_error = None
-        per_episode = [episode_metrics(episode) for episode in mine]
+        per_episode = [{**episode_metrics(episode), **direction_metrics(episode)} for episode in mine]
         if hasattr(mix.policies[i], "failures"):  # MPC: failed solves (fallbacks) within each episode
             for row, (metrics, episode) in enumerate(zip(per_episode, mine, strict=True)):
                 metrics["solver_failures"] = float(mix.policies[i].failures(row, episode.steps))
-        mean = {key: float(np.mean([m[key] for m in per_episode])) for key in per_episode[0]}
+        mean = {key: float(np.mean([m[key] for m in per_episode])) for key in per_episode[0] if key != "wrong_way"}
         row = {"robot": robot, "scenario": item.name, "controller": controller, "episodes": count}
-        rows.append({**row, **mean, "per_episode": per_episode})
+        rows.append({**row, **mean, **row_flags(per_episode), "per_episode": per_episode})
         if item.name in FIGURE_CASES.values():
             figure_episodes[(robot, controller, item.name)] = mine[0]
     env.close()
@@ -437,7 +438,13 @@ def _cell(value: float, digits: int) -> str:
 
 
 def render_leaderboard(rows: Sequence[dict[str, Any]]) -> str:
-    """Markdown tables: controllers × scenarios, per robot and leaderboard metric; best in bold."""
+    """Markdown tables: controllers × scenarios, per robot and leaderboard metric; best in bold.
+
+    A wrong-way row (``baselines.direction``: against the reference, or facing backwards) has
+    its cells marked ``†``, explained under the table, and is never the bold best.
+    """
+    from baselines.direction import WRONG_WAY_MARK, WRONG_WAY_NOTE
+
     lines: list[str] = []
     robots = list(dict.fromkeys(row["robot"] for row in rows))
     scenarios = list(dict.fromkeys(row["scenario"] for row in rows))
@@ -448,19 +455,25 @@ def render_leaderboard(rows: Sequence[dict[str, Any]]) -> str:
             lines += [f"**{robot}**, {label} (mean over episodes; lower is better)", ""]
             best = {}
             for s in scenarios:
-                values = [index[(robot, s, c)].get(metric, math.nan) for c in controllers if (robot, s, c) in index]
+                ranked = [index[(robot, s, c)] for c in controllers if (robot, s, c) in index]
+                values = [r.get(metric, math.nan) for r in ranked if not r.get("wrong_way", False)]
                 finite = [v for v in values if math.isfinite(v)]
                 best[s] = min(finite) if finite else None
-            table = []
+            table, flagged = [], False
             for c in (c for c in controllers if any((robot, s, c) in index for s in scenarios)):
                 cells = [c]
                 for s in scenarios:
-                    value = index.get((robot, s, c), {}).get(metric, math.nan)
+                    found = index.get((robot, s, c), {})
+                    value = found.get(metric, math.nan)
                     text = _cell(value, digits)
-                    cells.append(f"**{text}**" if best[s] is not None and value == best[s] else text)
+                    if found.get("wrong_way", False):
+                        cells.append(f"{text} {WRONG_WAY_MARK}")
+                        flagged = True
+                    else:
+                        cells.append(f"**{text}**" if best[s] is not None and value == best[s] else text)
                 table.append(cells)
             lines += markdown_table(["controller", *scenarios], table)
-            lines.append("")
+            lines += ["", WRONG_WAY_NOTE, ""] if flagged else [""]
     return "\n".join(lines)
 
 

@@ -86,6 +86,7 @@ QUICK_EPISODES = 2
 QUICK_SECONDS = 5.0  # [s] episode length of --quick
 CVAR_ALPHA = 0.5  # the worst half
 BASE_SCENARIO = "random"  # the benchmark scenario every point departs from
+EPISODE_KEYS = ("rms_position_error", "rms_heading_error", "terminated", "reverse_fraction", "wrong_way")
 # The target of issue 10: PPO's CVaR at most the best analytic law's where the plant is close to nominal.
 TARGET_REGION = {"plant_scale": 0.1, "motor_time_constant": 0.05, "action_delay": 1}
 
@@ -173,6 +174,8 @@ def cvar(values: Sequence[float], alpha: float = CVAR_ALPHA) -> float:
 
 def point_row(block: Block, per_episode: Sequence[dict[str, float]]) -> dict[str, Any]:
     """The reported statistics of one block from its episodes' metrics (module docstring)."""
+    from baselines.direction import row_flags
+
     rms = [m["rms_position_error"] for m in per_episode]
     return {
         "robot": block.robot,
@@ -184,9 +187,8 @@ def point_row(block: Block, per_episode: Sequence[dict[str, float]]) -> dict[str
         "cvar_rms_position_error": cvar(rms),
         "failure_rate": float(np.mean([m["terminated"] for m in per_episode])),
         "rms_heading_error": float(np.mean([m["rms_heading_error"] for m in per_episode])),
-        "per_episode": [
-            {key: m[key] for key in ("rms_position_error", "rms_heading_error", "terminated")} for m in per_episode
-        ],
+        **row_flags(per_episode),
+        "per_episode": [{key: m[key] for key in EPISODE_KEYS} for m in per_episode],
     }
 
 
@@ -246,7 +248,10 @@ def _ordered(rows: Sequence[dict[str, Any]], key: str) -> list[Any]:
 
 def render_tables(rows: Sequence[dict[str, Any]]) -> str:
     """One markdown table per robot and axis: per point and controller, the four statistics;
-    the lowest CVaR of each point in bold."""
+    the lowest CVaR of each point in bold, among the rows that are not wrong way (marked ``†``,
+    ``baselines.direction``)."""
+    from baselines.direction import WRONG_WAY_MARK, WRONG_WAY_NOTE
+
     index, lines = _index(rows), []
     controllers = ordered_labels([row["controller"] for row in rows])
     for robot in _ordered(rows, "robot"):
@@ -254,21 +259,25 @@ def render_tables(rows: Sequence[dict[str, Any]]) -> str:
             values = _ordered([r for r in rows if r["robot"] == robot and r["axis"] == axis], "value")
             spec = AXES[axis]
             lines += [f"**{robot}**, {spec.label} [{spec.unit}]", ""]
-            table = []
+            table, flagged = [], False
             for value in values:
                 found = [index[(robot, axis, value, c)] for c in controllers if (robot, axis, value, c) in index]
-                best = min(r["cvar_rms_position_error"] for r in found)
+                ranked = [r["cvar_rms_position_error"] for r in found if not r.get("wrong_way", False)]
+                best = min(ranked) if ranked else None
                 for r in found:
                     worst = f"{r['cvar_rms_position_error']:.4f}"
+                    wrong = r.get("wrong_way", False)
+                    flagged = flagged or wrong
                     table.append([
-                        spec.shown(value), r["controller"], f"{r['rms_position_error']:.4f}",
-                        f"**{worst}**" if r["cvar_rms_position_error"] == best else worst,
+                        spec.shown(value), r["controller"] + (f" {WRONG_WAY_MARK}" if wrong else ""),
+                        f"{r['rms_position_error']:.4f}",
+                        f"**{worst}**" if not wrong and r["cvar_rms_position_error"] == best else worst,
                         f"{r['failure_rate']:.0%}", f"{r['rms_heading_error']:.4f}",
                     ])  # fmt: skip
             header = [spec.label, "controller", "RMS e mean [m]", "RMS e worst half (CVaR 0.5) [m]",
                       "failure rate", "RMS e_θ mean [rad]"]  # fmt: skip
             lines += markdown_table(header, table)
-            lines.append("")
+            lines += ["", WRONG_WAY_NOTE, ""] if flagged else [""]
     return "\n".join(lines)
 
 
@@ -278,12 +287,14 @@ def in_target_region(axis: str, value: float) -> bool:
 
 
 def target_check(rows: Sequence[dict[str, Any]], learned: str = "ppo") -> list[dict[str, Any]]:
-    """Per robot and point of the target region: ``learned``'s CVaR against the best other controller's."""
+    """Per robot and point of the target region: ``learned``'s CVaR against the best other controller's
+    (a wrong-way row, ``baselines.direction``, is not a best to compare with)."""
     index, checks = _index(rows), []
     for robot, axis, value in dict.fromkeys((r["robot"], r["axis"], r["value"]) for r in rows):
         if not in_target_region(axis, value) or (robot, axis, value, learned) not in index:
             continue
-        others = [r for (rb, a, v, c), r in index.items() if (rb, a, v) == (robot, axis, value) and c != learned]
+        others = [r for (rb, a, v, c), r in index.items()
+                  if (rb, a, v) == (robot, axis, value) and c != learned and not r.get("wrong_way", False)]  # fmt: skip
         if not others:
             continue
         best = min(others, key=lambda r: r["cvar_rms_position_error"])

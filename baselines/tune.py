@@ -13,7 +13,11 @@ The study
   report's on the training set.
 - **Objective**: the RMS position error of O_m (``mobile_envs.metrics.rms``, the benchmark's
   scoring) of each of ``--episodes`` training episodes, seeded ``TRAIN_SEED`` … , averaged
-  (``--objective mean``) or averaged over the worse half (``worst-half``), minimised. The
+  (``--objective mean``) or averaged over the worse half (``worst-half``), minimised. Heading
+  and driving direction count: an episode driven the wrong way (``baselines.direction``:
+  against the reference on most steps, or facing backwards, |e_θ| ≈ π) costs
+  ``WRONG_WAY_COST`` = 2 m, as a lost track, whatever its position error, so a law that
+  tracks h^d in reverse (a degenerate optimum of position alone) is never the best trial. The
   episodes are PPO's training distribution (``baselines.ppo_config.training_env_kwargs``:
   random references, random start errors, a random ±10 % IKM error, 10 s), all of a trial's
   episodes side by side in one native vector env, run by ``mobile_envs.rollout.rollout``.
@@ -62,6 +66,7 @@ from typing import Any
 
 from gymnasium.error import DependencyNotInstalled
 
+from baselines.direction import WRONG_WAY_COST
 from baselines.distributed import CellFailure, add_ray_argument
 
 DEFAULT_TRIALS = 100
@@ -77,25 +82,27 @@ OPTUNA_PIP = 'pip install "mobile-envs[tune]"'
 
 
 # -- the objective (runs in this process, a worker process or a Ray task) ----------------------
-def episode_rms(
+def episode_scores(
     env_id: str,
     controller: str,
     gains: Mapping[str, float],
     env_kwargs: Mapping[str, Any],
     seeds: Sequence[int],
     max_steps: int | None = None,
-) -> list[float]:
-    """The RMS position error of O_m [m] of each episode, ``controller`` with ``gains`` (its
-    ``configure`` keywords; empty: the report's) on ``env_id`` with ``env_kwargs``.
+) -> list[tuple[float, bool]]:
+    """(RMS position error of O_m [m], wrong way) of each episode, ``controller`` with ``gains``
+    (its ``configure`` keywords; empty: the report's) on ``env_id`` with ``env_kwargs``.
 
     All episodes are sub-envs of one native vector env, sub-env j seeded ``seeds[j]``, run by
     ``mobile_envs.rollout.rollout`` (cut after ``max_steps`` steps if given) and scored by
-    ``mobile_envs.metrics.rms``, the benchmark's ``rms_position_error``.
+    ``mobile_envs.metrics.rms`` (the benchmark's ``rms_position_error``) and
+    ``baselines.direction.direction_metrics`` (the benchmark's ``wrong_way``).
     """
     import gymnasium as gym
 
     import mobile_envs  # noqa: F401  (registers the envs)
     from agents import make_controller
+    from baselines.direction import direction_metrics
     from mobile_envs.metrics import rms
     from mobile_envs.rollout import rollout
 
@@ -104,7 +111,10 @@ def episode_rms(
         episodes = rollout(env, make_controller(controller, env, **gains), seed=list(seeds), max_steps=max_steps)
     finally:
         env.close()
-    return [rms(episode.time, episode.position_error) for episode in episodes]
+    return [
+        (rms(episode.time, episode.position_error), bool(direction_metrics(episode)["wrong_way"]))
+        for episode in episodes
+    ]
 
 
 def aggregate(values: Sequence[float], objective: str) -> float:
@@ -113,6 +123,14 @@ def aggregate(values: Sequence[float], objective: str) -> float:
     if objective == "worst-half":
         ordered = ordered[len(ordered) // 2 :]
     return float(sum(ordered) / len(ordered))
+
+
+def objective_value(scores: Sequence[tuple[float, bool]], objective: str) -> float:
+    """The study's objective [m]: ``aggregate`` of each episode's ``baselines.direction.episode_cost``
+    (its RMS position error, or ``WRONG_WAY_COST`` = 2 m, a lost track, if it drove the wrong way)."""
+    from baselines.direction import episode_cost
+
+    return aggregate([episode_cost(value, wrong) for value, wrong in scores], objective)
 
 
 @dataclass(frozen=True)
@@ -257,7 +275,7 @@ def optimize(
 ) -> None:
     """Run trials until ``study`` has ``trials`` finished ones, ``pool.capacity`` at a time.
 
-    This process asks and tells (the only storage client); ``pool`` runs ``episode_rms``.
+    This process asks and tells (the only storage client); ``pool`` runs ``episode_scores``.
     ``log(number, value or None if pruned, finished, trials)`` is called as each trial ends.
     Raises ``TrialFailed`` after the trials in flight have finished if one raised.
     """
@@ -276,7 +294,7 @@ def optimize(
     def start(trial: Any, prefix: bool) -> None:
         steps = problem.prune_steps if prefix else None
         args = (problem.env_id, problem.controller, trial.params, problem.env_kwargs, problem.seeds, steps)
-        in_flight[pool.submit(episode_rms, *args)] = (trial, prefix)
+        in_flight[pool.submit(episode_scores, *args)] = (trial, prefix)
 
     while in_flight or (failure is None and finished < trials):
         while failure is None and len(in_flight) < pool.capacity and finished + len(in_flight) < trials:
@@ -287,7 +305,7 @@ def optimize(
         for future in done:
             trial, prefix = in_flight.pop(future)
             try:
-                value = aggregate(future.result(), problem.objective)
+                value = objective_value(future.result(), problem.objective)
             except Exception as error:
                 reason = CellFailure.of(error).error
                 trial.set_user_attr("error", reason)
@@ -457,6 +475,7 @@ def run(args: argparse.Namespace) -> int:
     settings = {
         "controller": args.controller, "env": args.env, "objective": args.objective, "episodes": args.episodes,
         "env_kwargs": env_kwargs, "pruning": pruning, "space": {n: [r.low, r.high, r.log] for n, r in space.items()},
+        "wrong_way_cost": WRONG_WAY_COST,
     }
     study = open_study(storage, args.study_name or f"{robot}-{args.controller}", settings, args.seed, pruning)
     rerun = recover_interrupted(study)
@@ -543,13 +562,15 @@ def validate(
     gains = round_gains(best.params)
     seeds = tuple(range(HELD_OUT_SEED, HELD_OUT_SEED + held_out))
     futures = {
-        pool.submit(episode_rms, problem.env_id, problem.controller, chosen, problem.env_kwargs, seeds): key
+        pool.submit(episode_scores, problem.env_id, problem.controller, chosen, problem.env_kwargs, seeds): key
         for key, chosen in (("tuned", gains), ("report", {}))
     }
-    results = dict(gather(futures))
-    for key, outcome in results.items():
+    scores = dict(gather(futures))
+    for key, outcome in scores.items():
         if isinstance(outcome, CellFailure):
             raise TrialFailed(f"the held-out run of the {key} gains failed: {outcome.error}")
+    results = {key: [value for value, _ in outcome] for key, outcome in scores.items()}
+    wrong_way = {key: sum(wrong for _, wrong in outcome) for key, outcome in scores.items()}
     trials = finished_trials(study)
     first = study.get_trials(deepcopy=False)[0]
     report_value = first.value if first.user_attrs.get("gains") == "report" and first.state.name == "COMPLETE" else None
@@ -560,7 +581,8 @@ def validate(
     return {
         "gains": gains,
         "report_gains": dict(report),
-        "objective": f"{problem.objective} RMS position error of O_m [m]",
+        "objective": f"{problem.objective} RMS position error of O_m [m], a wrong-way episode counted as "
+        f"{WRONG_WAY_COST:g} m (baselines/direction.py)",
         "training": {
             "env_kwargs": {k: list(v) if isinstance(v, tuple) else v for k, v in problem.env_kwargs.items()},
             "episodes": len(problem.seeds),
@@ -582,6 +604,8 @@ def validate(
             "rms_report": _round(aggregate(results["report"], "mean")),
             "worst_half_tuned": _round(aggregate(results["tuned"], "worst-half")),
             "worst_half_report": _round(aggregate(results["report"], "worst-half")),
+            "wrong_way_tuned": wrong_way["tuned"],
+            "wrong_way_report": wrong_way["report"],
         },
     }
 
@@ -605,5 +629,7 @@ def render_entry(robot: str, law: str, entry: Mapping[str, Any], space: Mapping[
         f"held out ({held['episodes']} episodes from seed {held['first_seed']}): RMS position error "
         f"report {held['rms_report']:.4f} m, tuned {held['rms_tuned']:.4f} m; worse half "
         f"{held['worst_half_report']:.4f} m, {held['worst_half_tuned']:.4f} m"
+        + (f"; wrong-way episodes report {held['wrong_way_report']}, tuned {held['wrong_way_tuned']}"
+           if "wrong_way_tuned" in held else "")
     )
     return "\n".join(lines)

@@ -69,7 +69,8 @@ def test_a_tuning_study_on_ray_records_every_trial(ray_runtime, tmp_path):
     kwargs = {**training_env_kwargs(DD), "episode_seconds": 2.0}
     for trial in study.trials:  # each recorded value is the objective of its gains, wherever it ran
         if trial.state.name == "COMPLETE":
-            expected = tune.aggregate(tune.episode_rms(DD, "lyapunov", trial.params, kwargs, (0, 1, 2, 3)), "mean")
+            scores = tune.episode_scores(DD, "lyapunov", trial.params, kwargs, (0, 1, 2, 3))
+            expected = tune.objective_value(scores, "mean")
             assert trial.value == pytest.approx(expected, rel=1e-12)
     assert (tmp_path / "tuned_gains.yml").is_file()
 

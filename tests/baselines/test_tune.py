@@ -14,6 +14,7 @@ from agents import SEARCH_SPACES, GainRange, make_controller
 from agents.gains import TUNED_GAINS_PATH, load_tuned_entries, tuned_gains
 from baselines import tune
 from baselines.cli import main
+from baselines.direction import direction_metrics
 from baselines.ppo_config import training_env_kwargs
 from baselines.robots import BENCHMARK_ROBOTS, HAND_WRITTEN_ROBOTS
 from mobile_envs import ROBOT_ENV_IDS
@@ -42,13 +43,20 @@ def finished(study):
 def test_the_objective_is_the_benchmark_scoring_of_each_episode():
     kwargs = {"trajectory": "random", "initial_error": (0.3, 1.8), "episode_seconds": 1.5}
     gains = {"kx": 3.0, "ky": 20.0, "ktheta": 10.0}
-    values = tune.episode_rms(DD, "lyapunov", gains, kwargs, seeds=(5, 9, 11))
-    for seed, value in zip((5, 9, 11), values, strict=True):
+    scores = tune.episode_scores(DD, "lyapunov", gains, kwargs, seeds=(5, 9, 11))
+    for seed, (value, wrong) in zip((5, 9, 11), scores, strict=True):
         env = gym.make(DD, **kwargs)
         (episode,) = rollout(env, make_controller("lyapunov", env, **gains), seed=seed)
         assert value == pytest.approx(episode_metrics(episode)["rms_position_error"], rel=1e-12)
-    cut = tune.episode_rms(DD, "lyapunov", gains, kwargs, seeds=(5,), max_steps=30)
-    assert cut[0] != pytest.approx(values[0], rel=1e-3)  # the prefix is scored on its own samples
+        assert wrong is bool(direction_metrics(episode)["wrong_way"])
+    cut = tune.episode_scores(DD, "lyapunov", gains, kwargs, seeds=(5,), max_steps=30)
+    assert cut[0][0] != pytest.approx(scores[0][0], rel=1e-3)  # the prefix is scored on its own samples
+
+
+def test_a_wrong_way_episode_costs_a_lost_track():
+    assert tune.objective_value([(0.01, False), (0.03, False)], "mean") == pytest.approx(0.02)
+    # A 1 mm track driven backwards costs WRONG_WAY_COST (2 m), as a lost one.
+    assert tune.objective_value([(0.001, True), (0.03, False)], "mean") == pytest.approx((2.0 + 0.03) / 2)
 
 
 def test_objectives_mean_and_worst_half():
@@ -222,7 +230,7 @@ def test_a_shipped_held_out_number_is_what_the_code_computes():
     training = entry["training"]
     kwargs = {key: tuple(v) if isinstance(v, list) else v for key, v in training["env_kwargs"].items()}
     seeds = range(entry["held_out"]["first_seed"], entry["held_out"]["first_seed"] + entry["held_out"]["episodes"])
-    values = tune.episode_rms(DD, "lyapunov", entry["gains"], kwargs, tuple(seeds))
+    values = [value for value, _ in tune.episode_scores(DD, "lyapunov", entry["gains"], kwargs, tuple(seeds))]
     assert tune.aggregate(values, "mean") == pytest.approx(entry["held_out"]["rms_tuned"], rel=1e-5)
     assert math.isfinite(entry["held_out"]["rms_report"])
 
