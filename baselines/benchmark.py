@@ -59,7 +59,14 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from baselines.cli import add_robots_argument, check_counts
+from baselines.cli import (
+    INTERRUPTED_STATUS,
+    MAX_BENCHMARK_EPISODES,
+    MAX_JOBS,
+    add_robots_argument,
+    check_counts,
+    check_output_folder,
+)
 from baselines.distributed import add_ray_argument
 from baselines.markdown import markdown_table
 from baselines.robots import BENCHMARK_ROBOTS, TUNED_SUFFIX, drives
@@ -85,7 +92,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
         "--episodes",
         type=int,
         default=None,
-        help=f"episodes of each stochastic scenario (default {DEFAULT_EPISODES}, {QUICK_EPISODES} with --quick)",
+        help=f"episodes of each stochastic scenario, 1 to {MAX_BENCHMARK_EPISODES} (default {DEFAULT_EPISODES}, "
+        f"{QUICK_EPISODES} with --quick)",
     )
     parser.add_argument(
         "--quick", action="store_true", help="a short suite (seed circle ±10 %%, random; 10 s episodes) for smoke tests"
@@ -103,7 +111,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
         "--jobs",
         type=int,
         default=min(2, os.cpu_count() or 1),
-        help="worker processes; the (robot, scenario) runs are shared among them (default: %(default)s)",
+        help=f"worker processes, 1 to {MAX_JOBS}; the (robot, scenario) runs are shared among them "
+        "(default: %(default)s)",
     )
     parser.add_argument(
         "--gains",
@@ -120,7 +129,9 @@ def configure(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run the suite, write the outputs, print the leaderboard; ValueError for a count < 1."""
     episodes = args.episodes if args.episodes is not None else (QUICK_EPISODES if args.quick else DEFAULT_EPISODES)
-    check_counts(("--episodes", episodes), ("--jobs", args.jobs))
+    check_counts(("--episodes", episodes, MAX_BENCHMARK_EPISODES), ("--jobs", args.jobs, MAX_JOBS))
+    out = check_output_folder(args.out)
+    check_drives(args.controllers, args.robots)
     start = time.perf_counter()
     result = run_benchmark(
         episodes=episodes,
@@ -132,9 +143,15 @@ def run(args: argparse.Namespace) -> int:
         jobs=args.jobs,
         ray_address=args.ray_address,
     )
-    paths = write_outputs(result, Path(args.out), figures=not args.no_figures) if result["rows"] else []
+    if result["interrupted"]:  # the finished runs' tables, no figures: Ctrl-C should stop within seconds
+        paths = write_outputs(result, out, figures=False) if result["rows"] else []
+        kept = f"their rows written to {out}/ (no figures)" if paths else "nothing written"
+        print(f"mobile-envs benchmark: interrupted after {result['finished']} of {result['tasks']} runs; {kept}",
+              file=sys.stderr)  # fmt: skip
+        return INTERRUPTED_STATUS
+    paths = write_outputs(result, out, figures=not args.no_figures) if result["rows"] else []
     print(render_leaderboard(result["rows"]))
-    print(f"wrote {len(paths)} files to {args.out}/ in {time.perf_counter() - start:.1f} s")
+    print(f"wrote {len(paths)} files to {out}/ in {time.perf_counter() - start:.1f} s")
     for item in result["skipped"]:
         print(f"mobile-envs benchmark: {item['robot']} / {item['scenario']} skipped: {item['reason']}", file=sys.stderr)
     for failure in result["failures"]:
@@ -150,8 +167,8 @@ class Progress:
     the workers never interleave partial bars. ``enabled=False``: silent.
     """
 
-    def __init__(self, total: int, enabled: bool, stream: Any = None) -> None:
-        self.total, self.done, self.enabled = total, 0, enabled
+    def __init__(self, total: int, enabled: bool, stream: Any = None, label: str = "benchmark") -> None:
+        self.total, self.done, self.enabled, self.label = total, 0, enabled, label
         self.stream = sys.stderr if stream is None else stream
         self.start = time.perf_counter()
         self.bar = None
@@ -161,7 +178,7 @@ class Progress:
             except ImportError:
                 pass
             else:
-                self.bar = tqdm(total=total, unit="run", desc="benchmark", file=self.stream)
+                self.bar = tqdm(total=total, unit="run", desc=label, file=self.stream)
 
     def finished(self, robot: str, scenario: str) -> None:
         """Report that ``robot``'s ``scenario`` is done."""
@@ -173,7 +190,7 @@ class Progress:
             self.bar.update(1)
             return
         elapsed = time.perf_counter() - self.start
-        line = f"benchmark: {self.done}/{self.total} {robot} {scenario} done ({elapsed:.1f} s)"
+        line = f"{self.label}: {self.done}/{self.total} {robot} {scenario} done ({elapsed:.1f} s)"
         print(line, file=self.stream, flush=True)
 
     def close(self) -> None:
@@ -278,7 +295,7 @@ def run_benchmark(
     suite: Sequence[Scenario] = SUITE,
     controllers: Sequence[str] = CONTROLLERS,
     robots: Sequence[str] = BENCHMARK_ROBOTS,
-    progress: bool = False,
+    progress: bool | Progress = False,
     episode_seconds: float | None = None,
     jobs: int = 1,
     ray_address: str | None = None,
@@ -292,7 +309,11 @@ def run_benchmark(
     same seeds alone as beside the others, every task is seeded and independent, and the
     results are put back in suite order, so the tables are the same either way. A task that
     raises loses only its own cells: it is listed in ``result["failures"]`` (the cell and the
-    error) and the other cells' rows are kept.
+    error) and the other cells' rows are kept. ``progress``: a bool (a report of its own) or a
+    ``Progress`` shared with other calls (the robustness sweep's).
+
+    Ctrl-C (``KeyboardInterrupt``) stops the workers at once (``baselines.distributed``) and
+    returns what had finished, with ``result["interrupted"] = True``.
     """
     from baselines.distributed import CellFailure, executor, gather
 
@@ -305,14 +326,17 @@ def run_benchmark(
     skipped = [{"robot": robot, "scenario": item.name, "reason": f"{item.name} sets robot-specific keywords and has "
                 "none for this robot (baselines/scenarios.py)"} for robot in robots for item in suite
                if not item.applies(robot)]  # fmt: skip
-    report = Progress(len(tasks), progress)
+    report = progress if isinstance(progress, Progress) else Progress(len(tasks), progress)
     parts: list[Any] = [None] * len(tasks)
     failures: list[dict[str, str]] = []
+    interrupted = False
+    futures: dict[Any, int] = {}
     try:
         with executor(min(jobs, len(tasks)), ray_address) as pool:  # local workers are spawned (distributed.py)
             # The longest runs (stochastic: many episodes) first, so no worker is left with one at the end.
             order = sorted(range(len(tasks)), key=lambda i: -tasks[i][2].episodes(episodes))
-            futures = {pool.submit(_run_scenario, tasks[i]): i for i in order}
+            for i in order:  # in the loop, not a comprehension: Ctrl-C during an inline run keeps the runs done
+                futures[pool.submit(_run_scenario, tasks[i])] = i
             for i, outcome in gather(futures):
                 robot, _, item, block, _ = tasks[i]
                 if isinstance(outcome, CellFailure):
@@ -320,14 +344,22 @@ def run_benchmark(
                 else:
                     parts[i] = outcome
                 report.finished(robot, item.name if ray_address is None else f"{item.name} {block[0]}")
+    except KeyboardInterrupt:
+        interrupted = True
+        for future, i in futures.items():  # finished but not yet gathered
+            if parts[i] is None and future.done() and not future.cancelled() and future.exception() is None:
+                parts[i] = future.result()
     finally:
-        report.close()
+        if report is not progress:
+            report.close()
     done = [part for part in parts if part is not None]
     rows = [row for part_rows, _ in done for row in part_rows]
     figure_episodes = {key: value for _, part_figures in done for key, value in part_figures.items()}
     suite_name = SUITE_VERSION if episode_seconds is None else f"{SUITE_VERSION} ({episode_seconds:g} s episodes)"
     result = {"suite": suite_name, "seed": SEED, "episodes": episodes, "rows": rows, "figures": figure_episodes}
-    return {**result, "skipped": skipped, "failures": sorted(failures, key=lambda failure: failure["cell"])}
+    failures = sorted(failures, key=lambda failure: failure["cell"])
+    return {**result, "skipped": skipped, "failures": failures, "interrupted": interrupted, "tasks": len(tasks),
+            "finished": len(done)}  # fmt: skip
 
 
 def available_controllers(requested: Sequence[str] | None, command: str) -> list[str]:
@@ -346,6 +378,21 @@ def available_controllers(requested: Sequence[str] | None, command: str) -> list
     if "mpc" in requested and not has_casadi:
         raise DependencyNotInstalled('the mpc controller needs CasADi: pip install "mobile-envs[mpc]"')
     return list(requested)
+
+
+def check_drives(controllers: Sequence[str] | None, robots: Sequence[str]) -> None:
+    """ValueError if one of the ``controllers`` asked for by name (None: the default list) drives none of
+    ``robots`` (``baselines.robots.drives``): the run would have nothing to show for it."""
+    for name in controllers or ():
+        if any(drives(robot, name) for robot in robots):
+            continue
+        drivers = sorted({c for robot in robots for c in CONTROLLERS if drives(robot, c)}, key=CONTROLLERS.index)
+        kind = "agent" if name == "ppo" else "law"
+        if len(robots) == 1:
+            raise ValueError(f"the {name!r} {kind} does not drive the {robots[0]} robot; "
+                             f"the controllers that do are {drivers}")  # fmt: skip
+        raise ValueError(f"the {name!r} {kind} drives none of the robots {list(robots)}; "
+                         f"the controllers that drive them are {drivers}")  # fmt: skip
 
 
 def controllers_for(robot: str, controllers: Sequence[str]) -> tuple[str, ...]:
@@ -487,6 +534,9 @@ def write_outputs(result: dict[str, Any], out: Path, figures: bool = True) -> li
         f"# Benchmark (suite {result['suite']}, seed {result['seed']}, {result['episodes']} episodes per "
         "stochastic scenario)\n\nMade by `mobile-envs benchmark`; see `baselines/scenarios.py` for the suite.\n\n"
     )
+    if result.get("interrupted"):
+        done = f"{result['finished']} of {result['tasks']} runs finished"
+        header += f"**Interrupted** (Ctrl-C): {done}, their rows only.\n\n"
     paths = [out / "leaderboard.md", out / "metrics.csv", out / "metrics.json"]
     paths[0].write_text(header + render_leaderboard(rows))
     keys = [k for k in rows[0] if k != "per_episode"]
@@ -496,7 +546,8 @@ def write_outputs(result: dict[str, Any], out: Path, figures: bool = True) -> li
         writer.writeheader()
         for row in rows:
             writer.writerow({k: v for k, v in row.items() if k != "per_episode"})
-    write_json(paths[2], {k: v for k, v in result.items() if k != "figures"})
+    bookkeeping = () if result.get("interrupted") else ("interrupted", "tasks", "finished")
+    write_json(paths[2], {k: v for k, v in result.items() if k != "figures" and k not in bookkeeping})
     if figures:
         paths += write_figures(result, out / "figures")
     return paths

@@ -32,6 +32,7 @@ import concurrent.futures
 import contextlib
 import multiprocessing
 import re
+import signal
 import socket
 import subprocess
 import sys
@@ -44,6 +45,7 @@ from gymnasium.error import DependencyNotInstalled
 RAY_PIP = 'pip install "mobile-envs[distributed]"'
 PROBE_TIMEOUT = 5.0  # [s] for a TCP connection to HOST:PORT
 CONNECT_TIMEOUT = 30.0  # [s] for a trial ray.init in a child process
+STOP_TIMEOUT = 2.0  # [s] a terminated worker has to exit before it is killed
 ADDRESS_FORM = re.compile(r"^(?:ray://)?(?P<host>\[[0-9a-fA-F:]+\]|[^:/\s]+):(?P<port>\d{1,5})$")
 _PROBE = (
     "import sys, ray\n"
@@ -134,26 +136,45 @@ class InlineExecutor:
         """Nothing to release."""
 
 
+def _ignore_interrupt() -> None:
+    """A worker's initializer: SIGINT (Ctrl-C reaches the whole process group) is the main process's
+    to handle; it stops the workers itself (``PoolExecutor.cancel_pending``)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 class PoolExecutor:
     """``jobs`` worker processes (``concurrent.futures.ProcessPoolExecutor``)."""
 
     def __init__(self, jobs: int) -> None:
         self.capacity = jobs
+        self.stopped = False
         # "spawn", not fork: a forked worker of a process whose torch or JAX thread pools are running
         # (a caller that loaded an agent, e.g. a test session) can hang on a lock it inherited.
         context = multiprocessing.get_context("spawn")
-        self.pool = concurrent.futures.ProcessPoolExecutor(max_workers=jobs, mp_context=context)
+        self.pool = concurrent.futures.ProcessPoolExecutor(
+            max_workers=jobs, mp_context=context, initializer=_ignore_interrupt
+        )
 
     def submit(self, function: Callable[..., Any], *args: Any) -> concurrent.futures.Future:
         return self.pool.submit(function, *args)
 
     def cancel_pending(self) -> None:
-        """Drop the calls not yet started."""
+        """Drop the calls not yet started and stop the running ones: the workers are terminated
+        (SIGTERM, then SIGKILL after ``STOP_TIMEOUT`` s), so Ctrl-C leaves no process behind."""
+        processes = list((getattr(self.pool, "_processes", None) or {}).values())  # no public handle in 3.11
         self.pool.shutdown(wait=False, cancel_futures=True)
+        for process in processes:
+            process.terminate()
+        for process in processes:
+            process.join(STOP_TIMEOUT)
+            if process.is_alive():
+                process.kill()
+                process.join(STOP_TIMEOUT)
+        self.stopped = True
 
     def close(self) -> None:
-        """Wait for the workers to finish and stop them."""
-        self.pool.shutdown(wait=True)
+        """Wait for the workers to finish and stop them (at once if they were stopped)."""
+        self.pool.shutdown(wait=not self.stopped)
 
 
 class RayExecutor:

@@ -58,6 +58,7 @@ from __future__ import annotations
 import argparse
 import csv
 import math
+import sys
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -70,11 +71,19 @@ from baselines.benchmark import (
     CONTROLLERS,
     GAINS,
     available_controllers,
+    check_drives,
     controller_labels,
     controllers_for,
     ordered_labels,
 )
-from baselines.cli import add_robots_argument, check_counts
+from baselines.cli import (
+    INTERRUPTED_STATUS,
+    MAX_BENCHMARK_EPISODES,
+    MAX_JOBS,
+    add_robots_argument,
+    check_counts,
+    check_output_folder,
+)
 from baselines.markdown import markdown_table
 from baselines.robots import BENCHMARK_ROBOTS
 from baselines.scenarios import SEED, Scenario, scenario
@@ -192,6 +201,14 @@ def point_row(block: Block, per_episode: Sequence[dict[str, float]]) -> dict[str
     }
 
 
+class SweepInterrupted(KeyboardInterrupt):
+    """Ctrl-C during ``run_blocks``: ``rows`` holds the rows of the blocks that had finished."""
+
+    def __init__(self, rows: list[dict[str, Any]]) -> None:
+        super().__init__(f"{len(rows)} rows finished")
+        self.rows = rows
+
+
 def run_blocks(
     work: Sequence[Block],
     episodes: int = EPISODES,
@@ -205,9 +222,11 @@ def run_blocks(
     points in one ``run_benchmark`` call with the union of their controllers, when each robot's
     own controllers are exactly those of the union that drive it (``controllers_for``; a full
     sweep is one call, so its (robot, point) runs share the ``jobs`` workers from first to
-    last); a block's row does not depend on this grouping (module docstring).
+    last); a block's row does not depend on this grouping (module docstring). ``progress``: one
+    report for the sweep, "robustness: done/total robot point". Ctrl-C raises ``SweepInterrupted``
+    with the finished rows (the workers are stopped at once).
     """
-    from baselines.benchmark import run_benchmark
+    from baselines.benchmark import Progress, run_benchmark
 
     controllers_at: dict[tuple[str, str, float], list[str]] = {}
     for block in work:
@@ -225,15 +244,21 @@ def run_blocks(
         calls.append((union, points, shared))
         calls += [(controllers, points, [robot]) for robot, controllers in members if robot not in shared]
     rows: dict[Block, dict[str, Any]] = {}
-    for controllers, points, robots in calls:
-        if not robots:
-            continue
-        suite = {point_scenario(axis, value).name: (axis, value) for axis, value in points}
-        scenarios = [point_scenario(axis, value) for axis, value in points]
-        result = run_benchmark(episodes, scenarios, controllers, robots, progress, episode_seconds, jobs)
-        for row in result["rows"]:
-            block = Block(row["robot"], *suite[row["scenario"]], row["controller"])
-            rows[block] = point_row(block, row["per_episode"])
+    report = Progress(len(controllers_at), progress, label="robustness")  # one run per (robot, point)
+    try:
+        for controllers, points, robots in calls:
+            if not robots:
+                continue
+            suite = {point_scenario(axis, value).name: (axis, value) for axis, value in points}
+            scenarios = [point_scenario(axis, value) for axis, value in points]
+            result = run_benchmark(episodes, scenarios, controllers, robots, report, episode_seconds, jobs)
+            for row in result["rows"]:
+                block = Block(row["robot"], *suite[row["scenario"]], row["controller"])
+                rows[block] = point_row(block, row["per_episode"])
+            if result["interrupted"]:
+                raise SweepInterrupted([rows[block] for block in work if block in rows])
+    finally:
+        report.close()
     return [rows[block] for block in work]
 
 
@@ -330,6 +355,7 @@ def write_outputs(result: dict[str, Any], out: Path, figures: bool = True) -> li
     out.mkdir(parents=True, exist_ok=True)
     rows = result["rows"]
     paths = [out / "robustness.md", out / "metrics.csv", out / "metrics.json"]
+    interrupted = "**Interrupted** (Ctrl-C): the finished blocks only.\n\n" if result.get("interrupted") else ""
     header = (
         f"# Robustness sweep ({result['episodes']} episodes per point, seeds {SEED}…{SEED + result['episodes'] - 1}, "
         f"{result['seconds']:g} s episodes)\n\n"
@@ -342,7 +368,7 @@ def write_outputs(result: dict[str, Any], out: Path, figures: bool = True) -> li
     if checks:
         target = ("## Target: PPO's CVaR at most the best analytic law's (|δ| ≤ 10 %, τ ≤ 0.05 s, k ≤ 1)\n\n"
                   + render_target(checks) + "\n\n")  # fmt: skip
-    paths[0].write_text(header + target + "## Every point\n\n" + render_tables(rows))
+    paths[0].write_text(header + interrupted + target + "## Every point\n\n" + render_tables(rows))
     keys = [key for key in rows[0] if key != "per_episode"]
     with paths[1].open("w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=keys, extrasaction="ignore")
@@ -378,7 +404,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
         "--episodes",
         type=int,
         default=None,
-        help=f"seeded episodes per point (default {EPISODES}, {QUICK_EPISODES} with --quick)",
+        help=f"seeded episodes per point, 1 to {MAX_BENCHMARK_EPISODES} (default {EPISODES}, {QUICK_EPISODES} "
+        "with --quick)",
     )
     parser.add_argument(
         "--quick", action="store_true", help=f"2 or 3 points per axis, {QUICK_SECONDS:g} s episodes (smoke tests)"
@@ -419,16 +446,29 @@ def configure(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run the sweep, write the outputs, print the target check and the wall time."""
     episodes = args.episodes if args.episodes is not None else (QUICK_EPISODES if args.quick else EPISODES)
-    check_counts(("--episodes", episodes), ("--jobs", args.jobs))
+    check_counts(("--episodes", episodes, MAX_BENCHMARK_EPISODES), ("--jobs", args.jobs, MAX_JOBS))
+    out = check_output_folder(args.out)
+    check_drives(args.controllers, args.robots)
     start = time.perf_counter()
     seconds = QUICK_SECONDS if args.quick else None
     labels = controller_labels(available_controllers(args.controllers, "robustness"), args.gains)
     work = blocks(args.robots, args.axes, labels, quick=args.quick)
-    rows = run_blocks(work, episodes, seconds, args.jobs, progress=not args.no_progress)
+    if not work:  # e.g. --gains tuned on robots without tuned gains for the laws asked for
+        raise ValueError(f"no controller of {labels} drives the robots {args.robots} (baselines/robots.py: drives)")
     base = scenario(BASE_SCENARIO).kwargs_for(args.robots[0], seconds)
-    result = {"base_scenario": BASE_SCENARIO, "seed": SEED, "episodes": episodes,
-              "seconds": base["episode_seconds"], "rows": rows}  # fmt: skip
-    paths = write_outputs(result, Path(args.out), figures=not args.no_figures)
+    result: dict[str, Any] = {"base_scenario": BASE_SCENARIO, "seed": SEED, "episodes": episodes,
+                              "seconds": base["episode_seconds"]}  # fmt: skip
+    try:
+        rows = run_blocks(work, episodes, seconds, args.jobs, progress=not args.no_progress)
+    except SweepInterrupted as stop:  # the finished blocks' tables, no figures: Ctrl-C should stop within seconds
+        partial = {**result, "rows": stop.rows, "interrupted": True}
+        paths = write_outputs(partial, out, figures=False) if stop.rows else []
+        kept = f"their rows written to {out}/ (no figures)" if paths else "nothing written"
+        print(f"mobile-envs robustness: interrupted after {len(stop.rows)} of {len(work)} blocks; {kept}",
+              file=sys.stderr)  # fmt: skip
+        return INTERRUPTED_STATUS
+    result["rows"] = rows
+    paths = write_outputs(result, out, figures=not args.no_figures)
     checks = target_check(rows)
     if checks:
         print(render_target(checks))
