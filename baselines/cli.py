@@ -91,10 +91,14 @@ def check_output_folder(path: str, option: str = "--out") -> Path:
     folder = Path(path)
     if folder.exists() and not folder.is_dir():
         raise ValueError(f"{option} {path}: exists and is not a folder; give a folder (new or existing)")
-    for parent in folder.parents:
+    _check_parents(folder, option)
+    return folder
+
+
+def _check_parents(path: Path, option: str) -> None:
+    for parent in path.parents:
         if parent.exists() and not parent.is_dir():
             raise ValueError(f"{option} {path}: {parent} is a file, so the folder cannot be made there")
-    return folder
 
 
 def check_output_file(path: str, option: str) -> Path:
@@ -102,7 +106,7 @@ def check_output_file(path: str, option: str) -> Path:
     file = Path(path)
     if file.is_dir():
         raise ValueError(f"{option} {path}: is a folder; give a file name, e.g. {file / 'out.json'}")
-    check_output_folder(str(file.parent), option)
+    _check_parents(file, option)
     return file
 
 

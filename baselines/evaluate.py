@@ -24,17 +24,24 @@ half-written file.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import os
+import sys
+import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from baselines.cli import MAX_EPISODES, check_counts, check_output_file, check_recorded_steps
 from mobile_envs import REFERENCES
 
 CONTROLLERS = ("static", "dynamic", "hybrid", "lyapunov", "mpc", "pure_pursuit", "stanley", "ppo")
 DEFAULT_ENV = "mobile_envs/DiffDrive-v0"
+GAIN_SETS = ("report", "tuned")  # agents.make_controller's gain sets
+VECTOR_BATCH = 256  # sub-envs of one --vector batch
+PROGRESS_SECONDS = 2.0  # [s] between two progress lines
 
 # (metric key, column header, format, meaning) of the printed table; the JSON holds every metric.
 TABLE_COLUMNS: tuple[tuple[str, str, str, str], ...] = (
@@ -78,14 +85,51 @@ def configure(parser: argparse.ArgumentParser) -> None:
         help=f"reference trajectory, one of {', '.join(sorted(REFERENCES))} (default seed-circle)",
     )
     parser.add_argument("--model-error", type=float, default=0.0, help="IKM model error ε in (-0.5, 0.5) (default 0)")
-    parser.add_argument("--episodes", type=_positive_int, default=1, help="number of episodes (default 1)")
+    parser.add_argument(
+        "--episodes", type=_positive_int, default=1, help=f"number of episodes, 1 to {MAX_EPISODES:,} (default 1)"
+    )
     parser.add_argument("--seed", type=int, default=0, help="seed of the first episode (default 0)")
     parser.add_argument("--episode-seconds", type=float, default=None, help="episode length [s] (default 20)")
     parser.add_argument("--observation-noise", type=float, default=0.0, help="observation noise std (default 0)")
     parser.add_argument("--vector", action="store_true", help="run the episodes at once in the native vector env")
+    parser.add_argument(
+        "--gains", choices=GAIN_SETS, default="report",
+        help="an analytic law's gains: the report's or the tuned ones of agents/tuned_gains.yml (default report)",
+    )
     parser.add_argument("--model", default=None, help="PPO model zip for --controller ppo (default: the shipped one)")
+    parser.add_argument(
+        "--wheel-table", default=None, metavar="FILE",
+        help="mobile_envs/Wheeled-v0 only: the robot's wheel table, a YAML or JSON list of wheels (each a mapping "
+        "of mobile_envs.wheels.Wheel's fields: kind, ell, alpha, radius, beta, ..., driven, steered)",
+    )
+    parser.add_argument("--no-progress", action="store_true", help="no progress lines on stderr")
     parser.add_argument("--json", dest="json_path", default=None, metavar="PATH", help="write the metrics as JSON")
     parser.add_argument("--series", action="store_true", help="with --json: include every episode's time series")
+
+
+def load_wheel_table(path: str | Path) -> list[dict[str, Any]]:
+    """The wheel table in the YAML or JSON file ``path``: a list of mappings of
+    ``mobile_envs.wheels.Wheel``'s fields (or a mapping whose ``wheels`` is that list), as
+    ``gym.make("mobile_envs/Wheeled-v0", wheel_table=...)`` takes it (and checks it)."""
+    import yaml
+
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"--wheel-table {path}: is a folder; give a .yml or .json file")
+    if not path.is_file():
+        raise FileNotFoundError(f"--wheel-table {path}: no such file")
+    try:
+        document = yaml.safe_load(path.read_text(encoding="utf-8"))  # JSON is YAML
+    except (yaml.YAMLError, UnicodeDecodeError) as error:
+        raise ValueError(f"--wheel-table {path}: not valid YAML or JSON ({' '.join(str(error).split())})") from None
+    wheels = document.get("wheels") if isinstance(document, dict) else document
+    if not isinstance(wheels, list) or not wheels or not all(isinstance(wheel, dict) for wheel in wheels):
+        raise ValueError(
+            f"--wheel-table {path}: must hold a list of wheels, each a mapping of mobile_envs.wheels.Wheel's fields "
+            "(e.g. - {kind: fixed, ell: 0.2, alpha: 1.5708, radius: 0.05, beta: 0.0, driven: true}), got "
+            f"{type(document).__name__}"
+        )
+    return wheels
 
 
 def make_policy(name: str, env: Any, model: str | None = None, **gains: Any) -> Any:
@@ -130,6 +174,8 @@ def evaluate(
     seed: int = 0,
     vector: bool = False,
     model: str | None = None,
+    gains: str = "report",
+    progress: Any = None,
     **env_kwargs: Any,
 ) -> tuple[list[Any], list[dict[str, float]]]:
     """Run ``controller`` on ``env_id`` for ``episodes`` episodes; returns (episodes, their metrics).
@@ -137,6 +183,10 @@ def evaluate(
     For ``"ppo"`` the env gets the observation options the agent was trained with
     (``baselines.ppo_agent.observation_kwargs``, e.g. ``previous_action=True``) unless
     ``env_kwargs`` sets them; the preview controllers get ``reference_preview=True``.
+    ``gains``: an analytic law's gain set (``agents.make_controller``). Episode j is seeded
+    ``seed + j``; they run one at a time, or with ``vector`` in batches of up to
+    ``VECTOR_BATCH`` sub-envs (the same episodes), and ``progress(done, episodes)`` is called
+    after each episode (batch).
     """
     from agents import PREVIEW_CONTROLLERS
     from mobile_envs.metrics import episode_metrics
@@ -151,10 +201,17 @@ def evaluate(
         robots = {known: robot for robot, known in ROBOT_ENV_IDS.items()}
         if env_id in robots:
             env_kwargs = {**observation_kwargs(model, robots[env_id]), **env_kwargs}
-    env = make_env(env_id, episodes, vector, **env_kwargs)
+    batch = min(episodes, VECTOR_BATCH) if vector else 1
+    env = make_env(env_id, batch, vector, **env_kwargs)
     try:
-        policy = make_policy(controller, env, model)
-        recorded = rollout(env, policy, episodes=episodes, seed=seed)
+        if controller == "ppo" and gains != "report":
+            raise ValueError(f"--gains {gains} is for the analytic laws; the ppo controller has no gains")
+        policy = make_policy(controller, env, model, **({} if controller == "ppo" else {"gains": gains}))
+        recorded: list[Any] = []
+        for start in range(0, episodes, batch):
+            recorded += rollout(env, policy, episodes=min(batch, episodes - start), seed=seed + start)
+            if progress is not None:
+                progress(len(recorded), episodes)
     finally:
         env.close()
     return recorded, [episode_metrics(episode) for episode in recorded]
@@ -190,14 +247,30 @@ def format_legend(rows: Sequence[dict[str, float]]) -> str:
     return "\n".join(["columns:", *lines, f"  {VALUE_LEGEND}"])
 
 
-def episode_limit(env_id: str, **env_kwargs: Any) -> float:
-    """The episode length limit [s] (truncation time) of ``gym.make(env_id, **env_kwargs)``."""
+def episode_limit(env_id: str, **env_kwargs: Any) -> tuple[float, int]:
+    """The episode length limit [s] (truncation time) and steps of ``gym.make(env_id, **env_kwargs)``."""
     env = make_env(env_id, 1, False, **env_kwargs)
     try:
         task = env.unwrapped.task
-        return float(task.max_steps * task.dt)
+        return float(task.max_steps * task.dt), int(task.max_steps)
     finally:
         env.close()
+
+
+def _progress_lines(controller: str, env_id: str, every: float = PROGRESS_SECONDS) -> Any:
+    """``progress(done, total)`` printing "evaluate: done/total episodes (t s)" on stderr, at most every
+    ``every`` seconds and at the end."""
+    start = time.perf_counter()
+    last = [start]
+
+    def progress(done: int, total: int) -> None:
+        now = time.perf_counter()
+        if done == total or now - last[0] >= every:
+            last[0] = now
+            print(f"evaluate: {done}/{total} episodes of {controller} on {env_id} ({now - start:.1f} s)",
+                  file=sys.stderr, flush=True)  # fmt: skip
+
+    return progress
 
 
 def describe_episodes(episodes: Sequence[Any], limit: float) -> str:
@@ -247,9 +320,13 @@ def write_json(path: str | Path, document: dict[str, Any]) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     temporary = path.with_name(path.name + ".tmp")
-    with open(temporary, "w", encoding="utf-8") as handle:
-        json.dump(_json_value(document), handle, indent=1, allow_nan=False)
-    os.replace(temporary, path)
+    try:
+        with open(temporary, "w", encoding="utf-8") as handle:
+            json.dump(_json_value(document), handle, indent=1, allow_nan=False)
+        os.replace(temporary, path)
+    finally:  # a failed write or rename (PATH a folder, a full disk) leaves no PATH.tmp behind
+        with contextlib.suppress(FileNotFoundError):
+            temporary.unlink()
     return path
 
 
@@ -261,6 +338,8 @@ def run(args: argparse.Namespace) -> int:
     """
     if args.series and args.json_path is None:
         raise ValueError("--series needs --json PATH (the series go into the JSON file)")
+    json_path = check_output_file(args.json_path, "--json") if args.json_path is not None else None
+    check_counts(("--episodes", args.episodes, MAX_EPISODES))
     env_kwargs: dict[str, Any] = {
         "trajectory": args.trajectory,
         "model_error": args.model_error,
@@ -268,11 +347,16 @@ def run(args: argparse.Namespace) -> int:
     }
     if args.episode_seconds is not None:
         env_kwargs["episode_seconds"] = args.episode_seconds
+    if args.wheel_table is not None:
+        env_kwargs["wheel_table"] = load_wheel_table(args.wheel_table)
+    limit, steps = episode_limit(args.env, **env_kwargs)  # checks the env and its keywords first
+    check_recorded_steps(args.episodes, steps)
+    report = None if args.no_progress or args.episodes == 1 else _progress_lines(args.controller, args.env)
     episodes, rows = evaluate(args.env, args.controller, args.episodes, args.seed, args.vector, args.model,
-                              **env_kwargs)
+                              args.gains, report, **env_kwargs)  # fmt: skip
     seeds = [episode.seed for episode in episodes]
-    limit = episode_limit(args.env, **env_kwargs)
-    print(f"{args.controller} on {args.env}, trajectory {args.trajectory}, model error {args.model_error:g}, "
+    gains = f", {args.gains} gains" if args.controller != "ppo" else ""
+    print(f"{args.controller}{gains} on {args.env}, trajectory {args.trajectory}, model error {args.model_error:g}, "
           f"observation noise {args.observation_noise:g}, {describe_episodes(episodes, limit)}")
     print(format_table(rows, seeds))
     print(format_legend(rows))
@@ -280,6 +364,7 @@ def run(args: argparse.Namespace) -> int:
         document = {
             "env": args.env,
             "controller": args.controller,
+            "gains": None if args.controller == "ppo" else args.gains,
             "model": args.model,
             "seed": args.seed,
             "env_kwargs": env_kwargs,
@@ -289,5 +374,5 @@ def run(args: argparse.Namespace) -> int:
             ],
             "mean": mean_metrics(rows),
         }
-        print(f"wrote {write_json(args.json_path, document)}")
+        print(f"wrote {write_json(json_path, document)}")
     return 0

@@ -206,6 +206,12 @@ def observation_kwargs(path: str | Path | None, robot: str) -> dict[str, Any]:
 def model_path(path: str | Path | None, robot: str) -> Path:
     """``path`` (None: the shipped agent of ``robot``) after checking it is an intact model zip:
     ValueError for a directory or a damaged file, FileNotFoundError for a missing one."""
+    if path is None and not pretrained_path(robot).is_file():
+        env_id = ROBOT_ENV_IDS[robot]
+        raise FileNotFoundError(
+            f"no PPO agent is shipped for {env_id} (expected {pretrained_path(robot)}); train one with "
+            f"'mobile-envs train --env {env_id} --config FILE --out DIR' and pass --model DIR/best_model.zip"
+        )
     path = pretrained_path(robot) if path is None else Path(path)
     if path.is_dir():
         raise ValueError(f"PPO model file {path} is a directory; give the .zip file (e.g. {path / 'best_model.zip'})")

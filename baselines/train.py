@@ -16,7 +16,10 @@ import argparse
 
 from gymnasium.error import DependencyNotInstalled
 
-from baselines.cli import check_counts
+from baselines.cli import check_counts, check_output_folder
+
+MAX_TIMESTEPS = 10**10  # --timesteps
+MAX_N_ENVS = 1024  # --n-envs sub-envs
 
 ALGORITHMS = ("ppo",)
 
@@ -31,7 +34,9 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", help="run directory for checkpoints, best/final models and evaluations")
     parser.add_argument("--resume", metavar="DIR", help="continue the run in DIR from its newest checkpoint")
     parser.add_argument("--tensorboard", action="store_true", help="write TensorBoard logs (needs tensorboard)")
-    parser.add_argument("--n-envs", type=int, help="number of parallel sub-envs (default: the config's n_envs)")
+    parser.add_argument(
+        "--n-envs", type=int, help=f"number of parallel sub-envs, 1 to {MAX_N_ENVS} (default: the config's n_envs)"
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
@@ -42,7 +47,17 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError("give --env and --out, or --resume DIR")
     if args.resume is not None and args.out is not None and args.out != args.resume:
         raise ValueError("--resume DIR writes into DIR; do not pass a different --out")
-    check_counts(("--timesteps", args.timesteps), ("--n-envs", args.n_envs))
+    check_counts(("--timesteps", args.timesteps, MAX_TIMESTEPS), ("--n-envs", args.n_envs, MAX_N_ENVS))
+    check_output_folder(args.resume or args.out, "--resume" if args.resume else "--out")
+    if args.resume is None and args.config is None:
+        from baselines.ppo_config import default_config_path
+
+        if not default_config_path(args.env).is_file() and args.env.startswith("mobile_envs/"):
+            raise ValueError(
+                f"no hyperparameter file is shipped for {args.env} ({default_config_path(args.env)}); give one with "
+                "--config FILE, e.g. a copy of baselines/configs/Tricycle-v0.yml with its section renamed "
+                f"{args.env} (and, for Wheeled-v0, the robot's table under env_kwargs: wheel_table:)"
+            )
     from baselines.ppo import describe_run, train, write_training_curve
 
     out = args.resume or args.out

@@ -66,6 +66,7 @@ from typing import Any
 
 from gymnasium.error import DependencyNotInstalled
 
+from baselines.cli import check_counts, check_output_file, check_output_folder, check_recorded_steps
 from baselines.direction import WRONG_WAY_COST
 from baselines.distributed import CellFailure, add_ray_argument
 
@@ -79,6 +80,8 @@ PRUNE_FRACTION = 0.25  # of the episode horizon, run first and reported to the p
 STARTUP_TRIALS = 10  # TPE's random start and the pruner's warm-up
 GAIN_DIGITS = 4  # significant digits of the shipped gains
 OPTUNA_PIP = 'pip install "mobile-envs[tune]"'
+MAX_TRIALS = 100_000  # --trials
+MAX_TUNE_EPISODES = 4096  # --episodes, --held-out (sub-envs of one vector env; also MAX_RECORDED_STEPS)
 
 
 # -- the objective (runs in this process, a worker process or a Ray task) ----------------------
@@ -432,32 +435,36 @@ def configure(parser: argparse.ArgumentParser) -> None:
     add_ray_argument(parser, "the trials' rollouts (this process keeps the study)")
 
 
-def _check_count(name: str, value: int) -> int:
-    if value < 1:
-        raise ValueError(f"{name} must be an integer >= 1, got {value}")
-    return value
-
-
 def run(args: argparse.Namespace) -> int:
     """Tune, validate on held-out seeds, write the outputs; 1 if a trial failed (the rest is kept)."""
     import gymnasium as gym
 
     import mobile_envs
     from baselines.distributed import executor
-    from baselines.ppo_config import training_env_kwargs
+    from baselines.ppo_config import default_config_path, training_env_kwargs
 
     space = parse_space(args.controller, args.space)
     if args.env not in mobile_envs.ENV_IDS:
         raise ValueError(f"--env must be one of {list(mobile_envs.ENV_IDS)}, got {args.env!r}")
-    for name in ("--trials", "--episodes", "--held-out"):
-        _check_count(name, getattr(args, name[2:].replace("-", "_")))
+    check_counts(("--trials", args.trials, MAX_TRIALS), ("--episodes", args.episodes, MAX_TUNE_EPISODES),
+                 ("--held-out", args.held_out, MAX_TUNE_EPISODES))  # fmt: skip
+    out = check_output_folder(args.out)
+    if args.gains_file:
+        check_output_file(args.gains_file, "--gains-file")
     import_optuna()
+    if not default_config_path(args.env).is_file():
+        raise ValueError(
+            f"--env {args.env}: tune draws its episodes from PPO's training config, and none is shipped for it "
+            f"({default_config_path(args.env)}); tune on one of the named robots' envs"
+        )
     env_kwargs = training_env_kwargs(args.env)
     if args.episode_seconds is not None:
         env_kwargs["episode_seconds"] = args.episode_seconds
     probe = gym.make(args.env, **env_kwargs)  # validates the keywords; gives the horizon
     horizon = probe.unwrapped.task.max_steps
     probe.close()
+    check_recorded_steps(max(args.episodes, args.held_out), horizon, "--episodes" if args.episodes >= args.held_out
+                         else "--held-out")  # fmt: skip
     pruning = not args.no_pruning
     problem = Problem(
         env_id=args.env,
@@ -469,7 +476,6 @@ def run(args: argparse.Namespace) -> int:
         prune_steps=max(1, round(PRUNE_FRACTION * horizon)) if pruning else None,
     )
     robot = problem.robot()
-    out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     storage = args.storage or f"sqlite:///{(out / 'study.db').resolve()}"
     settings = {

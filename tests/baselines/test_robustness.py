@@ -136,7 +136,8 @@ def test_the_quick_run_writes_tables_csv_json_and_one_figure_per_robot_and_axis(
 
 def test_bad_counts_are_one_line_errors(capsys):
     assert main(["robustness", "--episodes", "0", "--no-figures"]) == 2
-    assert capsys.readouterr().err.strip() == "mobile-envs robustness: error: --episodes must be an integer >= 1, got 0"
+    expected = "mobile-envs robustness: error: --episodes must be an integer in [1, 256], got 0"
+    assert capsys.readouterr().err.strip() == expected
 
 
 def test_tuned_rows_join_the_sweep_with_gains_both(tmp_path):

@@ -90,7 +90,10 @@ def test_gain_ranges_refuse_empty_and_non_positive_log_ranges():
     ("extra", "expected"),
     [
         (["--controller", "pid"], "--controller must be one of ['static', 'dynamic', 'hybrid', 'lyapunov']"),
-        (["--trials", "0"], "--trials must be an integer >= 1, got 0"),
+        (["--trials", "0"], "--trials must be an integer in [1, 100,000], got 0"),
+        (["--episodes", "100000"], "--episodes must be an integer in [1, 4,096], got 100,000"),
+        (["--env", "mobile_envs/Wheeled-v0"], "tune draws its episodes from PPO's training config"),
+        (["--gains-file", "{tmp}"], "--gains-file {tmp}: is a folder"),
         (["--space", "kx=5:5"], "the log range of kx [5.0, 5.0] 1/s is empty"),
         (["--space", "kx=0:10"], "must be > 0 on a log scale"),
         (["--space", "kx=1:10:cubic"], "--space must be NAME=LOW:HIGH[:log|:linear], got 'kx=1:10:cubic'"),
@@ -101,6 +104,7 @@ def test_gain_ranges_refuse_empty_and_non_positive_log_ranges():
     ],
 )
 def test_bad_input_is_one_line_and_status_2(tmp_path, capsys, extra, expected):
+    extra, expected = [word.format(tmp=tmp_path) for word in extra], expected.format(tmp=tmp_path)
     args = ["tune", "--controller", "lyapunov", "--env", DD, "--trials", "2", "--out", str(tmp_path), *TINY]
     for i in range(0, len(extra), 2):  # replace an option given above, or add it
         if extra[i] in args:
