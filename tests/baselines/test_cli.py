@@ -85,10 +85,12 @@ def _wheel_table(tmp_path):
     """The differential drive's table (two fixed driven wheels and a castor) as a YAML file."""
     path = tmp_path / "table.yml"
     path.write_text(
-        "- {kind: fixed, ell: 0.2, alpha: 1.5707963267948966, radius: 0.05, driven: true, name: 1f}\n"
-        "- {kind: fixed, ell: 0.2, alpha: -1.5707963267948966, radius: 0.05, beta: 3.141592653589793, driven: true, "
-        "name: 2f}\n"
-        "- {kind: castor, ell: 0.2, alpha: 3.141592653589793, radius: 0.025, d: 0.05, name: 3c}\n"
+        "- {kind: fixed, ell: 0.2, alpha: -1.5707963267948966, radius: 0.05, gamma: 1.5707963267948966, "
+        "driven: true, name: right}\n"
+        "- {kind: fixed, ell: 0.2, alpha: 1.5707963267948966, radius: 0.05, gamma: -1.5707963267948966, "
+        "driven: true, name: left}\n"
+        "- {kind: castor, ell: 0.2, alpha: 3.141592653589793, radius: 0.025, gamma: 3.141592653589793, d: 0.05, "
+        "name: castor}\n"
     )
     return str(path)
 
@@ -175,3 +177,86 @@ def test_an_unexpected_error_is_not_hidden(monkeypatch):
     monkeypatch.setattr(bench, "run", broken)
     with pytest.raises(ZeroDivisionError):
         main(["bench"])
+
+
+def test_version(capsys):
+    from baselines.cli import version
+
+    with pytest.raises(SystemExit) as exit_info:
+        main(["--version"])
+    assert exit_info.value.code == 0
+    assert capsys.readouterr().out.strip() == f"mobile-envs {version()}"
+
+
+def test_a_closed_stdout_ends_quietly():
+    """`mobile-envs evaluate ... | head -1`: no BrokenPipeError traceback."""
+    command = (f"{sys.executable} -m baselines.cli evaluate --episodes 2 --episode-seconds 1 --no-progress"
+               " | head -1")  # fmt: skip
+    result = subprocess.run(["bash", "-c", command], capture_output=True, text=True, timeout=120)
+    assert result.stdout.startswith("lyapunov, report gains on mobile_envs/DiffDrive-v0")
+    assert result.stderr == "", result.stderr
+
+
+def test_a_failed_json_write_leaves_no_temporary_file(tmp_path):
+    from baselines.evaluate import write_json
+
+    (tmp_path / "out.json").mkdir()  # os.replace onto a folder fails
+    with pytest.raises(OSError):
+        write_json(tmp_path / "out.json", {"a": 1})
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.json"]
+
+
+def test_evaluate_runs_the_tuned_gains(tmp_path, capsys):
+    import json
+
+    from agents import tuned_gains
+
+    common = ["evaluate", "--controller", "lyapunov", "--episode-seconds", "2", "--no-progress"]
+    assert main([*common, "--json", str(tmp_path / "report.json")]) == 0
+    assert main([*common, "--gains", "tuned", "--json", str(tmp_path / "tuned.json")]) == 0
+    out = capsys.readouterr().out
+    assert "lyapunov, tuned gains on" in out and "lyapunov, report gains on" in out
+    report, tuned = (json.loads((tmp_path / f"{name}.json").read_text()) for name in ("report", "tuned"))
+    assert tuned["gains"] == "tuned" and report["gains"] == "report"
+    assert tuned["mean"]["rms_position_error"] != report["mean"]["rms_position_error"]
+    assert tuned_gains("diff_drive", "lyapunov")  # the gains the tuned run used exist
+
+
+def test_evaluate_prints_progress_and_keeps_the_episodes(capsys):
+    from baselines.evaluate import evaluate
+
+    calls = []
+    single, _ = evaluate("mobile_envs/DiffDrive-v0", "lyapunov", 3, seed=4, progress=lambda d, n: calls.append((d, n)),
+                         episode_seconds=1.0)  # fmt: skip
+    assert calls == [(1, 3), (2, 3), (3, 3)] and [e.seed for e in single] == [4, 5, 6]
+    assert main(["evaluate", "--episodes", "3", "--episode-seconds", "1"]) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1].startswith("evaluate: 3/3 episodes of lyapunov on mobile_envs/DiffDrive-v0")
+
+
+def test_a_vector_run_in_batches_is_the_same_episodes(monkeypatch):
+    import numpy as np
+
+    from baselines import evaluate as module
+
+    whole, _ = module.evaluate("mobile_envs/DiffDrive-v0", "lyapunov", 5, seed=1, vector=True, trajectory="random",
+                               episode_seconds=1.0)  # fmt: skip
+    monkeypatch.setattr(module, "VECTOR_BATCH", 2)
+    batched, _ = module.evaluate("mobile_envs/DiffDrive-v0", "lyapunov", 5, seed=1, vector=True, trajectory="random",
+                                 episode_seconds=1.0)  # fmt: skip
+    assert [e.seed for e in batched] == [1, 2, 3, 4, 5]
+    for a, b in zip(whole, batched, strict=True):
+        np.testing.assert_allclose(a.pose, b.pose, rtol=0, atol=1e-12)
+
+
+def test_evaluate_reads_a_wheel_table_file(tmp_path, capsys):
+    """The differential drive's table given to Wheeled-v0 on the command line drives as DiffDrive-v0 does."""
+    table = _wheel_table(tmp_path)
+    common = ["--controller", "static", "--episode-seconds", "2", "--no-progress"]
+    assert main(["evaluate", "--env", "mobile_envs/Wheeled-v0", "--wheel-table", table, *common]) == 0
+    wheeled = capsys.readouterr().out
+    assert main(["evaluate", "--env", "mobile_envs/DiffDrive-v0", *common]) == 0
+    named = capsys.readouterr().out
+    (row,) = [line.split() for line in wheeled.splitlines() if line.strip().startswith("mean")]
+    (same,) = [line.split() for line in named.splitlines() if line.strip().startswith("mean")]
+    assert row[:10] == same[:10]  # the tracking columns (the effort is normalised by each env's own limits)

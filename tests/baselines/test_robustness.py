@@ -156,3 +156,12 @@ def test_tuned_rows_join_the_sweep_with_gains_both(tmp_path):
     report = [row["rms_position_error"] for row in rows if row["controller"] == "lyapunov"]
     assert tuned != report  # other gains, other errors
     assert (out / "figures" / "diff_drive_wheel_slip.png").is_file()
+
+
+def test_the_sweep_reports_progress_under_its_own_name(capsys):
+    work = robustness.blocks(["diff_drive"], ["action_delay"], ["static"], quick=True)
+    rows = robustness.run_blocks(work, episodes=1, episode_seconds=0.5, progress=True)
+    assert len(rows) == len(work) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert [line.split(" diff_drive")[0] for line in lines] == ["robustness: 1/2", "robustness: 2/2"]
+    assert all("wrong_way" in row and "wrong_way_rate" in row for row in rows)
