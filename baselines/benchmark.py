@@ -18,15 +18,19 @@ to ``--out`` (default ``benchmark_results/``):
 
 - ``leaderboard.md``: RMS position error of O_m [m] (mean over episodes) per controller and
   scenario, one table per robot, the best of each column in bold; then the same for the
-  RMS heading error [rad];
+  RMS heading error [rad]. Heading and direction count (``baselines.direction``): a row driven
+  the wrong way in any of its episodes (against the reference on most steps, or with its
+  heading error near π) is marked ``†`` and never ranked best, whatever its position error;
 - ``metrics.csv`` and ``metrics.json``: every metric of every (robot, scenario, controller),
-  mean over episodes (the JSON also holds each episode's metrics);
+  mean over episodes (the JSON also holds each episode's metrics), with ``reverse_fraction``,
+  ``wrong_way_rate`` and the flag ``wrong_way``;
 - ``figures/``: for each robot and controller, the seed-circle trajectory (reference, O_m and
   P') and the x, y, θ errors over time at nominal, +10 % and −10 % model error; and
   ``rms_bars.png``, the RMS error per controller and scenario.
 
 Every run with the same arguments gives the same files (all seeds are fixed; the table
-carries no timestamps).
+carries no timestamps). Ctrl-C stops the run within seconds (the workers are terminated), writes
+the finished runs' tables (no figures) and exits with status 130.
 
 Rows: each analytic law with the report's gains (``static``) and, with ``--gains both`` (the
 default) or ``tuned``, with the gains of ``agents/tuned_gains.yml`` (``static (tuned)``,

@@ -9,7 +9,9 @@
   by default) or ``ray://HOST:10001`` (Ray Client) joins a remote cluster, whose nodes must
   have this package installed at the same version. If this process is already connected to
   Ray (``ray.init`` called before), that connection is used and left open.
-- else ``jobs`` > 1: a ``ProcessPoolExecutor`` of that many workers;
+- else ``jobs`` > 1: a ``ProcessPoolExecutor`` of that many workers, which ignore SIGINT: on
+  Ctrl-C the main process terminates them (``PoolExecutor.cancel_pending``), so none is left
+  running;
 - else: each call runs at once, in this process, when it is submitted.
 
 Ray is imported only when ``ray_address`` is given; without Ray installed that is a

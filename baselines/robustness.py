@@ -38,7 +38,13 @@ Per (robot, axis, point, controller), from the episodes' ``mobile_envs.metrics``
   α = 0.5, as safe-control-gym reports it) [m];
 - ``failure_rate``: the fraction of episodes terminated by the 2 m position-error limit (their
   RMS runs to the termination, so it is counted in both means);
-- ``rms_heading_error``: mean time-RMS of e_θ [rad].
+- ``rms_heading_error``: mean time-RMS of e_θ [rad];
+- ``wrong_way_rate`` and the flag ``wrong_way`` (``baselines.direction``): the fraction of the
+  episodes driven against the reference or facing backwards; a flagged row is marked ``†``
+  and is never the bold best of its point, nor the best other controller of the target check.
+
+Ctrl-C stops the sweep within seconds, writes the finished blocks' tables (no figures) and
+exits with status 130.
 
 How it runs: each (robot, axis, point) is a benchmark scenario, run by the benchmark's own
 machinery (``baselines.benchmark.run_benchmark``: one native vector env per point, each
