@@ -79,3 +79,20 @@ def test_the_benchmark_flags_a_law_that_tracks_the_circle_in_reverse(monkeypatch
     assert f"{backwards['rms_position_error']:.4f} {direction.WRONG_WAY_MARK}" in table
     assert f"**{report['rms_position_error']:.4f}**" in table  # the best among the rows driven the right way
     assert direction.WRONG_WAY_NOTE in table
+
+
+def test_robustness_never_bolds_or_compares_with_a_wrong_way_row():
+    from baselines import robustness
+
+    def row(controller, cvar, wrong):
+        return {"robot": "tricycle", "axis": "plant_scale", "value": 0.0, "controller": controller,
+                "rms_position_error": cvar, "cvar_rms_position_error": cvar, "failure_rate": 0.0,
+                "rms_heading_error": 3.1 if wrong else 0.1, "wrong_way": wrong,
+                "wrong_way_rate": float(wrong)}  # fmt: skip
+
+    rows = [row("dynamic", 0.001, True), row("lyapunov", 0.02, False), row("ppo", 0.01, False)]
+    table = robustness.render_tables(rows)
+    assert f"dynamic {direction.WRONG_WAY_MARK}" in table and "**0.0010**" not in table
+    assert "**0.0100**" in table and direction.WRONG_WAY_NOTE in table
+    (check,) = robustness.target_check(rows)
+    assert check["best_controller"] == "lyapunov" and check["met"]  # not the backwards 1 mm row
