@@ -5,8 +5,13 @@
 
 prints one row of metrics (``mobile_envs.metrics.episode_metrics``) per episode and their
 mean, and with ``--json PATH`` writes them (and, with ``--series``, every episode's time
-series). Episode j is seeded ``--seed + j``; ``--vector`` runs all episodes at once in the
-native vector env (same results, faster for many episodes).
+series). Episode j is seeded ``--seed + j``; ``--vector`` runs the episodes side by side in the
+native vector env, in batches of up to ``VECTOR_BATCH`` (same results, faster for many
+episodes). A run of several episodes prints its progress on stderr (``--no-progress``: none).
+``--gains tuned`` runs an analytic law with its gains of ``agents/tuned_gains.yml``;
+``--wheel-table FILE`` gives ``mobile_envs/Wheeled-v0`` its robot (``load_wheel_table``).
+``--episodes`` is at most ``MAX_EPISODES`` (1,000) and episodes × steps at most
+``MAX_RECORDED_STEPS`` (every episode is recorded in full).
 
 Errors: arguments argparse can check (unknown ``--controller`` or ``--trajectory``, a
 non-integer or < 1 ``--episodes``, a non-number) exit through ``parser.error`` (status 2,
