@@ -24,10 +24,11 @@ import platform
 import time
 from typing import Any
 
-from baselines.cli import add_robots_argument
+from baselines.cli import add_robots_argument, check_output_file
 
 TARGET_MS = 5.0  # median solve time at the default settings [ms]
 QUANTILES = (("min", 0.0), ("p10", 10.0), ("median", 50.0), ("p90", 90.0), ("p99", 99.0), ("max", 100.0))
+MAX_EPISODE_SECONDS = 3600.0  # [s]: one episode is recorded in full
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
@@ -103,8 +104,10 @@ def time_robot(robot: str, solver: str = "sqp", episode_seconds: float = 20.0) -
 
 def run(args: argparse.Namespace) -> int:
     """Time every robot, print the tables and write the JSON if asked; ValueError for a bad episode length."""
-    if not args.episode_seconds > 0.0:
-        raise ValueError(f"--episode-seconds must be > 0 s, got {args.episode_seconds}")
+    if not 0.0 < args.episode_seconds <= MAX_EPISODE_SECONDS:
+        raise ValueError(f"--episode-seconds must be in (0, {MAX_EPISODE_SECONDS:g}] s, got {args.episode_seconds}")
+    if args.json:
+        check_output_file(args.json, "--json")
     results = [time_robot(robot, args.solver, args.episode_seconds) for robot in args.robots]
     print(f"mobile-envs mpc-timing: solver {args.solver}, seed circle, {args.episode_seconds:g} s episode, "
           f"python {platform.python_version()} (a shared machine: the tails are noisy)")  # fmt: skip

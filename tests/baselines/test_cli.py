@@ -142,6 +142,8 @@ USER_ERRORS = [
     (["evaluate", "--env", "mobile_envs/DiffDrive-v0", "--wheel-table", "{table}"],
      "wheel_table is a keyword of mobile_envs/Wheeled-v0"),
     (["evaluate", "--controller", "ppo", "--gains", "tuned"], "the ppo controller has no gains"),
+    (["mpc-timing", "--json", "{tmp}"], "--json {tmp}: is a folder"),
+    (["mpc-timing", "--episode-seconds", "1e9"], "--episode-seconds must be in (0, 3600] s"),
     (["evaluate", "--controller", "ppo", "--model", "{empty}"], "is empty (0 bytes)"),
     (["evaluate", "--controller", "ppo", "--model", "{truncated}"], "truncated, or not a stable-baselines3"),
     (["evaluate", "--controller", "ppo", "--model", "{tmp}"], "is a directory; give the .zip file"),
