@@ -31,30 +31,35 @@ diff_drive:
     command: mobile-envs tune --controller hybrid --env mobile_envs/DiffDrive-v0 --trials 80 --out runs/tune/DiffDrive-hybrid
       --gains-file agents/tuned_gains.yml
   dynamic:
-    gains: {kp: 384.1, kd: 25.15}
+    gains: {kp: 24.77, kd: 8.173}
     report_gains: {kp: 20.0, kd: 10.0}
-    objective: mean RMS position error of O_m [m]
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
     training:
       env_kwargs:
         trajectory: random
         episode_seconds: 10.0
         initial_error: [0.3, 1.8]
-        randomize_model_error: 0.1
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
       episodes: 64
       first_seed: 0
       steps_per_episode: 1000
       trials: 80
-      pruned: 32
+      pruned: 40
       pruning_prefix_steps: 250
-      sub_env_steps: 4352000
+      sub_env_steps: 3840000
       sampler: TPE, seed 0
-      best_trial: 22
-      best_value: 0.0274133
-      report_value: 0.048278
-      wall_time_s: 87.0
+      best_trial: 42
+      best_value: 0.053411
+      report_value: 0.0858506
+      wall_time_s: 111.5
       new_trials: 80
-    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0275417, rms_report: 0.0477826, worst_half_tuned: 0.0353557,
-      worst_half_report: 0.0637438}
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0684464, rms_report: 0.0723072, worst_half_tuned: 0.106546,
+      worst_half_report: 0.112208, wrong_way_tuned: 1, wrong_way_report: 0}
     command: mobile-envs tune --controller dynamic --env mobile_envs/DiffDrive-v0 --trials 80 --out runs/tune/DiffDrive-dynamic
       --gains-file agents/tuned_gains.yml
   lyapunov:
@@ -140,30 +145,35 @@ tricycle:
     command: mobile-envs tune --controller hybrid --env mobile_envs/Tricycle-v0 --trials 80 --out runs/tune/Tricycle-hybrid
       --gains-file agents/tuned_gains.yml
   dynamic:
-    gains: {kp: 395.0, kd: 25.13}
+    gains: {kp: 4.236, kd: 2.405}
     report_gains: {kp: 25.0, kd: 10.0}
-    objective: mean RMS position error of O_m [m]
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
     training:
       env_kwargs:
         trajectory: random
         episode_seconds: 10.0
         initial_error: [0.3, 1.8]
-        randomize_model_error: 0.1
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
       episodes: 64
       first_seed: 0
       steps_per_episode: 1000
       trials: 80
-      pruned: 33
+      pruned: 29
       pruning_prefix_steps: 250
-      sub_env_steps: 4288000
+      sub_env_steps: 4544000
       sampler: TPE, seed 0
-      best_trial: 35
-      best_value: 0.0315984
-      report_value: 0.0502386
-      wall_time_s: 106.7
+      best_trial: 58
+      best_value: 0.116172
+      report_value: 0.653941
+      wall_time_s: 225.5
       new_trials: 80
-    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0299087, rms_report: 0.0513764, worst_half_tuned: 0.0376944,
-      worst_half_report: 0.07075}
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.114196, rms_report: 0.284309, worst_half_tuned: 0.178579,
+      worst_half_report: 0.516806, wrong_way_tuned: 2, wrong_way_report: 6}
     command: mobile-envs tune --controller dynamic --env mobile_envs/Tricycle-v0 --trials 80 --out runs/tune/Tricycle-dynamic
       --gains-file agents/tuned_gains.yml
   lyapunov:
