@@ -1,7 +1,8 @@
 # Tuned gains of the analytic laws, one entry per robot and law, written by
 # `mobile-envs tune ... --gains-file agents/tuned_gains.yml` (baselines/tune.py); read by
 # agents.make_controller(name, env, gains="tuned"). `held_out` compares the tuned and the report's
-# gains on episodes the study never saw; `command` is the run that made the entry.
+# gains on episodes the study never saw; `command` is the run that made the entry; `training.action_high`
+# the actuator limits it ran under (entries without it predate that field).
 diff_drive:
   hybrid:
     gains: {kp: 376.3, kd: 41.43, static_kp: 61.27, d: 0.06015, switch_fraction: 0.1427}
@@ -56,6 +57,7 @@ diff_drive:
       best_trial: 42
       best_value: 0.053411
       report_value: 0.0858506
+      action_high: [60.0, 60.0]
       wall_time_s: 111.5
       new_trials: 80
     held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0684464, rms_report: 0.0723072, worst_half_tuned: 0.106546,
@@ -170,6 +172,7 @@ tricycle:
       best_trial: 58
       best_value: 0.116172
       report_value: 0.653941
+      action_high: [30.0, 40.0]
       wall_time_s: 225.5
       new_trials: 80
     held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.114196, rms_report: 0.284309, worst_half_tuned: 0.178579,

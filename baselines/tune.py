@@ -361,7 +361,8 @@ GAINS_FILE_HEADER = (
     "# Tuned gains of the analytic laws, one entry per robot and law, written by\n"
     "# `mobile-envs tune ... --gains-file agents/tuned_gains.yml` (baselines/tune.py); read by\n"
     "# agents.make_controller(name, env, gains=\"tuned\"). `held_out` compares the tuned and the report's\n"
-    "# gains on episodes the study never saw; `command` is the run that made the entry.\n"
+    "# gains on episodes the study never saw; `command` is the run that made the entry; `training.action_high`\n"
+    "# the actuator limits it ran under (entries without it predate that field).\n"
 )
 
 
@@ -462,6 +463,7 @@ def run(args: argparse.Namespace) -> int:
         env_kwargs["episode_seconds"] = args.episode_seconds
     probe = gym.make(args.env, **env_kwargs)  # validates the keywords; gives the horizon
     horizon = probe.unwrapped.task.max_steps
+    action_high = [float(f"{v:.6g}") for v in probe.unwrapped.task.action_space.high]  # the actuator limits
     probe.close()
     check_recorded_steps(max(args.episodes, args.held_out), horizon, "--episodes" if args.episodes >= args.held_out
                          else "--held-out")  # fmt: skip
@@ -517,6 +519,7 @@ def run(args: argparse.Namespace) -> int:
     if entry is None:
         print("no complete trial yet: nothing to validate", file=sys.stderr)
         return status or 1
+    entry["training"]["action_high"] = action_high
     entry["training"]["wall_time_s"] = round(seconds, 1)
     entry["training"]["new_trials"] = len(finished_trials(study)) - before
     entry["command"] = "mobile-envs tune " + " ".join(shlex.quote(a) for a in _command_args(args))

@@ -229,12 +229,21 @@ def test_tuned_gains_build_the_controller_inside_the_search_space(robot, law):
     assert entry["training"]["report_value"] >= entry["training"]["best_value"]  # trial 0 is the report's gains
 
 
+# An entry tuned with heading and direction counted (issue 19), which records its actuator limits.
+REPRODUCED = ("tricycle", "dynamic")
+
+
 def test_a_shipped_held_out_number_is_what_the_code_computes():
-    entry = SHIPPED["diff_drive"]["lyapunov"]
+    entry = SHIPPED[REPRODUCED[0]][REPRODUCED[1]]
     training = entry["training"]
+    env = gym.make(ROBOT_ENV_IDS[REPRODUCED[0]])
+    limits = [float(f"{v:.6g}") for v in env.unwrapped.task.action_space.high]
+    if training["action_high"] != limits:  # the number belongs to the plant it was measured on
+        pytest.skip(f"entry tuned under actuator limits {training['action_high']}, the env has {limits}")
     kwargs = {key: tuple(v) if isinstance(v, list) else v for key, v in training["env_kwargs"].items()}
     seeds = range(entry["held_out"]["first_seed"], entry["held_out"]["first_seed"] + entry["held_out"]["episodes"])
-    values = [value for value, _ in tune.episode_scores(DD, "lyapunov", entry["gains"], kwargs, tuple(seeds))]
+    scores = tune.episode_scores(ROBOT_ENV_IDS[REPRODUCED[0]], REPRODUCED[1], entry["gains"], kwargs, tuple(seeds))
+    values = [value for value, _ in scores]
     assert tune.aggregate(values, "mean") == pytest.approx(entry["held_out"]["rms_tuned"], rel=1e-5)
     assert math.isfinite(entry["held_out"]["rms_report"])
 
