@@ -24,14 +24,19 @@ COMMANDS = {
 STOP_WITHIN = 5.0  # [s]
 
 
+def _default_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 @pytest.mark.skipif(sys.platform == "win32", reason="process groups and SIGINT are POSIX")
 @pytest.mark.parametrize("command", sorted(COMMANDS))
 def test_ctrl_c_stops_the_command_and_its_workers(command, tmp_path):
     out = tmp_path / "out"
     args = [sys.executable, "-m", "baselines.cli", *COMMANDS[command], "--jobs", "2", "--no-figures", "--out", str(out)]
-    # A session of its own, so the signal goes to the whole group as a terminal's Ctrl-C does.
+    # A session of its own, so the signal goes to the whole group as a terminal's Ctrl-C does; SIGINT's
+    # default handling restored, since a test session started in the background inherits it ignored.
     process = subprocess.Popen(args, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                               start_new_session=True)  # fmt: skip
+                               start_new_session=True, preexec_fn=_default_sigint)  # fmt: skip
     try:
         parent = psutil.Process(process.pid)
         deadline = time.monotonic() + 120.0
