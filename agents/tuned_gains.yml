@@ -5,30 +5,36 @@
 # the actuator limits it ran under (entries without it predate that field).
 diff_drive:
   hybrid:
-    gains: {kp: 376.3, kd: 41.43, static_kp: 61.27, d: 0.06015, switch_fraction: 0.1427}
+    gains: {kp: 45.81, kd: 11.22, static_kp: 5.284, d: 0.07741, switch_fraction: 0.6786}
     report_gains: {kp: 20.0, kd: 10.0, static_kp: 10.0, d: 0.15, switch_fraction: 0.5}
-    objective: mean RMS position error of O_m [m]
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
     training:
       env_kwargs:
         trajectory: random
         episode_seconds: 10.0
         initial_error: [0.3, 1.8]
-        randomize_model_error: 0.1
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
       episodes: 64
       first_seed: 0
       steps_per_episode: 1000
       trials: 80
-      pruned: 20
+      pruned: 14
       pruning_prefix_steps: 250
-      sub_env_steps: 5120000
+      sub_env_steps: 5504000
       sampler: TPE, seed 0
-      best_trial: 80
-      best_value: 0.0110811
-      report_value: 0.0397842
-      wall_time_s: 32.7
-      new_trials: 25
-    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0111693, rms_report: 0.0377836, worst_half_tuned: 0.0138378,
-      worst_half_report: 0.0435627}
+      best_trial: 25
+      best_value: 0.0352839
+      report_value: 0.0459417
+      action_high: [60.0, 60.0]
+      wall_time_s: 414.6
+      new_trials: 80
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0368986, rms_report: 0.0473262, worst_half_tuned: 0.049781,
+      worst_half_report: 0.0575959, wrong_way_tuned: 0, wrong_way_report: 0}
     command: mobile-envs tune --controller hybrid --env mobile_envs/DiffDrive-v0 --trials 80 --out runs/tune/DiffDrive-hybrid
       --gains-file agents/tuned_gains.yml
   dynamic:
@@ -65,85 +71,103 @@ diff_drive:
     command: mobile-envs tune --controller dynamic --env mobile_envs/DiffDrive-v0 --trials 80 --out runs/tune/DiffDrive-dynamic
       --gains-file agents/tuned_gains.yml
   lyapunov:
-    gains: {kx: 29.51, ky: 277.4, ktheta: 7.456}
+    gains: {kx: 16.59, ky: 60.51, ktheta: 15.35}
     report_gains: {kx: 5.4, ky: 11.3, ktheta: 44.8}
-    objective: mean RMS position error of O_m [m]
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
     training:
       env_kwargs:
         trajectory: random
         episode_seconds: 10.0
         initial_error: [0.3, 1.8]
-        randomize_model_error: 0.1
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
       episodes: 64
       first_seed: 0
       steps_per_episode: 1000
       trials: 80
-      pruned: 16
+      pruned: 21
       pruning_prefix_steps: 250
-      sub_env_steps: 5376000
+      sub_env_steps: 5056000
       sampler: TPE, seed 0
-      best_trial: 44
-      best_value: 0.0135848
-      report_value: 0.0718222
-      wall_time_s: 98.9
+      best_trial: 75
+      best_value: 0.0318621
+      report_value: 0.0816519
+      action_high: [60.0, 60.0]
+      wall_time_s: 302.3
       new_trials: 80
-    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0134012, rms_report: 0.0842319, worst_half_tuned: 0.0168145,
-      worst_half_report: 0.120413}
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0360826, rms_report: 0.0974027, worst_half_tuned: 0.051952,
+      worst_half_report: 0.137352, wrong_way_tuned: 0, wrong_way_report: 0}
     command: mobile-envs tune --controller lyapunov --env mobile_envs/DiffDrive-v0 --trials 80 --out runs/tune/DiffDrive-lyapunov
       --gains-file agents/tuned_gains.yml
   static:
-    gains: {kp: 6.28, d: 0.01394}
+    gains: {kp: 3.601, d: 0.04711}
     report_gains: {kp: 10.0, d: 0.15}
-    objective: mean RMS position error of O_m [m]
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
     training:
       env_kwargs:
         trajectory: random
         episode_seconds: 10.0
         initial_error: [0.3, 1.8]
-        randomize_model_error: 0.1
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
       episodes: 64
       first_seed: 0
       steps_per_episode: 1000
       trials: 80
-      pruned: 28
+      pruned: 33
       pruning_prefix_steps: 250
-      sub_env_steps: 4608000
+      sub_env_steps: 4288000
       sampler: TPE, seed 0
-      best_trial: 40
-      best_value: 0.0262975
-      report_value: 0.151355
-      wall_time_s: 110.2
+      best_trial: 42
+      best_value: 0.0723501
+      report_value: 0.155517
+      action_high: [60.0, 60.0]
+      wall_time_s: 389.4
       new_trials: 80
-    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.025933, rms_report: 0.151282, worst_half_tuned: 0.0307833,
-      worst_half_report: 0.154738}
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0893564, rms_report: 0.15677, worst_half_tuned: 0.124762,
+      worst_half_report: 0.164125, wrong_way_tuned: 0, wrong_way_report: 0}
     command: mobile-envs tune --controller static --env mobile_envs/DiffDrive-v0 --trials 80 --out runs/tune/DiffDrive-static
       --gains-file agents/tuned_gains.yml
 tricycle:
   hybrid:
-    gains: {kp: 365.8, kd: 27.21, static_kp: 63.86, d: 0.01949, switch_fraction: 0.1153}
+    gains: {kp: 7.009, kd: 2.493, static_kp: 0.5368, d: 0.0365, switch_fraction: 0.174}
     report_gains: {kp: 25.0, kd: 10.0, static_kp: 5.0, d: 0.15, switch_fraction: 0.5}
-    objective: mean RMS position error of O_m [m]
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
     training:
       env_kwargs:
         trajectory: random
         episode_seconds: 10.0
         initial_error: [0.3, 1.8]
-        randomize_model_error: 0.1
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
       episodes: 64
       first_seed: 0
       steps_per_episode: 1000
       trials: 80
-      pruned: 10
+      pruned: 6
       pruning_prefix_steps: 250
-      sub_env_steps: 5760000
+      sub_env_steps: 6016000
       sampler: TPE, seed 0
-      best_trial: 71
-      best_value: 0.0291024
-      report_value: 0.118415
-      wall_time_s: 51.4
-      new_trials: 36
-    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0290461, rms_report: 0.119397, worst_half_tuned: 0.0317294,
-      worst_half_report: 0.13383}
+      best_trial: 75
+      best_value: 0.0901919
+      report_value: 0.357212
+      action_high: [30.0, 40.0]
+      wall_time_s: 610.5
+      new_trials: 80
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.132453, rms_report: 0.48062, worst_half_tuned: 0.215534,
+      worst_half_report: 0.732278, wrong_way_tuned: 0, wrong_way_report: 0}
     command: mobile-envs tune --controller hybrid --env mobile_envs/Tricycle-v0 --trials 80 --out runs/tune/Tricycle-hybrid
       --gains-file agents/tuned_gains.yml
   dynamic:
@@ -207,30 +231,36 @@ tricycle:
     command: mobile-envs tune --controller lyapunov --env mobile_envs/Tricycle-v0 --trials 80 --out runs/tune/Tricycle-lyapunov
       --gains-file agents/tuned_gains.yml
   static:
-    gains: {kp: 0.51, d: 0.01019}
+    gains: {kp: 1.533, d: 0.05814}
     report_gains: {kp: 5.0, d: 0.15}
-    objective: mean RMS position error of O_m [m]
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
     training:
       env_kwargs:
         trajectory: random
         episode_seconds: 10.0
         initial_error: [0.3, 1.8]
-        randomize_model_error: 0.1
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
       episodes: 64
       first_seed: 0
       steps_per_episode: 1000
       trials: 80
-      pruned: 23
+      pruned: 31
       pruning_prefix_steps: 250
-      sub_env_steps: 4928000
+      sub_env_steps: 4416000
       sampler: TPE, seed 0
-      best_trial: 46
-      best_value: 0.40101
-      report_value: 0.539815
-      wall_time_s: 83.3
+      best_trial: 60
+      best_value: 0.466853
+      report_value: 0.545457
+      action_high: [30.0, 40.0]
+      wall_time_s: 412.0
       new_trials: 80
-    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.399251, rms_report: 0.540477, worst_half_tuned: 0.453116,
-      worst_half_report: 0.547918}
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.498958, rms_report: 0.561439, worst_half_tuned: 0.565489,
+      worst_half_report: 0.58844, wrong_way_tuned: 0, wrong_way_report: 0}
     command: mobile-envs tune --controller static --env mobile_envs/Tricycle-v0 --trials 80 --out runs/tune/Tricycle-static
       --gains-file agents/tuned_gains.yml
 omni:
