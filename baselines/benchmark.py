@@ -18,15 +18,19 @@ to ``--out`` (default ``benchmark_results/``):
 
 - ``leaderboard.md``: RMS position error of O_m [m] (mean over episodes) per controller and
   scenario, one table per robot, the best of each column in bold; then the same for the
-  RMS heading error [rad];
+  RMS heading error [rad]. Heading and direction count (``baselines.direction``): a row driven
+  the wrong way in any of its episodes (against the reference on most steps, or with its
+  heading error near π) is marked ``†`` and never ranked best, whatever its position error;
 - ``metrics.csv`` and ``metrics.json``: every metric of every (robot, scenario, controller),
-  mean over episodes (the JSON also holds each episode's metrics);
+  mean over episodes (the JSON also holds each episode's metrics), with ``reverse_fraction``,
+  ``wrong_way_rate`` and the flag ``wrong_way``;
 - ``figures/``: for each robot and controller, the seed-circle trajectory (reference, O_m and
   P') and the x, y, θ errors over time at nominal, +10 % and −10 % model error; and
   ``rms_bars.png``, the RMS error per controller and scenario.
 
 Every run with the same arguments gives the same files (all seeds are fixed; the table
-carries no timestamps).
+carries no timestamps). Ctrl-C stops the run within seconds (the workers are terminated), writes
+the finished runs' tables (no figures) and exits with status 130.
 
 Rows: each analytic law with the report's gains (``static``) and, with ``--gains both`` (the
 default) or ``tuned``, with the gains of ``agents/tuned_gains.yml`` (``static (tuned)``,
@@ -59,7 +63,14 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from baselines.cli import add_robots_argument, check_counts
+from baselines.cli import (
+    INTERRUPTED_STATUS,
+    MAX_BENCHMARK_EPISODES,
+    MAX_JOBS,
+    add_robots_argument,
+    check_counts,
+    check_output_folder,
+)
 from baselines.distributed import add_ray_argument
 from baselines.markdown import markdown_table
 from baselines.robots import BENCHMARK_ROBOTS, TUNED_SUFFIX, drives
@@ -85,7 +96,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
         "--episodes",
         type=int,
         default=None,
-        help=f"episodes of each stochastic scenario (default {DEFAULT_EPISODES}, {QUICK_EPISODES} with --quick)",
+        help=f"episodes of each stochastic scenario, 1 to {MAX_BENCHMARK_EPISODES} (default {DEFAULT_EPISODES}, "
+        f"{QUICK_EPISODES} with --quick)",
     )
     parser.add_argument(
         "--quick", action="store_true", help="a short suite (seed circle ±10 %%, random; 10 s episodes) for smoke tests"
@@ -103,7 +115,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
         "--jobs",
         type=int,
         default=min(2, os.cpu_count() or 1),
-        help="worker processes; the (robot, scenario) runs are shared among them (default: %(default)s)",
+        help=f"worker processes, 1 to {MAX_JOBS}; the (robot, scenario) runs are shared among them "
+        "(default: %(default)s)",
     )
     parser.add_argument(
         "--gains",
@@ -120,7 +133,9 @@ def configure(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run the suite, write the outputs, print the leaderboard; ValueError for a count < 1."""
     episodes = args.episodes if args.episodes is not None else (QUICK_EPISODES if args.quick else DEFAULT_EPISODES)
-    check_counts(("--episodes", episodes), ("--jobs", args.jobs))
+    check_counts(("--episodes", episodes, MAX_BENCHMARK_EPISODES), ("--jobs", args.jobs, MAX_JOBS))
+    out = check_output_folder(args.out)
+    check_drives(args.controllers, args.robots)
     start = time.perf_counter()
     result = run_benchmark(
         episodes=episodes,
@@ -132,9 +147,15 @@ def run(args: argparse.Namespace) -> int:
         jobs=args.jobs,
         ray_address=args.ray_address,
     )
-    paths = write_outputs(result, Path(args.out), figures=not args.no_figures) if result["rows"] else []
+    if result["interrupted"]:  # the finished runs' tables, no figures: Ctrl-C should stop within seconds
+        paths = write_outputs(result, out, figures=False) if result["rows"] else []
+        kept = f"their rows written to {out}/ (no figures)" if paths else "nothing written"
+        print(f"mobile-envs benchmark: interrupted after {result['finished']} of {result['tasks']} runs; {kept}",
+              file=sys.stderr)  # fmt: skip
+        return INTERRUPTED_STATUS
+    paths = write_outputs(result, out, figures=not args.no_figures) if result["rows"] else []
     print(render_leaderboard(result["rows"]))
-    print(f"wrote {len(paths)} files to {args.out}/ in {time.perf_counter() - start:.1f} s")
+    print(f"wrote {len(paths)} files to {out}/ in {time.perf_counter() - start:.1f} s")
     for item in result["skipped"]:
         print(f"mobile-envs benchmark: {item['robot']} / {item['scenario']} skipped: {item['reason']}", file=sys.stderr)
     for failure in result["failures"]:
@@ -150,8 +171,8 @@ class Progress:
     the workers never interleave partial bars. ``enabled=False``: silent.
     """
 
-    def __init__(self, total: int, enabled: bool, stream: Any = None) -> None:
-        self.total, self.done, self.enabled = total, 0, enabled
+    def __init__(self, total: int, enabled: bool, stream: Any = None, label: str = "benchmark") -> None:
+        self.total, self.done, self.enabled, self.label = total, 0, enabled, label
         self.stream = sys.stderr if stream is None else stream
         self.start = time.perf_counter()
         self.bar = None
@@ -161,7 +182,7 @@ class Progress:
             except ImportError:
                 pass
             else:
-                self.bar = tqdm(total=total, unit="run", desc="benchmark", file=self.stream)
+                self.bar = tqdm(total=total, unit="run", desc=label, file=self.stream)
 
     def finished(self, robot: str, scenario: str) -> None:
         """Report that ``robot``'s ``scenario`` is done."""
@@ -173,7 +194,7 @@ class Progress:
             self.bar.update(1)
             return
         elapsed = time.perf_counter() - self.start
-        line = f"benchmark: {self.done}/{self.total} {robot} {scenario} done ({elapsed:.1f} s)"
+        line = f"{self.label}: {self.done}/{self.total} {robot} {scenario} done ({elapsed:.1f} s)"
         print(line, file=self.stream, flush=True)
 
     def close(self) -> None:
@@ -281,7 +302,7 @@ def run_benchmark(
     suite: Sequence[Scenario] = SUITE,
     controllers: Sequence[str] = CONTROLLERS,
     robots: Sequence[str] = BENCHMARK_ROBOTS,
-    progress: bool = False,
+    progress: bool | Progress = False,
     episode_seconds: float | None = None,
     jobs: int = 1,
     ray_address: str | None = None,
@@ -295,7 +316,11 @@ def run_benchmark(
     same seeds alone as beside the others, every task is seeded and independent, and the
     results are put back in suite order, so the tables are the same either way. A task that
     raises loses only its own cells: it is listed in ``result["failures"]`` (the cell and the
-    error) and the other cells' rows are kept.
+    error) and the other cells' rows are kept. ``progress``: a bool (a report of its own) or a
+    ``Progress`` shared with other calls (the robustness sweep's).
+
+    Ctrl-C (``KeyboardInterrupt``) stops the workers at once (``baselines.distributed``) and
+    returns what had finished, with ``result["interrupted"] = True``.
     """
     from baselines.distributed import CellFailure, executor, gather
 
@@ -308,14 +333,17 @@ def run_benchmark(
     skipped = [{"robot": robot, "scenario": item.name, "reason": f"{item.name} sets robot-specific keywords and has "
                 "none for this robot (baselines/scenarios.py)"} for robot in robots for item in suite
                if not item.applies(robot)]  # fmt: skip
-    report = Progress(len(tasks), progress)
+    report = progress if isinstance(progress, Progress) else Progress(len(tasks), progress)
     parts: list[Any] = [None] * len(tasks)
     failures: list[dict[str, str]] = []
+    interrupted = False
+    futures: dict[Any, int] = {}
     try:
         with executor(min(jobs, len(tasks)), ray_address) as pool:  # local workers are spawned (distributed.py)
             # The longest runs (stochastic: many episodes) first, so no worker is left with one at the end.
             order = sorted(range(len(tasks)), key=lambda i: -tasks[i][2].episodes(episodes))
-            futures = {pool.submit(_run_scenario, tasks[i]): i for i in order}
+            for i in order:  # in the loop, not a comprehension: Ctrl-C during an inline run keeps the runs done
+                futures[pool.submit(_run_scenario, tasks[i])] = i
             for i, outcome in gather(futures):
                 robot, _, item, block, _ = tasks[i]
                 if isinstance(outcome, CellFailure):
@@ -323,14 +351,22 @@ def run_benchmark(
                 else:
                     parts[i] = outcome
                 report.finished(robot, item.name if ray_address is None else f"{item.name} {block[0]}")
+    except KeyboardInterrupt:
+        interrupted = True
+        for future, i in futures.items():  # finished but not yet gathered
+            if parts[i] is None and future.done() and not future.cancelled() and future.exception() is None:
+                parts[i] = future.result()
     finally:
-        report.close()
+        if report is not progress:
+            report.close()
     done = [part for part in parts if part is not None]
     rows = [row for part_rows, _ in done for row in part_rows]
     figure_episodes = {key: value for _, part_figures in done for key, value in part_figures.items()}
     suite_name = SUITE_VERSION if episode_seconds is None else f"{SUITE_VERSION} ({episode_seconds:g} s episodes)"
     result = {"suite": suite_name, "seed": SEED, "episodes": episodes, "rows": rows, "figures": figure_episodes}
-    return {**result, "skipped": skipped, "failures": sorted(failures, key=lambda failure: failure["cell"])}
+    failures = sorted(failures, key=lambda failure: failure["cell"])
+    return {**result, "skipped": skipped, "failures": failures, "interrupted": interrupted, "tasks": len(tasks),
+            "finished": len(done)}  # fmt: skip
 
 
 def available_controllers(requested: Sequence[str] | None, command: str) -> list[str]:
@@ -349,6 +385,21 @@ def available_controllers(requested: Sequence[str] | None, command: str) -> list
     if "mpc" in requested and not has_casadi:
         raise DependencyNotInstalled('the mpc controller needs CasADi: pip install "mobile-envs[mpc]"')
     return list(requested)
+
+
+def check_drives(controllers: Sequence[str] | None, robots: Sequence[str]) -> None:
+    """ValueError if one of the ``controllers`` asked for by name (None: the default list) drives none of
+    ``robots`` (``baselines.robots.drives``): the run would have nothing to show for it."""
+    for name in controllers or ():
+        if any(drives(robot, name) for robot in robots):
+            continue
+        drivers = sorted({c for robot in robots for c in CONTROLLERS if drives(robot, c)}, key=CONTROLLERS.index)
+        kind = "agent" if name == "ppo" else "law"
+        if len(robots) == 1:
+            raise ValueError(f"the {name!r} {kind} does not drive the {robots[0]} robot; "
+                             f"the controllers that do are {drivers}")  # fmt: skip
+        raise ValueError(f"the {name!r} {kind} drives none of the robots {list(robots)}; "
+                         f"the controllers that drive them are {drivers}")  # fmt: skip
 
 
 def controllers_for(robot: str, controllers: Sequence[str]) -> tuple[str, ...]:
@@ -382,6 +433,7 @@ def _run_scenario(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tup
 
     import mobile_envs  # noqa: F401  (registers the envs)
     from agents import PREVIEW_CONTROLLERS
+    from baselines.direction import direction_metrics, row_flags
     from mobile_envs.metrics import episode_metrics
     from mobile_envs.rollout import rollout
 
@@ -422,13 +474,13 @@ def _run_scenario(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tup
         if not hasattr(mix.policies[i], "controlled_point"):
             for episode in mine:  # the mix gave this block O_m itself: no controlled point of its own
                 episode.controlled_point_error = None
-        per_episode = [episode_metrics(episode) for episode in mine]
+        per_episode = [{**episode_metrics(episode), **direction_metrics(episode)} for episode in mine]
         if hasattr(mix.policies[i], "failures"):  # MPC: failed solves (fallbacks) within each episode
             for row, (metrics, episode) in enumerate(zip(per_episode, mine, strict=True)):
                 metrics["solver_failures"] = float(mix.policies[i].failures(row, episode.steps))
-        mean = {key: float(np.mean([m[key] for m in per_episode])) for key in per_episode[0]}
+        mean = {key: float(np.mean([m[key] for m in per_episode])) for key in per_episode[0] if key != "wrong_way"}
         row = {"robot": robot, "scenario": item.name, "controller": controller, "episodes": count}
-        rows.append({**row, **mean, "per_episode": per_episode})
+        rows.append({**row, **mean, **row_flags(per_episode), "per_episode": per_episode})
         if item.name in FIGURE_CASES.values():
             figure_episodes[(robot, controller, item.name)] = mine[0]
     env.close()
@@ -440,7 +492,13 @@ def _cell(value: float, digits: int) -> str:
 
 
 def render_leaderboard(rows: Sequence[dict[str, Any]]) -> str:
-    """Markdown tables: controllers × scenarios, per robot and leaderboard metric; best in bold."""
+    """Markdown tables: controllers × scenarios, per robot and leaderboard metric; best in bold.
+
+    A wrong-way row (``baselines.direction``: against the reference, or facing backwards) has
+    its cells marked ``†``, explained under the table, and is never the bold best.
+    """
+    from baselines.direction import WRONG_WAY_MARK, WRONG_WAY_NOTE
+
     lines: list[str] = []
     robots = list(dict.fromkeys(row["robot"] for row in rows))
     scenarios = list(dict.fromkeys(row["scenario"] for row in rows))
@@ -451,19 +509,25 @@ def render_leaderboard(rows: Sequence[dict[str, Any]]) -> str:
             lines += [f"**{robot}**, {label} (mean over episodes; lower is better)", ""]
             best = {}
             for s in scenarios:
-                values = [index[(robot, s, c)].get(metric, math.nan) for c in controllers if (robot, s, c) in index]
+                ranked = [index[(robot, s, c)] for c in controllers if (robot, s, c) in index]
+                values = [r.get(metric, math.nan) for r in ranked if not r.get("wrong_way", False)]
                 finite = [v for v in values if math.isfinite(v)]
                 best[s] = min(finite) if finite else None
-            table = []
+            table, flagged = [], False
             for c in (c for c in controllers if any((robot, s, c) in index for s in scenarios)):
                 cells = [c]
                 for s in scenarios:
-                    value = index.get((robot, s, c), {}).get(metric, math.nan)
+                    found = index.get((robot, s, c), {})
+                    value = found.get(metric, math.nan)
                     text = _cell(value, digits)
-                    cells.append(f"**{text}**" if best[s] is not None and value == best[s] else text)
+                    if found.get("wrong_way", False):
+                        cells.append(f"{text} {WRONG_WAY_MARK}")
+                        flagged = True
+                    else:
+                        cells.append(f"**{text}**" if best[s] is not None and value == best[s] else text)
                 table.append(cells)
             lines += markdown_table(["controller", *scenarios], table)
-            lines.append("")
+            lines += ["", WRONG_WAY_NOTE, ""] if flagged else [""]
     return "\n".join(lines)
 
 
@@ -477,6 +541,9 @@ def write_outputs(result: dict[str, Any], out: Path, figures: bool = True) -> li
         f"# Benchmark (suite {result['suite']}, seed {result['seed']}, {result['episodes']} episodes per "
         "stochastic scenario)\n\nMade by `mobile-envs benchmark`; see `baselines/scenarios.py` for the suite.\n\n"
     )
+    if result.get("interrupted"):
+        done = f"{result['finished']} of {result['tasks']} runs finished"
+        header += f"**Interrupted** (Ctrl-C): {done}, their rows only.\n\n"
     paths = [out / "leaderboard.md", out / "metrics.csv", out / "metrics.json"]
     paths[0].write_text(header + render_leaderboard(rows))
     keys = [k for k in rows[0] if k != "per_episode"]
@@ -486,7 +553,8 @@ def write_outputs(result: dict[str, Any], out: Path, figures: bool = True) -> li
         writer.writeheader()
         for row in rows:
             writer.writerow({k: v for k, v in row.items() if k != "per_episode"})
-    write_json(paths[2], {k: v for k, v in result.items() if k != "figures"})
+    bookkeeping = () if result.get("interrupted") else ("interrupted", "tasks", "finished")
+    write_json(paths[2], {k: v for k, v in result.items() if k != "figures" and k not in bookkeeping})
     if figures:
         paths += write_figures(result, out / "figures")
     return paths

@@ -38,7 +38,13 @@ Per (robot, axis, point, controller), from the episodes' ``mobile_envs.metrics``
   α = 0.5, as safe-control-gym reports it) [m];
 - ``failure_rate``: the fraction of episodes terminated by the 2 m position-error limit (their
   RMS runs to the termination, so it is counted in both means);
-- ``rms_heading_error``: mean time-RMS of e_θ [rad].
+- ``rms_heading_error``: mean time-RMS of e_θ [rad];
+- ``wrong_way_rate`` and the flag ``wrong_way`` (``baselines.direction``): the fraction of the
+  episodes driven against the reference or facing backwards; a flagged row is marked ``†``
+  and is never the bold best of its point, nor the best other controller of the target check.
+
+Ctrl-C stops the sweep within seconds, writes the finished blocks' tables (no figures) and
+exits with status 130.
 
 How it runs: each (robot, axis, point) is a benchmark scenario, run by the benchmark's own
 machinery (``baselines.benchmark.run_benchmark``: one native vector env per point, each
@@ -58,6 +64,7 @@ from __future__ import annotations
 import argparse
 import csv
 import math
+import sys
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -70,11 +77,19 @@ from baselines.benchmark import (
     CONTROLLERS,
     GAINS,
     available_controllers,
+    check_drives,
     controller_labels,
     controllers_for,
     ordered_labels,
 )
-from baselines.cli import add_robots_argument, check_counts
+from baselines.cli import (
+    INTERRUPTED_STATUS,
+    MAX_BENCHMARK_EPISODES,
+    MAX_JOBS,
+    add_robots_argument,
+    check_counts,
+    check_output_folder,
+)
 from baselines.markdown import markdown_table
 from baselines.robots import BENCHMARK_ROBOTS
 from baselines.scenarios import SEED, Scenario, scenario
@@ -86,6 +101,7 @@ QUICK_EPISODES = 2
 QUICK_SECONDS = 5.0  # [s] episode length of --quick
 CVAR_ALPHA = 0.5  # the worst half
 BASE_SCENARIO = "random"  # the benchmark scenario every point departs from
+EPISODE_KEYS = ("rms_position_error", "rms_heading_error", "terminated", "reverse_fraction", "wrong_way")
 # The target of issue 10: PPO's CVaR at most the best analytic law's where the plant is close to nominal.
 TARGET_REGION = {"plant_scale": 0.1, "motor_time_constant": 0.05, "action_delay": 1}
 
@@ -173,6 +189,8 @@ def cvar(values: Sequence[float], alpha: float = CVAR_ALPHA) -> float:
 
 def point_row(block: Block, per_episode: Sequence[dict[str, float]]) -> dict[str, Any]:
     """The reported statistics of one block from its episodes' metrics (module docstring)."""
+    from baselines.direction import row_flags
+
     rms = [m["rms_position_error"] for m in per_episode]
     return {
         "robot": block.robot,
@@ -184,10 +202,17 @@ def point_row(block: Block, per_episode: Sequence[dict[str, float]]) -> dict[str
         "cvar_rms_position_error": cvar(rms),
         "failure_rate": float(np.mean([m["terminated"] for m in per_episode])),
         "rms_heading_error": float(np.mean([m["rms_heading_error"] for m in per_episode])),
-        "per_episode": [
-            {key: m[key] for key in ("rms_position_error", "rms_heading_error", "terminated")} for m in per_episode
-        ],
+        **row_flags(per_episode),
+        "per_episode": [{key: m[key] for key in EPISODE_KEYS} for m in per_episode],
     }
+
+
+class SweepInterrupted(KeyboardInterrupt):
+    """Ctrl-C during ``run_blocks``: ``rows`` holds the rows of the blocks that had finished."""
+
+    def __init__(self, rows: list[dict[str, Any]]) -> None:
+        super().__init__(f"{len(rows)} rows finished")
+        self.rows = rows
 
 
 def run_blocks(
@@ -203,9 +228,11 @@ def run_blocks(
     points in one ``run_benchmark`` call with the union of their controllers, when each robot's
     own controllers are exactly those of the union that drive it (``controllers_for``; a full
     sweep is one call, so its (robot, point) runs share the ``jobs`` workers from first to
-    last); a block's row does not depend on this grouping (module docstring).
+    last); a block's row does not depend on this grouping (module docstring). ``progress``: one
+    report for the sweep, "robustness: done/total robot point". Ctrl-C raises ``SweepInterrupted``
+    with the finished rows (the workers are stopped at once).
     """
-    from baselines.benchmark import run_benchmark
+    from baselines.benchmark import Progress, run_benchmark
 
     controllers_at: dict[tuple[str, str, float], list[str]] = {}
     for block in work:
@@ -223,15 +250,21 @@ def run_blocks(
         calls.append((union, points, shared))
         calls += [(controllers, points, [robot]) for robot, controllers in members if robot not in shared]
     rows: dict[Block, dict[str, Any]] = {}
-    for controllers, points, robots in calls:
-        if not robots:
-            continue
-        suite = {point_scenario(axis, value).name: (axis, value) for axis, value in points}
-        scenarios = [point_scenario(axis, value) for axis, value in points]
-        result = run_benchmark(episodes, scenarios, controllers, robots, progress, episode_seconds, jobs)
-        for row in result["rows"]:
-            block = Block(row["robot"], *suite[row["scenario"]], row["controller"])
-            rows[block] = point_row(block, row["per_episode"])
+    report = Progress(len(controllers_at), progress, label="robustness")  # one run per (robot, point)
+    try:
+        for controllers, points, robots in calls:
+            if not robots:
+                continue
+            suite = {point_scenario(axis, value).name: (axis, value) for axis, value in points}
+            scenarios = [point_scenario(axis, value) for axis, value in points]
+            result = run_benchmark(episodes, scenarios, controllers, robots, report, episode_seconds, jobs)
+            for row in result["rows"]:
+                block = Block(row["robot"], *suite[row["scenario"]], row["controller"])
+                rows[block] = point_row(block, row["per_episode"])
+            if result["interrupted"]:
+                raise SweepInterrupted([rows[block] for block in work if block in rows])
+    finally:
+        report.close()
     return [rows[block] for block in work]
 
 
@@ -246,7 +279,10 @@ def _ordered(rows: Sequence[dict[str, Any]], key: str) -> list[Any]:
 
 def render_tables(rows: Sequence[dict[str, Any]]) -> str:
     """One markdown table per robot and axis: per point and controller, the four statistics;
-    the lowest CVaR of each point in bold."""
+    the lowest CVaR of each point in bold, among the rows that are not wrong way (marked ``†``,
+    ``baselines.direction``)."""
+    from baselines.direction import WRONG_WAY_MARK, WRONG_WAY_NOTE
+
     index, lines = _index(rows), []
     controllers = ordered_labels([row["controller"] for row in rows])
     for robot in _ordered(rows, "robot"):
@@ -254,21 +290,25 @@ def render_tables(rows: Sequence[dict[str, Any]]) -> str:
             values = _ordered([r for r in rows if r["robot"] == robot and r["axis"] == axis], "value")
             spec = AXES[axis]
             lines += [f"**{robot}**, {spec.label} [{spec.unit}]", ""]
-            table = []
+            table, flagged = [], False
             for value in values:
                 found = [index[(robot, axis, value, c)] for c in controllers if (robot, axis, value, c) in index]
-                best = min(r["cvar_rms_position_error"] for r in found)
+                ranked = [r["cvar_rms_position_error"] for r in found if not r.get("wrong_way", False)]
+                best = min(ranked) if ranked else None
                 for r in found:
                     worst = f"{r['cvar_rms_position_error']:.4f}"
+                    wrong = r.get("wrong_way", False)
+                    flagged = flagged or wrong
                     table.append([
-                        spec.shown(value), r["controller"], f"{r['rms_position_error']:.4f}",
-                        f"**{worst}**" if r["cvar_rms_position_error"] == best else worst,
+                        spec.shown(value), r["controller"] + (f" {WRONG_WAY_MARK}" if wrong else ""),
+                        f"{r['rms_position_error']:.4f}",
+                        f"**{worst}**" if not wrong and r["cvar_rms_position_error"] == best else worst,
                         f"{r['failure_rate']:.0%}", f"{r['rms_heading_error']:.4f}",
                     ])  # fmt: skip
             header = [spec.label, "controller", "RMS e mean [m]", "RMS e worst half (CVaR 0.5) [m]",
                       "failure rate", "RMS e_θ mean [rad]"]  # fmt: skip
             lines += markdown_table(header, table)
-            lines.append("")
+            lines += ["", WRONG_WAY_NOTE, ""] if flagged else [""]
     return "\n".join(lines)
 
 
@@ -278,12 +318,14 @@ def in_target_region(axis: str, value: float) -> bool:
 
 
 def target_check(rows: Sequence[dict[str, Any]], learned: str = "ppo") -> list[dict[str, Any]]:
-    """Per robot and point of the target region: ``learned``'s CVaR against the best other controller's."""
+    """Per robot and point of the target region: ``learned``'s CVaR against the best other controller's
+    (a wrong-way row, ``baselines.direction``, is not a best to compare with)."""
     index, checks = _index(rows), []
     for robot, axis, value in dict.fromkeys((r["robot"], r["axis"], r["value"]) for r in rows):
         if not in_target_region(axis, value) or (robot, axis, value, learned) not in index:
             continue
-        others = [r for (rb, a, v, c), r in index.items() if (rb, a, v) == (robot, axis, value) and c != learned]
+        others = [r for (rb, a, v, c), r in index.items()
+                  if (rb, a, v) == (robot, axis, value) and c != learned and not r.get("wrong_way", False)]  # fmt: skip
         if not others:
             continue
         best = min(others, key=lambda r: r["cvar_rms_position_error"])
@@ -319,6 +361,7 @@ def write_outputs(result: dict[str, Any], out: Path, figures: bool = True) -> li
     out.mkdir(parents=True, exist_ok=True)
     rows = result["rows"]
     paths = [out / "robustness.md", out / "metrics.csv", out / "metrics.json"]
+    interrupted = "**Interrupted** (Ctrl-C): the finished blocks only.\n\n" if result.get("interrupted") else ""
     header = (
         f"# Robustness sweep ({result['episodes']} episodes per point, seeds {SEED}…{SEED + result['episodes'] - 1}, "
         f"{result['seconds']:g} s episodes)\n\n"
@@ -331,7 +374,7 @@ def write_outputs(result: dict[str, Any], out: Path, figures: bool = True) -> li
     if checks:
         target = ("## Target: PPO's CVaR at most the best analytic law's (|δ| ≤ 10 %, τ ≤ 0.05 s, k ≤ 1)\n\n"
                   + render_target(checks) + "\n\n")  # fmt: skip
-    paths[0].write_text(header + target + "## Every point\n\n" + render_tables(rows))
+    paths[0].write_text(header + interrupted + target + "## Every point\n\n" + render_tables(rows))
     keys = [key for key in rows[0] if key != "per_episode"]
     with paths[1].open("w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=keys, extrasaction="ignore")
@@ -367,7 +410,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
         "--episodes",
         type=int,
         default=None,
-        help=f"seeded episodes per point (default {EPISODES}, {QUICK_EPISODES} with --quick)",
+        help=f"seeded episodes per point, 1 to {MAX_BENCHMARK_EPISODES} (default {EPISODES}, {QUICK_EPISODES} "
+        "with --quick)",
     )
     parser.add_argument(
         "--quick", action="store_true", help=f"2 or 3 points per axis, {QUICK_SECONDS:g} s episodes (smoke tests)"
@@ -408,16 +452,29 @@ def configure(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run the sweep, write the outputs, print the target check and the wall time."""
     episodes = args.episodes if args.episodes is not None else (QUICK_EPISODES if args.quick else EPISODES)
-    check_counts(("--episodes", episodes), ("--jobs", args.jobs))
+    check_counts(("--episodes", episodes, MAX_BENCHMARK_EPISODES), ("--jobs", args.jobs, MAX_JOBS))
+    out = check_output_folder(args.out)
+    check_drives(args.controllers, args.robots)
     start = time.perf_counter()
     seconds = QUICK_SECONDS if args.quick else None
     labels = controller_labels(available_controllers(args.controllers, "robustness"), args.gains)
     work = blocks(args.robots, args.axes, labels, quick=args.quick)
-    rows = run_blocks(work, episodes, seconds, args.jobs, progress=not args.no_progress)
+    if not work:  # e.g. --gains tuned on robots without tuned gains for the laws asked for
+        raise ValueError(f"no controller of {labels} drives the robots {args.robots} (baselines/robots.py: drives)")
     base = scenario(BASE_SCENARIO).kwargs_for(args.robots[0], seconds)
-    result = {"base_scenario": BASE_SCENARIO, "seed": SEED, "episodes": episodes,
-              "seconds": base["episode_seconds"], "rows": rows}  # fmt: skip
-    paths = write_outputs(result, Path(args.out), figures=not args.no_figures)
+    result: dict[str, Any] = {"base_scenario": BASE_SCENARIO, "seed": SEED, "episodes": episodes,
+                              "seconds": base["episode_seconds"]}  # fmt: skip
+    try:
+        rows = run_blocks(work, episodes, seconds, args.jobs, progress=not args.no_progress)
+    except SweepInterrupted as stop:  # the finished blocks' tables, no figures: Ctrl-C should stop within seconds
+        partial = {**result, "rows": stop.rows, "interrupted": True}
+        paths = write_outputs(partial, out, figures=False) if stop.rows else []
+        kept = f"their rows written to {out}/ (no figures)" if paths else "nothing written"
+        print(f"mobile-envs robustness: interrupted after {len(stop.rows)} of {len(work)} blocks; {kept}",
+              file=sys.stderr)  # fmt: skip
+        return INTERRUPTED_STATUS
+    result["rows"] = rows
+    paths = write_outputs(result, out, figures=not args.no_figures)
     checks = target_check(rows)
     if checks:
         print(render_target(checks))
