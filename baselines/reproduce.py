@@ -21,12 +21,11 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from baselines.cli import add_robots_argument
+from baselines.cli import add_robots_argument, check_output_file
 from baselines.markdown import markdown_table
 from mobile_envs import ROBOT_ENV_IDS
 
@@ -95,13 +94,14 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Measure every claim, print the table (and write it with ``--out``) and the count that hold."""
+    out = check_output_file(args.out, "--out") if args.out else None  # before minutes of measuring
     start = time.perf_counter()
     claims = reproduce(args.robots)
     table = render(claims)
     print(table)
-    if args.out:
-        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.out).write_text(table + "\n")
+    if out is not None:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(table + "\n")
     held = sum(c.holds for c in claims)
     print(f"{held} of {len(claims)} claims hold; measured in {time.perf_counter() - start:.1f} s")
     return 0

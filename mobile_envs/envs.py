@@ -146,6 +146,7 @@ class TrackingEnv(_TaskView, gym.Env):
     def __init__(self, robot: str | None = None, render_mode: str | None = None, **kwargs: Any) -> None:
         self.render_mode = _check_render_mode(render_mode, RENDER_MODES)
         self.task = TrackingTask(robot or self.robot, **kwargs)
+        self.robot = self.task.robot.name
         self._params = self.task.default_params
         self.action_space = self.task.action_space
         self.observation_space = self.task.observation_space
@@ -303,6 +304,7 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
         self.autoreset_mode = modes[check_choice("autoreset_mode", mode, list(modes))]
         self.dtype = np.dtype(check_choice("dtype", dtype, DTYPES))
         self.task = TrackingTask(robot or self.robot, **kwargs)
+        self.robot = self.task.robot.name
         self._params = self.task.default_params
         self._varied = False  # whether some parameter is an array of one value per sub-env
         self.num_envs = int(num_envs)

@@ -17,7 +17,9 @@ the next episode, whenever the robot would leave it. An episode change is seen e
 A key at the bottom names the colours. ``render_mode="rgb_array"`` draws off-screen (a
 pygame Surface: no window and no video driver) and returns an (H, W, 3) uint8 array;
 ``"human"`` opens a window and paces it at ``fps`` frames per second (the env's
-``render_fps`` = 1 / dt: real time).
+``render_fps`` = 1 / dt: real time). On a machine without a display (no ``DISPLAY`` nor
+``WAYLAND_DISPLAY``, e.g. CI or Gymnasium's ``check_env`` on a server) ``"human"`` draws to
+SDL's dummy driver instead, with one warning, unless ``SDL_VIDEODRIVER`` says otherwise.
 
 The renderer reads the env through ``env.render_view(row) -> (task, state, tracking)``, the
 row's state and tracking as Python floats.
@@ -184,6 +186,7 @@ class Renderer:
 
         if self.render_mode == "human":
             if self._window is None:
+                _headless_video_driver()
                 pygame.display.init()
                 pygame.display.set_caption(f"mobile-envs: {task.robot.name} on {task.trajectory_name}")
                 self._window = pygame.display.set_mode(self.size)
@@ -245,3 +248,16 @@ class Renderer:
         if self._window is not None:
             self._pygame.display.quit()
             self._window = None
+
+
+def _headless_video_driver() -> None:
+    """SDL's dummy video driver when there is no display and the user chose no driver (module docstring).
+
+    Without it SDL prints "XDG_RUNTIME_DIR is invalid or not set" on a headless machine, once per window.
+    """
+    if os.environ.get("SDL_VIDEODRIVER") or os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"):
+        return
+    from gymnasium import logger
+
+    logger.warn('render_mode="human" without a display: drawing off-screen (SDL_VIDEODRIVER=dummy)')
+    os.environ["SDL_VIDEODRIVER"] = "dummy"

@@ -34,7 +34,8 @@ report's δ_f = rank C₁f; the type is (δ_m, δ_s). Ranks are numeric (``RANK_
 taken at generic steering angles: the largest over the table's own angles and
 ``GENERIC_SAMPLES`` seeded random draws (the ranks are maximal almost everywhere and drop only
 on singular configurations, such as two steering axles aligned). A table with δ_m = 0 cannot
-move and is refused. Steerable wheels are independent: a table whose steering must be
+move and is refused; so is one with δ_M = δ_m + δ_s < 2 (fixed wheels whose axles cross: O_m
+can only circle their common point, a type outside Campion's five). Steerable wheels are independent: a table whose steering must be
 coordinated to move (Ackermann) has δ_m = 0 here.
 
 **Kernel basis.** ᵐξ̇ = Σ(β_s) u_m with Σ a smooth basis of ker C₁*(β_s), chosen in closed form:
@@ -221,6 +222,12 @@ class WheelTable:
                 f"{self.title} cannot move: δ_m = 3 − rank C₁*(β_s) = 0 at every steering angle tried; the "
                 f"no-slip constraints of {self.labels(self.star)} leave no velocity (their axles do not meet "
                 "in one point). Put the fixed wheels on one axle, or make a wheel a castor or Swedish wheel."
+            )
+        if self.characteristics.delta_M < 2:
+            raise ValueError(
+                f"{self.title} can only turn about one fixed point: δ_m = 1 and δ_s = 0, so δ_M = δ_m + δ_s = 1, "
+                f"below the 2 that any of Campion's five types has (the axles of {self.labels(self.fixed)} meet "
+                "in one point, which O_m can only circle). Put the fixed wheels on one axle, or make one steerable."
             )
         object.__setattr__(self, "kernel_rows", _kernel_rows(self, samples))
         object.__setattr__(self, "kernel_sign", 1.0)

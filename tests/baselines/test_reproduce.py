@@ -65,3 +65,16 @@ def test_the_lag_rows_give_a_verdict_per_time_constant():
     assert len(claims) == len(reproduce.LAG_TIME_CONSTANTS) + 1
     assert all(c.holds for c in claims[:-1])  # measured: 0.016 … 0.091 m past the point, more at K_p = 5
     assert not claims[-1].holds and "returns" in claims[-1].why
+
+
+def test_out_as_a_folder_is_refused_before_measuring(tmp_path, capsys):
+    """``reproduce --out DIR``: one line and exit 2 at once, not after the whole reproduction."""
+    import time
+
+    from baselines.cli import main
+
+    start = time.perf_counter()
+    assert main(["reproduce", "--out", str(tmp_path)]) == 2
+    assert time.perf_counter() - start < 5.0
+    message = capsys.readouterr().err.strip()
+    assert len(message.splitlines()) == 1 and "--out" in message and "folder" in message

@@ -223,3 +223,24 @@ def test_missing_pygame_names_the_extra(monkeypatch):
     monkeypatch.setitem(sys.modules, "pygame", None)  # makes `import pygame` fail
     with pytest.raises(gym.error.DependencyNotInstalled, match=r"mobile-envs\[render\]"):
         Renderer(gym.make("mobile_envs/DiffDrive-v0").unwrapped)
+
+
+def test_human_mode_without_a_display_draws_off_screen_quietly():
+    """Headless ``check_env`` (it opens every render mode): no SDL "XDG_RUNTIME_DIR is invalid" line."""
+    import os
+    import subprocess
+    import sys
+
+    pytest.importorskip("pygame")
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY", "SDL_VIDEODRIVER",
+                                                           "XDG_RUNTIME_DIR")}
+    code = (
+        "import gymnasium as gym, mobile_envs\n"
+        "from gymnasium.utils.env_checker import check_env\n"
+        "for env_id in mobile_envs.ENV_IDS[:2]:\n"
+        "    check_env(gym.make(env_id).unwrapped)\n"
+    )
+    result = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    assert "XDG_RUNTIME_DIR" not in result.stderr + result.stdout
+    assert result.stderr.count("WARN: render_mode=\"human\" without a display") == 1

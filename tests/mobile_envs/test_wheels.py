@@ -516,3 +516,22 @@ def test_numpy_and_jax_give_the_same_matrices(robot_type):
         assert got[name].dtype == jnp.float32 and got[name].shape == want.shape, name
         scale = max(1.0, float(np.max(np.abs(want), initial=0.0)))
         np.testing.assert_allclose(np.asarray(got[name]), want, rtol=1e-4, atol=1e-5 * scale, err_msg=name)
+
+
+def test_two_fixed_wheels_with_crossing_axles_are_refused():
+    """Axles that meet in one point leave δ_m = 1, δ_s = 0: O_m can only circle that point (δ_M = 1 < 2)."""
+    import math
+
+    from mobile_envs.wheels import Wheel, WheelTable
+
+    crossing = (
+        Wheel(kind="fixed", ell=0.2, alpha=math.pi / 2, radius=0.05, driven=True),
+        Wheel(kind="fixed", ell=0.2, alpha=0.0, radius=0.05, driven=True),
+    )
+    with pytest.raises(ValueError, match=r"δ_M = δ_m \+ δ_s = 1, below the 2"):
+        WheelTable(crossing)
+    one_axle = (  # Table 2.1's rear axle: the (2,0) robot
+        Wheel(kind="fixed", ell=0.2, alpha=math.pi / 2, gamma=-math.pi / 2, radius=0.05, driven=True),
+        Wheel(kind="fixed", ell=0.2, alpha=-math.pi / 2, gamma=math.pi / 2, radius=0.05, driven=True),
+    )
+    assert WheelTable(one_axle).characteristics.robot_type == (2, 0)
