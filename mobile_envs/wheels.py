@@ -35,8 +35,8 @@ taken at generic steering angles: the largest over the table's own angles and
 ``GENERIC_SAMPLES`` seeded random draws (the ranks are maximal almost everywhere and drop only
 on singular configurations, such as two steering axles aligned). A table with δ_m = 0 cannot
 move and is refused; so is one with δ_M = δ_m + δ_s < 2 (fixed wheels whose axles cross: O_m
-can only circle their common point, a type outside Campion's five). Steerable wheels are independent: a table whose steering must be
-coordinated to move (Ackermann) has δ_m = 0 here.
+can only circle their common point, a type outside Campion's five). Steerable wheels are
+independent: a table whose steering must be coordinated to move (Ackermann) has δ_m = 0 here.
 
 **Kernel basis.** ᵐξ̇ = Σ(β_s) u_m with Σ a smooth basis of ker C₁*(β_s), chosen in closed form:
 
