@@ -14,6 +14,7 @@ from agents import SEARCH_SPACES, GainRange, make_controller
 from agents.gains import TUNED_GAINS_PATH, load_tuned_entries, tuned_gains
 from baselines import tune
 from baselines.cli import main
+from baselines.direction import direction_metrics
 from baselines.ppo_config import training_env_kwargs
 from baselines.robots import BENCHMARK_ROBOTS, HAND_WRITTEN_ROBOTS
 from mobile_envs import ROBOT_ENV_IDS
@@ -42,13 +43,20 @@ def finished(study):
 def test_the_objective_is_the_benchmark_scoring_of_each_episode():
     kwargs = {"trajectory": "random", "initial_error": (0.3, 1.8), "episode_seconds": 1.5}
     gains = {"kx": 3.0, "ky": 20.0, "ktheta": 10.0}
-    values = tune.episode_rms(DD, "lyapunov", gains, kwargs, seeds=(5, 9, 11))
-    for seed, value in zip((5, 9, 11), values, strict=True):
+    scores = tune.episode_scores(DD, "lyapunov", gains, kwargs, seeds=(5, 9, 11))
+    for seed, (value, wrong) in zip((5, 9, 11), scores, strict=True):
         env = gym.make(DD, **kwargs)
         (episode,) = rollout(env, make_controller("lyapunov", env, **gains), seed=seed)
         assert value == pytest.approx(episode_metrics(episode)["rms_position_error"], rel=1e-12)
-    cut = tune.episode_rms(DD, "lyapunov", gains, kwargs, seeds=(5,), max_steps=30)
-    assert cut[0] != pytest.approx(values[0], rel=1e-3)  # the prefix is scored on its own samples
+        assert wrong is bool(direction_metrics(episode)["wrong_way"])
+    cut = tune.episode_scores(DD, "lyapunov", gains, kwargs, seeds=(5,), max_steps=30)
+    assert cut[0][0] != pytest.approx(scores[0][0], rel=1e-3)  # the prefix is scored on its own samples
+
+
+def test_a_wrong_way_episode_costs_a_lost_track():
+    assert tune.objective_value([(0.01, False), (0.03, False)], "mean") == pytest.approx(0.02)
+    # A 1 mm track driven backwards costs WRONG_WAY_COST (2 m), as a lost one.
+    assert tune.objective_value([(0.001, True), (0.03, False)], "mean") == pytest.approx((2.0 + 0.03) / 2)
 
 
 def test_objectives_mean_and_worst_half():
@@ -82,7 +90,10 @@ def test_gain_ranges_refuse_empty_and_non_positive_log_ranges():
     ("extra", "expected"),
     [
         (["--controller", "pid"], "--controller must be one of ['static', 'dynamic', 'hybrid', 'lyapunov']"),
-        (["--trials", "0"], "--trials must be an integer >= 1, got 0"),
+        (["--trials", "0"], "--trials must be an integer in [1, 100,000], got 0"),
+        (["--episodes", "100000"], "--episodes must be an integer in [1, 4,096], got 100,000"),
+        (["--env", "mobile_envs/Wheeled-v0"], "tune draws its episodes from PPO's training config"),
+        (["--gains-file", "{tmp}"], "--gains-file {tmp}: is a folder"),
         (["--space", "kx=5:5"], "the log range of kx [5.0, 5.0] 1/s is empty"),
         (["--space", "kx=0:10"], "must be > 0 on a log scale"),
         (["--space", "kx=1:10:cubic"], "--space must be NAME=LOW:HIGH[:log|:linear], got 'kx=1:10:cubic'"),
@@ -93,6 +104,7 @@ def test_gain_ranges_refuse_empty_and_non_positive_log_ranges():
     ],
 )
 def test_bad_input_is_one_line_and_status_2(tmp_path, capsys, extra, expected):
+    extra, expected = [word.format(tmp=tmp_path) for word in extra], expected.format(tmp=tmp_path)
     args = ["tune", "--controller", "lyapunov", "--env", DD, "--trials", "2", "--out", str(tmp_path), *TINY]
     for i in range(0, len(extra), 2):  # replace an option given above, or add it
         if extra[i] in args:
@@ -217,12 +229,21 @@ def test_tuned_gains_build_the_controller_inside_the_search_space(robot, law):
     assert entry["training"]["report_value"] >= entry["training"]["best_value"]  # trial 0 is the report's gains
 
 
+# An entry tuned with heading and direction counted (issue 19), which records its actuator limits.
+REPRODUCED = ("tricycle", "dynamic")
+
+
 def test_a_shipped_held_out_number_is_what_the_code_computes():
-    entry = SHIPPED["diff_drive"]["lyapunov"]
+    entry = SHIPPED[REPRODUCED[0]][REPRODUCED[1]]
     training = entry["training"]
+    env = gym.make(ROBOT_ENV_IDS[REPRODUCED[0]])
+    limits = [float(f"{v:.6g}") for v in env.unwrapped.task.action_space.high]
+    if training["action_high"] != limits:  # the number belongs to the plant it was measured on
+        pytest.skip(f"entry tuned under actuator limits {training['action_high']}, the env has {limits}")
     kwargs = {key: tuple(v) if isinstance(v, list) else v for key, v in training["env_kwargs"].items()}
     seeds = range(entry["held_out"]["first_seed"], entry["held_out"]["first_seed"] + entry["held_out"]["episodes"])
-    values = tune.episode_rms(DD, "lyapunov", entry["gains"], kwargs, tuple(seeds))
+    scores = tune.episode_scores(ROBOT_ENV_IDS[REPRODUCED[0]], REPRODUCED[1], entry["gains"], kwargs, tuple(seeds))
+    values = [value for value, _ in scores]
     assert tune.aggregate(values, "mean") == pytest.approx(entry["held_out"]["rms_tuned"], rel=1e-5)
     assert math.isfinite(entry["held_out"]["rms_report"])
 
