@@ -1,17 +1,20 @@
 # PPO hyperparameters for mobile_envs/DiffDrive-v0 (RL Zoo style; read by baselines.ppo.load_config).
-# The policy acts in [-1, 1]^2, mapped to wheel speeds action_scale * a [rad/s]. The env allows +-500;
-# the seed circle needs ~20 rad/s, and the seed start's pi/2 heading error asks for a fast turn in place:
-# +-300 rad/s gives |omega| <= 75 rad/s (the Lyapunov law peaks near 70 rad/s; with +-150 the turn alone
-# costs an RMS heading error of >= 0.041 rad over 20 s). Exploration noise std exp(-2.2) x 300 = 33 rad/s
-# at the start. env_kwargs is the training distribution; evaluation (best model) uses the seed circle
-# with nominal parameters. randomize_model_error is left out: it changes only the controllers' nominal
-# parameters, which PPO never reads (issue 10).
+# The policy acts in [-1, 1]^2, mapped to wheel speeds action_scale * a [rad/s]. The env allows +-60
+# (3 m/s rim speed at r = 0.05 m); the seed circle needs ~20 rad/s (V = 1 m/s), and the seed start's
+# pi/2 heading error asks for a fast turn in place: the full +-60 rad/s gives |V| <= 3 m/s and
+# |omega| <= r 60 / l = 15 rad/s (l = 0.2 m), so the turn takes >= 0.1 s; a smaller scale would only
+# slow it. (Before the 3 m/s limits the env allowed +-500 and the scale was +-300.) Exploration noise
+# std exp(-2.2) x 60 = 6.6 rad/s at the start. env_kwargs is the training distribution; evaluation
+# (best model) uses the seed circle with nominal parameters. randomize_model_error is left out: it
+# changes only the controllers' nominal parameters, which PPO never reads (issue 10).
+# Shipped agent: `train --env mobile_envs/DiffDrive-v0 --timesteps 1000000 --seed 0` (half of n_timesteps:
+# the time budget of the 3 m/s retraining; best seed-circle evaluation at 901,120 steps).
 mobile_envs/DiffDrive-v0:
   policy: MlpPolicy
   n_envs: 16
   n_timesteps: !!float 2e6
   normalize: {norm_obs: true, norm_reward: false}
-  action_scale: [300.0, 300.0]        # right, left wheel speed half-ranges [rad/s]
+  action_scale: [60.0, 60.0]          # right, left wheel speed half-ranges [rad/s]
   env_kwargs:
     trajectory: random                # random circles (radius, speed, direction) and smooth curves
     episode_seconds: 10.0
