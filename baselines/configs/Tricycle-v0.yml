@@ -1,16 +1,19 @@
 # PPO hyperparameters for mobile_envs/Tricycle-v0 (RL Zoo style; read by baselines.ppo.load_config).
 # The policy acts in [-1, 1]^2, mapped to (drive wheel speed, steering rate) action_scale * a [rad/s].
-# The env allows +-300 and +-40 rad/s; the seed circle needs ~10 rad/s drive (V = 1 m/s, r = 0.1 m)
-# and beta ~ 0.2 rad. +-40 rad/s drive gives |V| <= 4 m/s; +-20 rad/s steering rate sweeps the
-# +-1.4 rad steering range in 0.14 s. env_kwargs is the training distribution; evaluation (best
-# model) uses the seed circle with nominal parameters. randomize_model_error is left out: it changes
-# only the controllers' nominal parameters, which PPO never reads (issue 10).
+# The env allows +-30 (3 m/s rim speed at r = 0.1 m) and +-40 rad/s; the seed circle needs ~10 rad/s
+# drive (V = 1 m/s) and beta ~ 0.2 rad. The full +-30 rad/s drive gives |V| <= 3 m/s (was +-40,
+# |V| <= 4 m/s, when the env allowed +-300); +-20 rad/s steering rate sweeps the +-1.4 rad steering
+# range in 0.14 s. env_kwargs is the training distribution; evaluation (best model) uses the seed
+# circle with nominal parameters. randomize_model_error is left out: it changes only the
+# controllers' nominal parameters, which PPO never reads (issue 10).
+# Shipped agent: `train --env mobile_envs/Tricycle-v0 --timesteps 1000000 --seed 0` (half of n_timesteps:
+# the time budget of the 3 m/s retraining; it first tracked at 802,816 steps, best evaluation at 1,003,520).
 mobile_envs/Tricycle-v0:
   policy: MlpPolicy
   n_envs: 16
   n_timesteps: !!float 2e6
   normalize: {norm_obs: true, norm_reward: false}
-  action_scale: [40.0, 20.0]          # drive wheel speed, steering rate half-ranges [rad/s]
+  action_scale: [30.0, 20.0]          # drive wheel speed, steering rate half-ranges [rad/s]
   env_kwargs:
     trajectory: random                # random circles (radius, speed, direction) and smooth curves
     episode_seconds: 10.0

@@ -16,12 +16,17 @@ from mobile_envs import ROBOT_ENV_IDS
 
 DIFF_DRIVE = "mobile_envs/DiffDrive-v0"
 TRICYCLE = "mobile_envs/Tricycle-v0"
-# Shipped agents (retrained on the randomized plant, issue 10) on the seed circle (nominal, 5 s,
-# deterministic): measured RMS position error 0.0110 m (diff drive) and 0.076 m (tricycle), RMS
-# heading error 0.122 and 0.271 rad (the start's pi/2 heading error dominates a short episode).
-# Bounds: about 2x the measured values. The agents of the wheel-table robots (issue 13), measured the same
-# way: omni 0.0080 m / 0.191 rad, steer_castor 0.0726 m / 0.302 rad, double_steer 0.0708 m / 0.303 rad.
-SHIPPED_BOUNDS = {"diff_drive": (0.022, 0.25), "tricycle": (0.15, 0.55), "omni": (0.016, 0.4),
+# Shipped agents on the seed circle (nominal, 5 s, deterministic; the start's pi/2 heading error dominates
+# a short episode), measured with runs of this test's episode:
+#   env = ppo_config.make_env(ROBOT_ENV_IDS[robot], trajectory="seed-circle", episode_seconds=5.0,
+#                             previous_action=True)
+#   ppo_agent.evaluate_episode(ppo_agent.load_agent(None, env), env)
+# RMS position error [m] / RMS heading error [rad] of the agents retrained under the 3 m/s limits
+# (baselines/configs/*.yml): diff_drive 0.0499 / 0.190, tricycle 0.182 / 0.301 (both trained on half of
+# n_timesteps: worse than the agents they replace, 0.0110 / 0.122 and 0.076 / 0.271 under the old limits).
+# Not retrained (issue-13 agents): omni 0.0080 / 0.191, double_steer 0.0708 / 0.303.
+# Bounds: about 1.5x the measured values.
+SHIPPED_BOUNDS = {"diff_drive": (0.075, 0.29), "tricycle": (0.27, 0.45), "omni": (0.016, 0.4),
                   "steer_castor": (0.15, 0.6), "double_steer": (0.15, 0.6)}  # (position [m], heading [rad])
 
 TINY = """
