@@ -1,16 +1,19 @@
 # PPO hyperparameters for mobile_envs/DoubleSteer-v0 (RL Zoo style; read by baselines.ppo.load_config).
 # The policy acts in [-1, 1]^4, mapped to (front, rear wheel speed, front, rear steering rate)
-# action_scale * a [rad/s]. The env allows +-300 and +-40 rad/s; at V = 1 m/s each wheel (r = 0.1 m)
-# turns at ~10 rad/s: +-40 rad/s gives |V| <= 4 m/s, +-20 rad/s steering rate sweeps the +-1.4 rad
-# range in 0.14 s, as the (1,1) config (two driven wheels for one mobility input: the kernel fits the
-# motion to them by least squares). n_timesteps fits the 10-minute wall-time budget on the 2-core
-# development machine (README). env_kwargs is the training distribution of the (2,0) and (1,1) configs.
+# action_scale * a [rad/s]. The env allows +-30 (3 m/s rim speed at r = 0.1 m) and +-40 rad/s; at
+# V = 1 m/s each wheel turns at ~10 rad/s: the full +-30 rad/s gives |V| <= 3 m/s (was +-40, 4 m/s,
+# when the env allowed +-300); +-20 rad/s steering rate sweeps the +-1.4 rad range in 0.14 s, as the
+# (1,1) config (two driven wheels for one mobility input: the kernel fits the motion to them by least
+# squares). env_kwargs is the training distribution of the (2,0) and (1,1) configs.
+# Shipped agent: NOT yet retrained with this scale (no time in the 3 m/s retraining):
+# baselines/pretrained/ppo_double_steer.zip was trained with +-40 rad/s wheel speeds under the old
+# limits (it never reached +-30 on the benchmark's seed circle or random scenarios).
 mobile_envs/DoubleSteer-v0:
   policy: MlpPolicy
   n_envs: 16
   n_timesteps: 1200000
   normalize: {norm_obs: true, norm_reward: false}
-  action_scale: [40.0, 40.0, 20.0, 20.0]  # front, rear wheel speed, front, rear steering rate half-ranges [rad/s]
+  action_scale: [30.0, 30.0, 20.0, 20.0]  # front, rear wheel speed, front, rear steering rate half-ranges [rad/s]
   env_kwargs:
     trajectory: random                # random circles (radius, speed, direction) and smooth curves
     episode_seconds: 10.0

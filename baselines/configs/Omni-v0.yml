@@ -1,17 +1,22 @@
 # PPO hyperparameters for mobile_envs/Omni-v0 (RL Zoo style; read by baselines.ppo.load_config).
 # The policy acts in [-1, 1]^3, mapped to the three omniwheels' speeds action_scale * a [rad/s].
-# The env allows +-300 rad/s; the seed circle needs ~20 rad/s (V = 1 m/s, r = 0.05 m), and the robot
-# turns and translates independently, so the seed start's heading error needs no turn before moving:
-# +-100 rad/s gives |V| up to ~3 m/s and |omega| <= 25 rad/s (r phi / l, l = 0.2 m). Exploration noise
-# std exp(-2.2) x 100 = 11 rad/s at the start. n_timesteps fits the 10-minute wall-time budget on the
-# 2-core development machine (README, "PPO against the analytic laws"). env_kwargs is the training
-# distribution of the (2,0) and (1,1) configs; evaluation (best model) uses the nominal seed circle.
+# The env allows +-60 rad/s (3 m/s rim speed at r = 0.05 m); the seed circle needs ~20 rad/s
+# (V = 1 m/s), and the robot turns and translates independently, so the seed start's heading error
+# needs no turn before moving. The full +-60 rad/s gives |V| from 3 m/s (towards a wheel's axis) to
+# 3.46 m/s (between two), and |omega| <= r 60 / l = 15 rad/s (l = 0.2 m) (was +-100 rad/s, |V| 5 to
+# 5.8 m/s, when the env allowed +-300). Exploration noise std exp(-2.2) x 60 = 6.6 rad/s at the start.
+# env_kwargs is the training distribution of the (2,0) and (1,1) configs; evaluation (best model)
+# uses the nominal seed circle.
+# Shipped agent: NOT yet retrained with this scale: baselines/pretrained/ppo_omni.zip was trained with
+# +-100 rad/s under the old limits (it never reached +-60 on the benchmark's seed circle or random
+# scenarios). A 500,000-step run of this config (the time budget of the 3 m/s retraining) did not yet
+# track the seed circle (RMS 1.13 m; the old run's best was at 802,816 steps).
 mobile_envs/Omni-v0:
   policy: MlpPolicy
   n_envs: 16
   n_timesteps: 1000000
   normalize: {norm_obs: true, norm_reward: false}
-  action_scale: [100.0, 100.0, 100.0] # wheel speed half-ranges of the three omniwheels [rad/s]
+  action_scale: [60.0, 60.0, 60.0]    # wheel speed half-ranges of the three omniwheels [rad/s]
   env_kwargs:
     trajectory: random                # random circles (radius, speed, direction) and smooth curves
     episode_seconds: 10.0

@@ -1,15 +1,18 @@
 # PPO hyperparameters for mobile_envs/SteerCastor-v0 (RL Zoo style; read by baselines.ppo.load_config).
 # The policy acts in [-1, 1]^4, mapped to (steerable wheel speed, right and left castor wheel speeds,
-# steering rate) action_scale * a [rad/s]. The env allows +-300 and +-40 rad/s. The robot is
-# over-actuated (three driven wheels for two mobility inputs; the kernel fits the motion to them by
-# least squares), so the scales follow the wheels' radii: at V = 1 m/s the steerable wheel (r = 0.1 m)
-# turns at 10 rad/s and the castor wheels (r = 0.025 m) at ~40 rad/s; +-40 and +-100 rad/s give
-# |V| <= 4 and 2.5 m/s (the random references reach about 2.3 m/s). +-20 rad/s steering rate sweeps
+# steering rate) action_scale * a [rad/s]. The env allows +-120 (3 m/s rim speed on the r = 0.025 m
+# castor wheels) and +-40 rad/s. The robot is over-actuated (three driven wheels for two mobility
+# inputs; the kernel fits the motion to them by least squares), so the scales follow the wheels'
+# radii: at V = 1 m/s the steerable wheel (r = 0.1 m) turns at 10 rad/s and the castor wheels at
+# ~40 rad/s; +-40 and +-100 rad/s give |V| <= 4 and 2.5 m/s (the random references reach about
+# 2.3 m/s), within the 3 m/s limits (the scales were chosen when the env allowed +-300). +-20 rad/s steering rate sweeps
 # the +-1.4 rad range in 0.14 s, as the (1,1) config. A first run with +-160 rad/s castor scales and
 # log_std_init -1.5 (castor noise std 35 rad/s at the start; the castor rows dominate the least-squares
 # fit) tracked worse on every scenario checked (README, "PPO against the analytic laws").
 # n_timesteps fits the 10-minute wall-time budget on the 2-core development machine (README).
 # env_kwargs is the training distribution of the (2,0) and (1,1) configs.
+# Shipped agent: NOT yet retrained under the 3 m/s limits (no time); its scales fit them, but it loses
+# the seed circle under them (1.04 m, terminated at 2.1 s), as the Lyapunov law does.
 mobile_envs/SteerCastor-v0:
   policy: MlpPolicy
   n_envs: 16

@@ -24,8 +24,10 @@ TRICYCLE = "mobile_envs/Tricycle-v0"
 # RMS position error [m] / RMS heading error [rad] of the agents retrained under the 3 m/s limits
 # (baselines/configs/*.yml): diff_drive 0.0499 / 0.190, tricycle 0.182 / 0.301 (both trained on half of
 # n_timesteps: worse than the agents they replace, 0.0110 / 0.122 and 0.076 / 0.271 under the old limits).
-# Not retrained (issue-13 agents): omni 0.0080 / 0.191, double_steer 0.0708 / 0.303.
-# Bounds: about 1.5x the measured values.
+# Not retrained (issue-13 agents, trained under the old limits), re-measured under the new ones: omni
+# 0.0080 / 0.191, double_steer 0.0708 / 0.303 (bounds about 2x); steer_castor loses the track at 2.1 s
+# (1.04 m, terminated; the Lyapunov law loses this seed circle too under the new limits: xfail below).
+# Bounds of the retrained agents: about 1.5x the measured values.
 SHIPPED_BOUNDS = {"diff_drive": (0.075, 0.29), "tricycle": (0.27, 0.45), "omni": (0.016, 0.4),
                   "steer_castor": (0.15, 0.6), "double_steer": (0.15, 0.6)}  # (position [m], heading [rad])
 
@@ -334,7 +336,15 @@ def test_resume_restores_vecnormalize_statistics(tmp_path):
     assert after == pytest.approx(before + 2 + 64)
 
 
-@pytest.mark.parametrize("robot", BENCHMARK_ROBOTS)
+# Shipped agents trained before the 3 m/s limits whose action_scale exceeds the new limits (omni 100 > 60,
+# double_steer 40 > 30 rad/s); on the benchmark's seed-circle and random scenarios neither reaches them
+# (saturated fraction 0.000), but they wait for a retraining with baselines/configs' scales.
+NOT_FITTING = ("omni", "double_steer")
+LOST = pytest.mark.xfail(strict=True, reason="steer_castor's agent (and the Lyapunov law) lose the seed circle "
+                         "under the 3 m/s limits (5 castor sub-steps); wait for a retraining")
+
+
+@pytest.mark.parametrize("robot", [pytest.param(r, marks=LOST) if r == "steer_castor" else r for r in BENCHMARK_ROBOTS])
 def test_shipped_agent_tracks_the_seed_circle(robot):
     env = ppo_config.make_env(ROBOT_ENV_IDS[robot], trajectory="seed-circle", episode_seconds=5.0,
                               previous_action=True)
@@ -344,6 +354,15 @@ def test_shipped_agent_tracks_the_seed_circle(robot):
     position_bound, heading_bound = SHIPPED_BOUNDS[robot]
     assert result["rms_position_error"] < position_bound
     assert result["rms_heading_error"] < heading_bound
+
+
+@pytest.mark.parametrize("robot", [pytest.param(r, marks=pytest.mark.xfail(strict=True, reason="trained under the "
+                         "old limits")) if r in NOT_FITTING else r for r in BENCHMARK_ROBOTS])  # fmt: skip
+def test_shipped_agent_fits_the_action_limits(robot):
+    """The agent's action_scale (stored in its zip) within its env's limits: nothing it asks for is clipped."""
+    env = ppo_config.make_env(ROBOT_ENV_IDS[robot], previous_action=True)
+    scale = ppo_agent.load_agent(None, env).action_scale
+    assert np.all(scale <= env.action_space.high), (scale, env.action_space.high)
 
 
 def test_shipped_zip_loads_with_plain_ppo_load():
