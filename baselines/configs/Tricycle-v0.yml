@@ -6,8 +6,9 @@
 # range in 0.14 s. env_kwargs is the training distribution; evaluation (best model) uses the seed
 # circle with nominal parameters. randomize_model_error is left out: it changes only the
 # controllers' nominal parameters, which PPO never reads (issue 10).
-# Shipped agent: `train --env mobile_envs/Tricycle-v0 --timesteps 1000000 --seed 0` (half of n_timesteps:
-# the time budget of the 3 m/s retraining; it first tracked at 802,816 steps, best evaluation at 1,003,520).
+# Shipped agent: `train --env mobile_envs/Tricycle-v0 --timesteps 1000000 --seed 0 --out runs/tri`, then
+# `train --resume runs/tri --timesteps 1600000` (the time budget of the 3 m/s retraining; it first tracked
+# at 802,816 steps; best seed-circle evaluation at 1,601,536, the last).
 mobile_envs/Tricycle-v0:
   policy: MlpPolicy
   n_envs: 16

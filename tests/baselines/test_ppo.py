@@ -22,13 +22,13 @@ TRICYCLE = "mobile_envs/Tricycle-v0"
 #                             previous_action=True)
 #   ppo_agent.evaluate_episode(ppo_agent.load_agent(None, env), env)
 # RMS position error [m] / RMS heading error [rad] of the agents retrained under the 3 m/s limits
-# (baselines/configs/*.yml): diff_drive 0.0499 / 0.190, tricycle 0.182 / 0.301 (both trained on half of
+# (baselines/configs/*.yml): diff_drive 0.0499 / 0.190, tricycle 0.167 / 0.287 (both trained on less than
 # n_timesteps: worse than the agents they replace, 0.0110 / 0.122 and 0.076 / 0.271 under the old limits).
 # Not retrained (issue-13 agents, trained under the old limits), re-measured under the new ones: omni
 # 0.0080 / 0.191, double_steer 0.0708 / 0.303 (bounds about 2x); steer_castor loses the track at 2.1 s
 # (1.04 m, terminated; the Lyapunov law loses this seed circle too under the new limits: xfail below).
 # Bounds of the retrained agents: about 1.5x the measured values.
-SHIPPED_BOUNDS = {"diff_drive": (0.075, 0.29), "tricycle": (0.27, 0.45), "omni": (0.016, 0.4),
+SHIPPED_BOUNDS = {"diff_drive": (0.075, 0.29), "tricycle": (0.25, 0.43), "omni": (0.016, 0.4),
                   "steer_castor": (0.15, 0.6), "double_steer": (0.15, 0.6)}  # (position [m], heading [rad])
 
 TINY = """
