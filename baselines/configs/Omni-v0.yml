@@ -7,10 +7,9 @@
 # 5.8 m/s, when the env allowed +-300). Exploration noise std exp(-2.2) x 60 = 6.6 rad/s at the start.
 # env_kwargs is the training distribution of the (2,0) and (1,1) configs; evaluation (best model)
 # uses the nominal seed circle.
-# Shipped agent: NOT yet retrained with this scale: baselines/pretrained/ppo_omni.zip was trained with
-# +-100 rad/s under the old limits (it never reached +-60 on the benchmark's seed circle or random
-# scenarios). A 500,000-step run of this config (the time budget of the 3 m/s retraining) did not yet
-# track the seed circle (RMS 1.13 m; the old run's best was at 802,816 steps).
+# Shipped agent: `train --env mobile_envs/Omni-v0 --timesteps 500000 --seed 0 --out runs/omni`, resumed
+# with `train --resume runs/omni --timesteps 1000000`, then `--timesteps 1600000` (the time budget of the
+# 3 m/s retraining; it first tracked at 602,112 steps; best seed-circle evaluation at 1,503,232).
 mobile_envs/Omni-v0:
   policy: MlpPolicy
   n_envs: 16

@@ -22,13 +22,13 @@ TRICYCLE = "mobile_envs/Tricycle-v0"
 #                             previous_action=True)
 #   ppo_agent.evaluate_episode(ppo_agent.load_agent(None, env), env)
 # RMS position error [m] / RMS heading error [rad] of the agents retrained under the 3 m/s limits
-# (baselines/configs/*.yml): diff_drive 0.0499 / 0.190, tricycle 0.167 / 0.287 (both trained on less than
-# n_timesteps: worse than the agents they replace, 0.0110 / 0.122 and 0.076 / 0.271 under the old limits).
-# Not retrained (issue-13 agents, trained under the old limits), re-measured under the new ones: omni
-# 0.0080 / 0.191, double_steer 0.0708 / 0.303 (bounds about 2x); steer_castor loses the track at 2.1 s
+# (baselines/configs/*.yml): diff_drive 0.0499 / 0.190, tricycle 0.167 / 0.287, omni 0.0379 / 0.223 (trained
+# on budgets cut or resumed for time: worse than the agents they replace, 0.0110 / 0.122, 0.076 / 0.271 and
+# 0.0080 / 0.191). Not retrained (issue-13 agents, trained under the old limits), re-measured under the
+# new ones: double_steer 0.0708 / 0.303 (bounds about 2x); steer_castor loses the track at 2.1 s
 # (1.04 m, terminated; the Lyapunov law loses this seed circle too under the new limits: xfail below).
 # Bounds of the retrained agents: about 1.5x the measured values.
-SHIPPED_BOUNDS = {"diff_drive": (0.075, 0.29), "tricycle": (0.25, 0.43), "omni": (0.016, 0.4),
+SHIPPED_BOUNDS = {"diff_drive": (0.075, 0.29), "tricycle": (0.25, 0.43), "omni": (0.057, 0.34),
                   "steer_castor": (0.15, 0.6), "double_steer": (0.15, 0.6)}  # (position [m], heading [rad])
 
 TINY = """
@@ -336,10 +336,10 @@ def test_resume_restores_vecnormalize_statistics(tmp_path):
     assert after == pytest.approx(before + 2 + 64)
 
 
-# Shipped agents trained before the 3 m/s limits whose action_scale exceeds the new limits (omni 100 > 60,
-# double_steer 40 > 30 rad/s); on the benchmark's seed-circle and random scenarios neither reaches them
-# (saturated fraction 0.000), but they wait for a retraining with baselines/configs' scales.
-NOT_FITTING = ("omni", "double_steer")
+# Shipped agents trained before the 3 m/s limits whose action_scale exceeds the new limits (double_steer
+# 40 > 30 rad/s); on the benchmark's seed-circle and random scenarios it does not reach them (saturated
+# fraction 0.000), but it waits for a retraining with baselines/configs' scales.
+NOT_FITTING = ("double_steer",)
 LOST = pytest.mark.xfail(strict=True, reason="steer_castor's agent (and the Lyapunov law) lose the seed circle "
                          "under the 3 m/s limits (5 castor sub-steps); wait for a retraining")
 
