@@ -5,9 +5,11 @@
 # when the env allowed +-300); +-20 rad/s steering rate sweeps the +-1.4 rad range in 0.14 s, as the
 # (1,1) config (two driven wheels for one mobility input: the kernel fits the motion to them by least
 # squares). env_kwargs is the training distribution of the (2,0) and (1,1) configs.
-# Shipped agent: NOT yet retrained with this scale (no time in the 3 m/s retraining):
-# baselines/pretrained/ppo_double_steer.zip was trained with +-40 rad/s wheel speeds under the old
-# limits (it never reached +-30 on the benchmark's seed circle or random scenarios).
+# Shipped agent: NOT retrained with this scale: baselines/pretrained/ppo_double_steer.zip was trained
+# with +-40 rad/s wheel speeds under the old limits (it never reached +-30 on the benchmark's seed
+# circle or random scenarios). A run of this config (`train --env mobile_envs/DoubleSteer-v0 --seed 0`,
+# 1,200,128 steps, 7 min under load) never tracked the seed circle (best reward 104, RMS ~1 m: lost),
+# so it was not shipped; this robot needs a longer run or other hyperparameters under the new limits.
 mobile_envs/DoubleSteer-v0:
   policy: MlpPolicy
   n_envs: 16
