@@ -21,7 +21,8 @@ def rollout(key):
 
     def body(state, key):
         action = jnp.full((batch, 2), 20.0)  # both wheels at 20 rad/s: a straight run at 1 m/s
-        _, state, reward, _, _ = step(jax.random.split(key, batch), state, action, params)
+        # gymnax >= 1.0: (obs, state, reward, terminated, truncated, info), autoreset inside
+        _, state, reward, _, _, _ = step(jax.random.split(key, batch), state, action, params)
         return state, reward
 
     _, rewards = jax.lax.scan(body, state, jax.random.split(step_key, steps))

@@ -85,7 +85,8 @@ def test_a_cell_is_what_the_evaluation_computes(quick_run, robot, scenario, cont
     table = leaderboard.split(f"**{robot}**, RMS position error")[1].split("\n\n")[1].splitlines()
     column = table[0].split(" | ").index(scenario)
     cells = next(row for row in table if row.startswith(f"| {controller} |")).split(" | ")
-    assert cells[column].strip("* |") == f"{expected:.4f}"
+    dagger = " †" if row["wrong_way"] else ""  # a wrong-way row's cells carry the dagger (baselines.direction)
+    assert cells[column].strip("* |") == f"{expected:.4f}{dagger}"
 
 
 def test_figures_are_real_images_with_content(quick_run):
@@ -153,7 +154,8 @@ def test_error_figures_explain_the_static_offset():
 
 def test_the_plant_scenarios_scale_the_true_robot_not_the_model():
     """plant+10 % is plant_scale = 0.1; for the (2,0) robot that is exactly the IKM error 1/1.1 − 1
-    (V = 1.1 V_c, ω = ω_c)."""
+    (V = 1.1 V_c, ω = ω_c) while nothing saturates (the IKM error's commands are 1.1× larger in rad/s, so the
+    3 m/s default limit would clip them first: the comparison runs at the former 500 rad/s)."""
     from agents import make_controller
     from baselines.scenarios import scenario
     from mobile_envs.rollout import rollout
@@ -163,7 +165,8 @@ def test_the_plant_scenarios_scale_the_true_robot_not_the_model():
     assert scenario("plant-10%").kwargs_for("diff_drive")["plant_scale"] == -0.1
     episodes = []
     for extra in ({"plant_scale": 0.1}, {"model_error": 1 / 1.1 - 1}):
-        env = gym.make("mobile_envs/DiffDrive-v0", trajectory="seed-circle", episode_seconds=2.0, **extra)
+        env = gym.make("mobile_envs/DiffDrive-v0", trajectory="seed-circle", episode_seconds=2.0,
+                       max_wheel_speed=500.0, **extra)  # fmt: skip
         episodes.append(rollout(env, make_controller("lyapunov", env))[0])
     np.testing.assert_allclose(episodes[0].position_error, episodes[1].position_error, atol=1e-9)
     assert np.max(np.abs(episodes[0].position_error[-1])) > 1e-3  # and the error is there to compare

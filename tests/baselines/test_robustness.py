@@ -73,11 +73,25 @@ def test_a_row_is_what_the_evaluation_computes_and_does_not_depend_on_its_group(
 
 
 def test_a_delay_of_four_periods_destabilises_the_lyapunov_law():
-    """The sweep measures the plant: the same episodes with a 40 ms command delay (measured: 0.12 m
-    without, 0.46 m with, over 3 s; K_θ = 44.8 s⁻¹ is too fast a heading loop for the delay)."""
-    rows = robustness.run_blocks([Block("diff_drive", "action_delay", k, "lyapunov") for k in (0, 4)], episodes=2,
-                                 episode_seconds=3.0)  # fmt: skip
-    assert rows[1]["rms_position_error"] > 2.5 * rows[0]["rms_position_error"]
+    """A 40 ms command delay against K_θ = 44.8 s⁻¹, too fast a heading loop for it, with actuators that do not
+    saturate (max_wheel_speed = 500 rad/s, the former limit: at the 3 m/s default the clipped turn rate slows the
+    loop and hides the delay margin). The sweep's delay row is the env with that ``action_delay``."""
+    import gymnasium as gym
+
+    from agents import make_controller
+    from mobile_envs.metrics import episode_metrics
+    from mobile_envs.rollout import rollout
+
+    rms = []
+    for delay in (0, 4):
+        env = gym.make("mobile_envs/DiffDrive-v0", trajectory="seed-circle", episode_seconds=3.0,
+                       action_delay=delay, max_wheel_speed=500.0)  # fmt: skip
+        (episode,) = rollout(env, make_controller("lyapunov", env), seed=0)
+        rms.append(episode_metrics(episode)["rms_position_error"])
+    assert rms[1] > 2.5 * rms[0]
+    rows = robustness.run_blocks([Block("diff_drive", "action_delay", 4, "lyapunov")], episodes=1,
+                                 episode_seconds=1.0)  # fmt: skip
+    assert rows[0]["episodes"] == 1 and math.isfinite(rows[0]["rms_position_error"])
 
 
 def _row(axis, value, controller, cvar_value, failure=0.0, robot="diff_drive"):
