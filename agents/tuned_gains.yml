@@ -204,30 +204,36 @@ tricycle:
     command: mobile-envs tune --controller dynamic --env mobile_envs/Tricycle-v0 --trials 80 --out runs/tune/Tricycle-dynamic
       --gains-file agents/tuned_gains.yml
   lyapunov:
-    gains: {kx: 28.41, ky: 174.5, ktheta: 20.54}
+    gains: {kx: 16.05, ky: 18.77, ktheta: 2.553}
     report_gains: {kx: 5.4, ky: 11.3, ktheta: 44.8}
-    objective: mean RMS position error of O_m [m]
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
     training:
       env_kwargs:
         trajectory: random
         episode_seconds: 10.0
         initial_error: [0.3, 1.8]
-        randomize_model_error: 0.1
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
       episodes: 64
       first_seed: 0
       steps_per_episode: 1000
       trials: 80
-      pruned: 19
+      pruned: 22
       pruning_prefix_steps: 250
-      sub_env_steps: 5184000
+      sub_env_steps: 4992000
       sampler: TPE, seed 0
-      best_trial: 69
-      best_value: 0.0375575
-      report_value: 0.0844359
-      wall_time_s: 135.2
+      best_trial: 65
+      best_value: 0.068592
+      report_value: 0.197877
+      action_high: [30.0, 40.0]
+      wall_time_s: 190.6
       new_trials: 80
-    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0367253, rms_report: 0.0922168, worst_half_tuned: 0.0608412,
-      worst_half_report: 0.139056}
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.110309, rms_report: 0.219036, worst_half_tuned: 0.183441,
+      worst_half_report: 0.363939, wrong_way_tuned: 0, wrong_way_report: 0}
     command: mobile-envs tune --controller lyapunov --env mobile_envs/Tricycle-v0 --trials 80 --out runs/tune/Tricycle-lyapunov
       --gains-file agents/tuned_gains.yml
   static:
@@ -265,9 +271,9 @@ tricycle:
       --gains-file agents/tuned_gains.yml
 omni:
   static:
-    gains: {kp: 21.1, d: 0.01012}
+    gains: {kp: 23.74, d: 0.01004}
     report_gains: {kp: 10.0, d: 0.15}
-    objective: mean RMS position error of O_m [m]
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
     training:
       env_kwargs:
         trajectory: random
@@ -283,23 +289,24 @@ omni:
       first_seed: 0
       steps_per_episode: 1000
       trials: 80
-      pruned: 23
+      pruned: 22
       pruning_prefix_steps: 250
-      sub_env_steps: 4928000
+      sub_env_steps: 4992000
       sampler: TPE, seed 0
-      best_trial: 57
-      best_value: 0.0225797
-      report_value: 0.154508
-      wall_time_s: 0.0
-      new_trials: 0
-    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0246036, rms_report: 0.154947, worst_half_tuned: 0.0311937,
-      worst_half_report: 0.161476}
+      best_trial: 43
+      best_value: 0.0253853
+      report_value: 0.154395
+      action_high: [60.0, 60.0, 60.0]
+      wall_time_s: 92.6
+      new_trials: 80
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0275733, rms_report: 0.154975, worst_half_tuned: 0.0351565,
+      worst_half_report: 0.161535, wrong_way_tuned: 0, wrong_way_report: 0}
     command: mobile-envs tune --controller static --env mobile_envs/Omni-v0 --trials 80 --out runs/tune/Omni-static
       --gains-file agents/tuned_gains.yml
   lyapunov:
-    gains: {kx: 26.42, ky: 41.17, ktheta: 11.12}
+    gains: {kx: 24.42, ky: 34.26, ktheta: 9.98}
     report_gains: {kx: 5.4, ky: 11.3, ktheta: 44.8}
-    objective: mean RMS position error of O_m [m]
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
     training:
       env_kwargs:
         trajectory: random
@@ -315,24 +322,25 @@ omni:
       first_seed: 0
       steps_per_episode: 1000
       trials: 80
-      pruned: 28
+      pruned: 17
       pruning_prefix_steps: 250
-      sub_env_steps: 4608000
+      sub_env_steps: 5312000
       sampler: TPE, seed 0
-      best_trial: 79
-      best_value: 0.0273796
-      report_value: 0.199507
-      wall_time_s: 59.0
+      best_trial: 56
+      best_value: 0.0282836
+      report_value: 0.0942682
+      action_high: [60.0, 60.0, 60.0]
+      wall_time_s: 81.1
       new_trials: 80
-    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0697087, rms_report: 0.267185, worst_half_tuned: 0.1231,
-      worst_half_report: 0.477763}
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0315883, rms_report: 0.116684, worst_half_tuned: 0.0452754,
+      worst_half_report: 0.174111, wrong_way_tuned: 0, wrong_way_report: 0}
     command: mobile-envs tune --controller lyapunov --env mobile_envs/Omni-v0 --trials 80 --out runs/tune/Omni-lyapunov
       --gains-file agents/tuned_gains.yml
 steer_castor:
   static:
-    gains: {kp: 1.544, d: 0.09806}
+    gains: {kp: 0.7899, d: 0.1297}
     report_gains: {kp: 10.0, d: 0.15}
-    objective: mean RMS position error of O_m [m]
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
     training:
       env_kwargs:
         trajectory: random
@@ -348,23 +356,24 @@ steer_castor:
       first_seed: 0
       steps_per_episode: 1000
       trials: 80
-      pruned: 38
+      pruned: 40
       pruning_prefix_steps: 250
-      sub_env_steps: 3968000
+      sub_env_steps: 3840000
       sampler: TPE, seed 0
-      best_trial: 66
-      best_value: 0.129903
-      report_value: 0.277747
-      wall_time_s: 123.3
+      best_trial: 55
+      best_value: 0.185616
+      report_value: 0.446991
+      action_high: [120.0, 120.0, 120.0, 40.0]
+      wall_time_s: 256.6
       new_trials: 80
-    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.131247, rms_report: 0.186977, worst_half_tuned: 0.167597,
-      worst_half_report: 0.223934}
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.186472, rms_report: 0.346042, worst_half_tuned: 0.24787,
+      worst_half_report: 0.540071, wrong_way_tuned: 0, wrong_way_report: 2}
     command: mobile-envs tune --controller static --env mobile_envs/SteerCastor-v0 --trials 80 --out runs/tune/SteerCastor-static
       --gains-file agents/tuned_gains.yml
   lyapunov:
-    gains: {kx: 10.46, ky: 23.99, ktheta: 7.342}
+    gains: {kx: 5.174, ky: 8.244, ktheta: 4.191}
     report_gains: {kx: 5.4, ky: 11.3, ktheta: 44.8}
-    objective: mean RMS position error of O_m [m]
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
     training:
       env_kwargs:
         trajectory: random
@@ -380,24 +389,25 @@ steer_castor:
       first_seed: 0
       steps_per_episode: 1000
       trials: 80
-      pruned: 21
+      pruned: 22
       pruning_prefix_steps: 250
-      sub_env_steps: 5056000
+      sub_env_steps: 4992000
       sampler: TPE, seed 0
-      best_trial: 72
-      best_value: 0.0346943
-      report_value: 0.450327
-      wall_time_s: 149.4
+      best_trial: 79
+      best_value: 0.0541341
+      report_value: 0.958573
+      action_high: [120.0, 120.0, 120.0, 40.0]
+      wall_time_s: 287.5
       new_trials: 80
-    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0358807, rms_report: 0.58698, worst_half_tuned: 0.049314,
-      worst_half_report: 1.04533}
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0507226, rms_report: 0.782964, worst_half_tuned: 0.0671452,
+      worst_half_report: 1.14483, wrong_way_tuned: 0, wrong_way_report: 16}
     command: mobile-envs tune --controller lyapunov --env mobile_envs/SteerCastor-v0 --trials 80 --out
       runs/tune/SteerCastor-lyapunov --gains-file agents/tuned_gains.yml
 double_steer:
   static:
     gains: {kp: 1.583, d: 0.05951}
     report_gains: {kp: 5.0, d: 0.15}
-    objective: mean RMS position error of O_m [m]
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
     training:
       env_kwargs:
         trajectory: random
@@ -419,17 +429,18 @@ double_steer:
       sampler: TPE, seed 0
       best_trial: 12
       best_value: 0.27696
-      report_value: 0.3516
-      wall_time_s: 110.7
+      report_value: 0.351607
+      action_high: [30.0, 30.0, 40.0, 40.0]
+      wall_time_s: 161.7
       new_trials: 80
-    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.319115, rms_report: 0.371225, worst_half_tuned: 0.394859,
-      worst_half_report: 0.401834}
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.31885, rms_report: 0.370609, worst_half_tuned: 0.394328,
+      worst_half_report: 0.400603, wrong_way_tuned: 0, wrong_way_report: 0}
     command: mobile-envs tune --controller static --env mobile_envs/DoubleSteer-v0 --trials 80 --out runs/tune/DoubleSteer-static
       --gains-file agents/tuned_gains.yml
   lyapunov:
-    gains: {kx: 5.196, ky: 12.41, ktheta: 1.479}
+    gains: {kx: 5.461, ky: 12.78, ktheta: 1.4}
     report_gains: {kx: 5.4, ky: 11.3, ktheta: 44.8}
-    objective: mean RMS position error of O_m [m]
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
     training:
       env_kwargs:
         trajectory: random
@@ -445,16 +456,17 @@ double_steer:
       first_seed: 0
       steps_per_episode: 1000
       trials: 80
-      pruned: 22
+      pruned: 31
       pruning_prefix_steps: 250
-      sub_env_steps: 4992000
+      sub_env_steps: 4416000
       sampler: TPE, seed 0
-      best_trial: 30
-      best_value: 0.107049
-      report_value: 0.417937
-      wall_time_s: 120.7
+      best_trial: 24
+      best_value: 0.128151
+      report_value: 0.349107
+      action_high: [30.0, 30.0, 40.0, 40.0]
+      wall_time_s: 138.2
       new_trials: 80
-    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.152821, rms_report: 0.608376, worst_half_tuned: 0.256556,
-      worst_half_report: 1.02717}
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.162231, rms_report: 0.451491, worst_half_tuned: 0.27507,
+      worst_half_report: 0.80903, wrong_way_tuned: 0, wrong_way_report: 0}
     command: mobile-envs tune --controller lyapunov --env mobile_envs/DoubleSteer-v0 --trials 80 --out
       runs/tune/DoubleSteer-lyapunov --gains-file agents/tuned_gains.yml
