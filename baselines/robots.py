@@ -8,10 +8,9 @@ default the tricycle's table), which is not a type of its own and so no row of t
 solvers (``bench``, ``reproduce``, ``mpc-timing``) keep ``HAND_WRITTEN_ROBOTS``.
 
 Which controllers drive a robot (``drives``): PPO drives every robot that has a shipped agent;
-an analytic law drives the robots ``agents.controllers_for(robot)`` names. Before the agents
-package had that function, every law drove the two hand-written robots (Stanley the tricycle
-only, ``agents.ROBOT_ONLY``) and none drove the others; that rule is the fallback here. A law's
-tuned row (``NAME (tuned)``) needs the robot's entry in ``agents/tuned_gains.yml`` besides.
+an analytic law drives the robots ``agents.controllers_for(robot)`` names (decided from the
+robot's wheel table). A law's tuned row (``NAME (tuned)``) needs the robot's entry in
+``agents/tuned_gains.yml`` besides.
 """
 
 from __future__ import annotations
@@ -30,12 +29,7 @@ def laws_for(robot: str) -> tuple[str, ...]:
     """The analytic controllers (names of ``agents.CONTROLLERS``) that drive ``robot``."""
     import agents
 
-    named = getattr(agents, "controllers_for", None)
-    if named is not None:
-        return tuple(name for name in named(robot) if name in agents.CONTROLLERS)
-    if robot not in HAND_WRITTEN_ROBOTS:
-        return ()
-    return tuple(name for name in agents.CONTROLLERS if agents.ROBOT_ONLY.get(name, robot) == robot)
+    return tuple(name for name in agents.controllers_for(robot) if name in agents.CONTROLLERS)
 
 
 @functools.cache

@@ -2,8 +2,8 @@
 
 Every robot is a ``mobile_envs.robots.TableRobot``; ``WheeledRobot(table)`` is the one whose
 parameters are ``WheeledParams`` (the Omni-v0, SteerCastor-v0, DoubleSteer-v0 and Wheeled-v0
-robots). It adds nothing to the model; it is kept as a class so that code which asks
-``isinstance(robot, WheeledRobot)`` (the laws written for table robots) keeps working.
+robots): ``WheeledRobot(table, name)`` is the ``TableRobot`` of the registry entry ``name`` with
+any ``table`` and ``WheeledParams(table)`` (pickled by its table). It adds nothing to the model.
 
 **State** z = (x, y, θ, β_s, β_c): the posture of O_m [m, m, rad], the steering angle of every
 steerable wheel [rad] and the angle of every castor that is driven or steered [rad] (its
