@@ -117,6 +117,25 @@ APPLIES: dict[str, Callable[[Any], bool]] = {
 """Per law, whether it drives a robot, from the robot's protocol (its table's structure, its integrators)."""
 
 
+NOT_DRIVEN: dict[str, str] = {
+    "static": "not defined: no two outputs to decouple on this table",
+    "dynamic": "written for the (2,0) unicycle and (1,1) bicycle forms only",
+    "hybrid": "written for the (2,0) unicycle and (1,1) bicycle forms only",
+    "lyapunov": "not defined: the table cannot make O_m's unicycle twist",
+    "mpc": "written for the (2,0) unicycle and (1,1) bicycle forms with a closed-form step only",
+    "pure_pursuit": "written for the (2,0) unicycle and (1,1) bicycle forms only",
+    "stanley": "written for the (1,1) bicycle form only",
+}
+"""Per law, the reason printed in a table's empty cell for a robot the law does not drive (``why_not``)."""
+
+
+def why_not(name: str, robot: Any) -> str | None:
+    """None if the law ``name`` drives ``robot`` (a robot, or a registered name), else the reason it does not."""
+    if name not in CONTROLLERS:
+        raise ValueError(f"controller must be one of {sorted(CONTROLLERS)}, got {name!r}")
+    return None if APPLIES[name](resolve_robot(robot)) else NOT_DRIVEN[name]
+
+
 def controllers_for(robot: Any) -> tuple[str, ...]:
     """The names of the laws (keys of ``CONTROLLERS``) that drive ``robot`` (a robot, or a registered name)."""
     model = resolve_robot(robot)
@@ -163,6 +182,7 @@ def make_controller(name: str, env: Any, gains: str = "report", **overrides: Any
 __all__ = [
     "APPLIES",
     "CONTROLLERS",
+    "NOT_DRIVEN",
     "PREVIEW_CONTROLLERS",
     "SEARCH_SPACES",
     "TABLE_CONTROLLERS",
@@ -174,6 +194,7 @@ __all__ = [
     "Stanley",
     "StaticDecoupling",
     "controllers_for",
+    "why_not",
     "make_controller",
     "tuned_gains",
 ]

@@ -336,3 +336,15 @@ def test_mid_period_steering_angle_follows_the_plant_onto_the_stop():
     mean_cos = (np.sin(limit) - np.sin(beta)) / (limit - beta)
     assert covered == pytest.approx(speed * mean_cos / np.cos(0.5 * (beta + limit)), rel=1e-4)
     assert covered == pytest.approx(speed, rel=0.003)
+
+
+def test_why_not_names_a_reason_exactly_for_the_laws_a_robot_does_not_get():
+    from agents import CONTROLLERS, controllers_for, why_not
+    from mobile_envs.registry import ROBOT_TYPES
+
+    for robot in ROBOT_TYPES:
+        laws = controllers_for(robot)
+        for name in CONTROLLERS:
+            reason = why_not(name, robot)
+            assert (reason is None) == (name in laws), (robot, name, reason)
+            assert reason is None or len(reason) > 10
