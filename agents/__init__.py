@@ -194,7 +194,7 @@ __all__ = [
     "Stanley",
     "StaticDecoupling",
     "controllers_for",
-    "why_not",
     "make_controller",
     "tuned_gains",
+    "why_not",
 ]
