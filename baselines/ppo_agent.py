@@ -20,6 +20,7 @@ from __future__ import annotations
 import contextlib
 import json
 import pickle
+import warnings
 import zipfile
 from collections.abc import Iterator, Sequence
 from pathlib import Path
@@ -155,6 +156,7 @@ def load_agent(path: str | Path | None, env: Any) -> PPOAgent:
         raise ValueError(
             f"PPO model file {path} has action shape {model.action_space.shape}, the env {task.action_space.shape}"
         )
+    _warn_beyond_limits(path, meta["action_scale"], task.action_space.high)
     normalizer = None
     if meta.get("normalize"):
         stats = vecnormalize_path(path)
@@ -166,6 +168,22 @@ def load_agent(path: str | Path | None, env: Any) -> PPOAgent:
         except (pickle.UnpicklingError, EOFError, AttributeError) as error:
             raise ValueError(f"VecNormalize statistics {stats} are unreadable ({error})") from None
     return PPOAgent(model, meta["action_scale"], normalizer, robot)
+
+
+def _warn_beyond_limits(path: Path, action_scale: Any, high: Any) -> None:
+    """Warn if the agent's action scale exceeds the env's action limits (it was trained under other limits).
+
+    The agent's action is ``action_scale`` × its policy's output in [-1, 1]; where a scale is above the env's
+    ``action_space.high`` the env clips it, so the agent drives another robot than the one it was trained on."""
+    scale, limit = np.abs(np.asarray(action_scale, dtype=float)), np.asarray(high, dtype=float)
+    over = np.flatnonzero(scale > limit * (1 + 1e-9))
+    if over.size:
+        entries = ", ".join(f"action {i}: {scale[i]:g} > {limit[i]:g}" for i in over)
+        warnings.warn(
+            f"PPO model file {path} was trained with an action scale beyond this env's limits ({entries}); "
+            "the env clips those actions: retrain it under these limits (mobile-envs train)",
+            stacklevel=3,
+        )
 
 
 def _check_observation_options(path: Path, trained: dict[str, Any], task: Any) -> None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -28,8 +29,13 @@ TRICYCLE = "mobile_envs/Tricycle-v0"
 # new ones: double_steer 0.0708 / 0.303 (bounds about 2x); steer_castor loses the track at 2.1 s
 # (1.04 m, terminated; the Lyapunov law loses this seed circle too under the new limits: xfail below).
 # Bounds of the retrained agents: about 1.5x the measured values.
-SHIPPED_BOUNDS = {"diff_drive": (0.075, 0.29), "tricycle": (0.25, 0.43), "omni": (0.057, 0.34),
-                  "steer_castor": (0.15, 0.6), "double_steer": (0.15, 0.6)}  # (position [m], heading [rad])
+SHIPPED_BOUNDS = {
+    "diff_drive": (0.075, 0.29),
+    "tricycle": (0.25, 0.43),
+    "omni": (0.057, 0.34),
+    "steer_castor": (0.15, 0.6),
+    "double_steer": (0.15, 0.6),
+}  # (position [m], heading [rad])
 
 TINY = """
 {env_id}:
@@ -199,8 +205,9 @@ class CtrlC:
 def schedule_config(tmp_path: Path) -> Path:
     """The tiny config with evaluations every 48 and checkpoints every 80 timesteps (rollouts of 2 x 16 = 32)."""
     path = tiny_config(tmp_path)
-    path.write_text(path.read_text().replace("eval_freq: 64", "eval_freq: 48").replace("checkpoint_freq: 64",
-                                                                                        "checkpoint_freq: 80"))
+    path.write_text(
+        path.read_text().replace("eval_freq: 64", "eval_freq: 48").replace("checkpoint_freq: 64", "checkpoint_freq: 80")
+    )
     return path
 
 
@@ -264,8 +271,11 @@ def test_resume_keeps_a_larger_budget_refuses_other_n_envs_and_a_finished_run(tm
     assert model.num_timesteps == 192
     with pytest.raises(ValueError, match="the run has n_envs=2; do not pass n_envs=4"):
         ppo.train(None, run, resume=True, n_envs=4)
-    with pytest.raises(ValueError, match=r"nothing to train, the run already has 192 timesteps \(budget 192\); "
-                                         r"give --timesteps above 192"):
+    with pytest.raises(
+        ValueError,
+        match=r"nothing to train, the run already has 192 timesteps \(budget 192\); "
+        r"give --timesteps above 192",
+    ):
         ppo.train(None, run, resume=True)
 
 
@@ -340,14 +350,16 @@ def test_resume_restores_vecnormalize_statistics(tmp_path):
 # 40 > 30 rad/s); on the benchmark's seed-circle and random scenarios it does not reach them (saturated
 # fraction 0.000), but it waits for a retraining with baselines/configs' scales.
 NOT_FITTING = ("double_steer",)
-LOST = pytest.mark.xfail(strict=True, reason="steer_castor's agent (and the Lyapunov law) lose the seed circle "
-                         "under the 3 m/s limits (5 castor sub-steps); wait for a retraining")
+LOST = pytest.mark.xfail(
+    strict=True,
+    reason="steer_castor's agent (and the Lyapunov law) lose the seed circle "
+    "under the 3 m/s limits (5 castor sub-steps); wait for a retraining",
+)
 
 
 @pytest.mark.parametrize("robot", [pytest.param(r, marks=LOST) if r == "steer_castor" else r for r in BENCHMARK_ROBOTS])
 def test_shipped_agent_tracks_the_seed_circle(robot):
-    env = ppo_config.make_env(ROBOT_ENV_IDS[robot], trajectory="seed-circle", episode_seconds=5.0,
-                              previous_action=True)
+    env = ppo_config.make_env(ROBOT_ENV_IDS[robot], trajectory="seed-circle", episode_seconds=5.0, previous_action=True)
     agent = ppo_agent.load_agent(None, env)
     result = ppo_agent.evaluate_episode(agent, env)
     assert not result["terminated"] and result["steps"] == 500
@@ -438,8 +450,11 @@ def test_an_agent_keeps_its_observation_options_and_refuses_an_env_without_them(
     final = tmp_path / "run" / "final_model.zip"
     assert model.observation_space.shape == (14,)  # 12 entries and the two previous wheel speeds
     assert ppo_agent.observation_kwargs(final, "diff_drive") == {"previous_action": True}
-    with pytest.raises(ValueError, match=r"trained on observations with previous_action=True, but the env has "
-                                         r"previous_action=False; make the env with previous_action=True"):
+    with pytest.raises(
+        ValueError,
+        match=r"trained on observations with previous_action=True, but the env has "
+        r"previous_action=False; make the env with previous_action=True",
+    ):
         ppo_agent.load_agent(final, ppo_config.make_env(DIFF_DRIVE))
     with pytest.raises(ValueError, match=r"with reference_preview=False, but the env has reference_preview=\[0.5\]"):
         ppo_agent.load_agent(final, ppo_config.make_env(DIFF_DRIVE, previous_action=True, reference_preview=(0.5,)))
@@ -487,8 +502,12 @@ def test_committed_configs_load():
         config = ppo_config.load_config(ppo_config.default_config_path(env_id), env_id)
         assert config.env_kwargs["trajectory"] == "random"
         assert config.env_kwargs["previous_action"] is True
-        assert config.env_kwargs["randomize_plant"] == {"plant_scale": 0.15, "motor_time_constant": [0.0, 0.1],
-                                                        "action_delay": [0, 2], "wheel_slip": [0.0, 0.05]}
+        assert config.env_kwargs["randomize_plant"] == {
+            "plant_scale": 0.15,
+            "motor_time_constant": [0.0, 0.1],
+            "action_delay": [0, 2],
+            "wheel_slip": [0.0, 0.05],
+        }
         assert "randomize_model_error" not in config.env_kwargs  # PPO never reads the nominal parameters
     schedule = ppo_config._learning_rate("lin_3e-4")  # RL Zoo syntax: linear decay with progress_remaining
     assert schedule(1.0) == pytest.approx(3e-4) and schedule(0.25) == pytest.approx(7.5e-5)
@@ -537,3 +556,14 @@ def test_inference_runs_on_one_torch_thread_and_restores_the_callers():
         assert torch.get_num_threads() == 2
     finally:
         torch.set_num_threads(before)
+
+
+def test_loading_an_agent_trained_beyond_the_env_limits_warns(tmp_path):
+    """An agent whose action_scale exceeds the env's limits loads with a warning naming the action and both values."""
+    env = ppo_config.make_env(ROBOT_ENV_IDS["diff_drive"], previous_action=True)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the shipped agent fits: no warning
+        ppo_agent.load_agent(None, env)
+    high = env.action_space.high
+    with pytest.warns(UserWarning, match=rf"action 1: {2 * high[1]:g} > {high[1]:g}"):
+        ppo_agent._warn_beyond_limits(tmp_path / "agent.zip", [high[0], 2 * high[1]], high)
