@@ -107,8 +107,8 @@ def _closed_form(robot: Any) -> bool:
 
 APPLIES: dict[str, Callable[[Any], bool]] = {
     "static": _static_applies,
-    "dynamic": lambda robot: drive_form(robot.table) in dynamic_decoupling.FORMS,
-    "hybrid": lambda robot: drive_form(robot.table) in dynamic_decoupling.FORMS,
+    "dynamic": lambda robot: dynamic_decoupling.dynamic_applies(robot.table),
+    "hybrid": lambda robot: dynamic_decoupling.hybrid_applies(robot.table),
     "lyapunov": lambda robot: lyapunov_applies(robot.table),
     "mpc": lambda robot: drive_form(robot.table) in mpc.FORMS and _closed_form(robot),
     "pure_pursuit": lambda robot: drive_form(robot.table) in pure_pursuit.FORMS,
@@ -119,8 +119,8 @@ APPLIES: dict[str, Callable[[Any], bool]] = {
 
 NOT_DRIVEN: dict[str, str] = {
     "static": "not defined: no two outputs to decouple on this table",
-    "dynamic": "written for the (2,0) unicycle and (1,1) bicycle forms only",
-    "hybrid": "written for the (2,0) unicycle and (1,1) bicycle forms only",
+    "dynamic": dynamic_decoupling.NOT_DEFINED,
+    "hybrid": dynamic_decoupling.NOT_DEFINED + "; or its static start phase is singular",
     "lyapunov": "not defined: the table cannot make O_m's unicycle twist",
     "mpc": "written for the (2,0) unicycle and (1,1) bicycle forms with a closed-form step only",
     "pure_pursuit": "written for the (2,0) unicycle and (1,1) bicycle forms only",
