@@ -23,8 +23,8 @@ then the state: ``*actions, state = controller.act(...)``.
 
 ============  =======================================================================
 static        ``StaticDecoupling``: P' ahead of O_m, K_p = 10 (2,0) / 5 (1,1), d = 0.15 m
-dynamic       ``DynamicDecoupling(start="kick")``: the report's 0.1 s open-loop kick
-hybrid        ``DynamicDecoupling`` (default ``start="hybrid"``): static until moving, then dynamic
+dynamic       ``DynamicDecoupling(start="kick")``: O_m's ḧ = w, the report's 0.1 s open-loop kick, every type
+hybrid        ``DynamicDecoupling`` (default ``start="hybrid"``): static until moving, then dynamic, every type
 lyapunov      ``Lyapunov``: K_x = 5.4, K_y = 11.3, K_θ = 44.8
 mpc           ``MPC``: nonlinear MPC on CasADi (optional extra ``mpc``), 20 stages of 0.05 s
 pure_pursuit  ``PurePursuit``: the preview's point 0.3 s ahead, V = V^d + 2 e_x
@@ -37,11 +37,12 @@ stanley       ``Stanley`` (the (1,1) form only): k = 2.5 1/s, k_s = 0.5 m/s, V =
 ``controllers_for(robot)`` names the laws that drive a robot (a robot object, or a registered
 name resolved through ``mobile_envs.registry``), decided from its wheel table, never from its
 name (``APPLIES``): ``static`` every table with two outputs to decouple, ``lyapunov`` every
-table that admits O_m's unicycle twist; dynamic and hybrid decoupling, pure pursuit and MPC
+table that admits O_m's unicycle twist; dynamic and hybrid decoupling every δ_m = 3 table and
+every table that admits that twist (``agents.dynamic_decoupling.dynamic_plan``); pure pursuit and MPC
 the (2,0) form (a fixed axle through O_m) and the (1,1) form (a steerable, driven wheel ahead
 of that axle) of ``agents.table.drive_form``, MPC where the robot's step has a closed form;
 Stanley the (1,1) form only. So DiffDrive-v0 gets all but Stanley, Tricycle-v0 and Wheeled-v0
-(Table 2.1) all seven, Omni-v0, SteerCastor-v0 and DoubleSteer-v0 static and Lyapunov.
+(Table 2.1) all seven, Omni-v0, SteerCastor-v0 and DoubleSteer-v0 static, dynamic, hybrid and Lyapunov.
 
 ``make_controller(name, env, gains="tuned")`` takes the gains tuned for the env's robot from
 the shipped ``agents/tuned_gains.yml`` (keyed by registered name) instead of the report's. A
