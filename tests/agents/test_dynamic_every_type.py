@@ -438,3 +438,36 @@ def test_predict_on_extreme_observations_is_finite_and_within_bounds(robot_type)
         assert np.all(actions <= env.action_space.high) and np.all(actions >= env.action_space.low)
         assert all(np.all(np.isfinite(leaf)) for leaf in state)
         np.testing.assert_allclose(controller.predict(batch[10])[0], actions[10], rtol=1e-6, atol=1e-5)
+
+
+@pytest.mark.parametrize("robot_type", [(3, 0), (2, 1), (1, 2)])
+def test_jitted_jax_act_matches_numpy_on_the_new_types(robot_type):
+    """``act`` on jax.numpy under jit (float32) equals the numpy path to float32 round-off: 1e-5 relative, and
+    1e-3 rad/s absolute (a few 1e-6 rad of float32 angle error times the steering loop's k_β = 1/dt = 100 1/s,
+    then through the castors' and wheels' rates, up to 120 rad/s); the state V to 1e-6 m/s."""
+    jax = pytest.importorskip("jax")
+    jnp = jax.numpy
+    env = gym.make(TYPE_ENVS[robot_type])
+    for law in LAWS:
+        controller = make_controller(law, env)
+        params = controller.nominal_params
+        obs = _random_fields(controller.layout.names, 32, seed=5)
+        rng = np.random.default_rng(6)
+        state = controller.initial_state(np, np.zeros(32))._replace(
+            speed=rng.uniform(-1.0, 1.0, 32), dynamic=rng.uniform(size=32) < 0.5, steps=np.arange(32.0)
+        )
+        *expected, expected_state = controller.act(np, params, list(obs.T), state)
+
+        @jax.jit
+        def act(columns, state, controller=controller, params=params):
+            *actions, state = controller.act(jnp, params, list(columns), state)
+            return jnp.stack(jnp.broadcast_arrays(*actions), axis=-1), state
+
+        as_jax = DynamicState(*(jnp.asarray(leaf, dtype=jnp.float32) for leaf in state[:2]),
+                              jnp.asarray(state.dynamic), jnp.asarray(state.steps, dtype=jnp.float32))  # fmt: skip
+        actions, new_state = act(jnp.asarray(obs.T, dtype=jnp.float32), as_jax)
+        assert np.asarray(actions).dtype == np.float32
+        np.testing.assert_allclose(np.asarray(actions), np.stack(np.broadcast_arrays(*expected), axis=-1),
+                                   rtol=1e-5, atol=1e-3)  # fmt: skip
+        np.testing.assert_allclose(np.asarray(new_state.speed), expected_state.speed, rtol=0, atol=1e-6)
+        np.testing.assert_array_equal(np.asarray(new_state.dynamic), expected_state.dynamic)
