@@ -104,6 +104,7 @@ from agents.static_decoupling import (
 )
 from agents.steering import check_steering_gain, guarded_inverse, steering_rate
 from agents.table import NominalTable, icr_steering_angle, top_speed
+from mobile_envs.backend import scalar
 from mobile_envs.validation import check_choice, check_positive, check_range
 
 # The report's dynamic gains (K_p [1/s²], K_d [1/s]): its (2,0) pair where ω (or v) is an input (δ_m ≥ 2), its
@@ -252,6 +253,9 @@ class DynamicDecoupling(Controller):
         self.steering_gain = check_steering_gain(steering_gain, self.dt)
         # O_m's measured lateral speed ᵐẏ, where the robot can move sideways (else 0).
         self.lateral_field = "lateral_speed" if "lateral_speed" in self.layout.names else None
+        # The kick's angles: the steerable wheels straight ahead (κ = 0: tan φ = −tan α, whatever the lengths).
+        wheels = [self.table.wheels[i] for i in self.table.steerable]
+        self.straight_angles = tuple(curvature_steering_angle(scalar, wheel, 0.0, 1.0) for wheel in wheels)
         self.name = "hybrid" if self.start == "hybrid" else "dynamic"
 
     def initial_state(self, xp: Any, zero: Value) -> DynamicState:
@@ -283,10 +287,9 @@ class DynamicDecoupling(Controller):
             dynamic = state.steps >= self.kick_steps
             # The first dynamic step starts the integrator at the kick's velocity, (V^d, 0).
             speed_in = xp.where(state.dynamic, state.speed, reference_speed)
-            lateral_in = xp.where(state.dynamic, state.lateral, 0.0 * reference_speed)
-            zero = 0.0 * reference_speed
-            start_twist = (reference_speed, zero, zero)  # straight ahead: ω = 0, the wheels at κ = 0
-            start_steering = steer_to([curvature_steering_angle(xp, wheel, 0.0, scale) for wheel in wheels])
+            lateral_in = xp.where(state.dynamic, state.lateral, 0.0 * reference_speed) if velocity else 0.0
+            start_twist = (reference_speed, 0.0, 0.0)  # straight ahead: ω = 0, the wheels at κ = 0
+            start_steering = steer_to(list(self.straight_angles))
         else:
             if velocity:  # the measured velocity's component along ḣ^d (|ḣ^d| = |V^d|)
                 size = xp.abs(reference_speed)
@@ -303,9 +306,10 @@ class DynamicDecoupling(Controller):
             start_twist, carried = table_static_law(
                 xp, nominal, self.static_plan, fields, angles, self.static_kp, self.d
             )
-            start_steering = steer_to([0.0] * len(wheels))  # the wheels that do not carry P
-            if self.static_plan == "wheel":
-                start_steering[0] = carried
+            if self.static_plan == "wheel":  # the first wheel carries P; the others to 0
+                start_steering = [carried, *steer_to([0.0] * len(wheels))[1:]] if len(wheels) > 1 else [carried]
+            else:
+                start_steering = steer_to([0.0] * len(wheels))
 
         # w = ḧ^d + K_d (ḣ^d − ḣ) + K_p (h^d − h), robot frame, ḣ = (ᵐẋ, ᵐẏ) measured.
         wx = (
@@ -313,11 +317,10 @@ class DynamicDecoupling(Controller):
             + self.kd * (fields["reference_velocity_x"] - measured_speed)
             + self.kp * fields["position_error_x"]
         )
-        wy = (
-            fields["reference_acceleration_y"]
-            + self.kd * (fields["reference_velocity_y"] - measured_lateral)
-            + self.kp * fields["position_error_y"]
-        )
+        lateral_rate_error = fields["reference_velocity_y"]  # ė_y = R(θ)ᵀ ḣ^d − ᵐẏ
+        if self.lateral_field:
+            lateral_rate_error = lateral_rate_error - measured_lateral
+        wy = fields["reference_acceleration_y"] + self.kd * lateral_rate_error + self.kp * fields["position_error_y"]
         if velocity:
             # θ̇ = ω^d + K_d e_θ; v̇ = w − θ̇ J v (robot frame, v measured), one Euler step.
             heading_error = xp.arctan2(fields["heading_error_sin"], fields["heading_error_cos"])
@@ -327,7 +330,6 @@ class DynamicDecoupling(Controller):
             dynamic_steering: list[Value] = []
         else:
             dynamic_speed = xp.clip(speed_in + self.dt * wx, -limit, limit)
-            dynamic_lateral = 0.0 * dynamic_speed
             if plan == "turn":
                 yaw_rate = guarded_inverse(xp, wy, measured_speed, self.min_speed)  # ω = w_y / V
                 targets = [icr_steering_angle(xp, wheel, dynamic_speed, yaw_rate, scale, self.min_speed)
@@ -340,11 +342,17 @@ class DynamicDecoupling(Controller):
             dynamic_steering = steer_to(targets)
 
         speed = xp.where(dynamic, dynamic_speed, start_twist[0])
-        lateral = xp.where(dynamic, dynamic_lateral, start_twist[1])
+        if velocity:
+            lateral = xp.where(dynamic, dynamic_lateral, start_twist[1])
+            held_lateral = xp.clip(lateral, -limit, limit)
+        else:  # O_m's unicycle twist, ᵐẏ = 0, in the dynamic phase; the start phase's own ᵐẏ ((2,1) at β ≠ 0)
+            static_lateral = start_twist[1]
+            plain_zero = isinstance(static_lateral, float) and static_lateral == 0.0
+            lateral = 0.0 if plain_zero else xp.where(dynamic, 0.0, static_lateral)
+            held_lateral = state.lateral  # 0 throughout
         twist = (speed, lateral, xp.where(dynamic, yaw_rate, start_twist[2]))
         steering = tuple(xp.where(dynamic, rate, start_rate)
                          for rate, start_rate in zip(dynamic_steering, start_steering, strict=True))  # fmt: skip
         # The integrator holds the commanded velocity in every phase, so the switch has no jump in V.
-        held_lateral = xp.clip(lateral, -limit, limit) if velocity else 0.0 * speed
         new_state = DynamicState(xp.clip(speed, -limit, limit), held_lateral, dynamic, state.steps + 1.0)
         return twist, steering, new_state
