@@ -103,7 +103,7 @@ from agents.static_decoupling import (
     table_static_law,
 )
 from agents.steering import check_steering_gain, guarded_inverse, steering_rate
-from agents.table import NominalTable, icr_steering_angle, top_speed
+from agents.table import NominalTable, icr_steering_angle, top_speed, unicycle_obstacle
 from mobile_envs.backend import scalar
 from mobile_envs.validation import check_choice, check_positive, check_range
 
@@ -148,9 +148,13 @@ def dynamic_plan(table: Any) -> str:
         return "velocity"
     if delta_m in PLANS and lyapunov_applies(table) and (delta_m == 2 or table.steerable):
         return PLANS[delta_m]
+    obstacle = unicycle_obstacle(table)
+    where = f"{table.label(obstacle[0])} is not on the y_m axis with its plane along x_m" if obstacle else (
+        "a steerable wheel has cos α = 0")  # fmt: skip
     raise ValueError(
-        f"the dynamic decoupling law is {NOT_DEFINED.removeprefix('not defined: ')}; {table.title} (type "
-        f"{table.characteristics.robot_type}) is not one; agents.controllers_for(robot) lists the laws that drive it"
+        f"dynamic decoupling is not defined on {table.title} (type {table.characteristics.robot_type}): O_m cannot "
+        f"move with the unicycle twist (V, 0, ω), the output the dynamic extension is written for ({where}); "
+        "agents.controllers_for(robot) lists the laws that drive it"
     )
 
 

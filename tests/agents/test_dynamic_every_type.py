@@ -82,8 +82,11 @@ def _sideways_table() -> WheelTable:
 def test_a_table_without_the_unicycle_twist_is_refused_with_the_reason():
     table = _sideways_table()
     assert not dynamic_applies(table)
-    with pytest.raises(ValueError, match="cannot move with the unicycle twist"):
+    with pytest.raises(ValueError, match=r"not defined on wheel table 'sideways' \(type \(2, 0\)\): O_m cannot move "
+                       r"with the unicycle twist .*wheel 0 \('front'\)"):  # fmt: skip
         dynamic_plan(table)
+    with pytest.raises(ValueError, match="O_m cannot move with the unicycle twist"):
+        DynamicDecoupling.from_env(gym.make("mobile_envs/Wheeled-v0", wheel_table=table), start="kick")
     env = gym.make("mobile_envs/Wheeled-v0", wheel_table=table)
     robot = env.unwrapped.task.robot
     assert "dynamic" not in controllers_for(robot) and "hybrid" not in controllers_for(robot)
