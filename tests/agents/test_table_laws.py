@@ -350,7 +350,7 @@ def test_registry():
     assert controllers_for("diff_drive") == tuple(name for name in CONTROLLERS if name != "stanley")
     assert controllers_for("tricycle") == tuple(CONTROLLERS)
     for robot in ("omni", "steer_castor", "double_steer"):
-        assert controllers_for(robot) == ("static", "lyapunov")
+        assert controllers_for(robot) == ("static", "dynamic", "hybrid", "lyapunov")
     # Decided from the table, not the name: Wheeled-v0 with Table 2.1 is the (1,1) form, with the (2,0) table the
     # (2,0) form (MPC where the robot's step has a closed form: the (2,0) table's arc).
     assert set(controllers_for(gym.make("mobile_envs/Wheeled-v0").unwrapped.task.robot)) >= set(CONTROLLERS) - {"mpc"}
@@ -358,10 +358,10 @@ def test_registry():
     assert two_zero == controllers_for("diff_drive")
     with pytest.raises(ValueError, match="robot must be one of"):
         controllers_for("hovercraft")
-    with pytest.raises(ValueError, match=r"'dynamic' law does not drive the omni robot; .*\['static', 'lyapunov'\]"):
-        make_controller("dynamic", _env("omni"))
-    with pytest.raises(ValueError, match="the dynamic decoupling law is written for a \\(2,0\\)-type table"):
-        CONTROLLERS["hybrid"](_env("double_steer"))
+    with pytest.raises(ValueError, match=r"'mpc' law does not drive the omni robot; .*\['static', 'dynamic'"):
+        make_controller("mpc", _env("omni", reference_preview=True))
+    with pytest.raises(ValueError, match="O_m cannot move with the unicycle twist"):
+        CONTROLLERS["hybrid"](gym.make("mobile_envs/Wheeled-v0", wheel_table=_sideways_table()))
     with pytest.raises(ValueError, match="the stanley law is written for a \\(1,1\\)-type table"):
         CONTROLLERS["stanley"](_env("wheeled_2_0", reference_preview=True))
     # The shipped tuned gains of a named table robot; the report's for Wheeled-v0's table, which has none.
