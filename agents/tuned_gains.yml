@@ -336,6 +336,72 @@ omni:
       worst_half_report: 0.174111, wrong_way_tuned: 0, wrong_way_report: 0}
     command: mobile-envs tune --controller lyapunov --env mobile_envs/Omni-v0 --trials 80 --out runs/tune/Omni-lyapunov
       --gains-file agents/tuned_gains.yml
+  dynamic:
+    gains: {kp: 68.23, kd: 11.86}
+    report_gains: {kp: 20.0, kd: 10.0}
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
+      episodes: 64
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 40
+      pruned: 12
+      pruning_prefix_steps: 250
+      sub_env_steps: 2432000
+      sampler: TPE, seed 0
+      best_trial: 38
+      best_value: 0.0408934
+      report_value: 0.05024
+      action_high: [60.0, 60.0, 60.0]
+      wall_time_s: 64.0
+      new_trials: 40
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0412422, rms_report: 0.0488317, worst_half_tuned: 0.0568339,
+      worst_half_report: 0.0656282, wrong_way_tuned: 0, wrong_way_report: 0}
+    command: mobile-envs tune --controller dynamic --env mobile_envs/Omni-v0 --trials 40 --out /work/runs/tune-Omni-dynamic
+      --gains-file agents/tuned_gains.yml
+  hybrid:
+    gains: {kp: 114.5, kd: 24.39, static_kp: 9.575, d: 0.01074, switch_fraction: 0.9279}
+    report_gains: {kp: 20.0, kd: 10.0, static_kp: 10.0, d: 0.15, switch_fraction: 0.5}
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
+      episodes: 64
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 40
+      pruned: 6
+      pruning_prefix_steps: 250
+      sub_env_steps: 2816000
+      sampler: TPE, seed 0
+      best_trial: 16
+      best_value: 0.0235018
+      report_value: 0.0401223
+      action_high: [60.0, 60.0, 60.0]
+      wall_time_s: 89.9
+      new_trials: 40
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0261072, rms_report: 0.041567, worst_half_tuned: 0.0355476,
+      worst_half_report: 0.0485447, wrong_way_tuned: 0, wrong_way_report: 0}
+    command: mobile-envs tune --controller hybrid --env mobile_envs/Omni-v0 --trials 40 --out /work/runs/tune-Omni-hybrid
+      --gains-file agents/tuned_gains.yml
 steer_castor:
   static:
     gains: {kp: 0.7899, d: 0.1297}
@@ -470,3 +536,69 @@ double_steer:
       worst_half_report: 0.80903, wrong_way_tuned: 0, wrong_way_report: 0}
     command: mobile-envs tune --controller lyapunov --env mobile_envs/DoubleSteer-v0 --trials 80 --out
       runs/tune/DoubleSteer-lyapunov --gains-file agents/tuned_gains.yml
+  dynamic:
+    gains: {kp: 5.292, kd: 3.426}
+    report_gains: {kp: 25.0, kd: 10.0}
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
+      episodes: 64
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 40
+      pruned: 11
+      pruning_prefix_steps: 250
+      sub_env_steps: 2496000
+      sampler: TPE, seed 0
+      best_trial: 32
+      best_value: 0.126163
+      report_value: 0.744852
+      action_high: [30.0, 30.0, 40.0, 40.0]
+      wall_time_s: 167.5
+      new_trials: 40
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.128846, rms_report: 0.46705, worst_half_tuned: 0.21034,
+      worst_half_report: 0.852964, wrong_way_tuned: 2, wrong_way_report: 5}
+    command: mobile-envs tune --controller dynamic --env mobile_envs/DoubleSteer-v0 --trials 40 --out
+      /work/runs/tune-DoubleSteer-dynamic --gains-file agents/tuned_gains.yml
+  hybrid:
+    gains: {kp: 4.642, kd: 2.233, static_kp: 0.5541, d: 0.09312, switch_fraction: 0.1346}
+    report_gains: {kp: 25.0, kd: 10.0, static_kp: 5.0, d: 0.15, switch_fraction: 0.5}
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
+      episodes: 64
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 40
+      pruned: 4
+      pruning_prefix_steps: 250
+      sub_env_steps: 2944000
+      sampler: TPE, seed 0
+      best_trial: 31
+      best_value: 0.134944
+      report_value: 0.440792
+      action_high: [30.0, 30.0, 40.0, 40.0]
+      wall_time_s: 255.4
+      new_trials: 40
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.28293, rms_report: 0.54212, worst_half_tuned: 0.497956,
+      worst_half_report: 0.913386, wrong_way_tuned: 0, wrong_way_report: 0}
+    command: mobile-envs tune --controller hybrid --env mobile_envs/DoubleSteer-v0 --trials 40 --out /work/runs/tune-DoubleSteer-hybrid
+      --gains-file agents/tuned_gains.yml
