@@ -26,7 +26,7 @@ static        ``StaticDecoupling``: P' ahead of O_m, K_p = 10 (2,0) / 5 (1,1), d
 dynamic       ``DynamicDecoupling(start="kick")``: the report's 0.1 s open-loop kick
 hybrid        ``DynamicDecoupling`` (default ``start="hybrid"``): static until moving, then dynamic
 lyapunov      ``Lyapunov``: K_x = 5.4, K_y = 11.3, K_θ = 44.8
-mpc           ``MPC``: nonlinear MPC on CasADi (optional extra ``mpc``), 20 stages of 0.05 s
+mpc           ``MPC``: nonlinear MPC on CasADi (optional extra ``mpc``) over the robot's compiled model, every type
 pure_pursuit  ``PurePursuit``: the preview's point 0.3 s ahead, V = V^d + 2 e_x
 stanley       ``Stanley`` (the (1,1) form only): k = 2.5 1/s, k_s = 0.5 m/s, V = V^d + 2 e_x
 ============  =======================================================================
@@ -37,11 +37,12 @@ stanley       ``Stanley`` (the (1,1) form only): k = 2.5 1/s, k_s = 0.5 m/s, V =
 ``controllers_for(robot)`` names the laws that drive a robot (a robot object, or a registered
 name resolved through ``mobile_envs.registry``), decided from its wheel table, never from its
 name (``APPLIES``): ``static`` every table with two outputs to decouple, ``lyapunov`` every
-table that admits O_m's unicycle twist; dynamic and hybrid decoupling, pure pursuit and MPC
-the (2,0) form (a fixed axle through O_m) and the (1,1) form (a steerable, driven wheel ahead
-of that axle) of ``agents.table.drive_form``, MPC where the robot's step has a closed form;
-Stanley the (1,1) form only. So DiffDrive-v0 gets all but Stanley, Tricycle-v0 and Wheeled-v0
-(Table 2.1) all seven, Omni-v0, SteerCastor-v0 and DoubleSteer-v0 static and Lyapunov.
+table that admits O_m's unicycle twist; MPC every table with a driven wheel (its problem is
+written over the robot's compiled model, ``agents.mpc``); dynamic and hybrid decoupling and
+pure pursuit the (2,0) form (a fixed axle through O_m) and the (1,1) form (a steerable, driven
+wheel ahead of that axle) of ``agents.table.drive_form``; Stanley the (1,1) form only. So
+DiffDrive-v0 gets all but Stanley, Tricycle-v0 and Wheeled-v0 (Table 2.1) all seven, Omni-v0,
+SteerCastor-v0 and DoubleSteer-v0 static, Lyapunov and MPC.
 
 ``make_controller(name, env, gains="tuned")`` takes the gains tuned for the env's robot from
 the shipped ``agents/tuned_gains.yml`` (keyed by registered name) instead of the report's. A
@@ -100,17 +101,12 @@ def _static_applies(robot: Any) -> bool:
     return True
 
 
-def _closed_form(robot: Any) -> bool:
-    """Whether the robot's own step (its first integrator) is a closed form, the model MPC optimises over."""
-    return robot.integrators[0] in ("exact", "simpson")
-
-
 APPLIES: dict[str, Callable[[Any], bool]] = {
     "static": _static_applies,
     "dynamic": lambda robot: drive_form(robot.table) in dynamic_decoupling.FORMS,
     "hybrid": lambda robot: drive_form(robot.table) in dynamic_decoupling.FORMS,
     "lyapunov": lambda robot: lyapunov_applies(robot.table),
-    "mpc": lambda robot: drive_form(robot.table) in mpc.FORMS and _closed_form(robot),
+    "mpc": lambda robot: mpc.applies(robot),
     "pure_pursuit": lambda robot: drive_form(robot.table) in pure_pursuit.FORMS,
     "stanley": lambda robot: drive_form(robot.table) in stanley.FORMS,
 }
@@ -122,7 +118,7 @@ NOT_DRIVEN: dict[str, str] = {
     "dynamic": "written for the (2,0) unicycle and (1,1) bicycle forms only",
     "hybrid": "written for the (2,0) unicycle and (1,1) bicycle forms only",
     "lyapunov": "not defined: the table cannot make O_m's unicycle twist",
-    "mpc": "written for the (2,0) unicycle and (1,1) bicycle forms with a closed-form step only",
+    "mpc": "not defined: the table has no driven wheel",
     "pure_pursuit": "written for the (2,0) unicycle and (1,1) bicycle forms only",
     "stanley": "written for the (1,1) bicycle form only",
 }

@@ -76,16 +76,27 @@ from gymnasium.error import DependencyNotInstalled
 
 from agents.base import OBSERVATION_LIMIT, Array, Controller
 from agents.preview import CURRENT_SAMPLE, bracket, check_lookahead
-from agents.table import check_form, drive_commands
+from agents.table import drive_commands, measured_angles
+from mobile_envs import registry
 from mobile_envs.backend import scalar
+from mobile_envs.integrators import rk4_step
+from mobile_envs.wheels import kernel_columns, least_squares, twist_from_inputs
 from mobile_envs.params import replace_unchecked
 from mobile_envs.validation import check_choice, check_positive, check_range
 
 # Status codes of ``solver_log()["status"]``.
 SOLVED, FAILED, HELD = 0, 1, 2
 SOLVERS = ("sqp", "ipopt")
-# The tables the problem is written for (agents.table.drive_form): the (2,0) and (1,1) forms of docs/math.md.
-FORMS = ("unicycle", "bicycle")
+# The robots' default integrators that are closed forms over a stage (mobile_envs.robots): the model's own step.
+CLOSED_FORMS = ("exact", "simpson")
+CONSISTENCY_WEIGHT = 1.0
+"""√ of the weight [s/m] on the rim-speed mismatch r_i (φ̇_i − E_i ᵐξ̇) of an over-actuated robot's driven wheels:
+rates that make its wheels fight buy no motion, so the term only fixes the plan's free direction (module docstring)."""
+ETA_BOUND = 1e3
+"""|η| bound [m/s, rad/s per unit column] of the ``"twist"`` form's mobility inputs: only keeps the QP bounded (the wheel
+rates' limits are its constraints)."""
+RK4_SUBSTEPS = 2
+"""RK4 sub-steps per stage of the robots without a closed-form step (docs/math.md, "MPC on every type")."""
 DEFAULT_WEIGHTS = {"position_weight": 100.0, "heading_weight": 1.0, "speed_weight": 0.01, "turn_weight": 1e-4}
 
 
@@ -125,21 +136,26 @@ class _RowMemory:
     started: bool = False  # a solve has been attempted in this episode
 
 
-class _CasadiNamespace:
-    """The array namespace (``mobile_envs.backend``'s functions) on CasADi symbols: the robot's step and
-    velocities, written over ``xp``, evaluated symbolically."""
+class CasadiNamespace:
+    """The array namespace of ``mobile_envs.backend`` on CasADi symbols (SX or MX): the robot's compiled model
+    (``mobile_envs.compile``'s code calls ``xp.sin``, ``xp.where``, …) evaluated symbolically.
+
+    sin, cos, sqrt, exp, floor, abs (fabs), arctan2 (atan2), minimum / maximum (fmin / fmax), clip (their
+    composition) and where (``if_else``, which CasADi evaluates on both branches, as the kernel's ``where``
+    assumes: a branch must be finite where it is not selected).
+    """
 
     def __init__(self, casadi: Any) -> None:
         self.pi = math.pi
         self.sin, self.cos, self.floor = casadi.sin, casadi.cos, casadi.floor
-        self.sqrt, self.exp = casadi.sqrt, casadi.exp
+        self.sqrt, self.exp, self.arctan = casadi.sqrt, casadi.exp, casadi.atan
         self.arctan2, self.abs, self.minimum, self.maximum = casadi.atan2, casadi.fabs, casadi.fmin, casadi.fmax
         self.where = casadi.if_else
         self.clip = lambda value, low, high: casadi.fmin(casadi.fmax(value, low), high)
 
 
-def build_solver(plant: Any, form: str, horizon: int, step: float, weights: tuple[float, float, float, float],
-                 max_iterations: int, tolerance: float, solver: str = "sqp") -> Any:  # fmt: skip
+def build_solver(plant: Any, horizon: int, step: float, weights: tuple[float, float, float, float],
+                 max_iterations: int, tolerance: float, solver: str = "sqp", substeps: int = 1) -> Any:  # fmt: skip
     """A new CasADi ``nlpsol`` of the problem in the module docstring (~10 ms; the symbolic problem is cached).
 
     Each row of each episode gets its own: qpOASES keeps its active set from one call to the
@@ -149,60 +165,121 @@ def build_solver(plant: Any, form: str, horizon: int, step: float, weights: tupl
     does not depend on ``--jobs``).
     """
     ca = import_casadi()
-    name, plugin, problem, options = _problem(plant, form, horizon, step, weights, max_iterations, tolerance, solver)
+    name, plugin, problem, options = _problem(plant, horizon, step, weights, max_iterations, tolerance, solver,
+                                              substeps)  # fmt: skip
     with _quiet_stdout():  # qpOASES prints its licence banner when the QP solver is made
         return ca.nlpsol(name, plugin, problem, options)
 
 
+def applies(robot: Any) -> bool:
+    """Whether MPC drives ``robot``: every table with a driven wheel (the problem is the robot's own model)."""
+    return bool(robot.table.driven)
+
+
+def default_substeps(plant: Any, step: float) -> int:
+    """Sub-steps per prediction stage: 1 for a closed-form step, else ``RK4_SUBSTEPS``."""
+    return 1 if plant.integrators[0] in CLOSED_FORMS else RK4_SUBSTEPS
+
+
+def over_actuated(plant: Any) -> bool:
+    """Whether the robot has more actuators than δ_m + δ_s (its wheel rates can fight: (2,1), (1,2) canonical)."""
+    characteristics = plant.table.characteristics
+    return plant.n_actions > characteristics.delta_m + characteristics.delta_s
+
+
+def prediction_step(plant: Any, xp: Any, state: Any, u: tuple, params: Any, step: float, substeps: int) -> Any:
+    """The state Δ = ``step`` seconds on with the inputs ``u`` held, by the robot's own model (on ``xp``).
+
+    The robot's closed-form step (``closed_form_step``: the exact arc, Simpson) where its default integrator is one;
+    else ``substeps`` classical RK4 steps of Δ / n on the robot's compiled ż (``TableRobot.derivative``). No wrapping:
+    the cost reads θ through its cosine and sine, the stops the steering angles themselves.
+    """
+    if plant.integrators[0] in CLOSED_FORMS:
+        return plant.closed_form_step(xp, state, u, params, step)
+
+    def derivative(xp: Any, state: Any, action: Any, params: Any) -> Any:
+        return plant.derivative(xp, state, action, params)
+
+    h = step / substeps
+    for _ in range(substeps):
+        state = rk4_step(xp, derivative, state, u, params, h)
+    return state
+
+
 @functools.lru_cache(maxsize=32)
-def _problem(plant: Any, form: str, horizon: int, step: float, weights: tuple[float, float, float, float],
-             max_iterations: int, tolerance: float, solver: str) -> tuple[str, str, dict, dict]:  # fmt: skip
+def _problem(plant: Any, horizon: int, step: float, weights: tuple[float, float, float, float],
+             max_iterations: int, tolerance: float, solver: str, substeps: int) -> tuple[str, str, dict, dict]:  # fmt: skip
     """(name, plugin, problem, options) for ``nlpsol``: the symbolic problem (building takes ~0.1 s, so cached).
 
-    ``plant``: the robot (its ``closed_form_step`` and ``velocities`` are the model), ``form`` its
-    ``agents.table.drive_form``. Parameters p = [p^d_k, sin/cos of θ^d_k, V^d_k, w^d_k for k = 1..N (6N) |
-    the length fields the model reads (``model_fields``) | β_0]; variables x = (u_0, …, u_{N−1}); constraints
-    g = (β_1, …, β_N) (``"bicycle"``).
+    ``plant``: the robot (its compiled ``velocities``, ``twist_of`` and step or ż are the model). Parameters
+    p = [p^d_k, sin/cos of θ^d_k, V^d_k, ω^d_k for k = 1..N (6N) | the length fields the model reads
+    (``model_fields``) | the state's angles at the start (β_s, β_c)]; variables x = (u_0, …, u_{N−1}), the robot's
+    m actions per stage; constraints g = (β_s at the end of stages 1..N) for the steering stops.
     """
     ca = import_casadi()
-    xp = _CasadiNamespace(ca)
+    xp = CasadiNamespace(ca)
+    if decision_mode(plant) == "twist":
+        residual, constraints, variables, p = _twist_residuals(ca, xp, plant, horizon, step, weights, substeps)
+        return _nlp(ca, plant, residual, constraints, variables, p, max_iterations, tolerance, solver)
     position, heading, speed_weight, turn_weight = (math.sqrt(w) for w in weights)
-    fields = model_fields(plant, form)
-    m = plant.n_actions
+    fields = model_fields(plant)
+    m, n_angles = plant.n_actions, len(plant.angle_names)
+    table = plant.table
+    n_driven, n_steerable = len(table.driven), len(table.steerable)
+    steered = n_driven < m  # the robot has steering actuators: its turn term is their rates β̇ (reference 0)
+    fight = over_actuated(plant)
     inputs = ca.SX.sym("u", m, horizon)
-    p = ca.SX.sym("p", 6 * horizon + len(fields) + 1)
+    p = ca.SX.sym("p", 6 * horizon + len(fields) + n_angles)
     lengths = {name: p[6 * horizon + k] for k, name in enumerate(fields)}
-    beta0 = p[6 * horizon + len(fields)]
+    angles0 = [p[6 * horizon + len(fields) + k] for k in range(n_angles)]
     params = replace_unchecked(plant.make_params({}), lengths)
-    bicycle = form == "bicycle"
-    state = _start(plant, form, beta0)
+    state = plant.State(0.0, 0.0, 0.0, *angles0)
+    if fight:  # the rolling rows E_i of the driven wheels at the nominal lengths (agents.table.TableGeometry)
+        from agents.table import TableGeometry
+        from mobile_envs.wheeled import dot
+        from mobile_envs.wheels import wheel_rate_row
 
-    def body(u: Any, state: Any) -> tuple[Any, Any]:
-        """(V, w): w = ω (``"unicycle"``), β̇ (``"bicycle"``)."""
-        speed, yaw_rate = plant.velocities(xp, state, u, params)[:2]
-        return speed, (u[1] if bicycle else yaw_rate)
+        nominal = TableGeometry(plant).nominal(params)
+        rims = [float(table.wheels[i].radius) for i in table.driven]  # [m] at scale 1: rim speeds, not rad/s
 
     residuals, stops = [], []
     for k in range(horizon):
         u = tuple(inputs[j, k] for j in range(m))
-        speed, turn = body(u, state)
-        speed_ref, turn_ref = p[6 * k + 4], p[6 * k + 5]
-        residuals += [speed_weight * (speed - speed_ref), turn_weight * (turn - turn_ref)]
-        state = plant.closed_form_step(xp, state, u, params, step)
+        speeds = plant.velocities(xp, state, u, params)  # (V, ω[, ᵐẏ])
+        residuals.append(speed_weight * (speeds[0] - p[6 * k + 4]))
+        if steered:
+            residuals += [turn_weight * (rate - p[6 * k + 5]) for rate in u[n_driven:]]  # p: 0
+        else:
+            residuals.append(turn_weight * (speeds[1] - p[6 * k + 5]))
+        if plant.lateral:
+            residuals.append(speed_weight * speeds[2])
+        if fight:  # the wheels' rates minus the rates of the rigid motion they make: r (φ̇_i − E_i ᵐξ̇)
+            twist = plant.twist_of(xp, state, u, params)
+            angles = plant.wheel_angles(state)
+            for j, (i, rim) in enumerate(zip(table.driven, rims, strict=True)):
+                rate = dot(wheel_rate_row(xp, nominal.table.wheels[i], angles[i], nominal.scale), twist)
+                residuals.append((CONSISTENCY_WEIGHT * rim) * (u[j] - rate))
+        state = prediction_step(plant, xp, state, u, params, step, substeps)
         x_ref, y_ref, sin_ref, cos_ref = (p[6 * k + i] for i in range(4))
         residuals += [position * (state.x - x_ref), position * (state.y - y_ref),
                       heading * (ca.cos(state.theta) - cos_ref), heading * (ca.sin(state.theta) - sin_ref)]  # fmt: skip
-        if bicycle:
-            stops.append(state[3])
-    residual = ca.vertcat(*residuals)
-    variables = ca.vec(inputs)
-    jacobian = ca.jacobian(residual, variables)
-    cost_multiplier = ca.SX.sym("lam_f")
-    multipliers = ca.SX.sym("lam_g", len(stops))
-    hessian = cost_multiplier * 2.0 * (jacobian.T @ jacobian)
+        stops += [state[3 + j] for j in range(n_steerable)]
+    return _nlp(ca, plant, ca.vertcat(*residuals), stops, ca.vec(inputs), p, max_iterations, tolerance, solver)
+
+
+def _nlp(ca: Any, plant: Any, residual: Any, stops: list, variables: Any, p: Any, max_iterations: int,
+         tolerance: float, solver: str) -> tuple[str, str, dict, dict]:  # fmt: skip
+    """The least-squares NLP min ‖residual‖² s.t. g = ``stops``, with its Gauss-Newton Hessian and solver options."""
+    # The Gauss-Newton Hessian 2 λ_f JᵀJ: J evaluated by CasADi's SX machine, the product JᵀJ formed numerically (an
+    # MX matrix product): expanding JᵀJ symbolically costs 10–20× more to evaluate once the model has RK4 sub-steps.
+    jacobian = ca.Function("residual_jacobian", [variables, p], [ca.jacobian(residual, variables)])
+    x_mx, p_mx = ca.MX.sym("x", variables.shape[0]), ca.MX.sym("p", p.shape[0])
+    cost_multiplier, multipliers = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", len(stops))
+    jacobian_mx = jacobian(x_mx, p_mx)
+    hessian = cost_multiplier * 2.0 * ca.mtimes(jacobian_mx.T, jacobian_mx)
     problem = {"x": variables, "p": p, "f": ca.sumsqr(residual), "g": ca.vertcat(*stops)}
     names = (["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x" if solver == "ipopt" else "hess_gamma_x_x"])
-    gauss_newton = ca.Function("nlp_hess_l", [variables, p, cost_multiplier, multipliers],
+    gauss_newton = ca.Function("nlp_hess_l", [x_mx, p_mx, cost_multiplier, multipliers],
                                [ca.triu(hessian) if solver == "ipopt" else hessian], *names)  # fmt: skip
     if solver == "ipopt":  # the same problem and Hessian, for the timing comparison (baselines/mpc_timing.py)
         options = {"hess_lag": gauss_newton, "print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
@@ -225,24 +302,117 @@ def _problem(plant: Any, form: str, horizon: int, step: float, weights: tuple[fl
     return f"mpc_{plant.name}", "sqpmethod", problem, options
 
 
-def _start(plant: Any, form: str, beta0: Any) -> Any:
-    """The plan's first state in the robot frame: O_m at the origin heading along x, the steering angle β_0."""
-    angles = [beta0 if form == "bicycle" else 0.0] * len(plant.angle_names)
-    return plant.State(0.0, 0.0, 0.0, *angles)
+def decision_mode(plant: Any) -> str:
+    """``"actions"`` (the robot's m actuator rates per stage, through its compiled model) or ``"twist"`` (the
+    mobility inputs η and the steering rates β̇_s per stage, the actions by the IKM) for a robot that simulates
+    castors: the driven castors' angles relax on τ = d / v and make its rates-to-motion map stiff and nearly
+    singular (docs/math.md, "MPC on every type")."""
+    return "twist" if plant.state_castors else "actions"
+
+
+def _twist_residuals(ca: Any, xp: Any, plant: Any, horizon: int, step: float, weights: tuple, substeps: int) -> tuple:
+    """(residual, constraints, variables, p) of the ``"twist"`` problem (docs/math.md, "MPC on every type").
+
+    Per stage the inputs v_k = (η_k, β̇_s,k) held over Δ; the state (x, y, θ, β_s) follows
+    ż = (R(θ) Σ(β_s) η, β̇_s) (Σ's columns from ``mobile_envs.wheels.kernel_columns`` at the nominal lengths), by
+    ``substeps`` RK4 steps. p = [the 6N references | the length fields | β_s at the start | φ̇_max]. Constraints per
+    stage: the steering angles at its end (the stops), each driven wheel's rate E_i(β̄) ᵐξ̇ / φ̇_max at the stage's
+    middle β̄ (in [−1, 1]) and, for a driven castor, the squared speed of its steering axis over (r φ̇_max)² (in
+    [0, 1]; a castor trailing that point rolls at |v_P| / r, the most any of its angles gives).
+    """
+    from agents.table import TableGeometry
+    from mobile_envs.wheels import kernel_columns, twist_from_inputs, wheel_rate_row
+
+    position, heading, speed_weight, turn_weight = (math.sqrt(w) for w in weights)
+    table = plant.table
+    delta_m, n_s = table.characteristics.delta_m, len(table.steerable)
+    width = delta_m + n_s
+    fields = tuple(plant.scaled_fields)
+    inputs = ca.SX.sym("v", width, horizon)
+    p = ca.SX.sym("p", 6 * horizon + len(fields) + n_s + 1)
+    lengths = {name: p[6 * horizon + k] for k, name in enumerate(fields)}
+    beta0 = [p[6 * horizon + len(fields) + j] for j in range(n_s)]
+    limit = p[6 * horizon + len(fields) + n_s]
+    params = replace_unchecked(plant.make_params({}), lengths)
+    nominal = TableGeometry(plant).nominal(params)
+    wheels, scale = nominal.table.wheels, nominal.scale
+
+    def twist_at(betas: list, eta: Any) -> list:
+        angles: list[Any] = [wheel.beta for wheel in table.wheels]
+        for i, beta in zip(table.steerable, betas, strict=True):
+            angles[i] = beta
+        return twist_from_inputs(kernel_columns(xp, nominal.table, angles, scale), eta), angles
+
+    def derivative(state: list, eta: Any, rates: Any) -> list:
+        (forward, lateral, yaw_rate), _ = twist_at(state[3:], eta)
+        cos, sin = ca.cos(state[2]), ca.sin(state[2])
+        return [cos * forward - sin * lateral, sin * forward + cos * lateral, yaw_rate, *rates]
+
+    state = [0.0, 0.0, 0.0, *beta0]
+    residuals, constraints = [], []
+    h = step / substeps
+    for k in range(horizon):
+        eta = [inputs[j, k] for j in range(delta_m)]
+        rates = [inputs[delta_m + j, k] for j in range(n_s)]
+        (forward, lateral, yaw_rate), _ = twist_at(state[3:], eta)
+        residuals.append(speed_weight * (forward - p[6 * k + 4]))
+        if n_s:
+            residuals += [turn_weight * (rate - p[6 * k + 5]) for rate in rates]  # p: 0
+        else:
+            residuals.append(turn_weight * (yaw_rate - p[6 * k + 5]))
+        if plant.lateral:
+            residuals.append(speed_weight * lateral)
+        middle = [beta + (0.5 * step) * rate for beta, rate in zip(state[3:], rates, strict=True)]
+        twist, angles = twist_at(middle, eta)
+        for i in table.driven:
+            wheel = wheels[i]
+            if i in table.castors:  # the steering axis P = ℓ (cos α, sin α): v_P = (ᵐẋ − θ̇ P_y, ᵐẏ + θ̇ P_x)
+                px, py = scale * wheel.ell * math.cos(wheel.alpha), scale * wheel.ell * math.sin(wheel.alpha)
+                vx, vy = twist[0] - twist[2] * py, twist[1] + twist[2] * px
+                rim = scale * wheel.radius * limit
+                constraints.append((vx * vx + vy * vy) / (rim * rim))
+            else:
+                row = wheel_rate_row(xp, wheel, angles[i], scale)
+                constraints.append((row[0] * twist[0] + row[1] * twist[1] + row[2] * twist[2]) / limit)
+        for _ in range(substeps):  # RK4 (no castor state: nothing stiff)
+            k1 = derivative(state, eta, rates)
+            k2 = derivative([z + 0.5 * h * d for z, d in zip(state, k1, strict=True)], eta, rates)
+            k3 = derivative([z + 0.5 * h * d for z, d in zip(state, k2, strict=True)], eta, rates)
+            k4 = derivative([z + h * d for z, d in zip(state, k3, strict=True)], eta, rates)
+            state = [z + (h / 6.0) * (a + 2.0 * (b + c) + d) for z, a, b, c, d in zip(state, k1, k2, k3, k4,
+                                                                                        strict=True)]  # fmt: skip
+        x_ref, y_ref, sin_ref, cos_ref = (p[6 * k + i] for i in range(4))
+        residuals += [position * (state[0] - x_ref), position * (state[1] - y_ref),
+                      heading * (ca.cos(state[2]) - cos_ref), heading * (ca.sin(state[2]) - sin_ref)]  # fmt: skip
+        constraints += state[3:]  # the steering angles at the stage's end: the stops
+    return ca.vertcat(*residuals), constraints, ca.vec(inputs), p
+
+
+def constraint_layout(plant: Any) -> tuple[list[str], int]:
+    """The kinds of one stage's constraints in order (``"stop"``, ``"rate"``, ``"castor"``) and their count."""
+    table = plant.table
+    if decision_mode(plant) == "actions":
+        kinds = ["stop"] * len(table.steerable)
+    else:
+        kinds = ["castor" if i in table.castors else "rate" for i in table.driven] + ["stop"] * len(table.steerable)
+    return kinds, len(kinds)
 
 
 @functools.lru_cache(maxsize=32)
-def model_fields(plant: Any, form: str) -> tuple[str, ...]:
+def model_fields(plant: Any) -> tuple[str, ...]:
     """The robot's length fields (``scaled_fields``) its step and velocities depend on (the (2,0): r, L; the
-    (1,1): r, L, not the rear half-axle a), found symbolically from one step; the problem's parameters."""
+    (1,1): r, L, not the rear half-axle a; the table robots: ``scale``), found symbolically from one step of ż and
+    of the closed form; the problem's parameters."""
     ca = import_casadi()
-    xp = _CasadiNamespace(ca)
+    xp = CasadiNamespace(ca)
     symbols = {name: ca.SX.sym(name) for name in plant.scaled_fields}
     params = replace_unchecked(plant.make_params({}), symbols)
-    state = _start(plant, form, ca.SX.sym("beta0"))
+    state = plant.State(0.0, 0.0, 0.0, *(ca.SX.sym(name) for name in plant.angle_names))
     u = tuple(ca.SX.sym(f"u{j}") for j in range(plant.n_actions))
-    after = plant.closed_form_step(xp, state, u, params, 0.05)
+    after = prediction_step(plant, xp, state, u, params, 0.05, 1)
     model = ca.vertcat(*plant.velocities(xp, state, u, params), *after)
+    if over_actuated(plant):
+        model = ca.vertcat(model, *plant.twist_of(xp, state, u, params))
     return tuple(name for name, symbol in symbols.items() if ca.depends_on(model, symbol))
 
 
@@ -315,6 +485,7 @@ class MPC(Controller):
         tolerance: float = 1e-6,
         solve_every: int | None = None,
         solver: str = "sqp",
+        substeps: int | None = None,
     ) -> None:
         """The problem's settings (see the class docstring), validated; builds the solver."""
         import_casadi()  # before any check, so a missing CasADi is reported as such
@@ -332,9 +503,31 @@ class MPC(Controller):
         default = max(1, round(self.step / self.dt))
         self.solve_every = _check_count("solve_every", default if solve_every is None else solve_every)
         self.solver_name = check_choice("solver", solver, SOLVERS)
-        self.form = check_form("mpc", self.table, FORMS)
-        self._settings = (self.robot_model, self.form, self.horizon, self.step, self.weights, self.max_iterations,
-                          self.tolerance, self.solver_name)  # fmt: skip
+        if not self.table.driven:
+            raise ValueError(f"the mpc law needs a driven wheel; {self.table.title} has none")
+        self.closed_form = self.robot_model.integrators[0] in CLOSED_FORMS
+        self.substeps = _check_count("substeps", default_substeps(self.robot_model, self.step)
+                                     if substeps is None else substeps)  # fmt: skip
+        if self.closed_form:
+            self.substeps = 1  # the closed form is exact (the arc) or O(Δ⁵) (Simpson) over a stage: no sub-steps
+        self.steered = len(self.table.driven) < self.n_actions
+        self.mode = decision_mode(self.robot_model)
+        characteristics = self.table.characteristics
+        n_s = len(self.table.steerable)
+        if self.mode == "twist":
+            self.width = characteristics.delta_m + n_s  # v = (η, β̇_s) per stage
+            if set(self.table.steered) != set(self.table.steerable):
+                raise ValueError(f"the mpc law's twist form needs every steerable wheel steered and nothing else "
+                                 f"steered; {self.table.title} is not so")  # fmt: skip
+            steering_high = self.action_high[len(self.table.driven):]
+            self._low = np.concatenate([np.full(characteristics.delta_m, -ETA_BOUND), -steering_high])
+            self._high = np.concatenate([np.full(characteristics.delta_m, ETA_BOUND), steering_high])
+        else:
+            self.width = self.n_actions
+            self._low, self._high = self.action_low, self.action_high
+        self._g_kinds, self._g_width = constraint_layout(self.robot_model)
+        self._settings = (self.robot_model, self.horizon, self.step, self.weights, self.max_iterations,
+                          self.tolerance, self.solver_name, self.substeps)  # fmt: skip
         build_solver(*self._settings)  # builds the symbolic problem now, so a bad setting fails here
         # The preview entries each stage's reference is interpolated from: indices (N, 4) and λ (N, 1).
         brackets = [bracket(self.layout, (k + 1) * self.step) for k in range(self.horizon)]
@@ -423,14 +616,13 @@ class MPC(Controller):
         if due:
             memory.started, memory.since_solve = True, 0
             report = self._solve(memory, row, params)
+        m = self.width
         if memory.plan is None:  # no plan yet (the solves so far failed): the last iterate, else the feed-forward
-            m = self.n_actions
-            action = self._guess(row, params)[:m] if memory.warm is None else memory.warm[0][:m]
+            inputs = self._guess(row, params)[:m] if memory.warm is None else memory.warm[0][:m]
         else:
             stage = min(int((memory.age * self.dt + 1e-9) // self.step), self.horizon - 1)
-            m = self.n_actions
-            action = memory.plan[m * stage : m * stage + m]
-        action = np.clip(action, self.action_low, self.action_high)
+            inputs = memory.plan[m * stage : m * stage + m]
+        action = np.clip(self.actions_of(inputs, row, params), self.action_low, self.action_high)
         memory.age += 1
         memory.warm_age += 1
         memory.since_solve += 1
@@ -438,17 +630,20 @@ class MPC(Controller):
 
     def _solve(self, memory: _RowMemory, row: Array, params: Any) -> SolveReport:
         """One solve from the warm start; on success the new plan replaces ``memory.plan``."""
-        bicycle = self.form == "bicycle"
-        beta = self._steering_angle(row, params) if bicycle else 0.0
-        lengths = [float(getattr(params, name)) for name in model_fields(self.robot_model, self.form)]
-        p = np.concatenate([self.stage_references(row).ravel(), lengths, [beta]])
-        guess, lam_x, lam_g = self._warm_start(memory, row, params)
-        if bicycle:
-            stops = np.full(self.horizon, params.max_steering_angle)
-            lower_g, upper_g = -stops, stops
+        angles = self._start_angles(row, params)
+        if self.mode == "twist":
+            lengths = [float(getattr(params, name)) for name in self.robot_model.scaled_fields]
+            drive_limit = float(self.action_high[0])
+            angles = np.concatenate([angles[: len(self.table.steerable)], [drive_limit]])
         else:
-            lower_g = upper_g = np.zeros(0)
-        lower, upper = np.tile(self.action_low, self.horizon), np.tile(self.action_high, self.horizon)
+            lengths = [float(getattr(params, name)) for name in model_fields(self.robot_model)]
+        p = np.concatenate([self.stage_references(row).ravel(), lengths, angles])
+        guess, lam_x, lam_g = self._warm_start(memory, row, params)
+        stop = self._stop(params)
+        bounds = {"stop": (-stop, stop), "rate": (-1.0, 1.0), "castor": (-math.inf, 1.0)}
+        lower_g = np.tile([bounds[kind][0] for kind in self._g_kinds], self.horizon)
+        upper_g = np.tile([bounds[kind][1] for kind in self._g_kinds], self.horizon)
+        lower, upper = np.tile(self._low, self.horizon), np.tile(self._high, self.horizon)
         if memory.solver is None:
             memory.solver = build_solver(*self._settings)
         begin = time.perf_counter()
@@ -486,7 +681,7 @@ class MPC(Controller):
         norm = np.maximum(np.hypot(mean_sin, mean_cos), 1e-12)
         moved = (ends[:, 0] - starts[:, 0]) * mean_cos + (ends[:, 1] - starts[:, 1]) * mean_sin
         speed = moved / (norm * self.step)
-        if self.form == "unicycle":
+        if not self.steered:
             turn = np.arctan2(ends[:, 2] * starts[:, 3] - ends[:, 3] * starts[:, 2],
                               ends[:, 3] * starts[:, 3] + ends[:, 2] * starts[:, 2]) / self.step  # fmt: skip
         else:
@@ -496,8 +691,8 @@ class MPC(Controller):
     def _warm_start(self, memory: _RowMemory, row: Array, params: Any) -> tuple[Array, Array, Array]:
         """(u guess, λ_x, λ_g): the last solve's final iterate (the plan, or where a failed solve stopped)
         shifted by the stages that have passed since, or the feed-forward guess."""
-        stops = self.horizon if self.form == "bicycle" else 0
-        m = self.n_actions
+        stops = self.horizon * self._g_width
+        m = self.width
         if memory.warm is None:
             return self._guess(row, params), np.zeros(m * self.horizon), np.zeros(stops)
         shift = min(int((memory.warm_age * self.dt + 1e-9) // self.step), self.horizon - 1)
@@ -508,28 +703,57 @@ class MPC(Controller):
             return np.concatenate([values[shift * width :], np.tile(values[-width:], shift)])
 
         plan, lam_x, lam_g = memory.warm
-        return shifted(plan, m), shifted(lam_x, m), shifted(lam_g, 1)
+        return shifted(plan, m), shifted(lam_x, m), shifted(lam_g, self._g_width)
 
-    def _steering_angle(self, row: Array, params: Any) -> float:
-        """The measured β of the ``"bicycle"``'s steerable wheel [rad], within the nominal stops."""
-        limit = params.max_steering_angle
-        return float(np.clip(row[self.layout.index(self.geometry.steering_fields[0])], -limit, limit))
+    def _stop(self, params: Any) -> float:
+        """The steerable wheels' nominal stop |β| ≤ β_max [rad] (the robot's ``steering_stop`` field; 0 if none)."""
+        if not self.table.steerable:
+            return 0.0
+        return float(getattr(params, registry.spec(self.robot).steering_stop))
+
+    def _start_angles(self, row: Array, params: Any) -> Array:
+        """The state's angles at the plan's start [rad]: the measured steering angles within the nominal stops,
+        then the measured castor angles (the observation's ``angle_names`` entries)."""
+        stop, n_s = self._stop(params), len(self.table.steerable)
+        values = [float(row[self.layout.index(name)]) for name in self.robot_model.angle_names]
+        return np.array([float(np.clip(v, -stop, stop)) if k < n_s else v for k, v in enumerate(values)])
 
     def _guess(self, row: Array, params: Any) -> Array:
-        """The feed-forward inputs, repeated over the horizon: the IKM (``agents.table.drive_commands``) of the
-        twist (V^d, 0, ω^d) (``"unicycle"``); (V^d / (r cos β), 0) with r the steerable wheel's radius
-        (``"bicycle"``)."""
+        """The feed-forward inputs, repeated over the horizon: the generic IKM (``agents.table.drive_commands``)
+        of the reference twist (V^d, 0, ω^d) at the measured angles, steering rates 0 (on Table 2.1:
+        φ̇3 = V^d / (r cos β), β̇ = 0; on the (2,0) table (V^d ± L ω^d) / r)."""
         speed = float(row[self.layout.index("reference_speed")])
+        yaw_rate = float(row[self.layout.index("reference_yaw_rate")])
         nominal = self.geometry.nominal(params)
-        if self.form == "unicycle":
-            twist = (speed, 0.0, float(row[self.layout.index("reference_yaw_rate")]))
-            angles = [wheel.beta for wheel in self.table.wheels]
-            first = drive_commands(scalar, self.geometry, nominal, twist, (), angles, self.dt)
+        names = (*self.geometry.steering_fields, *self.geometry.castor_fields)
+        fields = dict(zip(names, self._start_angles(row, params).tolist(), strict=True))
+        angles = measured_angles(scalar, self.geometry, fields, params)
+        steering = [0.0] * len(self.table.steerable)
+        if self.mode == "twist":  # η: the least-squares fit of Σ(β) η = (V^d, 0, ω^d), β̇_s = 0
+            columns = kernel_columns(scalar, nominal.table, angles, nominal.scale)
+            matrix = [[column[j] for column in columns] for j in range(3)]
+            first = [*least_squares(scalar, matrix, [speed, 0.0, yaw_rate]), *steering]
         else:
-            radius = nominal.scale * nominal.table.wheels[self.table.steerable[0]].radius
-            first = (speed / (radius * math.cos(self._steering_angle(row, params))), 0.0)
-        return np.clip(np.tile(np.asarray(first, dtype=np.float64), self.horizon),
-                       np.tile(self.action_low, self.horizon), np.tile(self.action_high, self.horizon))  # fmt: skip
+            first = drive_commands(scalar, self.geometry, nominal, (speed, 0.0, yaw_rate), steering, angles, self.dt)
+        first = np.nan_to_num(np.asarray(first, dtype=np.float64), nan=0.0, posinf=0.0, neginf=0.0)
+        return np.clip(np.tile(first, self.horizon), np.tile(self._low, self.horizon),
+                       np.tile(self._high, self.horizon))  # fmt: skip
+
+    def actions_of(self, inputs: Array, row: Array, params: Any) -> Array:
+        """The actuator commands [rad/s] of one stage's inputs: themselves (``"actions"``), or for ``"twist"`` the
+        generic IKM (``agents.table.drive_commands``) of ᵐξ̇ = Σ(β) η at the measured angles with the rates β̇_s."""
+        if self.mode == "actions":
+            return np.asarray(inputs, dtype=np.float64)
+        delta_m = self.table.characteristics.delta_m
+        nominal = self.geometry.nominal(params)
+        names = (*self.geometry.steering_fields, *self.geometry.castor_fields)
+        fields = dict(zip(names, self._start_angles(row, params).tolist(), strict=True))
+        angles = measured_angles(scalar, self.geometry, fields, params)
+        columns = kernel_columns(scalar, nominal.table, angles, nominal.scale)
+        twist = twist_from_inputs(columns, [float(v) for v in inputs[:delta_m]])
+        steering = [float(v) for v in inputs[delta_m:]]
+        rates = drive_commands(scalar, self.geometry, nominal, twist, steering, angles, self.dt)
+        return np.nan_to_num(np.asarray(rates, dtype=np.float64), nan=0.0, posinf=0.0, neginf=0.0)
 
 
 def _check_count(name: str, value: int) -> int:
