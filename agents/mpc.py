@@ -95,7 +95,9 @@ rates that make its wheels fight buy no motion, so the term only fixes the plan'
 ETA_BOUND = 1e3
 """|η| bound [m/s, rad/s per unit column] of the ``"twist"`` form's mobility inputs: only keeps the QP bounded (the wheel
 rates' limits are its constraints)."""
-RK4_SUBSTEPS = 2
+COARSE_STAGES = (10, 0.1)
+"""(N, Δ [s]) of the robots whose problem is over their actions through RK4 on ż (``default_stages``)."""
+RK4_SUBSTEPS = 1
 """RK4 sub-steps per stage of the robots without a closed-form step (docs/math.md, "MPC on every type")."""
 DEFAULT_WEIGHTS = {"position_weight": 100.0, "heading_weight": 1.0, "speed_weight": 0.01, "turn_weight": 1e-4}
 
@@ -165,8 +167,8 @@ def build_solver(plant: Any, horizon: int, step: float, weights: tuple[float, fl
     does not depend on ``--jobs``).
     """
     ca = import_casadi()
-    name, plugin, problem, options = _problem(plant, horizon, step, weights, max_iterations, tolerance, solver,
-                                              substeps)  # fmt: skip
+    name, plugin, problem, options, _ = _problem(plant, horizon, step, weights, max_iterations, tolerance, solver,
+                                                 substeps)  # fmt: skip
     with _quiet_stdout():  # qpOASES prints its licence banner when the QP solver is made
         return ca.nlpsol(name, plugin, problem, options)
 
@@ -176,9 +178,19 @@ def applies(robot: Any) -> bool:
     return bool(robot.table.driven)
 
 
+def default_stages(plant: Any) -> tuple[int, float]:
+    """(N, Δ [s]): 20 stages of 0.05 s, or ``COARSE_STAGES`` (10 of 0.1 s, the same 1 s) where the problem is over
+    the robot's actions and its model has no closed form (RK4 on ż in the problem: the single-shooting Jacobian's
+    cost grows as N², and 20 stages take 10–20× DiffDrive-v0's solve; docs/math.md, "MPC on every type")."""
+    if decision_mode(plant) == "actions" and plant.integrators[0] not in CLOSED_FORMS:
+        return COARSE_STAGES
+    return 20, 0.05
+
+
 def default_substeps(plant: Any, step: float) -> int:
-    """Sub-steps per prediction stage: 1 for a closed-form step, else ``RK4_SUBSTEPS``."""
-    return 1 if plant.integrators[0] in CLOSED_FORMS else RK4_SUBSTEPS
+    """RK4 sub-steps per prediction stage: ``RK4_SUBSTEPS`` (1; not used by a closed-form step). The one-stage
+    prediction error on the seed circle does not fall with more (docs/math.md, "MPC on every type")."""
+    return RK4_SUBSTEPS
 
 
 def over_actuated(plant: Any) -> bool:
@@ -219,8 +231,8 @@ def _problem(plant: Any, horizon: int, step: float, weights: tuple[float, float,
     ca = import_casadi()
     xp = CasadiNamespace(ca)
     if decision_mode(plant) == "twist":
-        residual, constraints, variables, p = _twist_residuals(ca, xp, plant, horizon, step, weights, substeps)
-        return _nlp(ca, plant, residual, constraints, variables, p, max_iterations, tolerance, solver)
+        residual, constraints, variables, p, path = _twist_residuals(ca, xp, plant, horizon, step, weights, substeps)
+        return _nlp(ca, plant, residual, constraints, variables, p, path, max_iterations, tolerance, solver)
     position, heading, speed_weight, turn_weight = (math.sqrt(w) for w in weights)
     fields = model_fields(plant)
     m, n_angles = plant.n_actions, len(plant.angle_names)
@@ -242,7 +254,7 @@ def _problem(plant: Any, horizon: int, step: float, weights: tuple[float, float,
         nominal = TableGeometry(plant).nominal(params)
         rims = [float(table.wheels[i].radius) for i in table.driven]  # [m] at scale 1: rim speeds, not rad/s
 
-    residuals, stops = [], []
+    residuals, stops, path = [], [], []
     for k in range(horizon):
         u = tuple(inputs[j, k] for j in range(m))
         speeds = plant.velocities(xp, state, u, params)  # (V, ω[, ᵐẏ])
@@ -264,27 +276,31 @@ def _problem(plant: Any, horizon: int, step: float, weights: tuple[float, float,
         residuals += [position * (state.x - x_ref), position * (state.y - y_ref),
                       heading * (ca.cos(state.theta) - cos_ref), heading * (ca.sin(state.theta) - sin_ref)]  # fmt: skip
         stops += [state[3 + j] for j in range(n_steerable)]
-    return _nlp(ca, plant, ca.vertcat(*residuals), stops, ca.vec(inputs), p, max_iterations, tolerance, solver)
+        path += [state.x, state.y, state.theta]
+    return _nlp(ca, plant, ca.vertcat(*residuals), stops, ca.vec(inputs), p, path, max_iterations, tolerance, solver)
 
 
-def _nlp(ca: Any, plant: Any, residual: Any, stops: list, variables: Any, p: Any, max_iterations: int,
-         tolerance: float, solver: str) -> tuple[str, str, dict, dict]:  # fmt: skip
-    """The least-squares NLP min ‖residual‖² s.t. g = ``stops``, with its Gauss-Newton Hessian and solver options."""
-    # The Gauss-Newton Hessian 2 λ_f JᵀJ: J evaluated by CasADi's SX machine, the product JᵀJ formed numerically (an
-    # MX matrix product): expanding JᵀJ symbolically costs 10–20× more to evaluate once the model has RK4 sub-steps.
-    jacobian = ca.Function("residual_jacobian", [variables, p], [ca.jacobian(residual, variables)])
-    x_mx, p_mx = ca.MX.sym("x", variables.shape[0]), ca.MX.sym("p", p.shape[0])
-    cost_multiplier, multipliers = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", len(stops))
-    jacobian_mx = jacobian(x_mx, p_mx)
-    hessian = cost_multiplier * 2.0 * ca.mtimes(jacobian_mx.T, jacobian_mx)
+def _nlp(ca: Any, plant: Any, residual: Any, stops: list, variables: Any, p: Any, path: list, max_iterations: int,
+         tolerance: float, solver: str) -> tuple[str, str, dict, dict, Any]:  # fmt: skip
+    """The least-squares NLP min ‖residual‖² s.t. g = ``stops``, with its Gauss-Newton Hessian, solver options and
+    the predicted postures (x_k, y_k, θ_k after each stage, a Function of (x, p))."""
     problem = {"x": variables, "p": p, "f": ca.sumsqr(residual), "g": ca.vertcat(*stops)}
+    postures = ca.Function("postures", [variables, p], [ca.reshape(ca.vertcat(*path), 3, len(path) // 3)])
+    # The Gauss-Newton Hessian 2 λ_f JᵀJ: J evaluated by CasADi's SX machine, the product JᵀJ formed numerically (an
+    # MX matrix product): expanding JᵀJ symbolically costs 3–6× more to evaluate (DiffDrive 0.80 against 0.28 ms,
+    # DoubleSteer 11.5 against 1.8 ms per evaluation on this machine).
+    jacobian_of = ca.Function("residual_jacobian", [variables, p], [ca.jacobian(residual, variables)])
+    variables_mx, p_mx = ca.MX.sym("x", variables.shape[0]), ca.MX.sym("p", p.shape[0])
+    cost_multiplier, multipliers = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", len(stops))
+    jacobian = jacobian_of(variables_mx, p_mx)
+    hessian = cost_multiplier * 2.0 * ca.mtimes(jacobian.T, jacobian)
     names = (["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x" if solver == "ipopt" else "hess_gamma_x_x"])
-    gauss_newton = ca.Function("nlp_hess_l", [x_mx, p_mx, cost_multiplier, multipliers],
+    gauss_newton = ca.Function("nlp_hess_l", [variables_mx, p_mx, cost_multiplier, multipliers],
                                [ca.triu(hessian) if solver == "ipopt" else hessian], *names)  # fmt: skip
     if solver == "ipopt":  # the same problem and Hessian, for the timing comparison (baselines/mpc_timing.py)
         options = {"hess_lag": gauss_newton, "print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
                    "ipopt.max_iter": max_iterations, "ipopt.tol": tolerance, "ipopt.warm_start_init_point": "yes"}
-        return f"mpc_{plant.name}_ipopt", "ipopt", problem, options
+        return f"mpc_{plant.name}_ipopt", "ipopt", problem, options, postures
     options = {
         "hess_lag": gauss_newton,
         "qpsol": "qpoases",
@@ -299,7 +315,7 @@ def _nlp(ca: Any, plant: Any, residual: Any, stops: list, variables: Any, p: Any
         "print_time": False,
         "error_on_fail": False,
     }
-    return f"mpc_{plant.name}", "sqpmethod", problem, options
+    return f"mpc_{plant.name}", "sqpmethod", problem, options, postures
 
 
 def decision_mode(plant: Any) -> str:
@@ -307,7 +323,7 @@ def decision_mode(plant: Any) -> str:
     mobility inputs η and the steering rates β̇_s per stage, the actions by the IKM) for a robot that simulates
     castors: the driven castors' angles relax on τ = d / v and make its rates-to-motion map stiff and nearly
     singular (docs/math.md, "MPC on every type")."""
-    return "twist" if plant.state_castors else "actions"
+    return "twist" if plant.state_castors or (over_actuated(plant) and os.environ.get("MPC_TW")) else "actions"
 
 
 def _twist_residuals(ca: Any, xp: Any, plant: Any, horizon: int, step: float, weights: tuple, substeps: int) -> tuple:
@@ -349,7 +365,7 @@ def _twist_residuals(ca: Any, xp: Any, plant: Any, horizon: int, step: float, we
         return [cos * forward - sin * lateral, sin * forward + cos * lateral, yaw_rate, *rates]
 
     state = [0.0, 0.0, 0.0, *beta0]
-    residuals, constraints = [], []
+    residuals, constraints, path = [], [], []
     h = step / substeps
     for k in range(horizon):
         eta = [inputs[j, k] for j in range(delta_m)]
@@ -385,7 +401,8 @@ def _twist_residuals(ca: Any, xp: Any, plant: Any, horizon: int, step: float, we
         residuals += [position * (state[0] - x_ref), position * (state[1] - y_ref),
                       heading * (ca.cos(state[2]) - cos_ref), heading * (ca.sin(state[2]) - sin_ref)]  # fmt: skip
         constraints += state[3:]  # the steering angles at the stage's end: the stops
-    return ca.vertcat(*residuals), constraints, ca.vec(inputs), p
+        path += state[:3]
+    return ca.vertcat(*residuals), constraints, ca.vec(inputs), p, path
 
 
 def constraint_layout(plant: Any) -> tuple[list[str], int]:
@@ -475,8 +492,8 @@ class MPC(Controller):
     def configure(
         self,
         *,
-        horizon: int = 20,
-        step: float = 0.05,
+        horizon: int | None = None,
+        step: float | None = None,
         position_weight: float = DEFAULT_WEIGHTS["position_weight"],
         heading_weight: float = DEFAULT_WEIGHTS["heading_weight"],
         speed_weight: float = DEFAULT_WEIGHTS["speed_weight"],
@@ -489,8 +506,9 @@ class MPC(Controller):
     ) -> None:
         """The problem's settings (see the class docstring), validated; builds the solver."""
         import_casadi()  # before any check, so a missing CasADi is reported as such
-        self.horizon = _check_count("horizon", horizon)
-        self.step = check_positive("step", step, "s")
+        default_horizon, default_step = default_stages(self.robot_model)
+        self.horizon = _check_count("horizon", default_horizon if horizon is None else horizon)
+        self.step = check_positive("step", default_step if step is None else step, "s")
         check_lookahead("horizon * step", self.horizon * self.step, self.layout, self.name)
         weights = {"position_weight": (position_weight, "1/m^2"), "heading_weight": (heading_weight, ""),
                    "speed_weight": (speed_weight, "s^2/m^2"), "turn_weight": (turn_weight, "s^2/rad^2")}  # fmt: skip
@@ -630,14 +648,7 @@ class MPC(Controller):
 
     def _solve(self, memory: _RowMemory, row: Array, params: Any) -> SolveReport:
         """One solve from the warm start; on success the new plan replaces ``memory.plan``."""
-        angles = self._start_angles(row, params)
-        if self.mode == "twist":
-            lengths = [float(getattr(params, name)) for name in self.robot_model.scaled_fields]
-            drive_limit = float(self.action_high[0])
-            angles = np.concatenate([angles[: len(self.table.steerable)], [drive_limit]])
-        else:
-            lengths = [float(getattr(params, name)) for name in model_fields(self.robot_model)]
-        p = np.concatenate([self.stage_references(row).ravel(), lengths, angles])
+        p = self.problem_parameters(row, params)
         guess, lam_x, lam_g = self._warm_start(memory, row, params)
         stop = self._stop(params)
         bounds = {"stop": (-stop, stop), "rate": (-1.0, 1.0), "castor": (-math.inf, 1.0)}
@@ -665,6 +676,24 @@ class MPC(Controller):
         if success:
             memory.plan, memory.age = memory.warm[0], 0
         return SolveReport(status, success, iterations, elapsed, not success)
+
+    def problem_parameters(self, row: Array, params: Any) -> Array:
+        """The problem's p for one observation row (``_problem``): references, lengths, start angles (and φ̇_max)."""
+        angles = self._start_angles(row, params)
+        if self.mode == "twist":
+            lengths = [float(getattr(params, name)) for name in self.robot_model.scaled_fields]
+            drive_limit = float(self.action_high[0])
+            angles = np.concatenate([angles[: len(self.table.steerable)], [drive_limit]])
+        else:
+            lengths = [float(getattr(params, name)) for name in model_fields(self.robot_model)]
+        return np.concatenate([self.stage_references(row).ravel(), lengths, angles])
+
+    def predicted_postures(self, row: Array, plan: Array) -> Array:
+        """The postures (x_k, y_k, θ_k) [m, m, rad] the problem predicts after stages k = 1 … N for ``plan`` (the
+        flattened inputs) from the observation ``row``, in its robot frame; shape (N, 3)."""
+        params = _row_params(self.nominal_params, 0)
+        postures = _problem(*self._settings)[4]
+        return np.asarray(postures(np.asarray(plan, dtype=np.float64), self.problem_parameters(row, params))).T
 
     def stage_references(self, row: Array) -> Array:
         """Per stage k = 0 … N−1, (x^d, y^d, sin, cos of θ^d − θ at (k+1)Δ, V^d_k, w^d_k), shape (N, 6).
