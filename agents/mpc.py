@@ -259,6 +259,7 @@ def _problem(plant: Any, horizon: int, step: float, weights: tuple[float, float,
         u = tuple(inputs[j, k] for j in range(m))
         speeds = plant.velocities(xp, state, u, params)  # (V, ω[, ᵐẏ])
         residuals.append(speed_weight * (speeds[0] - p[6 * k + 4]))
+        stops.append(speeds[0])  # V_k ≥ min(0, V^d_k): never backwards unless the reference is
         if steered:
             residuals += [turn_weight * (rate - p[6 * k + 5]) for rate in u[n_driven:]]  # p: 0
         else:
@@ -323,7 +324,7 @@ def decision_mode(plant: Any) -> str:
     mobility inputs η and the steering rates β̇_s per stage, the actions by the IKM) for a robot that simulates
     castors: the driven castors' angles relax on τ = d / v and make its rates-to-motion map stiff and nearly
     singular (docs/math.md, "MPC on every type")."""
-    return "twist" if plant.state_castors or (over_actuated(plant) and os.environ.get("MPC_TW")) else "actions"
+    return "twist" if plant.state_castors else "actions"
 
 
 def _twist_residuals(ca: Any, xp: Any, plant: Any, horizon: int, step: float, weights: tuple, substeps: int) -> tuple:
@@ -372,6 +373,7 @@ def _twist_residuals(ca: Any, xp: Any, plant: Any, horizon: int, step: float, we
         rates = [inputs[delta_m + j, k] for j in range(n_s)]
         (forward, lateral, yaw_rate), _ = twist_at(state[3:], eta)
         residuals.append(speed_weight * (forward - p[6 * k + 4]))
+        speed = forward
         if n_s:
             residuals += [turn_weight * (rate - p[6 * k + 5]) for rate in rates]  # p: 0
         else:
@@ -400,6 +402,7 @@ def _twist_residuals(ca: Any, xp: Any, plant: Any, horizon: int, step: float, we
         x_ref, y_ref, sin_ref, cos_ref = (p[6 * k + i] for i in range(4))
         residuals += [position * (state[0] - x_ref), position * (state[1] - y_ref),
                       heading * (ca.cos(state[2]) - cos_ref), heading * (ca.sin(state[2]) - sin_ref)]  # fmt: skip
+        constraints.append(speed)  # V_k ≥ min(0, V^d_k)
         constraints += state[3:]  # the steering angles at the stage's end: the stops
         path += state[:3]
     return ca.vertcat(*residuals), constraints, ca.vec(inputs), p, path
@@ -409,9 +412,10 @@ def constraint_layout(plant: Any) -> tuple[list[str], int]:
     """The kinds of one stage's constraints in order (``"stop"``, ``"rate"``, ``"castor"``) and their count."""
     table = plant.table
     if decision_mode(plant) == "actions":
-        kinds = ["stop"] * len(table.steerable)
+        kinds = ["speed"] + ["stop"] * len(table.steerable)
     else:
-        kinds = ["castor" if i in table.castors else "rate" for i in table.driven] + ["stop"] * len(table.steerable)
+        kinds = ["castor" if i in table.castors else "rate" for i in table.driven] + ["speed"]
+        kinds += ["stop"] * len(table.steerable)
     return kinds, len(kinds)
 
 
@@ -650,10 +654,7 @@ class MPC(Controller):
         """One solve from the warm start; on success the new plan replaces ``memory.plan``."""
         p = self.problem_parameters(row, params)
         guess, lam_x, lam_g = self._warm_start(memory, row, params)
-        stop = self._stop(params)
-        bounds = {"stop": (-stop, stop), "rate": (-1.0, 1.0), "castor": (-math.inf, 1.0)}
-        lower_g = np.tile([bounds[kind][0] for kind in self._g_kinds], self.horizon)
-        upper_g = np.tile([bounds[kind][1] for kind in self._g_kinds], self.horizon)
+        lower_g, upper_g = self.constraint_bounds(p, params)
         lower, upper = np.tile(self._low, self.horizon), np.tile(self._high, self.horizon)
         if memory.solver is None:
             memory.solver = build_solver(*self._settings)
@@ -676,6 +677,18 @@ class MPC(Controller):
         if success:
             memory.plan, memory.age = memory.warm[0], 0
         return SolveReport(status, success, iterations, elapsed, not success)
+
+    def constraint_bounds(self, p: Array, params: Any) -> tuple[Array, Array]:
+        """(lower, upper) of g, stage after stage in ``constraint_layout``'s order: a steering stop ±β_max [rad], a
+        wheel rate ±1 (× φ̇_max), a castor axis's squared speed ≤ 1 (× (r φ̇_max)²), V_k ≥ min(0, V^d_k) [m/s]."""
+        stop = self._stop(params)
+        bounds = {"stop": (-stop, stop), "rate": (-1.0, 1.0), "castor": (-math.inf, 1.0), "speed": (0.0, math.inf)}
+        lower = np.array([[bounds[kind][0] for kind in self._g_kinds]] * self.horizon)
+        upper = np.array([[bounds[kind][1] for kind in self._g_kinds]] * self.horizon)
+        if "speed" in self._g_kinds:
+            column = self._g_kinds.index("speed")
+            lower[:, column] = np.minimum(0.0, p[4 : 6 * self.horizon : 6])
+        return lower.ravel(), upper.ravel()
 
     def problem_parameters(self, row: Array, params: Any) -> Array:
         """The problem's p for one observation row (``_problem``): references, lengths, start angles (and φ̇_max)."""
