@@ -143,6 +143,7 @@ SEARCH_SPACES: dict[str, dict[str, GainRange]] = {
     "dynamic": KICK_SEARCH_SPACE,
     "hybrid": HYBRID_SEARCH_SPACE,
     "lyapunov": LYAPUNOV_SEARCH_SPACE,
+    "mpc": mpc.MPC_SEARCH_SPACE,
 }
 
 

@@ -75,6 +75,7 @@ import numpy as np
 from gymnasium.error import DependencyNotInstalled
 
 from agents.base import OBSERVATION_LIMIT, Array, Controller
+from agents.gains import GainRange, search_space
 from agents.preview import CURRENT_SAMPLE, bracket, check_lookahead
 from agents.table import drive_commands, measured_angles
 from mobile_envs import registry
@@ -100,6 +101,14 @@ COARSE_STAGES = (10, 0.1)
 RK4_SUBSTEPS = 1
 """RK4 sub-steps per stage of the robots without a closed-form step (docs/math.md, "MPC on every type")."""
 DEFAULT_WEIGHTS = {"position_weight": 100.0, "heading_weight": 1.0, "speed_weight": 0.01, "turn_weight": 1e-4}
+# What ``mobile-envs tune --controller mpc`` searches: the cost's weights, two decades either side of the defaults
+# (position 1–1e4 1/m², heading 0.01–100, speed 1e-4–1 s²/m², turn 1e-6–1e-2 s²/rad²).
+MPC_SEARCH_SPACE = search_space(
+    GainRange("position_weight", 1.0, 1e4, "1/m^2"),
+    GainRange("heading_weight", 0.01, 100.0),
+    GainRange("speed_weight", 1e-4, 1.0, "s^2/m^2"),
+    GainRange("turn_weight", 1e-6, 1e-2, "s^2/rad^2"),
+)
 
 
 def import_casadi() -> Any:
@@ -517,6 +526,7 @@ class MPC(Controller):
         weights = {"position_weight": (position_weight, "1/m^2"), "heading_weight": (heading_weight, ""),
                    "speed_weight": (speed_weight, "s^2/m^2"), "turn_weight": (turn_weight, "s^2/rad^2")}  # fmt: skip
         self.weights = tuple(check_range(name, value, 0.0, math.inf, unit) for name, (value, unit) in weights.items())
+        self.position_weight, self.heading_weight, self.speed_weight, self.turn_weight = self.weights
         if self.weights[0] == 0.0 and self.weights[1] == 0.0:
             raise ValueError("position_weight and heading_weight must not both be 0: nothing would be tracked")
         self.max_iterations = _check_count("max_iterations", max_iterations)
