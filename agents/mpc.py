@@ -1,4 +1,4 @@
-"""Nonlinear model predictive control on CasADi: the (2,0) and (1,1) forms (``agents.table.drive_form``).
+"""Nonlinear model predictive control on CasADi, on every type of wheeled robot, over the robot's own model.
 
 Not an elementwise law: MPC solves an optimisation problem at run time, so it
 does not run over ``xp`` (no JAX, no numpy broadcasting). ``predict`` solves one problem per
@@ -7,34 +7,49 @@ batch row, one after the other; ``act`` raises. CasADi is an optional dependency
 
 The problem, in the robot frame of the observation (O_m at the origin heading along x; the
 preview gives the reference ahead, ``agents.preview``): N stages of Δ seconds, the inputs u_k
-held over each stage, starting from ξ_0 = (0, 0, 0) (and the measured β for the tricycle),
+held over each stage, starting from ξ_0 = (0, 0, 0) and the measured angles (steering, castors),
 
     min_u  Σ_{k=1..N} q_p ‖p_k − p^d(kΔ)‖² + q_θ ‖e(θ_k) − e(θ^d(kΔ) − θ)‖²
-         + Σ_{k=0..N−1} r_V (V_k − V^d_k)² + r_ω (w_k − w^d_k)²
+         + Σ_{k=0..N−1} r_V [(V_k − V^d_k)² + ᵐẏ_k²] + r_ω Σ_j (w_jk − w^d_k)² (+ the fight term below)
+    s.t.   input bounds, |β_s| ≤ β_max at the end of every stage, V_k ≥ min(0, V^d_k)
 
 with e(a) = (cos a, sin a) (so the heading term is 2 q_θ (1 − cos(θ_k − θ^d_k)): no wrapping),
-p^d and θ^d the preview at kΔ (interpolated between its samples), and V^d_k, w^d_k the
-stage's reference speed and turn rate from the same preview (``MPC.stage_references``; w^d_k = 0
-for the tricycle, whose w is β̇). The input terms keep the Gauss-Newton Hessian positive
-definite and the plan near the reference's pace. The model is the kernel's own zero-order-hold step
-(``mobile_envs.robots``), evaluated on CasADi symbols with the NOMINAL parameters:
+p^d and θ^d the preview at kΔ (interpolated between its samples), V^d_k, ω^d_k the stage's
+reference speed and turn rate (``MPC.stage_references``), ᵐẏ the lateral speed (robots that move
+sideways), and w the turn input: w = ω, w^d = ω^d for a robot without steering actuators, else
+each steering rate β̇_j with w^d = 0. The input terms keep the Gauss-Newton Hessian positive
+definite and the plan near the reference's pace; V_k ≥ min(0, V^d_k) keeps the robot from
+backing up unless the reference does. The steering stops hold between the stages too (β is
+linear in time over a stage). Two forms of the inputs, from the table's structure
+(``decision_mode``; docs/math.md, "MPC on every type"):
 
-- (2,0): u = (φ̇1, φ̇2) wheel speeds [rad/s], |φ̇| ≤ the action bound; the exact arc
-  x⁺ = x + V Δ sinc(ωΔ/2) cos(θ + ωΔ/2), … with (V, ω) from the DKM; w = ω.
-- (1,1): state (x, y, θ, β), u = (φ̇3, β̇): |φ̇3| ≤ max_drive_speed and |β̇| ≤ max_steering_rate
-  (bounds), |β_k| ≤ max_steering_angle at every stage (linear constraints: β is linear in
-  time over a stage, so the stops hold in between too); exact β and θ and Simpson's rule
-  for x, y (``Tricycle.closed_form_step``); V = r φ̇3 cos β, w = β̇.
+- ``"actions"`` (no simulated castor: (3,0), (2,0), (1,1), (1,2)): u_k = the robot's m actions
+  (driven wheels' φ̇, steered wheels' β̇ [rad/s]) within the action bounds, and the model the
+  robot's compiled model (``mobile_envs.compile`` through ``CasadiNamespace``) with the NOMINAL
+  lengths: its closed-form step where its default integrator is one (the exact arc of (3,0),
+  (2,0); the tricycle's exact β, θ and Simpson's x, y), else RK4 on its compiled ż
+  (``substeps`` per stage; the (1,2)), and V, ω, ᵐẏ from its compiled velocities. An
+  over-actuated table ((1,2): two driven wheels for δ_m = 1) has rates that buy no motion (the
+  plant's least-squares fit ignores them); the term Σ_i (r_i (φ̇_i − E_i ᵐξ̇))² fixes that free
+  direction at the rates of the rigid motion they make (``CONSISTENCY_WEIGHT``).
+- ``"twist"`` (a simulated castor: the (2,1)): u_k = (η_k, β̇_s,k), the mobility inputs and the
+  steering rates; ż = (R(θ) Σ(β_s) η, β̇_s) by RK4 (Σ's columns ``mobile_envs.wheels.kernel_columns``
+  at the nominal lengths); each driven wheel's rate E_i ᵐξ̇ ≤ φ̇_max and each driven castor's
+  steering-axis speed ≤ r φ̇_max as constraints; the applied actions are the generic IKM
+  (``agents.table.drive_commands``) of the stage's twist at the measured angles. The driven
+  castors' angles (time constant d / v, and a nearly singular rates-to-motion map where they
+  lie across the motion) are not predicted: over the robot's actions they made every solve fail.
+
+Defaults (``default_stages``): N = 20 stages of Δ = 0.05 s, and 10 of 0.1 s (the same 1 s) for the
+``"actions"`` form over RK4 (the (1,2)), whose single-shooting Jacobian costs grow as N².
 
 Solver (chosen by measured speed and robustness, ``mobile-envs mpc-timing``): single shooting
-(only the 2N inputs are variables), CasADi's ``sqpmethod`` with a Gauss-Newton Hessian 2 JᵀJ
-of the least-squares residuals and the QP solver qpOASES. The exact Hessian of the cost is
-indefinite far from the optimum, where sqpmethod then stalls; the constraints are linear, so
-Gauss-Newton drops no constraint curvature. CasADi's own QP solver qrqp stalls on the
-tricycle's start (seconds per solve, the episode lost); qpOASES solves it. Ipopt
-(``solver="ipopt"``, the same problem and Hessian) reaches the same plans 4–6× slower (median
-2.5 ms (2,0) and 2.8 ms (1,1) per solve against 0.67 and 0.47 ms, seed circle, defaults, this
-2-core machine).
+(only the inputs are variables), CasADi's ``sqpmethod`` with a Gauss-Newton Hessian 2 JᵀJ
+of the least-squares residuals (J by CasADi's SX machine, JᵀJ formed numerically) and the QP
+solver qpOASES. The exact Hessian of the cost is indefinite far from the optimum, where
+sqpmethod then stalls. CasADi's own QP solver qrqp stalls on the tricycle's start (seconds per
+solve, the episode lost); qpOASES solves it. Ipopt (``solver="ipopt"``, the same problem and
+Hessian) reaches the same plans 4–6× slower.
 
 The plan is recomputed every ``solve_every`` control periods, by default once per stage
 (Δ / dt = 5 periods): the first input is then held for exactly the Δ over which the model
@@ -81,9 +96,9 @@ from agents.table import drive_commands, measured_angles
 from mobile_envs import registry
 from mobile_envs.backend import scalar
 from mobile_envs.integrators import rk4_step
-from mobile_envs.wheels import kernel_columns, least_squares, twist_from_inputs
 from mobile_envs.params import replace_unchecked
 from mobile_envs.validation import check_choice, check_positive, check_range
+from mobile_envs.wheels import kernel_columns, least_squares, twist_from_inputs
 
 # Status codes of ``solver_log()["status"]``.
 SOLVED, FAILED, HELD = 0, 1, 2
@@ -94,8 +109,8 @@ CONSISTENCY_WEIGHT = 1.0
 """√ of the weight [s/m] on the rim-speed mismatch r_i (φ̇_i − E_i ᵐξ̇) of an over-actuated robot's driven wheels:
 rates that make its wheels fight buy no motion, so the term only fixes the plan's free direction (module docstring)."""
 ETA_BOUND = 1e3
-"""|η| bound [m/s, rad/s per unit column] of the ``"twist"`` form's mobility inputs: only keeps the QP bounded (the wheel
-rates' limits are its constraints)."""
+"""|η| bound [m/s, rad/s per unit column] of the ``"twist"`` form's mobility inputs: only keeps the QP bounded
+(the wheel rates' limits are its constraints)."""
 COARSE_STAGES = (10, 0.1)
 """(N, Δ [s]) of the robots whose problem is over their actions through RK4 on ż (``default_stages``)."""
 RK4_SUBSTEPS = 1
@@ -229,7 +244,7 @@ def prediction_step(plant: Any, xp: Any, state: Any, u: tuple, params: Any, step
 
 @functools.lru_cache(maxsize=32)
 def _problem(plant: Any, horizon: int, step: float, weights: tuple[float, float, float, float],
-             max_iterations: int, tolerance: float, solver: str, substeps: int) -> tuple[str, str, dict, dict]:  # fmt: skip
+             max_iterations: int, tolerance: float, solver: str, substeps: int) -> tuple:  # fmt: skip
     """(name, plugin, problem, options) for ``nlpsol``: the symbolic problem (building takes ~0.1 s, so cached).
 
     ``plant``: the robot (its compiled ``velocities``, ``twist_of`` and step or ż are the model). Parameters
@@ -308,8 +323,15 @@ def _nlp(ca: Any, plant: Any, residual: Any, stops: list, variables: Any, p: Any
     gauss_newton = ca.Function("nlp_hess_l", [variables_mx, p_mx, cost_multiplier, multipliers],
                                [ca.triu(hessian) if solver == "ipopt" else hessian], *names)  # fmt: skip
     if solver == "ipopt":  # the same problem and Hessian, for the timing comparison (baselines/mpc_timing.py)
-        options = {"hess_lag": gauss_newton, "print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
-                   "ipopt.max_iter": max_iterations, "ipopt.tol": tolerance, "ipopt.warm_start_init_point": "yes"}
+        options = {
+            "hess_lag": gauss_newton,
+            "print_time": False,
+            "ipopt.print_level": 0,
+            "ipopt.sb": "yes",
+            "ipopt.max_iter": max_iterations,
+            "ipopt.tol": tolerance,
+            "ipopt.warm_start_init_point": "yes",
+        }
         return f"mpc_{plant.name}_ipopt", "ipopt", problem, options, postures
     options = {
         "hess_lag": gauss_newton,
@@ -472,17 +494,17 @@ def _flush_c_stdout() -> None:
 
 
 class MPC(Controller):
-    """Nonlinear MPC on CasADi (module docstring), the (2,0) and (1,1) forms; not elementwise-xp (a solver).
+    """Nonlinear MPC on CasADi (module docstring), every type of robot; not elementwise-xp (a solver).
 
     Args:
         robot, nominal_params, dt, action_low, action_high, layout: see ``Controller``; the
             layout must hold the reference preview (env keyword ``reference_preview``).
-        horizon: N ≥ 1 stages (default 20).
-        step: Δ > 0 [s], the prediction step (default 0.05 s); N Δ must lie within the preview
-            (1 s with ``reference_preview=True``).
+        horizon: N ≥ 1 stages (default ``default_stages``: 20, or 10 for the ``"actions"`` form over RK4).
+        step: Δ > 0 [s], the prediction step (default 0.05 s, or 0.1 s with N = 10); N Δ must lie within the
+            preview (1 s with ``reference_preview=True``).
         position_weight: q_p ≥ 0 [1/m²] (default 100); heading_weight: q_θ ≥ 0 [1] (default 1);
-        speed_weight: r_V ≥ 0 [s²/m²] on (V_k − V^d_k)² (default 0.01); turn_weight: r_ω ≥ 0
-            [s²/rad²] on (ω_k − ω^d_k)² (2,0) or β̇_k² (1,1) (default 1e-4).
+        speed_weight: r_V ≥ 0 [s²/m²] on (V_k − V^d_k)² and ᵐẏ_k² (default 0.01); turn_weight: r_ω ≥ 0
+            [s²/rad²] on (ω_k − ω^d_k)² (no steering actuator) or each β̇_k² (default 1e-4).
         max_iterations: SQP iterations per solve ≥ 1 (default 30); beyond, the solve counts
             as failed.
         tolerance: > 0, sqpmethod's primal and dual tolerances (default 1e-6).
@@ -491,6 +513,10 @@ class MPC(Controller):
             held for exactly the Δ over which the model holds it; see the module docstring).
         solver: ``"sqp"`` (default: sqpmethod + qpOASES, Gauss-Newton) or ``"ipopt"`` (the same
             problem and Hessian; slower, kept for the comparison in ``baselines/mpc_timing.py``).
+        substeps: RK4 sub-steps ≥ 1 per stage where the model is RK4 (default ``RK4_SUBSTEPS`` = 1; a
+            closed-form step takes none).
+
+    Attributes set here: ``mode`` (``decision_mode``), ``width`` (inputs per stage), ``closed_form``.
 
     >>> import gymnasium as gym, mobile_envs
     >>> env = gym.make("mobile_envs/DiffDrive-v0", reference_preview=True)
@@ -551,7 +577,7 @@ class MPC(Controller):
             if set(self.table.steered) != set(self.table.steerable):
                 raise ValueError(f"the mpc law's twist form needs every steerable wheel steered and nothing else "
                                  f"steered; {self.table.title} is not so")  # fmt: skip
-            steering_high = self.action_high[len(self.table.driven):]
+            steering_high = self.action_high[len(self.table.driven) :]
             self._low = np.concatenate([np.full(characteristics.delta_m, -ETA_BOUND), -steering_high])
             self._high = np.concatenate([np.full(characteristics.delta_m, ETA_BOUND), steering_high])
         else:

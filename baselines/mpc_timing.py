@@ -93,7 +93,9 @@ def reference_run(solver: str, episode_seconds: float) -> tuple[Any, Any]:
         env.close()
 
 
-def time_robot(robot: str, solver: str = "sqp", episode_seconds: float = 20.0, reference: bool = True) -> dict[str, Any]:
+def time_robot(
+    robot: str, solver: str = "sqp", episode_seconds: float = 20.0, reference: bool = True
+) -> dict[str, Any]:
     """Solve-time and predict-time distributions, failures and RMS errors of MPC (and Lyapunov) on ``robot``, and
     (``reference``) the ratio of its median solve to DiffDrive-v0's under the same load (module docstring)."""
     import gymnasium as gym
@@ -128,9 +130,15 @@ def time_robot(robot: str, solver: str = "sqp", episode_seconds: float = 20.0, r
     return {
         "robot": robot,
         "solver": solver,
-        "settings": {"horizon": controller.horizon, "step": controller.step, "weights": list(controller.weights),
-                     "max_iterations": controller.max_iterations, "solve_every": controller.solve_every,
-                     "mode": controller.mode, "substeps": controller.substeps},
+        "settings": {
+            "horizon": controller.horizon,
+            "step": controller.step,
+            "weights": list(controller.weights),
+            "max_iterations": controller.max_iterations,
+            "solve_every": controller.solve_every,
+            "mode": controller.mode,
+            "substeps": controller.substeps,
+        },
         "build_seconds": build_seconds,
         "solve_ms": distribution(log["solve_time"][solved, 0]),
         "predict_ms": distribution(timed.times),
@@ -138,8 +146,10 @@ def time_robot(robot: str, solver: str = "sqp", episode_seconds: float = 20.0, r
         "failures": controller.failures(),
         "ratio_to_diff_drive": ratio,
         "min_speed": float(speed.min()),
-        **{key: {"mpc": mpc_metrics[key], "lyapunov": lyapunov_metrics[key]}
-           for key in ("rms_position_error", "rms_heading_error")},
+        **{
+            key: {"mpc": mpc_metrics[key], "lyapunov": lyapunov_metrics[key]}
+            for key in ("rms_position_error", "rms_heading_error")
+        },
     }
 
 
@@ -173,8 +183,10 @@ def run(args: argparse.Namespace) -> int:
               f"min V {row['min_speed']:.3f} m/s")  # fmt: skip
     print("\nsummary: robot, median solve [ms], x DiffDrive-v0, RMS position error [m], min V [m/s]")
     for row in results:
-        print(f"  {row['robot']:<14}{row['solve_ms']['median']:>8.3f}{row['ratio_to_diff_drive']:>8.2f}"
-              f"{row['rms_position_error']['mpc']:>10.4f}{row['min_speed']:>8.3f}")
+        print(
+            f"  {row['robot']:<14}{row['solve_ms']['median']:>8.3f}{row['ratio_to_diff_drive']:>8.2f}"
+            f"{row['rms_position_error']['mpc']:>10.4f}{row['min_speed']:>8.3f}"
+        )
     if args.json:
         from baselines.evaluate import write_json
 

@@ -92,7 +92,7 @@ def _hand_problem(robot: str, horizon: int, step: float, weights: tuple, params)
             rim, rate = r * u[0, k], u[1, k]
             speed = rim * ca.cos(beta)
 
-            def heading(t, beta=beta, rim=rim, rate=rate, theta=theta):
+            def heading(t, beta=beta, rim=rim, rate=rate, theta=theta, wheelbase=wheelbase):
                 return theta + rim / wheelbase * t * ca.sin(beta + rate * t / 2) * sinc(rate * t / 2)
 
             nodes = [(0.0, 1.0), (step / 2, 4.0), (step, 1.0)]
