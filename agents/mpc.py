@@ -34,8 +34,9 @@ linear in time over a stage). Two forms of the inputs, from the table's structur
   direction at the rates of the rigid motion they make (``CONSISTENCY_WEIGHT``).
 - ``"twist"`` (a simulated castor: the (2,1)): u_k = (η_k, β̇_s,k), the mobility inputs and the
   steering rates; ż = (R(θ) Σ(β_s) η, β̇_s) by RK4 (Σ's columns ``mobile_envs.wheels.kernel_columns``
-  at the nominal lengths); each driven wheel's rate E_i ᵐξ̇ ≤ φ̇_max and each driven castor's
-  steering-axis speed ≤ r φ̇_max as constraints; the applied actions are the generic IKM
+  at the nominal lengths); each driven wheel's rate E_i ᵐξ̇ ≤ φ̇_max, each driven castor's
+  steering-axis speed ≤ r φ̇_max and, over the first stage, its swing rate D(β_c) ᵐξ̇ at its
+  measured angle ≤ the steering-rate bound as constraints; the applied actions are the generic IKM
   (``agents.table.drive_commands``) of the stage's twist at the measured angles. The driven
   castors' angles (time constant d / v, and a nearly singular rates-to-motion map where they
   lie across the motion) are not predicted: over the robot's actions they made every solve fail.
@@ -363,13 +364,18 @@ def _twist_residuals(ca: Any, xp: Any, plant: Any, horizon: int, step: float, we
 
     Per stage the inputs v_k = (η_k, β̇_s,k) held over Δ; the state (x, y, θ, β_s) follows
     ż = (R(θ) Σ(β_s) η, β̇_s) (Σ's columns from ``mobile_envs.wheels.kernel_columns`` at the nominal lengths), by
-    ``substeps`` RK4 steps. p = [the 6N references | the length fields | β_s at the start | φ̇_max]. Constraints per
-    stage: the steering angles at its end (the stops), each driven wheel's rate E_i(β̄) ᵐξ̇ / φ̇_max at the stage's
-    middle β̄ (in [−1, 1]) and, for a driven castor, the squared speed of its steering axis over (r φ̇_max)² (in
-    [0, 1]; a castor trailing that point rolls at |v_P| / r, the most any of its angles gives).
+    ``substeps`` RK4 steps. p = [the 6N references | the length fields | β_s at the start | φ̇_max | β̇_max | the
+    measured castor angles β_c]. Constraints per stage: each driven wheel's rate E_i(β̄) ᵐξ̇ / φ̇_max at the stage's
+    middle β̄ (in [−1, 1]) or, for a driven castor, the squared speed of its steering axis over (r φ̇_max)² (≤ 1; a
+    castor trailing that point rolls at |v_P| / r, the most any of its angles gives), V_k, the steering angles at its
+    end (the stops); then, once, each castor's swing rate over the first stage at its measured angle,
+    D(β_c) ᵐξ̇_0 / β̇_max in [−1, 1] (β̇_max the steering-rate bound: a castor swings no faster than a steered wheel
+    may turn, which keeps the IKM's mid-period castor angle a good guess; unbounded, the castors of the (2,1)
+    swing ~1 rad in the seed start's first period and the plant's least-squares fit backs O_m up at 0.38 m/s).
     """
     from agents.table import TableGeometry
-    from mobile_envs.wheels import kernel_columns, twist_from_inputs, wheel_rate_row
+    from mobile_envs.wheeled import dot
+    from mobile_envs.wheels import castor_rate_row, kernel_columns, twist_from_inputs, wheel_rate_row
 
     position, heading, speed_weight, turn_weight = (math.sqrt(w) for w in weights)
     table = plant.table
@@ -377,10 +383,13 @@ def _twist_residuals(ca: Any, xp: Any, plant: Any, horizon: int, step: float, we
     width = delta_m + n_s
     fields = tuple(plant.scaled_fields)
     inputs = ca.SX.sym("v", width, horizon)
-    p = ca.SX.sym("p", 6 * horizon + len(fields) + n_s + 1)
+    castors = plant.state_castors
+    p = ca.SX.sym("p", 6 * horizon + len(fields) + n_s + 2 + len(castors))
     lengths = {name: p[6 * horizon + k] for k, name in enumerate(fields)}
     beta0 = [p[6 * horizon + len(fields) + j] for j in range(n_s)]
     limit = p[6 * horizon + len(fields) + n_s]
+    swing_limit = p[6 * horizon + len(fields) + n_s + 1]  # β̇_c,max: the steering-rate bound [rad/s]
+    castor_angles = [p[6 * horizon + len(fields) + n_s + 2 + j] for j in range(len(castors))]
     params = replace_unchecked(plant.make_params({}), lengths)
     nominal = TableGeometry(plant).nominal(params)
     wheels, scale = nominal.table.wheels, nominal.scale
@@ -436,6 +445,11 @@ def _twist_residuals(ca: Any, xp: Any, plant: Any, horizon: int, step: float, we
         constraints.append(speed)  # V_k ≥ min(0, V^d_k)
         constraints += state[3:]  # the steering angles at the stage's end: the stops
         path += state[:3]
+        if k == 0:  # the castors' swing rates β̇_c = D(β_c) ᵐξ̇ over the first stage, at their measured angles
+            first_twist = twist
+    swings = [dot(castor_rate_row(xp, wheels[i], angle, scale), first_twist) / swing_limit
+              for i, angle in zip(castors, castor_angles, strict=True)]  # fmt: skip
+    constraints += swings  # after the stages' blocks: in [−1, 1]
     return ca.vertcat(*residuals), constraints, ca.vec(inputs), p, path
 
 
@@ -584,6 +598,7 @@ class MPC(Controller):
             self.width = self.n_actions
             self._low, self._high = self.action_low, self.action_high
         self._g_kinds, self._g_width = constraint_layout(self.robot_model)
+        self._g_extra = len(self.robot_model.state_castors) if self.mode == "twist" else 0  # the castor swings
         self._settings = (self.robot_model, self.horizon, self.step, self.weights, self.max_iterations,
                           self.tolerance, self.solver_name, self.substeps)  # fmt: skip
         build_solver(*self._settings)  # builds the symbolic problem now, so a bad setting fails here
@@ -724,7 +739,8 @@ class MPC(Controller):
         if "speed" in self._g_kinds:
             column = self._g_kinds.index("speed")
             lower[:, column] = np.minimum(0.0, p[4 : 6 * self.horizon : 6])
-        return lower.ravel(), upper.ravel()
+        extra = np.ones(self._g_extra)
+        return np.concatenate([lower.ravel(), -extra]), np.concatenate([upper.ravel(), extra])
 
     def problem_parameters(self, row: Array, params: Any) -> Array:
         """The problem's p for one observation row (``_problem``): references, lengths, start angles (and φ̇_max)."""
@@ -732,7 +748,9 @@ class MPC(Controller):
         if self.mode == "twist":
             lengths = [float(getattr(params, name)) for name in self.robot_model.scaled_fields]
             drive_limit = float(self.action_high[0])
-            angles = np.concatenate([angles[: len(self.table.steerable)], [drive_limit]])
+            n_s = len(self.table.steerable)
+            swing_limit = float(getattr(params, registry.spec(self.robot).steering_limit))
+            angles = np.concatenate([angles[:n_s], [drive_limit, swing_limit], angles[n_s:]])
         else:
             lengths = [float(getattr(params, name)) for name in model_fields(self.robot_model)]
         return np.concatenate([self.stage_references(row).ravel(), lengths, angles])
@@ -769,7 +787,7 @@ class MPC(Controller):
     def _warm_start(self, memory: _RowMemory, row: Array, params: Any) -> tuple[Array, Array, Array]:
         """(u guess, λ_x, λ_g): the last solve's final iterate (the plan, or where a failed solve stopped)
         shifted by the stages that have passed since, or the feed-forward guess."""
-        stops = self.horizon * self._g_width
+        stops = self.horizon * self._g_width + self._g_extra
         m = self.width
         if memory.warm is None:
             return self._guess(row, params), np.zeros(m * self.horizon), np.zeros(stops)
@@ -781,7 +799,9 @@ class MPC(Controller):
             return np.concatenate([values[shift * width :], np.tile(values[-width:], shift)])
 
         plan, lam_x, lam_g = memory.warm
-        return shifted(plan, m), shifted(lam_x, m), shifted(lam_g, self._g_width)
+        blocks = self.horizon * self._g_width  # the stages' constraints, then the first stage's castor swings
+        return shifted(plan, m), shifted(lam_x, m), np.concatenate([shifted(lam_g[:blocks], self._g_width),
+                                                                    lam_g[blocks:]])  # fmt: skip
 
     def _stop(self, params: Any) -> float:
         """The steerable wheels' nominal stop |β| ≤ β_max [rad] (the robot's ``steering_stop`` field; 0 if none)."""

@@ -147,9 +147,8 @@ def test_every_type_tracks_the_seed_circle_forwards(robot):
     takes ≤ 0.2 s, over which the reference gains at most V^d · 0.2 s = 0.2 m; an error that then decays within
     0.5 s contributes at most 0.2 m · √(0.5 s / 20 s) = 0.032 m to the RMS, the rest of the circle nothing (the
     model is exact): RMS < 0.03 m. The final error must be the solver's, not the transient's: < 1 mm. Never
-    backwards (V ≥ 0 in every observation) except the (2,1) robot's first period: its driven castors start across
-    their motion and the plant's least-squares fit of the three wheels' rates moves O_m backwards for 10 ms (the
-    MPC's plan has V > 0; docs/math.md, "MPC on every type")."""
+    backwards: V ≥ 0 in every observation (the (2,1) robot's too: its castors' first-stage swing bound keeps the
+    plant's least-squares fit of its three wheels' rates from backing up at the start; docs/math.md)."""
     env = _env(robot)
     controller = make_controller("mpc", env)
     (episode,) = rollout(env, controller, episodes=1, seed=0)
@@ -158,8 +157,7 @@ def test_every_type_tracks_the_seed_circle_forwards(robot):
     assert metrics["rms_position_error"] < 0.03
     assert metrics["final_position_error"] < 1e-3
     speed = np.asarray(episode.observations)[:, env.unwrapped.task.layout.index("speed")]
-    first = 2 if env.unwrapped.task.robot.state_castors else 0
-    assert speed[first:].min() > -1e-3
+    assert speed.min() > -1e-3
     assert controller.failures() <= 2  # the tricycle's first two solves from the seed start stop at 30 iterations
 
 
