@@ -118,7 +118,7 @@ NOT_DRIVEN: dict[str, str] = {
     "dynamic": "written for the (2,0) unicycle and (1,1) bicycle forms only",
     "hybrid": "written for the (2,0) unicycle and (1,1) bicycle forms only",
     "lyapunov": "not defined: the table cannot make O_m's unicycle twist",
-    "mpc": "not defined: the table has no driven wheel",
+    "mpc": "not defined: the table has no driven wheel, or steers a castor beside simulated castors",
     "pure_pursuit": "written for the (2,0) unicycle and (1,1) bicycle forms only",
     "stanley": "written for the (1,1) bicycle form only",
 }

@@ -155,7 +155,7 @@ class _RowMemory:
     """A row's solver, plan and warm start between periods (new at every episode start)."""
 
     solver: Any = None  # this row's nlpsol (``build_solver``), made at its first solve
-    plan: Array | None = None  # u_0 … u_{N−1}, flattened (2N,) [rad/s]
+    plan: Array | None = None  # u_0 … u_{N−1}, flattened (width N,): actions [rad/s] or (η, β̇) (``"twist"``)
     age: int = 0  # control periods since ``plan`` was computed
     warm: tuple[Array, Array, Array] | None = None  # (u, λ_x, λ_g) of the last solve's final iterate
     warm_age: int = 0  # control periods since ``warm`` was computed
@@ -199,8 +199,12 @@ def build_solver(plant: Any, horizon: int, step: float, weights: tuple[float, fl
 
 
 def applies(robot: Any) -> bool:
-    """Whether MPC drives ``robot``: every table with a driven wheel (the problem is the robot's own model)."""
-    return bool(robot.table.driven)
+    """Whether MPC drives ``robot``: every table with a driven wheel (the problem is the robot's own model), but a
+    table with simulated castors (the ``"twist"`` form) only if its steered wheels are its steerable ones."""
+    table = robot.table
+    if not table.driven:
+        return False
+    return decision_mode(robot) == "actions" or set(table.steered) == set(table.steerable)
 
 
 def default_stages(plant: Any) -> tuple[int, float]:
