@@ -192,9 +192,9 @@ def report_gains(env_id: str, controller: str, space: Mapping[str, Any]) -> dict
     import gymnasium as gym
 
     import mobile_envs  # noqa: F401
-    from agents import make_controller
+    from agents import PREVIEW_CONTROLLERS, make_controller
 
-    env = gym.make(env_id)
+    env = gym.make(env_id, reference_preview=controller in PREVIEW_CONTROLLERS)
     try:
         law = make_controller(controller, env)
         return {name: float(getattr(law, name)) for name in space}
@@ -441,6 +441,7 @@ def run(args: argparse.Namespace) -> int:
     import gymnasium as gym
 
     import mobile_envs
+    from agents import PREVIEW_CONTROLLERS
     from baselines.distributed import executor
     from baselines.ppo_config import default_config_path, training_env_kwargs
 
@@ -459,6 +460,8 @@ def run(args: argparse.Namespace) -> int:
             f"({default_config_path(args.env)}); tune on one of the named robots' envs"
         )
     env_kwargs = training_env_kwargs(args.env)
+    if args.controller in PREVIEW_CONTROLLERS:  # the law reads the reference preview
+        env_kwargs["reference_preview"] = True
     if args.episode_seconds is not None:
         env_kwargs["episode_seconds"] = args.episode_seconds
     probe = gym.make(args.env, **env_kwargs)  # validates the keywords; gives the horizon

@@ -350,7 +350,7 @@ def test_registry():
     assert controllers_for("diff_drive") == tuple(name for name in CONTROLLERS if name != "stanley")
     assert controllers_for("tricycle") == tuple(CONTROLLERS)
     for robot in ("omni", "steer_castor", "double_steer"):
-        assert controllers_for(robot) == ("static", "dynamic", "hybrid", "lyapunov")
+        assert controllers_for(robot) == ("static", "dynamic", "hybrid", "lyapunov", "mpc")
     # Decided from the table, not the name: Wheeled-v0 with Table 2.1 is the (1,1) form, with the (2,0) table the
     # (2,0) form (MPC where the robot's step has a closed form: the (2,0) table's arc).
     assert set(controllers_for(gym.make("mobile_envs/Wheeled-v0").unwrapped.task.robot)) >= set(CONTROLLERS) - {"mpc"}
@@ -358,8 +358,8 @@ def test_registry():
     assert two_zero == controllers_for("diff_drive")
     with pytest.raises(ValueError, match="robot must be one of"):
         controllers_for("hovercraft")
-    with pytest.raises(ValueError, match=r"'mpc' law does not drive the omni robot; .*\['static', 'dynamic'"):
-        make_controller("mpc", _env("omni", reference_preview=True))
+    with pytest.raises(ValueError, match=r"'stanley' law does not drive the omni robot; .*\['static', 'dynamic'"):
+        make_controller("stanley", _env("omni", reference_preview=True))
     with pytest.raises(ValueError, match="O_m cannot move with the unicycle twist"):
         CONTROLLERS["hybrid"](gym.make("mobile_envs/Wheeled-v0", wheel_table=_sideways_table()))
     with pytest.raises(ValueError, match="the stanley law is written for a \\(1,1\\)-type table"):
