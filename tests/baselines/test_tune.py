@@ -89,7 +89,7 @@ def test_gain_ranges_refuse_empty_and_non_positive_log_ranges():
 @pytest.mark.parametrize(
     ("extra", "expected"),
     [
-        (["--controller", "pid"], "--controller must be one of ['static', 'dynamic', 'hybrid', 'lyapunov']"),
+        (["--controller", "pid"], f"--controller must be one of {list(SEARCH_SPACES)}"),
         (["--trials", "0"], "--trials must be an integer in [1, 100,000], got 0"),
         (["--episodes", "100000"], "--episodes must be an integer in [1, 4,096], got 100,000"),
         (["--env", "mobile_envs/Wheeled-v0"], "tune draws its episodes from PPO's training config"),
