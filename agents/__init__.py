@@ -27,8 +27,8 @@ dynamic       ``DynamicDecoupling(start="kick")``: the report's 0.1 s open-loop 
 hybrid        ``DynamicDecoupling`` (default ``start="hybrid"``): static until moving, then dynamic
 lyapunov      ``Lyapunov``: K_x = 5.4, K_y = 11.3, K_θ = 44.8
 mpc           ``MPC``: nonlinear MPC on CasADi (optional extra ``mpc``), 20 stages of 0.05 s
-pure_pursuit  ``PurePursuit``: the preview's point 0.3 s ahead, V = V^d + 2 e_x
-stanley       ``Stanley`` (the (1,1) form only): k = 2.5 1/s, k_s = 0.5 m/s, V = V^d + 2 e_x
+pure_pursuit  ``PurePursuit``: the preview's point 0.3 s ahead, V = V^d + 2 e_x, every type
+stanley       ``Stanley``: k = 2.5 1/s, k_s = 0.5 m/s, V = V^d + 2 e_x, every type
 ============  =======================================================================
 
 ``mpc``, ``pure_pursuit`` and ``stanley`` read the reference preview: make their env with
@@ -36,12 +36,13 @@ stanley       ``Stanley`` (the (1,1) form only): k = 2.5 1/s, k_s = 0.5 m/s, V =
 
 ``controllers_for(robot)`` names the laws that drive a robot (a robot object, or a registered
 name resolved through ``mobile_envs.registry``), decided from its wheel table, never from its
-name (``APPLIES``): ``static`` every table with two outputs to decouple, ``lyapunov`` every
-table that admits O_m's unicycle twist; dynamic and hybrid decoupling, pure pursuit and MPC
+name (``APPLIES``): ``static`` every table with two outputs to decouple, ``lyapunov``, pure
+pursuit and Stanley every table that admits O_m's unicycle twist
+(``agents.pure_pursuit.geometric_applies``); dynamic and hybrid decoupling and MPC
 the (2,0) form (a fixed axle through O_m) and the (1,1) form (a steerable, driven wheel ahead
-of that axle) of ``agents.table.drive_form``, MPC where the robot's step has a closed form;
-Stanley the (1,1) form only. So DiffDrive-v0 gets all but Stanley, Tricycle-v0 and Wheeled-v0
-(Table 2.1) all seven, Omni-v0, SteerCastor-v0 and DoubleSteer-v0 static and Lyapunov.
+of that axle) of ``agents.table.drive_form``, MPC where the robot's step has a closed form.
+So DiffDrive-v0, Tricycle-v0 and Wheeled-v0 (Table 2.1) get all seven, Omni-v0, SteerCastor-v0
+and DoubleSteer-v0 static, Lyapunov, pure pursuit and Stanley.
 
 ``make_controller(name, env, gains="tuned")`` takes the gains tuned for the env's robot from
 the shipped ``agents/tuned_gains.yml`` (keyed by registered name) instead of the report's. A
@@ -55,13 +56,13 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-from agents import dynamic_decoupling, mpc, pure_pursuit, stanley
+from agents import dynamic_decoupling, mpc
 from agents.base import DEFAULT_OFFSET, Controller, resolve_robot
 from agents.dynamic_decoupling import HYBRID_SEARCH_SPACE, KICK_SEARCH_SPACE, DynamicDecoupling
 from agents.gains import GAIN_SETS, GainRange, load_tuned_entries, tuned_gains
 from agents.lyapunov import LYAPUNOV_SEARCH_SPACE, Lyapunov, lyapunov_applies
-from agents.pure_pursuit import PurePursuit
-from agents.stanley import Stanley
+from agents.pure_pursuit import PURE_PURSUIT_SEARCH_SPACE, PurePursuit, geometric_applies
+from agents.stanley import STANLEY_SEARCH_SPACE, Stanley
 from agents.static_decoupling import STATIC_SEARCH_SPACE, StaticDecoupling, check_static_plan, static_plan
 from agents.table import drive_form
 from mobile_envs.validation import check_choice
@@ -111,8 +112,8 @@ APPLIES: dict[str, Callable[[Any], bool]] = {
     "hybrid": lambda robot: drive_form(robot.table) in dynamic_decoupling.FORMS,
     "lyapunov": lambda robot: lyapunov_applies(robot.table),
     "mpc": lambda robot: drive_form(robot.table) in mpc.FORMS and _closed_form(robot),
-    "pure_pursuit": lambda robot: drive_form(robot.table) in pure_pursuit.FORMS,
-    "stanley": lambda robot: drive_form(robot.table) in stanley.FORMS,
+    "pure_pursuit": lambda robot: geometric_applies(robot.table),
+    "stanley": lambda robot: geometric_applies(robot.table),
 }
 """Per law, whether it drives a robot, from the robot's protocol (its table's structure, its integrators)."""
 
@@ -123,8 +124,8 @@ NOT_DRIVEN: dict[str, str] = {
     "hybrid": "written for the (2,0) unicycle and (1,1) bicycle forms only",
     "lyapunov": "not defined: the table cannot make O_m's unicycle twist",
     "mpc": "written for the (2,0) unicycle and (1,1) bicycle forms with a closed-form step only",
-    "pure_pursuit": "written for the (2,0) unicycle and (1,1) bicycle forms only",
-    "stanley": "written for the (1,1) bicycle form only",
+    "pure_pursuit": "not defined: the table cannot follow an arc of O_m along its heading (the unicycle twist)",
+    "stanley": "not defined: the table cannot follow an arc of O_m along its heading (the unicycle twist)",
 }
 """Per law, the reason printed in a table's empty cell for a robot the law does not drive (``why_not``)."""
 
@@ -147,6 +148,8 @@ SEARCH_SPACES: dict[str, dict[str, GainRange]] = {
     "dynamic": KICK_SEARCH_SPACE,
     "hybrid": HYBRID_SEARCH_SPACE,
     "lyapunov": LYAPUNOV_SEARCH_SPACE,
+    "pure_pursuit": PURE_PURSUIT_SEARCH_SPACE,
+    "stanley": STANLEY_SEARCH_SPACE,
 }
 
 
@@ -194,7 +197,7 @@ __all__ = [
     "Stanley",
     "StaticDecoupling",
     "controllers_for",
-    "why_not",
     "make_controller",
     "tuned_gains",
+    "why_not",
 ]

@@ -1,4 +1,4 @@
-"""Pure pursuit from the reference preview: the (2,0) and (1,1) forms (``agents.table.drive_form``).
+"""Pure pursuit from the reference preview, on every table that can make O_m's unicycle twist.
 
 Geometry (Coulter, "Implementation of the pure pursuit path tracking algorithm",
 CMU-RI-TR-92-01, 1992; Snider, CMU-RI-TR-09-08, 2009, section 2.2; as in PythonRobotics'
@@ -13,53 +13,80 @@ The speed keeps the reference's timing (``agents.preview.timing_speed``),
 
     V = V^d + k_v e_x      [m/s],
 
-and the robot follows the arc:
+and the robot follows the arc (``follow_curvature``, shared with ``agents.stanley``): the
+body twist ᵐξ̇ = (V, 0, ω = V κ) of O_m, through the generic IKM
+(``agents.table.drive_commands``), with every steerable wheel steered toward the angle that
+puts its axle through the arc's centre, the instantaneous centre of rotation (0, 1/κ)
+(``curvature_steering_angle``): with the wheel's centre at ℓ_i e(α_i) and φ = β + γ,
 
-- (2,0): ω = V κ, through the IKM φ̇1,2 = (V ± L ω)/r (``agents.base``);
-- (1,1): the steering angle of a bicycle whose rear axle is O_m, β = atan(L κ)
-  (= atan(2 L sin α / ℓ), Snider eq. 2.5), through the steering-rate loop of
-  ``agents.steering``.
+    tan φ = (κ ℓ_i − sin α_i) / cos α_i                                  [rad]
+
+(the ICR angle of ``agents.table.icr_steering_angle`` with ω/V = κ, which needs no division
+by V), at a bounded rate (the loop of ``agents.steering``: |β̇| ≤ β̇_max, the stops). Per type:
+
+- (2,0) (DiffDrive-v0): ω = V κ, φ̇1,2 = (V ± L ω)/r;
+- (3,0) (Omni-v0): tracked as a unicycle, ᵐẏ = 0. Pure pursuit's arc is defined by the
+  heading (it leaves O_m along e_θ), so the heading is held on the direction of travel and
+  converges with it to the path's tangent; on the project's references θ^d is that tangent
+  (h^d's direction of motion), so e_θ → 0 with the position error. The omnidirectional
+  freedom is left unused: the heading is not held on θ^d by a separate P term, which would
+  turn the body away from the arc that the law's geometry assumes;
+- (2,1) (SteerCastor-v0): the steerable wheel sits at O_m (ℓ = 0), so its ICR angle is 0:
+  the wheel is held straight and the robot is the (2,0) unicycle, Σ = [e_x, e_θ];
+- (1,1) (Tricycle-v0, Table 2.1): tan β = L κ (= 2 L sin α / ℓ, Snider eq. 2.5); the IKM
+  holds ᵐẋ = V (δ_m = 1) and the executed yaw rate is the measured angle's, V tan β̄ / L;
+- (1,2) (DoubleSteer-v0): front and rear wheels at ±L/2 steer to tan β = ±κ L/2.
 
 ℓ² → 0 (the goal on the robot, e.g. after a stop) is guarded: κ = 2 y_g / max(ℓ², ℓ_min²),
 which is continuous and tends to 0 with ℓ.
 
 What it gives on a circle (the tests check both): with the goal on the reference (τ_ℓ a
 preview time) a robot on the reference, at its pace, is a fixed point: the arc through O_m
-and G *is* the circle, so the steady cross-track error is 0 for every lookahead. A model
-error ε of the (2,0) robot's wheel radius and track makes the executed curvature (1 + ε) κ
-and the speed V_c/(1 + ε); the robot then settles on a concentric circle of radius ρ with
-a lag angle δ behind h^d solving
+and G *is* the circle, so the steady cross-track error is 0 for every lookahead and every
+type. A model error ε that scales every length of the nominal model (the (2,0) robot's r and
+L; every length of a table robot, ``WheeledParams.scale``) makes the executed curvature
+(1 + ε) κ (twist types: ω = ω_c, V = V_c/(1 + ε); steered types: tan β = (1 + ε) ℓ κ on a
+wheel of true arm ℓ) and the speed V_c/(1 + ε); the robot then settles on a concentric
+circle of radius ρ with a lag angle δ behind h^d solving
 
     (1 + ε) ρ ω^d = V^d + k_v R sin δ                          (speed)
     2 (1 + ε) ρ (ρ − R cos Δ) = R² + ρ² − 2 R ρ cos Δ,  Δ = δ + ω^d τ_ℓ   (curvature)
 
 so its cross-track error R − ρ grows with the lookahead: 2.8 mm at τ_ℓ = 0.3 s (the default),
 6.8 mm at 0.5 s and 24 mm at 1 s on the seed circle with ε = +10 % and k_v = 2 (the lag is
-e_x = R sin δ ≈ ε V^d / k_v, 4.9 cm). The tricycle's IKM holds only r, so its curvature stays
-exact and only the lag remains.
+e_x = R sin δ ≈ ε V^d / k_v, 4.9 cm). The tricycle's nominal model errs in r and a only, so
+its curvature stays exact and only the lag remains.
 
 The law has no state; it is written once, elementwise over ``xp`` (``agents.base``).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
 from agents.base import Controller, Value
+from agents.gains import GainRange, search_space
 from agents.preview import bracket, check_lookahead, reference_at, timing_speed
 from agents.steering import check_steering_gain, steering_rate
-from agents.table import NominalTable, check_form
+from agents.table import STRUCTURE_TOLERANCE, NominalTable, unicycle_obstacle
 from mobile_envs.validation import check_positive
 
 DEFAULT_LOOKAHEAD = 0.3  # τ_ℓ [s]: ℓ ≈ V^d τ_ℓ = 0.3 m on the seed circle
 DEFAULT_SPEED_GAIN = 2.0  # k_v [1/s]
-# The tables the law is written for (agents.table.drive_form): the (2,0) and (1,1) forms above.
-FORMS = ("unicycle", "bicycle")
+
+# What ``mobile-envs tune`` searches (``agents.gains``). τ_ℓ: from 5 samples of dt = 0.01 s (a
+# goal that close makes κ = 2 y_g/ℓ² a high-gain lateral loop) to the default preview's last
+# time, 1 s (``check_lookahead`` refuses more). k_v: the timing loop ė_x = −k_v e_x, sampled,
+# needs k_v < 2/dt; the range spans two decades around the default 2 1/s.
+LOOKAHEAD_RANGE = GainRange("lookahead_time", 0.05, 1.0, "s")
+SPEED_GAIN_RANGE = GainRange("speed_gain", 0.2, 20.0, "1/s")
+PURE_PURSUIT_SEARCH_SPACE = search_space(LOOKAHEAD_RANGE, SPEED_GAIN_RANGE)
 
 
 class PurePursuit(Controller):
-    """Pure pursuit of the preview's point τ_ℓ ahead (module docstring), the (2,0) and (1,1) forms.
+    """Pure pursuit of the preview's point τ_ℓ ahead (module docstring), every table that makes the unicycle twist.
 
     Args:
         robot, nominal_params, dt, action_low, action_high, layout: see ``Controller``; the
@@ -67,7 +94,7 @@ class PurePursuit(Controller):
         lookahead_time: τ_ℓ [s] in (0, last preview time] (default 0.3 s).
         speed_gain: k_v > 0 [1/s] of the timing law V = V^d + k_v e_x (default 2).
         min_chord: ℓ_min > 0 [m] of the curvature's guard (default 0.01 m).
-        steering_gain: k_β of the tricycle's steering loop [1/s] (default 1/dt).
+        steering_gain: k_β of the steerable wheels' loop [1/s] (default 1/dt).
 
     >>> import gymnasium as gym, mobile_envs
     >>> env = gym.make("mobile_envs/Tricycle-v0", reference_preview=True)
@@ -85,12 +112,12 @@ class PurePursuit(Controller):
         steering_gain: float | None = None,
     ) -> None:
         """The law's parameters (see the class docstring), validated; called by ``Controller.__init__``."""
+        geometric_applies(self.table, "pure pursuit", raise_error=True)
         self.lookahead_time = check_lookahead("lookahead_time", lookahead_time, self.layout, self.name)
         self._goal = bracket(self.layout, self.lookahead_time)
         self.speed_gain = check_positive("speed_gain", speed_gain, "1/s")
         self.min_chord = check_positive("min_chord", min_chord, "m")
         self.steering_gain = check_steering_gain(steering_gain, self.dt)
-        self.form = check_form("pure pursuit", self.table, FORMS)
 
     def curvature(self, xp: Any, fields: Mapping[str, Value]) -> Value:
         """κ = 2 y_g / max(ℓ², ℓ_min²) [1/m] of the arc from O_m through the goal point."""
@@ -101,15 +128,72 @@ class PurePursuit(Controller):
     def law(
         self, xp: Any, nominal: NominalTable, fields: Mapping[str, Value], angles: list[Value], state: tuple
     ) -> tuple[tuple[Value, Value, Value], tuple[Value, ...], tuple]:
-        """The twist (V, 0, ω = V κ) (``"unicycle"``) or (V, 0, 0) and β̇ toward β = atan(L κ) (``"bicycle"``: the
-        IKM holds ᵐẋ = V); no state."""
+        """The twist (V, 0, V κ) and the steering rates toward the ICR angles of κ (``follow_curvature``); no state."""
         speed = timing_speed(xp, fields, self.speed_gain)
-        curvature = self.curvature(xp, fields)
-        zero = 0.0 * speed
-        if self.form == "unicycle":
-            return (speed, zero, speed * curvature), (), state
-        table = nominal.table
-        steer = table.steerable[0]
-        beta_des = xp.arctan(nominal.scale * table.wheels[steer].ell * curvature)
-        rate = steering_rate(xp, beta_des, angles[steer], self.steering_gain, nominal.params)
-        return (speed, zero, zero), (rate,), state
+        twist, steering = follow_curvature(xp, nominal, speed, self.curvature(xp, fields), angles, self.steering_gain)
+        return twist, steering, state
+
+
+# -- what pure pursuit and Stanley share: following an arc of O_m on any table ------------------------
+
+
+def geometric_applies(table: Any, law: str = "pure pursuit", raise_error: bool = False) -> bool:
+    """Whether ``table``'s robot can follow an arc of O_m along its heading: every fixed wheel allows the unicycle
+    twist (V, 0, V κ) (``agents.table.unicycle_obstacle``) and every steerable wheel's ICR angle
+    tan φ = (κ ℓ − sin α)/cos α exists (cos α ≠ 0). All five canonical tables qualify.
+
+    ``raise_error``: a ValueError naming ``law``, the table and the wheel instead of False.
+    """
+    obstacle = unicycle_obstacle(table)
+    if obstacle is not None:
+        if raise_error:
+            i, c_x, c_theta = obstacle
+            raise ValueError(
+                f"the {law} law follows an arc of O_m along its heading (the unicycle twist (V, 0, V κ)), but "
+                f"{table.label(i)} of {table.title} is not on the y_m axis with its plane along x_m (its no-slip row "
+                f"has c_x = {c_x:.3g}, c_θ = {c_theta:.3g} m); agents.controllers_for(robot) lists the laws that "
+                "drive it"
+            )
+        return False
+    for i in table.steerable:
+        if abs(math.cos(table.wheels[i].alpha)) < STRUCTURE_TOLERANCE:
+            if raise_error:
+                raise ValueError(
+                    f"the {law} law steers every steerable wheel through the arc's centre, tan φ = (κ ℓ − sin α) / "
+                    f"cos α, which needs cos α ≠ 0, but {table.label(i)} of {table.title} has "
+                    f"α = {table.wheels[i].alpha!r} rad; agents.controllers_for(robot) lists the laws that drive it"
+                )
+            return False
+    return True
+
+
+def curvature_steering_angle(xp: Any, wheel: Any, curvature: Value, scale: Value) -> Value:
+    """β [rad] that points a steerable wheel's axle through the centre (0, 1/κ) of O_m's arc of curvature κ [1/m]:
+    with φ = β + γ, tan φ = (κ ℓ − sin α) / cos α (ℓ the nominal arm, ``scale`` × the table's), wrapped modulo π
+    into (−π/2, π/2]. κ = 0 gives the straight wheel, φ = −α (mod π). Needs cos α ≠ 0 (``geometric_applies``).
+    Table 2.1: β = atan(L κ)."""
+    cos_alpha = math.cos(wheel.alpha)
+    phi = xp.arctan((curvature * (scale * wheel.ell) - math.sin(wheel.alpha)) / cos_alpha)
+    gamma = wheel.gamma - math.pi * round(wheel.gamma / math.pi)  # γ mod π, in [−π/2, π/2]
+    if gamma == 0.0:
+        return phi
+    beta = phi - gamma  # in (−π, π): fold into (−π/2, π/2]
+    return xp.where(beta > 0.5 * math.pi, beta - math.pi, xp.where(beta <= -0.5 * math.pi, beta + math.pi, beta))
+
+
+def follow_curvature(
+    xp: Any, nominal: NominalTable, speed: Value, curvature: Value, angles: list[Value], steering_gain: float
+) -> tuple[tuple[Value, Value, Value], tuple[Value, ...]]:
+    """(ᵐξ̇, β̇ per steerable wheel) that follow O_m's arc of curvature κ [1/m] at the speed V [m/s].
+
+    ᵐξ̇ = (V, 0, V κ) [m/s, m/s, rad/s]: the twist types realise it as given (the (2,1)'s wheel, at O_m, is held at
+    its ICR angle 0); on the δ_m = 1 types the IKM keeps only ᵐẋ = V and the yaw rate is the steering's. Each
+    steerable wheel i is steered toward ``curvature_steering_angle`` by β̇_i = clip(k_β (β_i^des − β_i), ±β̇_max)
+    (``agents.steering.steering_rate``; the target clipped to the nominal stops)."""
+    table, scale, params = nominal
+    steering = tuple(
+        steering_rate(xp, curvature_steering_angle(xp, table.wheels[i], curvature, scale), angles[i], steering_gain,
+                      params)
+        for i in table.steerable
+    )  # fmt: skip
+    return (speed, 0.0 * speed, speed * curvature), steering
