@@ -194,7 +194,9 @@ def report_gains(env_id: str, controller: str, space: Mapping[str, Any]) -> dict
     import mobile_envs  # noqa: F401
     from agents import make_controller
 
-    env = gym.make(env_id)
+    from agents import PREVIEW_CONTROLLERS
+
+    env = gym.make(env_id, **({"reference_preview": True} if controller in PREVIEW_CONTROLLERS else {}))
     try:
         law = make_controller(controller, env)
         return {name: float(getattr(law, name)) for name in space}
@@ -459,6 +461,10 @@ def run(args: argparse.Namespace) -> int:
             f"({default_config_path(args.env)}); tune on one of the named robots' envs"
         )
     env_kwargs = training_env_kwargs(args.env)
+    from agents import PREVIEW_CONTROLLERS
+
+    if args.controller in PREVIEW_CONTROLLERS:  # it reads the reference preview (agents.preview)
+        env_kwargs.setdefault("reference_preview", True)
     if args.episode_seconds is not None:
         env_kwargs["episode_seconds"] = args.episode_seconds
     probe = gym.make(args.env, **env_kwargs)  # validates the keywords; gives the horizon
