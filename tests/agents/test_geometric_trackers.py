@@ -1,4 +1,5 @@
-"""Pure pursuit and Stanley: known answers on a circle and a line, the preview's reading, bad keywords."""
+"""Pure pursuit and Stanley on the (2,0) and (1,1) robots: known answers on a circle and a line, the preview's
+reading, bad keywords (every type: tests/agents/test_geometric_every_type.py)."""
 
 from __future__ import annotations
 
@@ -148,7 +149,9 @@ def test_stanley_path_errors_from_the_preview():
         ("pure_pursuit", "tricycle", {"speed_gain": -1.0}, "speed_gain must be > 0"),
         ("stanley", "tricycle", {"cross_track_gain": 0.0}, "cross_track_gain must be > 0"),
         ("stanley", "tricycle", {"softening_speed": -0.5}, "softening_speed must be > 0"),
-        ("stanley", "diff_drive", {}, "the .stanley. law does not drive the diff_drive robot; the laws that do are"),
+        ("stanley", "tricycle", {"virtual_wheelbase": 0.3},
+         r"virtual_wheelbase sets the front axle .* wheel 2 \('3s'\) of .* is that front axle; remove"),
+        ("stanley", "diff_drive", {"virtual_wheelbase": 0.0}, "virtual_wheelbase must be > 0"),
     ],
 )  # fmt: skip
 def test_bad_keywords_name_the_keyword_value_and_range(law, robot, keywords, message):
