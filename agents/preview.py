@@ -106,12 +106,28 @@ def reference_at(
 
 
 def timing_speed(xp: Any, fields: Mapping[str, Value], speed_gain: float) -> Value:
-    """V = V^d + k_v e_x [m/s]: the reference's speed plus a correction of the along-track error.
+    """V = max(0, V^d + k_v s max(0, cos e_θ)) [m/s]: the reference's speed plus a correction of the along-track
+    error, never < 0.
 
-    e_x = (R(θ)ᵀ (h^d − O_m))_x [m] is the current reference point's distance ahead of O_m
-    along the robot's heading; k_v [1/s]. On a path followed at the reference's pace the
-    lag obeys ė_x = −k_v e_x to first order, so the robot keeps the reference's timing
-    (a purely geometric law, run at V^d, would drift behind or ahead of it).
+    s = e_x cos e_θ + e_y sin e_θ [m] is the current reference point's distance ahead of O_m
+    along the reference's heading θ^d (the x entry of R(θ^d)ᵀ (h^d − O_m)); k_v [1/s]. On a path
+    followed at the reference's pace (e_θ ≈ 0) the lag obeys ṡ = −k_v s to first order, so the
+    robot keeps the reference's timing (a purely geometric law, run at V^d, would drift behind
+    or ahead of it).
+
+    Two guards against driving the wrong way:
+
+    - s is measured along θ^d, not along the robot's heading (e_x): with V = V^d + k_v e_x a
+      robot facing away from the path with the reference 2 V^d / k_v behind it backs along the
+      path at V = −V^d, a stable wrong-way motion (measured on 1 to 3 of the tuner's 64 held-out
+      episodes of each robot and law before this form);
+    - the correction acts by the fraction max(0, cos e_θ) of the heading that lies along the path:
+      a robot facing across or away from the path runs at the reference's pace V^d while the law
+      turns it round (a faster one would turn on a wider arc and, on the (2,0) robot, saturate
+      its outer wheel), then catches up.
+
+    A robot ahead of the reference (s cos e_θ < −V^d / k_v) waits, V = 0.
     """
-    return fields["reference_speed"] + speed_gain * fields["position_error_x"]
-
+    cos = fields["heading_error_cos"]
+    along = fields["position_error_x"] * cos + fields["position_error_y"] * fields["heading_error_sin"]
+    return xp.maximum(fields["reference_speed"] + speed_gain * along * xp.maximum(cos, 0.0), 0.0)

@@ -9,9 +9,25 @@ G has the curvature
 
     κ = 2 y_g / ℓ²,      ℓ² = x_g² + y_g²      [1/m]        (= 2 sin α / ℓ, α the bearing of G)
 
+for a goal ahead (x_g ≥ 0, |α| ≤ π/2). For a goal behind the robot (x_g < 0, e.g. a start
+facing away from the path) that arc loops round through G, nearly straight away from it when G
+is right behind (y_g → 0), and as the robot drives off, ℓ grows and the arc widens: the robot
+never turns round. The law turns toward the goal's side on the tighter of the chord's
+tightest arc and a turn of radius r_t (``turn_radius``, 0.15 m) scaled by how far behind G is,
+
+    κ = sgn(y_g) max(2 / ℓ, −cos α / r_t),   cos α = x_g / ℓ      (x_g < 0; sgn(0) = +1: left),
+
+which joins the first form continuously at x_g = 0 (|y_g| = ℓ there, κ = ±2/ℓ) and is ±1/r_t
+for a goal right behind: the "rotate toward the path first" of practical pure pursuit
+(Macenski et al., "Regulated pure pursuit for robot path tracking", Autonomous Robots 47, 2023),
+on an arc every type can make (the (1,1) and (1,2) robots' tightest arcs, tan β_max / ℓ = 14.5
+and 29 1/m at the 1.4 rad stops, are tighter than 1/r_t = 6.7 1/m).
 The speed keeps the reference's timing (``agents.preview.timing_speed``),
 
-    V = V^d + k_v e_x      [m/s],
+    V = max(0, V^d + k_v s max(0, cos e_θ)),   s = e_x cos e_θ + e_y sin e_θ      [m/s],
+
+s the along-track error measured along the reference's heading, so that a robot facing away
+from the path drives forward at V^d and turns round instead of backing along it.
 
 and the robot follows the arc (``follow_curvature``, shared with ``agents.stanley``): the
 body twist ᵐξ̇ = (V, 0, ω = V κ) of O_m, through the generic IKM
@@ -37,8 +53,8 @@ by V), at a bounded rate (the loop of ``agents.steering``: |β̇| ≤ β̇_max, 
   holds ᵐẋ = V (δ_m = 1) and the executed yaw rate is the measured angle's, V tan β̄ / L;
 - (1,2) (DoubleSteer-v0): front and rear wheels at ±L/2 steer to tan β = ±κ L/2.
 
-ℓ² → 0 (the goal on the robot, e.g. after a stop) is guarded: κ = 2 y_g / max(ℓ², ℓ_min²),
-which is continuous and tends to 0 with ℓ.
+ℓ² → 0 (the goal on the robot, e.g. after a stop) is guarded: κ = 2 y_g / max(ℓ², ℓ_min²)
+ahead (continuous, tends to 0 with ℓ), ℓ → max(ℓ, ℓ_min) behind.
 
 What it gives on a circle (the tests check both): with the goal on the reference (τ_ℓ a
 preview time) a robot on the reference, at its pace, is a fixed point: the arc through O_m
@@ -49,7 +65,7 @@ L; every length of a table robot, ``WheeledParams.scale``) makes the executed cu
 wheel of true arm ℓ) and the speed V_c/(1 + ε); the robot then settles on a concentric
 circle of radius ρ with a lag angle δ behind h^d solving
 
-    (1 + ε) ρ ω^d = V^d + k_v R sin δ                          (speed)
+    (1 + ε) ρ ω^d = V^d + k_v ρ sin δ cos δ                    (speed: s = ρ sin δ, e_θ = δ)
     2 (1 + ε) ρ (ρ − R cos Δ) = R² + ρ² − 2 R ρ cos Δ,  Δ = δ + ω^d τ_ℓ   (curvature)
 
 so its cross-track error R − ρ grows with the lookahead: 2.8 mm at τ_ℓ = 0.3 s (the default),
@@ -75,6 +91,7 @@ from mobile_envs.validation import check_positive
 
 DEFAULT_LOOKAHEAD = 0.3  # τ_ℓ [s]: ℓ ≈ V^d τ_ℓ = 0.3 m on the seed circle
 DEFAULT_SPEED_GAIN = 2.0  # k_v [1/s]
+DEFAULT_TURN_RADIUS = 0.15  # r_t [m] of the turn toward a goal behind (module docstring)
 
 # What ``mobile-envs tune`` searches (``agents.gains``). τ_ℓ: from 5 samples of dt = 0.01 s (a
 # goal that close makes κ = 2 y_g/ℓ² a high-gain lateral loop) to the default preview's last
@@ -94,6 +111,7 @@ class PurePursuit(Controller):
         lookahead_time: τ_ℓ [s] in (0, last preview time] (default 0.3 s).
         speed_gain: k_v > 0 [1/s] of the timing law V = V^d + k_v e_x (default 2).
         min_chord: ℓ_min > 0 [m] of the curvature's guard (default 0.01 m).
+        turn_radius: r_t > 0 [m] of the turn toward a goal behind the robot (default 0.15 m).
         steering_gain: k_β of the steerable wheels' loop [1/s] (default 1/dt).
 
     >>> import gymnasium as gym, mobile_envs
@@ -109,6 +127,7 @@ class PurePursuit(Controller):
         lookahead_time: float = DEFAULT_LOOKAHEAD,
         speed_gain: float = DEFAULT_SPEED_GAIN,
         min_chord: float = 0.01,
+        turn_radius: float = DEFAULT_TURN_RADIUS,
         steering_gain: float | None = None,
     ) -> None:
         """The law's parameters (see the class docstring), validated; called by ``Controller.__init__``."""
@@ -117,13 +136,18 @@ class PurePursuit(Controller):
         self._goal = bracket(self.layout, self.lookahead_time)
         self.speed_gain = check_positive("speed_gain", speed_gain, "1/s")
         self.min_chord = check_positive("min_chord", min_chord, "m")
+        self.turn_radius = check_positive("turn_radius", turn_radius, "m")
         self.steering_gain = check_steering_gain(steering_gain, self.dt)
 
     def curvature(self, xp: Any, fields: Mapping[str, Value]) -> Value:
-        """κ = 2 y_g / max(ℓ², ℓ_min²) [1/m] of the arc from O_m through the goal point."""
+        """κ [1/m]: 2 y_g / max(ℓ², ℓ_min²), the arc from O_m through the goal point, for a goal ahead (x_g ≥ 0);
+        sgn(y_g) max(2 / ℓ, −x_g / (ℓ r_t)) (ℓ at least ℓ_min) toward the goal's side for one behind (module
+        docstring)."""
         x, y, _, _ = reference_at(xp, fields, self._goal)
         chord = xp.maximum(x * x + y * y, self.min_chord * self.min_chord)
-        return 2.0 * y / chord
+        length = xp.sqrt(chord)
+        behind = xp.maximum(2.0, -x / self.turn_radius) / length
+        return xp.where(x >= 0.0, 2.0 * y / chord, xp.where(y >= 0.0, behind, -behind))
 
     def law(
         self, xp: Any, nominal: NominalTable, fields: Mapping[str, Value], angles: list[Value], state: tuple

@@ -1,8 +1,10 @@
 """Pure pursuit and Stanley on every type (agents.pure_pursuit, agents.stanley): known answers and closed loops.
 
 The equations (docs/math.md, "Pure pursuit and Stanley on every type") are written out here, not taken from
-the code: the arc through the goal κ = 2 y_g / ℓ², Stanley's δ = ψ + atan(k e / (k_s + |V|)) with κ = tan δ / ℓ_F,
-the twist (V, 0, V κ), the ICR angles tan φ = (κ ℓ − sin α) / cos α, the wheels' rolling rates.
+the code: the arc through the goal κ = 2 y_g / ℓ² (and the turn toward a goal behind), Stanley's
+δ = ψ + atan(k e / (k_s + |V|)) with κ = tan δ / ℓ_F, the speed V = max(0, V^d + k_v s max(0, cos e_θ)) with
+s = e_x cos e_θ + e_y sin e_θ, the twist (V, 0, V κ), the ICR angles tan φ = (κ ℓ − sin α) / cos α, the wheels'
+rolling rates.
 """
 
 from __future__ import annotations
@@ -190,14 +192,56 @@ def test_stanley_lateral_offset_gives_the_formula():
 
 def test_stanley_virtual_axle_stops_at_its_steering_stop():
     """A path through F turned 1 rad away (ψ = 1 > π/4): δ = π/4, κ = 1 / ℓ_F on the twist types, at
-    V = V^d + k_v e_x (the path's p_0 = F, so e_x = ℓ_F)."""
+    V = V^d + k_v s cos e_θ (the path's p_0 = F, so e = (ℓ_F, 0), e_θ = 1 rad, s = ℓ_F cos e_θ)."""
     controller = make_controller("stanley", _env("diff_drive"))
     fields = _fields(controller, lambda t: (VIRTUAL_WHEELBASE + t * math.cos(1.0), t * math.sin(1.0), 1.0))
     twist, _ = _law(controller, fields)
     assert VIRTUAL_STEERING_STOP == pytest.approx(math.pi / 4)
-    speed = REFERENCE_SPEED + SPEED_GAIN * VIRTUAL_WHEELBASE
+    speed = REFERENCE_SPEED + SPEED_GAIN * VIRTUAL_WHEELBASE * math.cos(1.0) ** 2
     assert twist[0] == pytest.approx(speed, rel=1e-12)
     assert twist[2] == pytest.approx(speed / VIRTUAL_WHEELBASE, rel=1e-12)
+
+
+def test_pure_pursuit_turns_toward_a_goal_behind():
+    """Goal behind (x_g < 0): κ = sgn(y_g) max(2/ℓ, −x_g / (ℓ r_t)), r_t = 0.15 m; continuous at x_g = 0 (|y_g| = ℓ:
+    κ = ±2/ℓ from both sides); 1/r_t toward the left for a goal right behind (y_g = 0)."""
+    controller = make_controller("pure_pursuit", _env("diff_drive"))
+    t = controller.lookahead_time
+
+    def curvature(x: float, y: float) -> float:
+        fields = {name: 0.0 for name in controller.layout.names}
+        fields.update({f"preview_x_{t:g}s": x, f"preview_y_{t:g}s": y})
+        return controller.curvature(scalar, fields)
+
+    assert curvature(-0.3, 0.0) == pytest.approx(1 / 0.15, rel=1e-12)  # right behind: left at 1/r_t
+    assert curvature(-0.3, -1e-9) == pytest.approx(-1 / 0.15, rel=1e-9)
+    assert curvature(-0.03, 0.4) == pytest.approx(2 / math.hypot(0.03, 0.4), rel=1e-12)  # the chord's arc is tighter
+    for y in (0.4, -0.25):
+        assert curvature(-1e-12, y) == pytest.approx(curvature(1e-12, y), rel=1e-9)  # continuous abeam
+        assert curvature(0.0, y) == pytest.approx(2 / y, rel=1e-12)
+
+
+@pytest.mark.parametrize("key", ["omni", "diff_drive", "steer_castor", "tricycle", "double_steer"])
+@pytest.mark.parametrize("law", LAWS)
+def test_a_start_facing_away_turns_round_and_converges(key, law):
+    """Line y = 0, the robot 0.3 m behind its start facing backwards (e_θ = π): with V = V^d + k_v e_x it would back
+    along the path with the reference ahead of it (e_x = −2 V^d / k_v, V = −V^d: a stable wrong-way motion). Here
+    s = e_x cos e_θ > 0 and cos e_θ < 0 give V = V^d forward, the law turns round, and after 15 s the robot is on the
+    line at the reference's pace (errors below 1e-6 m and rad); it never runs backwards (the (2,1)'s first step:
+    its castors, as in ``test_never_drives_backwards``)."""
+    env = _env(key, trajectory="line", episode_seconds=15.0)
+    controller = make_controller(law, env)
+    names = env.unwrapped.observation_names
+    observation, _ = env.reset(seed=0, options={"pose": (-0.3, 0.0, math.pi)})
+    speeds, state = [], None
+    for _ in range(1500):
+        action, state = controller.predict(observation, state)
+        observation, _, terminated, _, info = env.step(action)
+        assert not terminated
+        speeds.append(observation[names.index("speed")])
+    first = 1 if key == "steer_castor" else 0
+    assert min(speeds[first:]) > 0.0
+    assert np.hypot(*info["position_error"]) < 1e-6 and abs(info["heading_error"]) < 1e-6
 
 
 # -- the generic law on the (2,0) and (1,1) robots is the hand-written one -----------------------------------
@@ -243,19 +287,31 @@ def _random_arcs(controller, rows: int, seed: int = 0) -> dict[str, np.ndarray]:
     return fields
 
 
+def _timing_speed(f) -> np.ndarray:
+    """V = max(0, V^d + k_v s max(0, cos e_θ)), s = e_x cos e_θ + e_y sin e_θ (agents.preview.timing_speed)."""
+    cos, sin = f["heading_error_cos"], f["heading_error_sin"]
+    along = f["position_error_x"] * cos + f["position_error_y"] * sin
+    return np.maximum(f["reference_speed"] + SPEED_GAIN * along * np.maximum(cos, 0.0), 0.0)
+
+
 def _hand_written(law: str, controller, f: dict[str, np.ndarray], radius: float, length: float) -> np.ndarray:
-    """The (2,0) and (1,1) forms, written out: V = V^d + k_v e_x. Pure pursuit κ = 2 y_g / max(ℓ², ℓ_min²),
-    (2,0) φ̇1,2 = (V ± L V κ)/r, (1,1) β_des = atan(L κ). Stanley (1,1): β_des = ψ + atan(k e / (k_s + |V|))
-    (e, ψ of the front wheel from ``path_errors``, checked on its own in test_geometric_trackers.py); (2,0):
+    """The (2,0) and (1,1) forms, written out: V of ``_timing_speed``.
+
+    Pure pursuit: κ = 2 y_g / max(ℓ², ℓ_min²) ahead, sgn(y_g) max(2/ℓ, −x_g / (ℓ r_t)) behind; (2,0)
+    φ̇1,2 = (V ± L V κ)/r, (1,1) β_des = atan(L κ). Stanley (1,1): β_des = ψ + atan(k e / (k_s + |V|)) (e, ψ of
+    the front wheel from ``path_errors``, checked on its own in test_geometric_trackers.py); (2,0):
     δ = clip(ψ + atan(k e / (k_s + |V|)), ±π/4) at F = (ℓ_F, 0), ω = V tan δ / ℓ_F. (1,1):
-    β̇ = clip(k_β (clip(β_des, ±β_max) − β), ±β̇_max), φ̇3 = V / (r cos β̄), β̄ = β + ½ dt β̇_delivered."""
+    β̇ = clip(k_β (clip(β_des, ±β_max) − β), ±β̇_max), φ̇3 = V / (r cos β̄), β̄ = β + ½ dt β̇_delivered.
+    """
     params = controller.nominal_params
-    speed = f["reference_speed"] + SPEED_GAIN * f["position_error_x"]
+    speed = _timing_speed(f)
     bicycle = "steering_angle" in f
     if law == "pure_pursuit":
         t = controller.lookahead_time
         x, y = f[f"preview_x_{t:g}s"], f[f"preview_y_{t:g}s"]
-        curvature = 2 * y / np.maximum(x * x + y * y, controller.min_chord**2)
+        chord = np.maximum(x * x + y * y, controller.min_chord**2)
+        behind = np.where(y >= 0, 1.0, -1.0) * np.maximum(2 / np.sqrt(chord), -x / (np.sqrt(chord) * 0.15))
+        curvature = np.where(x >= 0, 2 * y / chord, behind)
         desired = np.arctan(length * curvature) if bicycle else None
     else:
         wheelbase = length if bicycle else VIRTUAL_WHEELBASE
@@ -289,6 +345,10 @@ def test_generic_laws_on_the_two_zero_and_one_one_tables_are_the_hand_written_fo
     *actions, _ = controller.act(np, controller.nominal_params, fields, ())
     expected = _hand_written(law, controller, fields, radius, length)
     assert np.ptp(expected, axis=0).min() > 1.0  # the data exercise both actuators
+    if law == "pure_pursuit":  # both branches of κ
+        t = controller.lookahead_time
+        assert 50 < np.sum(fields[f"preview_x_{t:g}s"] < 0) < 350
+    assert 10 < np.sum(_timing_speed(fields) == 0.0) < 350  # and of V
     np.testing.assert_allclose(np.stack(actions, axis=-1), expected, rtol=1e-12, atol=1e-9)
 
 
@@ -300,7 +360,7 @@ FINE_PREVIEW = tuple(round(0.01 * k, 2) for k in range(1, 61))  # Δτ = 0.01 s 
 @functools.cache
 def _circle(key: str, law: str, model_error: float = 0.0, preview: tuple | bool = True, seconds: float = 30.0):
     """One seed-circle episode; per step: |O_m| (the circle's centre is the origin), e_x, e_θ, the measured
-    speed ᵐẋ and the commanded V = V^d + k_v e_x (both from the observation the law read)."""
+    speed ᵐẋ and the commanded V (``_timing_speed`` of the observation the law read)."""
     env = _env(key, model_error=model_error, reference_preview=preview, episode_seconds=seconds)
     controller = make_controller(law, env)
     names = env.unwrapped.observation_names
@@ -308,7 +368,7 @@ def _circle(key: str, law: str, model_error: float = 0.0, preview: tuple | bool 
     log: dict[str, list] = {"radius": [], "along": [], "heading": [], "speed": [], "commanded": []}
     state = None
     for _ in range(round(seconds / DT)):
-        log["commanded"].append(observation[names.index("reference_speed")] + SPEED_GAIN * observation[0])
+        log["commanded"].append(_timing_speed({name: observation[k] for k, name in enumerate(names)}))
         action, state = controller.predict(observation, state)
         observation, _, terminated, _, info = env.step(action)
         assert not terminated
@@ -352,7 +412,7 @@ def test_never_drives_backwards(key, law):
 
 def _pursuit_fixed_point(model_error: float, lookahead: float, gain: float = SPEED_GAIN) -> tuple[float, float]:
     """(ρ, δ): the steady radius and lag angle of pure pursuit with the executed curvature (1 + ε) κ and speed
-    V_c / (1 + ε): (1 + ε) ρ ω^d = V^d + k_v R sin δ, 2 (1 + ε) ρ (ρ − R cos Δ) = R² + ρ² − 2 R ρ cos Δ,
+    V_c / (1 + ε): (1 + ε) ρ ω^d = V^d + k_v ρ sin δ cos δ, 2 (1 + ε) ρ (ρ − R cos Δ) = R² + ρ² − 2 R ρ cos Δ,
     Δ = δ + ω^d τ_ℓ (agents.pure_pursuit), by Newton's method from (R, 0)."""
     eps, radius, rate = model_error, RADIUS, ANGULAR_SPEED
 
@@ -360,7 +420,7 @@ def _pursuit_fixed_point(model_error: float, lookahead: float, gain: float = SPE
         rho, lag = z
         ahead = lag + rate * lookahead
         return np.array([
-            (1 + eps) * rho * rate - radius * rate - gain * radius * np.sin(lag),
+            (1 + eps) * rho * rate - radius * rate - gain * rho * np.sin(lag) * np.cos(lag),
             2 * (1 + eps) * rho * (rho - radius * np.cos(ahead))
             - (radius**2 + rho**2 - 2 * radius * rho * np.cos(ahead)),
         ])  # fmt: skip
@@ -389,13 +449,19 @@ def test_pure_pursuit_model_error_offset_on_the_table_robots_is_the_closed_form(
 def test_stanley_on_the_circle_every_type_puts_its_front_axle_on_the_reference(key):
     """F = O_m + ℓ_F e_θ runs on the circle, so O_m runs on ρ = √(R² − ℓ_F²): 5.6 mm inside (virtual axle, 0.15 m),
     10 mm ((1,2), 0.2 m), 40 mm ((1,1), 0.4 m). With the preview at Δτ = 0.01 s the foot of F is blended between
-    the tangent lines of two samples, at most (V^d Δτ / 2)² / (2R) = 6.25e-6 m off the circle. O_m circles at ω^d,
-    so V = ρ ω^d = V^d + k_v e_x: e_x = (ρ − R) ω^d / k_v, and e_x = R sin e_θ (both headings tangents)."""
+    the tangent lines of two samples, at most (V^d Δτ / 2)² / (2R) = 6.25e-6 m off the circle. O_m circles at ω^d
+    with the lag angle e_θ behind h^d (both headings tangents): e_x = R sin e_θ, s = ρ sin e_θ, so
+    V = ρ ω^d = V^d + k_v ρ sin e_θ cos e_θ."""
     wheelbase = ENVS[key][2]
     run = _circle(key, "stanley", preview=FINE_PREVIEW)
     rho = math.sqrt(RADIUS**2 - wheelbase**2)
     interpolation = (REFERENCE_SPEED * 0.01 / 2) ** 2 / (2 * RADIUS)
     radius = run["radius"][LAST]
     assert np.max(np.abs(radius - rho)) < interpolation + 2e-7  # + the float32 observation's rounding
-    np.testing.assert_allclose(run["along"][LAST], (radius - RADIUS) * ANGULAR_SPEED / SPEED_GAIN, atol=1e-7)
-    np.testing.assert_allclose(np.sin(run["heading"][LAST]), run["along"][LAST] / RADIUS, atol=1e-7)
+    heading = run["heading"][LAST]
+    assert np.max(np.abs(heading)) > 5e-4  # a real lag, which the checks below resolve to 1e-4
+    expected = (radius - RADIUS) * ANGULAR_SPEED / (SPEED_GAIN * radius)
+    # The law reads float32 entries of order 1 (V^d, cos e_θ): V to 6e-8 m/s, so ρ sin e_θ cos e_θ to 6e-8 / k_v m
+    # (1.5e-8 in sin e_θ cos e_θ; measured 1.6e-8).
+    np.testing.assert_allclose(np.sin(heading) * np.cos(heading), expected, rtol=0, atol=5e-8)
+    np.testing.assert_allclose(run["along"][LAST], RADIUS * np.sin(heading), atol=1e-7)

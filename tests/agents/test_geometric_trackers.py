@@ -36,7 +36,7 @@ def steady_circle(robot: str, law: str, model_error: float = 0.0, seconds: float
 def pursuit_fixed_point(model_error: float, lookahead: float, gain: float = SPEED_GAIN) -> tuple[float, float]:
     """(ρ, δ): the (2,0) robot's steady radius and lag angle under pure pursuit (agents.pure_pursuit).
 
-    Speed (1 + ε) ρ ω^d = V^d + k_v R sin δ and curvature 2 (1 + ε) ρ (ρ − R cos Δ) = R² + ρ² − 2 R ρ cos Δ,
+    Speed (1 + ε) ρ ω^d = V^d + k_v ρ sin δ cos δ and curvature 2 (1 + ε) ρ (ρ − R cos Δ) = R² + ρ² − 2 R ρ cos Δ,
     Δ = δ + ω^d τ_ℓ; solved by Newton's method from (R, 0).
     """
     eps, radius, rate = model_error, RADIUS, ANGULAR_SPEED
@@ -45,7 +45,7 @@ def pursuit_fixed_point(model_error: float, lookahead: float, gain: float = SPEE
         rho, lag = z
         ahead = lag + rate * lookahead
         return np.array([
-            (1 + eps) * rho * rate - radius * rate - gain * radius * np.sin(lag),
+            (1 + eps) * rho * rate - radius * rate - gain * rho * np.sin(lag) * np.cos(lag),
             2 * (1 + eps) * rho * (rho - radius * np.cos(ahead))
             - (radius**2 + rho**2 - 2 * radius * rho * np.cos(ahead)),
         ])  # fmt: skip
@@ -80,7 +80,7 @@ def test_pure_pursuit_cross_track_error_under_a_model_error_matches_the_closed_f
 
 def test_pure_pursuit_closed_form_grows_with_the_lookahead():
     short, long = (RADIUS - pursuit_fixed_point(0.1, t)[0] for t in (0.3, 1.0))
-    assert short == pytest.approx(0.00276, abs=1e-5) and long == pytest.approx(0.02405, abs=1e-5)
+    assert short == pytest.approx(0.00276, abs=1e-5) and long == pytest.approx(0.02408, abs=1e-5)
 
 
 def test_pure_pursuit_goal_between_preview_times_is_the_linear_blend():
@@ -130,8 +130,16 @@ def test_stanley_path_errors_from_the_preview():
     fields = {name: 0.0 for name in layout.names}
     angle = np.arctan(0.5)
     for i, t in enumerate((0.0, 0.1, 0.2, 0.3)):
-        names = ("position_error_x", "position_error_y", "heading_error_sin", "heading_error_cos") if t == 0 else (
-            f"preview_x_{t:g}s", f"preview_y_{t:g}s", f"preview_heading_sin_{t:g}s", f"preview_heading_cos_{t:g}s")
+        names = (
+            ("position_error_x", "position_error_y", "heading_error_sin", "heading_error_cos")
+            if t == 0
+            else (
+                f"preview_x_{t:g}s",
+                f"preview_y_{t:g}s",
+                f"preview_heading_sin_{t:g}s",
+                f"preview_heading_cos_{t:g}s",
+            )
+        )
         x = 0.25 * i
         fields.update(zip(names, (x, 0.1 + 0.5 * x, np.sin(angle), np.cos(angle)), strict=True))
     controller = Stanley("tricycle", params, 0.01, layout=layout)
