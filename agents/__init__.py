@@ -27,8 +27,8 @@ dynamic       ``DynamicDecoupling(start="kick")``: the report's 0.1 s open-loop 
 hybrid        ``DynamicDecoupling`` (default ``start="hybrid"``): static until moving, then dynamic
 lyapunov      ``Lyapunov``: K_x = 5.4, K_y = 11.3, K_θ = 44.8
 mpc           ``MPC``: nonlinear MPC on CasADi (optional extra ``mpc``), 20 stages of 0.05 s
-pure_pursuit  ``PurePursuit``: the preview's point 0.3 s ahead, V = V^d + 2 e_x, every type
-stanley       ``Stanley``: k = 2.5 1/s, k_s = 0.5 m/s, V = V^d + 2 e_x, every type
+pure_pursuit  ``PurePursuit``: the preview's point 0.3 s ahead, V = V^d + 2 s ≥ 0, every type
+stanley       ``Stanley``: k = 2.5 1/s, k_s = 0.5 m/s, the same V, every type
 ============  =======================================================================
 
 ``mpc``, ``pure_pursuit`` and ``stanley`` read the reference preview: make their env with

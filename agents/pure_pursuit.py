@@ -95,7 +95,7 @@ DEFAULT_TURN_RADIUS = 0.15  # r_t [m] of the turn toward a goal behind (module d
 
 # What ``mobile-envs tune`` searches (``agents.gains``). τ_ℓ: from 5 samples of dt = 0.01 s (a
 # goal that close makes κ = 2 y_g/ℓ² a high-gain lateral loop) to the default preview's last
-# time, 1 s (``check_lookahead`` refuses more). k_v: the timing loop ė_x = −k_v e_x, sampled,
+# time, 1 s (``check_lookahead`` refuses more). k_v: the timing loop ṡ = −k_v s, sampled,
 # needs k_v < 2/dt; the range spans two decades around the default 2 1/s.
 LOOKAHEAD_RANGE = GainRange("lookahead_time", 0.05, 1.0, "s")
 SPEED_GAIN_RANGE = GainRange("speed_gain", 0.2, 20.0, "1/s")
@@ -109,7 +109,7 @@ class PurePursuit(Controller):
         robot, nominal_params, dt, action_low, action_high, layout: see ``Controller``; the
             layout must hold the reference preview (env keyword ``reference_preview``).
         lookahead_time: τ_ℓ [s] in (0, last preview time] (default 0.3 s).
-        speed_gain: k_v > 0 [1/s] of the timing law V = V^d + k_v e_x (default 2).
+        speed_gain: k_v > 0 [1/s] of the timing law (``agents.preview.timing_speed``, default 2).
         min_chord: ℓ_min > 0 [m] of the curvature's guard (default 0.01 m).
         turn_radius: r_t > 0 [m] of the turn toward a goal behind the robot (default 0.15 m).
         steering_gain: k_β of the steerable wheels' loop [1/s] (default 1/dt).

@@ -43,14 +43,16 @@ on the first segment with s_j ≥ 0 > s_{j+1}, at λ = s_j / (s_j − s_{j+1}); 
 If F is behind the first sample (s_0 < 0) the tangent line at p_0 is used, beyond the last
 one that at the last sample.
 
-The speed keeps the reference's timing, V = V^d + k_v e_x (``agents.preview.timing_speed``).
+The speed keeps the reference's timing and is never negative,
+V = max(0, V^d + k_v s max(0, cos e_θ)), s = e_x cos e_θ + e_y sin e_θ (``agents.preview.timing_speed``).
 
 What it gives: on a straight line the robot converges onto the line with zero heading
 error (e → 0 gives δ → ψ → 0; the test checks it). Stanley tracks the front axle, not O_m:
 on a circle of radius R the front axle runs on the reference and O_m on the concentric
 circle of radius √(R² − ℓ_F²), a designed offset like static decoupling's P': on the seed
 circle R − √(R² − ℓ_F²) = 5.6 mm (twist types, ℓ_F = 0.15 m), 10 mm ((1,2), 0.2 m) and 40 mm
-((1,1), 0.4 m). O_m then runs at ρ ω^d < V^d, so the timing law holds e_x = −(R − ρ) ω^d / k_v.
+((1,1), 0.4 m). O_m then runs at ρ ω^d < V^d with a lag angle e_θ behind h^d: e_x = R sin e_θ,
+s = ρ sin e_θ, and the timing law holds ρ ω^d = V^d + k_v ρ sin e_θ cos e_θ.
 
 The law has no state; it is written once, elementwise over ``xp`` (``agents.base``).
 """
@@ -93,7 +95,7 @@ class Stanley(Controller):
             ``Controller`` (the layout must hold the reference preview).
         cross_track_gain: k > 0 [1/s] (default 2.5, Hoffmann et al.'s value).
         softening_speed: k_s > 0 [m/s] (default 0.5).
-        speed_gain: k_v > 0 [1/s] of the timing law V = V^d + k_v e_x (default 2).
+        speed_gain: k_v > 0 [1/s] of the timing law (``agents.preview.timing_speed``, default 2).
         virtual_wheelbase: ℓ_F > 0 [m] of the virtual front axle (default 0.15 m); only for a
             table without a steerable wheel on x_m ahead of O_m (that wheel is the front axle).
         steering_gain: k_β of the steering loop [1/s] (default 1/dt).
