@@ -22,6 +22,7 @@ for a goal right behind: the "rotate toward the path first" of practical pure pu
 (Macenski et al., "Regulated pure pursuit for robot path tracking", Autonomous Robots 47, 2023),
 on an arc every type can make (the (1,1) and (1,2) robots' tightest arcs, tan β_max / ℓ = 14.5
 and 29 1/m at the 1.4 rad stops, are tighter than 1/r_t = 6.7 1/m).
+
 The speed keeps the reference's timing (``agents.preview.timing_speed``),
 
     V = max(0, V^d + k_v s max(0, cos e_θ)),   s = e_x cos e_θ + e_y sin e_θ      [m/s],
@@ -29,7 +30,7 @@ The speed keeps the reference's timing (``agents.preview.timing_speed``),
 s the along-track error measured along the reference's heading, so that a robot facing away
 from the path drives forward at V^d and turns round instead of backing along it.
 
-and the robot follows the arc (``follow_curvature``, shared with ``agents.stanley``): the
+The robot follows the arc (``follow_curvature``, shared with ``agents.stanley``): the
 body twist ᵐξ̇ = (V, 0, ω = V κ) of O_m, through the generic IKM
 (``agents.table.drive_commands``), with every steerable wheel steered toward the angle that
 puts its axle through the arc's centre, the instantaneous centre of rotation (0, 1/κ)
