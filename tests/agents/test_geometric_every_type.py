@@ -465,3 +465,21 @@ def test_stanley_on_the_circle_every_type_puts_its_front_axle_on_the_reference(k
     # (1.5e-8 in sin e_θ cos e_θ; measured 1.6e-8).
     np.testing.assert_allclose(np.sin(heading) * np.cos(heading), expected, rtol=0, atol=5e-8)
     np.testing.assert_allclose(run["along"][LAST], RADIUS * np.sin(heading), atol=1e-7)
+
+
+@pytest.mark.parametrize("key", sorted(ENVS))
+@pytest.mark.parametrize("law", LAWS)
+def test_batch_and_float_paths_agree_and_stay_finite_and_bounded(key, law):
+    """predict on a batch (numpy) and on one row (Python floats) give the same actions (float32), within the
+    action bounds and finite even for observations 1e12 outside any physical value (saturated by ``act``)."""
+    env = _env(key)
+    controller = make_controller(law, env)
+    fields = _random_arcs(controller, 32, seed=5)
+    batch = np.stack([fields[name] for name in controller.layout.names], axis=-1)
+    batch[:4] *= 1e12
+    actions, state = controller.predict(batch)
+    assert state is None and actions.shape == (32, env.action_space.shape[0])
+    assert np.all(np.isfinite(actions))
+    assert np.all(actions <= env.action_space.high) and np.all(actions >= env.action_space.low)
+    for row in (4, 11, 27):
+        np.testing.assert_allclose(controller.predict(batch[row])[0], actions[row], rtol=1e-6, atol=1e-5)
