@@ -97,9 +97,11 @@ DEFAULT_TURN_RADIUS = 0.15  # r_t [m] of the turn toward a goal behind (module d
 # What ``mobile-envs tune`` searches (``agents.gains``). τ_ℓ: from 5 samples of dt = 0.01 s (a
 # goal that close makes κ = 2 y_g/ℓ² a high-gain lateral loop) to the default preview's last
 # time, 1 s (``check_lookahead`` refuses more). k_v: the timing loop ṡ = −k_v s, sampled,
-# needs k_v < 2/dt; the range spans two decades around the default 2 1/s.
+# needs k_v < 2/dt = 200 1/s; the range stops at half that (a 20-trial study on the tricycle
+# chose 19.6 1/s, at the edge of a first range to 20 1/s: the lag ε V^d / k_v of a model
+# error ε dominates the random references' error).
 LOOKAHEAD_RANGE = GainRange("lookahead_time", 0.05, 1.0, "s")
-SPEED_GAIN_RANGE = GainRange("speed_gain", 0.2, 20.0, "1/s")
+SPEED_GAIN_RANGE = GainRange("speed_gain", 0.2, 100.0, "1/s")
 PURE_PURSUIT_SEARCH_SPACE = search_space(LOOKAHEAD_RANGE, SPEED_GAIN_RANGE)
 
 
