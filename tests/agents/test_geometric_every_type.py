@@ -445,7 +445,15 @@ def test_pure_pursuit_model_error_offset_on_the_table_robots_is_the_closed_form(
     np.testing.assert_allclose(run["along"][LAST], RADIUS * np.sin(lag), atol=1e-5)  # e_x = R sin δ
 
 
-@pytest.mark.parametrize("key", sorted(ENVS))
+# One robot per kind of front axle by default (virtual, the (1,2)'s front wheel, Table 2.1's); the others are slow
+# (a 60-sample preview costs 2-3 s per episode).
+DEFAULT_KEYS = ("diff_drive", "double_steer", "tricycle")
+STANLEY_CIRCLE_KEYS = [
+    key if key in DEFAULT_KEYS else pytest.param(key, marks=pytest.mark.slow) for key in sorted(ENVS)
+]
+
+
+@pytest.mark.parametrize("key", STANLEY_CIRCLE_KEYS)
 def test_stanley_on_the_circle_every_type_puts_its_front_axle_on_the_reference(key):
     """F = O_m + ℓ_F e_θ runs on the circle, so O_m runs on ρ = √(R² − ℓ_F²): 5.6 mm inside (virtual axle, 0.15 m),
     10 mm ((1,2), 0.2 m), 40 mm ((1,1), 0.4 m). With the preview at Δτ = 0.01 s the foot of F is blended between
