@@ -192,9 +192,7 @@ def report_gains(env_id: str, controller: str, space: Mapping[str, Any]) -> dict
     import gymnasium as gym
 
     import mobile_envs  # noqa: F401
-    from agents import make_controller
-
-    from agents import PREVIEW_CONTROLLERS
+    from agents import PREVIEW_CONTROLLERS, make_controller
 
     env = gym.make(env_id, **({"reference_preview": True} if controller in PREVIEW_CONTROLLERS else {}))
     try:
