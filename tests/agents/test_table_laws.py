@@ -347,23 +347,22 @@ def test_vector_env_with_randomized_model_error():
 
 
 def test_registry():
-    assert controllers_for("diff_drive") == tuple(name for name in CONTROLLERS if name != "stanley")
-    assert controllers_for("tricycle") == tuple(CONTROLLERS)
-    for robot in ("omni", "steer_castor", "double_steer"):
-        assert controllers_for(robot) == ("static", "dynamic", "hybrid", "lyapunov", "mpc")
-    # Decided from the table, not the name: Wheeled-v0 with Table 2.1 is the (1,1) form, with the (2,0) table the
-    # (2,0) form (MPC where the robot's step has a closed form: the (2,0) table's arc).
-    assert set(controllers_for(gym.make("mobile_envs/Wheeled-v0").unwrapped.task.robot)) >= set(CONTROLLERS) - {"mpc"}
-    two_zero = controllers_for(_env("wheeled_2_0").unwrapped.task.robot)
-    assert two_zero == controllers_for("diff_drive")
+    for robot in ("omni", "diff_drive", "steer_castor", "tricycle", "double_steer"):  # every law on every type
+        assert controllers_for(robot) == tuple(CONTROLLERS)
+    # Decided from the table, not the name: Wheeled-v0 with Table 2.1 and with the (2,0) table get them all too.
+    assert controllers_for(gym.make("mobile_envs/Wheeled-v0").unwrapped.task.robot) == tuple(CONTROLLERS)
+    assert controllers_for(_env("wheeled_2_0").unwrapped.task.robot) == tuple(CONTROLLERS)
     with pytest.raises(ValueError, match="robot must be one of"):
         controllers_for("hovercraft")
-    with pytest.raises(ValueError, match=r"'stanley' law does not drive the omni robot; .*\['static', 'dynamic'"):
-        make_controller("stanley", _env("omni", reference_preview=True))
+    # A table whose O_m cannot make the unicycle twist (it moves sideways only): the twist laws refuse it, by name.
+    sideways = gym.make("mobile_envs/Wheeled-v0", wheel_table=_sideways_table(), reference_preview=True)
+    refused = [name for name in CONTROLLERS if name not in controllers_for(sideways.unwrapped.task.robot)]
+    assert {"lyapunov", "hybrid", "pure_pursuit", "stanley"} <= set(refused), refused
+    for name in refused:
+        with pytest.raises(ValueError, match=rf"the {name!r} law does not drive the wheeled robot"):
+            make_controller(name, sideways)
     with pytest.raises(ValueError, match="O_m cannot move with the unicycle twist"):
-        CONTROLLERS["hybrid"](gym.make("mobile_envs/Wheeled-v0", wheel_table=_sideways_table()))
-    with pytest.raises(ValueError, match="the stanley law is written for a \\(1,1\\)-type table"):
-        CONTROLLERS["stanley"](_env("wheeled_2_0", reference_preview=True))
+        CONTROLLERS["hybrid"](sideways)
     # The shipped tuned gains of a named table robot; the report's for Wheeled-v0's table, which has none.
     tuned = make_controller("static", _env("steer_castor"), gains="tuned")
     assert (tuned.kp, tuned.d) == tuple(tuned_gains("steer_castor", "static")[key] for key in ("kp", "d"))
