@@ -30,7 +30,8 @@ def test_every_row_drives_the_robots_it_is_made_for():
             assert label == "ppo" or law in robots.laws_for(robot)
             if label.endswith(robots.TUNED_SUFFIX):
                 assert robots.has_tuned_gains(robot, law)
-    assert "stanley" in controllers_for("tricycle", labels) and "stanley" not in controllers_for("diff_drive", labels)
+    for robot in robots.BENCHMARK_ROBOTS:  # every law drives every one of the five types (issue 20)
+        assert set(robots.laws_for(robot)) == set(CONTROLLERS) - {"ppo"}, robot
     assert not robots.drives("wheeled", "ppo")  # no shipped agent for the user's robot
     for robot in robots.HAND_WRITTEN_ROBOTS:  # every law of the report drives the hand-written two
         assert {"static", "dynamic", "hybrid", "lyapunov", "pure_pursuit"} <= set(robots.laws_for(robot))

@@ -10,7 +10,7 @@ import numpy as np
 import optuna
 import pytest
 
-from agents import SEARCH_SPACES, GainRange, make_controller
+from agents import PREVIEW_CONTROLLERS, SEARCH_SPACES, GainRange, make_controller
 from agents.gains import TUNED_GAINS_PATH, load_tuned_entries, tuned_gains
 from baselines import tune
 from baselines.cli import main
@@ -218,7 +218,7 @@ def test_every_law_is_tuned_for_every_benchmarked_robot():
 @pytest.mark.parametrize(("robot", "law"), [(r, law) for r in BENCHMARK_ROBOTS for law in _tunable(r)])
 def test_tuned_gains_build_the_controller_inside_the_search_space(robot, law):
     entry = SHIPPED[robot][law]
-    env = gym.make(ROBOT_ENV_IDS[robot])
+    env = gym.make(ROBOT_ENV_IDS[robot], reference_preview=law in PREVIEW_CONTROLLERS)
     controller = make_controller(law, env, gains="tuned")
     for name, value in entry["gains"].items():
         assert getattr(controller, name) == value
