@@ -59,7 +59,7 @@ import numpy as np
 
 from mobile_envs import compile as compiler
 from mobile_envs.backend import scalar
-from mobile_envs.integrators import euler_step, rk4_step
+from mobile_envs.integrators import dopri5_attempt, euler_step, rk4_step
 from mobile_envs.kinematics import wrap_angle
 from mobile_envs.params import make_params, register_jax_pytrees, replace_unchecked, with_model_error
 from mobile_envs.validation import check_choice, check_known_keys, check_range
@@ -70,6 +70,15 @@ Value = Any
 CASTOR_STEP = 1.0 / 8.0
 """RK4's sub-step as a fraction of the fastest simulated castor's time constant d / v (the
 one-period error falls as CASTOR_STEP⁴; docs/math.md, "Driven castors", gives the errors)."""
+CASTOR_TOLERANCE = 1e-7
+"""The error-controlled integrator's (``"dopri5"``) bound on each step's error estimate [m and rad]:
+one period then equals a fine reference to 1e-6 m and 1e-6 rad (tests/mobile_envs/test_model.py)."""
+CASTOR_TURN = 0.1
+"""The error-controlled integrator's first guess of a step: at most this turn [rad] of any angle
+at the rate it has at the step's start (``integrators.dopri5_attempt``)."""
+MAX_ATTEMPTS = 256
+"""The error-controlled integrator's attempts per period (accepted and rejected steps); the last
+one is accepted whatever its error, so that a period always ends (docs/math.md, "Driven castors")."""
 STEERING_STEP = 0.1
 """RK4's sub-step as a bound on the steering angles' change [rad] (max|β̇| h ≤ this)."""
 SIDEWAYS_TOLERANCE = 1e-9
@@ -155,6 +164,8 @@ class TableRobot:
             self.integrators: tuple[str, ...] = ("exact", "rk4", "euler")
         elif self.simpson:
             self.integrators = ("simpson", "rk4", "euler")
+        elif self.state_castors:
+            self.integrators = ("dopri5", "rk4", "euler")
         else:
             self.integrators = ("rk4", "euler")
         self._compile()
@@ -303,9 +314,7 @@ class TableRobot:
             dx = dx + weight * (cos * forward - sin * lateral)
             dy = dy + weight * (sin * forward + cos * lateral)
         sixth = dt / 6.0
-        return self.State(
-            state.x + sixth * dx, state.y + sixth * dy, wrap_angle(xp, theta_end), beta + dt * rate
-        )
+        return self.State(state.x + sixth * dx, state.y + sixth * dy, wrap_angle(xp, theta_end), beta + dt * rate)
 
     # -- compilation -----------------------------------------------------------------------------
     def _compile(self) -> None:
@@ -343,6 +352,14 @@ class TableRobot:
         def euler(xp: Any, state: Any, applied: Any, rest: Any, dt: Any) -> Any:
             return euler_step(xp, self._derivative, state, applied, rest, dt)
 
+        def dopri5(xp: Any, *args: Any) -> Any:
+            state, applied, rest = split(args)
+            elapsed, h, dt, force = rest[-4:]
+            new, elapsed, h = dopri5_attempt(
+                xp, self._derivative, state, applied, rest[:-4], elapsed, h, dt, CASTOR_TOLERANCE, force, CASTOR_TURN, 2
+            )
+            return (*new, elapsed, h)
+
         names = [*state_names, *rates, *lengths]
         stepped = [*names, "dt"]
         self._functions = {
@@ -354,6 +371,13 @@ class TableRobot:
         if self.constant_twist:
             self._functions["exact"] = compiler.compiled(
                 (key, "exact"), step_of(self._exact_step), stepped, state_names
+            )
+        if "dopri5" in self.integrators:
+            self._functions["dopri5"] = compiler.compiled(
+                (key, "dopri5", CASTOR_TOLERANCE, CASTOR_TURN),
+                dopri5,
+                [*names, "elapsed", "h", "dt", "force"],
+                state_names,
             )
         if self.simpson:
             self._functions["simpson"] = compiler.compiled(
@@ -515,6 +539,8 @@ class TableRobot:
         """The state ``dt`` seconds later with the delivered rates held, by ``integrator``; θ (and castors) wrapped."""
         xp = scalar if xp is math else xp
         lengths = self._lengths(params)
+        if integrator == "dopri5":
+            return self._wrap(xp, self._error_controlled(xp, state, applied, lengths, dt))
         if integrator == "rk4" or integrator == "euler":
             n = self.substeps(dt, params) if integrator == "rk4" else 1
             step, h = self._functions[integrator], dt / n
@@ -530,6 +556,42 @@ class TableRobot:
                 state = step(xp, *state, *applied, *lengths, h)
             return self._wrap(xp, state)
         return self.State(*self._functions[integrator](xp, *state, *applied, *lengths, dt))
+
+    def _error_controlled(self, xp: Any, state: Any, applied: tuple, lengths: tuple, dt: float) -> Any:
+        """One period by Dormand–Prince 5(4) steps, each row's own (``integrators.dopri5_attempt``).
+
+        Every row starts with the whole period as its trial step and makes at most
+        ``MAX_ATTEMPTS`` attempts. The loop stops when every row has reached ``dt`` (a row that has
+        is left unchanged by further attempts, so a row's result does not depend on its batch:
+        the single env and the vector env agree bit for bit); under JAX it is a ``while_loop``.
+        """
+        attempt, n = self._functions["dopri5"], len(state)
+        zero = 0.0 * state.x
+        elapsed, h = zero, zero + dt
+        if getattr(xp, "__name__", "") == "jax.numpy":
+            import jax
+
+            def cond(carry: tuple) -> Any:
+                return (carry[0] < MAX_ATTEMPTS) & xp.any(carry[2] < dt)
+
+            def body(carry: tuple) -> tuple:
+                k, fields, elapsed, h = carry
+                force = xp.where(k == MAX_ATTEMPTS - 1, 1.0, 0.0)
+                out = attempt(xp, *fields, *applied, *lengths, elapsed, h, dt, force)
+                return k + 1, tuple(out[:n]), out[n], out[n + 1]
+
+            start = (0, tuple(xp.asarray(v) for v in state), xp.asarray(elapsed), xp.asarray(h))
+            return self.State(*jax.lax.while_loop(cond, body, start)[1])
+        fields = tuple(state)
+        for k in range(MAX_ATTEMPTS):
+            out = attempt(xp, *fields, *applied, *lengths, elapsed, h, dt, 1.0 if k == MAX_ATTEMPTS - 1 else 0.0)
+            fields, elapsed, h = out[:n], out[n], out[n + 1]
+            if xp is scalar:
+                if dt - elapsed <= 0.0:
+                    break
+            elif bool(xp.all(dt - elapsed <= 0.0)):
+                break
+        return self.State(*fields)
 
     def closed_form_step(self, xp: Any, state: Any, applied: tuple, params: Any, dt: float) -> Any:
         """One period by the robot's default integrator (``integrators[0]``)."""

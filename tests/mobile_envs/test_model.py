@@ -32,14 +32,19 @@ def random_action(robot, rng, corner=False):
     return tuple((high * rng.uniform(-1.0, 1.0, size=high.size)).tolist())
 
 
-def reference_period(robot, state, applied, params, dt=DT, steps=FINE):
-    """One period by FINE RK4 steps of the compiled derivative, without sub-steps of its own."""
+def reference_period(robot, state, applied, params, dt=DT, steps=FINE, measure=False):
+    """One period by FINE RK4 steps of the compiled derivative, without sub-steps of its own (and, with
+    ``measure``, the least ``singular_distance`` on the way)."""
     h = dt / steps
     step = robot._functions["rk4"]
     lengths = robot._lengths(params)
+    distance = singular_distance(robot, state)
     for _ in range(steps):
         state = step(scalar, *state, *applied, *lengths, h)
-    return robot._wrap(scalar, state)
+        if measure:
+            distance = min(distance, singular_distance(robot, state))
+    end = robot._wrap(scalar, state)
+    return (end, distance) if measure else end
 
 
 def angle_difference(a, b):
@@ -110,7 +115,7 @@ def test_the_1_1_robots_compiled_model_is_its_dkm_and_closed_form_step():
 
 def test_a_tables_integrators_follow_from_its_structure():
     expected = {"diff_drive": "exact", "omni": "exact", "tricycle": "simpson", "wheeled": "simpson",
-                "steer_castor": "rk4", "double_steer": "rk4"}  # fmt: skip
+                "steer_castor": "dopri5", "double_steer": "rk4"}  # fmt: skip
     for name in registry.ROBOT_NAMES:
         assert registry.make_robot(name).integrators[0] == expected[name], name
     # A rear-driven tricycle: its drive rows depend on β, so u_m is not constant: RK4.
@@ -127,48 +132,72 @@ def test_a_tables_integrators_follow_from_its_structure():
 # -- exactness: one period against a 1000-step reference ---------------------------------------------
 
 
-EXACT = [name for name in registry.ROBOT_NAMES if name != "steer_castor"]
-
-
-def period_errors(robot, params, samples=40, seed=2):
-    """The worst of |Δx|, |Δy| and every angle's difference, one period against the fine reference, per sample."""
+def period_errors(robot, params, samples=40, seed=2, converged=1e-8):
+    """Per sample: the worst of |Δx|, |Δy| and every angle's difference between one period by the default
+    integrator and the fine reference; whether that reference is converged (FINE RK4 steps, or, where they
+    differ from 2 FINE by more than ``converged``, 4 FINE checked against 8 FINE); and the path's least
+    ``singular_distance``."""
     rng = np.random.default_rng(seed)
-    out = []
+    errors, resolved, distances = [], [], []
     for k in range(samples):
         state = random_state(robot, rng)
         applied = robot.saturate(scalar, state, random_action(robot, rng, corner=k % 2 == 1), params, DT)
         new = robot.advance(scalar, state, applied, params, DT, robot.integrators[0])
-        fine = reference_period(robot, state, applied, params)
-        errors = [abs(new.x - fine.x), abs(new.y - fine.y)]
-        errors += [angle_difference(a, b) for a, b in zip(new[2:], fine[2:], strict=True)]
-        out.append(max(errors))
-    return np.array(out)
+        fine, distance = reference_period(robot, state, applied, params, measure=True)
+        ok = True
+        if difference(fine, reference_period(robot, state, applied, params, steps=2 * FINE)) > converged:
+            fine = reference_period(robot, state, applied, params, steps=4 * FINE)
+            ok = difference(fine, reference_period(robot, state, applied, params, steps=8 * FINE)) <= converged
+        errors.append(difference(new, fine))
+        resolved.append(ok)
+        distances.append(distance)
+    return np.array(errors), np.array(resolved), np.array(distances)
 
 
-@pytest.mark.parametrize("name", EXACT)
+def singular_distance(robot, state):
+    """For a robot with two simulated driven castors (the (2,1)), hypot(sin β_c1, sin β_c2): zero where both
+    castor arms point at O_m, the configuration where no castor row sees ω, A(β) is singular and the
+    least-squares ω is unbounded (docs/math.md, "Driven castors"); infinite for the other robots."""
+    if len(robot.state_castors) != 2:
+        return math.inf
+    first, second = state[-2:]
+    return math.hypot(math.sin(first), math.sin(second))
+
+
+SINGULAR = 0.1
+"""Periods whose fine path comes within this ``singular_distance`` are not held to 1e-6 (measured: 5 % of
+the (2,1) robot's random periods; their references converge only partly and their castors spin at up to
+10⁴ rad/s)."""
+
+
+def difference(a, b):
+    """max(|Δx|, |Δy|, every angle's |Δ| wrapped) [m, rad]."""
+    return max([abs(a.x - b.x), abs(a.y - b.y)] + [angle_difference(p, q) for p, q in zip(a[2:], b[2:], strict=True)])
+
+
+@pytest.mark.parametrize("name", registry.ROBOT_NAMES)
 def test_one_period_equals_a_fine_rk4_reference(name):
-    """Over the full action box (random and corner commands) at the documented limits and random states:
-    the default integrator's period is within 1e-6 m and 1e-6 rad of 1000 RK4 steps."""
+    """Over the full action box (random and corner commands) at the documented limits and random states
+    (castor angles anywhere): the default integrator's period is within 1e-6 m and 1e-6 rad of 1000 RK4
+    steps (of 4000 where 1000 are not converged themselves), except near the (2,1) robot's singular
+    configuration (``SINGULAR``), which few periods reach."""
     robot = registry.make_robot(name)
-    worst = period_errors(robot, robot.defaults).max()
-    assert worst < 1e-6, worst
+    errors, resolved, distances = period_errors(robot, robot.defaults, samples=60 if robot.state_castors else 40)
+    away = distances >= SINGULAR
+    assert away.mean() > 0.85, (~away).sum()
+    assert resolved[away].all(), f"{(~resolved[away]).sum()} periods without a converged reference"
+    assert errors[away].max() < 1e-6, errors[away].max()
 
 
-def test_the_2_1_robots_castor_substeps_converge_at_fourth_order():
-    """The (2,1) robot's driven castors under arbitrary (fighting) commands from arbitrary castor angles are
-    stiff: its period is NOT within 1e-6 of the reference everywhere (docs/math.md, "Driven castors", gives the
-    measured errors). What holds: the error falls as n⁻⁴ with the RK4 sub-steps n chosen from d / v."""
+@pytest.mark.slow
+def test_the_2_1_robots_period_is_exact_away_from_its_singular_configuration():
+    """400 more states and commands of the (2,1) robot: the same 1e-6, and how few periods come near A's
+    singular configuration."""
     robot = registry.make_robot("steer_castor")
-    params = robot.defaults
-    n = robot.substeps(DT, params)
-    assert n == 5  # ⌈dt v / (d CASTOR_STEP)⌉: v = 0.025 m × 120 rad/s = 3 m/s, d = 0.05 m, CASTOR_STEP = 1/8
-    errors = {}
-    for k in (1, 4):
-        robot._substeps_cache[(DT, *(float(v) for v in robot.action_high(params)[-2:]))] = k * n
-        errors[k] = period_errors(robot, params, samples=20)
-    robot._substeps_cache.clear()
-    assert np.median(errors[4]) < np.median(errors[1]) / 50.0  # 4⁴ = 256 in the asymptotic range
-    assert np.median(errors[1]) < 1e-3  # measured 3e-4 (worst 6e-3): see docs/math.md
+    errors, resolved, distances = period_errors(robot, robot.defaults, samples=400, seed=7)
+    away = distances >= SINGULAR
+    assert away.mean() > 0.9, (~away).sum()
+    assert resolved[away].all() and errors[away].max() < 1e-6, errors[away].max()
 
 
 # -- one compiled body on every backend ------------------------------------------------------------
