@@ -582,6 +582,8 @@ class TableRobot:
 
             start = (0, tuple(xp.asarray(v) for v in state), xp.asarray(elapsed), xp.asarray(h))
             return self.State(*jax.lax.while_loop(cond, body, start)[1])
+        if xp is np and np.broadcast(*state, *applied, *lengths).ndim <= 1:
+            return self._error_controlled_rows(state, applied, lengths, dt)
         fields = tuple(state)
         for k in range(MAX_ATTEMPTS):
             out = attempt(xp, *fields, *applied, *lengths, elapsed, h, dt, 1.0 if k == MAX_ATTEMPTS - 1 else 0.0)
@@ -590,6 +592,39 @@ class TableRobot:
                 if dt - elapsed <= 0.0:
                     break
             elif bool(xp.all(dt - elapsed <= 0.0)):
+                break
+        return self.State(*fields)
+
+    def _error_controlled_rows(self, state: Any, applied: tuple, lengths: tuple, dt: float) -> Any:
+        """``_error_controlled`` on numpy rows: each attempt only on the rows that have not reached ``dt``
+        (the same operations per row as on all of them, so the rows equal the single env's)."""
+        attempt, n = self._functions["dopri5"], len(state)
+        shape = np.broadcast(*state, *applied, *lengths).shape
+        fields = [np.array(np.broadcast_to(value, shape)) for value in state]
+        elapsed = np.zeros_like(fields[0])
+        h = elapsed + dt
+
+        def take(value: Any, index: Any) -> Any:
+            return value[index] if np.ndim(value) else value
+
+        index: Any = np.arange(elapsed.size) if shape else ()
+        for k in range(MAX_ATTEMPTS):
+            out = attempt(
+                np,
+                *(take(f, index) for f in fields),
+                *(take(np.broadcast_to(u, shape), index) for u in applied),
+                *(take(np.broadcast_to(p, shape), index) for p in lengths),
+                elapsed[index], h[index], dt, 1.0 if k == MAX_ATTEMPTS - 1 else 0.0,
+            )  # fmt: skip
+            for field, value in zip(fields, out[:n], strict=True):
+                field[index] = value
+            elapsed[index], h[index] = out[n], out[n + 1]
+            if not shape:
+                if dt - elapsed <= 0.0:
+                    break
+                continue
+            index = index[dt - out[n] > 0.0]
+            if index.size == 0:
                 break
         return self.State(*fields)
 
