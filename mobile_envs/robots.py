@@ -79,6 +79,27 @@ at the rate it has at the step's start (``integrators.dopri5_attempt``)."""
 MAX_ATTEMPTS = 256
 """The error-controlled integrator's attempts per period (accepted and rejected steps); the last
 one is accepted whatever its error, so that a period always ends (docs/math.md, "Driven castors")."""
+GAUSS_STAGES = 4
+"""The Gauss–Legendre collocation's nodes per period (``TableRobot._gauss_step``; order 2 × this)."""
+
+
+def gauss_legendre(stages: int) -> tuple[tuple[float, ...], tuple[float, ...], tuple[tuple[float, ...], ...]]:
+    """The Gauss–Legendre method's nodes c_i on [0, 1], weights b_i and a_ij = ∫₀^{c_i} ℓ_j (ℓ_j the
+    Lagrange polynomials through the nodes): Butcher's tableau of the collocation method of order 2 s."""
+    roots, weights = np.polynomial.legendre.leggauss(stages)
+    c = 0.5 * (roots + 1.0)
+    rows = []
+    for i in range(stages):
+        row = []
+        for j in range(stages):
+            others = np.delete(c, j)
+            basis = np.poly1d(np.poly(others)) / np.prod(c[j] - others)
+            row.append(float(basis.integ()(c[i])))
+        rows.append(tuple(row))
+    return tuple(float(v) for v in c), tuple(float(v) for v in 0.5 * weights), tuple(rows)
+
+
+GAUSS_C, GAUSS_B, GAUSS_A = gauss_legendre(GAUSS_STAGES)
 STEERING_STEP = 0.1
 """RK4's sub-step as a bound on the steering angles' change [rad] (max|β̇| h ≤ this)."""
 SIDEWAYS_TOLERANCE = 1e-9
@@ -166,6 +187,8 @@ class TableRobot:
             self.integrators = ("simpson", "rk4", "euler")
         elif self.state_castors:
             self.integrators = ("dopri5", "rk4", "euler")
+        elif self.table.steerable:
+            self.integrators = ("gauss", "rk4", "euler")
         else:
             self.integrators = ("rk4", "euler")
         self._compile()
@@ -316,6 +339,32 @@ class TableRobot:
         sixth = dt / 6.0
         return self.State(state.x + sixth * dx, state.y + sixth * dy, wrap_angle(xp, theta_end), beta + dt * rate)
 
+    def _gauss_step(self, xp: Any, state: Any, applied: Sequence[Value], lengths: Sequence[Value], dt: Value) -> Any:
+        """Gauss–Legendre collocation (``GAUSS_STAGES`` nodes, order 8) of a twist known as a function of time.
+
+        With no simulated castor the steering angles are β(t) = β0 + u t exactly, so the body twist
+        (ᵐẋ, ᵐẏ, ω)(t) = Σ(β(t)) u_m(β(t)) does not depend on (x, y, θ): the stages of the
+        implicit Gauss method are explicit. At the nodes t_i = c_i dt: θ_i = θ0 + dt Σ_j a_ij ω_j,
+        then θ⁺ = θ0 + dt Σ b_i ω_i and (x, y)⁺ = (x, y) + dt Σ b_i R(θ_i) (ᵐẋ, ᵐẏ)_i
+        (``GAUSS_C``, ``GAUSS_A``, ``GAUSS_B``): ``GAUSS_STAGES`` evaluations of the twist per period.
+        """
+        n_s = len(self.table.steerable)
+        rates = [applied[place] for place in self._steering_places]
+        twists = []
+        for c in GAUSS_C:
+            angles = [beta + (c * dt) * rate for beta, rate in zip(state[3 : 3 + n_s], rates, strict=True)]
+            node = self.State(state.x, state.y, state.theta, *angles, *state[3 + n_s :])
+            twists.append(self._twist(xp, self.wheel_angles(node), applied, lengths))
+        x, y = state.x, state.y
+        for row, b, (forward, lateral, _, *_) in zip(GAUSS_A, GAUSS_B, twists, strict=True):
+            heading = state.theta + dt * sum(a * twist[2] for a, twist in zip(row, twists, strict=True))
+            cos, sin = xp.cos(heading), xp.sin(heading)
+            x = x + (b * dt) * (cos * forward - sin * lateral)
+            y = y + (b * dt) * (sin * forward + cos * lateral)
+        theta = state.theta + dt * sum(b * twist[2] for b, twist in zip(GAUSS_B, twists, strict=True))
+        steering = [beta + dt * rate for beta, rate in zip(state[3 : 3 + n_s], rates, strict=True)]
+        return self.State(x, y, wrap_angle(xp, theta), *steering, *state[3 + n_s :])
+
     # -- compilation -----------------------------------------------------------------------------
     def _compile(self) -> None:
         """The flat functions of the model (``mobile_envs.compile``), cached by the table's structure."""
@@ -378,6 +427,10 @@ class TableRobot:
                 dopri5,
                 [*names, "elapsed", "h", "dt", "force"],
                 state_names,
+            )
+        if "gauss" in self.integrators:
+            self._functions["gauss"] = compiler.compiled(
+                (key, "gauss"), step_of(self._gauss_step), stepped, state_names
             )
         if self.simpson:
             self._functions["simpson"] = compiler.compiled(

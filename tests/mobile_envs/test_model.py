@@ -115,10 +115,10 @@ def test_the_1_1_robots_compiled_model_is_its_dkm_and_closed_form_step():
 
 def test_a_tables_integrators_follow_from_its_structure():
     expected = {"diff_drive": "exact", "omni": "exact", "tricycle": "simpson", "wheeled": "simpson",
-                "steer_castor": "dopri5", "double_steer": "rk4"}  # fmt: skip
+                "steer_castor": "dopri5", "double_steer": "gauss"}  # fmt: skip
     for name in registry.ROBOT_NAMES:
         assert registry.make_robot(name).integrators[0] == expected[name], name
-    # A rear-driven tricycle: its drive rows depend on β, so u_m is not constant: RK4.
+    # A rear-driven tricycle: its drive rows depend on β, so u_m is not constant: Gauss on β(t).
     from mobile_envs.wheels import Wheel, WheelTable
 
     table = WheelTable(
@@ -126,7 +126,7 @@ def test_a_tables_integrators_follow_from_its_structure():
          Wheel("fixed", 0.2, -math.pi / 2, 0.1, gamma=math.pi / 2),
          Wheel("steerable", 0.4, 0.0, 0.1, steered=True)),
     )  # fmt: skip
-    assert registry.make_robot("wheeled", table).integrators[0] == "rk4"
+    assert registry.make_robot("wheeled", table).integrators[0] == "gauss"
 
 
 # -- exactness: one period against a 1000-step reference ---------------------------------------------
