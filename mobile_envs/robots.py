@@ -423,7 +423,7 @@ class TableRobot:
             )
         if "dopri5" in self.integrators:
             self._functions["dopri5"] = compiler.compiled(
-                (key, "dopri5", CASTOR_TOLERANCE, CASTOR_TURN),
+                ((key, CASTOR_TOLERANCE, CASTOR_TURN), "dopri5"),
                 dopri5,
                 [*names, "elapsed", "h", "dt", "force"],
                 state_names,
@@ -440,6 +440,8 @@ class TableRobot:
 
     def source(self, function: str) -> str:
         """The generated Python source of one compiled function (``"rk4"``, ``"derivative"``, ...)."""
+        if function == "dopri5":
+            return compiler.source(((self.compile_key, CASTOR_TOLERANCE, CASTOR_TURN), function))
         return compiler.source((self.compile_key, function))
 
     # -- the structure checks (numeric, at the default parameters) -------------------------------
