@@ -1,13 +1,17 @@
-"""Fixed-step integrators with a zero-order hold on the action over one control period.
+"""Integrators with a zero-order hold on the action over one control period.
 
-``step(xp, derivative, state, action, params, dt)`` advances ``state`` (a named tuple of
+``*_step(xp, derivative, state, action, params, dt)`` advances ``state`` (a named tuple of
 fields, each a float or an array) by ``dt`` seconds with ``action`` held constant, where
 ``derivative(xp, state, action, params)`` returns ż as a named tuple of the same type.
 
 - ``rk4``: classical fourth-order Runge–Kutta, local error O(dt⁵).
 - ``euler``: explicit Euler, local error O(dt²), the report's fixed-step simplest case.
+- ``dopri5_step`` / ``dopri5_attempt``: Dormand–Prince 5(4) with its embedded error estimate, and
+  one attempt of an error-controlled period, elementwise (each row its own step size), so that
+  a batch can repeat attempts until its slowest row is done.
 
-The (2,0) robot also has an exact step, its arc in closed form (``mobile_envs.robots``).
+The robots' closed-form steps (the arc, Simpson's rule, Gauss–Legendre collocation of a twist
+known in time) are in ``mobile_envs.robots``.
 """
 
 from __future__ import annotations

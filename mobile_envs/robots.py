@@ -40,10 +40,19 @@ scaling every length scales ᵐẋ, ᵐẏ and leaves θ̇ and every angular rat
   structure; checked numerically at construction): with β = β0 + u t linear over the period,
   θ(t) = θ0 + t [(P_θ cos β(t/2) + Q_θ sin β(t/2)) sinc(u t / 2) + C_θ] is exact, and x, y by
   Simpson's rule on t = 0, dt/2, dt (local error O(dt⁵)).
-- ``"rk4"`` (the others' default) and ``"euler"``. A simulated castor's angle relaxes with the
-  time constant τ = d / v of its contact point's speed; RK4 then takes
-  n = ⌈dt / (CASTOR_STEP τ_min)⌉ equal sub-steps, τ_min = min d / (r max |φ̇|) at the actuator
-  limits (``substeps``), so that one period matches a fine reference (tests/mobile_envs).
+- ``"gauss"``, when there are steerable wheels but no simulated castor: β(t) = β0 + u t is
+  exact, so the twist is a known function of time and the four-node Gauss–Legendre method
+  (order 8) is explicit (``_gauss_step``): four evaluations of the twist per period.
+- ``"dopri5"``, when a castor is simulated: Dormand–Prince 5(4) steps, error-controlled per
+  row (``CASTOR_TOLERANCE`` on each step's estimate, at most ``MAX_ATTEMPTS`` attempts;
+  ``integrators.dopri5_attempt``). A driven castor's rates are not bounded by the limits
+  (fighting wheels swing it at hundreds of rad/s, and the least-squares ω is unbounded where
+  both castor arms of the (2,1) robot point at O_m), so no fixed sub-step count is exact.
+- ``"rk4"`` and ``"euler"``, on request: RK4 takes n = ⌈dt / (CASTOR_STEP τ_min)⌉ equal
+  sub-steps for a simulated castor, τ_min = min d / (r max |φ̇|) at the actuator limits, and
+  n ≥ ⌈dt max|β̇| / STEERING_STEP⌉ for a steerable wheel (``substeps``).
+
+docs/math.md ("A wheel table as an env's plant") gives each one's error against a fine reference.
 """
 
 from __future__ import annotations
@@ -68,9 +77,9 @@ from mobile_envs.wheels import WheelTable, kernel_columns
 Value = Any
 
 CASTOR_STEP = 1.0 / 8.0
-"""RK4's sub-step as a fraction of the fastest simulated castor's time constant d / v (the
-one-period error falls as CASTOR_STEP⁴; docs/math.md, "Driven castors", gives the errors)."""
-CASTOR_TOLERANCE = 1e-7
+"""RK4's sub-step (``integrator="rk4"``) as a fraction of the fastest simulated castor's time constant
+d / v at the limits (not exact under fighting commands: docs/math.md, "Driven castors")."""
+CASTOR_TOLERANCE = 5e-8
 """The error-controlled integrator's (``"dopri5"``) bound on each step's error estimate [m and rad]:
 one period then equals a fine reference to 1e-6 m and 1e-6 rad (tests/mobile_envs/test_model.py)."""
 CASTOR_TURN = 0.1

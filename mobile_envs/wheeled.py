@@ -30,7 +30,9 @@ The small solves are Cramer's rule, elementwise (δ_m ≤ 3); at an exactly sing
 (``det = 0``) u_m = 0.
 
 **Integrators** (``mobile_envs.robots``): ``"exact"`` for a constant twist, ``"simpson"`` for
-Table 2.1's structure, ``"rk4"`` (castors sub-stepped) and ``"euler"``; chosen from the table.
+Table 2.1's structure, ``"gauss"`` for other steerable wheels without a simulated castor,
+``"dopri5"`` (error-controlled per row) with one, ``"rk4"`` and ``"euler"`` on request; the
+default chosen from the table.
 
 **Parameters** ``WheeledParams``: the table, one ``scale`` of all its lengths (ℓ, d, r; the
 nominal model's error and the true plant's size act on it), and the actuator limits.
