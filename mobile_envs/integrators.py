@@ -66,8 +66,9 @@ DOPRI_E = tuple(
 
 def dopri5_step(
     xp: Any, derivative: Derivative, state: Any, action: Any, params: Any, h: Any, first: Any = None
-) -> tuple[Any, Any]:
-    """One Dormand–Prince 5(4) step of ``h`` seconds (a value, per row): (z⁺ of order 5, the error estimate).
+) -> tuple[Any, Any, Any]:
+    """One Dormand–Prince 5(4) step of ``h`` seconds (a value, per row): (z⁺ of order 5, the error estimate,
+    f(z⁺): the seventh stage, which is the next step's first, FSAL).
 
     z⁺ = z + h Σ b_i k_i, k_i = f(z + h Σ_j a_ij k_j); the estimate is max over the fields of
     |h Σ (b_i − b̂_i) k_i|, the difference to the embedded fourth-order step (local error O(h⁵)).
@@ -84,7 +85,7 @@ def dopri5_step(
     for j in range(len(state)):
         e = xp.abs(h * _combination(DOPRI_E, [k[j] for k in stages]))
         error = e if error is None else xp.maximum(error, e)
-    return new, error
+    return new, error, stages[-1]
 
 
 def _combination(weights: Any, values: list[Any]) -> Any:
@@ -99,7 +100,8 @@ def _combination(weights: Any, values: list[Any]) -> Any:
 def dopri5_attempt(
     xp: Any, derivative: Derivative, state: Any, action: Any, params: Any,
     elapsed: Any, h: Any, dt: Any, tolerance: float, force: Any, turn: float = math.inf, angles: int = 0,
-) -> tuple[Any, Any, Any]:  # fmt: skip
+    first: Any = None,
+) -> tuple[Any, Any, Any, Any]:  # fmt: skip
     """One attempt of the error-controlled period (``elapsed`` of ``dt`` done, trial step ``h``): (z, elapsed, h).
 
     The step is h' = min(h, turn / max|ż_j|, dt − elapsed), the middle term over the fields j ≥
@@ -111,11 +113,13 @@ def dopri5_attempt(
     h' · clip(0.9 (tolerance / error)^(1/4), 0.2, 5) (the square root twice: exact IEEE
     operations, so floats, numpy rows and JAX agree bit for bit). A row that is done (elapsed
     = dt) is returned unchanged: the attempts are elementwise and can be repeated for the
-    slowest row of a batch.
+    slowest row of a batch. ``first``: f(z) if known (the previous attempt's last value, which
+    it returns: f at the new z if accepted, else ``first`` again; evaluated here if None).
     """
     remaining = dt - elapsed
     done = remaining <= 0.0
-    first = derivative(xp, state, action, params)
+    if first is None:
+        first = derivative(xp, state, action, params)
     if angles < len(state) and turn < math.inf:
         fastest = xp.abs(first[angles])
         for rate in first[angles + 1 :]:
@@ -123,11 +127,12 @@ def dopri5_attempt(
         h = xp.minimum(h, turn / xp.maximum(fastest, 1e-300))
     last = (h >= remaining) | (force > 0.0)
     step = xp.where(last, remaining, h)
-    new, error = dopri5_step(xp, derivative, state, action, params, step, first)
+    new, error, rate = dopri5_step(xp, derivative, state, action, params, step, first)
     accept = xp.where(done, False, (error <= tolerance) | (force > 0.0))
     kind = type(state)
     out = kind(*[xp.where(accept, a, b) for a, b in zip(new, state, strict=True)])
     ratio = tolerance / xp.maximum(error, 1e-300)
     factor = xp.clip(0.9 * xp.sqrt(xp.sqrt(ratio)), 0.2, 5.0)
     elapsed = xp.where(accept, xp.where(last, dt, elapsed + step), elapsed)
-    return out, elapsed, xp.where(done, h, step * factor)
+    rates = type(first)(*[xp.where(accept, a, b) for a, b in zip(rate, first, strict=True)])
+    return out, elapsed, xp.where(done, h, step * factor), rates

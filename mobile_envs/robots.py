@@ -412,11 +412,13 @@ class TableRobot:
 
         def dopri5(xp: Any, *args: Any) -> Any:
             state, applied, rest = split(args)
+            first = self.State(*rest[-n_state - 4 : -4])
             elapsed, h, dt, force = rest[-4:]
-            new, elapsed, h = dopri5_attempt(
-                xp, self._derivative, state, applied, rest[:-4], elapsed, h, dt, CASTOR_TOLERANCE, force, CASTOR_TURN, 2
-            )
-            return (*new, elapsed, h)
+            new, elapsed, h, rate = dopri5_attempt(
+                xp, self._derivative, state, applied, rest[: -n_state - 4], elapsed, h, dt, CASTOR_TOLERANCE, force,
+                CASTOR_TURN, 2, first,
+            )  # fmt: skip
+            return (*new, elapsed, h, *rate)
 
         names = [*state_names, *rates, *lengths]
         stepped = [*names, "dt"]
@@ -434,7 +436,7 @@ class TableRobot:
             self._functions["dopri5"] = compiler.compiled(
                 ((key, CASTOR_TOLERANCE, CASTOR_TURN), "dopri5"),
                 dopri5,
-                [*names, "elapsed", "h", "dt", "force"],
+                [*names, *(f"k_{name}" for name in state_names), "elapsed", "h", "dt", "force"],
                 state_names,
             )
         if "gauss" in self.integrators:
@@ -625,13 +627,17 @@ class TableRobot:
         """One period by Dormand–Prince 5(4) steps, each row's own (``integrators.dopri5_attempt``).
 
         Every row starts with the whole period as its trial step and makes at most
-        ``MAX_ATTEMPTS`` attempts. The loop stops when every row has reached ``dt`` (a row that has
-        is left unchanged by further attempts, so a row's result does not depend on its batch:
-        the single env and the vector env agree bit for bit); under JAX it is a ``while_loop``.
+        ``MAX_ATTEMPTS`` attempts, each carrying f(z) on to the next (FSAL: six new evaluations of
+        ż per attempt after the first). The loop stops when every row has reached ``dt`` (a row
+        that has is left unchanged by further attempts, so a row's result does not depend on its
+        batch: the single env and the vector env agree bit for bit); under JAX a ``while_loop``.
         """
         attempt, n = self._functions["dopri5"], len(state)
         zero = 0.0 * state.x
         elapsed, h = zero, zero + dt
+        if xp is np and np.broadcast(*state, *applied, *lengths).ndim <= 1:
+            return self._error_controlled_rows(state, applied, lengths, dt)
+        rates = tuple(self._functions["derivative"](xp, *state, *applied, *lengths))
         if getattr(xp, "__name__", "") == "jax.numpy":
             import jax
 
@@ -639,19 +645,24 @@ class TableRobot:
                 return (carry[0] < MAX_ATTEMPTS) & xp.any(carry[2] < dt)
 
             def body(carry: tuple) -> tuple:
-                k, fields, elapsed, h = carry
+                k, fields, elapsed, h, rates = carry
                 force = xp.where(k == MAX_ATTEMPTS - 1, 1.0, 0.0)
-                out = attempt(xp, *fields, *applied, *lengths, elapsed, h, dt, force)
-                return k + 1, tuple(out[:n]), out[n], out[n + 1]
+                out = attempt(xp, *fields, *applied, *lengths, *rates, elapsed, h, dt, force)
+                return k + 1, tuple(out[:n]), out[n], out[n + 1], tuple(out[n + 2 :])
 
-            start = (0, tuple(xp.asarray(v) for v in state), xp.asarray(elapsed), xp.asarray(h))
+            start = (
+                0,
+                tuple(map(xp.asarray, state)),
+                xp.asarray(elapsed),
+                xp.asarray(h),
+                tuple(map(xp.asarray, rates)),
+            )
             return self.State(*jax.lax.while_loop(cond, body, start)[1])
-        if xp is np and np.broadcast(*state, *applied, *lengths).ndim <= 1:
-            return self._error_controlled_rows(state, applied, lengths, dt)
         fields = tuple(state)
         for k in range(MAX_ATTEMPTS):
-            out = attempt(xp, *fields, *applied, *lengths, elapsed, h, dt, 1.0 if k == MAX_ATTEMPTS - 1 else 0.0)
-            fields, elapsed, h = out[:n], out[n], out[n + 1]
+            force = 1.0 if k == MAX_ATTEMPTS - 1 else 0.0
+            out = attempt(xp, *fields, *applied, *lengths, *rates, elapsed, h, dt, force)
+            fields, elapsed, h, rates = out[:n], out[n], out[n + 1], out[n + 2 :]
             if xp is scalar:
                 if dt - elapsed <= 0.0:
                     break
@@ -665,26 +676,28 @@ class TableRobot:
         attempt, n = self._functions["dopri5"], len(state)
         shape = np.broadcast(*state, *applied, *lengths).shape
         fields = [np.array(np.broadcast_to(value, shape)) for value in state]
+        applied = tuple(np.broadcast_to(u, shape) for u in applied)
+        lengths = tuple(np.broadcast_to(p, shape) for p in lengths)
+        rates = [
+            np.array(np.broadcast_to(v, shape)) for v in self._functions["derivative"](np, *fields, *applied, *lengths)
+        ]
         elapsed = np.zeros_like(fields[0])
         h = elapsed + dt
+        everything = not shape or elapsed.size == 1
+        index: Any = () if everything else np.arange(elapsed.size)
 
-        def take(value: Any, index: Any) -> Any:
-            return value[index] if np.ndim(value) else value
+        def take(value: Any) -> Any:
+            return value if everything else value[index]
 
-        index: Any = np.arange(elapsed.size) if shape else ()
         for k in range(MAX_ATTEMPTS):
             out = attempt(
-                np,
-                *(take(f, index) for f in fields),
-                *(take(np.broadcast_to(u, shape), index) for u in applied),
-                *(take(np.broadcast_to(p, shape), index) for p in lengths),
-                elapsed[index], h[index], dt, 1.0 if k == MAX_ATTEMPTS - 1 else 0.0,
+                np, *map(take, fields), *map(take, applied), *map(take, lengths), *map(take, rates),
+                take(elapsed), take(h), dt, 1.0 if k == MAX_ATTEMPTS - 1 else 0.0,
             )  # fmt: skip
-            for field, value in zip(fields, out[:n], strict=True):
+            for field, value in zip((*fields, elapsed, h, *rates), out, strict=True):
                 field[index] = value
-            elapsed[index], h[index] = out[n], out[n + 1]
-            if not shape:
-                if dt - elapsed <= 0.0:
+            if everything:
+                if bool(np.all(dt - elapsed <= 0.0)):
                     break
                 continue
             index = index[dt - out[n] > 0.0]
