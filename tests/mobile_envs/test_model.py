@@ -292,3 +292,21 @@ def test_the_laws_closed_form_dkms_equal_the_compiled_model():
             assert robot.velocities(scalar, state, action, robot.defaults) == pytest.approx(
                 dkm(state, action, robot.defaults), rel=1e-12, abs=1e-12
             )
+
+
+def test_the_gauss_legendre_tableau_is_the_known_one():
+    """Three nodes: the closed form (Butcher); any count: Σ_j a_ij = c_i, Σ b_i = 1, and b, c integrate
+    polynomials of degree 2s − 1 exactly (the order 2s of the collocation)."""
+    from mobile_envs.robots import gauss_legendre
+
+    root = math.sqrt(15.0)
+    c, b, a = gauss_legendre(3)
+    assert c == pytest.approx((0.5 - root / 10, 0.5, 0.5 + root / 10), abs=1e-15)
+    assert b == pytest.approx((5 / 18, 4 / 9, 5 / 18), abs=1e-15)
+    assert a[0] == pytest.approx((5 / 36, 2 / 9 - root / 15, 5 / 36 - root / 30), abs=1e-15)
+    assert a[1] == pytest.approx((5 / 36 + root / 24, 2 / 9, 5 / 36 - root / 24), abs=1e-15)
+    for stages in (2, 4, 5):
+        c, b, a = gauss_legendre(stages)
+        assert [sum(row) for row in a] == pytest.approx(c, abs=1e-14)
+        for power in range(2 * stages):
+            assert sum(w * x**power for w, x in zip(b, c, strict=True)) == pytest.approx(1 / (power + 1), abs=1e-14)
