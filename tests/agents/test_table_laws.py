@@ -290,7 +290,18 @@ def test_omni_heading_error_contracts_by_one_minus_kp_dt():
     np.testing.assert_allclose(ratios, 1.0 - controller.kp * DT, rtol=0, atol=1e-6)  # float32 observations
 
 
-@pytest.mark.parametrize("key", sorted(TABLE_ENVS))
+# With the (2,1) robot's castors integrated to their own accuracy (dopri5), the report's Lyapunov gains at
+# 300 rad/s lose the seed circle in 0.32 s (the castor commands saturate and fight; every converged integrator
+# agrees, docs/math.md "Episode-level sensitivity"); it tracked only under the former coarse RK4 (n = 12).
+CASTOR_LOST = pytest.mark.xfail(
+    strict=True,
+    reason="the converged (2,1) model: the report's Lyapunov gains lose the seed circle at 300 rad/s "
+    "(docs/math.md, Driven castors)",
+)
+
+
+@pytest.mark.parametrize("key", [pytest.param(k, marks=CASTOR_LOST) if k == "steer_castor" else k
+                                 for k in sorted(TABLE_ENVS)])  # fmt: skip
 def test_lyapunov_law_tracks_the_seed_circle(key):
     """O_m's error decays at the slowest pole of the linearised error dynamics, the unicycle's.
 
