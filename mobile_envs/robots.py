@@ -40,10 +40,19 @@ scaling every length scales ᵐẋ, ᵐẏ and leaves θ̇ and every angular rat
   structure; checked numerically at construction): with β = β0 + u t linear over the period,
   θ(t) = θ0 + t [(P_θ cos β(t/2) + Q_θ sin β(t/2)) sinc(u t / 2) + C_θ] is exact, and x, y by
   Simpson's rule on t = 0, dt/2, dt (local error O(dt⁵)).
-- ``"rk4"`` (the others' default) and ``"euler"``. A simulated castor's angle relaxes with the
-  time constant τ = d / v of its contact point's speed; RK4 then takes
-  n = ⌈dt / (CASTOR_STEP τ_min)⌉ equal sub-steps, τ_min = min d / (r max |φ̇|) at the actuator
-  limits (``substeps``), so that one period matches a fine reference (tests/mobile_envs).
+- ``"gauss"``, when there are steerable wheels but no simulated castor: β(t) = β0 + u t is
+  exact, so the twist is a known function of time and the four-node Gauss–Legendre method
+  (order 8) is explicit (``_gauss_step``): four evaluations of the twist per period.
+- ``"dopri5"``, when a castor is simulated: Dormand–Prince 5(4) steps, error-controlled per
+  row (``CASTOR_TOLERANCE`` on each step's estimate, at most ``MAX_ATTEMPTS`` attempts;
+  ``integrators.dopri5_attempt``). A driven castor's rates are not bounded by the limits
+  (fighting wheels swing it at hundreds of rad/s, and the least-squares ω is unbounded where
+  both castor arms of the (2,1) robot point at O_m), so no fixed sub-step count is exact.
+- ``"rk4"`` and ``"euler"``, on request: RK4 takes n = ⌈dt / (CASTOR_STEP τ_min)⌉ equal
+  sub-steps for a simulated castor, τ_min = min d / (r max |φ̇|) at the actuator limits, and
+  n ≥ ⌈dt max|β̇| / STEERING_STEP⌉ for a steerable wheel (``substeps``).
+
+docs/math.md ("A wheel table as an env's plant") gives each one's error against a fine reference.
 """
 
 from __future__ import annotations
@@ -59,7 +68,7 @@ import numpy as np
 
 from mobile_envs import compile as compiler
 from mobile_envs.backend import scalar
-from mobile_envs.integrators import euler_step, rk4_step
+from mobile_envs.integrators import dopri5_attempt, euler_step, rk4_step
 from mobile_envs.kinematics import wrap_angle
 from mobile_envs.params import make_params, register_jax_pytrees, replace_unchecked, with_model_error
 from mobile_envs.validation import check_choice, check_known_keys, check_range
@@ -68,8 +77,38 @@ from mobile_envs.wheels import WheelTable, kernel_columns
 Value = Any
 
 CASTOR_STEP = 1.0 / 8.0
-"""RK4's sub-step as a fraction of the fastest simulated castor's time constant d / v (the
-one-period error falls as CASTOR_STEP⁴; docs/math.md, "Driven castors", gives the errors)."""
+"""RK4's sub-step (``integrator="rk4"``) as a fraction of the fastest simulated castor's time constant
+d / v at the limits (not exact under fighting commands: docs/math.md, "Driven castors")."""
+CASTOR_TOLERANCE = 5e-8
+"""The error-controlled integrator's (``"dopri5"``) bound on each step's error estimate [m and rad]:
+one period then equals a fine reference to 1e-6 m and 1e-6 rad (tests/mobile_envs/test_model.py)."""
+CASTOR_TURN = 0.1
+"""The error-controlled integrator's first guess of a step: at most this turn [rad] of any angle
+at the rate it has at the step's start (``integrators.dopri5_attempt``)."""
+MAX_ATTEMPTS = 256
+"""The error-controlled integrator's attempts per period (accepted and rejected steps); the last
+one is accepted whatever its error, so that a period always ends (docs/math.md, "Driven castors")."""
+GAUSS_STAGES = 4
+"""The Gauss–Legendre collocation's nodes per period (``TableRobot._gauss_step``; order 2 × this)."""
+
+
+def gauss_legendre(stages: int) -> tuple[tuple[float, ...], tuple[float, ...], tuple[tuple[float, ...], ...]]:
+    """The Gauss–Legendre method's nodes c_i on [0, 1], weights b_i and a_ij = ∫₀^{c_i} ℓ_j (ℓ_j the
+    Lagrange polynomials through the nodes): Butcher's tableau of the collocation method of order 2 s."""
+    roots, weights = np.polynomial.legendre.leggauss(stages)
+    c = 0.5 * (roots + 1.0)
+    rows = []
+    for i in range(stages):
+        row = []
+        for j in range(stages):
+            others = np.delete(c, j)
+            basis = np.poly1d(np.poly(others)) / np.prod(c[j] - others)
+            row.append(float(basis.integ()(c[i])))
+        rows.append(tuple(row))
+    return tuple(float(v) for v in c), tuple(float(v) for v in 0.5 * weights), tuple(rows)
+
+
+GAUSS_C, GAUSS_B, GAUSS_A = gauss_legendre(GAUSS_STAGES)
 STEERING_STEP = 0.1
 """RK4's sub-step as a bound on the steering angles' change [rad] (max|β̇| h ≤ this)."""
 SIDEWAYS_TOLERANCE = 1e-9
@@ -155,6 +194,10 @@ class TableRobot:
             self.integrators: tuple[str, ...] = ("exact", "rk4", "euler")
         elif self.simpson:
             self.integrators = ("simpson", "rk4", "euler")
+        elif self.state_castors:
+            self.integrators = ("dopri5", "rk4", "euler")
+        elif self.table.steerable:
+            self.integrators = ("gauss", "rk4", "euler")
         else:
             self.integrators = ("rk4", "euler")
         self._compile()
@@ -303,9 +346,33 @@ class TableRobot:
             dx = dx + weight * (cos * forward - sin * lateral)
             dy = dy + weight * (sin * forward + cos * lateral)
         sixth = dt / 6.0
-        return self.State(
-            state.x + sixth * dx, state.y + sixth * dy, wrap_angle(xp, theta_end), beta + dt * rate
-        )
+        return self.State(state.x + sixth * dx, state.y + sixth * dy, wrap_angle(xp, theta_end), beta + dt * rate)
+
+    def _gauss_step(self, xp: Any, state: Any, applied: Sequence[Value], lengths: Sequence[Value], dt: Value) -> Any:
+        """Gauss–Legendre collocation (``GAUSS_STAGES`` nodes, order 8) of a twist known as a function of time.
+
+        With no simulated castor the steering angles are β(t) = β0 + u t exactly, so the body twist
+        (ᵐẋ, ᵐẏ, ω)(t) = Σ(β(t)) u_m(β(t)) does not depend on (x, y, θ): the stages of the
+        implicit Gauss method are explicit. At the nodes t_i = c_i dt: θ_i = θ0 + dt Σ_j a_ij ω_j,
+        then θ⁺ = θ0 + dt Σ b_i ω_i and (x, y)⁺ = (x, y) + dt Σ b_i R(θ_i) (ᵐẋ, ᵐẏ)_i
+        (``GAUSS_C``, ``GAUSS_A``, ``GAUSS_B``): ``GAUSS_STAGES`` evaluations of the twist per period.
+        """
+        n_s = len(self.table.steerable)
+        rates = [applied[place] for place in self._steering_places]
+        twists = []
+        for c in GAUSS_C:
+            angles = [beta + (c * dt) * rate for beta, rate in zip(state[3 : 3 + n_s], rates, strict=True)]
+            node = self.State(state.x, state.y, state.theta, *angles, *state[3 + n_s :])
+            twists.append(self._twist(xp, self.wheel_angles(node), applied, lengths))
+        x, y = state.x, state.y
+        for row, b, (forward, lateral, _, *_) in zip(GAUSS_A, GAUSS_B, twists, strict=True):
+            heading = state.theta + dt * sum(a * twist[2] for a, twist in zip(row, twists, strict=True))
+            cos, sin = xp.cos(heading), xp.sin(heading)
+            x = x + (b * dt) * (cos * forward - sin * lateral)
+            y = y + (b * dt) * (sin * forward + cos * lateral)
+        theta = state.theta + dt * sum(b * twist[2] for b, twist in zip(GAUSS_B, twists, strict=True))
+        steering = [beta + dt * rate for beta, rate in zip(state[3 : 3 + n_s], rates, strict=True)]
+        return self.State(x, y, wrap_angle(xp, theta), *steering, *state[3 + n_s :])
 
     # -- compilation -----------------------------------------------------------------------------
     def _compile(self) -> None:
@@ -343,6 +410,16 @@ class TableRobot:
         def euler(xp: Any, state: Any, applied: Any, rest: Any, dt: Any) -> Any:
             return euler_step(xp, self._derivative, state, applied, rest, dt)
 
+        def dopri5(xp: Any, *args: Any) -> Any:
+            state, applied, rest = split(args)
+            first = self.State(*rest[-n_state - 4 : -4])
+            elapsed, h, dt, force = rest[-4:]
+            new, elapsed, h, rate = dopri5_attempt(
+                xp, self._derivative, state, applied, rest[: -n_state - 4], elapsed, h, dt, CASTOR_TOLERANCE, force,
+                CASTOR_TURN, 2, first,
+            )  # fmt: skip
+            return (*new, elapsed, h, *rate)
+
         names = [*state_names, *rates, *lengths]
         stepped = [*names, "dt"]
         self._functions = {
@@ -355,6 +432,17 @@ class TableRobot:
             self._functions["exact"] = compiler.compiled(
                 (key, "exact"), step_of(self._exact_step), stepped, state_names
             )
+        if "dopri5" in self.integrators:
+            self._functions["dopri5"] = compiler.compiled(
+                ((key, CASTOR_TOLERANCE, CASTOR_TURN), "dopri5"),
+                dopri5,
+                [*names, *(f"k_{name}" for name in state_names), "elapsed", "h", "dt", "force"],
+                state_names,
+            )
+        if "gauss" in self.integrators:
+            self._functions["gauss"] = compiler.compiled(
+                (key, "gauss"), step_of(self._gauss_step), stepped, state_names
+            )
         if self.simpson:
             self._functions["simpson"] = compiler.compiled(
                 (key, "simpson"), step_of(self._simpson_step), stepped, state_names
@@ -363,6 +451,8 @@ class TableRobot:
 
     def source(self, function: str) -> str:
         """The generated Python source of one compiled function (``"rk4"``, ``"derivative"``, ...)."""
+        if function == "dopri5":
+            return compiler.source(((self.compile_key, CASTOR_TOLERANCE, CASTOR_TURN), function))
         return compiler.source((self.compile_key, function))
 
     # -- the structure checks (numeric, at the default parameters) -------------------------------
@@ -515,6 +605,8 @@ class TableRobot:
         """The state ``dt`` seconds later with the delivered rates held, by ``integrator``; θ (and castors) wrapped."""
         xp = scalar if xp is math else xp
         lengths = self._lengths(params)
+        if integrator == "dopri5":
+            return self._wrap(xp, self._error_controlled(xp, state, applied, lengths, dt))
         if integrator == "rk4" or integrator == "euler":
             n = self.substeps(dt, params) if integrator == "rk4" else 1
             step, h = self._functions[integrator], dt / n
@@ -530,6 +622,88 @@ class TableRobot:
                 state = step(xp, *state, *applied, *lengths, h)
             return self._wrap(xp, state)
         return self.State(*self._functions[integrator](xp, *state, *applied, *lengths, dt))
+
+    def _error_controlled(self, xp: Any, state: Any, applied: tuple, lengths: tuple, dt: float) -> Any:
+        """One period by Dormand–Prince 5(4) steps, each row's own (``integrators.dopri5_attempt``).
+
+        Every row starts with the whole period as its trial step and makes at most
+        ``MAX_ATTEMPTS`` attempts, each carrying f(z) on to the next (FSAL: six new evaluations of
+        ż per attempt after the first). The loop stops when every row has reached ``dt`` (a row
+        that has is left unchanged by further attempts, so a row's result does not depend on its
+        batch: the single env and the vector env agree bit for bit); under JAX a ``while_loop``.
+        """
+        attempt, n = self._functions["dopri5"], len(state)
+        zero = 0.0 * state.x
+        elapsed, h = zero, zero + dt
+        if xp is np and np.broadcast(*state, *applied, *lengths).ndim <= 1:
+            return self._error_controlled_rows(state, applied, lengths, dt)
+        rates = tuple(self._functions["derivative"](xp, *state, *applied, *lengths))
+        if getattr(xp, "__name__", "") == "jax.numpy":
+            import jax
+
+            def cond(carry: tuple) -> Any:
+                return (carry[0] < MAX_ATTEMPTS) & xp.any(carry[2] < dt)
+
+            def body(carry: tuple) -> tuple:
+                k, fields, elapsed, h, rates = carry
+                force = xp.where(k == MAX_ATTEMPTS - 1, 1.0, 0.0)
+                out = attempt(xp, *fields, *applied, *lengths, *rates, elapsed, h, dt, force)
+                return k + 1, tuple(out[:n]), out[n], out[n + 1], tuple(out[n + 2 :])
+
+            start = (
+                0,
+                tuple(map(xp.asarray, state)),
+                xp.asarray(elapsed),
+                xp.asarray(h),
+                tuple(map(xp.asarray, rates)),
+            )
+            return self.State(*jax.lax.while_loop(cond, body, start)[1])
+        fields = tuple(state)
+        for k in range(MAX_ATTEMPTS):
+            force = 1.0 if k == MAX_ATTEMPTS - 1 else 0.0
+            out = attempt(xp, *fields, *applied, *lengths, *rates, elapsed, h, dt, force)
+            fields, elapsed, h, rates = out[:n], out[n], out[n + 1], out[n + 2 :]
+            if xp is scalar:
+                if dt - elapsed <= 0.0:
+                    break
+            elif bool(xp.all(dt - elapsed <= 0.0)):
+                break
+        return self.State(*fields)
+
+    def _error_controlled_rows(self, state: Any, applied: tuple, lengths: tuple, dt: float) -> Any:
+        """``_error_controlled`` on numpy rows: each attempt only on the rows that have not reached ``dt``
+        (the same operations per row as on all of them, so the rows equal the single env's)."""
+        attempt, n = self._functions["dopri5"], len(state)
+        shape = np.broadcast(*state, *applied, *lengths).shape
+        fields = [np.array(np.broadcast_to(value, shape)) for value in state]
+        applied = tuple(np.broadcast_to(u, shape) for u in applied)
+        lengths = tuple(np.broadcast_to(p, shape) for p in lengths)
+        rates = [
+            np.array(np.broadcast_to(v, shape)) for v in self._functions["derivative"](np, *fields, *applied, *lengths)
+        ]
+        elapsed = np.zeros_like(fields[0])
+        h = elapsed + dt
+        everything = not shape or elapsed.size == 1
+        index: Any = () if everything else np.arange(elapsed.size)
+
+        def take(value: Any) -> Any:
+            return value if everything else value[index]
+
+        for k in range(MAX_ATTEMPTS):
+            out = attempt(
+                np, *map(take, fields), *map(take, applied), *map(take, lengths), *map(take, rates),
+                take(elapsed), take(h), dt, 1.0 if k == MAX_ATTEMPTS - 1 else 0.0,
+            )  # fmt: skip
+            for field, value in zip((*fields, elapsed, h, *rates), out, strict=True):
+                field[index] = value
+            if everything:
+                if bool(np.all(dt - elapsed <= 0.0)):
+                    break
+                continue
+            index = index[dt - out[n] > 0.0]
+            if index.size == 0:
+                break
+        return self.State(*fields)
 
     def closed_form_step(self, xp: Any, state: Any, applied: tuple, params: Any, dt: float) -> Any:
         """One period by the robot's default integrator (``integrators[0]``)."""
