@@ -402,6 +402,74 @@ omni:
       worst_half_report: 0.0485447, wrong_way_tuned: 0, wrong_way_report: 0}
     command: mobile-envs tune --controller hybrid --env mobile_envs/Omni-v0 --trials 40 --out /work/runs/tune-Omni-hybrid
       --gains-file agents/tuned_gains.yml
+  pure_pursuit:
+    gains: {lookahead_time: 0.1958, speed_gain: 36.26}
+    report_gains: {lookahead_time: 0.3, speed_gain: 2.0}
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
+        reference_preview: true
+      episodes: 64
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 40
+      pruned: 13
+      pruning_prefix_steps: 250
+      sub_env_steps: 2368000
+      sampler: TPE, seed 0
+      best_trial: 38
+      best_value: 0.0349044
+      report_value: 0.0734289
+      action_high: [60.0, 60.0, 60.0]
+      wall_time_s: 353.1
+      new_trials: 40
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0366488, rms_report: 0.0739102, worst_half_tuned: 0.0534405,
+      worst_half_report: 0.106897, wrong_way_tuned: 0, wrong_way_report: 0}
+    command: mobile-envs tune --controller pure_pursuit --env mobile_envs/Omni-v0 --trials 40 --out /work/runs/tune-Omni-pure_pursuit
+      --gains-file agents/tuned_gains.yml
+  mpc:
+    gains: {position_weight: 57.44, heading_weight: 0.2142, speed_weight: 0.05941, turn_weight: 0.007135}
+    report_gains: {position_weight: 100.0, heading_weight: 1.0, speed_weight: 0.01, turn_weight: 0.0001}
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
+        reference_preview: true
+      episodes: 16
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 20
+      pruned: 0
+      pruning_prefix_steps: 250
+      sub_env_steps: 400000
+      sampler: TPE, seed 0
+      best_trial: 11
+      best_value: 0.0213084
+      report_value: 0.023691
+      action_high: [60.0, 60.0, 60.0]
+      wall_time_s: 660.9
+      new_trials: 20
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0235747, rms_report: 0.0268529, worst_half_tuned: 0.031265,
+      worst_half_report: 0.0367562, wrong_way_tuned: 0, wrong_way_report: 0}
+    command: mobile-envs tune --controller mpc --env mobile_envs/Omni-v0 --trials 20 --out /work/runs/tune-Omni-mpc
+      --episodes 16 --gains-file agents/tuned_gains.yml
 steer_castor:
   static:
     gains: {kp: 0.7899, d: 0.1297}
