@@ -39,17 +39,34 @@ from typing import Any, NamedTuple
 import numpy as np
 
 
+def _numpy_on_floats(ufunc: Any) -> Callable[..., float]:
+    """``ufunc`` on Python floats, returning a Python float (numpy's result, bit for bit)."""
+
+    def function(*args: float) -> float:
+        return float(ufunc(*args))
+
+    function.__name__ = ufunc.__name__
+    return function
+
+
 class ScalarNamespace:
-    """The array functions the kernel uses, on Python floats (and bools), over ``math``."""
+    """The array functions the kernel uses, on Python floats (and bools), over ``math``.
+
+    ``math`` and numpy give the same correctly rounded results for sqrt and floor, and here for
+    sin and cos; numpy's exp, arctan and arctan2 are its own (SIMD) implementations, which differ
+    from the C library's in the last bit for a few percent of arguments, so those three call
+    numpy on the float (a fraction of a microsecond): a single env and a vector env stay
+    bit-identical (tests/mobile_envs/test_single_equals_vector.py).
+    """
 
     pi = math.pi
 
     sin = staticmethod(math.sin)
     cos = staticmethod(math.cos)
-    arctan = staticmethod(math.atan)
-    arctan2 = staticmethod(math.atan2)
+    arctan = staticmethod(_numpy_on_floats(np.arctan))
+    arctan2 = staticmethod(_numpy_on_floats(np.arctan2))
     sqrt = staticmethod(math.sqrt)
-    exp = staticmethod(math.exp)
+    exp = staticmethod(_numpy_on_floats(np.exp))
     floor = staticmethod(math.floor)
 
     @staticmethod

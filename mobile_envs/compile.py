@@ -19,7 +19,9 @@ small calls per wheel; so each robot traces it **once**, at construction:
      and its arguments, so an expression computed twice is one node;
    - **angle addition**: the sine or cosine of an angle plus a constant (a wheel's α + β + γ)
      is written with the sine and cosine of the angle (``_shifted``), so each state angle costs
-     one sine and one cosine however many rows use it.
+     one sine and one cosine however many rows use it;
+   - **periodicity**: the sine or cosine of a wrapped angle y + 2π ⌊·⌋ is that of y (``_unwrapped``),
+     so an angle wrapped after a step costs no sine the step did not already compute.
 
 2. ``emit`` turns the graph that the outputs reach into Python source: one assignment per node
    used more than once, the others inlined, each operation written as the model wrote it
@@ -27,6 +29,12 @@ small calls per wheel; so each robot traces it **once**, at construction:
 
 3. ``exec`` makes it a function ``f(xp, *inputs) -> outputs``, cached by a key of the model's
    structure (``compiled``), so a second robot of the same table reuses it.
+
+``compile_groups`` does the same for a function of several groups of inputs (tuples) returning
+several groups of outputs (``mobile_envs.step_kernel``: an env's whole step): the generated
+function takes each group as one sequence, reads only the entries the outputs need, returns
+each output group as a list, and reports which outputs depend on the "dynamic" groups only
+through constants and the other (parameter) groups.
 
 The generated code calls the same operations in the same order whatever ``xp`` is, so Python
 floats (``mobile_envs.backend.scalar``), numpy arrays and JAX tracers (under ``jax.jit``)
@@ -163,8 +171,28 @@ def _shifted(op: str, x: Any) -> Any:
     return _node("sub", _node("mul", cos_y, cos_c), _node("mul", sin_y, sin_c))
 
 
+def _unwrapped(x: Any) -> Any:
+    """y when x = y + 2π ⌊·⌋ (an angle wrapped by ``kinematics.wrap_angle``), else None.
+
+    sin and cos have period 2π, so sin x = sin y and cos x = cos y: the sine of a wrapped angle is
+    that of the unwrapped one, which the model usually computed already (CSE then shares it). The
+    two differ in the last bits only where the wrap adds a turn (⌊·⌋ ≠ 0; 2π is rounded).
+    """
+    if not isinstance(x, Expr) or x.op != "add":
+        return None
+    for y, turns in (x.args, x.args[::-1]):
+        if isinstance(turns, Expr) and turns.op == "mul":
+            c, f = turns.args if _is_constant(turns.args[0]) else turns.args[::-1]
+            if _is_constant(c) and c == 2.0 * math.pi and isinstance(f, Expr) and f.op == "floor":
+                return y
+    return None
+
+
 def _node(op: str, *args: Any) -> Any:
     if op in ("sin", "cos"):
+        unwrapped = _unwrapped(args[0])
+        if unwrapped is not None:
+            return _node(op, unwrapped)
         shifted = _shifted(op, args[0])
         if shifted is not _NO_FOLD:
             return shifted
@@ -413,6 +441,8 @@ def _emit(outputs: Sequence[Any], names: Sequence[str]) -> list[str]:
     def arg(value: Any) -> str:
         if isinstance(value, Expr):
             return text[value.index]
+        if isinstance(value, float) and not math.isfinite(value):
+            return f"float('{value!r}')"
         return repr(value)
 
     for index in sorted(reachable):
@@ -455,3 +485,86 @@ def compiled(key: Any, function: Callable[..., Sequence[Any]], names: Sequence[s
 def source(key: Any) -> str:
     """The Python source of the function compiled under ``key``."""
     return _CACHE[key][1]
+
+
+class Kernel:
+    """A function compiled by ``compile_groups``: ``function(xp, *groups) -> list of output groups``.
+
+    Attributes:
+        function: the compiled function; each argument a sequence (one group of inputs), each
+            result a list (one group of outputs).
+        source: its Python source.
+        static: per output group, per output, whether it depends on no dynamic input (a constant
+            or a function of the parameter groups alone: a Python number where those are).
+        used: per input group, the indices the outputs read (the others are never looked at).
+    """
+
+    def __init__(self, function: Callable[..., Any], source: str, static: list[list[bool]], used: list[list[int]]):
+        self.function, self.source, self.static, self.used = function, source, static, used
+
+
+def compile_groups(
+    function: Callable[..., Sequence[Sequence[Any]]], sizes: Sequence[int], dynamic: Sequence[bool],
+    name: str = "kernel",
+) -> Kernel:  # fmt: skip
+    """Trace ``function(TRACER, *groups)`` (group g: ``sizes[g]`` symbols) and compile it (module docstring).
+
+    ``dynamic[g]``: whether group g varies along a trajectory (``TracerNamespace.is_static``).
+    Raises what the traced function raises (a model that branches on a traced value: TypeError).
+    """
+    global _GRAPH
+    previous, _GRAPH = _GRAPH, _Graph()
+    tracer_inputs = TRACER.state_inputs
+    try:
+        groups = [tuple(_node_input(f"g{g}_{i}") for i in range(size)) for g, size in enumerate(sizes)]
+        TRACER.state_inputs = frozenset(
+            f"g{g}_{i}" for g, size in enumerate(sizes) if dynamic[g] for i in range(size)
+        )
+        outputs = [list(group) for group in function(TRACER, *groups)]
+        flat = [o for group in outputs for o in group]
+        lines = _emit(flat, [])
+        dynamic_names = TRACER.state_inputs
+    finally:
+        _GRAPH = previous
+        TRACER.state_inputs = tracer_inputs
+    # the return line lists every output flat: regroup it
+    values = _split_return(lines.pop())
+    used_names = {n for line in lines for n in _input_names(line)} | {n for v in values for n in _input_names(v)}
+    used = [[i for i in range(size) if f"g{g}_{i}" in used_names] for g, size in enumerate(sizes)]
+    prologue = [f"    g{g}_{i} = G{g}[{i}]" for g, indices in enumerate(used) for i in indices]
+    returned, start = [], 0
+    for group in outputs:
+        returned.append("[" + ", ".join(values[start : start + len(group)]) + "]")
+        start += len(group)
+    args = ", ".join(f"G{g}" for g in range(len(sizes)))
+    source = f"def {name}(xp, {args}):\n" + "\n".join([*prologue, *lines, f"    return [{', '.join(returned)}]"])
+    source += "\n"
+    namespace: dict[str, Any] = {}
+    exec(compile(source, f"<mobile_envs.compile {name}>", "exec"), namespace)
+    static = [[not (isinstance(o, Expr) and o.inputs & dynamic_names) for o in group] for group in outputs]
+    return Kernel(namespace[name], source, static, used)
+
+
+def _split_return(line: str) -> list[str]:
+    """The expressions of ``_emit``'s return line ``    return (a, b, ...,)``, split at top-level commas."""
+    body = line.strip()[len("return (") : -1]
+    parts, depth, current = [], 0, []
+    for char in body:
+        if char in "([":
+            depth += 1
+        elif char in ")]":
+            depth -= 1
+        if char == "," and depth == 0:
+            parts.append("".join(current).strip())
+            current = []
+        else:
+            current.append(char)
+    if "".join(current).strip():
+        parts.append("".join(current).strip())
+    return parts
+
+
+def _input_names(code: str) -> set[str]:
+    import re
+
+    return set(re.findall(r"\bg\d+_\d+\b", code))

@@ -39,6 +39,7 @@ from mobile_envs.backend import put_rows, row_of, scalar, stack_rows, take_rows,
 from mobile_envs.observation import pack_rows
 from mobile_envs.params import replace_unchecked
 from mobile_envs.registry import ROBOT_NAMES
+from mobile_envs.step_kernel import StepKernel, flatten, unflatten
 from mobile_envs.task import DTYPES, EnvParams, TaskState, TrackingTask
 from mobile_envs.validation import check_choice, is_numeric
 
@@ -121,6 +122,26 @@ class _TaskView:
             raise ValueError(f"params values must have a shape in {sorted(allowed)}, got {sorted(sizes - allowed)}")
         self._params, self._nominal = value, None
         self._varied = (self.num_envs,) in sizes if isinstance(self, VectorEnv) else False
+        self._param_leaves, self._kernel = flatten(value), None
+
+    def _step_kernel(self) -> StepKernel | None:
+        """The fused step (``mobile_envs.step_kernel``) for this env's parameters, built at the first step
+        after they were set; None where the task cannot be traced (the functions are then called one by one)."""
+        if self._kernel is None:
+            self._kernel = StepKernel.build(self.task, self.state, self._params) or False
+        return self._kernel or None
+
+    @property
+    def _tracking(self) -> Any:
+        """The tracking at the current state (made on demand after a fused step, which does not keep it)."""
+        if self._tracking_now is None and self.state is not None:
+            xp = np if isinstance(self, VectorEnv) else scalar
+            self._tracking_now = self.task.track(xp, self._params, self.state)
+        return self._tracking_now
+
+    @_tracking.setter
+    def _tracking(self, value: Any) -> None:
+        self._tracking_now = value
 
     @property
     def observation_names(self) -> tuple[str, ...]:
@@ -152,10 +173,24 @@ class TrackingEnv(_TaskView, gym.Env):
         self.observation_space = self.task.observation_space
         # Real time: one frame per control period.
         self.metadata = {**self.metadata, "render_fps": 1.0 / self.task.dt}
-        self.state = None
-        self._tracking: Any = None
+        self._param_leaves, self._kernel = flatten(self._params), None
+        self._state: TaskState | None = None
+        self._leaves: list[Any] | None = None  # the state's leaves after a fused step (``state`` is made on demand)
+        self._tracking_now: Any = None
+        self._info_layout: Any = None
         self._nominal: Any = None
         self._renderer: Any = None
+
+    @property
+    def state(self) -> TaskState | None:
+        """The episode's state (``mobile_envs.task.TaskState``), None before the first reset."""
+        if self._state is None and self._leaves is not None:
+            self._state = unflatten(self._kernel.state_template, iter(self._leaves))
+        return self._state
+
+    @state.setter
+    def state(self, value: TaskState | None) -> None:
+        self._state, self._leaves, self._tracking_now = value, None, None
 
     def _model_error(self) -> Any:
         return self.task.model_error if self.state is None else self.state.model_error
@@ -176,8 +211,44 @@ class TrackingEnv(_TaskView, gym.Env):
         return observation, self._info()
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        if self.state is None:
+        if self._state is None and self._leaves is None:
             raise gym.error.ResetNeeded("call reset() before step()")
+        kernel = self._kernel if self._kernel is not None else self._step_kernel()
+        if not kernel:
+            return self._step_functions(action)
+        task = self.task
+        action = self._check_action(action)
+        noise = task.noise(self._params, task.draw_noise(self.np_random)).tolist() if task.observation_noise else ()
+        leaves = self._leaves if self._leaves is not None else flatten(self._state)
+        leaves, entries, ends, info = kernel.function(scalar, leaves, action, self._param_leaves, noise)
+        self._leaves, self._state, self._tracking_now = leaves, None, None
+        if not sum(map(abs, entries)) < FLOAT32_MAX:
+            self._raise_not_finite(entries)
+        observation = np.array(entries, dtype=np.float32)
+        self._render_human()
+        return observation, ends[0], bool(ends[1]), bool(ends[2]), self._info_of(kernel, info)
+
+    def _info_of(self, kernel: StepKernel, leaves: list[Any]) -> dict[str, Any]:
+        """The info dict (``_info``'s) from the fused step's info leaves."""
+        if self._info_layout is None or self._info_layout[0] is not kernel:
+            self._info_layout = (kernel, _info_layout(kernel.info_keys))
+        vectors, singles, total = self._info_layout[1]
+        values = np.array(leaves[:total])
+        fields = {key: values[start:stop] for key, start, stop in vectors}
+        for key, index in singles:
+            fields[key] = leaves[index]
+        fields["saturated"] = bool(fields["saturated"])
+        if "action_delay" in fields:
+            fields["action_delay"] = int(fields["action_delay"])
+        return fields
+
+    def _raise_not_finite(self, entries: Any) -> None:
+        task = self.task
+        times = [self.state.step * task.dt]
+        raise ValueError(task.observation_error([0], times, dict(zip(task.layout.names, entries, strict=True))))
+
+    def _step_functions(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """``step`` by the task's functions one by one (a task without a fused kernel)."""
         task, params = self.task, self._params
         state = self.state = task.transition(scalar, params, self.state, self._check_action(action))
         observation = self._observe()
@@ -209,12 +280,11 @@ class TrackingEnv(_TaskView, gym.Env):
 
     def _observe(self) -> np.ndarray:
         task, state, params = self.task, self.state, self._params
-        self._tracking = task.track(scalar, params, state)
+        self._tracking_now = task.track(scalar, params, state)
         noise = task.noise(params, task.draw_noise(self.np_random)) if task.observation_noise > 0.0 else None
-        entries = task.observation(scalar, params, state, self._tracking, noise)
+        entries = task.observation(scalar, params, state, self._tracking_now, noise)
         if not sum(map(abs, entries)) < FLOAT32_MAX:
-            times = [state.step * task.dt]
-            raise ValueError(task.observation_error([0], times, dict(zip(task.layout.names, entries, strict=True))))
+            self._raise_not_finite(entries)
         return np.array(entries, dtype=np.float32)
 
     def _info(self) -> dict[str, Any]:
@@ -307,6 +377,7 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
         self.robot = self.task.robot.name
         self._params = self.task.default_params
         self._varied = False  # whether some parameter is an array of one value per sub-env
+        self._param_leaves, self._kernel = flatten(self._params), None
         self.num_envs = int(num_envs)
         self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode, "render_fps": 1.0 / self.task.dt}
         self.single_action_space = self.task.action_space
@@ -415,6 +486,81 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         if self.state is None:
             raise gym.error.ResetNeeded("call reset() before step()")
+        kernel = self._kernel if self._kernel is not None else self._step_kernel()
+        if not kernel:
+            return self._step_functions(actions)
+        task, n = self.task, self.num_envs
+        action = self._check_action(actions)
+        restart = np.flatnonzero(self._needs_reset)
+        noise: Any = ()
+        if task.observation_noise > 0.0:  # drawn now for the rows that go on, after their reset for the others
+            rows = np.setdiff1d(np.arange(n), restart) if restart.size else range(n)
+            noise = np.zeros((task.noise_size, n), dtype=self.dtype)
+            noise[:, rows] = self._draw_noise(rows, self._rows_of(rows))
+        before = flatten(self.state)
+        leaves, entries, ends, info_leaves = kernel.function(np, before, tuple(action.T), self._param_leaves, noise)
+        for i, static in enumerate(kernel.state_static):
+            if static:  # a number where the state has an array: one value per sub-env
+                leaves[i] = np.full(n, leaves[i], dtype=np.asarray(before[i]).dtype)
+        self.state = unflatten(kernel.state_template, iter(leaves))
+        self._tracking = None
+        observation = self._checked(pack_rows(entries), self.state, range(n))
+        reward, terminated, truncated = (_rows(value, n, dtype) for value, dtype in zip(ends, (np.float64, bool, bool)))
+        info = self._info_of(kernel, info_leaves)
+        if restart.size:  # NextStep: the action of a finished sub-env is ignored, it starts anew
+            self._reset_rows(restart)
+            self._refresh_rows(restart, observation, info)
+            reward[restart] = 0.0
+            terminated[restart] = truncated[restart] = False
+        done = terminated | truncated
+        if self.autoreset_mode == AutoresetMode.SAME_STEP and done.any():
+            rows = np.flatnonzero(done)
+            final_obs = np.full(self.num_envs, None, dtype=object)
+            for row in rows:
+                final_obs[row] = observation[row].copy()
+            final_info = _masked(info, done)
+            self._reset_rows(rows)
+            self._refresh_rows(rows, observation, info)
+            info["final_obs"], info["_final_obs"] = final_obs, done.copy()
+            info["final_info"], info["_final_info"] = final_info, done.copy()
+        else:
+            self._needs_reset = done
+        self._observation = observation
+        for renderer in self._renderers.values():
+            renderer.record()
+        return observation, reward, terminated, truncated, info
+
+    def _refresh_rows(self, rows: np.ndarray, observation: np.ndarray, info: dict[str, Any]) -> None:
+        """The observation and info of ``rows`` just reset, written into ``observation`` and ``info``
+        (their noise drawn now, after the reset's draws, as a single env draws them)."""
+        task = self.task
+        state, params = take_rows(self.state, rows), self._rows_of(rows)
+        tracking = task.track(np, params, state)
+        observation[rows] = self._observation_of(state, tracking, rows, params)
+        for key, value in task.info_fields(np, params, state, tracking).items():
+            info[key][rows] = _columns(value, len(rows)) if isinstance(value, tuple) else value
+
+    def _info_of(self, kernel: StepKernel, leaves: list[Any]) -> dict[str, Any]:
+        """The info dict (``_info``'s) from the fused step's info leaves."""
+        info: dict[str, Any] = {}
+        mask = np.ones(self.num_envs, dtype=bool)
+        index = 0
+        for key, size in kernel.info_keys:
+            if size is None:
+                info[key] = _rows(leaves[index], self.num_envs, None, copy=True)
+                index += 1
+            else:
+                info[key] = _columns(tuple(leaves[index : index + size]), self.num_envs)
+                index += size
+            info[f"_{key}"] = mask.copy()
+        if "action_delay" in info:  # an integer, as the single env reports it
+            info["action_delay"] = info["action_delay"].astype(np.int64)
+        return info
+
+    def _step_functions(
+        self, actions: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        """``step`` by the task's functions one by one (a task without a fused kernel)."""
         task, params = self.task, self._params
         action = self._check_action(actions)
         self.state = task.transition(np, params, self.state, tuple(action.T))
@@ -475,6 +621,11 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
     ) -> np.ndarray:
         task, params = self.task, self._params if params is None else params
         observation = pack_rows(task.observation(np, params, state, tracking, self._draw_noise(rows, params)))
+        return self._checked(observation, state, rows)
+
+    def _checked(self, observation: np.ndarray, state: TaskState, rows: Any) -> np.ndarray:
+        """``observation`` (of ``rows``, at ``state``), or a ValueError naming the sub-envs where it is not finite."""
+        task = self.task
         if not abs(np.add.reduce(observation, axis=None)) < math.inf:  # one sum: cheap when all is well
             bad = np.flatnonzero(~np.isfinite(observation).all(axis=1))
             if bad.size:
@@ -519,6 +670,29 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
         for renderer in self._renderers.values():
             renderer.close()
         self._renderers = {}
+
+
+def _info_layout(keys: tuple) -> tuple[list[tuple[str, int, int]], list[tuple[str, int]], int]:
+    """Where each info field is among a fused step's info leaves: the tuple-valued fields first (one
+    array of them all, sliced), then the single values; (vectors, singles, number of vector leaves)."""
+    vectors, singles, index = [], [], 0
+    for key, size in keys:
+        if size is None:
+            singles.append((key, index))
+            index += 1
+        else:
+            vectors.append((key, index, index + size))
+            index += size
+    if vectors and singles and vectors[-1][2] > singles[0][1]:
+        raise ValueError("the info fields with several values must come before the single ones")
+    return vectors, singles, vectors[-1][2] if vectors else 0
+
+
+def _rows(value: Any, num_envs: int, dtype: Any = None, copy: bool = False) -> np.ndarray:
+    """``value`` as an array of shape (N,) (a number, which a fused step returns where a result does not
+    depend on the state, broadcast), in ``dtype`` if given, copied if ``copy``."""
+    array = np.array(value, dtype=dtype, copy=copy or None)
+    return np.full(num_envs, array, dtype=array.dtype) if array.ndim == 0 else array
 
 
 def _columns(values: tuple, num_envs: int) -> np.ndarray:

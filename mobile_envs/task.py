@@ -433,7 +433,7 @@ class TrackingTask:
         ref, pose = tracking.reference, state.robot
         info = {
             "pose": (pose.x, pose.y, pose.theta),
-            "reference_pose": (ref.x, ref.y, xp.arctan2(ref.heading_sin, ref.heading_cos)),
+            "reference_pose": (ref.x, ref.y, wrap_angle(xp, ref.heading)),
             "position_error": (tracking.error_x, tracking.error_y),
             "heading_error": tracking.heading_error,
             "time": state.step * self.dt,

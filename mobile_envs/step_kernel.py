@@ -1,0 +1,115 @@
+"""An env's whole step, fused into one compiled function of flat inputs: what both shells call.
+
+``TrackingTask``'s functions (``transition``, ``track``, ``observation``, ``reward``,
+``terminal``, ``truncated``, ``info_fields``) stay the definition of the task, the JAX env's
+code and the shells' reset path. Called one after the other they cost a few dozen Python calls
+and tuples per step (the single env) or a few hundred numpy calls and temporaries (the vector
+env). ``StepKernel`` traces the sequence once (``mobile_envs.compile.compile_groups``), on the
+task's configuration, into one function
+
+    leaves', entries, (r, terminated, truncated), info = kernel(xp, leaves, action, params, noise)
+
+of the state's leaves (``flatten``), the action, the parameters' leaves and the observation's
+noise σ z: the operations the functions do, in their order, with each value computed once
+(CSE: the step's and the tracking's common sines), the trivial ones (x · 1, x + 0, a zero
+plant effect) dropped, and only the entries the outputs read looked at. Python floats
+(``backend.scalar``) and numpy arrays run the same code, so the single env and a vector env
+stay bit-identical.
+
+The numbers are those of the functions called one by one, with two exceptions of the last
+bits: the sine and cosine of an angle just wrapped to (−π, π] are those of the angle before
+the wrap (``compile``'s periodicity rule; they differ only in the steps where the wrap adds a
+turn, by the rounding of 2π), and the trivial operations are dropped (x + 0 keeps the sign
+of a zero x, which −0 + 0 would not).
+
+The kernel is rebuilt when the parameters are set (``env.params = ...``): it reads their
+structure, not their values, except that an RK4 robot's sub-step count (read from the
+actuator limits) is checked to be the one traced. A task whose functions cannot be traced (a
+user reference that calls numpy itself, a model that branches on a value) has no kernel
+(``build`` returns None) and the shells call the functions one by one.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Iterator
+from typing import Any
+
+from mobile_envs import compile as compiler
+from mobile_envs.params import replace_unchecked
+
+
+def flatten(tree: Any) -> list[Any]:
+    """The leaves of a tree of (named) tuples and parameter dataclasses (a ``WheeledParams``' table is not one)."""
+    if isinstance(tree, tuple):
+        return [leaf for child in tree for leaf in flatten(child)]
+    if dataclasses.is_dataclass(tree) and not isinstance(tree, type):
+        return [getattr(tree, field.name) for field in dataclasses.fields(tree) if field.name != "table"]
+    return [tree]
+
+
+def unflatten(template: Any, leaves: Iterator[Any]) -> Any:
+    """The tree shaped like ``template`` whose leaves are the next values of ``leaves`` (``flatten``'s inverse)."""
+    if isinstance(template, tuple):
+        children = [unflatten(child, leaves) for child in template]
+        return type(template)(*children) if hasattr(template, "_fields") else type(template)(children)
+    if dataclasses.is_dataclass(template) and not isinstance(template, type):
+        names = [field.name for field in dataclasses.fields(template) if field.name != "table"]
+        return replace_unchecked(template, {name: next(leaves) for name in names})
+    return next(leaves)
+
+
+class StepKernel:
+    """One env step of ``task`` as a compiled function (module docstring).
+
+    Attributes:
+        function: ``function(xp, leaves, action, params, noise) -> [leaves', entries, (r,
+            terminated, truncated), info]``, each argument a sequence: the state's leaves
+            (``flatten(state)``), the action's entries, ``flatten(params)`` and the noise σ z
+            (empty without noise); each result a list.
+        state_static: per state leaf, whether the kernel returns it as a number (not of the
+            state's shape), to be broadcast by a vector shell.
+        info_keys: the info fields' names, in order, with their sizes (None: one value, k: a
+            tuple of k values, which the info leaves list one after the other).
+        source: the generated code.
+    """
+
+    def __init__(self, task: Any, state: Any, params: Any) -> None:
+        self.task = task
+        self.state_template, self.params_template = state, params
+        sizes = [len(flatten(state)), task.robot.n_actions, len(flatten(params)), 0]
+        if task.observation_noise > 0.0:
+            sizes[3] = task.noise_size
+        info_keys: list[tuple[str, int | None]] = []
+
+        def step(xp: Any, leaves: tuple, action: tuple, params_leaves: tuple, noise: tuple) -> list:
+            state = unflatten(self.state_template, iter(leaves))
+            params = unflatten(self.params_template, iter(params_leaves))
+            new = task.transition(xp, params, state, action)
+            tracking = task.track(xp, params, new)
+            entries = task.observation(xp, params, new, tracking, noise if sizes[3] else None)
+            ends = (task.reward(xp, params, new, tracking), task.terminal(xp, params, new, tracking),
+                    task.truncated(xp, params, new))  # fmt: skip
+            info = task.info_fields(xp, params, new, tracking)
+            info_keys[:] = [(key, len(value) if isinstance(value, tuple) else None) for key, value in info.items()]
+            return [flatten(new), list(entries), list(ends), flatten(tuple(info.values()))]
+
+        kernel = compiler.compile_groups(step, sizes, [True, True, False, True], name="step_kernel")
+        self.function = kernel.function
+        self.source = kernel.source
+        self.state_static = kernel.static[0]
+        self.info_keys = tuple(info_keys)
+
+    @classmethod
+    def build(cls, task: Any, state: Any, params: Any) -> StepKernel | None:
+        """The kernel of ``task`` for states like ``state`` and parameters like ``params``; None if the task's
+        functions cannot be traced, or if its RK4 sub-step count at ``params`` is not the one a trace sees."""
+        robot = task.robot
+        if task.integrator_name == "rk4":
+            traced = robot.substeps(task.dt, robot.defaults)  # a traced limit reads the defaults
+            if robot.substeps(task.dt, params.robot) != traced:
+                return None
+        try:
+            return cls(task, state, params)
+        except (TypeError, ValueError, AttributeError, NotImplementedError, IndexError, KeyError):
+            return None
