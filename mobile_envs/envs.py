@@ -176,6 +176,7 @@ class TrackingEnv(_TaskView, gym.Env):
         self._param_leaves, self._kernel = flatten(self._params), None
         self._state: TaskState | None = None
         self._leaves: list[Any] | None = None  # the state's leaves after a fused step (``state`` is made on demand)
+        self._leaves_of: Any = None  # the kernel that returned them
         self._tracking_now: Any = None
         self._info_layout: Any = None
         self._nominal: Any = None
@@ -185,7 +186,7 @@ class TrackingEnv(_TaskView, gym.Env):
     def state(self) -> TaskState | None:
         """The episode's state (``mobile_envs.task.TaskState``), None before the first reset."""
         if self._state is None and self._leaves is not None:
-            self._state = unflatten(self._kernel.state_template, iter(self._leaves))
+            self._state = unflatten(self._leaves_of.state_template, iter(self._leaves))
         return self._state
 
     @state.setter
@@ -221,7 +222,7 @@ class TrackingEnv(_TaskView, gym.Env):
         noise = task.noise(self._params, task.draw_noise(self.np_random)).tolist() if task.observation_noise else ()
         leaves = self._leaves if self._leaves is not None else flatten(self._state)
         leaves, entries, ends, info = kernel.function(scalar, leaves, action, self._param_leaves, noise)
-        self._leaves, self._state, self._tracking_now = leaves, None, None
+        self._leaves, self._leaves_of, self._state, self._tracking_now = leaves, kernel, None, None
         if not sum(map(abs, entries)) < FLOAT32_MAX:
             self._raise_not_finite(entries)
         observation = np.array(entries, dtype=np.float32)

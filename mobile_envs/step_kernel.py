@@ -100,6 +100,10 @@ class StepKernel:
         self.state_static = kernel.static[0]
         self.info_keys = tuple(info_keys)
 
+    def __reduce__(self) -> tuple:
+        """Pickled as what it is traced from (the generated function is made again when unpickled)."""
+        return StepKernel, (self.task, self.state_template, self.params_template)
+
     @classmethod
     def build(cls, task: Any, state: Any, params: Any) -> StepKernel | None:
         """The kernel of ``task`` for states like ``state`` and parameters like ``params``; None if the task's
