@@ -505,11 +505,13 @@ class Kernel:
 
 def compile_groups(
     function: Callable[..., Sequence[Sequence[Any]]], sizes: Sequence[int], dynamic: Sequence[bool],
-    name: str = "kernel",
+    name: str = "kernel", known: Sequence[tuple[str, tuple[int, int], tuple[int, int]]] = (),
 ) -> Kernel:  # fmt: skip
     """Trace ``function(TRACER, *groups)`` (group g: ``sizes[g]`` symbols) and compile it (module docstring).
 
     ``dynamic[g]``: whether group g varies along a trajectory (``TracerNamespace.is_static``).
+    ``known``: (op, (g, i), (h, j)): the input h_j is op(input g_i) (``"sin"`` or ``"cos"``), given
+    by the caller, so that the function reads it where it calls op on g_i instead of computing it.
     Raises what the traced function raises (a model that branches on a traced value: TypeError).
     """
     global _GRAPH
@@ -517,6 +519,8 @@ def compile_groups(
     tracer_inputs = TRACER.state_inputs
     try:
         groups = [tuple(_node_input(f"g{g}_{i}") for i in range(size)) for g, size in enumerate(sizes)]
+        for op, (g, i), (h, j) in known:
+            _GRAPH.nodes[(op, _key(groups[g][i]))] = groups[h][j]
         TRACER.state_inputs = frozenset(
             f"g{g}_{i}" for g, size in enumerate(sizes) if dynamic[g] for i in range(size)
         )

@@ -177,6 +177,7 @@ class TrackingEnv(_TaskView, gym.Env):
         self._state: TaskState | None = None
         self._leaves: list[Any] | None = None  # the state's leaves after a fused step (``state`` is made on demand)
         self._leaves_of: Any = None  # the kernel that returned them
+        self._trig: list[Any] | None = None  # cos, sin of the state's angles the kernel reads (StepKernel.trig)
         self._tracking_now: Any = None
         self._info_layout: Any = None
         self._nominal: Any = None
@@ -191,7 +192,7 @@ class TrackingEnv(_TaskView, gym.Env):
 
     @state.setter
     def state(self, value: TaskState | None) -> None:
-        self._state, self._leaves, self._tracking_now = value, None, None
+        self._state, self._leaves, self._tracking_now, self._trig = value, None, None, None
 
     def _model_error(self) -> Any:
         return self.task.model_error if self.state is None else self.state.model_error
@@ -221,7 +222,8 @@ class TrackingEnv(_TaskView, gym.Env):
         action = self._check_action(action)
         noise = task.noise(self._params, task.draw_noise(self.np_random)).tolist() if task.observation_noise else ()
         leaves = self._leaves if self._leaves is not None else flatten(self._state)
-        leaves, entries, ends, info = kernel.function(scalar, leaves, action, self._param_leaves, noise)
+        trig = self._trig if self._trig is not None and self._leaves_of is kernel else kernel.trig(scalar, leaves)
+        leaves, entries, ends, info, self._trig = kernel.function(scalar, leaves, action, self._param_leaves, noise, trig)
         self._leaves, self._leaves_of, self._state, self._tracking_now = leaves, kernel, None, None
         if not sum(map(abs, entries)) < FLOAT32_MAX:
             self._raise_not_finite(entries)
@@ -392,10 +394,20 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
             self._rngs.append(rng)
             self._seeds.append(seed)
         self.state: TaskState | None = None
+        self._trig_of: Any = None  # the kernel whose angles self._trig holds
         self._tracking: Any = None
         self._needs_reset = np.zeros(self.num_envs, dtype=bool)
         self._nominal: Any = None
         self._renderers: dict[int, Any] = {}
+
+    @property
+    def state(self) -> TaskState | None:
+        """The N episodes' state (``mobile_envs.task.TaskState`` of arrays of shape (N,)), None before a reset."""
+        return self._state
+
+    @state.setter
+    def state(self, value: TaskState | None) -> None:
+        self._state, self._trig = value, None
 
     @property
     def np_random_seed(self) -> tuple[int, ...]:
@@ -471,7 +483,12 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
         fresh = task.initial(np, params, draws, np.zeros(len(rows)), options)
         if self.dtype != np.float64:  # drawn and mapped in float64, as the single env, then stored in dtype
             fresh = tree_map(lambda leaf: leaf.astype(self.dtype) if leaf.dtype.kind == "f" else leaf, fresh)
-        self.state = fresh if self.state is None else put_rows(self.state, rows, fresh)
+        if self.state is None or self._trig is None or len(rows) == self.num_envs:
+            self.state = fresh if self.state is None else put_rows(self.state, rows, fresh)
+            return
+        # the other rows keep the sines the last step computed; the new rows' are of their start
+        self._state = put_rows(self.state, rows, fresh)
+        self._trig = put_rows(tuple(self._trig), rows, tuple(self._trig_of.trig(np, flatten(fresh))))
 
     def _rows_of(self, rows: Any) -> EnvParams:
         """The parameters of ``rows`` (all of them as they are unless some vary per sub-env)."""
@@ -499,11 +516,14 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
             noise = np.zeros((task.noise_size, n), dtype=self.dtype)
             noise[:, rows] = self._draw_noise(rows, self._rows_of(rows))
         before = flatten(self.state)
-        leaves, entries, ends, info_leaves = kernel.function(np, before, tuple(action.T), self._param_leaves, noise)
+        trig = self._trig if self._trig is not None and self._trig_of is kernel else kernel.trig(np, before)
+        leaves, entries, ends, info_leaves, trig = kernel.function(
+            np, before, tuple(action.T), self._param_leaves, noise, trig
+        )
         for i, static in enumerate(kernel.state_static):
             if static:  # a number where the state has an array: one value per sub-env
                 leaves[i] = np.full(n, leaves[i], dtype=np.asarray(before[i]).dtype)
-        self.state = unflatten(kernel.state_template, iter(leaves))
+        self._state, self._trig, self._trig_of = unflatten(kernel.state_template, iter(leaves)), trig, kernel
         self._tracking = None
         observation = self._checked(pack_rows(entries), self.state, range(n))
         reward, terminated, truncated = (_rows(value, n, dtype) for value, dtype in zip(ends, (np.float64, bool, bool)))

@@ -16,6 +16,11 @@ plant effect) dropped, and only the entries the outputs read looked at. Python f
 (``backend.scalar``) and numpy arrays run the same code, so the single env and a vector env
 stay bit-identical.
 
+The step reads cos and sin of the state's angles (θ, a steering angle β) where the robot's
+integrator does: the previous step computed them already, for the tracking and the measured
+velocities, so the kernel returns them and takes them back (``trig``; after a reset the shells
+compute them from the state).
+
 The numbers are those of the functions called one by one, with two exceptions of the last
 bits: the sine and cosine of an angle just wrapped to (−π, π] are those of the angle before
 the wrap (``compile``'s periodicity rule; they differ only in the steps where the wrap adds a
@@ -63,10 +68,14 @@ class StepKernel:
     """One env step of ``task`` as a compiled function (module docstring).
 
     Attributes:
-        function: ``function(xp, leaves, action, params, noise) -> [leaves', entries, (r,
-            terminated, truncated), info]``, each argument a sequence: the state's leaves
-            (``flatten(state)``), the action's entries, ``flatten(params)`` and the noise σ z
-            (empty without noise); each result a list.
+        function: ``function(xp, leaves, action, params, noise, trig) -> [leaves', entries, (r,
+            terminated, truncated), info, trig']``, each argument a sequence: the state's leaves
+            (``flatten(state)``), the action's entries, ``flatten(params)``, the noise σ z
+            (empty without noise) and cos, sin of the state's ``angles`` (``trig``); each result
+            a list.
+        angles: the indices (among the state's leaves) of the robot's angles (θ, β, ...) whose
+            sine and cosine the step reads: the previous step computed them (of the angle after
+            the step), so the shells pass them back (``trig`` after a reset).
         state_static: per state leaf, whether the kernel returns it as a number (not of the
             state's shape), to be broadcast by a vector shell.
         info_keys: the info fields' names, in order, with their sizes (None: one value, k: a
@@ -74,15 +83,21 @@ class StepKernel:
         source: the generated code.
     """
 
-    def __init__(self, task: Any, state: Any, params: Any) -> None:
+    def __init__(self, task: Any, state: Any, params: Any, angles: tuple[int, ...] | None = None) -> None:
         self.task = task
         self.state_template, self.params_template = state, params
-        sizes = [len(flatten(state)), task.robot.n_actions, len(flatten(params)), 0]
+        if angles is None:  # first every angle of the robot's state, then those whose sine the step reads
+            everything = tuple(range(2, len(task.robot.State._fields)))
+            read = StepKernel(task, state, params, everything).used_trig
+            angles = tuple(i for k, i in enumerate(everything) if 2 * k in read or 2 * k + 1 in read)
+        self.angles = angles
+        sizes = [len(flatten(state)), task.robot.n_actions, len(flatten(params)), 0, 2 * len(angles)]
         if task.observation_noise > 0.0:
             sizes[3] = task.noise_size
         info_keys: list[tuple[str, int | None]] = []
+        known = [(op, (0, i), (4, 2 * k + m)) for k, i in enumerate(angles) for m, op in enumerate(("cos", "sin"))]
 
-        def step(xp: Any, leaves: tuple, action: tuple, params_leaves: tuple, noise: tuple) -> list:
+        def step(xp: Any, leaves: tuple, action: tuple, params_leaves: tuple, noise: tuple, trig: tuple) -> list:
             state = unflatten(self.state_template, iter(leaves))
             params = unflatten(self.params_template, iter(params_leaves))
             new = task.transition(xp, params, state, action)
@@ -92,17 +107,25 @@ class StepKernel:
                     task.truncated(xp, params, new))  # fmt: skip
             info = task.info_fields(xp, params, new, tracking)
             info_keys[:] = [(key, len(value) if isinstance(value, tuple) else None) for key, value in info.items()]
-            return [flatten(new), list(entries), list(ends), flatten(tuple(info.values()))]
+            new_leaves = flatten(new)
+            new_trig = [f(new_leaves[i]) for i in angles for f in (xp.cos, xp.sin)]
+            return [new_leaves, list(entries), list(ends), flatten(tuple(info.values())), new_trig]
 
-        kernel = compiler.compile_groups(step, sizes, [True, True, False, True], name="step_kernel")
+        kernel = compiler.compile_groups(step, sizes, [True, True, False, True, True], "step_kernel", known)
         self.function = kernel.function
         self.source = kernel.source
         self.state_static = kernel.static[0]
+        self.used_trig = set(kernel.used[4])
         self.info_keys = tuple(info_keys)
+
+    def trig(self, xp: Any, leaves: list[Any]) -> list[Any]:
+        """cos and sin of the state's angles the step reads them of (``angles``), from the state's leaves: the
+        kernel's last argument after a reset (its last result after a step)."""
+        return [f(leaves[i]) for i in self.angles for f in (xp.cos, xp.sin)]
 
     def __reduce__(self) -> tuple:
         """Pickled as what it is traced from (the generated function is made again when unpickled)."""
-        return StepKernel, (self.task, self.state_template, self.params_template)
+        return StepKernel, (self.task, self.state_template, self.params_template, self.angles)
 
     @classmethod
     def build(cls, task: Any, state: Any, params: Any) -> StepKernel | None:
