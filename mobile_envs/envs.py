@@ -39,7 +39,7 @@ from mobile_envs.backend import put_rows, row_of, scalar, stack_rows, take_rows,
 from mobile_envs.observation import pack_rows
 from mobile_envs.params import replace_unchecked
 from mobile_envs.registry import ROBOT_NAMES
-from mobile_envs.step_kernel import StepKernel, flatten, unflatten
+from mobile_envs.step_kernel import StepKernel, flatten
 from mobile_envs.task import DTYPES, EnvParams, TaskState, TrackingTask
 from mobile_envs.validation import check_choice, is_numeric
 
@@ -187,7 +187,7 @@ class TrackingEnv(_TaskView, gym.Env):
     def state(self) -> TaskState | None:
         """The episode's state (``mobile_envs.task.TaskState``), None before the first reset."""
         if self._state is None and self._leaves is not None:
-            self._state = unflatten(self._leaves_of.state_template, iter(self._leaves))
+            self._state = self._leaves_of.tree.unflatten(self._leaves)
         return self._state
 
     @state.setter
@@ -221,7 +221,7 @@ class TrackingEnv(_TaskView, gym.Env):
         task = self.task
         action = self._check_action(action)
         noise = task.noise(self._params, task.draw_noise(self.np_random)).tolist() if task.observation_noise else ()
-        leaves = self._leaves if self._leaves is not None else flatten(self._state)
+        leaves = self._leaves if self._leaves is not None else kernel.tree.flatten(self._state)
         trig = self._trig if self._trig is not None and self._leaves_of is kernel else kernel.trig(scalar, leaves)
         leaves, entries, ends, info, self._trig = kernel.function(scalar, leaves, action, self._param_leaves, noise, trig)
         self._leaves, self._leaves_of, self._state, self._tracking_now = leaves, kernel, None, None
@@ -515,7 +515,7 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
             rows = np.setdiff1d(np.arange(n), restart) if restart.size else range(n)
             noise = np.zeros((task.noise_size, n), dtype=self.dtype)
             noise[:, rows] = self._draw_noise(rows, self._rows_of(rows))
-        before = flatten(self.state)
+        before = kernel.tree.flatten(self._state)
         trig = self._trig if self._trig is not None and self._trig_of is kernel else kernel.trig(np, before)
         leaves, entries, ends, info_leaves, trig = kernel.function(
             np, before, tuple(action.T), self._param_leaves, noise, trig
@@ -523,9 +523,9 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
         for i, static in enumerate(kernel.state_static):
             if static:  # a number where the state has an array: one value per sub-env
                 leaves[i] = np.full(n, leaves[i], dtype=np.asarray(before[i]).dtype)
-        self._state, self._trig, self._trig_of = unflatten(kernel.state_template, iter(leaves)), trig, kernel
+        self._state, self._trig, self._trig_of = kernel.tree.unflatten(leaves), trig, kernel
         self._tracking = None
-        observation = self._checked(pack_rows(entries), self.state, range(n))
+        observation = self._checked(_pack(entries, kernel, n), self._state, range(n))
         reward, terminated, truncated = (_rows(value, n, dtype) for value, dtype in zip(ends, (np.float64, bool, bool)))
         info = self._info_of(kernel, info_leaves)
         if restart.size:  # NextStep: the action of a finished sub-env is ignored, it starts anew
@@ -707,6 +707,15 @@ def _info_layout(keys: tuple) -> tuple[list[tuple[str, int, int]], list[tuple[st
     if vectors and singles and vectors[-1][2] > singles[0][1]:
         raise ValueError("the info fields with several values must come before the single ones")
     return vectors, singles, vectors[-1][2] if vectors else 0
+
+
+def _pack(entries: list[Any], kernel: StepKernel, num_envs: int) -> np.ndarray:
+    """The (N, k) float32 observation from a fused step's entries (``observation.pack_rows``'s result):
+    one conversion of them all, then one transposed copy (the entries that do not depend on the state are
+    numbers: broadcast first)."""
+    if kernel.entries_static:
+        entries = [np.full(num_envs, e) if static else e for e, static in zip(entries, kernel.entries_static, strict=True)]
+    return np.array(entries, dtype=np.float32).T.copy()
 
 
 def _rows(value: Any, num_envs: int, dtype: Any = None, copy: bool = False) -> np.ndarray:

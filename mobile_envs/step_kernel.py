@@ -64,6 +64,42 @@ def unflatten(template: Any, leaves: Iterator[Any]) -> Any:
     return next(leaves)
 
 
+class TreeCode:
+    """``flatten`` and ``unflatten`` for trees shaped like ``template``, generated once as straight-line code.
+
+    The shells flatten the state and rebuild it at every step: the generic functions walk the tree
+    (a few microseconds of ``isinstance`` calls); these index it directly.
+    """
+
+    def __init__(self, template: Any) -> None:
+        namespace: dict[str, Any] = {"_replace": replace_unchecked}
+        paths: list[str] = []
+
+        def build(node: Any, path: str) -> str:
+            if isinstance(node, tuple):
+                parts = [build(child, f"{path}[{i}]") for i, child in enumerate(node)]
+                if hasattr(node, "_fields"):
+                    name = f"_c{len(namespace)}"
+                    namespace[name] = type(node)
+                    return f"{name}({', '.join(parts)})"
+                return f"({''.join(part + ', ' for part in parts)})"
+            if dataclasses.is_dataclass(node) and not isinstance(node, type):
+                names = [field.name for field in dataclasses.fields(node) if field.name != "table"]
+                name = f"_c{len(namespace)}"
+                namespace[name] = node
+                values = ", ".join(f"{n!r}: {build(getattr(node, n), f'{path}.{n}')}" for n in names)
+                return f"_replace({name}, {{{values}}})"
+            paths.append(path)
+            return f"leaves[{len(paths) - 1}]"
+
+        rebuilt = build(template, "tree")
+        source = f"def flatten(tree):\n    return [{', '.join(paths)}]\n\ndef unflatten(leaves):\n    return {rebuilt}\n"
+        exec(compile(source, "<mobile_envs.step_kernel tree>", "exec"), namespace)
+        self.flatten: Any = namespace["flatten"]
+        self.unflatten: Any = namespace["unflatten"]
+        self.size = len(paths)
+
+
 class StepKernel:
     """One env step of ``task`` as a compiled function (module docstring).
 
@@ -114,7 +150,9 @@ class StepKernel:
         kernel = compiler.compile_groups(step, sizes, [True, True, False, True, True], "step_kernel", known)
         self.function = kernel.function
         self.source = kernel.source
+        self.tree = TreeCode(state)  # the state's flatten and unflatten, as straight-line code
         self.state_static = kernel.static[0]
+        self.entries_static = kernel.static[1] if any(kernel.static[1]) else None
         self.used_trig = set(kernel.used[4])
         self.info_keys = tuple(info_keys)
 
