@@ -566,12 +566,14 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
         info: dict[str, Any] = {}
         mask = np.ones(self.num_envs, dtype=bool)
         index = 0
+        if kernel.info_static:  # a number where a field does not depend on the state: one per sub-env
+            leaves = [_rows(v, self.num_envs) if static else v for v, static in zip(leaves, kernel.info_static, strict=True)]
         for key, size in kernel.info_keys:
             if size is None:
                 info[key] = _rows(leaves[index], self.num_envs, None, copy=True)
                 index += 1
-            else:
-                info[key] = _columns(tuple(leaves[index : index + size]), self.num_envs)
+            else:  # (N, size), the transpose of one (size, N) array, as the observation
+                info[key] = _rows(np.array(leaves[index : index + size]).T, self.num_envs)
                 index += size
             info[f"_{key}"] = mask.copy()
         if "action_delay" in info:  # an integer, as the single env reports it
@@ -710,12 +712,13 @@ def _info_layout(keys: tuple) -> tuple[list[tuple[str, int, int]], list[tuple[st
 
 
 def _pack(entries: list[Any], kernel: StepKernel, num_envs: int) -> np.ndarray:
-    """The (N, k) float32 observation from a fused step's entries (``observation.pack_rows``'s result):
-    one conversion of them all, then one transposed copy (the entries that do not depend on the state are
-    numbers: broadcast first)."""
+    """The (N, k) float32 observation from a fused step's entries, in one conversion: the transpose of a
+    (k, N) array (Fortran order: row i of the batch is strided, each entry's column contiguous, as the
+    analytic laws read it; ``agents.base``), without the transposing copy (the entries that do not depend
+    on the state are numbers: broadcast first)."""
     if kernel.entries_static:
         entries = [np.full(num_envs, e) if static else e for e, static in zip(entries, kernel.entries_static, strict=True)]
-    return np.array(entries, dtype=np.float32).T.copy()
+    return np.array(entries, dtype=np.float32).T
 
 
 def _rows(value: Any, num_envs: int, dtype: Any = None, copy: bool = False) -> np.ndarray:

@@ -153,6 +153,7 @@ class StepKernel:
         self.tree = TreeCode(state)  # the state's flatten and unflatten, as straight-line code
         self.state_static = kernel.static[0]
         self.entries_static = kernel.static[1] if any(kernel.static[1]) else None
+        self.info_static = kernel.static[3] if any(kernel.static[3]) else None
         self.used_trig = set(kernel.used[4])
         self.info_keys = tuple(info_keys)
 

@@ -70,6 +70,10 @@ POSITION_REWARD_WEIGHT = 0.6
 HEADING_REWARD_WEIGHT = 0.4
 POSITION_REWARD_SCALE = 0.1  # [m]
 EFFORT_PENALTY_WEIGHT = 0.05
+REWARD_EXPONENT_FLOOR = -80.0
+"""The least argument of the position reward's exp (‖e‖ ≥ 8 m): exp(−80) ≈ 2e-35, a normal number in float32 too.
+Below, exp's result is subnormal or zero, where numpy's exp takes a slow path (15 to 200 times its usual
+time); the reward changes by less than 0.6 exp(−80)."""
 RESET_OPTIONS = ("pose", "steering_angle")
 DTYPES = ("float64", "float32")
 
@@ -407,9 +411,11 @@ class TrackingTask:
         return entries
 
     def reward(self, xp: Any, params: EnvParams, state: TaskState, tracking: Tracking) -> Value:
-        """r = 0.6 exp(−‖e‖/0.1) + 0.4 (1 + cos e_θ)/2 − 0.05 effort (module docstring)."""
+        """r = 0.6 exp(−‖e‖/0.1) + 0.4 (1 + cos e_θ)/2 − 0.05 effort (module docstring); the exp's argument
+        is floored at ``REWARD_EXPONENT_FLOOR`` (‖e‖ = 8 m; beyond, the term is below 1e-35)."""
         return (
-            POSITION_REWARD_WEIGHT * xp.exp(tracking.distance * (-1.0 / POSITION_REWARD_SCALE))
+            POSITION_REWARD_WEIGHT
+            * xp.exp(xp.maximum(tracking.distance * (-1.0 / POSITION_REWARD_SCALE), REWARD_EXPONENT_FLOOR))
             + (0.5 * HEADING_REWARD_WEIGHT) * (1.0 + tracking.heading_error_cos)
             - EFFORT_PENALTY_WEIGHT * state.effort
         )
@@ -433,7 +439,7 @@ class TrackingTask:
         ref, pose = tracking.reference, state.robot
         info = {
             "pose": (pose.x, pose.y, pose.theta),
-            "reference_pose": (ref.x, ref.y, wrap_angle(xp, ref.heading)),
+            "reference_pose": (ref.x, ref.y, xp.arctan2(ref.heading_sin, ref.heading_cos)),
             "position_error": (tracking.error_x, tracking.error_y),
             "heading_error": tracking.heading_error,
             "time": state.step * self.dt,
