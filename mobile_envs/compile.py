@@ -521,9 +521,7 @@ def compile_groups(
         groups = [tuple(_node_input(f"g{g}_{i}") for i in range(size)) for g, size in enumerate(sizes)]
         for op, (g, i), (h, j) in known:
             _GRAPH.nodes[(op, _key(groups[g][i]))] = groups[h][j]
-        TRACER.state_inputs = frozenset(
-            f"g{g}_{i}" for g, size in enumerate(sizes) if dynamic[g] for i in range(size)
-        )
+        TRACER.state_inputs = frozenset(f"g{g}_{i}" for g, size in enumerate(sizes) if dynamic[g] for i in range(size))
         outputs = [list(group) for group in function(TRACER, *groups)]
         flat = [o for group in outputs for o in group]
         lines = _emit(flat, [])

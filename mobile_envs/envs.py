@@ -18,9 +18,14 @@ info dict has the same keys, dtypes and masks, ``final_obs`` / ``final_info`` in
 ``np_random_seed`` is the tuple of the sub-envs' seeds; ``render`` returns one frame per
 sub-env. In float64 (the default) the task's float and numpy paths do the same operations in
 the same order, so sub-env i and the single env agree bit for bit
-(``tests/mobile_envs/test_single_equals_vector.py``; for the (2,1), (1,2) and user wheel-table
-robots up to the last bits of their posture model, which the float and numpy paths still
-compute in different orders).
+(``tests/mobile_envs/test_single_equals_vector.py``).
+
+A step is one call of the task's fused step (``mobile_envs.step_kernel``: transition, tracking,
+observation, reward, episode end and info traced once into one function), on Python floats in
+the single env and on arrays of shape (N,) in the vector env; resets, and a task whose functions
+cannot be traced, call ``TrackingTask``'s functions one by one. The vector env's observation
+(and its info's (N, k) fields) after a step is the transpose of one (k, N) array: Fortran
+order, each entry's column contiguous (no transposing copy; numpy and torch read either order).
 """
 
 from __future__ import annotations
@@ -223,7 +228,9 @@ class TrackingEnv(_TaskView, gym.Env):
         noise = task.noise(self._params, task.draw_noise(self.np_random)).tolist() if task.observation_noise else ()
         leaves = self._leaves if self._leaves is not None else kernel.tree.flatten(self._state)
         trig = self._trig if self._trig is not None and self._leaves_of is kernel else kernel.trig(scalar, leaves)
-        leaves, entries, ends, info, self._trig = kernel.function(scalar, leaves, action, self._param_leaves, noise, trig)
+        leaves, entries, ends, info, self._trig = kernel.function(
+            scalar, leaves, action, self._param_leaves, noise, trig
+        )
         self._leaves, self._leaves_of, self._state, self._tracking_now = leaves, kernel, None, None
         if not sum(map(abs, entries)) < FLOAT32_MAX:
             self._raise_not_finite(entries)
@@ -526,7 +533,9 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
         self._state, self._trig, self._trig_of = kernel.tree.unflatten(leaves), trig, kernel
         self._tracking = None
         observation = self._checked(_pack(entries, kernel, n), self._state, range(n))
-        reward, terminated, truncated = (_rows(value, n, dtype) for value, dtype in zip(ends, (np.float64, bool, bool)))
+        reward, terminated, truncated = (
+            _rows(value, n, dtype) for value, dtype in zip(ends, (np.float64, bool, bool), strict=True)
+        )
         info = self._info_of(kernel, info_leaves)
         if restart.size:  # NextStep: the action of a finished sub-env is ignored, it starts anew
             self._reset_rows(restart)
@@ -567,7 +576,9 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
         mask = np.ones(self.num_envs, dtype=bool)
         index = 0
         if kernel.info_static:  # a number where a field does not depend on the state: one per sub-env
-            leaves = [_rows(v, self.num_envs) if static else v for v, static in zip(leaves, kernel.info_static, strict=True)]
+            leaves = [
+                _rows(v, self.num_envs) if static else v for v, static in zip(leaves, kernel.info_static, strict=True)
+            ]
         for key, size in kernel.info_keys:
             if size is None:
                 info[key] = _rows(leaves[index], self.num_envs, None, copy=True)
@@ -717,7 +728,9 @@ def _pack(entries: list[Any], kernel: StepKernel, num_envs: int) -> np.ndarray:
     analytic laws read it; ``agents.base``), without the transposing copy (the entries that do not depend
     on the state are numbers: broadcast first)."""
     if kernel.entries_static:
-        entries = [np.full(num_envs, e) if static else e for e, static in zip(entries, kernel.entries_static, strict=True)]
+        entries = [
+            np.full(num_envs, e) if static else e for e, static in zip(entries, kernel.entries_static, strict=True)
+        ]
     return np.array(entries, dtype=np.float32).T
 
 

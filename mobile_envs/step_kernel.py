@@ -93,7 +93,9 @@ class TreeCode:
             return f"leaves[{len(paths) - 1}]"
 
         rebuilt = build(template, "tree")
-        source = f"def flatten(tree):\n    return [{', '.join(paths)}]\n\ndef unflatten(leaves):\n    return {rebuilt}\n"
+        source = (
+            f"def flatten(tree):\n    return [{', '.join(paths)}]\n\ndef unflatten(leaves):\n    return {rebuilt}\n"
+        )
         exec(compile(source, "<mobile_envs.step_kernel tree>", "exec"), namespace)
         self.flatten: Any = namespace["flatten"]
         self.unflatten: Any = namespace["unflatten"]
