@@ -14,7 +14,9 @@ small calls per wheel; so each robot traces it **once**, at construction:
      a constant within 1e-15 of 0 or ±1 becomes exactly that (so cos(π/2) is 0, not 6e-17,
      and a fixed wheel's row has no round-off entries);
    - **algebraic identities** that hold for finite values: x + 0, x − 0, x · 1, x / 1 are x,
-     x · 0 and 0 / x are 0, −(−x) is x;
+     x · 0 and 0 / x are 0, −(−x) is x, (x + x) · 0.5 is x; signs (of a negative constant
+     factor too: (−c) x = −(c x), exactly) are moved outwards, so that c x − (−c) x is 2 c x and
+     c x + (−c) x is 0;
    - **common-subexpression elimination by hashing**: a node is identified by its operation
      and its arguments, so an expression computed twice is one node;
    - **angle addition**: the sine or cosine of an angle plus a constant (a wheel's α + β + γ)
@@ -257,6 +259,14 @@ _CONSTANT_OPS: dict[str, Callable[..., Any]] = {
 }
 
 
+def _is_negative_constant(value: Any) -> bool:
+    return _is_constant(value) and not isinstance(value, bool) and value < 0.0 and value != -1.0
+
+
+def _is_doubled(value: Any) -> bool:
+    return isinstance(value, Expr) and value.op == "add" and value.args[0] is value.args[1]
+
+
 def _fold(op: str, args: tuple) -> Any:
     """The value of ``op(*args)`` if it is known at trace time (constants, identities), else ``_NO_FOLD``."""
     if all(_is_constant(a) for a in args):
@@ -276,6 +286,16 @@ def _fold(op: str, args: tuple) -> Any:
         return _node("neg", _node(op, a.args[0] if neg_a else a, b.args[0] if neg_b else b))
     if op in ("mul", "div") and neg_a and neg_b:
         return _node(op, a.args[0], b.args[0])
+    # A negative constant factor as a sign outside (exact: rounding is symmetric), so that c x − (−c) x
+    # and c x + (−c) x are seen as 2 c x and 0.
+    if op in ("mul", "div") and _is_negative_constant(a) and isinstance(b, Expr):
+        return _node("neg", _node(op, -a, b))
+    if op in ("mul", "div") and _is_negative_constant(b) and isinstance(a, Expr):
+        return _node("neg", _node(op, a, -b))
+    if op == "mul" and (a == 0.5 if _is_constant(a) else False) and _is_doubled(b):
+        return b.args[0]  # (x + x) / 2 = x exactly (below overflow)
+    if op == "mul" and (b == 0.5 if _is_constant(b) else False) and _is_doubled(a):
+        return a.args[0]
     if op == "add" and neg_b:
         return _node("sub", a, b.args[0])
     if op == "add" and neg_a:
