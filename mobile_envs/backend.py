@@ -40,11 +40,15 @@ import numpy as np
 
 
 def _numpy_on_floats(ufunc: Any) -> Callable[..., float]:
-    """``ufunc`` on Python floats, returning a Python float (numpy's result, bit for bit)."""
+    """``ufunc`` (of one or two arguments) on Python floats, returning a Python float (numpy's result, bit for bit)."""
 
-    def function(*args: float) -> float:
-        return float(ufunc(*args))
+    def unary(x: float) -> float:
+        return float(ufunc(x))
 
+    def binary(y: float, x: float) -> float:
+        return float(ufunc(y, x))
+
+    function = unary if ufunc.nin == 1 else binary
     function.__name__ = ufunc.__name__
     return function
 
