@@ -473,7 +473,7 @@ def _emit(outputs: Sequence[Any], names: Sequence[str]) -> list[str]:
         if node.op in _INFIX:
             code = f"({arg(node.args[0])} {_INFIX[node.op]} {arg(node.args[1])})"
         elif node.op == "neg":
-            code = f"(-{arg(node.args[0])})"
+            code = _negated_constant_factor(node.args[0], uses, arg) or f"(-{arg(node.args[0])})"
         else:
             code = f"{_CALLS[node.op]}({', '.join(arg(a) for a in node.args)})"
         if uses.get(index, 0) > 1:
@@ -483,6 +483,20 @@ def _emit(outputs: Sequence[Any], names: Sequence[str]) -> list[str]:
             text[index] = code
     lines.append(f"    return ({', '.join(arg(o) for o in outputs)},)")
     return lines
+
+
+def _negated_constant_factor(value: Any, uses: dict[int, int], arg: Callable[[Any], str]) -> str | None:
+    """−(c x) or −(x / c) written as (−c) x or x / (−c) (the same number, one operation less), when the
+    product is used only there; else None. The graph keeps the sign outside (``_fold``) for its cancellations."""
+    if not isinstance(value, Expr) or value.op not in ("mul", "div") or uses.get(value.index, 0) != 1:
+        return None
+    a, b = value.args
+    symbol = _INFIX[value.op]
+    if _is_constant(a) and not isinstance(a, bool) and value.op == "mul":
+        return f"({arg(-a)} {symbol} {arg(b)})"
+    if _is_constant(b) and not isinstance(b, bool):
+        return f"({arg(a)} {symbol} {arg(-b)})"
+    return None
 
 
 _CACHE: dict[Any, tuple[Callable[..., tuple], str]] = {}
