@@ -27,7 +27,9 @@ the wrap (``compile``'s periodicity rule; they differ only in the steps where th
 turn, by the rounding of 2π), and the trivial operations are dropped (x + 0 keeps the sign
 of a zero x, which −0 + 0 would not).
 
-The kernel is rebuilt when the parameters are set (``env.params = ...``): it reads their
+Kernels are cached by what they are traced from (the task's configuration, the parameters'
+structure), so a second env of the same configuration does not trace again. The kernel is
+rebuilt when the parameters are set (``env.params = ...``): it reads their
 structure, not their values, except that an RK4 robot's sub-step count (read from the
 actuator limits) is checked to be the one traced. A task whose functions cannot be traced (a
 user reference that calls numpy itself, a model that branches on a value) has no kernel
@@ -177,7 +179,38 @@ class StepKernel:
             traced = robot.substeps(task.dt, robot.defaults)  # a traced limit reads the defaults
             if robot.substeps(task.dt, params.robot) != traced:
                 return None
+        key = _cache_key(task, params)
+        if key is not None and key in _KERNELS:
+            return _KERNELS[key]
         try:
-            return cls(task, state, params)
+            kernel = cls(task, state, params)
         except (TypeError, ValueError, AttributeError, NotImplementedError, IndexError, KeyError):
             return None
+        if key is not None:
+            if len(_KERNELS) >= MAX_CACHED:
+                _KERNELS.pop(next(iter(_KERNELS)))
+            _KERNELS[key] = kernel
+        return kernel
+
+
+MAX_CACHED = 64
+_KERNELS: dict[Any, StepKernel] = {}
+
+
+def _cache_key(task: Any, params: Any) -> Any:
+    """What a kernel is traced from: the task's whole configuration (its pickle) and the parameters'
+    structure (their leaves' values are arguments); None for a task that does not pickle (no cache)."""
+    import pickle
+
+    def structure(tree: Any) -> Any:
+        if isinstance(tree, tuple):
+            return (type(tree), tuple(structure(child) for child in tree))
+        if dataclasses.is_dataclass(tree) and not isinstance(tree, type):
+            return (type(tree), tuple(f.name for f in dataclasses.fields(tree)), getattr(tree, "table", None))
+        return None
+
+    try:
+        config = {k: v for k, v in vars(task).items() if k not in ("action_space", "observation_space")}  # RNGs
+        return type(task), pickle.dumps(config), structure(params)
+    except Exception:  # a user reference with a closure, ...: traced for this env alone
+        return None
