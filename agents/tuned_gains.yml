@@ -136,6 +136,108 @@ diff_drive:
       worst_half_report: 0.164125, wrong_way_tuned: 0, wrong_way_report: 0}
     command: mobile-envs tune --controller static --env mobile_envs/DiffDrive-v0 --trials 80 --out runs/tune/DiffDrive-static
       --gains-file agents/tuned_gains.yml
+  pure_pursuit:
+    gains: {lookahead_time: 0.1339, speed_gain: 8.474}
+    report_gains: {lookahead_time: 0.3, speed_gain: 2.0}
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
+        reference_preview: true
+      episodes: 64
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 40
+      pruned: 13
+      pruning_prefix_steps: 250
+      sub_env_steps: 2368000
+      sampler: TPE, seed 0
+      best_trial: 22
+      best_value: 0.0477665
+      report_value: 0.0734663
+      action_high: [60.0, 60.0]
+      wall_time_s: 294.3
+      new_trials: 40
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0560156, rms_report: 0.0739232, worst_half_tuned: 0.0883792,
+      worst_half_report: 0.106923, wrong_way_tuned: 0, wrong_way_report: 0}
+    command: mobile-envs tune --controller pure_pursuit --env mobile_envs/DiffDrive-v0 --trials 40 --out
+      /work/runs/tune-DiffDrive-pure_pursuit --gains-file agents/tuned_gains.yml
+  stanley:
+    gains: {cross_track_gain: 12.58, softening_speed: 1.785, speed_gain: 19.73}
+    report_gains: {cross_track_gain: 2.5, softening_speed: 0.5, speed_gain: 2.0}
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
+        reference_preview: true
+      episodes: 64
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 40
+      pruned: 9
+      pruning_prefix_steps: 250
+      sub_env_steps: 2624000
+      sampler: TPE, seed 0
+      best_trial: 29
+      best_value: 0.042413
+      report_value: 0.0707003
+      action_high: [60.0, 60.0]
+      wall_time_s: 422.5
+      new_trials: 40
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0507341, rms_report: 0.0659644, worst_half_tuned: 0.0762821,
+      worst_half_report: 0.0876532, wrong_way_tuned: 0, wrong_way_report: 0}
+    command: mobile-envs tune --controller stanley --env mobile_envs/DiffDrive-v0 --trials 40 --out /work/runs/tune-DiffDrive-stanley
+      --gains-file agents/tuned_gains.yml
+  mpc:
+    gains: {position_weight: 14.81, heading_weight: 1.83, speed_weight: 0.132, turn_weight: 0.0001578}
+    report_gains: {position_weight: 100.0, heading_weight: 1.0, speed_weight: 0.01, turn_weight: 0.0001}
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
+        reference_preview: true
+      episodes: 16
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 20
+      pruned: 2
+      pruning_prefix_steps: 250
+      sub_env_steps: 368000
+      sampler: TPE, seed 0
+      best_trial: 19
+      best_value: 0.0414418
+      report_value: 0.0850461
+      action_high: [60.0, 60.0]
+      wall_time_s: 802.1
+      new_trials: 20
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0434194, rms_report: 0.160242, worst_half_tuned: 0.0635495,
+      worst_half_report: 0.284488, wrong_way_tuned: 0, wrong_way_report: 0}
+    command: mobile-envs tune --controller mpc --env mobile_envs/DiffDrive-v0 --trials 20 --out /work/runs/tune-DiffDrive-mpc
+      --episodes 16 --gains-file agents/tuned_gains.yml
 tricycle:
   hybrid:
     gains: {kp: 7.009, kd: 2.493, static_kp: 0.5368, d: 0.0365, switch_fraction: 0.174}
@@ -269,6 +371,40 @@ tricycle:
       worst_half_report: 0.58844, wrong_way_tuned: 0, wrong_way_report: 0}
     command: mobile-envs tune --controller static --env mobile_envs/Tricycle-v0 --trials 80 --out runs/tune/Tricycle-static
       --gains-file agents/tuned_gains.yml
+  pure_pursuit:
+    gains: {lookahead_time: 0.2561, speed_gain: 22.73}
+    report_gains: {lookahead_time: 0.3, speed_gain: 2.0}
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
+        reference_preview: true
+      episodes: 64
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 40
+      pruned: 14
+      pruning_prefix_steps: 250
+      sub_env_steps: 2304000
+      sampler: TPE, seed 0
+      best_trial: 21
+      best_value: 0.0732761
+      report_value: 0.11199
+      action_high: [30.0, 40.0]
+      wall_time_s: 202.9
+      new_trials: 40
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.102627, rms_report: 0.144669, worst_half_tuned: 0.174234,
+      worst_half_report: 0.242551, wrong_way_tuned: 0, wrong_way_report: 0}
+    command: mobile-envs tune --controller pure_pursuit --env mobile_envs/Tricycle-v0 --trials 40 --out
+      /work/runs/tune-Tricycle-pure_pursuit --gains-file agents/tuned_gains.yml
 omni:
   static:
     gains: {kp: 23.74, d: 0.01004}
@@ -470,6 +606,40 @@ omni:
       worst_half_report: 0.0367562, wrong_way_tuned: 0, wrong_way_report: 0}
     command: mobile-envs tune --controller mpc --env mobile_envs/Omni-v0 --trials 20 --out /work/runs/tune-Omni-mpc
       --episodes 16 --gains-file agents/tuned_gains.yml
+  stanley:
+    gains: {cross_track_gain: 13.7, softening_speed: 2.168, speed_gain: 24.17}
+    report_gains: {cross_track_gain: 2.5, softening_speed: 0.5, speed_gain: 2.0}
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
+        reference_preview: true
+      episodes: 64
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 40
+      pruned: 10
+      pruning_prefix_steps: 250
+      sub_env_steps: 2560000
+      sampler: TPE, seed 0
+      best_trial: 33
+      best_value: 0.0408017
+      report_value: 0.0702359
+      action_high: [60.0, 60.0, 60.0]
+      wall_time_s: 322.2
+      new_trials: 40
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.069103, rms_report: 0.0656578, worst_half_tuned: 0.11283,
+      worst_half_report: 0.0872084, wrong_way_tuned: 0, wrong_way_report: 0}
+    command: mobile-envs tune --controller stanley --env mobile_envs/Omni-v0 --trials 40 --out /work/runs/tune-Omni-stanley
+      --gains-file agents/tuned_gains.yml
 steer_castor:
   static:
     gains: {kp: 0.7899, d: 0.1297}
@@ -537,6 +707,39 @@ steer_castor:
       worst_half_report: 1.14483, wrong_way_tuned: 0, wrong_way_report: 16}
     command: mobile-envs tune --controller lyapunov --env mobile_envs/SteerCastor-v0 --trials 80 --out
       runs/tune/SteerCastor-lyapunov --gains-file agents/tuned_gains.yml
+  dynamic:
+    gains: {kp: 2.239, kd: 2.477}
+    report_gains: {kp: 20.0, kd: 10.0}
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
+      episodes: 64
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 12
+      pruned: 0
+      pruning_prefix_steps: 250
+      sub_env_steps: 960000
+      sampler: TPE, seed 0
+      best_trial: 12
+      best_value: 0.136681
+      report_value: 0.275594
+      action_high: [120.0, 120.0, 120.0, 40.0]
+      wall_time_s: 899.8
+      new_trials: 8
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.10309, rms_report: 0.0901365, worst_half_tuned: 0.146891,
+      worst_half_report: 0.141811, wrong_way_tuned: 0, wrong_way_report: 6}
+    command: mobile-envs tune --controller dynamic --env mobile_envs/SteerCastor-v0 --trials 12 --out
+      /work/runs/tune-SteerCastor-dynamic --gains-file agents/tuned_gains.yml
 double_steer:
   static:
     gains: {kp: 1.583, d: 0.05951}
