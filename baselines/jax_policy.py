@@ -143,7 +143,9 @@ def read_policy(path: str | Path) -> tuple[dict[str, Array], dict[str, Any]]:
     try:
         meta = json.loads(str(arrays.pop("meta")))
     except (KeyError, json.JSONDecodeError) as error:
-        raise ValueError(f"policy file {path} has no readable meta entry ({error}); was it saved by save_policy?") from None
+        raise ValueError(
+            f"policy file {path} has no readable meta entry ({error}); was it saved by save_policy?"
+        ) from None
     if meta.get("format") != FORMAT:
         raise ValueError(f"policy file {path} is not a {FORMAT} file (format {meta.get('format')!r})")
     return arrays, meta
@@ -176,7 +178,9 @@ def load_jax_policy(path: str | Path, env: Any, seed: int | None = None) -> JaxP
             f"({policy.observation_size},), but the env is {robot!r} with observations of shape {expected}"
         )
     if policy.action_scale.shape != task.action_space.shape:
-        raise ValueError(f"policy file {path} has {policy.action_scale.size} actions, the env {task.action_space.shape}")
+        raise ValueError(
+            f"policy file {path} has {policy.action_scale.size} actions, the env {task.action_space.shape}"
+        )
     return policy
 
 

@@ -37,9 +37,12 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--env", help="env id, e.g. mobile_envs/DiffDrive-v0 (not needed with --resume)")
     parser.add_argument(
         "--backend", choices=BACKENDS, default=None,
-        help="sb3: stable-baselines3 PPO (default); jax: PPO or SAC on the JAX env, --seeds vmapped (needs the jaxrl extra)",
+        help="sb3: stable-baselines3 PPO (default); jax: PPO or SAC on the JAX env, --seeds vmapped "
+        "(needs the jaxrl extra)",
     )  # fmt: skip
-    parser.add_argument("--algo", default="ppo", choices=ALGORITHMS, help="the algorithm (default: ppo; sac: --backend jax)")
+    parser.add_argument(
+        "--algo", default="ppo", choices=ALGORITHMS, help="the algorithm (default: ppo; sac: --backend jax)"
+    )
     parser.add_argument("--seeds", type=int, default=None, help="--backend jax: learners seed, seed+1, ... (default 1)")
     parser.add_argument("--timesteps", type=int, help="total timesteps of the run (default: the config's n_timesteps)")
     parser.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
@@ -172,5 +175,7 @@ def _run_jax(args: argparse.Namespace) -> int:
         print("seed-circle evaluation (nominal plant), RMS position error [m] per seed:")
         for row in result.evaluations:
             print(f"  seed {row['seed']}: {row['rms_position_error']:.4f} m, reward {row['episode_reward']:.1f}")
-        print(f"median seed {result.median['seed']} -> {out}/policy.npz (load with baselines.jax_policy.load_jax_policy)")
+        print(
+            f"median seed {result.median['seed']} -> {out}/policy.npz (load with baselines.jax_policy.load_jax_policy)"
+        )
     return 0

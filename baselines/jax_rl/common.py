@@ -64,7 +64,9 @@ def init_mlp(key: Any, sizes: Sequence[int], gains: Sequence[float], orthogonal:
     if len(gains) != len(sizes) - 1:
         raise ValueError(f"gains must have one entry per layer ({len(sizes) - 1}), got {len(gains)}")
     layers = []
-    for key_layer, n_in, n_out, gain in zip(jax.random.split(key, len(gains)), sizes[:-1], sizes[1:], gains, strict=True):
+    for key_layer, n_in, n_out, gain in zip(
+        jax.random.split(key, len(gains)), sizes[:-1], sizes[1:], gains, strict=True
+    ):
         if orthogonal:
             w = jax.nn.initializers.orthogonal(gain)(key_layer, (n_in, n_out), jnp.float32)
         else:
@@ -96,7 +98,6 @@ class RunningStats(NamedTuple):
 
     def update(self, batch: Any) -> RunningStats:
         """The statistics after also seeing ``batch`` (B, k) (parallel-variance combination)."""
-        _, jnp, _ = require_jax()
         batch_mean, batch_var, batch_count = batch.mean(0), batch.var(0), batch.shape[0]
         delta = batch_mean - self.mean
         total = self.count + batch_count

@@ -127,6 +127,23 @@ class PPOSettings:
         return cls(**values)
 
 
+def gae(rewards: Any, values: Any, dones: Any, last_value: Any, gamma: float, lam: float) -> Any:
+    """Generalised advantage estimates of a rollout (T, N): δ_t = r_t + γ V_{t+1} (1 − d_t) − V_t,
+    Â_t = δ_t + γ λ (1 − d_t) Â_{t+1}, with V_T = ``last_value`` and d_t the episode ending at step t."""
+    jax, jnp, _ = require_jax()
+
+    def step(carry: tuple, item: tuple) -> tuple:
+        advantage, next_value = carry
+        reward, value, done = item
+        not_done = 1.0 - done.astype(jnp.float32)
+        delta = reward + gamma * next_value * not_done - value
+        advantage = delta + gamma * lam * not_done * advantage
+        return (advantage, value), advantage
+
+    init = (jnp.zeros_like(last_value), last_value)
+    return jax.lax.scan(step, init, (rewards, values, dones), reverse=True)[1]
+
+
 class PPOState(NamedTuple):
     """One learner (one seed)."""
 
@@ -224,19 +241,12 @@ class PPO:
         obs_b, action_b, log_prob_b, value_b, reward_b, done_b = rollout
         last_value = self.value(params, obs)
 
-        def gae_step(carry: tuple, item: tuple) -> tuple:
-            advantage, next_value = carry
-            reward, value, done = item
-            not_done = 1.0 - done.astype(jnp.float32)
-            delta = reward + s.gamma * next_value * not_done - value
-            advantage = delta + s.gamma * s.gae_lambda * not_done * advantage
-            return (advantage, value), advantage
-
-        init = (jnp.zeros_like(last_value), last_value)
-        _, advantages = jax.lax.scan(gae_step, init, (reward_b, value_b, done_b), reverse=True)
+        advantages = gae(reward_b, value_b, done_b, last_value, s.gamma, s.gae_lambda)
         returns = advantages + value_b
 
-        flat = jax.tree.map(lambda x: x.reshape((-1, *x.shape[2:])), (obs_b, action_b, log_prob_b, value_b, advantages, returns))
+        flat = jax.tree.map(
+            lambda x: x.reshape((-1, *x.shape[2:])), (obs_b, action_b, log_prob_b, value_b, advantages, returns)
+        )
         n_minibatches = s.rollout_steps // s.batch_size
         progress = 1.0 - (state.update + 1).astype(jnp.float32) / jnp.maximum(total_updates, 1).astype(jnp.float32)
         lr = s.learning_rate * (jnp.maximum(progress, 0.0) if s.linear_lr else 1.0)
@@ -247,7 +257,9 @@ class PPO:
             ratio = jnp.exp(log_prob - old_log_prob)
             if s.normalize_advantage:
                 advantage = (advantage - advantage.mean()) / (advantage.std() + 1e-8)
-            surrogate = jnp.minimum(ratio * advantage, jnp.clip(ratio, 1.0 - s.clip_range, 1.0 + s.clip_range) * advantage)
+            surrogate = jnp.minimum(
+                ratio * advantage, jnp.clip(ratio, 1.0 - s.clip_range, 1.0 + s.clip_range) * advantage
+            )
             policy_loss = -surrogate.mean()
             value = self.value(p, obs)
             if s.clip_range_vf is not None:

@@ -149,7 +149,8 @@ class SAC:
         }
         b = s.buffer_size
         buffer = Buffer(
-            obs=jnp.zeros((b, k), jnp.float32), action=jnp.zeros((b, m), jnp.float32), reward=jnp.zeros((b,), jnp.float32),
+            obs=jnp.zeros((b, k), jnp.float32), action=jnp.zeros((b, m), jnp.float32),
+            reward=jnp.zeros((b,), jnp.float32),
             next_obs=jnp.zeros((b, k), jnp.float32), terminated=jnp.zeros((b,), jnp.float32),
             position=jnp.zeros((), jnp.int32), size=jnp.zeros((), jnp.int32),
         )  # fmt: skip

@@ -40,6 +40,7 @@ import sys
 import threading
 import time
 from collections.abc import Callable, Iterator
+from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
@@ -204,7 +205,9 @@ def export_policy(learner: Any, config: Any, state: Any, index: int, seed: int, 
     """Write learner ``index``'s policy to ``path`` (``baselines.jax_policy`` format)."""
     from baselines.jax_policy import save_policy
 
-    return save_policy(path, learner.policy_arrays(seed_state(state, index)), policy_meta(learner, config, seed, timesteps))
+    return save_policy(
+        path, learner.policy_arrays(seed_state(state, index)), policy_meta(learner, config, seed, timesteps)
+    )
 
 
 def evaluate_seeds(learner: Any, config: Any, state: Any, seeds: list[int], timesteps: int) -> list[dict[str, Any]]:
@@ -359,16 +362,22 @@ def train_jax(
          "compiling ...", True)  # fmt: skip
     started = time.perf_counter()
     init = jax.jit(jax.vmap(learner.init))
-    if resume:
-        state = load_checkpoint(checkpoint, jax.eval_shape(init, keys))
-        _truncate_after(run_dir, done)
-    else:
-        state = init(keys)
+    shapes = jax.eval_shape(init, keys)
 
     def run_chunk(state: Any, total: Any) -> tuple[Any, Any]:
         return jax.lax.scan(lambda carry, _: learner.update(carry, total), state, None, chunk)
 
-    compiled = jax.jit(jax.vmap(run_chunk, in_axes=(0, None))).lower(state, jnp.int32(total_updates)).compile()
+    # The chunk program compiles in a thread while the initial state is made (or loaded): two cores, half the wait.
+    with ThreadPoolExecutor(1) as pool:
+        future = pool.submit(
+            lambda: jax.jit(jax.vmap(run_chunk, in_axes=(0, None))).lower(shapes, jnp.int32(0)).compile()
+        )
+        if resume:
+            state = load_checkpoint(checkpoint, shapes)
+            _truncate_after(run_dir, done)
+        else:
+            state = init(keys)
+        compiled = future.result()
     compile_seconds = time.perf_counter() - started
 
     updates = int(np.asarray(state.update)[0])
@@ -460,7 +469,8 @@ def _log_progress(run_dir: Path, summary: dict[str, Any], seeds: list[int], time
 
 
 def _truncate_after(run_dir: Path, timesteps: int) -> None:
-    """Drop the progress and evaluation rows after the checkpoint a run resumes from (the resumed run makes them again)."""
+    """Drop the progress and evaluation rows after the checkpoint a run resumes from (the resumed run makes
+    them again)."""
     for name, fields in (("progress.csv", PROGRESS_FIELDS), ("evaluations.csv", EVALUATION_FIELDS)):
         path = run_dir / name
         rows = _rows(path)
@@ -583,6 +593,7 @@ def train_jax_distributed(
         data = (run_dir / "policies" / f"seed_{merged.median['seed']}.npz").read_bytes()
         _atomic_bytes(run_dir / "policy.npz", data)
         summary = {"algo": algo, "env_id": env_id, "seeds": merged.seeds, "groups": groups,
-                   "timesteps_per_seed": merged.timesteps, "seed_circle": rows, "median_seed": merged.median}  # fmt: skip
+                   "timesteps_per_seed": merged.timesteps, "seed_circle": rows,
+                   "median_seed": merged.median}  # fmt: skip
         _atomic_bytes(run_dir / "summary.json", json.dumps(summary, indent=1).encode())
     return merged, interrupted

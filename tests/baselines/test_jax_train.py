@@ -1,0 +1,167 @@
+"""The JAX training backend (baselines.jax_rl): a tiny jitted PPO and SAC run end to end, the exported
+policy on the numpy env, and the pieces with known answers (GAE, running statistics, median seed)."""
+
+from __future__ import annotations
+
+import json
+import textwrap
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+pytest.importorskip("jax")
+pytest.importorskip("gymnax")
+pytest.importorskip("optax")
+
+ENV_ID = "mobile_envs/DiffDrive-v0"
+
+# The training distribution's pieces (plant randomised per reset, previous action in the observation,
+# action scaling, reward shaping, observation normalisation) on the seed circle, which compiles fastest.
+TINY = textwrap.dedent(
+    """\
+    mobile_envs/DiffDrive-v0:
+      n_envs: 4
+      n_timesteps: 1024
+      normalize: {norm_obs: true, norm_reward: false}
+      action_scale: [60.0, 60.0]
+      env_kwargs:
+        episode_seconds: 1.0
+        initial_error: [0.3, 1.8]
+        previous_action: true
+        randomize_plant:
+          {plant_scale: 0.15, motor_time_constant: [0.0, 0.1], action_delay: [0, 2], wheel_slip: [0.0, 0.05]}
+      eval_freq: 100000
+      eval_seconds: 1.0
+      checkpoint_freq: 100000
+      position_penalty: 0.5
+      heading_penalty: 0.5
+      n_steps: 64
+      batch_size: 128
+      n_epochs: 2
+      learning_rate: lin_3e-4
+      policy_kwargs: {net_arch: [16, 16], activation_fn: tanh, log_std_init: -2.2}
+    """
+)
+
+
+@pytest.fixture
+def config_path(tmp_path):
+    path = tmp_path / "tiny.yml"
+    path.write_text(TINY)
+    return path
+
+
+def _numpy_env(run_dir):
+    import gymnasium as gym
+
+    import mobile_envs  # noqa: F401
+    from baselines.jax_policy import observation_kwargs
+
+    return gym.make(ENV_ID, episode_seconds=1.0, **observation_kwargs(run_dir / "policy.npz"))
+
+
+# PPO runs in the default suite (CI's end-to-end check); SAC is marked slow: its compilation (the env's
+# reset and step, ~10-20 s of CPU each on this machine, plus the learner's) alone exceeds the default budget.
+@pytest.mark.parametrize("algo", ["ppo", pytest.param("sac", marks=pytest.mark.slow)])
+def test_tiny_jitted_training_end_to_end(tmp_path, config_path, algo):
+    from baselines.jax_policy import load_jax_policy, make_jax_policy
+    from baselines.jax_rl.train import checkpoints, train_jax
+    from baselines.ppo_agent import evaluate_episode
+
+    run_dir = tmp_path / "run"
+    result, interrupted = train_jax(ENV_ID, run_dir, algo, seeds=2, seed=3, timesteps=2048, config_path=config_path,
+                                    progress=False, chunk_steps=1024)  # fmt: skip
+    assert not interrupted and result.seeds == [3, 4] and result.timesteps == 2048
+    assert result.env_steps == 2 * 2048 and result.steps_per_second > 0
+    assert [t for t, _ in checkpoints(run_dir)] == [2048]
+    assert {p.name for p in (run_dir / "policies").iterdir()} == {"seed_3.npz", "seed_4.npz"}
+    progress = (run_dir / "progress.csv").read_text().splitlines()
+    assert len(progress) == 1 + 2 * 2  # header + (2 chunks × 2 seeds)
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert summary["median_seed"]["seed"] in (3, 4) and len(summary["seed_circle"]) == 2
+    # The median seed's file is what policy.npz holds, and the numpy env runs it through predict.
+    median = summary["median_seed"]["seed"]
+    assert (run_dir / "policy.npz").read_bytes() == (run_dir / "policies" / f"seed_{median}.npz").read_bytes()
+    env = _numpy_env(run_dir)
+    policy = make_jax_policy(f"{algo}-jax", env, run_dir / "policy.npz")
+    obs, _ = env.reset(seed=0)
+    action, state = policy.predict(obs, deterministic=True)
+    assert action.shape == (2,) and state is None and np.all(np.abs(action) <= 60.0)
+    batch, _ = policy.predict(np.stack([obs, obs]))
+    np.testing.assert_allclose(batch[0], action, rtol=1e-6)
+    result_row = evaluate_episode(policy, env)
+    assert np.isfinite(result_row["rms_position_error"]) and result_row["steps"] > 0
+    other = load_jax_policy(run_dir / "policies" / "seed_3.npz", env)
+    assert other.meta["seed"] == 3 and other.meta["algo"] == algo
+    env.close()
+
+
+def test_exported_policy_is_the_jax_actor(config_path):
+    """The numpy forward pass of the export equals the JAX actor on the same (normalised) observations."""
+    import jax
+    import jax.numpy as jnp
+
+    from baselines.jax_policy import JaxPolicy
+    from baselines.jax_rl.common import RunningStats, init_mlp, mlp
+    from baselines.jax_rl.train import make_learner, policy_meta
+    from baselines.ppo_config import load_config
+
+    config = load_config(config_path, ENV_ID)
+    learner = make_learner("ppo", config)  # no env reset: the actor and the statistics are made here
+    actor = init_mlp(jax.random.PRNGKey(0), (14, 16, 16, 2), [1.0, 1.0, 0.3])
+    stats = RunningStats(jnp.arange(14.0) * 0.1, jnp.linspace(0.5, 2.0, 14), jnp.asarray(100.0))
+    state = SimpleNamespace(params={"actor": actor, "log_std": jnp.full(2, -2.2)}, stats=stats)
+    policy = JaxPolicy(learner.policy_arrays(state), policy_meta(learner, config, 0, 0))
+    obs = np.random.default_rng(0).normal(size=(5, 14)).astype(np.float32)
+    expected = mlp(state.params["actor"], stats.normalize(jnp.asarray(obs), 10.0), jnp.tanh)
+    np.testing.assert_allclose(policy.forward(obs), np.asarray(expected), rtol=1e-4, atol=1e-6)
+    action, _ = policy.predict(obs[0])
+    np.testing.assert_allclose(action, 60.0 * np.clip(np.asarray(expected[0]), -1, 1), rtol=1e-4, atol=1e-5)
+
+
+def test_gae_hand_computed():
+    import jax.numpy as jnp
+
+    from baselines.jax_rl.ppo import gae
+
+    # One env, 3 steps, episode ends after step 1: γ = 0.5, λ = 0.5.
+    rewards, values = jnp.array([[1.0], [2.0], [3.0]]), jnp.array([[0.5], [1.0], [2.0]])
+    dones = jnp.array([[False], [True], [False]])
+    out = np.asarray(gae(rewards, values, dones, jnp.array([4.0]), 0.5, 0.5))[:, 0]
+    a2 = 3.0 + 0.5 * 4.0 - 2.0  # δ_2 = 3
+    a1 = 2.0 - 1.0  # done: δ_1 = r − V = 1, no bootstrap
+    a0 = (1.0 + 0.5 * 1.0 - 0.5) + 0.25 * a1  # δ_0 = 1, + γλ Â_1
+    np.testing.assert_allclose(out, [a0, a1, a2])
+
+
+def test_running_stats_equal_the_pooled_mean_and_variance():
+    import jax.numpy as jnp
+
+    from baselines.jax_rl.common import COUNT_EPSILON, RunningStats
+
+    rng = np.random.default_rng(0)
+    a, b = rng.normal(1.0, 2.0, (50, 3)), rng.normal(-1.0, 0.5, (70, 3))
+    stats = RunningStats.create(3).update(jnp.asarray(a)).update(jnp.asarray(b))
+    pooled = np.concatenate([a, b])
+    np.testing.assert_allclose(np.asarray(stats.mean), pooled.mean(0), rtol=1e-4, atol=1e-4)
+    np.testing.assert_allclose(np.asarray(stats.var), pooled.var(0), rtol=1e-3)
+    assert float(stats.count) == pytest.approx(120 + COUNT_EPSILON)
+
+
+def test_median_seed_is_the_lower_median_not_the_best():
+    from baselines.jax_rl.train import median_seed, seed_groups
+
+    rows = [{"seed": s, "rms_position_error": e} for s, e in zip(range(4), [0.4, 0.1, 0.3, 0.2], strict=True)]
+    assert median_seed(rows)["seed"] == 3  # sorted 0.1 (1), 0.2 (3), 0.3 (2), 0.4 (0): the lower median
+    assert median_seed(rows[:3])["seed"] == 2
+    assert seed_groups(5, 5, 2) == [[5, 6], [7, 8], [9]]
+
+
+def test_settings_refuse_what_they_do_not_implement(config_path):
+    from baselines.jax_rl.ppo import PPOSettings
+
+    with pytest.raises(ValueError, match="batch_size must divide"):
+        PPOSettings(n_envs=4, n_steps=10, batch_size=16)
+    with pytest.raises(ValueError, match="activation_fn"):
+        PPOSettings(activation="sigmoid")
