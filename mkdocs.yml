@@ -78,6 +78,7 @@ nav:
       - Controllers: controllers.md
       - JAX env: jax.md
       - Training PPO: training.md
+      - Training on the JAX env: jax-training.md
       - Tuning the laws: tuning.md
       - Running on Ray: ray.md
   - CLI reference: cli.md

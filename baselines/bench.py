@@ -77,10 +77,15 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--rounds", type=int, default=None, help="timed rounds per measurement (default 7, quick 3)")
     parser.add_argument("--steps", type=int, default=None, help="steps per timed run (default 2000, quick 500)")
     parser.add_argument("--json", metavar="PATH", default=None, help="also write the numbers to this JSON file")
+    from baselines.jax_rl.bench import configure as configure_training
+
+    configure_training(parser)  # --training: the SB3-vs-JAX training speed (baselines.jax_rl.bench)
 
 
 def run(args: argparse.Namespace) -> int:
     """Measure, print the tables and write the JSON if asked; ValueError for a count < 1."""
+    if getattr(args, "training", False):
+        return _run_training(args)
     rounds = args.rounds if args.rounds is not None else (3 if args.quick else 7)
     steps = args.steps if args.steps is not None else (500 if args.quick else 2000)
     sizes = args.sizes if args.sizes is not None else [n for n in SIZES if not args.quick or n <= QUICK_MAX_SIZE]
@@ -417,3 +422,15 @@ def _ufunc_run(function: Any, values: Any, repeats: int) -> Callable[[], float]:
     """A timed run of ``function(values, out=...)`` (no allocation), seconds per call."""
     out = values.copy()
     return lambda: timed_steps(lambda _: function(values, out=out), range(repeats)) / repeats
+
+
+def _run_training(args: argparse.Namespace) -> int:
+    """``bench --training`` (baselines.jax_rl.bench): the training section only."""
+    from baselines.jax_rl.bench import run_training_bench
+
+    result = run_training_bench(args)
+    if args.json:
+        with open(args.json, "w") as file:
+            json.dump({"training": result}, file, indent=2)
+        print(f"\nwrote {args.json}")
+    return 0

@@ -133,7 +133,9 @@ class TrainingEnv:
         num_envs: N, the sub-envs of one learner (one seed).
         action_scale: m physical half-ranges [rad/s], each in (0, the env's limit].
         env_kwargs: the env's keywords (the config's ``env_kwargs``).
-        position_penalty, heading_penalty, termination_penalty: k_p [1/m], k_θ [1/rad], P (≥ 0).
+        position_penalty: k_p [1/m] (≥ 0).
+        heading_penalty: k_θ [1/rad] (≥ 0).
+        termination_penalty: P (≥ 0), once per lost track.
     """
 
     env_id: str

@@ -277,6 +277,21 @@ def _progress_printer(enabled: bool) -> Callable[[str, bool], None]:
     return show
 
 
+def build_program(learner: Any, keys: Any, chunk: int) -> tuple[Any, Any, Callable[[], Any]]:
+    """``(init, shapes, compile_chunk)`` for the learners of the raw keys ``keys`` (S, 2): ``init(keys)`` makes
+    their state (jitted, vmapped), ``shapes`` its abstract value, ``compile_chunk()`` the compiled
+    ``(state, total_updates) -> (state, metrics)`` that runs ``chunk`` updates of every learner."""
+    jax, jnp, _ = require_jax()
+    init = jax.jit(jax.vmap(learner.init))
+    shapes = jax.eval_shape(init, keys)
+
+    def run_chunk(state: Any, total: Any) -> tuple[Any, Any]:
+        return jax.lax.scan(lambda carry, _: learner.update(carry, total), state, None, chunk)
+
+    program = jax.jit(jax.vmap(run_chunk, in_axes=(0, None)))
+    return init, shapes, lambda: program.lower(shapes, jnp.int32(0)).compile()
+
+
 def train_jax(
     env_id: str | None,
     out_dir: str | Path,
@@ -361,17 +376,10 @@ def train_jax(
     show(f"{algo} {env_id}: {seeds} seed(s) × {n_envs} envs, {total_updates:,} updates of {per_update:,} steps; "
          "compiling ...", True)  # fmt: skip
     started = time.perf_counter()
-    init = jax.jit(jax.vmap(learner.init))
-    shapes = jax.eval_shape(init, keys)
-
-    def run_chunk(state: Any, total: Any) -> tuple[Any, Any]:
-        return jax.lax.scan(lambda carry, _: learner.update(carry, total), state, None, chunk)
-
+    init, shapes, compile_chunk = build_program(learner, keys, chunk)
     # The chunk program compiles in a thread while the initial state is made (or loaded): two cores, half the wait.
     with ThreadPoolExecutor(1) as pool:
-        future = pool.submit(
-            lambda: jax.jit(jax.vmap(run_chunk, in_axes=(0, None))).lower(shapes, jnp.int32(0)).compile()
-        )
+        future = pool.submit(compile_chunk)
         if resume:
             state = load_checkpoint(checkpoint, shapes)
             _truncate_after(run_dir, done)

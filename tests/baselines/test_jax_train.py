@@ -165,3 +165,20 @@ def test_settings_refuse_what_they_do_not_implement(config_path):
         PPOSettings(n_envs=4, n_steps=10, batch_size=16)
     with pytest.raises(ValueError, match="activation_fn"):
         PPOSettings(activation="sigmoid")
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--algo", "sac"], "--algo sac needs --backend jax"),
+        (["--seeds", "4"], "--seeds needs --backend jax"),
+        (["--backend", "jax", "--seeds", "0"], "--seeds must be an integer in"),
+        (["--backend", "jax", "--tensorboard"], "--tensorboard is for --backend sb3"),
+        (["--backend", "jax", "--seeds-per-worker", "2"], "--seeds-per-worker needs --ray-address"),
+    ],
+)
+def test_train_cli_refuses_options_of_the_other_backend(tmp_path, capsys, argv, message):
+    from baselines.cli import main
+
+    assert main(["train", "--env", ENV_ID, "--out", str(tmp_path / "r"), *argv]) == 2
+    assert message in capsys.readouterr().err
