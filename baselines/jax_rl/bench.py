@@ -126,7 +126,8 @@ def run_training_bench(args: argparse.Namespace) -> dict[str, Any]:
     print(f"JAX device {result['device']}, compilation {result['jax_compile_seconds']:.1f} s (not timed)")
     print(f"{'round':>6}{'SB3 [steps/s]':>16}{'JAX [steps/s]':>16}{'ratio':>9}")
     for index, row in enumerate(result["rounds"]):
-        print(f"{index:>6}{row['sb3_steps_per_second']:>16,.0f}{row['jax_steps_per_second']:>16,.0f}{row['ratio']:>8.1f}x")
+        sb3, ours = row["sb3_steps_per_second"], row["jax_steps_per_second"]
+        print(f"{index:>6}{sb3:>16,.0f}{ours:>16,.0f}{row['ratio']:>8.1f}x")
     print(
         f"{'median':>6}{result['sb3_steps_per_second']:>16,.0f}{result['jax_steps_per_second']:>16,.0f}"
         f"{result['ratio']:>8.1f}x  (target >= {TARGET_RATIO:g}x: {'yes' if result['met'] else 'NO'})"
