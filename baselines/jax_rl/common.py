@@ -112,6 +112,14 @@ class RunningStats(NamedTuple):
 
 
 # -- the training env --------------------------------------------------------------------------
+class ResetPool(NamedTuple):
+    """K fresh episode starts per sub-env, drawn at once (``TrainingEnv.reset_pool``), and how many each has used."""
+
+    obs: Any  # (K, N, k)
+    state: Any  # leaves (K, N, ...)
+    used: Any  # (N,) int32
+
+
 class Transition(NamedTuple):
     """One batched env step as the learners see it."""
 
@@ -122,6 +130,7 @@ class Transition(NamedTuple):
     terminated: Any  # (N,) bool, tracking lost
     truncated: Any  # (N,) bool, time limit (and not terminated)
     distance: Any  # (N,) ‖h^d − O_m‖ [m] after the step
+    reused: Any = None  # (N,) bool, the reset reused a pool's last start (``step_pooled`` only)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -209,6 +218,61 @@ class TrainingEnv:
             distance=distance,
         )
         return state, transition
+
+    def reset_pool(self, key: Any, size: int) -> ResetPool:
+        """``size`` new episode starts for each of the N sub-envs (one vmapped reset of size × N episodes)."""
+        jax, jnp, _ = require_jax()
+        keys = jax.random.split(key, size * self.num_envs)
+        obs, state = jax.vmap(self.env.reset, in_axes=(0, None))(keys, self.params)
+        shape = (size, self.num_envs)
+        obs, state = jax.tree.map(lambda x: x.reshape(shape + x.shape[1:]), (obs, state))
+        return ResetPool(obs, state, jnp.zeros((self.num_envs,), jnp.int32))
+
+    def step_pooled(self, key: Any, state: Any, action: Any, pool: ResetPool) -> tuple[Any, Transition, ResetPool]:
+        """``step`` with the resets taken from ``pool`` instead of gymnax's autoreset.
+
+        gymnax's ``step`` computes a whole reset (every variate of the episode's draw) at every step of
+        every sub-env and keeps it only where an episode ended; with this task's random references and
+        plant that reset costs about as much as 300 steps (measured: 8.5 M steps/s without it, 22-68 k
+        with it, N = 128), and dominates compilation too. Here sub-env i's j-th episode end in a rollout
+        starts pool entry j (K entries, drawn once per rollout); past K ends it restarts the K-th entry
+        again (flagged in ``Transition.reused``). Otherwise the same as ``step``: the finished step's last
+        observation in ``final_obs``, truncation at the time limit, terminated and truncated apart."""
+        jax, jnp, _ = require_jax()
+        scale = jnp.asarray(self.action_scale, jnp.float32)
+        physical = scale * jnp.clip(action, -1.0, 1.0)
+        keys = jax.random.split(key, self.num_envs)
+        step_env = jax.vmap(self.env.step_env, in_axes=(0, 0, 0, None))
+        final_obs, stepped, reward, terminated, info = step_env(keys, state, physical, self.params)
+        truncated = jax.vmap(self.env.is_truncated, in_axes=(0, None))(stepped, self.params)
+        done = jnp.logical_or(terminated, truncated)
+        size = pool.obs.shape[0]
+        slot = jnp.minimum(pool.used, size - 1)
+        envs = jnp.arange(self.num_envs)
+
+        def pick(fresh: Any, current: Any) -> Any:
+            chosen = fresh[slot, envs]
+            mask = done.reshape(done.shape + (1,) * (current.ndim - 1))
+            return jnp.where(mask, chosen, current)
+
+        state = jax.tree.map(pick, pool.state, stepped)
+        obs = pick(pool.obs, final_obs)
+        reused = jnp.logical_and(done, pool.used >= size)
+        pool = pool._replace(used=pool.used + done.astype(jnp.int32))
+        distance = jnp.linalg.norm(info["position_error"], axis=-1)
+        shaped = reward - self.position_penalty * distance - self.heading_penalty * jnp.abs(info["heading_error"])
+        shaped = shaped - self.termination_penalty * terminated
+        transition = Transition(
+            obs=obs,
+            final_obs=final_obs,
+            reward=shaped.astype(jnp.float32),
+            env_reward=reward.astype(jnp.float32),
+            terminated=terminated,
+            truncated=jnp.logical_and(truncated, jnp.logical_not(terminated)),
+            distance=distance,
+            reused=reused,
+        )
+        return state, transition, pool
 
 
 def training_env(config: Any, num_envs: int) -> TrainingEnv:

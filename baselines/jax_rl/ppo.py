@@ -7,8 +7,10 @@ same run on either backend (``baselines/configs/<Name>-v0.yml``):
   ``log_std_init``), separate actor and critic MLPs (``net_arch``, ``activation_fn``), SB3's
   orthogonal initialisation (gains √2, 0.01 for μ, 1 for V); the env gets clip(a, −1, 1)
   scaled by ``action_scale`` (``baselines.jax_rl.common.TrainingEnv``);
-* rollout: n_steps × n_envs steps; a truncated episode (time limit) has its reward increased by
-  γ V(o_final), as SB3 does, a terminated one (tracking lost) is not bootstrapped;
+* rollout: n_steps × n_envs steps, the episode starts drawn once per rollout (``resets_per_rollout``
+  per sub-env, ``TrainingEnv.step_pooled``; their reuse is counted in ``reused_starts``); a
+  truncated episode (time limit) has its reward increased by γ V(o_final), as SB3 does, a
+  terminated one (tracking lost) is not bootstrapped;
 * GAE: δ_t = r_t + γ V(o_{t+1}) (1 − d_t) − V(o_t), Â_t = δ_t + γ λ (1 − d_t) Â_{t+1};
   returns R_t = Â_t + V(o_t);
 * loss per minibatch: −mean(min(ρ Â, clip(ρ, 1 ± ε) Â)) + c_v mean((R − V)²) − c_e H, with
@@ -68,9 +70,10 @@ class PPOSettings:
     ortho_init: bool = True
     normalize_obs: bool = False
     clip_obs: float = 10.0
+    resets_per_rollout: int = 4
 
     def __post_init__(self) -> None:
-        positive_ints = ("n_envs", "n_steps", "batch_size", "n_epochs")
+        positive_ints = ("n_envs", "n_steps", "batch_size", "n_epochs", "resets_per_rollout")
         for name in positive_ints:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
@@ -221,23 +224,25 @@ class PPO:
         params = state.params
 
         def env_step(carry: tuple, _: Any) -> tuple:
-            env_state, obs, stats, episodes, key = carry
+            env_state, obs, stats, episodes, key, pool = carry
             key, k_action, k_env = jax.random.split(key, 3)
             mean = mlp(params["actor"], obs, self.activation)
             action = mean + jnp.exp(params["log_std"]) * jax.random.normal(k_action, mean.shape)
             log_prob = self.log_prob(params, obs, action)
             value = self.value(params, obs)
-            env_state, t = self.env.step(k_env, env_state, action)
+            env_state, t, pool = self.env.step_pooled(k_env, env_state, action, pool)
             if s.normalize_obs:
                 stats = stats.update(t.obs)
             next_obs = self._normalize(stats, t.obs)
             bootstrap = jnp.where(t.truncated, s.gamma * self.value(params, self._normalize(stats, t.final_obs)), 0.0)
             done = jnp.logical_or(t.terminated, t.truncated)
             record = (obs, action, log_prob, value, t.reward + bootstrap, done)
-            return (env_state, next_obs, stats, episodes.record(t), key), record
+            return (env_state, next_obs, stats, episodes.record(t), key, pool), (record, t.reused.sum())
 
-        carry = (state.env_state, state.obs, state.stats, state.episodes.reset_totals(), state.key)
-        (env_state, obs, stats, episodes, key), rollout = jax.lax.scan(env_step, carry, None, s.n_steps)
+        key, key_pool = jax.random.split(state.key)
+        pool = self.env.reset_pool(key_pool, s.resets_per_rollout)
+        carry = (state.env_state, state.obs, state.stats, state.episodes.reset_totals(), key, pool)
+        (env_state, obs, stats, episodes, key, _), (rollout, reused) = jax.lax.scan(env_step, carry, None, s.n_steps)
         obs_b, action_b, log_prob_b, value_b, reward_b, done_b = rollout
         last_value = self.value(params, obs)
 
@@ -279,11 +284,11 @@ class PPO:
             grads, aux = grad_fn(p, batch)
             updates, new_opt_state = self.optimizer.update(grads, opt_state, p)
             new_p = jax.tree.map(lambda w, u: w - lr * u, p, updates)
-            keep = stopped
-            p = jax.tree.map(lambda old, new: jnp.where(keep, old, new), p, new_p)
-            opt_state = jax.tree.map(lambda old, new: jnp.where(keep, old, new), opt_state, new_opt_state)
-            if s.target_kl is not None:
-                stopped = jnp.logical_or(stopped, aux[3] > 1.5 * s.target_kl)
+            if s.target_kl is None:
+                return (new_p, new_opt_state, stopped), aux
+            p = jax.tree.map(lambda old, new: jnp.where(stopped, old, new), p, new_p)
+            opt_state = jax.tree.map(lambda old, new: jnp.where(stopped, old, new), opt_state, new_opt_state)
+            stopped = jnp.logical_or(stopped, aux[3] > 1.5 * s.target_kl)
             return (p, opt_state, stopped), aux
 
         def epoch(carry: tuple, key_epoch: Any) -> tuple:
@@ -301,6 +306,7 @@ class PPO:
             "episode_return": episodes.finished_return / jnp.maximum(episodes.finished, 1.0),
             "episode_length": episodes.finished_length / jnp.maximum(episodes.finished, 1.0),
             "terminated": episodes.terminated,
+            "reused_starts": reused.sum(),
             "mean_distance": episodes.distance / s.rollout_steps,
             "reward_per_step": reward_b.mean(),
             "policy_loss": policy_loss,

@@ -57,7 +57,7 @@ CHECKPOINT_PATTERN = re.compile(r"^(ppo|sac)_(\d+)_steps\.npz$")
 EVALUATION_FIELDS = ("timesteps", "seed", "episode_reward", "rms_position_error", "rms_heading_error", "steps",
                      "terminated")  # fmt: skip
 PROGRESS_FIELDS = ("timesteps", "wall_seconds", "seed", "episodes", "episode_return", "episode_length", "terminated",
-                   "mean_distance")  # fmt: skip
+                   "reused_starts", "mean_distance")  # fmt: skip
 
 
 def make_learner(algo: str, config: Any, n_envs: int | None = None) -> Any:
@@ -463,6 +463,7 @@ def chunk_summary(metrics: dict[str, Any]) -> dict[str, Any]:
         "episode_return": (metrics["episodes"] * metrics["episode_return"]).sum(1) / weight,
         "episode_length": (metrics["episodes"] * metrics["episode_length"]).sum(1) / weight,
         "terminated": metrics["terminated"].sum(1),
+        "reused_starts": metrics["reused_starts"].sum(1) if "reused_starts" in metrics else np.zeros_like(episodes),
         "mean_distance": metrics["mean_distance"].mean(1),
     }
 

@@ -182,3 +182,61 @@ def test_train_cli_refuses_options_of_the_other_backend(tmp_path, capsys, argv, 
 
     assert main(["train", "--env", ENV_ID, "--out", str(tmp_path / "r"), *argv]) == 2
     assert message in capsys.readouterr().err
+
+
+class _StopAfter:
+    """A stop flag that turns on after ``checks`` polls (the loop polls once before each chunk)."""
+
+    def __init__(self, checks: int) -> None:
+        self.checks = checks
+
+    @property
+    def requested(self) -> bool:
+        self.checks -= 1
+        return self.checks < 0
+
+
+@pytest.mark.slow
+def test_an_interrupted_run_resumes_to_the_same_policies(tmp_path, config_path):
+    """Stopped after one of two chunks, then resumed: the same policies, bit for bit, as the run never stopped."""
+    from baselines.jax_policy import read_policy
+    from baselines.jax_rl.train import checkpoints, train_jax
+
+    options = dict(seeds=2, timesteps=2048, config_path=config_path, progress=False, chunk_steps=1024, evaluate=False)
+    whole, _ = train_jax(ENV_ID, tmp_path / "whole", "ppo", **options)
+    result, interrupted = train_jax(ENV_ID, tmp_path / "cut", "ppo", stop=_StopAfter(1), **options)
+    assert interrupted and result.timesteps == 1024 and [t for t, _ in checkpoints(tmp_path / "cut")] == [1024]
+    assert not (tmp_path / "cut" / "policies").exists()
+    resumed, interrupted = train_jax(None, tmp_path / "cut", resume=True, progress=False, evaluate=False)
+    assert not interrupted and resumed.timesteps == whole.timesteps == 2048
+    for seed in (0, 1):
+        a, _ = read_policy(tmp_path / "whole" / "policies" / f"seed_{seed}.npz")
+        b, _ = read_policy(tmp_path / "cut" / "policies" / f"seed_{seed}.npz")
+        assert a.keys() == b.keys() and all(np.array_equal(a[k], b[k]) for k in a)
+    rows = (tmp_path / "cut" / "progress.csv").read_text().splitlines()
+    assert len(rows) == 1 + 2 * 2  # the resumed run's rows continue the cut one's, none repeated
+
+
+def test_pooled_resets_start_the_pool_entries_in_order():
+    """An episode end starts the sub-env's next pool entry; past the last one it is reused and flagged."""
+    import jax
+    import jax.numpy as jnp
+
+    from baselines.jax_rl.common import TrainingEnv
+
+    dt = 0.02
+    env = TrainingEnv(ENV_ID, 2, (60.0, 60.0), {"dt": dt, "episode_seconds": 2 * dt, "initial_error": (0.3, 1.0)})
+    pool = jax.jit(env.reset_pool, static_argnums=1)(jax.random.PRNGKey(0), 2)
+    _, state = jax.jit(env.reset)(jax.random.PRNGKey(1))
+    step = jax.jit(env.step_pooled)
+    action = jnp.zeros((2, 2))
+    ends = []
+    for k in range(6):  # episodes of 2 steps: ends at steps 2, 4, 6
+        state, t, pool = step(jax.random.PRNGKey(10 + k), state, action, pool)
+        if bool(t.truncated[0]):
+            ends.append((np.asarray(t.obs), bool(t.reused[0])))
+    assert len(ends) == 3 and np.asarray(pool.used).tolist() == [3, 3]
+    np.testing.assert_array_equal(ends[0][0], np.asarray(pool.obs[0]))  # the first end starts entry 0
+    np.testing.assert_array_equal(ends[1][0], np.asarray(pool.obs[1]))  # the second entry 1
+    assert [reused for _, reused in ends] == [False, False, True]  # the third reuses entry 1, flagged
+    np.testing.assert_array_equal(ends[2][0], np.asarray(pool.obs[1]))
