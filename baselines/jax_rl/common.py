@@ -228,7 +228,7 @@ class TrainingEnv:
         obs, state = jax.tree.map(lambda x: x.reshape(shape + x.shape[1:]), (obs, state))
         return ResetPool(obs, state, jnp.zeros((self.num_envs,), jnp.int32))
 
-    def step_pooled(self, key: Any, state: Any, action: Any, pool: ResetPool) -> tuple[Any, Transition, ResetPool]:
+    def step_pooled(self, keys: Any, state: Any, action: Any, pool: ResetPool) -> tuple[Any, Transition, ResetPool]:
         """``step`` with the resets taken from ``pool`` instead of gymnax's autoreset.
 
         gymnax's ``step`` computes a whole reset (every variate of the episode's draw) at every step of
@@ -236,12 +236,12 @@ class TrainingEnv:
         plant that reset costs about as much as 300 steps (measured: 8.5 M steps/s without it, 22-68 k
         with it, N = 128), and dominates compilation too. Here sub-env i's j-th episode end in a rollout
         starts pool entry j (K entries, drawn once per rollout); past K ends it restarts the K-th entry
-        again (flagged in ``Transition.reused``). Otherwise the same as ``step``: the finished step's last
+        again (flagged in ``Transition.reused``). ``keys`` are the N sub-envs' keys of the step (drawn
+        for a whole rollout at once by the caller). Otherwise the same as ``step``: the finished step's last
         observation in ``final_obs``, truncation at the time limit, terminated and truncated apart."""
         jax, jnp, _ = require_jax()
         scale = jnp.asarray(self.action_scale, jnp.float32)
         physical = scale * jnp.clip(action, -1.0, 1.0)
-        keys = jax.random.split(key, self.num_envs)
         step_env = jax.vmap(self.env.step_env, in_axes=(0, 0, 0, None))
         final_obs, stepped, reward, terminated, info = step_env(keys, state, physical, self.params)
         truncated = jax.vmap(self.env.is_truncated, in_axes=(0, None))(stepped, self.params)

@@ -219,18 +219,24 @@ class PPO:
     # -- one update --------------------------------------------------------------------------
     def update(self, state: PPOState, total_updates: Any) -> tuple[PPOState, dict[str, Any]]:
         """Collect one rollout and learn from it; metrics of the update (losses, finished episodes)."""
+        state, batch = self.collect(state)
+        return self.learn(state, batch, total_updates)
+
+    def collect(self, state: PPOState) -> tuple[PPOState, tuple]:
+        """One rollout of the current policy: the state after it (env, observation, statistics, episodes,
+        key) and the batch to learn from (flat samples, the rollout's mean reward, the reused starts)."""
         jax, jnp, _ = require_jax()
         s = self.settings
         params = state.params
 
-        def env_step(carry: tuple, _: Any) -> tuple:
+        def env_step(carry: tuple, draws: tuple) -> tuple:
             env_state, obs, stats, episodes, key, pool = carry
-            key, k_action, k_env = jax.random.split(key, 3)
+            noise, env_keys = draws
             mean = mlp(params["actor"], obs, self.activation)
-            action = mean + jnp.exp(params["log_std"]) * jax.random.normal(k_action, mean.shape)
+            action = mean + jnp.exp(params["log_std"]) * noise
             log_prob = self.log_prob(params, obs, action)
             value = self.value(params, obs)
-            env_state, t, pool = self.env.step_pooled(k_env, env_state, action, pool)
+            env_state, t, pool = self.env.step_pooled(env_keys, env_state, action, pool)
             if s.normalize_obs:
                 stats = stats.update(t.obs)
             next_obs = self._normalize(stats, t.obs)
@@ -239,10 +245,15 @@ class PPO:
             record = (obs, action, log_prob, value, t.reward + bootstrap, done)
             return (env_state, next_obs, stats, episodes.record(t), key, pool), (record, t.reused.sum())
 
-        key, key_pool = jax.random.split(state.key)
+        # The rollout's random numbers in three calls, not three per step (threefry is slow on the CPU).
+        key, key_pool, key_noise, key_env = jax.random.split(state.key, 4)
         pool = self.env.reset_pool(key_pool, s.resets_per_rollout)
+        n, m = self.env.num_envs, self.env.action_size
+        noise = jax.random.normal(key_noise, (s.n_steps, n, m))
+        env_keys = jax.random.split(key_env, s.n_steps * n)
+        env_keys = env_keys.reshape((s.n_steps, n, *env_keys.shape[1:]))
         carry = (state.env_state, state.obs, state.stats, state.episodes.reset_totals(), key, pool)
-        (env_state, obs, stats, episodes, key, _), (rollout, reused) = jax.lax.scan(env_step, carry, None, s.n_steps)
+        (env_state, obs, stats, episodes, key, _), (rollout, reused) = jax.lax.scan(env_step, carry, (noise, env_keys))
         obs_b, action_b, log_prob_b, value_b, reward_b, done_b = rollout
         last_value = self.value(params, obs)
 
@@ -252,6 +263,15 @@ class PPO:
         flat = jax.tree.map(
             lambda x: x.reshape((-1, *x.shape[2:])), (obs_b, action_b, log_prob_b, value_b, advantages, returns)
         )
+        state = state._replace(env_state=env_state, obs=obs, stats=stats, episodes=episodes, key=key)
+        return state, (flat, reward_b.mean(), reused.sum())
+
+    def learn(self, state: PPOState, batch: tuple, total_updates: Any) -> tuple[PPOState, dict[str, Any]]:
+        """The epochs of minibatch steps on ``batch`` (``collect``); the update's metrics."""
+        jax, jnp, _ = require_jax()
+        s = self.settings
+        params, key, episodes = state.params, state.key, state.episodes
+        flat, reward_mean, reused = batch
         n_minibatches = s.rollout_steps // s.batch_size
         progress = 1.0 - (state.update + 1).astype(jnp.float32) / jnp.maximum(total_updates, 1).astype(jnp.float32)
         lr = s.learning_rate * (jnp.maximum(progress, 0.0) if s.linear_lr else 1.0)
@@ -300,15 +320,15 @@ class PPO:
         carry = (params, state.opt_state, jnp.zeros((), bool))
         (params, opt_state, _), aux = jax.lax.scan(epoch, carry, jax.random.split(key_epochs, s.n_epochs))
         policy_loss, value_loss, entropy, approx_kl, clip_fraction = (x.mean() for x in aux)
-        new_state = PPOState(params, opt_state, env_state, obs, stats, episodes, key, state.update + 1)
+        new_state = state._replace(params=params, opt_state=opt_state, key=key, update=state.update + 1)
         metrics = {
             "episodes": episodes.finished,
             "episode_return": episodes.finished_return / jnp.maximum(episodes.finished, 1.0),
             "episode_length": episodes.finished_length / jnp.maximum(episodes.finished, 1.0),
             "terminated": episodes.terminated,
-            "reused_starts": reused.sum(),
+            "reused_starts": reused,
             "mean_distance": episodes.distance / s.rollout_steps,
-            "reward_per_step": reward_b.mean(),
+            "reward_per_step": reward_mean,
             "policy_loss": policy_loss,
             "value_loss": value_loss,
             "entropy": entropy,

@@ -285,10 +285,20 @@ def build_program(learner: Any, keys: Any, chunk: int) -> tuple[Any, Any, Callab
     init = jax.jit(jax.vmap(learner.init))
     shapes = jax.eval_shape(init, keys)
 
-    def run_chunk(state: Any, total: Any) -> tuple[Any, Any]:
-        return jax.lax.scan(lambda carry, _: learner.update(carry, total), state, None, chunk)
+    def update(state: Any, total: Any) -> tuple[Any, Any]:
+        if not hasattr(learner, "collect"):
+            return jax.vmap(learner.update, in_axes=(0, None))(state, total)
+        # The rollouts vmapped (one batched env step for every seed's sub-envs), the learning one seed
+        # after the other: XLA's CPU matmuls of a (seeds, 512, 64) batch ran 30 % slower than the seeds'
+        # plain ones in turn (lax.map), measured for the 64 x 64 networks on this machine.
+        state, batch = jax.vmap(learner.collect)(state)
+        return jax.lax.map(lambda item: learner.learn(item[0], item[1], total), (state, batch))
 
-    program = jax.jit(jax.vmap(run_chunk, in_axes=(0, None)))
+    def run_chunk(state: Any, total: Any) -> tuple[Any, Any]:
+        state, metrics = jax.lax.scan(lambda carry, _: update(carry, total), state, None, chunk)
+        return state, jax.tree.map(lambda x: jnp.moveaxis(x, 0, 1), metrics)  # (seeds, chunk, ...)
+
+    program = jax.jit(run_chunk)
     return init, shapes, lambda: program.lower(shapes, jnp.int32(0)).compile()
 
 

@@ -232,7 +232,7 @@ def test_pooled_resets_start_the_pool_entries_in_order():
     action = jnp.zeros((2, 2))
     ends = []
     for k in range(6):  # episodes of 2 steps: ends at steps 2, 4, 6
-        state, t, pool = step(jax.random.PRNGKey(10 + k), state, action, pool)
+        state, t, pool = step(jax.random.split(jax.random.PRNGKey(10 + k), 2), state, action, pool)
         if bool(t.truncated[0]):
             ends.append((np.asarray(t.obs), bool(t.reused[0])))
     assert len(ends) == 3 and np.asarray(pool.used).tolist() == [3, 3]
@@ -240,3 +240,21 @@ def test_pooled_resets_start_the_pool_entries_in_order():
     np.testing.assert_array_equal(ends[1][0], np.asarray(pool.obs[1]))  # the second entry 1
     assert [reused for _, reused in ends] == [False, False, True]  # the third reuses entry 1, flagged
     np.testing.assert_array_equal(ends[2][0], np.asarray(pool.obs[1]))
+
+
+@pytest.mark.slow
+def test_seed_groups_merge_into_one_run(tmp_path, config_path):
+    """The --ray-address path with the in-process executor (ray_address=None): two groups of one seed each,
+    their policies and evaluations gathered into the run, policy.npz the median seed of both."""
+    from baselines.jax_rl.train import train_jax_distributed
+
+    result, interrupted = train_jax_distributed(
+        ENV_ID, tmp_path / "run", "ppo", seeds=2, ray_address=None, seeds_per_worker=1, timesteps=1024,
+        config_path=config_path,
+    )  # fmt: skip
+    assert not interrupted and result.seeds == [0, 1] and len(result.evaluations) == 2
+    run = tmp_path / "run"
+    assert {p.name for p in (run / "groups").iterdir()} == {"seeds_0-0", "seeds_1-1"}
+    assert {p.name for p in (run / "policies").iterdir()} == {"seed_0.npz", "seed_1.npz"}
+    median = result.median["seed"]
+    assert (run / "policy.npz").read_bytes() == (run / "policies" / f"seed_{median}.npz").read_bytes()
