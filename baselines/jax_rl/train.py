@@ -18,6 +18,7 @@ Run directory::
     progress.csv                         per update and seed: episodes, return, losses
     evaluations.csv                      per evaluation and seed: seed-circle reward and RMS errors
     policies/seed_<s>.npz                each seed's final policy (``baselines.jax_policy``)
+    interrupted/seed_<s>.npz             an interrupted run's policies at its last update
     policy.npz                           the median seed's (by seed-circle RMS position error)
     summary.json                         per-seed evaluation, the median seed, speed
 
@@ -432,7 +433,9 @@ def train_jax(
         save_checkpoint(run_dir, algo, state, steps_done)
     result = RunResult(run_dir, steps_done, seed_list, (updates - start_updates) * per_update * seeds,
                        compile_seconds, train_seconds, [], None)  # fmt: skip
-    if interrupted:
+    if interrupted:  # the policies of the last update, to look at; policy.npz is made by a finished run only
+        for index, s in enumerate(seed_list):
+            export_policy(learner, config, state, index, s, steps_done, run_dir / "interrupted" / f"seed_{s}.npz")
         return result, True
     for index, s in enumerate(seed_list):
         export_policy(learner, config, state, index, s, steps_done, run_dir / "policies" / f"seed_{s}.npz")
