@@ -41,7 +41,6 @@ import sys
 import threading
 import time
 from collections.abc import Callable, Iterator
-from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
@@ -388,15 +387,27 @@ def train_jax(
          "compiling ...", True)  # fmt: skip
     started = time.perf_counter()
     init, shapes, compile_chunk = build_program(learner, keys, chunk)
-    # The chunk program compiles in a thread while the initial state is made (or loaded): two cores, half the wait.
-    with ThreadPoolExecutor(1) as pool:
-        future = pool.submit(compile_chunk)
-        if resume:
-            state = load_checkpoint(checkpoint, shapes)
-            _truncate_after(run_dir, done)
-        else:
-            state = init(keys)
-        compiled = future.result()
+    # The chunk program compiles in a thread while the initial state is made (or loaded): two cores, half the
+    # wait. A daemon thread, so that Ctrl-C during the compilation ends the process at once.
+    box: dict[str, Any] = {}
+
+    def compile_in_thread() -> None:
+        try:
+            box["compiled"] = compile_chunk()
+        except BaseException as error:  # re-raised in the caller's thread
+            box["error"] = error
+
+    thread = threading.Thread(target=compile_in_thread, name="jax-compile", daemon=True)
+    thread.start()
+    if resume:
+        state = load_checkpoint(checkpoint, shapes)
+        _truncate_after(run_dir, done)
+    else:
+        state = init(keys)
+    thread.join()
+    if "error" in box:
+        raise box["error"]
+    compiled = box["compiled"]
     compile_seconds = time.perf_counter() - started
 
     updates = int(np.asarray(state.update)[0])
