@@ -3,7 +3,8 @@
     python -m baselines.jax_rl.report RUN_DIR [--episodes 4] [--seconds 20] [--figure FILE]
 
 Every seed's policy (``RUN_DIR/policies/seed_<s>.npz``) and every law that drives the robot
-(``baselines.robots.laws_for``, nominal gains) run the same episodes (seeds 0 … episodes − 1)
+(``baselines.robots.laws_for``, nominal gains; not those that read a reference preview, which the
+policies' observation lacks, MPC among them) run the same episodes (seeds 0 … episodes − 1)
 of each scenario (the seed circle and random references, nominal plant) on the numpy env; the
 score is the RMS position error [m] (``mobile_envs.metrics.episode_metrics``). The run is
 reported by the IQM over seeds × episodes with its stratified (by scenario) bootstrap 95 %
@@ -28,7 +29,7 @@ def scores(run_dir: str | Path, episodes: int = 4, seconds: float = 20.0) -> dic
     import gymnasium as gym
 
     import mobile_envs  # noqa: F401
-    from agents import make_controller
+    from agents import PREVIEW_CONTROLLERS, make_controller
     from baselines.jax_policy import load_jax_policy, observation_kwargs
     from baselines.robots import laws_for
     from mobile_envs.metrics import episode_metrics
@@ -51,7 +52,7 @@ def scores(run_dir: str | Path, episodes: int = 4, seconds: float = 20.0) -> dic
             return np.array([episode_metrics(e)["rms_position_error"] for e in recorded])
 
         out[label][scenario] = np.stack([errors(load_jax_policy(f, env)) for f in files])
-        for law in laws_for(robot):
+        for law in (name for name in laws_for(robot) if name not in PREVIEW_CONTROLLERS):
             out.setdefault(law, {})[scenario] = errors(make_controller(law, env))
         env.close()
     return out
