@@ -213,6 +213,15 @@ def export_policy(learner: Any, config: Any, state: Any, index: int, seed: int, 
 def evaluate_seeds(learner: Any, config: Any, state: Any, seeds: list[int], timesteps: int) -> list[dict[str, Any]]:
     """One deterministic seed-circle episode (nominal parameters, ``eval_seconds``) per seed, on the numpy
     env, of each seed's exported policy, scored like the benchmark (``baselines.ppo_agent.evaluate_episode``)."""
+    policies = [(seed, learner.policy_arrays(seed_state(state, index))) for index, seed in enumerate(seeds)]
+    return evaluate_policies(learner, config, policies, timesteps)
+
+
+def evaluate_policies(
+    learner: Any, config: Any, policies: list[tuple[int, dict[str, Any]]], timesteps: int
+) -> list[dict[str, Any]]:
+    """``evaluate_seeds`` for policies already exported to numpy arrays ((seed, arrays) pairs): no JAX
+    call, so it can run in a thread beside the next compiled chunk."""
     from baselines.jax_policy import JaxPolicy
     from baselines.ppo_agent import evaluate_episode, observation_options
     from baselines.ppo_config import make_env
@@ -223,14 +232,47 @@ def evaluate_seeds(learner: Any, config: Any, state: Any, seeds: list[int], time
     )  # fmt: skip
     rows = []
     try:
-        for index, seed in enumerate(seeds):
-            arrays = learner.policy_arrays(seed_state(state, index))
+        for seed, arrays in policies:
             policy = JaxPolicy(arrays, policy_meta(learner, config, seed, timesteps))
             result = evaluate_episode(policy, env)
             rows.append({"timesteps": timesteps, "seed": seed, **result, "terminated": int(result["terminated"])})
     finally:
         env.close()
     return rows
+
+
+class _Evaluations:
+    """The periodic evaluations, each in a thread beside the next chunks (the numpy episodes hold the GIL,
+    the compiled chunk releases it); the rows are written by the training thread, in order."""
+
+    def __init__(self, learner: Any, config: Any, run_dir: Path) -> None:
+        self.learner, self.config, self.run_dir = learner, config, run_dir
+        self.pending: tuple[threading.Thread, dict[str, Any]] | None = None
+
+    def start(self, state: Any, seeds: list[int], timesteps: int) -> None:
+        self.finish()
+        policies = [(seed, self.learner.policy_arrays(seed_state(state, i))) for i, seed in enumerate(seeds)]
+        box: dict[str, Any] = {}
+
+        def work() -> None:
+            try:
+                box["rows"] = evaluate_policies(self.learner, self.config, policies, timesteps)
+            except BaseException as error:  # re-raised by finish, in the training thread
+                box["error"] = error
+
+        thread = threading.Thread(target=work, name="evaluation", daemon=True)
+        thread.start()
+        self.pending = (thread, box)
+
+    def finish(self) -> None:
+        if self.pending is None:
+            return
+        thread, box = self.pending
+        self.pending = None
+        thread.join()
+        if "error" in box:
+            raise box["error"]
+        _write_rows(self.run_dir / "evaluations.csv", EVALUATION_FIELDS, box["rows"])
 
 
 def median_seed(rows: list[dict[str, Any]], key: str = "rms_position_error") -> dict[str, Any]:
@@ -415,6 +457,7 @@ def train_jax(
     train_seconds, interrupted = 0.0, False
     wall0 = time.perf_counter()
     context = stop_on_signal() if stop is None else _given(stop)
+    evaluations = _Evaluations(learner, config, run_dir)
     with context as flag:
         while updates < total_updates and not flag.requested:
             t0 = time.perf_counter()
@@ -432,11 +475,11 @@ def train_jax(
                  f"{rate:,.0f} env steps/s, episode return median {np.median(returns):.1f} "
                  f"[{returns.min():.1f}, {returns.max():.1f}], eta {eta:.0f} s")  # fmt: skip
             if evaluate and _crossed(previous * per_update, steps_done, config.eval_freq):
-                rows = evaluate_seeds(learner, config, state, seed_list, steps_done)
-                _write_rows(run_dir / "evaluations.csv", EVALUATION_FIELDS, rows)
+                evaluations.start(state, seed_list, steps_done)
             if _crossed(previous * per_update, steps_done, config.checkpoint_freq):
                 save_checkpoint(run_dir, algo, state, steps_done)
         interrupted = updates < total_updates
+        evaluations.finish()
     steps_done = updates * per_update
     show("", True) if progress and sys.stderr.isatty() else None
     found = checkpoints(run_dir)

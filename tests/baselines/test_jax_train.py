@@ -31,7 +31,7 @@ TINY = textwrap.dedent(
         previous_action: true
         randomize_plant:
           {plant_scale: 0.15, motor_time_constant: [0.0, 0.1], action_delay: [0, 2], wheel_slip: [0.0, 0.05]}
-      eval_freq: 100000
+      eval_freq: 1024
       eval_seconds: 1.0
       checkpoint_freq: 100000
       position_penalty: 0.5
@@ -66,7 +66,7 @@ def _numpy_env(run_dir):
 @pytest.mark.parametrize("algo", ["ppo", pytest.param("sac", marks=pytest.mark.slow)])
 def test_tiny_jitted_training_end_to_end(tmp_path, config_path, algo):
     from baselines.jax_policy import load_jax_policy, make_jax_policy
-    from baselines.jax_rl.train import checkpoints, train_jax
+    from baselines.jax_rl.train import checkpoints, read_evaluations, train_jax
     from baselines.ppo_agent import evaluate_episode
 
     run_dir = tmp_path / "run"
@@ -78,6 +78,10 @@ def test_tiny_jitted_training_end_to_end(tmp_path, config_path, algo):
     assert {p.name for p in (run_dir / "policies").iterdir()} == {"seed_3.npz", "seed_4.npz"}
     progress = (run_dir / "progress.csv").read_text().splitlines()
     assert len(progress) == 1 + 2 * 2  # header + (2 chunks × 2 seeds)
+    # The periodic evaluations (every 1024 steps, in a thread beside the training) and the final one
+    # share the last boundary: one row per seed and boundary.
+    evaluations = [(int(r["timesteps"]), int(r["seed"])) for r in read_evaluations(run_dir)]
+    assert evaluations == [(1024, 3), (1024, 4), (2048, 3), (2048, 4)]
     summary = json.loads((run_dir / "summary.json").read_text())
     assert summary["median_seed"]["seed"] in (3, 4) and len(summary["seed_circle"]) == 2
     # The median seed's file is what policy.npz holds, and the numpy env runs it through predict.
