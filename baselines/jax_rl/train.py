@@ -385,6 +385,7 @@ def train_jax(
         if config_path is not None:
             raise ValueError(f"--resume {run_dir} uses the run's own config.yml; do not pass --config")
         env_id, algo, seed, seeds, n_envs = run["env_id"], run["algo"], run["seed"], run["seeds"], run["n_envs"]
+        chunk_steps = run.get("chunk_steps", chunk_steps)  # the run's own chunks: its checkpoints lie on them
         timesteps = int(timesteps or run["timesteps"])
         config = load_config(run_dir / "config.yml", env_id)
         found = checkpoints(run_dir)
@@ -416,7 +417,7 @@ def train_jax(
         run_dir.mkdir(parents=True, exist_ok=True)
         _atomic_bytes(run_dir / "config.yml", yaml.safe_dump(config.to_yaml_dict(), sort_keys=False).encode())
     run = {"backend": "jax", "algo": algo, "env_id": env_id, "seed": seed, "seeds": seeds, "timesteps": timesteps,
-           "n_envs": n_envs, "settings": dataclasses.asdict(learner.settings)}  # fmt: skip
+           "n_envs": n_envs, "chunk_steps": chunk_steps, "settings": dataclasses.asdict(learner.settings)}  # fmt: skip
     _atomic_bytes(run_file, json.dumps(run, indent=1).encode())
     seed_list = list(range(seed, seed + seeds))
 
