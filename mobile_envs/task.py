@@ -178,8 +178,11 @@ class TrackingTask:
             of the start pose at every reset (for training), added to the reference's start
             pose or to the reset option ``pose``; None starts exactly there.
         max_position_error: ‖h^d − O_m‖ beyond which the episode terminates [m].
-        integrator: ``"exact"`` (the (2,0) robot's default: its arc in closed form),
-            ``"simpson"`` (the tricycle's default: exact β and θ), ``"rk4"`` or ``"euler"``.
+        integrator: one of ``robot.integrators`` (the first is the default), chosen from the table's
+            structure: ``"exact"`` (the (2,0) and (3,0) robots: the arc in closed form), ``"simpson"``
+            (the (1,1) robot: exact β and θ), ``"gauss"`` (steerable wheels and no simulated castor,
+            the (1,2) robot: 4-node Gauss–Legendre), ``"dopri5"`` (simulated driven castors, the (2,1)
+            robot: error-controlled Dormand–Prince 5(4)), ``"rk4"`` or ``"euler"``.
         previous_action: add the policy's last command to the observation (for policies that
             must adapt to a lagging or delayed plant).
         reference_preview: add the reference at future times to the observation: False

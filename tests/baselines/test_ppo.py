@@ -352,8 +352,8 @@ def test_resume_restores_vecnormalize_statistics(tmp_path):
 NOT_FITTING = ("double_steer",)
 LOST = pytest.mark.xfail(
     strict=True,
-    reason="steer_castor's agent (and the Lyapunov law) lose the seed circle "
-    "under the 3 m/s limits (5 castor sub-steps); wait for a retraining",
+    reason="steer_castor's agent, trained on the old 5-sub-step RK4 castors, loses the seed circle under the "
+    "3 m/s limits and the error-controlled castors; wait for a retraining",
 )
 
 
