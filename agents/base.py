@@ -162,6 +162,7 @@ class Controller:
         self._bounds = tuple(1.0 if name in unit_entries else OBSERVATION_LIMIT for name in self.layout.names)
         self._action_bounds = tuple(zip(self.action_low.tolist(), self.action_high.tolist(), strict=True))
         self._float_params: tuple[Any, bool] = (None, False)  # (params, all its fields are floats)
+        self._bound_column: Array | None = None  # the bounds as a (k, 1) column, made at the first batch
         valid = [name for name in inspect.signature(self.configure).parameters]
         unknown = sorted(set(gains) - set(valid))
         if unknown:
@@ -225,6 +226,18 @@ class Controller:
         """The controller's model of the robot (never the true parameters)."""
         return self._params_source()
 
+    def follow(self, source: Callable[[], Any]) -> None:
+        """Read the nominal parameters from ``source()`` at every ``predict`` from now on.
+
+        For an evaluation that runs several scenarios in one vector env (``baselines.benchmark``): ``source``
+        returns the nominal parameters of the rows this controller drives (fields floats or arrays of one value
+        per row of its batch), e.g. the env's own, restricted to those rows. Still only nominal parameters:
+        the controller never reads the true plant.
+        """
+        if not callable(source):
+            raise ValueError(f"source must be a callable returning the nominal parameters, got {source!r}")
+        self._params_source = source
+
     # -- the functional interface (module docstring) --------------------------------------------
     def initial_state(self, xp: Any, zero: Value) -> Any:
         """The law's state at the start of an episode, of ``zero``'s type and shape (stateless: ``()``)."""
@@ -259,6 +272,10 @@ class Controller:
             name: xp.clip(value, -bound, bound)
             for name, value, bound in zip(self.layout.names, values, self._bounds, strict=True)
         }
+        return self._act_bounded(xp, params, bounded, state)
+
+    def _act_bounded(self, xp: Any, params: Any, bounded: Mapping[str, Value], state: Any) -> tuple[Any, ...]:
+        """``act`` on entries already saturated at their bounds (``predict``'s numpy path clips them in one call)."""
         nominal = self.geometry.nominal(params)
         angles = measured_angles(xp, self.geometry, bounded, params)
         twist, steering, state = self.law(xp, nominal, bounded, angles, state)
@@ -300,7 +317,13 @@ class Controller:
             raise ValueError(f"observation must be finite, got {obs.tolist()}")
         columns = np.ascontiguousarray(np.atleast_2d(obs).T, dtype=np.float64)
         law_state = self.begin_state(np, columns.shape[1], state, episode_start)
-        *actions, law_state = self.act(np, params, list(columns), law_state)
+        # The entries saturated in one call (act's clip per entry, the same numbers): on a batch, numpy's per-call
+        # cost, paid once per entry, was half of the law's time.
+        if self._bound_column is None:
+            self._bound_column = np.array(self._bounds, dtype=np.float64)[:, None]
+        bounded = np.clip(columns, -self._bound_column, self._bound_column)
+        *actions, law_state = self._act_bounded(np, params, dict(zip(self.layout.names, bounded, strict=True)),
+                                                law_state)  # fmt: skip
         action = np.stack(np.broadcast_arrays(*actions), axis=-1).astype(np.float32)
         return (action[0] if obs.ndim == 1 else action), (None if law_state == () else law_state)
 

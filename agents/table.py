@@ -97,7 +97,7 @@ class TableGeometry:
         spec = registry.spec(robot.name)
         self.fields = tuple(spec.scaled_fields)
         self.scaled = self.fields == ("scale",)  # every length × params.scale
-        self._map = None if self.scaled else length_map(spec.table_of, spec.params_class(), self.fields, table)
+        self._map = None if self.scaled else _cached_length_map(spec, self.fields, table)
         names = ("characteristics", "kernel_sign", "kernel_rows", "star", "fixed", "steerable", "castors", "driven",
                  "steered", "title")  # fmt: skip
         self._structure = {name: getattr(table, name) for name in names}
@@ -127,6 +127,19 @@ class TableGeometry:
                     self._views.clear()
                 self._views[values] = view
         return NominalTable(view, 1.0, params)
+
+
+_LENGTH_MAPS: dict[tuple[str, tuple[str, ...]], tuple[WheelTable, list[dict[str, tuple[float, int]]]]] = {}
+
+
+def _cached_length_map(spec: Any, fields: tuple[str, ...], table: WheelTable) -> list[dict[str, tuple[float, int]]]:
+    """``length_map`` of a registered robot, found once per process for its table (building the doubled
+    tables costs tens of milliseconds, and a benchmark builds a controller per row and scenario group)."""
+    key = (spec.name, fields)
+    held = _LENGTH_MAPS.get(key)
+    if held is None or held[0] != table:
+        held = _LENGTH_MAPS[key] = (table, length_map(spec.table_of, spec.params_class(), fields, table))
+    return held[1]
 
 
 def length_map(

@@ -63,6 +63,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from baselines.cli import (
     INTERRUPTED_STATUS,
     MAX_BENCHMARK_EPISODES,
@@ -75,6 +77,7 @@ from baselines.distributed import add_ray_argument
 from baselines.markdown import markdown_table
 from baselines.robots import BENCHMARK_ROBOTS, TUNED_SUFFIX, drives
 from baselines.scenarios import QUICK_SUITE, ROBOT_ENV_IDS, SEED, SUITE, SUITE_VERSION, Scenario
+from mobile_envs.plant import PLANT_KEYWORDS
 from mobile_envs.validation import check_choice
 
 CONTROLLERS = ("static", "dynamic", "hybrid", "lyapunov", "mpc", "pure_pursuit", "stanley", "ppo")
@@ -212,11 +215,16 @@ class ControllerMix:
     """
 
     def __init__(
-        self, policies: Sequence[Any], block: int, observation_sizes: Sequence[int | None] | None = None
-    ) -> None:
+        self, policies: Sequence[Any], block: int, observation_sizes: Sequence[int | None] | None = None,
+        sources: Sequence[RowParams | None] | None = None, starts: Sequence[int] | None = None,
+    ) -> None:  # fmt: skip
         self.policies, self.block = list(policies), block
         # Per policy, how many leading observation entries it reads (None: all of them).
         self.observation_sizes = list(observation_sizes or [None] * len(self.policies))
+        # Per policy, the RowParams its model follows (None: the env's own parameters, the same for every row),
+        # and where each scenario's rows start within a block (controlled_point pins each episode's own).
+        self.sources = list(sources or [None] * len(self.policies))
+        self.starts = None if starts is None else [int(s) for s in starts]
 
     def predict(
         self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True
@@ -242,13 +250,26 @@ class ControllerMix:
         """P' per block; ``pose`` rows are time-major, so row j belongs to sub-env j mod N."""
         import numpy as np
 
-        owner = (np.arange(len(pose)) % (self.block * len(self.policies))) // self.block
+        sub_env = np.arange(len(pose)) % (self.block * len(self.policies))
+        owner, within = sub_env // self.block, sub_env % self.block
         point = np.array(pose[:, :2], dtype=np.float64)
         for i, policy in enumerate(self.policies):
             mask = owner == i
-            if hasattr(policy, "controlled_point") and mask.any():
+            if not hasattr(policy, "controlled_point") or not mask.any():
+                continue
+            source = self.sources[i]
+            if source is None:
                 steering = None if steering_angle is None else steering_angle[mask]
                 point[mask] = policy.controlled_point(pose[mask], steering)
+                continue
+            for row in range(self.block):  # each row's own model (its ε): P' from its nominal lengths
+                own = mask & (within == row)
+                source.pinned = row
+                try:
+                    steering = None if steering_angle is None else steering_angle[own]
+                    point[own] = policy.controlled_point(pose[own], steering)
+                finally:
+                    source.pinned = None
         return point
 
 
@@ -292,9 +313,19 @@ def make_row_policy(label: str, env: Any) -> Any:
 
     if label == "ppo":
         return _shipped_ppo(env.unwrapped.task.robot.name)
-    if label.endswith(TUNED_SUFFIX):
-        return make_policy(label.removesuffix(TUNED_SUFFIX), env, gains="tuned")
+    if label.endswith(TUNED_SUFFIX):  # the tuned gains as keywords: agents/tuned_gains.yml read once per process
+        law = label.removesuffix(TUNED_SUFFIX)
+        return make_policy(law, env, **_tuned_gains(env.unwrapped.task.robot.name, law))
     return make_policy(label, env)
+
+
+@functools.cache
+def _tuned_gains(robot: str, law: str) -> dict[str, float]:
+    """``agents.tuned_gains(robot, law)``, read once per process (parsing the YAML file takes a tenth of a
+    second, and every scenario group builds its controllers anew)."""
+    from agents import tuned_gains
+
+    return tuned_gains(robot, law)
 
 
 def run_benchmark(
@@ -328,29 +359,33 @@ def run_benchmark(
         mine = controllers_for(robot, controllers)
         return [(c,) for c in mine] if ray_address is not None else [mine] if mine else []
 
-    cells = [(robot, item) for robot in robots for item in suite if item.applies(robot)]
-    tasks = [(robot, episodes, item, block, episode_seconds) for robot, item in cells for block in blocks(robot)]
+    applying = {robot: [item for item in suite if item.applies(robot)] for robot in robots}
+    tasks = [(robot, episodes, group, block, episode_seconds) for robot in robots for block in blocks(robot)
+             for group in scenario_groups(robot, applying[robot], episodes, block, episode_seconds)]  # fmt: skip
     skipped = [{"robot": robot, "scenario": item.name, "reason": f"{item.name} sets robot-specific keywords and has "
                 "none for this robot (baselines/scenarios.py)"} for robot in robots for item in suite
                if not item.applies(robot)]  # fmt: skip
-    report = progress if isinstance(progress, Progress) else Progress(len(tasks), progress)
+    runs = sum(len(task[2]) for task in tasks)  # (robot, scenario) runs, per controller block with Ray
+    report = progress if isinstance(progress, Progress) else Progress(runs, progress)
     parts: list[Any] = [None] * len(tasks)
     failures: list[dict[str, str]] = []
     interrupted = False
     futures: dict[Any, int] = {}
     try:
         with executor(min(jobs, len(tasks)), ray_address) as pool:  # local workers are spawned (distributed.py)
-            # The longest runs (stochastic: many episodes) first, so no worker is left with one at the end.
-            order = sorted(range(len(tasks)), key=lambda i: -tasks[i][2].episodes(episodes))
+            # The largest tasks (most sub-envs) first, so no worker is left with a long one at the end.
+            order = sorted(range(len(tasks)), key=lambda i: -_task_rows(tasks[i]))
             for i in order:  # in the loop, not a comprehension: Ctrl-C during an inline run keeps the runs done
-                futures[pool.submit(_run_scenario, tasks[i])] = i
+                futures[pool.submit(_run_group, tasks[i])] = i
             for i, outcome in gather(futures):
-                robot, _, item, block, _ = tasks[i]
+                robot, _, group, block, _ = tasks[i]
                 if isinstance(outcome, CellFailure):
-                    failures.append({"cell": f"{robot} / {item.name} / {', '.join(block)}", "error": outcome.error})
+                    for item in group:
+                        failures.append({"cell": f"{robot} / {item.name} / {', '.join(block)}", "error": outcome.error})
                 else:
                     parts[i] = outcome
-                report.finished(robot, item.name if ray_address is None else f"{item.name} {block[0]}")
+                for item in group:
+                    report.finished(robot, item.name if ray_address is None else f"{item.name} {block[0]}")
     except KeyboardInterrupt:
         interrupted = True
         for future, i in futures.items():  # finished but not yet gathered
@@ -360,13 +395,17 @@ def run_benchmark(
         if report is not progress:
             report.close()
     done = [part for part in parts if part is not None]
-    rows = [row for part_rows, _ in done for row in part_rows]
+    # Suite order (robot, scenario, controller), whatever the grouping of the scenarios into tasks.
+    rank = {(robot, item.name): (r, s) for r, robot in enumerate(robots) for s, item in enumerate(suite)}
+    labels = list(controllers)
+    rows = sorted((row for part_rows, _ in done for row in part_rows),
+                  key=lambda row: (*rank[(row["robot"], row["scenario"])], labels.index(row["controller"])))  # fmt: skip
     figure_episodes = {key: value for _, part_figures in done for key, value in part_figures.items()}
     suite_name = SUITE_VERSION if episode_seconds is None else f"{SUITE_VERSION} ({episode_seconds:g} s episodes)"
     result = {"suite": suite_name, "seed": SEED, "episodes": episodes, "rows": rows, "figures": figure_episodes}
     failures = sorted(failures, key=lambda failure: failure["cell"])
-    return {**result, "skipped": skipped, "failures": failures, "interrupted": interrupted, "tasks": len(tasks),
-            "finished": len(done)}  # fmt: skip
+    return {**result, "skipped": skipped, "failures": failures, "interrupted": interrupted, "tasks": runs,
+            "finished": sum(len(tasks[i][2]) for i, part in enumerate(parts) if part is not None)}  # fmt: skip
 
 
 def available_controllers(requested: Sequence[str] | None, command: str) -> list[str]:
@@ -425,64 +464,197 @@ def _shipped_ppo(robot: str) -> Any:
         env.close()
 
 
+MAX_ROWS = 1024
+"""Sub-envs of one vector env at most (its recorded episodes hold about 16 (T+1) N floats: 260 MB at T = 2000)."""
+ROW_KEYWORDS = ("model_error", *PLANT_KEYWORDS)
+"""Env keywords that may differ between the scenarios of one vector env: each row's own value in ``EnvParams``."""
+_ROW_DEFAULTS = {"model_error": 0.0, "plant_scale": 0.0, "motor_time_constant": 0.0, "action_delay": 0,
+                 "wheel_slip": 0.0}  # fmt: skip
+
+
+def share_key(kwargs: dict[str, Any]) -> str | None:
+    """The key of the scenarios that can run as rows of one vector env: the same keywords but ``ROW_KEYWORDS``,
+    and the same plant effects on (``mobile_envs.plant``: an effect is decided when the env is made). None for
+    keywords that draw per reset (``randomize_*``): such a scenario runs alone."""
+    if any(key.startswith("randomize_") for key in kwargs):
+        return None
+    fixed = sorted((key, repr(value)) for key, value in kwargs.items() if key not in ROW_KEYWORDS)
+    effects = [key for key in PLANT_KEYWORDS if kwargs.get(key, 0) != 0]
+    return repr((fixed, effects))
+
+
+def scenario_groups(
+    robot: str, items: Sequence[Scenario], episodes: int, controllers: Sequence[str],
+    episode_seconds: float | None = None, max_rows: int = MAX_ROWS,
+) -> list[tuple[Scenario, ...]]:  # fmt: skip
+    """``items`` (scenarios that apply to ``robot``) in groups that each run as one vector env (``share_key``),
+    in suite order, each of at most ``max_rows`` sub-envs (one scenario at least): scenarios that differ only in
+    the model error, or in the values of the same plant effects, share one env, one row per (controller,
+    scenario, episode). Scenarios whose keywords are equal (e.g. the zero point of every robustness axis) count
+    once: they are the same episodes."""
+    width = max(1, len(controllers_for(robot, controllers)))
+    by_key: dict[Any, list[Scenario]] = {}
+    for item in items:
+        key = share_key(item.kwargs_for(robot, episode_seconds))
+        by_key.setdefault(item.name if key is None else key, []).append(item)
+    groups: list[tuple[Scenario, ...]] = []
+    for members in by_key.values():
+        chunk: list[Scenario] = []
+        seen: set[str] = set()
+        rows = 0
+        for item in members:
+            same = repr(sorted(item.kwargs_for(robot, episode_seconds).items()))
+            size = 0 if same in seen else item.episodes(episodes) * width
+            if chunk and rows + size > max_rows:
+                groups.append(tuple(chunk))
+                chunk, seen, rows = [], set(), 0
+                size = item.episodes(episodes) * width
+            chunk.append(item)
+            seen.add(same)
+            rows += size
+        groups.append(tuple(chunk))
+    return groups
+
+
+def _task_rows(task: tuple[Any, ...]) -> int:
+    _, episodes, group, block, _ = task
+    return sum(item.episodes(episodes) for item in group) * max(1, len(block))
+
+
+class RowParams:
+    """The nominal parameters of a block of sub-envs whose model errors differ: ``robot.nominal_params`` of the
+    env's robot parameters at each row's ε (``state.model_error``), for the rows ``rows`` (a slice); ``pin(j)``
+    gives row j's alone (floats), for ``controlled_point`` on the poses of one episode."""
+
+    def __init__(self, env: Any, rows: slice, errors: Any) -> None:
+        self.env, self.rows, self.errors = env, rows, np.asarray(errors, dtype=np.float64)
+        self.pinned: int | None = None
+        self._cache: tuple[Any, Any] = (None, None)
+
+    def __call__(self) -> Any:
+        env = self.env
+        if self.pinned is not None:
+            return env.task.robot.nominal_params(env.params.robot, float(self.errors[self.pinned]))
+        error = env.state.model_error if env.state is not None else None
+        if self._cache[0] is None or self._cache[0] is not error:
+            own = self.errors if error is None else error[self.rows]
+            self._cache = (error, env.task.robot.nominal_params(env.params.robot, own))
+        return self._cache[1]
+
+
 def _run_scenario(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tuple[str, str, str], Any]]:
-    """One robot's scenario: rows of mean metrics and the episodes the figures need."""
+    """One robot's scenario (``(robot, episodes, scenario, controllers, episode_seconds)``): ``_run_group`` of it."""
     robot, episodes, item, controllers, episode_seconds = task
+    return _run_group((robot, episodes, (item,), controllers, episode_seconds))
+
+
+def _run_group(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tuple[str, str, str], Any]]:
+    """One robot's group of scenarios (``scenario_groups``) in one vector env: rows of mean metrics and the
+    episodes the figures need.
+
+    Sub-envs are controller-major: controller c drives rows c R … c R + R − 1, R the episodes of the group's
+    distinct scenarios, scenario after scenario, episode j of each seeded ``SEED + j`` (so every controller and
+    every scenario meets the same seeds). Where the scenarios' model errors or plant values differ, the env is
+    made with the group's plant effects on (the longest delay: the queue's length) and each row gets its own
+    values through ``env.params``; each controller's model follows its rows' ε (``RowParams``). A row's episode
+    is the one its scenario's own env gives (tests/baselines/test_benchmark.py checks it).
+    """
+    robot, episodes, items, controllers, episode_seconds = task
     import gymnasium as gym
-    import numpy as np
 
     import mobile_envs  # noqa: F401  (registers the envs)
     from agents import PREVIEW_CONTROLLERS
     from baselines.direction import direction_metrics, row_flags
     from mobile_envs.metrics import episode_metrics
+    from mobile_envs.plant import PlantDraws
     from mobile_envs.rollout import rollout
 
     rows: list[dict[str, Any]] = []
     figure_episodes: dict[tuple[str, str, str], Any] = {}
-    count = item.episodes(episodes)
     controllers = controllers_for(robot, controllers)
     preview = any(name in PREVIEW_CONTROLLERS for name in controllers)
-    env_kwargs = item.kwargs_for(robot, episode_seconds)
+    kwargs_of = {item.name: item.kwargs_for(robot, episode_seconds) for item in items}
+    distinct: dict[str, Scenario] = {}  # equal keywords: the same episodes, run once
+    same_as = {}
+    for item in items:
+        same_as[item.name] = distinct.setdefault(repr(sorted(kwargs_of[item.name].items())), item).name
+    runs = list(distinct.values())
+    counts = [item.episodes(episodes) for item in runs]
+    starts = np.cumsum([0, *counts])
+    block = int(starts[-1])
+    env_kwargs = dict(kwargs_of[runs[0].name])
+    varied: dict[str, Any] = {}  # keyword: its value per row of a block
+    for key in ROW_KEYWORDS:
+        values = [kwargs_of[item.name].get(key, _ROW_DEFAULTS[key]) for item in runs]
+        if len(set(values)) > 1:
+            varied[key] = np.repeat(np.array(values, dtype=np.float64), counts)
+            env_kwargs[key] = max(values, key=abs)  # the effect on (the delay: the queue of the longest)
     if "ppo" in controllers:  # the observation the shipped agent was trained on (the laws read entries by name)
         from baselines.ppo_agent import observation_kwargs
 
         env_kwargs.update(observation_kwargs(None, robot))
     env = gym.make_vec(
         ROBOT_ENV_IDS[robot],
-        num_envs=count * len(controllers),
+        num_envs=block * len(controllers),
         vectorization_mode="vector_entry_point",
         **env_kwargs,
         **({"reference_preview": True} if preview else {}),
     )
+    unwrapped = env.unwrapped
+    if varied:
+        params = unwrapped.params
+        changes: dict[str, Any] = {}
+        if "model_error" in varied:
+            changes["model_error"] = np.tile(varied["model_error"], len(controllers))
+        if any(key in varied for key in PLANT_KEYWORDS):
+            plant = PlantDraws(*(np.tile(varied[key], len(controllers)) if key in varied else value
+                                 for key, value in zip(PLANT_KEYWORDS, params.plant, strict=True)))  # fmt: skip
+            changes.update(plant=plant, plant_low=plant, plant_high=plant)
+        unwrapped.params = params.replace(**changes)
     # Analytic laws are built per env (they read its nominal parameters and its layout by name);
     # PPO reads the observation it was trained on (with its options, e.g. the previous action):
     # the first entries of the env's, before any preview entries.
     policies = [make_row_policy(label, env) for label in controllers]
+    sources: list[RowParams | None] = [None] * len(controllers)
+    if "model_error" in varied:
+        for i, (label, policy) in enumerate(zip(controllers, policies, strict=True)):
+            if label != "ppo":
+                sources[i] = RowParams(unwrapped, slice(i * block, (i + 1) * block), varied["model_error"])
+                policy.follow(sources[i])
     pairs = zip(controllers, policies, strict=True)
     sizes = [policy.observation_size if label == "ppo" else None for label, policy in pairs]
-    mix = ControllerMix(policies, count, sizes)
-    seeds = [SEED + j for _ in controllers for j in range(count)]
+    mix = ControllerMix(policies, block, sizes, sources, starts)
+    seeds = [SEED + j for _ in controllers for count in counts for j in range(count)]
     if "ppo" in controllers:  # one torch thread per worker process (baselines.ppo_agent.one_torch_thread)
         from baselines.ppo_agent import one_torch_thread
 
         with one_torch_thread():
-            recorded = rollout(env, mix, seed=seeds)
+            recorded = rollout(env, mix, seed=seeds, record_observations=False)
     else:
-        recorded = rollout(env, mix, seed=seeds)
+        recorded = rollout(env, mix, seed=seeds, record_observations=False)
+    results: dict[tuple[str, str], tuple[dict[str, Any], Any]] = {}
     for i, controller in enumerate(controllers):
-        mine = recorded[i * count : (i + 1) * count]
-        if not hasattr(mix.policies[i], "controlled_point"):
-            for episode in mine:  # the mix gave this block O_m itself: no controlled point of its own
-                episode.controlled_point_error = None
-        per_episode = [{**episode_metrics(episode), **direction_metrics(episode)} for episode in mine]
-        if hasattr(mix.policies[i], "failures"):  # MPC: failed solves (fallbacks) within each episode
-            for row, (metrics, episode) in enumerate(zip(per_episode, mine, strict=True)):
-                metrics["solver_failures"] = float(mix.policies[i].failures(row, episode.steps))
-        mean = {key: float(np.mean([m[key] for m in per_episode])) for key in per_episode[0] if key != "wrong_way"}
-        row = {"robot": robot, "scenario": item.name, "controller": controller, "episodes": count}
-        rows.append({**row, **mean, **row_flags(per_episode), "per_episode": per_episode})
-        if item.name in FIGURE_CASES.values():
-            figure_episodes[(robot, controller, item.name)] = mine[0]
+        for run, start, count in zip(runs, starts, counts, strict=False):
+            mine = recorded[i * block + start : i * block + start + count]
+            if not hasattr(mix.policies[i], "controlled_point"):
+                for episode in mine:  # the mix gave this block O_m itself: no controlled point of its own
+                    episode.controlled_point_error = None
+            per_episode = [{**episode_metrics(episode), **direction_metrics(episode)} for episode in mine]
+            if hasattr(mix.policies[i], "failures"):  # MPC: failed solves (fallbacks) within each episode
+                for j, (metrics, episode) in enumerate(zip(per_episode, mine, strict=True)):
+                    metrics["solver_failures"] = float(mix.policies[i].failures(start + j, episode.steps))
+            keys = [key for key in per_episode[0] if key != "wrong_way"]
+            mean = {key: float(np.mean([m[key] for m in per_episode])) for key in keys}
+            results[(run.name, controller)] = ({**mean, **row_flags(per_episode), "per_episode": per_episode}, mine[0])
+    for item in items:
+        for controller in controllers:
+            found, first = results[(same_as[item.name], controller)]
+            if same_as[item.name] != item.name:
+                found = {**found, "per_episode": [dict(m) for m in found["per_episode"]]}
+            row = {"robot": robot, "scenario": item.name, "controller": controller, "episodes": item.episodes(episodes)}
+            rows.append({**row, **found})
+            if item.name in FIGURE_CASES.values():
+                figure_episodes[(robot, controller, item.name)] = first
     env.close()
     return rows, figure_episodes
 

@@ -89,7 +89,10 @@ class Episode:
 class _Recorder:
     """Pre-allocated (H+1, N, ...) buffers filled one time index at a time, for all N at once."""
 
-    def __init__(self, horizon: int, num: int, observation: Array, info: dict[str, Any], action_size: int) -> None:
+    def __init__(
+        self, horizon: int, num: int, observation: Array, info: dict[str, Any], action_size: int,
+        observations: bool = True,
+    ) -> None:  # fmt: skip
         # β of the tricycle, or of a wheel table's first steerable wheel (``steering_angle_<i>`` when it has several).
         self.steering_key = next((key for key in info if key.startswith("steering_angle")), None)
         self.has_steering = self.steering_key is not None
@@ -99,7 +102,7 @@ class _Recorder:
             "reference_pose": (3,),
             "position_error": (2,),
             "heading_error": (),
-            "observations": (observation.shape[-1],),
+            "observations": (observation.shape[-1] if observations else 0,),
         }
         if self.has_steering:
             shapes["steering_angle"] = ()
@@ -112,7 +115,8 @@ class _Recorder:
 
     def record_state(self, index: int, observation: Array, info: dict[str, Any]) -> None:
         states = self.states
-        states["observations"][index] = observation
+        if states["observations"].shape[-1]:
+            states["observations"][index] = observation
         for key in ("time", "pose", "reference_pose", "position_error", "heading_error"):
             states[key][index] = info[key]
         if self.has_steering:
@@ -160,6 +164,7 @@ def rollout(
     seed: int | Sequence[int] = 0,
     options: dict[str, Any] | None = None,
     max_steps: int | None = None,
+    record_observations: bool = True,
 ) -> list[Episode]:
     """Run ``policy`` (deterministically) on ``env`` and return the recorded episodes.
 
@@ -180,6 +185,9 @@ def rollout(
         options: reset options (``{"pose": ..., "steering_angle": ...}``), used at every reset.
         max_steps: cut every episode after this many steps (default: the env's own limit,
             ``episode_seconds / dt``).
+        record_observations: False: keep no observations (``Episode.observations`` of shape
+            (T+1, 0)), for evaluations of many episodes that score the true state only
+            (``mobile_envs.metrics`` reads no observation): (T+1) N k floats less.
     """
     vector = isinstance(env, gym.vector.VectorEnv)
     task = getattr(env.unwrapped, "task", None)
@@ -198,7 +206,7 @@ def rollout(
             raise ValueError(f"a list of seeds needs one seed per sub-env ({env.num_envs}), got {len(seeds)}")
         horizon = int(horizon)
         action_high = np.asarray(task.action_space.high, dtype=np.float64)
-        return _run_vector(env, policy, seeds, options, horizon, task.dt, action_high)
+        return _run_vector(env, policy, seeds, options, horizon, task.dt, action_high, record_observations)
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
         raise ValueError(f"seed must be an integer (or, for a vector env, a list of num_envs ints), got {seed!r}")
     horizon, seed = int(horizon), int(seed)
@@ -212,15 +220,16 @@ def rollout(
     result: list[Episode] = []
     batch = env.num_envs if vector else 1
     for start in range(seed, seed + episodes, batch):
-        result.extend(run(env, policy, start, options, horizon, task.dt, action_high))
+        result.extend(run(env, policy, start, options, horizon, task.dt, action_high, record_observations))
     return result[:episodes]
 
 
 def _run_single(
-    env: gym.Env, policy: Policy, seed: int, options: Any, horizon: int, dt: float, high: Array
-) -> list[Episode]:
+    env: gym.Env, policy: Policy, seed: int, options: Any, horizon: int, dt: float, high: Array,
+    observations: bool = True,
+) -> list[Episode]:  # fmt: skip
     observation, info = env.reset(seed=seed, options=options)
-    recorder = _Recorder(horizon, 1, observation, info, high.size)
+    recorder = _Recorder(horizon, 1, observation, info, high.size, observations)
     state, terminated, steps = None, False, 0
     for t in range(horizon):
         action, state = policy.predict(observation, state=state, episode_start=np.array([t == 0]), deterministic=True)
@@ -237,12 +246,19 @@ def _run_single(
 
 
 def _run_vector(
-    env: gym.vector.VectorEnv, policy: Policy, seed: int | list[int], options: Any, horizon: int, dt: float, high: Array
+    env: gym.vector.VectorEnv,
+    policy: Policy,
+    seed: int | list[int],
+    options: Any,
+    horizon: int,
+    dt: float,
+    high: Array,
+    observations: bool = True,
 ) -> list[Episode]:
     num = env.num_envs
     seeds = list(seed) if isinstance(seed, list) else [seed + i for i in range(num)]
     observation, info = env.reset(seed=seeds, options=options)
-    recorder = _Recorder(horizon, num, observation, info, high.size)
+    recorder = _Recorder(horizon, num, observation, info, high.size, observations)
     steps = np.full(num, horizon)  # the step at which each episode ended (horizon if it did not)
     terminated = np.zeros(num, dtype=bool)
     running = np.ones(num, dtype=bool)
