@@ -311,7 +311,12 @@ class Controller:
             if not all(map(math.isfinite, values)):
                 raise ValueError(f"observation must be finite, got {values}")
             law_state = self.begin_state(scalar, 1, state, episode_start)
-            *actions, law_state = self.act(scalar, params, values, law_state)
+            if self._bound_column is None:
+                self._bound_column = np.array(self._bounds, dtype=np.float64)[:, None]
+            # Saturated in one numpy call, then Python floats (act's clip per entry, the same numbers).
+            bounded = np.clip(obs, -self._bound_column[:, 0], self._bound_column[:, 0]).tolist()
+            *actions, law_state = self._act_bounded(scalar, params, dict(zip(self.layout.names, bounded, strict=True)),
+                                                    law_state)  # fmt: skip
             return np.array(actions, dtype=np.float32), (None if law_state == () else law_state)
         if not np.all(np.isfinite(obs)):
             raise ValueError(f"observation must be finite, got {obs.tolist()}")

@@ -236,7 +236,8 @@ def top_speed(xp: Any, geometry: TableGeometry, nominal: NominalTable) -> Value:
         wheel = table.wheels[i]
         # φ̇_i per unit ᵐẋ [rad/m]: E_i,x = cos(ψ + η) / (r cos η) (``wheel_rate_row``), at the table's angle.
         per_speed = math.cos(wheel.alpha + wheel.beta + wheel.gamma + wheel.roller_angle) / (
-            scale * wheel.radius * math.cos(wheel.roller_angle))
+            scale * wheel.radius * math.cos(wheel.roller_angle)
+        )
         speed = limit / xp.maximum(xp.abs(per_speed), 1e-12)
         top = speed if top is None else xp.minimum(top, speed)
     return top
@@ -307,4 +308,3 @@ def icr_steering_angle(xp: Any, wheel: Any, speed: Value, yaw_rate: Value, scale
         return phi
     beta = phi - gamma  # in (−π, π): fold into (−π/2, π/2]
     return xp.where(beta > 0.5 * math.pi, beta - math.pi, xp.where(beta <= -0.5 * math.pi, beta + math.pi, beta))
-

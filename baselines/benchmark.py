@@ -55,6 +55,7 @@ from __future__ import annotations
 import argparse
 import csv
 import functools
+import itertools
 import math
 import os
 import sys
@@ -209,9 +210,13 @@ class Progress:
 class ControllerMix:
     """Several policies, each driving its own block of ``block`` consecutive sub-envs.
 
-    ``predict`` splits the batch by block and calls each policy on its rows;
+    ``predict`` splits the batch by block and calls each policy on its rows: a block of
+    several scenarios (``starts``: where each scenario's rows begin) passes each one-episode
+    scenario's row alone (one observation: the analytic laws run on Python floats and PPO on a
+    batch of one, as that scenario alone in its env would) and the others' rows as one batch.
     ``controlled_point`` gives each block its own policy's point (O_m for policies that
-    control O_m itself), so the rollout records P' for the static law's rows only.
+    control O_m itself), so the rollout records P' for the static law's rows only. ``sources``:
+    per policy, the ``RowParams`` its model follows (None: the env's parameters, one for all rows).
     """
 
     def __init__(
@@ -221,35 +226,53 @@ class ControllerMix:
         self.policies, self.block = list(policies), block
         # Per policy, how many leading observation entries it reads (None: all of them).
         self.observation_sizes = list(observation_sizes or [None] * len(self.policies))
-        # Per policy, the RowParams its model follows (None: the env's own parameters, the same for every row),
-        # and where each scenario's rows start within a block (controlled_point pins each episode's own).
         self.sources = list(sources or [None] * len(self.policies))
-        self.starts = None if starts is None else [int(s) for s in starts]
+        from agents.base import Controller
+
+        # Per policy, its calls per step; MPC (a solver per row, its log one row per period: ``failures``) one.
+        self.parts = [
+            _block_parts(block, None, 1) if hasattr(policy, "failures") else
+            _block_parts(block, starts, 2 if isinstance(policy, Controller) else PPO_BATCH)
+            for policy in self.policies
+        ]  # fmt: skip
 
     def predict(
         self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True
     ) -> tuple[Any, list[Any]]:
-        """The blocks' actions, and ``state`` as one entry per policy (its own ``predict`` state)."""
-        import numpy as np
-
-        parts, states = [], []
+        """The blocks' actions, and ``state`` as one entry per policy (per part of its block, its own ``predict``
+        state)."""
+        actions: Any = None
+        states = []
         for i, policy in enumerate(self.policies):
-            rows = slice(i * self.block, (i + 1) * self.block)
-            start = None if episode_start is None else episode_start[rows]
             columns = slice(None, self.observation_sizes[i])
-            # A block of one row is passed as one observation: the analytic laws then run on floats
-            # (agents.base), microseconds instead of a chain of numpy calls on arrays of one.
-            own = observation[i, columns] if self.block == 1 else observation[rows, columns]
-            own_state = None if state is None else state[i]
-            action, own_state = policy.predict(own, state=own_state, episode_start=start, deterministic=deterministic)
-            parts.append(np.asarray(action, dtype=np.float64).reshape(self.block, -1))
-            states.append(own_state)
-        return np.concatenate(parts), states
+            source = self.sources[i]
+            held = [None] * len(self.parts[i]) if state is None else state[i]
+            mine = []
+            for part, own_state in zip(self.parts[i], held, strict=True):
+                if isinstance(part, int):  # one row, passed as one observation (the float path of the laws)
+                    rows: Any = slice(i * self.block + part, i * self.block + part + 1)
+                    own = observation[i * self.block + part, columns]
+                else:
+                    rows = slice(i * self.block + part.start, i * self.block + part.stop) if isinstance(
+                        part, slice) else i * self.block + part  # fmt: skip
+                    own = observation[rows, columns]
+                start = None if episode_start is None else episode_start[rows]
+                if source is not None:
+                    source.current = part
+                action, own_state = policy.predict(own, state=own_state, episode_start=start,
+                                                   deterministic=deterministic)  # fmt: skip
+                action = np.asarray(action, dtype=np.float64)
+                if actions is None:
+                    actions = np.empty((len(observation), action.shape[-1]))
+                actions[rows] = action.reshape(-1, action.shape[-1])
+                mine.append(own_state)
+            if source is not None:
+                source.current = None
+            states.append(mine)
+        return actions, states
 
     def controlled_point(self, pose: Any, steering_angle: Any) -> Any:
         """P' per block; ``pose`` rows are time-major, so row j belongs to sub-env j mod N."""
-        import numpy as np
-
         sub_env = np.arange(len(pose)) % (self.block * len(self.policies))
         owner, within = sub_env // self.block, sub_env % self.block
         point = np.array(pose[:, :2], dtype=np.float64)
@@ -264,13 +287,40 @@ class ControllerMix:
                 continue
             for row in range(self.block):  # each row's own model (its ε): P' from its nominal lengths
                 own = mask & (within == row)
-                source.pinned = row
+                source.current = row
                 try:
                     steering = None if steering_angle is None else steering_angle[own]
                     point[own] = policy.controlled_point(pose[own], steering)
                 finally:
-                    source.pinned = None
+                    source.current = None
         return point
+
+
+PPO_BATCH = 16
+"""Rows from which PPO's batches are merged: torch's CPU matrix products give a row the same bits in any batch of
+16 rows or more, other bits in smaller batches (measured on the shipped agents, one torch thread); so a scenario's
+rows go to PPO as they would alone in their env."""
+
+
+def _block_parts(block: int, starts: Sequence[int] | None, merge: int) -> list[Any]:
+    """The calls of one policy per step (``ControllerMix``): a scenario (rows ``starts[k]`` to ``starts[k+1]``) of
+    fewer than ``merge`` rows alone (one row as an int: one observation, the float path of the laws), the rows
+    of the others together (a slice if they are contiguous, else an index array). The analytic laws are
+    elementwise (``merge`` 2), PPO is not below ``PPO_BATCH`` rows, MPC solves row by row (one call)."""
+    if starts is None:
+        starts = [0, block]
+    bounds = [int(value) for value in starts]
+    parts: list[Any] = []
+    batch: list[int] = []
+    for first, end in itertools.pairwise(bounds):
+        if end - first >= merge:
+            batch += range(first, end)
+        else:
+            parts.append(first if end - first == 1 else slice(first, end))
+    if batch:
+        contiguous = batch == list(range(batch[0], batch[-1] + 1))
+        parts.append(slice(batch[0], batch[-1] + 1) if contiguous else np.array(batch))
+    return parts
 
 
 def controller_labels(controllers: Sequence[str], gains: str = "both") -> list[str]:
@@ -398,8 +448,10 @@ def run_benchmark(
     # Suite order (robot, scenario, controller), whatever the grouping of the scenarios into tasks.
     rank = {(robot, item.name): (r, s) for r, robot in enumerate(robots) for s, item in enumerate(suite)}
     labels = list(controllers)
-    rows = sorted((row for part_rows, _ in done for row in part_rows),
-                  key=lambda row: (*rank[(row["robot"], row["scenario"])], labels.index(row["controller"])))  # fmt: skip
+    rows = sorted(
+        (row for part_rows, _ in done for row in part_rows),
+        key=lambda row: (*rank[(row["robot"], row["scenario"])], labels.index(row["controller"])),
+    )
     figure_episodes = {key: value for _, part_figures in done for key, value in part_figures.items()}
     suite_name = SUITE_VERSION if episode_seconds is None else f"{SUITE_VERSION} ({episode_seconds:g} s episodes)"
     result = {"suite": suite_name, "seed": SEED, "episodes": episodes, "rows": rows, "figures": figure_episodes}
@@ -473,14 +525,16 @@ _ROW_DEFAULTS = {"model_error": 0.0, "plant_scale": 0.0, "motor_time_constant": 
 
 
 def share_key(kwargs: dict[str, Any]) -> str | None:
-    """The key of the scenarios that can run as rows of one vector env: the same keywords but ``ROW_KEYWORDS``,
-    and the same plant effects on (``mobile_envs.plant``: an effect is decided when the env is made). None for
-    keywords that draw per reset (``randomize_*``): such a scenario runs alone."""
+    """The key of the scenarios that can run as rows of one vector env: the same keywords but ``ROW_KEYWORDS``.
+    None for keywords that draw per reset (``randomize_*``): such a scenario runs alone.
+
+    The env is then made with every plant effect that one of them has on, and a row whose effect is zero
+    (δ = 0, τ = 0, k = 0 in a longer queue, s = 0) gets the same episode bit for bit as in an env without that
+    effect: a zero lag's factors are exactly 0, a zero slip's 1, a delay selects the command sent k periods
+    ago with ``where`` (tests/baselines/test_benchmark.py compares the grouped and the one-scenario runs)."""
     if any(key.startswith("randomize_") for key in kwargs):
         return None
-    fixed = sorted((key, repr(value)) for key, value in kwargs.items() if key not in ROW_KEYWORDS)
-    effects = [key for key in PLANT_KEYWORDS if kwargs.get(key, 0) != 0]
-    return repr((fixed, effects))
+    return repr(sorted((key, repr(value)) for key, value in kwargs.items() if key not in ROW_KEYWORDS))
 
 
 def scenario_groups(
@@ -523,23 +577,23 @@ def _task_rows(task: tuple[Any, ...]) -> int:
 
 class RowParams:
     """The nominal parameters of a block of sub-envs whose model errors differ: ``robot.nominal_params`` of the
-    env's robot parameters at each row's ε (``state.model_error``), for the rows ``rows`` (a slice); ``pin(j)``
-    gives row j's alone (floats), for ``controlled_point`` on the poses of one episode."""
+    env's robot parameters at each row's ε (``errors``, one per row of the block), for the rows ``current``
+    names (``ControllerMix`` sets it before each call: an int, one row, as floats; a slice or an index array; None,
+    the whole block). Kept per part, so the float path's parameters are the same object from call to call."""
 
-    def __init__(self, env: Any, rows: slice, errors: Any) -> None:
-        self.env, self.rows, self.errors = env, rows, np.asarray(errors, dtype=np.float64)
-        self.pinned: int | None = None
-        self._cache: tuple[Any, Any] = (None, None)
+    def __init__(self, env: Any, errors: Any) -> None:
+        self.env, self.errors = env, np.asarray(errors, dtype=np.float64)
+        self.current: Any = None
+        self._cache: dict[int, tuple[Any, Any]] = {}
 
     def __call__(self) -> Any:
-        env = self.env
-        if self.pinned is not None:
-            return env.task.robot.nominal_params(env.params.robot, float(self.errors[self.pinned]))
-        error = env.state.model_error if env.state is not None else None
-        if self._cache[0] is None or self._cache[0] is not error:
-            own = self.errors if error is None else error[self.rows]
-            self._cache = (error, env.task.robot.nominal_params(env.params.robot, own))
-        return self._cache[1]
+        part = self.current
+        held = self._cache.get(id(part))
+        if held is None or held[0] is not part:
+            error = float(self.errors[part]) if isinstance(part, int) else self.errors[part] if part is not None \
+                else self.errors  # fmt: skip
+            held = self._cache[id(part)] = (part, self.env.task.robot.nominal_params(self.env.params.robot, error))
+        return held[1]
 
 
 def _run_scenario(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tuple[str, str, str], Any]]:
@@ -619,7 +673,7 @@ def _run_group(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tuple[
     if "model_error" in varied:
         for i, (label, policy) in enumerate(zip(controllers, policies, strict=True)):
             if label != "ppo":
-                sources[i] = RowParams(unwrapped, slice(i * block, (i + 1) * block), varied["model_error"])
+                sources[i] = RowParams(unwrapped, varied["model_error"])
                 policy.follow(sources[i])
     pairs = zip(controllers, policies, strict=True)
     sizes = [policy.observation_size if label == "ppo" else None for label, policy in pairs]
