@@ -713,6 +713,23 @@ def _run_group(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tuple[
     return rows, figure_episodes
 
 
+def why_not_row(robot: str, label: str) -> str | None:
+    """Why the row ``label`` (a law, ``NAME (tuned)`` or ``ppo``) does not run on ``robot``: the law's reason
+    (``agents.why_not``), no tuned gains, no shipped agent; None if it runs (or is no controller of ours)."""
+    from agents import CONTROLLERS as LAWS
+    from agents import why_not
+
+    law = label.removesuffix(TUNED_SUFFIX)
+    if law == "ppo":
+        return None if label != law or drives(robot, "ppo") else "no shipped PPO agent for this robot"
+    if law not in LAWS:
+        return None
+    reason = why_not(law, robot)
+    if reason is None and label != law and not drives(robot, label):
+        reason = "no tuned gains for this robot in agents/tuned_gains.yml"
+    return reason
+
+
 def _cell(value: float, digits: int) -> str:
     return "—" if value is None or not math.isfinite(value) else f"{value:.{digits}f}"
 
@@ -721,7 +738,8 @@ def render_leaderboard(rows: Sequence[dict[str, Any]]) -> str:
     """Markdown tables: controllers × scenarios, per robot and leaderboard metric; best in bold.
 
     A wrong-way row (``baselines.direction``: against the reference, or facing backwards) has
-    its cells marked ``†``, explained under the table, and is never the bold best.
+    its cells marked ``†``, explained under the table, and is never the bold best. A row that
+    does not drive the table's robot (``why_not_row``) says why in its first cell.
     """
     from baselines.direction import WRONG_WAY_MARK, WRONG_WAY_NOTE
 
@@ -740,7 +758,12 @@ def render_leaderboard(rows: Sequence[dict[str, Any]]) -> str:
                 finite = [v for v in values if math.isfinite(v)]
                 best[s] = min(finite) if finite else None
             table, flagged = [], False
-            for c in (c for c in controllers if any((robot, s, c) in index for s in scenarios)):
+            for c in controllers:
+                if not any((robot, s, c) in index for s in scenarios):
+                    reason = why_not_row(robot, c)  # a row the law does not drive: its reason, once
+                    if reason is not None:
+                        table.append([c, f"not run: {reason}", *[""] * (len(scenarios) - 1)])
+                    continue
                 cells = [c]
                 for s in scenarios:
                     found = index.get((robot, s, c), {})

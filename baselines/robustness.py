@@ -81,6 +81,7 @@ from baselines.benchmark import (
     controller_labels,
     controllers_for,
     ordered_labels,
+    why_not_row,
 )
 from baselines.cli import (
     INTERRUPTED_STATUS,
@@ -309,6 +310,11 @@ def render_tables(rows: Sequence[dict[str, Any]]) -> str:
                       "failure rate", "RMS e_θ mean [rad]"]  # fmt: skip
             lines += markdown_table(header, table)
             lines += ["", WRONG_WAY_NOTE, ""] if flagged else [""]
+            absent = [(c, why_not_row(robot, c)) for c in controllers
+                      if not any(key[0] == robot and key[3] == c for key in index)]  # fmt: skip
+            notes = [f"{c} ({reason})" for c, reason in absent if reason is not None]
+            if notes:
+                lines += [f"Not run on {robot}: " + "; ".join(notes) + ".", ""]
     return "\n".join(lines)
 
 

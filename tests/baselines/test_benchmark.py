@@ -184,3 +184,69 @@ def test_without_casadi_the_default_leaves_mpc_out_and_asking_for_it_is_a_named_
     with pytest.raises(DependencyNotInstalled, match=r"mobile-envs\[mpc\]"):
         benchmark.available_controllers(["lyapunov", "mpc"], "benchmark")
     assert benchmark.available_controllers(["lyapunov"], "benchmark") == ["lyapunov"]
+
+
+def _per_episode(rows):
+    """Per (scenario, controller), the episodes' metrics, NaN (an undefined metric) as the string "nan" so that
+    ``==`` compares them too."""
+    return {(row["scenario"], row["controller"]): [{key: "nan" if value != value else value for key, value in
+            episode.items()} for episode in row["per_episode"]] for row in rows}  # fmt: skip
+
+
+def test_scenarios_grouped_in_one_vector_env_give_the_episodes_they_give_alone():
+    """The batched evaluation (``scenario_groups``: scenarios that differ in the model error or the plant values as
+    rows of one vector env, the plant effects of all of them on) against each scenario in its own env, as the
+    benchmark ran them before: every metric of every episode equal (``==``: the rows with a zero effect get the
+    same bits, the laws' one-episode rows still run on floats, PPO's rows in batches as alone)."""
+    from baselines.robustness import point_scenario
+    from baselines.scenarios import scenario
+
+    items = [scenario(name) for name in ("seed-circle", "seed-circle+10%", "plant-10%")]
+    items += [point_scenario(axis, value) for axis, value in (("plant_scale", 0.0), ("motor_time_constant", 0.05),
+              ("action_delay", 2), ("wheel_slip", 0.0), ("action_delay", 1))]  # fmt: skip
+    labels = ("static", "lyapunov (tuned)", "hybrid", "ppo")
+    groups = benchmark.scenario_groups("tricycle", items, 2, labels, 1.0)
+    assert [[item.name for item in group] for group in groups] == [
+        ["seed-circle", "seed-circle+10%", "plant-10%"],
+        ["plant_scale=0", "motor_time_constant=0.05", "action_delay=2", "wheel_slip=0", "action_delay=1"],
+    ]
+    grouped = [row for group in groups for row in benchmark._run_group(("tricycle", 2, group, labels, 1.0))[0]]
+    alone = [row for item in items for row in benchmark._run_scenario(("tricycle", 2, item, labels, 1.0))[0]]
+    assert _per_episode(grouped) == _per_episode(alone)
+    assert len(grouped) == len(items) * len(labels)
+    by_name = _per_episode(grouped)  # equal keywords are the same episodes (run once, copied)
+    assert by_name[("plant_scale=0", "static")] == by_name[("wheel_slip=0", "static")]
+    assert by_name[("seed-circle", "static")] != by_name[("seed-circle+10%", "static")]  # each row its own ε
+
+
+def test_a_group_is_cut_at_max_rows_and_keeps_suite_order():
+    from baselines.scenarios import SUITE
+
+    groups = benchmark.scenario_groups("diff_drive", SUITE, 8, ("static", "ppo"), None, max_rows=8)
+    names = [item.name for group in groups for item in group]
+    assert sorted(names, key=[s.name for s in SUITE].index) == [s.name for s in SUITE]  # each scenario once
+    assert max(sum(item.episodes(8) * 2 for item in group) for group in groups) == 16  # one scenario at least
+    assert ("seed-circle", "seed-circle+10%", "seed-circle-10%", "plant+10%") == tuple(i.name for i in groups[0])
+
+
+def test_block_parts_batch_what_is_batch_invariant():
+    # one-episode scenarios alone (floats), the others' rows merged (laws) or kept apart below PPO_BATCH (PPO)
+    assert benchmark._block_parts(12, [0, 1, 2, 10, 12], 2) == [0, 1, slice(2, 12)]
+    assert benchmark._block_parts(12, [0, 1, 2, 10, 12], benchmark.PPO_BATCH) == [0, 1, slice(2, 10), slice(10, 12)]
+    parts = benchmark._block_parts(40, [0, 16, 17, 40], 16)
+    assert parts[0] == 16 and parts[1].tolist() == [*range(16), *range(17, 40)]
+    assert benchmark._block_parts(1, None, 2) == [0]
+
+
+def test_a_law_that_does_not_drive_the_robot_says_why_in_its_row():
+    from agents import NOT_DRIVEN
+
+    rows = [{"robot": robot, "scenario": "s", "controller": c, "rms_position_error": 0.1, "rms_heading_error": 0.2}
+            for robot, controllers in (("omni", ("static", "ppo")), ("tricycle", ("static", "stanley")))
+            for c in controllers]  # fmt: skip
+    omni = benchmark.render_leaderboard(rows).split("**tricycle**")[0]
+    assert f"| stanley | not run: {NOT_DRIVEN['stanley']} |" in omni
+    assert "| ppo | **0.1000** |" in omni
+    assert benchmark.why_not_row("tricycle", "stanley") is None
+    assert benchmark.why_not_row("omni", "ppo") is None
+    assert benchmark.why_not_row("omni", "unknown") is None
