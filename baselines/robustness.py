@@ -278,14 +278,15 @@ def _ordered(rows: Sequence[dict[str, Any]], key: str) -> list[Any]:
     return list(dict.fromkeys(row[key] for row in rows))
 
 
-def render_tables(rows: Sequence[dict[str, Any]]) -> str:
+def render_tables(rows: Sequence[dict[str, Any]], requested: Sequence[str] = ()) -> str:
     """One markdown table per robot and axis: per point and controller, the four statistics;
     the lowest CVaR of each point in bold, among the rows that are not wrong way (marked ``†``,
-    ``baselines.direction``)."""
+    ``baselines.direction``). Under a robot's tables, the controllers of ``requested`` (or of other
+    robots' rows) that do not drive it, with the reason (``baselines.benchmark.why_not_row``)."""
     from baselines.direction import WRONG_WAY_MARK, WRONG_WAY_NOTE
 
     index, lines = _index(rows), []
-    controllers = ordered_labels([row["controller"] for row in rows])
+    controllers = ordered_labels([row["controller"] for row in rows] + list(requested))
     for robot in _ordered(rows, "robot"):
         for axis in _ordered([r for r in rows if r["robot"] == robot], "axis"):
             values = _ordered([r for r in rows if r["robot"] == robot and r["axis"] == axis], "value")
@@ -360,7 +361,9 @@ def render_target(checks: Sequence[dict[str, Any]], learned: str = "ppo") -> str
 
 
 # -- outputs -----------------------------------------------------------------------------------
-def write_outputs(result: dict[str, Any], out: Path, figures: bool = True) -> list[Path]:
+def write_outputs(
+    result: dict[str, Any], out: Path, figures: bool = True, requested: Sequence[str] = ()
+) -> list[Path]:
     """``robustness.md``, ``metrics.csv``, ``metrics.json`` and (``figures``) one PNG per robot and axis."""
     from baselines.evaluate import write_json
 
@@ -380,7 +383,7 @@ def write_outputs(result: dict[str, Any], out: Path, figures: bool = True) -> li
     if checks:
         target = ("## Target: PPO's CVaR at most the best analytic law's (|δ| ≤ 10 %, τ ≤ 0.05 s, k ≤ 1)\n\n"
                   + render_target(checks) + "\n\n")  # fmt: skip
-    paths[0].write_text(header + interrupted + target + "## Every point\n\n" + render_tables(rows))
+    paths[0].write_text(header + interrupted + target + "## Every point\n\n" + render_tables(rows, requested))
     keys = [key for key in rows[0] if key != "per_episode"]
     with paths[1].open("w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=keys, extrasaction="ignore")
@@ -425,7 +428,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--controllers",
         nargs="+",
-        default=list(DEFAULT_CONTROLLERS),
+        default=None,
         choices=CONTROLLERS,
         metavar="NAME",
         help=f"controllers to run (default: {', '.join(DEFAULT_CONTROLLERS)}: the benchmark's but MPC)",
@@ -460,10 +463,11 @@ def run(args: argparse.Namespace) -> int:
     episodes = args.episodes if args.episodes is not None else (QUICK_EPISODES if args.quick else EPISODES)
     check_counts(("--episodes", episodes, MAX_BENCHMARK_EPISODES), ("--jobs", args.jobs, MAX_JOBS))
     out = check_output_folder(args.out)
-    check_drives(args.controllers, args.robots)
+    check_drives(args.controllers, args.robots)  # by name only: the default list may hold laws a robot lacks
     start = time.perf_counter()
     seconds = QUICK_SECONDS if args.quick else None
-    labels = controller_labels(available_controllers(args.controllers, "robustness"), args.gains)
+    requested = list(DEFAULT_CONTROLLERS) if args.controllers is None else args.controllers
+    labels = controller_labels(available_controllers(requested, "robustness"), args.gains)
     work = blocks(args.robots, args.axes, labels, quick=args.quick)
     if not work:  # e.g. --gains tuned on robots without tuned gains for the laws asked for
         raise ValueError(f"no controller of {labels} drives the robots {args.robots} (baselines/robots.py: drives)")
@@ -474,13 +478,13 @@ def run(args: argparse.Namespace) -> int:
         rows = run_blocks(work, episodes, seconds, args.jobs, progress=not args.no_progress)
     except SweepInterrupted as stop:  # the finished blocks' tables, no figures: Ctrl-C should stop within seconds
         partial = {**result, "rows": stop.rows, "interrupted": True}
-        paths = write_outputs(partial, out, figures=False) if stop.rows else []
+        paths = write_outputs(partial, out, figures=False, requested=labels) if stop.rows else []
         kept = f"their rows written to {out}/ (no figures)" if paths else "nothing written"
         print(f"mobile-envs robustness: interrupted after {len(stop.rows)} of {len(work)} blocks; {kept}",
               file=sys.stderr)  # fmt: skip
         return INTERRUPTED_STATUS
     result["rows"] = rows
-    paths = write_outputs(result, out, figures=not args.no_figures)
+    paths = write_outputs(result, out, figures=not args.no_figures, requested=labels)
     checks = target_check(rows)
     if checks:
         print(render_target(checks))

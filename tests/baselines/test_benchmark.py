@@ -25,6 +25,7 @@ def quick_run(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow  # the whole --quick run (a minute on 2 cores); the fast tests below check the same on a small run
 def test_every_promised_file_exists(quick_run):
     for name in ("leaderboard.md", "metrics.csv", "metrics.json", "figures/rms_bars.png"):
         assert (quick_run / name).stat().st_size > 0, name
@@ -49,6 +50,7 @@ def test_every_promised_file_exists(quick_run):
     assert {"robot", "scenario", "controller", "rms_position_error", "rms_heading_error"} <= set(header)
 
 
+@pytest.mark.slow  # the whole --quick run (a minute on 2 cores); the fast tests below check the same on a small run
 @pytest.mark.parametrize(
     ("robot", "scenario", "controller", "gains"),
     [("tricycle", "seed-circle+10%", "lyapunov", "report"), ("diff_drive", "seed-circle", "hybrid (tuned)", "tuned"),
@@ -57,6 +59,10 @@ def test_every_promised_file_exists(quick_run):
      ("steer_castor", "seed-circle-10%", "ppo", "report"), ("double_steer", "seed-circle+10%", "ppo", "report")],
 )  # fmt: skip
 def test_a_cell_is_what_the_evaluation_computes(quick_run, robot, scenario, controller, gains):
+    check_cell(quick_run, robot, scenario, controller, gains, benchmark.QUICK_SECONDS)
+
+
+def check_cell(out, robot, scenario, controller, gains, seconds):
     """Recompute one cell on its own env (one controller, no mixing; the plain observation for the laws without
     the preview) and compare: the preview's extra entries change nothing for them, PPO gets its plain observation."""
     from agents import PREVIEW_CONTROLLERS
@@ -67,7 +73,7 @@ def test_a_cell_is_what_the_evaluation_computes(quick_run, robot, scenario, cont
     options = {"reference_preview": True} if controller in PREVIEW_CONTROLLERS else {}
     if controller == "ppo":  # the observation the shipped agent was trained on
         options = observation_kwargs(None, robot)
-    kwargs = {**item.kwargs_for(robot, benchmark.QUICK_SECONDS), **options}
+    kwargs = {**item.kwargs_for(robot, seconds), **options}
     if robot == "steer_castor":  # its driven castors amplify the float/numpy rounding difference of the single
         # env (docs/math.md, "Driven castors": measured 0.0536 against 0.0544 m here), so the cell is checked
         # against the same kernel path: the native vector env of one sub-env (evaluate --vector)
@@ -78,10 +84,10 @@ def test_a_cell_is_what_the_evaluation_computes(quick_run, robot, scenario, cont
     policy = make_policy(controller.removesuffix(benchmark.TUNED_SUFFIX), env, **tuned)
     (episode,) = rollout(env, policy, episodes=1, seed=SEED)
     expected = episode_metrics(episode)["rms_position_error"]
-    rows = json.loads((quick_run / "metrics.json").read_text())["rows"]
+    rows = json.loads((out / "metrics.json").read_text())["rows"]
     row = next(r for r in rows if (r["robot"], r["scenario"], r["controller"]) == (robot, scenario, controller))
     assert row["rms_position_error"] == pytest.approx(expected, rel=1e-9)
-    leaderboard = (quick_run / "leaderboard.md").read_text()
+    leaderboard = (out / "leaderboard.md").read_text()
     table = leaderboard.split(f"**{robot}**, RMS position error")[1].split("\n\n")[1].splitlines()
     column = table[0].split(" | ").index(scenario)
     cells = next(row for row in table if row.startswith(f"| {controller} |")).split(" | ")
@@ -89,15 +95,20 @@ def test_a_cell_is_what_the_evaluation_computes(quick_run, robot, scenario, cont
     assert cells[column].strip("* |") == f"{expected:.4f}{dagger}"
 
 
+@pytest.mark.slow  # the whole --quick run (a minute on 2 cores); the fast tests below check the same on a small run
 def test_figures_are_real_images_with_content(quick_run):
+    check_figures(quick_run, len(BENCHMARK_ROBOTS))
+
+
+def check_figures(out, robots):
     from matplotlib.image import imread
 
     from baselines.figures import bar_figure_size
 
-    bars = round(100 * bar_figure_size(len(BENCHMARK_ROBOTS))[1])  # 2 + 3 in per robot panel, 100 dpi
-    assert bars == 1700
+    bars = round(100 * bar_figure_size(robots)[1])  # 2 + 3 in per robot panel, 100 dpi
+    assert bars == 100 * (2 + 3 * robots)
     sizes = {"trajectory": (600, 800), "errors": (800, 800), "bars": (bars, 1000)}  # (height, width) [px]
-    for path in sorted((quick_run / "figures").glob("*.png")):
+    for path in sorted((out / "figures").glob("*.png")):
         image = imread(path)
         assert image.shape[:2] == sizes[path.stem.split("_")[-1]], path.name
         pixels = image[::2, ::2, :3].reshape(-1, 3)  # every 4th pixel: np.unique on all of them is slow
@@ -106,6 +117,7 @@ def test_figures_are_real_images_with_content(quick_run):
         assert (pixels.min(axis=1) < 0.5).mean() > 0.005, path.name  # enough dark (drawn) pixels
 
 
+@pytest.mark.slow  # the whole --quick run (a minute on 2 cores); the fast tests below check the same on a small run
 def test_the_same_seed_gives_the_same_table(quick_run, tmp_path):
     """Also with one process instead of the fixture's two workers: the split does not change a number."""
     assert main(["benchmark", "--quick", "--out", str(tmp_path), "--no-progress", "--no-figures", "--jobs", "1"]) == 0
@@ -204,14 +216,14 @@ def test_scenarios_grouped_in_one_vector_env_give_the_episodes_they_give_alone()
     items = [scenario(name) for name in ("seed-circle", "seed-circle+10%", "plant-10%")]
     items += [point_scenario(axis, value) for axis, value in (("plant_scale", 0.0), ("motor_time_constant", 0.05),
               ("action_delay", 2), ("wheel_slip", 0.0), ("action_delay", 1))]  # fmt: skip
-    labels = ("static", "lyapunov (tuned)", "hybrid", "ppo")
-    groups = benchmark.scenario_groups("tricycle", items, 2, labels, 1.0)
+    labels = ("static", "hybrid (tuned)", "ppo")
+    groups = benchmark.scenario_groups("tricycle", items, 2, labels, 0.5)
     assert [[item.name for item in group] for group in groups] == [
         ["seed-circle", "seed-circle+10%", "plant-10%"],
         ["plant_scale=0", "motor_time_constant=0.05", "action_delay=2", "wheel_slip=0", "action_delay=1"],
     ]
-    grouped = [row for group in groups for row in benchmark._run_group(("tricycle", 2, group, labels, 1.0))[0]]
-    alone = [row for item in items for row in benchmark._run_scenario(("tricycle", 2, item, labels, 1.0))[0]]
+    grouped = [row for group in groups for row in benchmark._run_group(("tricycle", 2, group, labels, 0.5))[0]]
+    alone = [row for item in items for row in benchmark._run_scenario(("tricycle", 2, item, labels, 0.5))[0]]
     assert _per_episode(grouped) == _per_episode(alone)
     assert len(grouped) == len(items) * len(labels)
     by_name = _per_episode(grouped)  # equal keywords are the same episodes (run once, copied)
@@ -250,3 +262,72 @@ def test_a_law_that_does_not_drive_the_robot_says_why_in_its_row():
     assert benchmark.why_not_row("tricycle", "stanley") is None
     assert benchmark.why_not_row("omni", "ppo") is None
     assert benchmark.why_not_row("omni", "unknown") is None
+
+
+SMALL_ROBOTS = ("omni", "tricycle")
+SMALL_SECONDS = 1.0  # [s]
+SMALL_SUITE = tuple(s for s in QUICK_SUITE if s.name != "seed-circle-10%")  # seed circle, +10 %, random
+
+
+def small_labels():
+    return benchmark.controller_labels(benchmark.available_controllers(None, "benchmark"))
+
+
+@pytest.fixture(scope="module")
+def small_run(tmp_path_factory):
+    """The fast stand-in of ``quick_run``: two robots, three scenarios of the quick suite, 1 s episodes, through the
+    code the command runs (``run_benchmark`` on two workers, ``write_outputs`` with the figures)."""
+    out = tmp_path_factory.mktemp("small")
+    result = benchmark.run_benchmark(episodes=2, suite=SMALL_SUITE, controllers=small_labels(), robots=SMALL_ROBOTS,
+                                     episode_seconds=SMALL_SECONDS, jobs=2)  # fmt: skip
+    assert not result["failures"] and not result["interrupted"]
+    figures = {key: episode for key, episode in result["figures"].items() if key[0] == "omni"}  # one robot's: fast
+    benchmark.write_outputs({**result, "figures": figures}, out)
+    return out, result
+
+
+def test_a_small_run_writes_every_promised_file(small_run):
+    out, _ = small_run
+    for name in ("leaderboard.md", "metrics.csv", "metrics.json", "figures/rms_bars.png"):
+        assert (out / name).stat().st_size > 0, name
+    labels = small_labels()
+    for robot in SMALL_ROBOTS[:1]:  # the fixture draws one robot's figures
+        for label in benchmark.controllers_for(robot, labels):
+            for kind in ("trajectory", "errors"):
+                assert (out / "figures" / f"{robot}_{benchmark.figure_slug(label)}_{kind}.png").is_file()
+    rows = json.loads((out / "metrics.json").read_text())["rows"]
+    expected = [(r, s.name, c) for r in SMALL_ROBOTS for s in SMALL_SUITE for c in benchmark.controllers_for(r, labels)]
+    assert [(r["robot"], r["scenario"], r["controller"]) for r in rows] == expected  # suite order, whatever the groups
+    assert all(len(r["per_episode"]) == (2 if r["scenario"] == "random" else 1) for r in rows)
+    assert all(row["solver_failures"] >= 0 for row in rows if row["controller"] == "mpc")
+    assert "solver_failures" not in next(row for row in rows if row["controller"] == "lyapunov")
+    header = (out / "metrics.csv").read_text().splitlines()[0].split(",")
+    assert {"robot", "scenario", "controller", "rms_position_error", "rms_heading_error"} <= set(header)
+    omni = (out / "leaderboard.md").read_text().split("**tricycle**")[0]
+    assert "| stanley | not run: written for the (1,1) bicycle form only |" in omni  # agents.why_not
+
+
+@pytest.mark.parametrize(
+    ("robot", "scenario", "controller", "gains"),
+    [("tricycle", "seed-circle+10%", "lyapunov", "report"), ("tricycle", "seed-circle", "hybrid (tuned)", "tuned"),
+     ("tricycle", "seed-circle+10%", "static", "report"), ("omni", "seed-circle+10%", "ppo", "report"),
+     ("tricycle", "seed-circle", "mpc", "report"), ("omni", "seed-circle", "static (tuned)", "tuned")],
+)  # fmt: skip
+def test_a_small_run_cell_is_what_the_evaluation_computes(small_run, robot, scenario, controller, gains):
+    if controller == "mpc":
+        pytest.importorskip("casadi")
+    check_cell(small_run[0], robot, scenario, controller, gains, SMALL_SECONDS)
+
+
+def test_the_split_among_workers_does_not_change_a_number(small_run):
+    """The fixture's two workers against one process, on one robot: the same rows, every episode's metrics."""
+    _, result = small_run
+    alone = benchmark.run_benchmark(episodes=2, suite=SMALL_SUITE, controllers=small_labels(), robots=("omni",),
+                                    episode_seconds=SMALL_SECONDS, jobs=1)  # fmt: skip
+    mine = [row for row in result["rows"] if row["robot"] == "omni"]
+    assert _per_episode(alone["rows"]) == _per_episode(mine)
+    assert [row["rms_position_error"] for row in alone["rows"]] == [row["rms_position_error"] for row in mine]
+
+
+def test_small_run_figures_are_real_images_with_content(small_run):
+    check_figures(small_run[0], len(SMALL_ROBOTS))

@@ -132,6 +132,7 @@ def quick_run(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow  # the whole --quick sweep (a minute on 2 cores); test_a_small_sweep_writes_... is its fast stand-in
 def test_the_quick_run_writes_tables_csv_json_and_one_figure_per_robot_and_axis(quick_run):
     text = (quick_run / "robustness.md").read_text()
     assert text.count("\n|---|") == 1 + len(BENCHMARK_ROBOTS) * len(AXES)  # the target check, one table per robot, axis
@@ -179,3 +180,31 @@ def test_the_sweep_reports_progress_under_its_own_name(capsys):
     lines = capsys.readouterr().err.strip().splitlines()
     assert [line.split(" diff_drive")[0] for line in lines] == ["robustness: 1/2", "robustness: 2/2"]
     assert all("wrong_way" in row and "wrong_way_rate" in row for row in rows)
+
+
+def test_a_small_sweep_writes_tables_csv_json_and_one_figure_per_axis(tmp_path):
+    """The quick run's checks on one robot and two axes (the fast stand-in of the slow test above): the points of
+    both axes run as rows of one vector env per group (baselines.benchmark.scenario_groups)."""
+    out = tmp_path / "sweep"
+    axes = ["plant_scale", "action_delay"]
+    argv = ["robustness", "--quick", "--robots", "omni", "--axes", *axes, "--episodes", "2", "--no-progress",
+            "--out", str(out)]  # fmt: skip
+    assert main(argv) == 0
+    text = (out / "robustness.md").read_text()
+    assert text.count("\n|---|") == 1 + len(axes)  # the target check, one table per axis
+    with (out / "metrics.csv").open() as handle:
+        rows = list(csv.DictReader(handle))
+    work = robustness.blocks(["omni"], axes, robustness.DEFAULT_CONTROLLERS, quick=True)
+    assert [(r["axis"], float(r["value"]), r["controller"]) for r in rows] == [(b.axis, b.value, b.controller)
+                                                                                for b in work]  # fmt: skip
+    document = json.loads((out / "metrics.json").read_text())
+    assert all(len(row["per_episode"]) == 2 for row in document["rows"])
+    assert {c["axis"] for c in document["target"]} == set(axes)
+    for row in document["rows"]:
+        assert 0.0 <= row["failure_rate"] <= 1.0 and row["cvar_rms_position_error"] >= row["rms_position_error"]
+    zero = {row["controller"]: row["per_episode"] for row in document["rows"] if row["value"] == 0}
+    assert len(zero) == len(controllers_for("omni", robustness.DEFAULT_CONTROLLERS))  # the two zero points: one run
+    assert sorted(p.name for p in (out / "figures").glob("*.png")) == [f"omni_{axis}.png" for axis in sorted(axes)]
+    absent = [c for c in robustness.DEFAULT_CONTROLLERS if c not in controllers_for("omni", CONTROLLERS)]
+    if absent:  # a law that does not drive the robot says why (agents.why_not)
+        assert "Not run on omni: " in text
