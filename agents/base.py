@@ -162,7 +162,10 @@ class Controller:
         self._bounds = tuple(1.0 if name in unit_entries else OBSERVATION_LIMIT for name in self.layout.names)
         self._action_bounds = tuple(zip(self.action_low.tolist(), self.action_high.tolist(), strict=True))
         self._float_params: tuple[Any, bool] = (None, False)  # (params, all its fields are floats)
-        self._bound_column: Array | None = None  # the bounds as a (k, 1) column, made at the first batch
+        # The observation entries the law read at its last predict (BoundedFields), their indices and bounds.
+        self._read: list[str] = []
+        self._read_plan: tuple[int, list[int], Array, Array, list[float]] | None = None
+        self._index = {name: i for i, name in enumerate(self.layout.names)}
         valid = [name for name in inspect.signature(self.configure).parameters]
         unknown = sorted(set(gains) - set(valid))
         if unknown:
@@ -311,24 +314,17 @@ class Controller:
             if not all(map(math.isfinite, values)):
                 raise ValueError(f"observation must be finite, got {values}")
             law_state = self.begin_state(scalar, 1, state, episode_start)
-            if self._bound_column is None:
-                self._bound_column = np.array(self._bounds, dtype=np.float64)[:, None]
-            # Saturated in one numpy call, then Python floats (act's clip per entry, the same numbers).
-            bounded = np.clip(obs, -self._bound_column[:, 0], self._bound_column[:, 0]).tolist()
-            *actions, law_state = self._act_bounded(scalar, params, dict(zip(self.layout.names, bounded, strict=True)),
-                                                    law_state)  # fmt: skip
+            # The entries the law reads, saturated as act does (the same numbers), made on demand (BoundedFields).
+            fields = BoundedFields(self, scalar, values)
+            *actions, law_state = self._act_bounded(scalar, params, fields, law_state)
             return np.array(actions, dtype=np.float32), (None if law_state == () else law_state)
         if not np.all(np.isfinite(obs)):
             raise ValueError(f"observation must be finite, got {obs.tolist()}")
         columns = np.ascontiguousarray(np.atleast_2d(obs).T, dtype=np.float64)
         law_state = self.begin_state(np, columns.shape[1], state, episode_start)
-        # The entries saturated in one call (act's clip per entry, the same numbers): on a batch, numpy's per-call
-        # cost, paid once per entry, was half of the law's time.
-        if self._bound_column is None:
-            self._bound_column = np.array(self._bounds, dtype=np.float64)[:, None]
-        bounded = np.clip(columns, -self._bound_column, self._bound_column)
-        *actions, law_state = self._act_bounded(np, params, dict(zip(self.layout.names, bounded, strict=True)),
-                                                law_state)  # fmt: skip
+        # The entries the law reads, saturated as act does (the same numbers) in one call (BoundedFields): numpy's
+        # per-call cost, paid once per entry of the layout, was half of the law's time on a batch.
+        *actions, law_state = self._act_bounded(np, params, BoundedFields(self, np, columns), law_state)
         action = np.stack(np.broadcast_arrays(*actions), axis=-1).astype(np.float32)
         return (action[0] if obs.ndim == 1 else action), (None if law_state == () else law_state)
 
@@ -387,6 +383,76 @@ class Controller:
             mask = bool(start[0]) if xp is scalar else start
             state = tree_map(lambda new, old: xp.where(mask, new, old), fresh, state)
         return state
+
+
+class BoundedFields(dict):
+    """The observation entries by name, saturated at their bounds (``act``'s clip, the same numbers), for
+    ``predict``: those the law read at the previous call are made at once (floats: Python's comparisons; a batch:
+    one numpy clip of their rows), any other when the law first reads it (then remembered for the next call).
+
+    A dict, so a law reads ``fields[name]`` at dict speed; membership, ``get`` and iteration see the whole layout.
+    Building all k entries per call (k = 53 with the preview) cost more than many laws themselves.
+    """
+
+    def __init__(self, controller: Controller, xp: Any, values: Any) -> None:
+        super().__init__()
+        self._controller, self._xp, self._values = controller, xp, values
+        read = controller._read
+        plan = controller._read_plan
+        if not read:
+            return
+        if plan is None or plan[0] != len(read):
+            index = [controller._index[name] for name in read]
+            bounds = [controller._bounds[i] for i in index]
+            column = np.array(bounds, dtype=np.float64)[:, None]
+            plan = controller._read_plan = (len(read), index, -column, column, bounds)
+        _, index, low, high, bounds = plan
+        if xp is scalar:
+            for name, i, bound in zip(read, index, bounds, strict=True):
+                value = values[i]
+                dict.__setitem__(self, name, -bound if value < -bound else (bound if value > bound else value))
+        else:
+            for name, row in zip(read, np.clip(values[index], low, high), strict=True):
+                dict.__setitem__(self, name, row)
+
+    def __missing__(self, name: str) -> Any:
+        controller = self._controller
+        i = controller._index[name]  # KeyError for a name the layout lacks, as a dict would
+        bound = controller._bounds[i]
+        value = self._xp.clip(self._values[i], -bound, bound)
+        dict.__setitem__(self, name, value)
+        controller._read.append(name)
+        return value
+
+    def _complete(self) -> None:
+        for name in self._controller.layout.names:
+            if not dict.__contains__(self, name):
+                self[name]  # made by __missing__
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._controller._index
+
+    def get(self, name: str, default: Any = None) -> Any:
+        return self[name] if name in self._controller._index else default
+
+    def __iter__(self) -> Any:
+        self._complete()
+        return iter(self._controller.layout.names)
+
+    def __len__(self) -> int:
+        return len(self._controller.layout.names)
+
+    def keys(self) -> Any:
+        self._complete()
+        return dict.keys(self)
+
+    def values(self) -> Any:
+        self._complete()
+        return dict.values(self)
+
+    def items(self) -> Any:
+        self._complete()
+        return dict.items(self)
 
 
 def tree_leaves(tree: Any) -> list[Any]:
