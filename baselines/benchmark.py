@@ -410,8 +410,19 @@ def run_benchmark(
         return [(c,) for c in mine] if ray_address is not None else [mine] if mine else []
 
     applying = {robot: [item for item in suite if item.applies(robot)] for robot in robots}
-    tasks = [(robot, episodes, group, block, episode_seconds) for robot in robots for block in blocks(robot)
-             for group in scenario_groups(robot, applying[robot], episodes, block, episode_seconds)]  # fmt: skip
+
+    def plan(max_rows: int) -> list[tuple[Any, ...]]:
+        return [
+            (robot, episodes, group, block, episode_seconds)
+            for robot in robots
+            for block in blocks(robot)
+            for group in scenario_groups(robot, applying[robot], episodes, block, episode_seconds, max_rows)
+        ]
+
+    tasks = plan(MAX_ROWS)
+    if ray_address is None and len(tasks) < jobs:
+        # Fewer groups than workers: smaller groups, so that every worker has one (the rows do not change).
+        tasks = plan(max(1, math.ceil(sum(_task_rows(task) for task in tasks) / jobs)))
     skipped = [{"robot": robot, "scenario": item.name, "reason": f"{item.name} sets robot-specific keywords and has "
                 "none for this robot (baselines/scenarios.py)"} for robot in robots for item in suite
                if not item.applies(robot)]  # fmt: skip

@@ -57,16 +57,14 @@ OLD_TRICYCLE_DYNAMIC = {"kp": 395.0, "kd": 25.13}
 
 
 def test_the_benchmark_flags_a_law_that_tracks_the_circle_in_reverse(monkeypatch):
-    import agents
+    from baselines import benchmark
 
-    original = agents.make_controller
+    original = benchmark._tuned_gains  # the benchmark's tuned rows read their gains here (once per process)
 
-    def old_tuned(name, env, gains=None, **kwargs):
-        if gains == "tuned" and name == "dynamic":
-            return original(name, env, **OLD_TRICYCLE_DYNAMIC, **kwargs)
-        return original(name, env, gains=gains, **kwargs) if gains else original(name, env, **kwargs)
+    def old_tuned(robot, law):
+        return dict(OLD_TRICYCLE_DYNAMIC) if (robot, law) == ("tricycle", "dynamic") else original(robot, law)
 
-    monkeypatch.setattr(agents, "make_controller", old_tuned)
+    monkeypatch.setattr(benchmark, "_tuned_gains", old_tuned)
     result = run_benchmark(1, [scenario("seed-circle")], ["dynamic", "dynamic (tuned)"], ["tricycle"],
                            episode_seconds=10.0)  # fmt: skip
     rows = {row["controller"]: row for row in result["rows"]}
