@@ -10,9 +10,15 @@ only), and PPO where an agent is shipped (all five). A scenario defined for some
 stderr and kept in ``result["skipped"]``; with the shipped suite every scenario applies to all
 five.
 
-For each robot and scenario (``baselines.scenarios``) one native vector env runs every
-controller's episodes side by side (controller c drives sub-envs c K … c K + K − 1, and every
-controller meets the same K seeds), and all are scored by the shared evaluation code
+For each robot, the scenarios (``baselines.scenarios``) that differ only in the model error or the
+plant's values (seed-circle, ±10 %, plant ±10 %; a robustness axis's points) run as rows of one
+native vector env (``scenario_groups``; at most ``MAX_ROWS`` sub-envs), every controller's
+episodes side by side (controller c drives sub-envs c R … c R + R − 1, the group's scenarios one
+after another, and every controller meets the same seeds): one env step and one law call per
+step for all of them. Each row's ε and plant values are set through ``env.params``; a row gets
+the episode its scenario's own env gives, bit for bit (a one-episode scenario's row still runs
+the law on Python floats, PPO sees batches as alone: ``ControllerMix``), which
+tests/baselines/test_benchmark.py checks. All are scored by the shared evaluation code
 (``mobile_envs.rollout`` and ``mobile_envs.metrics``), PPO included. Written
 to ``--out`` (default ``benchmark_results/``):
 
@@ -390,9 +396,10 @@ def run_benchmark(
 ) -> dict[str, Any]:
     """Run every (robot, scenario, controller); returns rows of mean metrics and the figure episodes.
 
-    ``controllers`` are row labels (``controller_labels``). Locally each (robot, scenario) is
-    one task, all its controllers side by side in one vector env; with ``jobs`` > 1 the tasks
-    run in that many worker processes. With ``ray_address`` each (robot, scenario,
+    ``controllers`` are row labels (``controller_labels``). Locally each robot's group of
+    scenarios (``scenario_groups``) is one task, all its controllers side by side in one vector
+    env; with ``jobs`` > 1 the tasks run in that many worker processes (groups are cut smaller
+    when there are fewer than ``jobs``). With ``ray_address`` each (robot, scenario,
     controller) block is one Ray task (``baselines.distributed``). A block's sub-envs meet the
     same seeds alone as beside the others, every task is seeded and independent, and the
     results are put back in suite order, so the tables are the same either way. A task that

@@ -47,8 +47,11 @@ Ctrl-C stops the sweep within seconds, writes the finished blocks' tables (no fi
 exits with status 130.
 
 How it runs: each (robot, axis, point) is a benchmark scenario, run by the benchmark's own
-machinery (``baselines.benchmark.run_benchmark``: one native vector env per point, each
-controller on its own block of sub-envs, the points shared among ``--jobs`` processes). A row
+machinery (``baselines.benchmark.run_benchmark``): a robot's points differ only in plant values,
+so they run as rows of a few native vector envs (``baselines.benchmark.scenario_groups``: up to
+``MAX_ROWS`` sub-envs each, every plant effect on, each row its own values; the zero point shared
+by the four axes runs once), each controller on its own block of sub-envs, one law call per
+step for all its points, the groups shared among ``--jobs`` processes. A row
 depends only on its (robot, axis, point, controller) and the seeds: sub-env i of a vector env
 is the single env seeded s + i, and a controller's block reads only its own rows. So the sweep
 is a list of independent blocks (``blocks``) that a distributed runner may run one by one or
