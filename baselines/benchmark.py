@@ -393,8 +393,12 @@ def run_benchmark(
     episode_seconds: float | None = None,
     jobs: int = 1,
     ray_address: str | None = None,
+    light: bool = False,
 ) -> dict[str, Any]:
     """Run every (robot, scenario, controller); returns rows of mean metrics and the figure episodes.
+
+    ``light``: per episode only ``LIGHT_METRICS`` (what the robustness sweep reports), not every metric of
+    ``mobile_envs.metrics.episode_metrics`` (whose sinusoid fit costs ~6 ms per 20 s episode).
 
     ``controllers`` are row labels (``controller_labels``). Locally each robot's group of
     scenarios (``scenario_groups``) is one task, all its controllers side by side in one vector
@@ -420,7 +424,7 @@ def run_benchmark(
 
     def plan(max_rows: int) -> list[tuple[Any, ...]]:
         return [
-            (robot, episodes, group, block, episode_seconds)
+            (robot, episodes, group, block, episode_seconds, light)
             for robot in robots
             for block in blocks(robot)
             for group in scenario_groups(robot, applying[robot], episodes, block, episode_seconds, max_rows)
@@ -446,7 +450,7 @@ def run_benchmark(
             for i in order:  # in the loop, not a comprehension: Ctrl-C during an inline run keeps the runs done
                 futures[pool.submit(_run_group, tasks[i])] = i
             for i, outcome in gather(futures):
-                robot, _, group, block, _ = tasks[i]
+                robot, _, group, block = tasks[i][:4]
                 if isinstance(outcome, CellFailure):
                     for item in group:
                         failures.append({"cell": f"{robot} / {item.name} / {', '.join(block)}", "error": outcome.error})
@@ -589,7 +593,7 @@ def scenario_groups(
 
 
 def _task_rows(task: tuple[Any, ...]) -> int:
-    _, episodes, group, block, _ = task
+    _, episodes, group, block = task[:4]
     return sum(item.episodes(episodes) for item in group) * max(1, len(block))
 
 
@@ -614,6 +618,18 @@ class RowParams:
         return held[1]
 
 
+LIGHT_METRICS = ("terminated", "rms_position_error", "rms_heading_error")
+"""The metrics of ``run_benchmark(light=True)`` (with ``baselines.direction.direction_metrics``'s)."""
+
+
+def light_metrics(episode: Any) -> dict[str, float]:
+    """``LIGHT_METRICS`` of one episode, the values ``episode_metrics`` gives them (the same functions)."""
+    from mobile_envs.metrics import rms
+
+    return {"terminated": float(episode.terminated), "rms_position_error": rms(episode.time, episode.position_error),
+            "rms_heading_error": rms(episode.time, episode.heading_error)}  # fmt: skip
+
+
 def _run_scenario(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tuple[str, str, str], Any]]:
     """One robot's scenario (``(robot, episodes, scenario, controllers, episode_seconds)``): ``_run_group`` of it."""
     robot, episodes, item, controllers, episode_seconds = task
@@ -631,7 +647,8 @@ def _run_group(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tuple[
     values through ``env.params``; each controller's model follows its rows' ε (``RowParams``). A row's episode
     is the one its scenario's own env gives (tests/baselines/test_benchmark.py checks it).
     """
-    robot, episodes, items, controllers, episode_seconds = task
+    robot, episodes, items, controllers, episode_seconds = task[:5]
+    light = len(task) > 5 and bool(task[5])
     import gymnasium as gym
 
     import mobile_envs  # noqa: F401  (registers the envs)
@@ -711,7 +728,8 @@ def _run_group(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tuple[
             if not hasattr(mix.policies[i], "controlled_point"):
                 for episode in mine:  # the mix gave this block O_m itself: no controlled point of its own
                     episode.controlled_point_error = None
-            per_episode = [{**episode_metrics(episode), **direction_metrics(episode)} for episode in mine]
+            scores = light_metrics if light else episode_metrics
+            per_episode = [{**scores(episode), **direction_metrics(episode)} for episode in mine]
             if hasattr(mix.policies[i], "failures"):  # MPC: failed solves (fallbacks) within each episode
                 for j, (metrics, episode) in enumerate(zip(per_episode, mine, strict=True)):
                     metrics["solver_failures"] = float(mix.policies[i].failures(start + j, episode.steps))

@@ -261,7 +261,7 @@ def run_blocks(
                 continue
             suite = {point_scenario(axis, value).name: (axis, value) for axis, value in points}
             scenarios = [point_scenario(axis, value) for axis, value in points]
-            result = run_benchmark(episodes, scenarios, controllers, robots, report, episode_seconds, jobs)
+            result = run_benchmark(episodes, scenarios, controllers, robots, report, episode_seconds, jobs, light=True)
             for row in result["rows"]:
                 block = Block(row["robot"], *suite[row["scenario"]], row["controller"])
                 rows[block] = point_row(block, row["per_episode"])
