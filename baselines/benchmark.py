@@ -163,7 +163,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"mobile-envs benchmark: interrupted after {result['finished']} of {result['tasks']} runs; {kept}",
               file=sys.stderr)  # fmt: skip
         return INTERRUPTED_STATUS
-    paths = write_outputs(result, out, figures=not args.no_figures) if result["rows"] else []
+    paths = write_outputs(result, out, figures=not args.no_figures, jobs=args.jobs) if result["rows"] else []
     print(render_leaderboard(result["rows"]))
     print(f"wrote {len(paths)} files to {out}/ in {time.perf_counter() - start:.1f} s")
     for item in result["skipped"]:
@@ -816,7 +816,7 @@ def render_leaderboard(rows: Sequence[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-def write_outputs(result: dict[str, Any], out: Path, figures: bool = True) -> list[Path]:
+def write_outputs(result: dict[str, Any], out: Path, figures: bool = True, jobs: int = 1) -> list[Path]:
     """Write the leaderboard, the CSV and JSON of metrics (strict JSON: inf as "inf"), and the figures."""
     from baselines.evaluate import write_json
 
@@ -841,7 +841,7 @@ def write_outputs(result: dict[str, Any], out: Path, figures: bool = True) -> li
     bookkeeping = () if result.get("interrupted") else ("interrupted", "tasks", "finished")
     write_json(paths[2], {k: v for k, v in result.items() if k != "figures" and k not in bookkeeping})
     if figures:
-        paths += write_figures(result, out / "figures")
+        paths += write_figures(result, out / "figures", jobs)
     return paths
 
 
@@ -850,34 +850,42 @@ def figure_slug(label: str) -> str:
     return label.removesuffix(TUNED_SUFFIX) + ("_tuned" if label.endswith(TUNED_SUFFIX) else "")
 
 
-def write_figures(result: dict[str, Any], folder: Path) -> list[Path]:
-    """The trajectory and error figures per robot and controller, and the RMS bar chart."""
-    from baselines.figures import plot_errors, plot_rms_bars, plot_trajectory
+def write_figures(result: dict[str, Any], folder: Path, jobs: int = 1) -> list[Path]:
+    """The trajectory and error figures per robot and controller, and the RMS bar chart; the (robot,
+    controller) pairs drawn in ``jobs`` worker processes (``baselines.distributed``: a third of a second each,
+    a hundred of them on the full suite)."""
+    from baselines.distributed import CellFailure, executor, gather
+    from baselines.figures import plot_rms_bars
 
-    paths = []
     episodes = result["figures"]
+    pairs = []
     for robot, controller in dict.fromkeys((r, c) for r, c, _ in episodes):
-        nominal = episodes.get((robot, controller, FIGURE_CASES["nominal"]))
-        if nominal is not None:
-            paths.append(
-                plot_trajectory(
-                    nominal,
-                    f"{robot}, {controller}: seed circle, nominal",
-                    folder / f"{robot}_{figure_slug(controller)}_trajectory.png",
-                )
-            )
-        cases = {
-            label: episodes[(robot, controller, name)]
-            for label, name in FIGURE_CASES.items()
-            if (robot, controller, name) in episodes
-        }
-        if cases:
-            paths.append(
-                plot_errors(
-                    cases,
-                    f"{robot}, {controller}: seed circle errors",
-                    folder / f"{robot}_{figure_slug(controller)}_errors.png",
-                )
-            )
+        cases = {label: episodes[(robot, controller, name)] for label, name in FIGURE_CASES.items()
+                 if (robot, controller, name) in episodes}  # fmt: skip
+        pairs.append((robot, controller, cases, folder))
+    drawn: dict[int, list[Path]] = {}
+    with executor(max(1, min(jobs, len(pairs))), None) as pool:
+        futures = {pool.submit(_draw_pair, pair): i for i, pair in enumerate(pairs)}
+        for i, outcome in gather(futures):
+            if isinstance(outcome, CellFailure):
+                raise RuntimeError(f"the figures of {pairs[i][0]} / {pairs[i][1]} failed: {outcome.error}")
+            drawn[i] = outcome
+    paths = [path for i in range(len(pairs)) for path in drawn[i]]
     paths.append(plot_rms_bars(result["rows"], folder / "rms_bars.png"))
+    return paths
+
+
+def _draw_pair(pair: tuple[str, str, dict[str, Any], Path]) -> list[Path]:
+    """One robot and controller's figures: the nominal seed-circle trajectory and the errors at ±10 %."""
+    from baselines.figures import plot_errors, plot_trajectory
+
+    robot, controller, cases, folder = pair
+    paths = []
+    nominal = cases.get("nominal")
+    if nominal is not None:
+        title = f"{robot}, {controller}: seed circle, nominal"
+        paths.append(plot_trajectory(nominal, title, folder / f"{robot}_{figure_slug(controller)}_trajectory.png"))
+    if cases:
+        title = f"{robot}, {controller}: seed circle errors"
+        paths.append(plot_errors(cases, title, folder / f"{robot}_{figure_slug(controller)}_errors.png"))
     return paths
