@@ -10,9 +10,15 @@ only), and PPO where an agent is shipped (all five). A scenario defined for some
 stderr and kept in ``result["skipped"]``; with the shipped suite every scenario applies to all
 five.
 
-For each robot and scenario (``baselines.scenarios``) one native vector env runs every
-controller's episodes side by side (controller c drives sub-envs c K … c K + K − 1, and every
-controller meets the same K seeds), and all are scored by the shared evaluation code
+For each robot, the scenarios (``baselines.scenarios``) that differ only in the model error or the
+plant's values (seed-circle, ±10 %, plant ±10 %; a robustness axis's points) run as rows of one
+native vector env (``scenario_groups``; at most ``MAX_ROWS`` sub-envs), every controller's
+episodes side by side (controller c drives sub-envs c R … c R + R − 1, the group's scenarios one
+after another, and every controller meets the same seeds): one env step and one law call per
+step for all of them. Each row's ε and plant values are set through ``env.params``; a row gets
+the episode its scenario's own env gives, bit for bit (a one-episode scenario's row still runs
+the law on Python floats, PPO sees batches as alone: ``ControllerMix``), which
+tests/baselines/test_benchmark.py checks. All are scored by the shared evaluation code
 (``mobile_envs.rollout`` and ``mobile_envs.metrics``), PPO included. Written
 to ``--out`` (default ``benchmark_results/``):
 
@@ -55,6 +61,7 @@ from __future__ import annotations
 import argparse
 import csv
 import functools
+import itertools
 import math
 import os
 import sys
@@ -62,6 +69,8 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from baselines.cli import (
     INTERRUPTED_STATUS,
@@ -75,6 +84,7 @@ from baselines.distributed import add_ray_argument
 from baselines.markdown import markdown_table
 from baselines.robots import BENCHMARK_ROBOTS, TUNED_SUFFIX, drives
 from baselines.scenarios import QUICK_SUITE, ROBOT_ENV_IDS, SEED, SUITE, SUITE_VERSION, Scenario
+from mobile_envs.plant import PLANT_KEYWORDS
 from mobile_envs.validation import check_choice
 
 CONTROLLERS = ("static", "dynamic", "hybrid", "lyapunov", "mpc", "pure_pursuit", "stanley", "ppo")
@@ -153,7 +163,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"mobile-envs benchmark: interrupted after {result['finished']} of {result['tasks']} runs; {kept}",
               file=sys.stderr)  # fmt: skip
         return INTERRUPTED_STATUS
-    paths = write_outputs(result, out, figures=not args.no_figures) if result["rows"] else []
+    paths = write_outputs(result, out, figures=not args.no_figures, jobs=args.jobs) if result["rows"] else []
     print(render_leaderboard(result["rows"]))
     print(f"wrote {len(paths)} files to {out}/ in {time.perf_counter() - start:.1f} s")
     for item in result["skipped"]:
@@ -206,50 +216,117 @@ class Progress:
 class ControllerMix:
     """Several policies, each driving its own block of ``block`` consecutive sub-envs.
 
-    ``predict`` splits the batch by block and calls each policy on its rows;
+    ``predict`` splits the batch by block and calls each policy on its rows: a block of
+    several scenarios (``starts``: where each scenario's rows begin) passes each one-episode
+    scenario's row alone (one observation: the analytic laws run on Python floats and PPO on a
+    batch of one, as that scenario alone in its env would) and the others' rows as one batch.
     ``controlled_point`` gives each block its own policy's point (O_m for policies that
-    control O_m itself), so the rollout records P' for the static law's rows only.
+    control O_m itself), so the rollout records P' for the static law's rows only. ``sources``:
+    per policy, the ``RowParams`` its model follows (None: the env's parameters, one for all rows).
     """
 
     def __init__(
-        self, policies: Sequence[Any], block: int, observation_sizes: Sequence[int | None] | None = None
-    ) -> None:
+        self, policies: Sequence[Any], block: int, observation_sizes: Sequence[int | None] | None = None,
+        sources: Sequence[RowParams | None] | None = None, starts: Sequence[int] | None = None,
+    ) -> None:  # fmt: skip
         self.policies, self.block = list(policies), block
         # Per policy, how many leading observation entries it reads (None: all of them).
         self.observation_sizes = list(observation_sizes or [None] * len(self.policies))
+        self.sources = list(sources or [None] * len(self.policies))
+        from agents.base import Controller
+
+        # Per policy, its calls per step; MPC (a solver per row, its log one row per period: ``failures``) one.
+        self.parts = [
+            _block_parts(block, None, 1) if hasattr(policy, "failures") else
+            _block_parts(block, starts, 2 if isinstance(policy, Controller) else PPO_BATCH)
+            for policy in self.policies
+        ]  # fmt: skip
 
     def predict(
         self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True
     ) -> tuple[Any, list[Any]]:
-        """The blocks' actions, and ``state`` as one entry per policy (its own ``predict`` state)."""
-        import numpy as np
-
-        parts, states = [], []
+        """The blocks' actions, and ``state`` as one entry per policy (per part of its block, its own ``predict``
+        state)."""
+        actions: Any = None
+        states = []
         for i, policy in enumerate(self.policies):
-            rows = slice(i * self.block, (i + 1) * self.block)
-            start = None if episode_start is None else episode_start[rows]
             columns = slice(None, self.observation_sizes[i])
-            # A block of one row is passed as one observation: the analytic laws then run on floats
-            # (agents.base), microseconds instead of a chain of numpy calls on arrays of one.
-            own = observation[i, columns] if self.block == 1 else observation[rows, columns]
-            own_state = None if state is None else state[i]
-            action, own_state = policy.predict(own, state=own_state, episode_start=start, deterministic=deterministic)
-            parts.append(np.asarray(action, dtype=np.float64).reshape(self.block, -1))
-            states.append(own_state)
-        return np.concatenate(parts), states
+            source = self.sources[i]
+            held = [None] * len(self.parts[i]) if state is None else state[i]
+            mine = []
+            for part, own_state in zip(self.parts[i], held, strict=True):
+                if isinstance(part, int):  # one row, passed as one observation (the float path of the laws)
+                    rows: Any = slice(i * self.block + part, i * self.block + part + 1)
+                    own = observation[i * self.block + part, columns]
+                else:
+                    rows = slice(i * self.block + part.start, i * self.block + part.stop) if isinstance(
+                        part, slice) else i * self.block + part  # fmt: skip
+                    own = observation[rows, columns]
+                start = None if episode_start is None else episode_start[rows]
+                if source is not None:
+                    source.current = part
+                action, own_state = policy.predict(own, state=own_state, episode_start=start,
+                                                   deterministic=deterministic)  # fmt: skip
+                action = np.asarray(action, dtype=np.float64)
+                if actions is None:
+                    actions = np.empty((len(observation), action.shape[-1]))
+                actions[rows] = action.reshape(-1, action.shape[-1])
+                mine.append(own_state)
+            if source is not None:
+                source.current = None
+            states.append(mine)
+        return actions, states
 
     def controlled_point(self, pose: Any, steering_angle: Any) -> Any:
         """P' per block; ``pose`` rows are time-major, so row j belongs to sub-env j mod N."""
-        import numpy as np
-
-        owner = (np.arange(len(pose)) % (self.block * len(self.policies))) // self.block
+        sub_env = np.arange(len(pose)) % (self.block * len(self.policies))
+        owner, within = sub_env // self.block, sub_env % self.block
         point = np.array(pose[:, :2], dtype=np.float64)
         for i, policy in enumerate(self.policies):
             mask = owner == i
-            if hasattr(policy, "controlled_point") and mask.any():
+            if not hasattr(policy, "controlled_point") or not mask.any():
+                continue
+            source = self.sources[i]
+            if source is None:
                 steering = None if steering_angle is None else steering_angle[mask]
                 point[mask] = policy.controlled_point(pose[mask], steering)
+                continue
+            for row in range(self.block):  # each row's own model (its ε): P' from its nominal lengths
+                own = mask & (within == row)
+                source.current = row
+                try:
+                    steering = None if steering_angle is None else steering_angle[own]
+                    point[own] = policy.controlled_point(pose[own], steering)
+                finally:
+                    source.current = None
         return point
+
+
+PPO_BATCH = 16
+"""Rows from which PPO's batches are merged: torch's CPU matrix products give a row the same bits in any batch of
+16 rows or more, other bits in smaller batches (measured on the shipped agents, one torch thread); so a scenario's
+rows go to PPO as they would alone in their env."""
+
+
+def _block_parts(block: int, starts: Sequence[int] | None, merge: int) -> list[Any]:
+    """The calls of one policy per step (``ControllerMix``): a scenario (rows ``starts[k]`` to ``starts[k+1]``) of
+    fewer than ``merge`` rows alone (one row as an int: one observation, the float path of the laws), the rows
+    of the others together (a slice if they are contiguous, else an index array). The analytic laws are
+    elementwise (``merge`` 2), PPO is not below ``PPO_BATCH`` rows, MPC solves row by row (one call)."""
+    if starts is None:
+        starts = [0, block]
+    bounds = [int(value) for value in starts]
+    parts: list[Any] = []
+    batch: list[int] = []
+    for first, end in itertools.pairwise(bounds):
+        if end - first >= merge:
+            batch += range(first, end)
+        else:
+            parts.append(first if end - first == 1 else slice(first, end))
+    if batch:
+        contiguous = batch == list(range(batch[0], batch[-1] + 1))
+        parts.append(slice(batch[0], batch[-1] + 1) if contiguous else np.array(batch))
+    return parts
 
 
 def controller_labels(controllers: Sequence[str], gains: str = "both") -> list[str]:
@@ -292,9 +369,19 @@ def make_row_policy(label: str, env: Any) -> Any:
 
     if label == "ppo":
         return _shipped_ppo(env.unwrapped.task.robot.name)
-    if label.endswith(TUNED_SUFFIX):
-        return make_policy(label.removesuffix(TUNED_SUFFIX), env, gains="tuned")
+    if label.endswith(TUNED_SUFFIX):  # the tuned gains as keywords: agents/tuned_gains.yml read once per process
+        law = label.removesuffix(TUNED_SUFFIX)
+        return make_policy(law, env, **_tuned_gains(env.unwrapped.task.robot.name, law))
     return make_policy(label, env)
+
+
+@functools.cache
+def _tuned_gains(robot: str, law: str) -> dict[str, float]:
+    """``agents.tuned_gains(robot, law)``, read once per process (parsing the YAML file takes a tenth of a
+    second, and every scenario group builds its controllers anew)."""
+    from agents import tuned_gains
+
+    return tuned_gains(robot, law)
 
 
 def run_benchmark(
@@ -306,12 +393,17 @@ def run_benchmark(
     episode_seconds: float | None = None,
     jobs: int = 1,
     ray_address: str | None = None,
+    light: bool = False,
 ) -> dict[str, Any]:
     """Run every (robot, scenario, controller); returns rows of mean metrics and the figure episodes.
 
-    ``controllers`` are row labels (``controller_labels``). Locally each (robot, scenario) is
-    one task, all its controllers side by side in one vector env; with ``jobs`` > 1 the tasks
-    run in that many worker processes. With ``ray_address`` each (robot, scenario,
+    ``light``: per episode only ``LIGHT_METRICS`` (what the robustness sweep reports), not every metric of
+    ``mobile_envs.metrics.episode_metrics`` (whose sinusoid fit costs ~6 ms per 20 s episode).
+
+    ``controllers`` are row labels (``controller_labels``). Locally each robot's group of
+    scenarios (``scenario_groups``) is one task, all its controllers side by side in one vector
+    env; with ``jobs`` > 1 the tasks run in that many worker processes (groups are cut smaller
+    when there are fewer than ``jobs``). With ``ray_address`` each (robot, scenario,
     controller) block is one Ray task (``baselines.distributed``). A block's sub-envs meet the
     same seeds alone as beside the others, every task is seeded and independent, and the
     results are put back in suite order, so the tables are the same either way. A task that
@@ -328,29 +420,44 @@ def run_benchmark(
         mine = controllers_for(robot, controllers)
         return [(c,) for c in mine] if ray_address is not None else [mine] if mine else []
 
-    cells = [(robot, item) for robot in robots for item in suite if item.applies(robot)]
-    tasks = [(robot, episodes, item, block, episode_seconds) for robot, item in cells for block in blocks(robot)]
+    applying = {robot: [item for item in suite if item.applies(robot)] for robot in robots}
+
+    def plan(max_rows: int) -> list[tuple[Any, ...]]:
+        return [
+            (robot, episodes, group, block, episode_seconds, light)
+            for robot in robots
+            for block in blocks(robot)
+            for group in scenario_groups(robot, applying[robot], episodes, block, episode_seconds, max_rows)
+        ]
+
+    tasks = plan(MAX_ROWS)
+    if ray_address is None and len(tasks) < jobs:
+        # Fewer groups than workers: smaller groups, so that every worker has one (the rows do not change).
+        tasks = plan(max(1, math.ceil(sum(_task_rows(task) for task in tasks) / jobs)))
     skipped = [{"robot": robot, "scenario": item.name, "reason": f"{item.name} sets robot-specific keywords and has "
                 "none for this robot (baselines/scenarios.py)"} for robot in robots for item in suite
                if not item.applies(robot)]  # fmt: skip
-    report = progress if isinstance(progress, Progress) else Progress(len(tasks), progress)
+    runs = sum(len(task[2]) for task in tasks)  # (robot, scenario) runs, per controller block with Ray
+    report = progress if isinstance(progress, Progress) else Progress(runs, progress)
     parts: list[Any] = [None] * len(tasks)
     failures: list[dict[str, str]] = []
     interrupted = False
     futures: dict[Any, int] = {}
     try:
         with executor(min(jobs, len(tasks)), ray_address) as pool:  # local workers are spawned (distributed.py)
-            # The longest runs (stochastic: many episodes) first, so no worker is left with one at the end.
-            order = sorted(range(len(tasks)), key=lambda i: -tasks[i][2].episodes(episodes))
+            # The largest tasks (most sub-envs) first, so no worker is left with a long one at the end.
+            order = sorted(range(len(tasks)), key=lambda i: -_task_rows(tasks[i]))
             for i in order:  # in the loop, not a comprehension: Ctrl-C during an inline run keeps the runs done
-                futures[pool.submit(_run_scenario, tasks[i])] = i
+                futures[pool.submit(_run_group, tasks[i])] = i
             for i, outcome in gather(futures):
-                robot, _, item, block, _ = tasks[i]
+                robot, _, group, block = tasks[i][:4]
                 if isinstance(outcome, CellFailure):
-                    failures.append({"cell": f"{robot} / {item.name} / {', '.join(block)}", "error": outcome.error})
+                    for item in group:
+                        failures.append({"cell": f"{robot} / {item.name} / {', '.join(block)}", "error": outcome.error})
                 else:
                     parts[i] = outcome
-                report.finished(robot, item.name if ray_address is None else f"{item.name} {block[0]}")
+                for item in group:
+                    report.finished(robot, item.name if ray_address is None else f"{item.name} {block[0]}")
     except KeyboardInterrupt:
         interrupted = True
         for future, i in futures.items():  # finished but not yet gathered
@@ -360,13 +467,19 @@ def run_benchmark(
         if report is not progress:
             report.close()
     done = [part for part in parts if part is not None]
-    rows = [row for part_rows, _ in done for row in part_rows]
+    # Suite order (robot, scenario, controller), whatever the grouping of the scenarios into tasks.
+    rank = {(robot, item.name): (r, s) for r, robot in enumerate(robots) for s, item in enumerate(suite)}
+    labels = list(controllers)
+    rows = sorted(
+        (row for part_rows, _ in done for row in part_rows),
+        key=lambda row: (*rank[(row["robot"], row["scenario"])], labels.index(row["controller"])),
+    )
     figure_episodes = {key: value for _, part_figures in done for key, value in part_figures.items()}
     suite_name = SUITE_VERSION if episode_seconds is None else f"{SUITE_VERSION} ({episode_seconds:g} s episodes)"
     result = {"suite": suite_name, "seed": SEED, "episodes": episodes, "rows": rows, "figures": figure_episodes}
     failures = sorted(failures, key=lambda failure: failure["cell"])
-    return {**result, "skipped": skipped, "failures": failures, "interrupted": interrupted, "tasks": len(tasks),
-            "finished": len(done)}  # fmt: skip
+    return {**result, "skipped": skipped, "failures": failures, "interrupted": interrupted, "tasks": runs,
+            "finished": sum(len(tasks[i][2]) for i, part in enumerate(parts) if part is not None)}  # fmt: skip
 
 
 def available_controllers(requested: Sequence[str] | None, command: str) -> list[str]:
@@ -425,66 +538,232 @@ def _shipped_ppo(robot: str) -> Any:
         env.close()
 
 
+MAX_ROWS = 1024
+"""Sub-envs of one vector env at most (its recorded episodes hold about 16 (T+1) N floats: 260 MB at T = 2000)."""
+ROW_KEYWORDS = ("model_error", *PLANT_KEYWORDS)
+"""Env keywords that may differ between the scenarios of one vector env: each row's own value in ``EnvParams``."""
+_ROW_DEFAULTS = {"model_error": 0.0, "plant_scale": 0.0, "motor_time_constant": 0.0, "action_delay": 0,
+                 "wheel_slip": 0.0}  # fmt: skip
+
+
+def share_key(kwargs: dict[str, Any]) -> str | None:
+    """The key of the scenarios that can run as rows of one vector env: the same keywords but ``ROW_KEYWORDS``.
+    None for keywords that draw per reset (``randomize_*``): such a scenario runs alone.
+
+    The env is then made with every plant effect that one of them has on, and a row whose effect is zero
+    (δ = 0, τ = 0, k = 0 in a longer queue, s = 0) gets the same episode bit for bit as in an env without that
+    effect: a zero lag's factors are exactly 0, a zero slip's 1, a delay selects the command sent k periods
+    ago with ``where`` (tests/baselines/test_benchmark.py compares the grouped and the one-scenario runs)."""
+    if any(key.startswith("randomize_") for key in kwargs):
+        return None
+    return repr(sorted((key, repr(value)) for key, value in kwargs.items() if key not in ROW_KEYWORDS))
+
+
+def scenario_groups(
+    robot: str, items: Sequence[Scenario], episodes: int, controllers: Sequence[str],
+    episode_seconds: float | None = None, max_rows: int = MAX_ROWS,
+) -> list[tuple[Scenario, ...]]:  # fmt: skip
+    """``items`` (scenarios that apply to ``robot``) in groups that each run as one vector env (``share_key``),
+    in suite order, each of at most ``max_rows`` sub-envs (one scenario at least): scenarios that differ only in
+    the model error, or in the values of the same plant effects, share one env, one row per (controller,
+    scenario, episode). Scenarios whose keywords are equal (e.g. the zero point of every robustness axis) count
+    once: they are the same episodes."""
+    width = max(1, len(controllers_for(robot, controllers)))
+    by_key: dict[Any, list[Scenario]] = {}
+    for item in items:
+        key = share_key(item.kwargs_for(robot, episode_seconds))
+        by_key.setdefault(item.name if key is None else key, []).append(item)
+    groups: list[tuple[Scenario, ...]] = []
+    for members in by_key.values():
+        chunk: list[Scenario] = []
+        seen: set[str] = set()
+        rows = 0
+        for item in members:
+            same = repr(sorted(item.kwargs_for(robot, episode_seconds).items()))
+            size = 0 if same in seen else item.episodes(episodes) * width
+            if chunk and rows + size > max_rows:
+                groups.append(tuple(chunk))
+                chunk, seen, rows = [], set(), 0
+                size = item.episodes(episodes) * width
+            chunk.append(item)
+            seen.add(same)
+            rows += size
+        groups.append(tuple(chunk))
+    return groups
+
+
+def _task_rows(task: tuple[Any, ...]) -> int:
+    _, episodes, group, block = task[:4]
+    return sum(item.episodes(episodes) for item in group) * max(1, len(block))
+
+
+class RowParams:
+    """The nominal parameters of a block of sub-envs whose model errors differ: ``robot.nominal_params`` of the
+    env's robot parameters at each row's ε (``errors``, one per row of the block), for the rows ``current``
+    names (``ControllerMix`` sets it before each call: an int, one row, as floats; a slice or an index array; None,
+    the whole block). Kept per part, so the float path's parameters are the same object from call to call."""
+
+    def __init__(self, env: Any, errors: Any) -> None:
+        self.env, self.errors = env, np.asarray(errors, dtype=np.float64)
+        self.current: Any = None
+        self._cache: dict[int, tuple[Any, Any]] = {}
+
+    def __call__(self) -> Any:
+        part = self.current
+        held = self._cache.get(id(part))
+        if held is None or held[0] is not part:
+            error = float(self.errors[part]) if isinstance(part, int) else self.errors[part] if part is not None \
+                else self.errors  # fmt: skip
+            held = self._cache[id(part)] = (part, self.env.task.robot.nominal_params(self.env.params.robot, error))
+        return held[1]
+
+
+LIGHT_METRICS = ("terminated", "rms_position_error", "rms_heading_error")
+"""The metrics of ``run_benchmark(light=True)`` (with ``baselines.direction.direction_metrics``'s)."""
+
+
+def light_metrics(episode: Any) -> dict[str, float]:
+    """``LIGHT_METRICS`` of one episode, the values ``episode_metrics`` gives them (the same functions)."""
+    from mobile_envs.metrics import rms
+
+    return {"terminated": float(episode.terminated), "rms_position_error": rms(episode.time, episode.position_error),
+            "rms_heading_error": rms(episode.time, episode.heading_error)}  # fmt: skip
+
+
 def _run_scenario(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tuple[str, str, str], Any]]:
-    """One robot's scenario: rows of mean metrics and the episodes the figures need."""
+    """One robot's scenario (``(robot, episodes, scenario, controllers, episode_seconds)``): ``_run_group`` of it."""
     robot, episodes, item, controllers, episode_seconds = task
+    return _run_group((robot, episodes, (item,), controllers, episode_seconds))
+
+
+def _run_group(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tuple[str, str, str], Any]]:
+    """One robot's group of scenarios (``scenario_groups``) in one vector env: rows of mean metrics and the
+    episodes the figures need.
+
+    Sub-envs are controller-major: controller c drives rows c R … c R + R − 1, R the episodes of the group's
+    distinct scenarios, scenario after scenario, episode j of each seeded ``SEED + j`` (so every controller and
+    every scenario meets the same seeds). Where the scenarios' model errors or plant values differ, the env is
+    made with the group's plant effects on (the longest delay: the queue's length) and each row gets its own
+    values through ``env.params``; each controller's model follows its rows' ε (``RowParams``). A row's episode
+    is the one its scenario's own env gives (tests/baselines/test_benchmark.py checks it).
+    """
+    robot, episodes, items, controllers, episode_seconds = task[:5]
+    light = len(task) > 5 and bool(task[5])
     import gymnasium as gym
-    import numpy as np
 
     import mobile_envs  # noqa: F401  (registers the envs)
     from agents import PREVIEW_CONTROLLERS
     from baselines.direction import direction_metrics, row_flags
     from mobile_envs.metrics import episode_metrics
+    from mobile_envs.plant import PlantDraws
     from mobile_envs.rollout import rollout
 
     rows: list[dict[str, Any]] = []
     figure_episodes: dict[tuple[str, str, str], Any] = {}
-    count = item.episodes(episodes)
     controllers = controllers_for(robot, controllers)
     preview = any(name in PREVIEW_CONTROLLERS for name in controllers)
-    env_kwargs = item.kwargs_for(robot, episode_seconds)
+    kwargs_of = {item.name: item.kwargs_for(robot, episode_seconds) for item in items}
+    distinct: dict[str, Scenario] = {}  # equal keywords: the same episodes, run once
+    same_as = {}
+    for item in items:
+        same_as[item.name] = distinct.setdefault(repr(sorted(kwargs_of[item.name].items())), item).name
+    runs = list(distinct.values())
+    counts = [item.episodes(episodes) for item in runs]
+    starts = np.cumsum([0, *counts])
+    block = int(starts[-1])
+    env_kwargs = dict(kwargs_of[runs[0].name])
+    varied: dict[str, Any] = {}  # keyword: its value per row of a block
+    for key in ROW_KEYWORDS:
+        values = [kwargs_of[item.name].get(key, _ROW_DEFAULTS[key]) for item in runs]
+        if len(set(values)) > 1:
+            varied[key] = np.repeat(np.array(values, dtype=np.float64), counts)
+            env_kwargs[key] = max(values, key=abs)  # the effect on (the delay: the queue of the longest)
     if "ppo" in controllers:  # the observation the shipped agent was trained on (the laws read entries by name)
         from baselines.ppo_agent import observation_kwargs
 
         env_kwargs.update(observation_kwargs(None, robot))
     env = gym.make_vec(
         ROBOT_ENV_IDS[robot],
-        num_envs=count * len(controllers),
+        num_envs=block * len(controllers),
         vectorization_mode="vector_entry_point",
         **env_kwargs,
         **({"reference_preview": True} if preview else {}),
     )
+    unwrapped = env.unwrapped
+    if varied:
+        params = unwrapped.params
+        changes: dict[str, Any] = {}
+        if "model_error" in varied:
+            changes["model_error"] = np.tile(varied["model_error"], len(controllers))
+        if any(key in varied for key in PLANT_KEYWORDS):
+            plant = PlantDraws(*(np.tile(varied[key], len(controllers)) if key in varied else value
+                                 for key, value in zip(PLANT_KEYWORDS, params.plant, strict=True)))  # fmt: skip
+            changes.update(plant=plant, plant_low=plant, plant_high=plant)
+        unwrapped.params = params.replace(**changes)
     # Analytic laws are built per env (they read its nominal parameters and its layout by name);
     # PPO reads the observation it was trained on (with its options, e.g. the previous action):
     # the first entries of the env's, before any preview entries.
     policies = [make_row_policy(label, env) for label in controllers]
+    sources: list[RowParams | None] = [None] * len(controllers)
+    if "model_error" in varied:
+        for i, (label, policy) in enumerate(zip(controllers, policies, strict=True)):
+            if label != "ppo":
+                sources[i] = RowParams(unwrapped, varied["model_error"])
+                policy.follow(sources[i])
     pairs = zip(controllers, policies, strict=True)
     sizes = [policy.observation_size if label == "ppo" else None for label, policy in pairs]
-    mix = ControllerMix(policies, count, sizes)
-    seeds = [SEED + j for _ in controllers for j in range(count)]
+    mix = ControllerMix(policies, block, sizes, sources, starts)
+    seeds = [SEED + j for _ in controllers for count in counts for j in range(count)]
     if "ppo" in controllers:  # one torch thread per worker process (baselines.ppo_agent.one_torch_thread)
         from baselines.ppo_agent import one_torch_thread
 
         with one_torch_thread():
-            recorded = rollout(env, mix, seed=seeds)
+            recorded = rollout(env, mix, seed=seeds, record_observations=False)
     else:
-        recorded = rollout(env, mix, seed=seeds)
+        recorded = rollout(env, mix, seed=seeds, record_observations=False)
+    results: dict[tuple[str, str], tuple[dict[str, Any], Any]] = {}
     for i, controller in enumerate(controllers):
-        mine = recorded[i * count : (i + 1) * count]
-        if not hasattr(mix.policies[i], "controlled_point"):
-            for episode in mine:  # the mix gave this block O_m itself: no controlled point of its own
-                episode.controlled_point_error = None
-        per_episode = [{**episode_metrics(episode), **direction_metrics(episode)} for episode in mine]
-        if hasattr(mix.policies[i], "failures"):  # MPC: failed solves (fallbacks) within each episode
-            for row, (metrics, episode) in enumerate(zip(per_episode, mine, strict=True)):
-                metrics["solver_failures"] = float(mix.policies[i].failures(row, episode.steps))
-        mean = {key: float(np.mean([m[key] for m in per_episode])) for key in per_episode[0] if key != "wrong_way"}
-        row = {"robot": robot, "scenario": item.name, "controller": controller, "episodes": count}
-        rows.append({**row, **mean, **row_flags(per_episode), "per_episode": per_episode})
-        if item.name in FIGURE_CASES.values():
-            figure_episodes[(robot, controller, item.name)] = mine[0]
+        for run, start, count in zip(runs, starts, counts, strict=False):
+            mine = recorded[i * block + start : i * block + start + count]
+            if not hasattr(mix.policies[i], "controlled_point"):
+                for episode in mine:  # the mix gave this block O_m itself: no controlled point of its own
+                    episode.controlled_point_error = None
+            scores = light_metrics if light else episode_metrics
+            per_episode = [{**scores(episode), **direction_metrics(episode)} for episode in mine]
+            if hasattr(mix.policies[i], "failures"):  # MPC: failed solves (fallbacks) within each episode
+                for j, (metrics, episode) in enumerate(zip(per_episode, mine, strict=True)):
+                    metrics["solver_failures"] = float(mix.policies[i].failures(start + j, episode.steps))
+            keys = [key for key in per_episode[0] if key != "wrong_way"]
+            mean = {key: float(np.mean([m[key] for m in per_episode])) for key in keys}
+            results[(run.name, controller)] = ({**mean, **row_flags(per_episode), "per_episode": per_episode}, mine[0])
+    for item in items:
+        for controller in controllers:
+            found, first = results[(same_as[item.name], controller)]
+            if same_as[item.name] != item.name:
+                found = {**found, "per_episode": [dict(m) for m in found["per_episode"]]}
+            row = {"robot": robot, "scenario": item.name, "controller": controller, "episodes": item.episodes(episodes)}
+            rows.append({**row, **found})
+            if item.name in FIGURE_CASES.values():
+                figure_episodes[(robot, controller, item.name)] = first
     env.close()
     return rows, figure_episodes
+
+
+def why_not_row(robot: str, label: str) -> str | None:
+    """Why the row ``label`` (a law, ``NAME (tuned)`` or ``ppo``) does not run on ``robot``: the law's reason
+    (``agents.why_not``), no tuned gains, no shipped agent; None if it runs (or is no controller of ours)."""
+    from agents import CONTROLLERS as LAWS
+    from agents import why_not
+
+    law = label.removesuffix(TUNED_SUFFIX)
+    if law == "ppo":
+        return None if label != law or drives(robot, "ppo") else "no shipped PPO agent for this robot"
+    if law not in LAWS:
+        return None
+    reason = why_not(law, robot)
+    if reason is None and label != law and not drives(robot, label):
+        reason = "no tuned gains for this robot in agents/tuned_gains.yml"
+    return reason
 
 
 def _cell(value: float, digits: int) -> str:
@@ -495,7 +774,8 @@ def render_leaderboard(rows: Sequence[dict[str, Any]]) -> str:
     """Markdown tables: controllers × scenarios, per robot and leaderboard metric; best in bold.
 
     A wrong-way row (``baselines.direction``: against the reference, or facing backwards) has
-    its cells marked ``†``, explained under the table, and is never the bold best.
+    its cells marked ``†``, explained under the table, and is never the bold best. A row that
+    does not drive the table's robot (``why_not_row``) says why in its first cell.
     """
     from baselines.direction import WRONG_WAY_MARK, WRONG_WAY_NOTE
 
@@ -514,7 +794,12 @@ def render_leaderboard(rows: Sequence[dict[str, Any]]) -> str:
                 finite = [v for v in values if math.isfinite(v)]
                 best[s] = min(finite) if finite else None
             table, flagged = [], False
-            for c in (c for c in controllers if any((robot, s, c) in index for s in scenarios)):
+            for c in controllers:
+                if not any((robot, s, c) in index for s in scenarios):
+                    reason = why_not_row(robot, c)  # a row the law does not drive: its reason, once
+                    if reason is not None:
+                        table.append([c, f"not run: {reason}", *[""] * (len(scenarios) - 1)])
+                    continue
                 cells = [c]
                 for s in scenarios:
                     found = index.get((robot, s, c), {})
@@ -531,7 +816,7 @@ def render_leaderboard(rows: Sequence[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-def write_outputs(result: dict[str, Any], out: Path, figures: bool = True) -> list[Path]:
+def write_outputs(result: dict[str, Any], out: Path, figures: bool = True, jobs: int = 1) -> list[Path]:
     """Write the leaderboard, the CSV and JSON of metrics (strict JSON: inf as "inf"), and the figures."""
     from baselines.evaluate import write_json
 
@@ -556,7 +841,7 @@ def write_outputs(result: dict[str, Any], out: Path, figures: bool = True) -> li
     bookkeeping = () if result.get("interrupted") else ("interrupted", "tasks", "finished")
     write_json(paths[2], {k: v for k, v in result.items() if k != "figures" and k not in bookkeeping})
     if figures:
-        paths += write_figures(result, out / "figures")
+        paths += write_figures(result, out / "figures", jobs)
     return paths
 
 
@@ -565,34 +850,42 @@ def figure_slug(label: str) -> str:
     return label.removesuffix(TUNED_SUFFIX) + ("_tuned" if label.endswith(TUNED_SUFFIX) else "")
 
 
-def write_figures(result: dict[str, Any], folder: Path) -> list[Path]:
-    """The trajectory and error figures per robot and controller, and the RMS bar chart."""
-    from baselines.figures import plot_errors, plot_rms_bars, plot_trajectory
+def write_figures(result: dict[str, Any], folder: Path, jobs: int = 1) -> list[Path]:
+    """The trajectory and error figures per robot and controller, and the RMS bar chart; the (robot,
+    controller) pairs drawn in ``jobs`` worker processes (``baselines.distributed``: a third of a second each,
+    a hundred of them on the full suite)."""
+    from baselines.distributed import CellFailure, executor, gather
+    from baselines.figures import plot_rms_bars
 
-    paths = []
     episodes = result["figures"]
+    pairs = []
     for robot, controller in dict.fromkeys((r, c) for r, c, _ in episodes):
-        nominal = episodes.get((robot, controller, FIGURE_CASES["nominal"]))
-        if nominal is not None:
-            paths.append(
-                plot_trajectory(
-                    nominal,
-                    f"{robot}, {controller}: seed circle, nominal",
-                    folder / f"{robot}_{figure_slug(controller)}_trajectory.png",
-                )
-            )
-        cases = {
-            label: episodes[(robot, controller, name)]
-            for label, name in FIGURE_CASES.items()
-            if (robot, controller, name) in episodes
-        }
-        if cases:
-            paths.append(
-                plot_errors(
-                    cases,
-                    f"{robot}, {controller}: seed circle errors",
-                    folder / f"{robot}_{figure_slug(controller)}_errors.png",
-                )
-            )
+        cases = {label: episodes[(robot, controller, name)] for label, name in FIGURE_CASES.items()
+                 if (robot, controller, name) in episodes}  # fmt: skip
+        pairs.append((robot, controller, cases, folder))
+    drawn: dict[int, list[Path]] = {}
+    with executor(max(1, min(jobs, len(pairs))), None) as pool:
+        futures = {pool.submit(_draw_pair, pair): i for i, pair in enumerate(pairs)}
+        for i, outcome in gather(futures):
+            if isinstance(outcome, CellFailure):
+                raise RuntimeError(f"the figures of {pairs[i][0]} / {pairs[i][1]} failed: {outcome.error}")
+            drawn[i] = outcome
+    paths = [path for i in range(len(pairs)) for path in drawn[i]]
     paths.append(plot_rms_bars(result["rows"], folder / "rms_bars.png"))
+    return paths
+
+
+def _draw_pair(pair: tuple[str, str, dict[str, Any], Path]) -> list[Path]:
+    """One robot and controller's figures: the nominal seed-circle trajectory and the errors at ±10 %."""
+    from baselines.figures import plot_errors, plot_trajectory
+
+    robot, controller, cases, folder = pair
+    paths = []
+    nominal = cases.get("nominal")
+    if nominal is not None:
+        title = f"{robot}, {controller}: seed circle, nominal"
+        paths.append(plot_trajectory(nominal, title, folder / f"{robot}_{figure_slug(controller)}_trajectory.png"))
+    if cases:
+        title = f"{robot}, {controller}: seed circle errors"
+        paths.append(plot_errors(cases, title, folder / f"{robot}_{figure_slug(controller)}_errors.png"))
     return paths

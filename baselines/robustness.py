@@ -47,8 +47,11 @@ Ctrl-C stops the sweep within seconds, writes the finished blocks' tables (no fi
 exits with status 130.
 
 How it runs: each (robot, axis, point) is a benchmark scenario, run by the benchmark's own
-machinery (``baselines.benchmark.run_benchmark``: one native vector env per point, each
-controller on its own block of sub-envs, the points shared among ``--jobs`` processes). A row
+machinery (``baselines.benchmark.run_benchmark``): a robot's points differ only in plant values,
+so they run as rows of a few native vector envs (``baselines.benchmark.scenario_groups``: up to
+``MAX_ROWS`` sub-envs each, every plant effect on, each row its own values; the zero point shared
+by the four axes runs once), each controller on its own block of sub-envs, one law call per
+step for all its points, the groups shared among ``--jobs`` processes. A row
 depends only on its (robot, axis, point, controller) and the seeds: sub-env i of a vector env
 is the single env seeded s + i, and a controller's block reads only its own rows. So the sweep
 is a list of independent blocks (``blocks``) that a distributed runner may run one by one or
@@ -81,6 +84,7 @@ from baselines.benchmark import (
     controller_labels,
     controllers_for,
     ordered_labels,
+    why_not_row,
 )
 from baselines.cli import (
     INTERRUPTED_STATUS,
@@ -257,7 +261,7 @@ def run_blocks(
                 continue
             suite = {point_scenario(axis, value).name: (axis, value) for axis, value in points}
             scenarios = [point_scenario(axis, value) for axis, value in points]
-            result = run_benchmark(episodes, scenarios, controllers, robots, report, episode_seconds, jobs)
+            result = run_benchmark(episodes, scenarios, controllers, robots, report, episode_seconds, jobs, light=True)
             for row in result["rows"]:
                 block = Block(row["robot"], *suite[row["scenario"]], row["controller"])
                 rows[block] = point_row(block, row["per_episode"])
@@ -277,14 +281,15 @@ def _ordered(rows: Sequence[dict[str, Any]], key: str) -> list[Any]:
     return list(dict.fromkeys(row[key] for row in rows))
 
 
-def render_tables(rows: Sequence[dict[str, Any]]) -> str:
+def render_tables(rows: Sequence[dict[str, Any]], requested: Sequence[str] = ()) -> str:
     """One markdown table per robot and axis: per point and controller, the four statistics;
     the lowest CVaR of each point in bold, among the rows that are not wrong way (marked ``†``,
-    ``baselines.direction``)."""
+    ``baselines.direction``). Under a robot's tables, the controllers of ``requested`` (or of other
+    robots' rows) that do not drive it, with the reason (``baselines.benchmark.why_not_row``)."""
     from baselines.direction import WRONG_WAY_MARK, WRONG_WAY_NOTE
 
     index, lines = _index(rows), []
-    controllers = ordered_labels([row["controller"] for row in rows])
+    controllers = ordered_labels([row["controller"] for row in rows] + list(requested))
     for robot in _ordered(rows, "robot"):
         for axis in _ordered([r for r in rows if r["robot"] == robot], "axis"):
             values = _ordered([r for r in rows if r["robot"] == robot and r["axis"] == axis], "value")
@@ -309,6 +314,11 @@ def render_tables(rows: Sequence[dict[str, Any]]) -> str:
                       "failure rate", "RMS e_θ mean [rad]"]  # fmt: skip
             lines += markdown_table(header, table)
             lines += ["", WRONG_WAY_NOTE, ""] if flagged else [""]
+            absent = [(c, why_not_row(robot, c)) for c in controllers
+                      if not any(key[0] == robot and key[3] == c for key in index)]  # fmt: skip
+            notes = [f"{c} ({reason})" for c, reason in absent if reason is not None]
+            if notes:
+                lines += [f"Not run on {robot}: " + "; ".join(notes) + ".", ""]
     return "\n".join(lines)
 
 
@@ -354,7 +364,9 @@ def render_target(checks: Sequence[dict[str, Any]], learned: str = "ppo") -> str
 
 
 # -- outputs -----------------------------------------------------------------------------------
-def write_outputs(result: dict[str, Any], out: Path, figures: bool = True) -> list[Path]:
+def write_outputs(
+    result: dict[str, Any], out: Path, figures: bool = True, requested: Sequence[str] = ()
+) -> list[Path]:
     """``robustness.md``, ``metrics.csv``, ``metrics.json`` and (``figures``) one PNG per robot and axis."""
     from baselines.evaluate import write_json
 
@@ -374,7 +386,7 @@ def write_outputs(result: dict[str, Any], out: Path, figures: bool = True) -> li
     if checks:
         target = ("## Target: PPO's CVaR at most the best analytic law's (|δ| ≤ 10 %, τ ≤ 0.05 s, k ≤ 1)\n\n"
                   + render_target(checks) + "\n\n")  # fmt: skip
-    paths[0].write_text(header + interrupted + target + "## Every point\n\n" + render_tables(rows))
+    paths[0].write_text(header + interrupted + target + "## Every point\n\n" + render_tables(rows, requested))
     keys = [key for key in rows[0] if key != "per_episode"]
     with paths[1].open("w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=keys, extrasaction="ignore")
@@ -419,7 +431,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--controllers",
         nargs="+",
-        default=list(DEFAULT_CONTROLLERS),
+        default=None,
         choices=CONTROLLERS,
         metavar="NAME",
         help=f"controllers to run (default: {', '.join(DEFAULT_CONTROLLERS)}: the benchmark's but MPC)",
@@ -454,10 +466,11 @@ def run(args: argparse.Namespace) -> int:
     episodes = args.episodes if args.episodes is not None else (QUICK_EPISODES if args.quick else EPISODES)
     check_counts(("--episodes", episodes, MAX_BENCHMARK_EPISODES), ("--jobs", args.jobs, MAX_JOBS))
     out = check_output_folder(args.out)
-    check_drives(args.controllers, args.robots)
+    check_drives(args.controllers, args.robots)  # by name only: the default list may hold laws a robot lacks
     start = time.perf_counter()
     seconds = QUICK_SECONDS if args.quick else None
-    labels = controller_labels(available_controllers(args.controllers, "robustness"), args.gains)
+    requested = list(DEFAULT_CONTROLLERS) if args.controllers is None else args.controllers
+    labels = controller_labels(available_controllers(requested, "robustness"), args.gains)
     work = blocks(args.robots, args.axes, labels, quick=args.quick)
     if not work:  # e.g. --gains tuned on robots without tuned gains for the laws asked for
         raise ValueError(f"no controller of {labels} drives the robots {args.robots} (baselines/robots.py: drives)")
@@ -468,13 +481,13 @@ def run(args: argparse.Namespace) -> int:
         rows = run_blocks(work, episodes, seconds, args.jobs, progress=not args.no_progress)
     except SweepInterrupted as stop:  # the finished blocks' tables, no figures: Ctrl-C should stop within seconds
         partial = {**result, "rows": stop.rows, "interrupted": True}
-        paths = write_outputs(partial, out, figures=False) if stop.rows else []
+        paths = write_outputs(partial, out, figures=False, requested=labels) if stop.rows else []
         kept = f"their rows written to {out}/ (no figures)" if paths else "nothing written"
         print(f"mobile-envs robustness: interrupted after {len(stop.rows)} of {len(work)} blocks; {kept}",
               file=sys.stderr)  # fmt: skip
         return INTERRUPTED_STATUS
     result["rows"] = rows
-    paths = write_outputs(result, out, figures=not args.no_figures)
+    paths = write_outputs(result, out, figures=not args.no_figures, requested=labels)
     checks = target_check(rows)
     if checks:
         print(render_target(checks))

@@ -25,6 +25,7 @@ def quick_run(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow  # the whole --quick run (a minute on 2 cores); the fast tests below check the same on a small run
 def test_every_promised_file_exists(quick_run):
     for name in ("leaderboard.md", "metrics.csv", "metrics.json", "figures/rms_bars.png"):
         assert (quick_run / name).stat().st_size > 0, name
@@ -49,6 +50,7 @@ def test_every_promised_file_exists(quick_run):
     assert {"robot", "scenario", "controller", "rms_position_error", "rms_heading_error"} <= set(header)
 
 
+@pytest.mark.slow  # the whole --quick run (a minute on 2 cores); the fast tests below check the same on a small run
 @pytest.mark.parametrize(
     ("robot", "scenario", "controller", "gains"),
     [("tricycle", "seed-circle+10%", "lyapunov", "report"), ("diff_drive", "seed-circle", "hybrid (tuned)", "tuned"),
@@ -57,6 +59,10 @@ def test_every_promised_file_exists(quick_run):
      ("steer_castor", "seed-circle-10%", "ppo", "report"), ("double_steer", "seed-circle+10%", "ppo", "report")],
 )  # fmt: skip
 def test_a_cell_is_what_the_evaluation_computes(quick_run, robot, scenario, controller, gains):
+    check_cell(quick_run, robot, scenario, controller, gains, benchmark.QUICK_SECONDS)
+
+
+def check_cell(out, robot, scenario, controller, gains, seconds):
     """Recompute one cell on its own env (one controller, no mixing; the plain observation for the laws without
     the preview) and compare: the preview's extra entries change nothing for them, PPO gets its plain observation."""
     from agents import PREVIEW_CONTROLLERS
@@ -67,7 +73,7 @@ def test_a_cell_is_what_the_evaluation_computes(quick_run, robot, scenario, cont
     options = {"reference_preview": True} if controller in PREVIEW_CONTROLLERS else {}
     if controller == "ppo":  # the observation the shipped agent was trained on
         options = observation_kwargs(None, robot)
-    kwargs = {**item.kwargs_for(robot, benchmark.QUICK_SECONDS), **options}
+    kwargs = {**item.kwargs_for(robot, seconds), **options}
     if robot == "steer_castor":  # its driven castors amplify the float/numpy rounding difference of the single
         # env (docs/math.md, "Driven castors": measured 0.0536 against 0.0544 m here), so the cell is checked
         # against the same kernel path: the native vector env of one sub-env (evaluate --vector)
@@ -78,10 +84,10 @@ def test_a_cell_is_what_the_evaluation_computes(quick_run, robot, scenario, cont
     policy = make_policy(controller.removesuffix(benchmark.TUNED_SUFFIX), env, **tuned)
     (episode,) = rollout(env, policy, episodes=1, seed=SEED)
     expected = episode_metrics(episode)["rms_position_error"]
-    rows = json.loads((quick_run / "metrics.json").read_text())["rows"]
+    rows = json.loads((out / "metrics.json").read_text())["rows"]
     row = next(r for r in rows if (r["robot"], r["scenario"], r["controller"]) == (robot, scenario, controller))
     assert row["rms_position_error"] == pytest.approx(expected, rel=1e-9)
-    leaderboard = (quick_run / "leaderboard.md").read_text()
+    leaderboard = (out / "leaderboard.md").read_text()
     table = leaderboard.split(f"**{robot}**, RMS position error")[1].split("\n\n")[1].splitlines()
     column = table[0].split(" | ").index(scenario)
     cells = next(row for row in table if row.startswith(f"| {controller} |")).split(" | ")
@@ -89,15 +95,20 @@ def test_a_cell_is_what_the_evaluation_computes(quick_run, robot, scenario, cont
     assert cells[column].strip("* |") == f"{expected:.4f}{dagger}"
 
 
+@pytest.mark.slow  # the whole --quick run (a minute on 2 cores); the fast tests below check the same on a small run
 def test_figures_are_real_images_with_content(quick_run):
+    check_figures(quick_run, len(BENCHMARK_ROBOTS))
+
+
+def check_figures(out, robots):
     from matplotlib.image import imread
 
     from baselines.figures import bar_figure_size
 
-    bars = round(100 * bar_figure_size(len(BENCHMARK_ROBOTS))[1])  # 2 + 3 in per robot panel, 100 dpi
-    assert bars == 1700
+    bars = round(100 * bar_figure_size(robots)[1])  # 2 + 3 in per robot panel, 100 dpi
+    assert bars == 100 * (2 + 3 * robots)
     sizes = {"trajectory": (600, 800), "errors": (800, 800), "bars": (bars, 1000)}  # (height, width) [px]
-    for path in sorted((quick_run / "figures").glob("*.png")):
+    for path in sorted((out / "figures").glob("*.png")):
         image = imread(path)
         assert image.shape[:2] == sizes[path.stem.split("_")[-1]], path.name
         pixels = image[::2, ::2, :3].reshape(-1, 3)  # every 4th pixel: np.unique on all of them is slow
@@ -106,6 +117,7 @@ def test_figures_are_real_images_with_content(quick_run):
         assert (pixels.min(axis=1) < 0.5).mean() > 0.005, path.name  # enough dark (drawn) pixels
 
 
+@pytest.mark.slow  # the whole --quick run (a minute on 2 cores); the fast tests below check the same on a small run
 def test_the_same_seed_gives_the_same_table(quick_run, tmp_path):
     """Also with one process instead of the fixture's two workers: the split does not change a number."""
     assert main(["benchmark", "--quick", "--out", str(tmp_path), "--no-progress", "--no-figures", "--jobs", "1"]) == 0
@@ -184,3 +196,138 @@ def test_without_casadi_the_default_leaves_mpc_out_and_asking_for_it_is_a_named_
     with pytest.raises(DependencyNotInstalled, match=r"mobile-envs\[mpc\]"):
         benchmark.available_controllers(["lyapunov", "mpc"], "benchmark")
     assert benchmark.available_controllers(["lyapunov"], "benchmark") == ["lyapunov"]
+
+
+def _per_episode(rows):
+    """Per (scenario, controller), the episodes' metrics, NaN (an undefined metric) as the string "nan" so that
+    ``==`` compares them too."""
+    return {(row["scenario"], row["controller"]): [{key: "nan" if value != value else value for key, value in
+            episode.items()} for episode in row["per_episode"]] for row in rows}  # fmt: skip
+
+
+def test_scenarios_grouped_in_one_vector_env_give_the_episodes_they_give_alone():
+    """The batched evaluation (``scenario_groups``: scenarios that differ in the model error or the plant values as
+    rows of one vector env, the plant effects of all of them on) against each scenario in its own env, as the
+    benchmark ran them before: every metric of every episode equal (``==``: the rows with a zero effect get the
+    same bits, the laws' one-episode rows still run on floats, PPO's rows in batches as alone)."""
+    from baselines.robustness import point_scenario
+    from baselines.scenarios import scenario
+
+    items = [scenario(name) for name in ("seed-circle", "seed-circle+10%", "plant-10%")]
+    items += [point_scenario(axis, value) for axis, value in (("plant_scale", 0.0), ("motor_time_constant", 0.05),
+              ("action_delay", 2), ("wheel_slip", 0.0), ("action_delay", 1))]  # fmt: skip
+    labels = ("static", "hybrid (tuned)", "ppo")
+    groups = benchmark.scenario_groups("tricycle", items, 2, labels, 0.5)
+    assert [[item.name for item in group] for group in groups] == [
+        ["seed-circle", "seed-circle+10%", "plant-10%"],
+        ["plant_scale=0", "motor_time_constant=0.05", "action_delay=2", "wheel_slip=0", "action_delay=1"],
+    ]
+    grouped = [row for group in groups for row in benchmark._run_group(("tricycle", 2, group, labels, 0.5))[0]]
+    alone = [row for item in items for row in benchmark._run_scenario(("tricycle", 2, item, labels, 0.5))[0]]
+    assert _per_episode(grouped) == _per_episode(alone)
+    assert len(grouped) == len(items) * len(labels)
+    by_name = _per_episode(grouped)  # equal keywords are the same episodes (run once, copied)
+    assert by_name[("plant_scale=0", "static")] == by_name[("wheel_slip=0", "static")]
+    assert by_name[("seed-circle", "static")] != by_name[("seed-circle+10%", "static")]  # each row its own ε
+
+
+def test_a_group_is_cut_at_max_rows_and_keeps_suite_order():
+    from baselines.scenarios import SUITE
+
+    groups = benchmark.scenario_groups("diff_drive", SUITE, 8, ("static", "ppo"), None, max_rows=8)
+    names = [item.name for group in groups for item in group]
+    assert sorted(names, key=[s.name for s in SUITE].index) == [s.name for s in SUITE]  # each scenario once
+    assert max(sum(item.episodes(8) * 2 for item in group) for group in groups) == 16  # one scenario at least
+    assert ("seed-circle", "seed-circle+10%", "seed-circle-10%", "plant+10%") == tuple(i.name for i in groups[0])
+
+
+def test_block_parts_batch_what_is_batch_invariant():
+    # one-episode scenarios alone (floats), the others' rows merged (laws) or kept apart below PPO_BATCH (PPO)
+    assert benchmark._block_parts(12, [0, 1, 2, 10, 12], 2) == [0, 1, slice(2, 12)]
+    assert benchmark._block_parts(12, [0, 1, 2, 10, 12], benchmark.PPO_BATCH) == [0, 1, slice(2, 10), slice(10, 12)]
+    parts = benchmark._block_parts(40, [0, 16, 17, 40], 16)
+    assert parts[0] == 16 and parts[1].tolist() == [*range(16), *range(17, 40)]
+    assert benchmark._block_parts(1, None, 2) == [0]
+
+
+def test_a_law_that_does_not_drive_the_robot_says_why_in_its_row():
+    from agents import NOT_DRIVEN
+
+    rows = [{"robot": robot, "scenario": "s", "controller": c, "rms_position_error": 0.1, "rms_heading_error": 0.2}
+            for robot, controllers in (("omni", ("static", "ppo")), ("tricycle", ("static", "stanley")))
+            for c in controllers]  # fmt: skip
+    omni = benchmark.render_leaderboard(rows).split("**tricycle**")[0]
+    assert f"| stanley | not run: {NOT_DRIVEN['stanley']} |" in omni
+    assert "| ppo | **0.1000** |" in omni
+    assert benchmark.why_not_row("tricycle", "stanley") is None
+    assert benchmark.why_not_row("omni", "ppo") is None
+    assert benchmark.why_not_row("omni", "unknown") is None
+
+
+SMALL_ROBOTS = ("omni", "tricycle")
+SMALL_SECONDS = 1.0  # [s]
+SMALL_SUITE = tuple(s for s in QUICK_SUITE if s.name != "seed-circle-10%")  # seed circle, +10 %, random
+
+
+def small_labels():
+    return benchmark.controller_labels(benchmark.available_controllers(None, "benchmark"))
+
+
+@pytest.fixture(scope="module")
+def small_run(tmp_path_factory):
+    """The fast stand-in of ``quick_run``: two robots, three scenarios of the quick suite, 1 s episodes, through the
+    code the command runs (``run_benchmark`` on two workers, ``write_outputs`` with the figures)."""
+    out = tmp_path_factory.mktemp("small")
+    result = benchmark.run_benchmark(episodes=2, suite=SMALL_SUITE, controllers=small_labels(), robots=SMALL_ROBOTS,
+                                     episode_seconds=SMALL_SECONDS, jobs=2)  # fmt: skip
+    assert not result["failures"] and not result["interrupted"]
+    figures = {key: episode for key, episode in result["figures"].items() if key[0] == "omni"}  # one robot's: fast
+    benchmark.write_outputs({**result, "figures": figures}, out)
+    return out, result
+
+
+def test_a_small_run_writes_every_promised_file(small_run):
+    out, _ = small_run
+    for name in ("leaderboard.md", "metrics.csv", "metrics.json", "figures/rms_bars.png"):
+        assert (out / name).stat().st_size > 0, name
+    labels = small_labels()
+    for robot in SMALL_ROBOTS[:1]:  # the fixture draws one robot's figures
+        for label in benchmark.controllers_for(robot, labels):
+            for kind in ("trajectory", "errors"):
+                assert (out / "figures" / f"{robot}_{benchmark.figure_slug(label)}_{kind}.png").is_file()
+    rows = json.loads((out / "metrics.json").read_text())["rows"]
+    expected = [(r, s.name, c) for r in SMALL_ROBOTS for s in SMALL_SUITE for c in benchmark.controllers_for(r, labels)]
+    assert [(r["robot"], r["scenario"], r["controller"]) for r in rows] == expected  # suite order, whatever the groups
+    assert all(len(r["per_episode"]) == (2 if r["scenario"] == "random" else 1) for r in rows)
+    assert all(row["solver_failures"] >= 0 for row in rows if row["controller"] == "mpc")
+    assert "solver_failures" not in next(row for row in rows if row["controller"] == "lyapunov")
+    header = (out / "metrics.csv").read_text().splitlines()[0].split(",")
+    assert {"robot", "scenario", "controller", "rms_position_error", "rms_heading_error"} <= set(header)
+    omni = (out / "leaderboard.md").read_text().split("**tricycle**")[0]
+    assert "| stanley | not run: written for the (1,1) bicycle form only |" in omni  # agents.why_not
+
+
+@pytest.mark.parametrize(
+    ("robot", "scenario", "controller", "gains"),
+    [("tricycle", "seed-circle+10%", "lyapunov", "report"), ("tricycle", "seed-circle", "hybrid (tuned)", "tuned"),
+     ("tricycle", "seed-circle+10%", "static", "report"), ("omni", "seed-circle+10%", "ppo", "report"),
+     ("tricycle", "seed-circle", "mpc", "report"), ("omni", "seed-circle", "static (tuned)", "tuned")],
+)  # fmt: skip
+def test_a_small_run_cell_is_what_the_evaluation_computes(small_run, robot, scenario, controller, gains):
+    if controller == "mpc":
+        pytest.importorskip("casadi")
+    check_cell(small_run[0], robot, scenario, controller, gains, SMALL_SECONDS)
+
+
+def test_the_split_among_workers_does_not_change_a_number(small_run):
+    """The fixture's two workers against one process, on one robot: the same rows, every episode's metrics."""
+    _, result = small_run
+    alone = benchmark.run_benchmark(episodes=2, suite=SMALL_SUITE, controllers=small_labels(), robots=("omni",),
+                                    episode_seconds=SMALL_SECONDS, jobs=1)  # fmt: skip
+    mine = [row for row in result["rows"] if row["robot"] == "omni"]
+    assert _per_episode(alone["rows"]) == _per_episode(mine)
+    assert [row["rms_position_error"] for row in alone["rows"]] == [row["rms_position_error"] for row in mine]
+
+
+def test_small_run_figures_are_real_images_with_content(small_run):
+    check_figures(small_run[0], len(SMALL_ROBOTS))
