@@ -405,6 +405,40 @@ tricycle:
       worst_half_report: 0.242551, wrong_way_tuned: 0, wrong_way_report: 0}
     command: mobile-envs tune --controller pure_pursuit --env mobile_envs/Tricycle-v0 --trials 40 --out
       /work/runs/tune-Tricycle-pure_pursuit --gains-file agents/tuned_gains.yml
+  stanley:
+    gains: {cross_track_gain: 1.762, softening_speed: 0.05565, speed_gain: 12.73}
+    report_gains: {cross_track_gain: 2.5, softening_speed: 0.5, speed_gain: 2.0}
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
+        reference_preview: true
+      episodes: 64
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 40
+      pruned: 10
+      pruning_prefix_steps: 250
+      sub_env_steps: 2560000
+      sampler: TPE, seed 0
+      best_trial: 30
+      best_value: 0.0983953
+      report_value: 0.138056
+      action_high: [30.0, 40.0]
+      wall_time_s: 137.9
+      new_trials: 40
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.118913, rms_report: 0.150838, worst_half_tuned: 0.193785,
+      worst_half_report: 0.239324, wrong_way_tuned: 0, wrong_way_report: 0}
+    command: mobile-envs tune --controller stanley --env mobile_envs/Tricycle-v0 --trials 40 --out /work/runs/tune-Tricycle-stanley
+      --gains-file agents/tuned_gains.yml
 omni:
   static:
     gains: {kp: 23.74, d: 0.01004}
@@ -740,6 +774,39 @@ steer_castor:
       worst_half_report: 0.141811, wrong_way_tuned: 0, wrong_way_report: 6}
     command: mobile-envs tune --controller dynamic --env mobile_envs/SteerCastor-v0 --trials 12 --out
       /work/runs/tune-SteerCastor-dynamic --gains-file agents/tuned_gains.yml
+  hybrid:
+    gains: {kp: 27.11, kd: 14.84, static_kp: 2.335, d: 0.07377, switch_fraction: 0.9037}
+    report_gains: {kp: 20.0, kd: 10.0, static_kp: 10.0, d: 0.15, switch_fraction: 0.5}
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
+      episodes: 32
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 12
+      pruned: 1
+      pruning_prefix_steps: 250
+      sub_env_steps: 448000
+      sampler: TPE, seed 0
+      best_trial: 3
+      best_value: 0.0743515
+      report_value: 0.1167
+      action_high: [120.0, 120.0, 120.0, 40.0]
+      wall_time_s: 425.8
+      new_trials: 12
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0752639, rms_report: 0.0574145, worst_half_tuned: 0.114206,
+      worst_half_report: 0.0750968, wrong_way_tuned: 0, wrong_way_report: 0}
+    command: mobile-envs tune --controller hybrid --env mobile_envs/SteerCastor-v0 --trials 12 --out /work/runs/tune-SteerCastor-hybrid
+      --episodes 32 --gains-file agents/tuned_gains.yml
 double_steer:
   static:
     gains: {kp: 1.583, d: 0.05951}
@@ -873,3 +940,37 @@ double_steer:
       worst_half_report: 0.913386, wrong_way_tuned: 0, wrong_way_report: 0}
     command: mobile-envs tune --controller hybrid --env mobile_envs/DoubleSteer-v0 --trials 40 --out /work/runs/tune-DoubleSteer-hybrid
       --gains-file agents/tuned_gains.yml
+  pure_pursuit:
+    gains: {lookahead_time: 0.4407, speed_gain: 10.95}
+    report_gains: {lookahead_time: 0.3, speed_gain: 2.0}
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
+        reference_preview: true
+      episodes: 64
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 40
+      pruned: 15
+      pruning_prefix_steps: 250
+      sub_env_steps: 2240000
+      sampler: TPE, seed 0
+      best_trial: 21
+      best_value: 0.10335
+      report_value: 0.137944
+      action_high: [30.0, 30.0, 40.0, 40.0]
+      wall_time_s: 123.7
+      new_trials: 40
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.131364, rms_report: 0.172629, worst_half_tuned: 0.227995,
+      worst_half_report: 0.295982, wrong_way_tuned: 0, wrong_way_report: 0}
+    command: mobile-envs tune --controller pure_pursuit --env mobile_envs/DoubleSteer-v0 --trials 40 --out
+      /work/runs/tune-DoubleSteer-pure_pursuit --gains-file agents/tuned_gains.yml
