@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from baselines.sb3_vec_env import physical_action
+from baselines.sb3_vec_env import observation_batch, physical_action
 
 Array = np.ndarray
 
@@ -97,11 +97,8 @@ class JaxPolicy:
         deterministic: bool = True,
     ) -> tuple[Array, Any]:
         """Physical action(s) for observation(s) of shape (k,) or (N, k); ``state`` passes through."""
-        obs = np.asarray(observation, dtype=np.float64)
-        if obs.shape[-1:] != (self.observation_size,) or obs.ndim not in (1, 2):
-            size = self.observation_size
-            raise ValueError(f"observation must have shape ({size},) or (N, {size}), got {obs.shape}")
-        out = self.forward(obs.reshape(-1, self.observation_size))
+        obs = np.asarray(observation)
+        out = self.forward(observation_batch(obs, self.observation_size, np.float64))
         m = self.action_scale.size
         if self.squash:
             mean, log_std = out[:, :m], np.clip(out[:, m:], *LOG_STD_BOUNDS)

@@ -29,7 +29,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from baselines.sb3_vec_env import physical_action
+from baselines.sb3_vec_env import observation_batch, physical_action
 from mobile_envs import ROBOT_ENV_IDS
 
 Array = np.ndarray
@@ -79,11 +79,8 @@ class PPOAgent:
         deterministic: bool = True,
     ) -> tuple[Array, Any]:
         """Physical action(s) for observation(s) of shape (k,) or (N, k); ``state`` passes through."""
-        obs = np.asarray(observation, dtype=np.float32)
-        if obs.shape[-1:] != (self.observation_size,) or obs.ndim not in (1, 2):
-            size = self.observation_size
-            raise ValueError(f"observation must have shape ({size},) or (N, {size}), got {obs.shape}")
-        batch = obs.reshape(-1, self.observation_size)
+        obs = np.asarray(observation)
+        batch = observation_batch(obs, self.observation_size, np.float32)
         if self.normalizer is not None:
             batch = self.normalizer.normalize_obs(batch)
         import torch

@@ -214,3 +214,13 @@ class SB3VecEnv(VecEnv):
 
     def get_images(self) -> Sequence[Array | None]:
         return [None for _ in range(self.num_envs)]
+
+
+def observation_batch(observation: Any, size: int, dtype: Any) -> np.ndarray:
+    """``observation`` of shape (size,) or (N, size) as an (N, size) array of ``dtype`` (a policy's ``predict`` input).
+
+    ValueError naming both shapes for any other shape."""
+    obs = np.asarray(observation, dtype=dtype)
+    if obs.shape[-1:] != (size,) or obs.ndim not in (1, 2):
+        raise ValueError(f"observation must have shape ({size},) or (N, {size}), got {obs.shape}")
+    return obs.reshape(-1, size)
