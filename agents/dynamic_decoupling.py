@@ -103,7 +103,7 @@ from agents.static_decoupling import (
     table_static_law,
 )
 from agents.steering import check_steering_gain, guarded_inverse, steering_rate
-from agents.table import NominalTable, icr_steering_angle, top_speed, unicycle_obstacle
+from agents.table import NominalTable, curvature_steering_angle, icr_steering_angle, top_speed, unicycle_obstacle
 from mobile_envs.backend import scalar
 from mobile_envs.validation import check_choice, check_positive, check_range
 
@@ -177,22 +177,6 @@ def hybrid_applies(table: Any) -> bool:
     except ValueError:
         return False
     return True
-
-
-def curvature_steering_angle(xp: Any, wheel: Any, curvature: Value, scale: Value) -> Value:
-    """β [rad] that points a steerable wheel's axle through the ICR (0, 1/κ) of the twist (1, 0, κ), per unit
-    forward speed: with φ = β + γ, tan φ = (κ ℓ − sin α) / cos α, folded modulo π into (−π/2, π/2].
-
-    ``curvature`` κ [1/m]; ``scale`` × the wheel's ℓ. It is ``agents.table.icr_steering_angle`` of (V, V κ) for
-    V ≠ 0 without the division by V (κ is already a ratio), so it is the same angle forwards and backwards and
-    defined at V = 0. Needs cos α ≠ 0 (``dynamic_plan``). Table 2.1: tan β = L κ."""
-    cos_alpha = math.cos(wheel.alpha)
-    phi = xp.arctan((curvature * (scale * wheel.ell) - math.sin(wheel.alpha)) / cos_alpha)
-    gamma = wheel.gamma - math.pi * round(wheel.gamma / math.pi)  # γ mod π, in [−π/2, π/2]
-    if gamma == 0.0:
-        return phi
-    beta = phi - gamma  # in (−π, π): fold into (−π/2, π/2]
-    return xp.where(beta > 0.5 * math.pi, beta - math.pi, xp.where(beta <= -0.5 * math.pi, beta + math.pi, beta))
 
 
 def decoupling_matrix(plan: str, theta: float, speed: float) -> np.ndarray:

@@ -308,3 +308,17 @@ def icr_steering_angle(xp: Any, wheel: Any, speed: Value, yaw_rate: Value, scale
         return phi
     beta = phi - gamma  # in (−π, π): fold into (−π/2, π/2]
     return xp.where(beta > 0.5 * math.pi, beta - math.pi, xp.where(beta <= -0.5 * math.pi, beta + math.pi, beta))
+
+
+def curvature_steering_angle(xp: Any, wheel: Any, curvature: Value, scale: Value) -> Value:
+    """β [rad] that points a steerable wheel's axle through the centre (0, 1/κ) of O_m's arc of curvature κ [1/m]:
+    with φ = β + γ, tan φ = (κ ℓ − sin α) / cos α (ℓ the nominal arm, ``scale`` × the table's), wrapped modulo π
+    into (−π/2, π/2]. κ = 0 gives the straight wheel, φ = −α (mod π). Needs cos α ≠ 0 (``geometric_applies``).
+    Table 2.1: β = atan(L κ)."""
+    cos_alpha = math.cos(wheel.alpha)
+    phi = xp.arctan((curvature * (scale * wheel.ell) - math.sin(wheel.alpha)) / cos_alpha)
+    gamma = wheel.gamma - math.pi * round(wheel.gamma / math.pi)  # γ mod π, in [−π/2, π/2]
+    if gamma == 0.0:
+        return phi
+    beta = phi - gamma  # in (−π, π): fold into (−π/2, π/2]
+    return xp.where(beta > 0.5 * math.pi, beta - math.pi, xp.where(beta <= -0.5 * math.pi, beta + math.pi, beta))

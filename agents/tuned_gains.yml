@@ -807,6 +807,74 @@ steer_castor:
       worst_half_report: 0.0750968, wrong_way_tuned: 0, wrong_way_report: 0}
     command: mobile-envs tune --controller hybrid --env mobile_envs/SteerCastor-v0 --trials 12 --out /work/runs/tune-SteerCastor-hybrid
       --episodes 32 --gains-file agents/tuned_gains.yml
+  pure_pursuit:
+    gains: {lookahead_time: 0.3, speed_gain: 2.0}
+    report_gains: {lookahead_time: 0.3, speed_gain: 2.0}
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
+        reference_preview: true
+      episodes: 32
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 12
+      pruned: 1
+      pruning_prefix_steps: 250
+      sub_env_steps: 448000
+      sampler: TPE, seed 0
+      best_trial: 0
+      best_value: 0.0749581
+      report_value: 0.0749581
+      action_high: [120.0, 120.0, 120.0, 40.0]
+      wall_time_s: 164.5
+      new_trials: 12
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0781628, rms_report: 0.0781628, worst_half_tuned: 0.112285,
+      worst_half_report: 0.112285, wrong_way_tuned: 0, wrong_way_report: 0}
+    command: mobile-envs tune --controller pure_pursuit --env mobile_envs/SteerCastor-v0 --trials 12 --out
+      /work/runs/tune-SteerCastor-pure_pursuit --episodes 32 --gains-file agents/tuned_gains.yml
+  stanley:
+    gains: {cross_track_gain: 8.955, softening_speed: 1.473, speed_gain: 2.292}
+    report_gains: {cross_track_gain: 2.5, softening_speed: 0.5, speed_gain: 2.0}
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
+        reference_preview: true
+      episodes: 32
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 12
+      pruned: 0
+      pruning_prefix_steps: 250
+      sub_env_steps: 480000
+      sampler: TPE, seed 0
+      best_trial: 11
+      best_value: 0.0842971
+      report_value: 0.0898848
+      action_high: [120.0, 120.0, 120.0, 40.0]
+      wall_time_s: 120.0
+      new_trials: 12
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.105681, rms_report: 0.107139, worst_half_tuned: 0.168516,
+      worst_half_report: 0.166818, wrong_way_tuned: 0, wrong_way_report: 0}
+    command: mobile-envs tune --controller stanley --env mobile_envs/SteerCastor-v0 --trials 12 --out
+      /work/runs/tune-SteerCastor-stanley --episodes 32 --gains-file agents/tuned_gains.yml
 double_steer:
   static:
     gains: {kp: 1.583, d: 0.05951}
@@ -974,3 +1042,37 @@ double_steer:
       worst_half_report: 0.295982, wrong_way_tuned: 0, wrong_way_report: 0}
     command: mobile-envs tune --controller pure_pursuit --env mobile_envs/DoubleSteer-v0 --trials 40 --out
       /work/runs/tune-DoubleSteer-pure_pursuit --gains-file agents/tuned_gains.yml
+  stanley:
+    gains: {cross_track_gain: 1.109, softening_speed: 0.09511, speed_gain: 19.03}
+    report_gains: {cross_track_gain: 2.5, softening_speed: 0.5, speed_gain: 2.0}
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
+        reference_preview: true
+      episodes: 64
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 40
+      pruned: 6
+      pruning_prefix_steps: 250
+      sub_env_steps: 2816000
+      sampler: TPE, seed 0
+      best_trial: 11
+      best_value: 0.181592
+      report_value: 0.214007
+      action_high: [30.0, 30.0, 40.0, 40.0]
+      wall_time_s: 168.1
+      new_trials: 40
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.239172, rms_report: 0.29623, worst_half_tuned: 0.438366,
+      worst_half_report: 0.539888, wrong_way_tuned: 0, wrong_way_report: 0}
+    command: mobile-envs tune --controller stanley --env mobile_envs/DoubleSteer-v0 --trials 40 --out
+      /work/runs/tune-DoubleSteer-stanley --gains-file agents/tuned_gains.yml

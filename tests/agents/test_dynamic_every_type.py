@@ -362,11 +362,12 @@ def _circle_run(robot_type: tuple[int, int], law: str, model_error: float = 0.0)
 @pytest.mark.parametrize("law", LAWS)
 def test_seed_circle_exact_parameters_drive_position_and_heading_errors_to_zero(robot_type, law):
     """ë + K_d ė + K_p e = 0, slowest pole −2.76 ((20, 10)) or −5 ((25, 10)) 1/s: a start transient below 0.6 m
-    has decayed below 1e-6 m well before 10 s (0.6 e^{−2.76 · 8} = 1.5e-10); the heading follows the path's
+    has decayed below 1e-6 m well before 10 s (0.6 e^{−2.76 · 8} = 1.5e-10; the (2,1) robot's kick, its castors
+    resolved by the error-controlled integrator, peaks at 0.62 m: the bound is 0.7 m, 0.7 e^{−2.76 · 8} = 1.8e-10); the heading follows the path's
     tangent, θ^d on the circle, and the robot drives forwards at V^d = 1 m/s."""
     episode = _circle_run(robot_type, law)
     late = episode.time >= 10.0
-    assert np.max(np.linalg.norm(episode.position_error, axis=-1)) < 0.6
+    assert np.max(np.linalg.norm(episode.position_error, axis=-1)) < 0.7
     assert np.max(np.linalg.norm(episode.position_error[late], axis=-1)) < 1e-6
     assert np.max(np.abs(episode.heading_error[late])) < 1e-6
     np.testing.assert_allclose(episode.observations[late, 10], 1.0, rtol=0, atol=1e-6)
