@@ -439,6 +439,40 @@ tricycle:
       worst_half_report: 0.239324, wrong_way_tuned: 0, wrong_way_report: 0}
     command: mobile-envs tune --controller stanley --env mobile_envs/Tricycle-v0 --trials 40 --out /work/runs/tune-Tricycle-stanley
       --gains-file agents/tuned_gains.yml
+  mpc:
+    gains: {position_weight: 1.37, heading_weight: 0.01869, speed_weight: 0.3555, turn_weight: 0.002183}
+    report_gains: {position_weight: 100.0, heading_weight: 1.0, speed_weight: 0.01, turn_weight: 0.0001}
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
+        reference_preview: true
+      episodes: 16
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 20
+      pruned: 0
+      pruning_prefix_steps: 250
+      sub_env_steps: 400000
+      sampler: TPE, seed 0
+      best_trial: 18
+      best_value: 0.0670153
+      report_value: 0.371235
+      action_high: [30.0, 40.0]
+      wall_time_s: 860.0
+      new_trials: 20
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.106811, rms_report: 0.412272, worst_half_tuned: 0.167865,
+      worst_half_report: 0.780906, wrong_way_tuned: 0, wrong_way_report: 0}
+    command: mobile-envs tune --controller mpc --env mobile_envs/Tricycle-v0 --trials 20 --out /work/runs/tune-Tricycle-mpc
+      --episodes 16 --gains-file agents/tuned_gains.yml
 omni:
   static:
     gains: {kp: 23.74, d: 0.01004}
@@ -875,6 +909,40 @@ steer_castor:
       worst_half_report: 0.166818, wrong_way_tuned: 0, wrong_way_report: 0}
     command: mobile-envs tune --controller stanley --env mobile_envs/SteerCastor-v0 --trials 12 --out
       /work/runs/tune-SteerCastor-stanley --episodes 32 --gains-file agents/tuned_gains.yml
+  mpc:
+    gains: {position_weight: 2.019, heading_weight: 13.17, speed_weight: 0.005671, turn_weight: 0.0007832}
+    report_gains: {position_weight: 100.0, heading_weight: 1.0, speed_weight: 0.01, turn_weight: 0.0001}
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
+        reference_preview: true
+      episodes: 8
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 10
+      pruned: 0
+      pruning_prefix_steps: 250
+      sub_env_steps: 100000
+      sampler: TPE, seed 0
+      best_trial: 7
+      best_value: 0.0520089
+      report_value: 0.582086
+      action_high: [120.0, 120.0, 120.0, 40.0]
+      wall_time_s: 871.3
+      new_trials: 10
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.0876622, rms_report: 0.756608, worst_half_tuned: 0.139122,
+      worst_half_report: 1.0558, wrong_way_tuned: 0, wrong_way_report: 0}
+    command: mobile-envs tune --controller mpc --env mobile_envs/SteerCastor-v0 --trials 10 --out /work/runs/tune-SteerCastor-mpc
+      --episodes 8 --gains-file agents/tuned_gains.yml
 double_steer:
   static:
     gains: {kp: 1.583, d: 0.05951}
@@ -1076,3 +1144,37 @@ double_steer:
       worst_half_report: 0.539888, wrong_way_tuned: 0, wrong_way_report: 0}
     command: mobile-envs tune --controller stanley --env mobile_envs/DoubleSteer-v0 --trials 40 --out
       /work/runs/tune-DoubleSteer-stanley --gains-file agents/tuned_gains.yml
+  mpc:
+    gains: {position_weight: 1.185, heading_weight: 0.013, speed_weight: 0.003335, turn_weight: 0.004476}
+    report_gains: {position_weight: 100.0, heading_weight: 1.0, speed_weight: 0.01, turn_weight: 0.0001}
+    objective: mean RMS position error of O_m [m], a wrong-way episode counted as 2 m (baselines/direction.py)
+    training:
+      env_kwargs:
+        trajectory: random
+        episode_seconds: 10.0
+        initial_error: [0.3, 1.8]
+        previous_action: true
+        randomize_plant:
+          plant_scale: 0.15
+          motor_time_constant: [0.0, 0.1]
+          action_delay: [0, 2]
+          wheel_slip: [0.0, 0.05]
+        reference_preview: true
+      episodes: 16
+      first_seed: 0
+      steps_per_episode: 1000
+      trials: 20
+      pruned: 0
+      pruning_prefix_steps: 250
+      sub_env_steps: 400000
+      sampler: TPE, seed 0
+      best_trial: 17
+      best_value: 0.046097
+      report_value: 0.488542
+      action_high: [30.0, 30.0, 40.0, 40.0]
+      wall_time_s: 479.4
+      new_trials: 20
+    held_out: {episodes: 64, first_seed: 1000000, rms_tuned: 0.104897, rms_report: 0.634645, worst_half_tuned: 0.180554,
+      worst_half_report: 0.911014, wrong_way_tuned: 0, wrong_way_report: 1}
+    command: mobile-envs tune --controller mpc --env mobile_envs/DoubleSteer-v0 --trials 20 --out /work/runs/tune-DoubleSteer-mpc
+      --episodes 16 --gains-file agents/tuned_gains.yml
