@@ -363,7 +363,8 @@ def _circle_run(robot_type: tuple[int, int], law: str, model_error: float = 0.0)
 def test_seed_circle_exact_parameters_drive_position_and_heading_errors_to_zero(robot_type, law):
     """ë + K_d ė + K_p e = 0, slowest pole −2.76 ((20, 10)) or −5 ((25, 10)) 1/s: a start transient below 0.6 m
     has decayed below 1e-6 m well before 10 s (0.6 e^{−2.76 · 8} = 1.5e-10; the (2,1) robot's kick, its castors
-    resolved by the error-controlled integrator, peaks at 0.62 m: the bound is 0.7 m, 0.7 e^{−2.76 · 8} = 1.8e-10); the heading follows the path's
+    resolved by the error-controlled integrator, peaks at 0.62 m: the bound is 0.7 m, 0.7 e^{−2.76 · 8} = 1.8e-10);
+    the heading follows the path's
     tangent, θ^d on the circle, and the robot drives forwards at V^d = 1 m/s."""
     episode = _circle_run(robot_type, law)
     late = episode.time >= 10.0

@@ -251,15 +251,15 @@ def test_block_parts_batch_what_is_batch_invariant():
 
 
 def test_a_law_that_does_not_drive_the_robot_says_why_in_its_row():
-    from agents import NOT_DRIVEN
-
     rows = [{"robot": robot, "scenario": "s", "controller": c, "rms_position_error": 0.1, "rms_heading_error": 0.2}
-            for robot, controllers in (("omni", ("static", "ppo")), ("tricycle", ("static", "stanley")))
+            for robot, controllers in (("wheeled", ("static",)), ("tricycle", ("static", "ppo")))
             for c in controllers]  # fmt: skip
-    omni = benchmark.render_leaderboard(rows).split("**tricycle**")[0]
-    assert f"| stanley | not run: {NOT_DRIVEN['stanley']} |" in omni
-    assert "| ppo | **0.1000** |" in omni
-    assert benchmark.why_not_row("tricycle", "stanley") is None
+    wheeled = benchmark.render_leaderboard(rows).split("**tricycle**")[0]
+    assert "| ppo | not run: no shipped PPO agent for this robot |" in wheeled
+    assert "| static | **0.1000** |" in wheeled
+    assert benchmark.why_not_row("tricycle", "stanley") is None and benchmark.why_not_row("omni", "stanley") is None
+    no_gains = "no tuned gains for this robot in agents/tuned_gains.yml"
+    assert benchmark.why_not_row("wheeled", "static (tuned)") == no_gains
     assert benchmark.why_not_row("omni", "ppo") is None
     assert benchmark.why_not_row("omni", "unknown") is None
 
@@ -303,8 +303,7 @@ def test_a_small_run_writes_every_promised_file(small_run):
     assert "solver_failures" not in next(row for row in rows if row["controller"] == "lyapunov")
     header = (out / "metrics.csv").read_text().splitlines()[0].split(",")
     assert {"robot", "scenario", "controller", "rms_position_error", "rms_heading_error"} <= set(header)
-    omni = (out / "leaderboard.md").read_text().split("**tricycle**")[0]
-    assert "| stanley | not run: written for the (1,1) bicycle form only |" in omni  # agents.why_not
+    assert "not run" not in (out / "leaderboard.md").read_text()  # every law drives both robots (agents.why_not)
 
 
 @pytest.mark.parametrize(

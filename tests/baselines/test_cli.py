@@ -95,6 +95,17 @@ def _wheel_table(tmp_path):
     return str(path)
 
 
+def _sideways_table(tmp_path):
+    """Two driven fixed wheels on the x_m axis rolling along y_m (a (2,0) table whose O_m moves sideways) as YAML."""
+    path = tmp_path / "sideways.yml"
+    path.write_text(
+        "- {kind: fixed, ell: 0.2, alpha: 0.0, radius: 0.05, gamma: 1.5707963267948966, driven: true, name: front}\n"
+        "- {kind: fixed, ell: 0.2, alpha: 3.141592653589793, radius: 0.05, gamma: -1.5707963267948966, "
+        "driven: true, name: rear}\n"
+    )
+    return str(path)
+
+
 # (argv with {tmp} for a temporary folder and {empty}/{truncated} for damaged zips, words of the message)
 USER_ERRORS = [
     (["bench", "--sizes", "0"], "--sizes must be an integer >= 1, got 0"),
@@ -123,15 +134,9 @@ USER_ERRORS = [
      "--out {file}: exists and is not a folder"),
     (["evaluate", "--json", "{tmp}"], "--json {tmp}: is a folder; give a file name"),
     (["evaluate", "--json", "{file}/out.json"], "is a file, so the folder cannot be made there"),
-    # a controller that drives none of the robots: evaluate's and tune's message
-    (["benchmark", "--controllers", "dynamic", "--robots", "omni", "--no-figures"],
-     "the 'dynamic' law does not drive the omni robot; the controllers that do are"),
-    (["robustness", "--controllers", "dynamic", "--robots", "omni", "--no-figures"],
-     "the 'dynamic' law does not drive the omni robot; the controllers that do are"),
-    (["benchmark", "--controllers", "stanley", "--robots", "omni", "diff_drive", "--no-figures"],
-     "the 'stanley' law drives none of the robots ['omni', 'diff_drive']"),
-    (["evaluate", "--env", "mobile_envs/Omni-v0", "--controller", "dynamic"],
-     "the 'dynamic' law does not drive the omni robot"),
+    # a law that does not drive the robot (every law drives the five types: a user's table that only moves sideways)
+    (["evaluate", "--env", "mobile_envs/Wheeled-v0", "--wheel-table", "{sideways}", "--controller", "lyapunov"],
+     "the 'lyapunov' law does not drive the wheeled robot; the laws that do are ['mpc']"),
     # Wheeled-v0, the user's own robot: what to do
     (["evaluate", "--env", "mobile_envs/Wheeled-v0", "--controller", "ppo"],
      "no PPO agent is shipped for mobile_envs/Wheeled-v0"),
@@ -158,7 +163,8 @@ USER_ERRORS = [
 def test_a_user_error_is_one_line_and_status_2(tmp_path, capsys, argv, message):
     (tmp_path / "file.txt").write_text("not a folder\n")
     names = {"tmp": str(tmp_path), "empty": _empty_zip(tmp_path), "truncated": _truncated_zip(tmp_path),
-             "file": str(tmp_path / "file.txt"), "table": _wheel_table(tmp_path)}  # fmt: skip
+             "file": str(tmp_path / "file.txt"), "table": _wheel_table(tmp_path),
+             "sideways": _sideways_table(tmp_path)}  # fmt: skip
     argv = [arg.format(**names) for arg in argv]
     message = message.format(**names)
     assert main(argv) == 2  # returned, not raised: no traceback

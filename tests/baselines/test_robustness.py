@@ -26,12 +26,12 @@ def test_the_grid_is_the_issues():
     assert AXES["wheel_slip"].values == (0.0, 0.02, 0.05, 0.1)
     work = robustness.blocks()
     # robots × points × controllers: the benchmark's list but MPC, each on the robots it drives
-    # (baselines.robots.drives: Stanley on the tricycle only, PPO on all five types)
+    # (baselines.robots.drives: every law and PPO on all five types)
     per_robot = {robot: controllers_for(robot, robustness.DEFAULT_CONTROLLERS) for robot in BENCHMARK_ROBOTS}
     assert len(work) == 22 * sum(len(names) for names in per_robot.values())
     assert list(dict.fromkeys(b.robot for b in work)) == list(BENCHMARK_ROBOTS)
     assert {b.controller for b in work} == set(CONTROLLERS) - {"mpc"}  # PPO included
-    assert {b.robot for b in work if b.controller == "stanley"} == {"tricycle"}
+    assert {b.robot for b in work if b.controller == "stanley"} == set(BENCHMARK_ROBOTS)
     assert {b.robot for b in work if b.controller == "ppo"} == set(BENCHMARK_ROBOTS)
     assert robustness.EPISODES >= 16
 
