@@ -28,6 +28,7 @@ extra); without it the call raises ``DependencyNotInstalled`` with the pip comma
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -82,7 +83,24 @@ def search_space(*ranges: GainRange) -> dict[str, GainRange]:
     return {item.name: item for item in ranges}
 
 
+_PARSED: dict[Path, tuple[tuple[int, int], Any]] = {}
+"""The last parse of each tuned-gains file, keyed by (mtime_ns, size): a rewrite (``mobile-envs tune``) is reread."""
+
+
 def _load_yaml(path: Path) -> Any:
+    """The file's mapping (a copy: callers may change it), parsed once per version of the file."""
+    if path.is_file():
+        stat = path.stat()
+        held = _PARSED.get(path.resolve())
+        if held is not None and held[0] == (stat.st_mtime_ns, stat.st_size):
+            return copy.deepcopy(held[1])
+    document = _parse_yaml(path)
+    stat = path.stat()
+    _PARSED[path.resolve()] = ((stat.st_mtime_ns, stat.st_size), document)
+    return copy.deepcopy(document)
+
+
+def _parse_yaml(path: Path) -> Any:
     try:
         import yaml
     except ImportError:

@@ -369,19 +369,12 @@ def make_row_policy(label: str, env: Any) -> Any:
 
     if label == "ppo":
         return _shipped_ppo(env.unwrapped.task.robot.name)
-    if label.endswith(TUNED_SUFFIX):  # the tuned gains as keywords: agents/tuned_gains.yml read once per process
+    if label.endswith(TUNED_SUFFIX):  # the tuned gains as keywords (agents.gains parses the file once per version)
+        import agents
+
         law = label.removesuffix(TUNED_SUFFIX)
-        return make_policy(law, env, **_tuned_gains(env.unwrapped.task.robot.name, law))
+        return make_policy(law, env, **agents.tuned_gains(env.unwrapped.task.robot.name, law))
     return make_policy(label, env)
-
-
-@functools.cache
-def _tuned_gains(robot: str, law: str) -> dict[str, float]:
-    """``agents.tuned_gains(robot, law)``, read once per process (parsing the YAML file takes a tenth of a
-    second, and every scenario group builds its controllers anew)."""
-    from agents import tuned_gains
-
-    return tuned_gains(robot, law)
 
 
 def run_benchmark(

@@ -57,14 +57,14 @@ OLD_TRICYCLE_DYNAMIC = {"kp": 395.0, "kd": 25.13}
 
 
 def test_the_benchmark_flags_a_law_that_tracks_the_circle_in_reverse(monkeypatch):
-    from baselines import benchmark
+    import agents
 
-    original = benchmark._tuned_gains  # the benchmark's tuned rows read their gains here (once per process)
+    original = agents.tuned_gains  # the benchmark's tuned rows read their gains here
 
     def old_tuned(robot, law):
         return dict(OLD_TRICYCLE_DYNAMIC) if (robot, law) == ("tricycle", "dynamic") else original(robot, law)
 
-    monkeypatch.setattr(benchmark, "_tuned_gains", old_tuned)
+    monkeypatch.setattr(agents, "tuned_gains", old_tuned)
     result = run_benchmark(1, [scenario("seed-circle")], ["dynamic", "dynamic (tuned)"], ["tricycle"],
                            episode_seconds=10.0)  # fmt: skip
     rows = {row["controller"]: row for row in result["rows"]}
