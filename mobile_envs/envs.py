@@ -427,10 +427,12 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
         return tuple(self._rngs)
 
     def _model_error(self) -> Any:
-        if self.task.randomize_model_error is None:
-            return self.task.model_error
+        """Each row's ε: the one the state holds since its reset (drawn, or ``params.model_error`` per row); one
+        float while every row has the same one and none is drawn (the laws' float path)."""
+        if self.task.randomize_model_error is None and np.ndim(self._params.model_error) == 0:
+            return self._params.model_error
         if self.state is None:
-            return np.full(self.num_envs, self.task.model_error)
+            return np.broadcast_to(np.asarray(self._params.model_error, dtype=np.float64), (self.num_envs,)).copy()
         return self.state.model_error
 
     # -- episode life ---------------------------------------------------------------------------

@@ -478,3 +478,19 @@ def test_env_params_are_explicit_and_vary_per_sub_env():
     single.unwrapped.params = single.unwrapped.params.replace(max_steps_in_episode=4)
     *_, truncated, _ = single.step(action)
     assert truncated  # the 4th step of the episode
+
+
+def test_vector_nominal_params_follow_each_rows_model_error():
+    """ε set per row through ``env.params`` reaches the controllers' nominal parameters at the next reset:
+    r and L × (1 + ε) row by row (the single env does the same with its one ε)."""
+    env = gym.make_vec("mobile_envs/DiffDrive-v0", num_envs=3, vectorization_mode="vector_entry_point")
+    vector = env.unwrapped
+    assert vector.nominal_params.wheel_radius == 0.05  # one ε for every row: floats
+    errors = np.array([0.0, 0.1, -0.1])
+    vector.params = vector.params.replace(model_error=errors)
+    env.reset(seed=0)
+    np.testing.assert_allclose(vector.nominal_params.wheel_radius, 0.05 * (1 + errors), rtol=1e-15)
+    np.testing.assert_allclose(vector.nominal_params.half_track, 0.2 * (1 + errors), rtol=1e-15)
+    single = gym.make("mobile_envs/DiffDrive-v0", model_error=0.1)
+    single.reset(seed=0)
+    assert single.unwrapped.nominal_params.wheel_radius == vector.nominal_params.wheel_radius[1]
