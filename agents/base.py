@@ -11,7 +11,7 @@ action bounds; never the true ``task.params``.
 
 Every robot is a wheel table (``robot.table``; m actuators, its ``action_names``: the driven
 wheels' φ̇, then the steered wheels' β̇). A law reads the table's structure (its Campion type,
-which wheels are fixed, steerable, driven; ``agents.table.drive_form``) and decides from that,
+which wheels are fixed, steerable, driven) and decides from that,
 never from the robot's name. It gives a desired body twist ᵐξ̇ = (ᵐẋ, ᵐẏ, θ̇) and one steering
 rate per steerable wheel; the one IKM of ``agents.table`` (``drive_commands``: the rolling
 constraints at the mid-period angles, nominal lengths) turns them into the m commands. On the

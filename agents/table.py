@@ -34,14 +34,6 @@ length; the (2,0) and (1,1) robots' named lengths (``DiffDriveParams``: r, L;
 ``TricycleParams``: r, L, a, the registry's ``scaled_fields``) each make some of the table's
 lengths, found once by doubling each field (``length_map``). The laws then run on the wheels
 with those lengths (floats, or arrays of one value per row under a randomised model error).
-
-**Two forms the older laws are written for** (dynamic decoupling, MPC, pure pursuit,
-Stanley), recognised from the table's structure, never from a name (``drive_form``):
-
-- ``"unicycle"``: a (2,0)-type table whose fixed wheels' axle passes through O_m along y_m,
-  so Σ = [e_x, e_θ] and u_m = (V, ω) of O_m (the differential drive);
-- ``"bicycle"``: a (1,1)-type table with that fixed axle and one steerable, driven wheel on
-  x_m a distance L > 0 ahead of O_m (α = 0, γ = 0): θ̇ = V tan β / L (Table 2.1, the tricycle).
 """
 
 from __future__ import annotations
@@ -258,39 +250,6 @@ def unicycle_obstacle(table: WheelTable) -> tuple[int, float, float] | None:
 def allows_unicycle_twist(table: WheelTable) -> bool:
     """Whether every fixed wheel allows O_m's unicycle twist (V, 0, ω) (``unicycle_obstacle``)."""
     return unicycle_obstacle(table) is None
-
-
-def drive_form(table: WheelTable) -> str | None:
-    """``"unicycle"``, ``"bicycle"`` (module docstring) or None, from the table's structure."""
-    if not table.fixed or not allows_unicycle_twist(table):
-        return None
-    robot_type = table.characteristics.robot_type
-    if robot_type == (2, 0):
-        return "unicycle"
-    if robot_type == (1, 1) and len(table.steerable) == 1:
-        wheel = table.wheels[table.steerable[0]]
-        on_axis = abs(wheel.alpha) <= STRUCTURE_TOLERANCE and abs(wheel.gamma) <= STRUCTURE_TOLERANCE
-        if on_axis and wheel.ell > 0.0 and table.steerable[0] in table.driven:
-            return "bicycle"
-    return None
-
-
-FORMS = {
-    "unicycle": "a (2,0)-type table whose fixed wheels' axle passes through O_m (u_m = (V, ω))",
-    "bicycle": "a (1,1)-type table with a fixed axle through O_m and one steerable, driven wheel on x_m ahead of O_m",
-}
-
-
-def check_form(law: str, table: WheelTable, forms: Sequence[str]) -> str:
-    """The table's ``drive_form`` if it is one of ``forms``, else a ValueError naming what the law needs."""
-    form = drive_form(table)
-    if form not in forms:
-        needs = " or ".join(FORMS[name] for name in forms)
-        raise ValueError(
-            f"the {law} law is written for {needs}; {table.title} (type {table.characteristics.robot_type}) is not "
-            "one; agents.controllers_for(robot) lists the laws that drive it"
-        )
-    return form
 
 
 def icr_steering_angle(xp: Any, wheel: Any, speed: Value, yaw_rate: Value, scale: Value, min_speed: float) -> Value:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -19,8 +19,9 @@ from agents.base import DEFAULT_OFFSET, Controller, Value, default_gain
 from agents.gains import GainRange, search_space
 from agents.static_decoupling import OFFSET_RANGE, STATIC_GAIN_RANGE, STATIC_GAINS, static_plan, table_static_law
 from agents.steering import check_steering_gain, guarded_inverse, steering_rate
-from agents.table import NominalTable, check_form, top_speed
+from agents.table import STRUCTURE_TOLERANCE, NominalTable, allows_unicycle_twist, top_speed
 from mobile_envs.validation import check_choice, check_positive, check_range
+from mobile_envs.wheels import WheelTable
 
 # The report's dynamic gains (K_p [1/s²], K_d [1/s]) by Campion type (docs/math.md).
 DYNAMIC_GAINS = {(2, 0): (20.0, 10.0), (1, 1): (25.0, 10.0)}
@@ -38,6 +39,40 @@ HYBRID_SEARCH_SPACE = {
     "d": OFFSET_RANGE,
     "switch_fraction": GainRange("switch_fraction", 0.1, 1.0, log=False),
 }
+
+
+# The two table forms the old hand-written law was written for (moved here from agents.table: no law needs them now).
+def drive_form(table: WheelTable) -> str | None:
+    """``"unicycle"``, ``"bicycle"`` (module docstring) or None, from the table's structure."""
+    if not table.fixed or not allows_unicycle_twist(table):
+        return None
+    robot_type = table.characteristics.robot_type
+    if robot_type == (2, 0):
+        return "unicycle"
+    if robot_type == (1, 1) and len(table.steerable) == 1:
+        wheel = table.wheels[table.steerable[0]]
+        on_axis = abs(wheel.alpha) <= STRUCTURE_TOLERANCE and abs(wheel.gamma) <= STRUCTURE_TOLERANCE
+        if on_axis and wheel.ell > 0.0 and table.steerable[0] in table.driven:
+            return "bicycle"
+    return None
+
+
+FORMS = {
+    "unicycle": "a (2,0)-type table whose fixed wheels' axle passes through O_m (u_m = (V, ω))",
+    "bicycle": "a (1,1)-type table with a fixed axle through O_m and one steerable, driven wheel on x_m ahead of O_m",
+}
+
+
+def check_form(law: str, table: WheelTable, forms: Sequence[str]) -> str:
+    """The table's ``drive_form`` if it is one of ``forms``, else a ValueError naming what the law needs."""
+    form = drive_form(table)
+    if form not in forms:
+        needs = " or ".join(FORMS[name] for name in forms)
+        raise ValueError(
+            f"the {law} law is written for {needs}; {table.title} (type {table.characteristics.robot_type}) is not "
+            "one; agents.controllers_for(robot) lists the laws that drive it"
+        )
+    return form
 
 
 class DynamicState(NamedTuple):
