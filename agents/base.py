@@ -70,6 +70,7 @@ from typing import Any, ClassVar
 import numpy as np
 from gymnasium import spaces
 
+from agents.law_kernel import LawKernel
 from agents.table import NominalTable, TableGeometry, drive_commands, measured_angles
 from mobile_envs import registry
 from mobile_envs.backend import is_tree, row_of, scalar, stack_rows, tree_map
@@ -90,6 +91,10 @@ DEFAULT_OFFSET = 0.15
 # gains and entries can overflow float64 or float32, so no finite observation gives a NaN or
 # inf action.
 OBSERVATION_LIMIT = 1e6
+
+# A batch of at most this many rows runs row by row on Python floats (the same bits as numpy's, ``predict``):
+# numpy's cost per call, paid once per operation of the law, is that of ~20 rows on floats.
+FLOAT_BATCH = 16
 
 
 class Controller:
@@ -314,17 +319,26 @@ class Controller:
             if not all(map(math.isfinite, values)):
                 raise ValueError(f"observation must be finite, got {values}")
             law_state = self.begin_state(scalar, 1, state, episode_start)
-            # The entries the law reads, saturated as act does (the same numbers), made on demand (BoundedFields).
-            fields = BoundedFields(self, scalar, values)
-            *actions, law_state = self._act_bounded(scalar, params, fields, law_state)
+            kernel = self._law_kernel(params, law_state)
+            if kernel is not None:
+                actions, law_state = kernel(scalar, values, params, law_state)
+            else:  # the entries the law reads, saturated as act does (the same numbers), made on demand
+                *actions, law_state = self._act_bounded(scalar, params, BoundedFields(self, scalar, values), law_state)
             return np.array(actions, dtype=np.float32), (None if law_state == () else law_state)
         if not np.all(np.isfinite(obs)):
             raise ValueError(f"observation must be finite, got {obs.tolist()}")
         columns = np.ascontiguousarray(np.atleast_2d(obs).T, dtype=np.float64)
         law_state = self.begin_state(np, columns.shape[1], state, episode_start)
-        # The entries the law reads, saturated as act does (the same numbers) in one call (BoundedFields): numpy's
-        # per-call cost, paid once per entry of the layout, was half of the law's time on a batch.
-        *actions, law_state = self._act_bounded(np, params, BoundedFields(self, np, columns), law_state)
+        kernel = self._law_kernel(params, law_state)
+        if kernel is not None and columns.shape[1] <= FLOAT_BATCH and self._has_float_fields(params):
+            action, law_state = kernel.over_rows(np.atleast_2d(obs).tolist(), params, law_state)
+            action = action.astype(np.float32)
+            return (action[0] if obs.ndim == 1 else action), (None if law_state == () else law_state)
+        if kernel is not None:
+            actions, law_state = kernel(np, columns, params, law_state, rows=columns.shape[1])
+        else:  # saturated as act does (the same numbers) in one call: numpy's per-call cost, once per entry, was
+            # half of the law's time on a batch
+            *actions, law_state = self._act_bounded(np, params, BoundedFields(self, np, columns), law_state)
         action = np.stack(np.broadcast_arrays(*actions), axis=-1).astype(np.float32)
         return (action[0] if obs.ndim == 1 else action), (None if law_state == () else law_state)
 
@@ -350,6 +364,15 @@ class Controller:
         return start
 
     # -- helpers ----------------------------------------------------------------------------------
+    def _law_kernel(self, params: Any, state: Any) -> LawKernel | None:
+        """``act`` compiled for parameters and states of these structures (``agents.law_kernel``), built at the first
+        call and kept per structure; None for a law the tracer cannot follow."""
+        key = (type(params), getattr(params, "table", None), state == (), type(state))
+        kernels = self.__dict__.setdefault("_kernels", {})
+        if key not in kernels:
+            kernels[key] = LawKernel.build(self, params, self.initial_state(scalar, 0.0))
+        return kernels[key]
+
     def _has_float_fields(self, params: Any) -> bool:
         """Whether every field of ``params`` is a Python float (the float path needs it); cached per object."""
         if self._float_params[0] is not params:

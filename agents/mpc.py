@@ -98,6 +98,7 @@ from mobile_envs import registry
 from mobile_envs.backend import scalar
 from mobile_envs.integrators import rk4_step
 from mobile_envs.params import replace_unchecked
+from mobile_envs.step_kernel import flatten, unflatten
 from mobile_envs.validation import check_choice, check_positive, check_range
 from mobile_envs.wheels import kernel_columns, least_squares, twist_from_inputs
 
@@ -843,19 +844,44 @@ class MPC(Controller):
 
     def actions_of(self, inputs: Array, row: Array, params: Any) -> Array:
         """The actuator commands [rad/s] of one stage's inputs: themselves (``"actions"``), or for ``"twist"`` the
-        generic IKM (``agents.table.drive_commands``) of ᵐξ̇ = Σ(β) η at the measured angles with the rates β̇_s."""
+        generic IKM (``agents.table.drive_commands``) of ᵐξ̇ = Σ(β) η at the measured angles with the rates β̇_s
+        (``_twist_actions``, compiled once)."""
         if self.mode == "actions":
             return np.asarray(inputs, dtype=np.float64)
+        kernel = self.__dict__.get("_twist_kernel")
+        if kernel is None or kernel[0] is not type(params):
+            kernel = self._twist_kernel = (type(params), _compile_twist_actions(self, params), [None, []])
+        _, function, held = kernel
+        if held[0] is not params:  # the parameters' leaves, kept while the object is the same
+            held[0], held[1] = params, flatten(params)
+        angles = self._start_angles(row, params).tolist()
+        rates = function(scalar, [float(v) for v in inputs], angles, held[1])[0]
+        return np.nan_to_num(np.asarray(rates, dtype=np.float64), nan=0.0, posinf=0.0, neginf=0.0)
+
+    def _twist_actions(self, xp: Any, inputs: list[Any], angles: list[Any], params: Any) -> list[Any]:
+        """``actions_of``'s commands for ``"twist"`` inputs (η, β̇_s) at the start ``angles`` (``_start_angles``'
+        order), over ``xp``: the definition ``_compile_twist_actions`` traces."""
         delta_m = self.table.characteristics.delta_m
         nominal = self.geometry.nominal(params)
         names = (*self.geometry.steering_fields, *self.geometry.castor_fields)
-        fields = dict(zip(names, self._start_angles(row, params).tolist(), strict=True))
-        angles = measured_angles(scalar, self.geometry, fields, params)
-        columns = kernel_columns(scalar, nominal.table, angles, nominal.scale)
-        twist = twist_from_inputs(columns, [float(v) for v in inputs[:delta_m]])
-        steering = [float(v) for v in inputs[delta_m:]]
-        rates = drive_commands(scalar, self.geometry, nominal, twist, steering, angles, self.dt)
-        return np.nan_to_num(np.asarray(rates, dtype=np.float64), nan=0.0, posinf=0.0, neginf=0.0)
+        measured = measured_angles(xp, self.geometry, dict(zip(names, angles, strict=True)), params)
+        columns = kernel_columns(xp, nominal.table, measured, nominal.scale)
+        twist = twist_from_inputs(columns, list(inputs[:delta_m]))
+        return drive_commands(xp, self.geometry, nominal, twist, list(inputs[delta_m:]), measured, self.dt)
+
+
+def _compile_twist_actions(mpc: MPC, params: Any) -> Any:
+    """``MPC._twist_actions`` traced once (``mobile_envs.compile.compile_groups``) into
+    ``f(xp, inputs, angles, param_leaves) -> [rates]``: a few microseconds a period on floats instead of ~150."""
+    from mobile_envs import compile as compiler
+
+    leaves = flatten(params)
+
+    def traced(xp: Any, inputs: Any, angles: Any, values: Any) -> list[list[Any]]:
+        return [list(mpc._twist_actions(xp, list(inputs), list(angles), unflatten(params, iter(values))))]
+
+    sizes = [mpc.width, len(mpc.robot_model.angle_names), len(leaves)]
+    return compiler.compile_groups(traced, sizes, [True, True, False], name="twist_actions").function
 
 
 def _check_count(name: str, value: int) -> int:
@@ -872,7 +898,9 @@ def _code(report: SolveReport) -> int:
 
 
 def _row_params(params: Any, row: int) -> Any:
-    """The nominal parameters of batch row ``row`` (fields may be arrays, one value per row)."""
+    """The nominal parameters of batch row ``row`` (fields may be arrays, one value per row; none: ``params``)."""
+    if not any(np.ndim(value) for name, value in vars(params).items() if name != "table"):
+        return params
     changes = {name: (float(np.asarray(value).reshape(-1)[row]) if np.ndim(value) else value)
                for name, value in vars(params).items()}  # fmt: skip
     return replace_unchecked(params, changes)

@@ -125,6 +125,15 @@ class Expr:
     def __ror__(self, other: Any) -> Any:
         return _binary("or", other, self)
 
+    def __and__(self, other: Any) -> Any:
+        return _binary("and", self, other)
+
+    def __rand__(self, other: Any) -> Any:
+        return _binary("and", other, self)
+
+    def __invert__(self) -> Any:
+        return _node("not", self)
+
     def __hash__(self) -> int:
         return self.index
 
@@ -251,6 +260,10 @@ _CONSTANT_OPS: dict[str, Callable[..., Any]] = {
     "sqrt": math.sqrt,
     "exp": math.exp,
     "atan2": math.atan2,
+    "atan": math.atan,
+    "sign": lambda a: 1.0 if a > 0 else (-1.0 if a < 0 else 0.0),
+    "and": lambda a, b: bool(a and b),
+    "not": lambda a: not a,
     "abs": abs,
     "where": lambda c, a, b: a if c else b,
     "clip": lambda x, low, high: low if x < low else (high if x > high else x),
@@ -378,8 +391,24 @@ class TracerNamespace:
         return _node("atan2", y, x)
 
     @staticmethod
+    def arctan(x: Any) -> Any:
+        return _node("atan", x)
+
+    @staticmethod
     def abs(x: Any) -> Any:
         return _node("abs", x)
+
+    @staticmethod
+    def sign(x: Any) -> Any:
+        return _node("sign", x)
+
+    @staticmethod
+    def logical_and(a: Any, b: Any) -> Any:
+        return _node("and", a, b)
+
+    @staticmethod
+    def logical_not(x: Any) -> Any:
+        return _node("not", x)
 
     @staticmethod
     def where(condition: Any, a: Any, b: Any) -> Any:
@@ -404,7 +433,8 @@ _INFIX = {"add": "+", "sub": "-", "mul": "*", "div": "/", "eq": "==", "ne": "!="
           "ge": ">=",
           "or": "|"}  # fmt: skip
 _CALLS = {"sin": "xp.sin", "cos": "xp.cos", "floor": "xp.floor", "sqrt": "xp.sqrt", "exp": "xp.exp",
-          "atan2": "xp.arctan2", "abs": "xp.abs", "where": "xp.where", "clip": "xp.clip", "minimum": "xp.minimum",
+          "atan2": "xp.arctan2", "atan": "xp.arctan", "abs": "xp.abs",
+          "sign": "xp.sign", "and": "xp.logical_and", "not": "xp.logical_not", "where": "xp.where", "clip": "xp.clip", "minimum": "xp.minimum",
           "maximum": "xp.maximum"}  # fmt: skip
 
 

@@ -88,6 +88,10 @@ at the rate it has at the step's start (``integrators.dopri5_attempt``)."""
 MAX_ATTEMPTS = 256
 """The error-controlled integrator's attempts per period (accepted and rejected steps); the last
 one is accepted whatever its error, so that a period always ends (docs/math.md, "Driven castors")."""
+FLOAT_ROWS = 4
+"""Rows at most which an error-controlled attempt runs row by row on Python floats (``backend.scalar``: the same
+bits as numpy's): numpy's cost per call, paid once per operation of the model, is that of ~10 rows on floats."""
+
 GAUSS_STAGES = 4
 """The Gauss–Legendre collocation's nodes per period (``TableRobot._gauss_step``; order 2 × this)."""
 
@@ -683,18 +687,29 @@ class TableRobot:
         ]
         elapsed = np.zeros_like(fields[0])
         h = elapsed + dt
-        everything = not shape or elapsed.size == 1
+        everything = not shape
         index: Any = () if everything else np.arange(elapsed.size)
 
         def take(value: Any) -> Any:
             return value if everything else value[index]
 
+        columns = (*fields, elapsed, h, *rates)
         for k in range(MAX_ATTEMPTS):
+            force = 1.0 if k == MAX_ATTEMPTS - 1 else 0.0
+            if not everything and index.size <= FLOAT_ROWS:  # the last few rows on floats: the same bits, less cost
+                for row in index.tolist():
+                    values = [float(value[row]) for value in (*fields, *applied, *lengths, *rates, elapsed, h)]
+                    for field, value in zip(columns, attempt(scalar, *values, dt, force), strict=True):
+                        field[row] = value
+                index = index[dt - elapsed[index] > 0.0]
+                if index.size == 0:
+                    break
+                continue
             out = attempt(
                 np, *map(take, fields), *map(take, applied), *map(take, lengths), *map(take, rates),
-                take(elapsed), take(h), dt, 1.0 if k == MAX_ATTEMPTS - 1 else 0.0,
+                take(elapsed), take(h), dt, force,
             )  # fmt: skip
-            for field, value in zip((*fields, elapsed, h, *rates), out, strict=True):
+            for field, value in zip(columns, out, strict=True):
                 field[index] = value
             if everything:
                 if bool(np.all(dt - elapsed <= 0.0)):

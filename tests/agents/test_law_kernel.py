@@ -1,0 +1,127 @@
+"""``predict``'s compiled law (``agents.law_kernel``) against the law's definition, ``Controller.act``.
+
+The kernel is ``act`` traced once; ``predict`` calls it on one observation (floats), on a small
+batch row by row (floats, ``FLOAT_BATCH``) and on a larger batch (numpy). Checked here, on
+closed-loop observations of every elementwise law on every type (replayed open loop, so every
+path sees the same inputs):
+
+- every law on every type has a kernel (a law that falls back to the interpreted path is ~10×
+  slower: the benchmark's budget depends on it);
+- the kernel's actions and states equal ``act``'s (interpreted, numpy) to 1e-12 relative plus
+  1e-12 of the largest action: the same operations but for ``mobile_envs.compile``'s exceptions
+  (dropped x + 0, a sine of a wrapped angle; measured ≤ 1e-11 relative);
+- one row at a time, a batch of 8 (floats, row by row) and a batch of 24 (numpy) give ``==``
+  actions and states over the run: what lets the benchmark group scenarios without changing a
+  bit;
+- a law the tracer cannot follow (a Python branch on an observation entry) has no kernel and
+  ``predict`` still gives ``act``'s actions.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import mobile_envs  # noqa: F401
+from agents import StaticDecoupling, controllers_for, make_controller
+from agents.base import FLOAT_BATCH
+from agents.law_kernel import LawKernel
+from agents.base import tree_leaves
+from mobile_envs.backend import scalar
+from mobile_envs.registry import ROBOT_ENV_IDS
+
+ROBOTS = ("omni", "diff_drive", "steer_castor", "tricycle", "double_steer")
+LAWS = ("static", "dynamic", "hybrid", "lyapunov", "pure_pursuit", "stanley")
+PAIRS = [(robot, law) for robot in ROBOTS for law in LAWS if law in controllers_for(robot)]
+ROWS = 24  # > FLOAT_BATCH: the numpy path; its first 8 rows: the float loop
+STEPS = 40
+
+
+@functools.cache
+def recorded(robot: str, law: str):
+    """(controller, observations (T, N, k)) of a closed-loop rollout from spread poses, with model error and noise."""
+    env = gym.make_vec(ROBOT_ENV_IDS[robot], num_envs=ROWS, vectorization_mode="vector_entry_point", model_error=0.1,
+                       observation_noise=0.02, reference_preview=True)  # fmt: skip
+    controller = make_controller(law, env)
+    rng = np.random.default_rng(3)
+    poses = np.column_stack([rng.uniform(1.5, 2.5, ROWS), rng.uniform(-0.5, 0.5, ROWS), rng.uniform(-3, 3, ROWS)])
+    observation, _ = env.reset(seed=0, options={"pose": poses})
+    observations, state = [], None
+    for _ in range(STEPS):
+        observations.append(observation)
+        action, state = controller.predict(observation, state)
+        observation, *_ = env.step(action)
+    env.close()
+    return controller, np.array(observations, dtype=np.float64)
+
+
+def test_the_batch_sizes_cover_both_batch_paths():
+    assert 8 <= FLOAT_BATCH < ROWS
+
+
+@pytest.mark.parametrize(("robot", "law"), PAIRS)
+def test_every_law_on_every_type_has_a_kernel(robot, law):
+    controller, _ = recorded(robot, law)
+    assert controller._law_kernel(controller.nominal_params, controller.initial_state(scalar, 0.0)) is not None
+
+
+@pytest.mark.parametrize(("robot", "law"), PAIRS)
+def test_kernel_equals_the_interpreted_law(robot, law):
+    controller, observations = recorded(robot, law)
+    params = controller.nominal_params
+    kernel = LawKernel(controller, params, controller.initial_state(scalar, 0.0))
+    act_state = controller.initial_state(np, np.zeros(ROWS))
+    kernel_state = act_state
+    scale = max(float(np.max(np.abs(controller.action_high))), 1.0)
+    for observation in observations:
+        *expected, act_state = controller.act(np, params, list(observation.T), act_state)
+        actions, kernel_state = kernel(np, observation.T, params, kernel_state, rows=ROWS)
+        for got, want in zip(actions, expected, strict=True):
+            np.testing.assert_allclose(np.broadcast_to(got, (ROWS,)), want, rtol=1e-12, atol=1e-12 * scale)
+        for got, want in zip(tree_leaves(kernel_state), tree_leaves(act_state), strict=True):
+            np.testing.assert_allclose(np.asarray(got, dtype=np.float64), np.asarray(want, dtype=np.float64),
+                                       rtol=1e-12, atol=1e-12)  # fmt: skip
+
+
+@pytest.mark.parametrize(("robot", "law"), PAIRS)
+def test_one_row_a_small_batch_and_a_large_batch_agree_bit_for_bit(robot, law):
+    controller, observations = recorded(robot, law)
+    small = 8
+    row_states: list = [None] * small
+    small_state = large_state = None
+    for observation in observations:
+        large, large_state = controller.predict(observation, large_state)
+        batch, small_state = controller.predict(observation[:small], small_state)
+        rows = []
+        for j in range(small):
+            action, row_states[j] = controller.predict(observation[j], row_states[j])
+            rows.append(action)
+        assert np.array_equal(batch, large[:small])
+        assert np.array_equal(np.array(rows), batch)
+    if large_state is not None:
+        for j in range(small):
+            for got, want in zip(tree_leaves(row_states[j]), tree_leaves(large_state), strict=True):
+                assert got == want[j]
+
+
+class BranchingStatic(StaticDecoupling):
+    """The static law with a Python ``if`` on an observation entry: the tracer cannot follow it."""
+
+    def law(self, xp, nominal, fields, angles, state):
+        twist, steering, state = super().law(xp, nominal, fields, angles, state)
+        if fields["reference_speed"] > 1e9:  # never true; a traced value has no truth value
+            twist = (0.0 * twist[0], *twist[1:])
+        return twist, steering, state
+
+
+def test_a_law_the_tracer_cannot_follow_runs_interpreted():
+    env = gym.make("mobile_envs/DiffDrive-v0")
+    controller = BranchingStatic.from_env(env)
+    observation, _ = env.reset(seed=0)
+    assert controller._law_kernel(controller.nominal_params, ()) is None
+    action, _ = controller.predict(observation)
+    *expected, _ = controller.act(scalar, controller.nominal_params, list(map(float, observation)), ())
+    np.testing.assert_array_equal(action, np.array(expected, dtype=np.float32))
