@@ -433,9 +433,9 @@ _INFIX = {"add": "+", "sub": "-", "mul": "*", "div": "/", "eq": "==", "ne": "!="
           "ge": ">=",
           "or": "|"}  # fmt: skip
 _CALLS = {"sin": "xp.sin", "cos": "xp.cos", "floor": "xp.floor", "sqrt": "xp.sqrt", "exp": "xp.exp",
-          "atan2": "xp.arctan2", "atan": "xp.arctan", "abs": "xp.abs",
-          "sign": "xp.sign", "and": "xp.logical_and", "not": "xp.logical_not", "where": "xp.where", "clip": "xp.clip", "minimum": "xp.minimum",
-          "maximum": "xp.maximum"}  # fmt: skip
+          "atan2": "xp.arctan2", "atan": "xp.arctan", "abs": "xp.abs", "sign": "xp.sign",
+          "and": "xp.logical_and", "not": "xp.logical_not", "where": "xp.where", "clip": "xp.clip",
+          "minimum": "xp.minimum", "maximum": "xp.maximum"}  # fmt: skip
 
 
 def trace(

@@ -27,9 +27,8 @@ import pytest
 
 import mobile_envs  # noqa: F401
 from agents import StaticDecoupling, controllers_for, make_controller
-from agents.base import FLOAT_BATCH
+from agents.base import FLOAT_BATCH, tree_leaves
 from agents.law_kernel import LawKernel
-from agents.base import tree_leaves
 from mobile_envs.backend import scalar
 from mobile_envs.registry import ROBOT_ENV_IDS
 
