@@ -78,7 +78,7 @@ action bounds.
 from __future__ import annotations
 
 import contextlib
-import dataclasses
+import copy
 import functools
 import math
 import os
@@ -613,6 +613,8 @@ class MPC(Controller):
         self._after = np.array([[self.layout.index(n) for n in names] for _, names, _ in brackets])
         self._weight = np.array([[w] for _, _, w in brackets])
         self._current = np.array([self.layout.index(n) for n in CURRENT_SAMPLE])
+        self._input_bounds = (np.tile(self._low, self.horizon), np.tile(self._high, self.horizon))
+        self._angle_index = [self.layout.index(name) for name in self.robot_model.angle_names]
         # Diagnostics of the calls to predict since the last one with state=None (the law's state is predict's):
         self.diagnostics: list[SolveReport] = []
         self._log: list[tuple[Array, Array, Array]] = []  # per period: status codes, solve times [s], iterations
@@ -648,7 +650,7 @@ class MPC(Controller):
             self.clear_log()
             memories = [_RowMemory() for _ in rows]
         elif isinstance(state, tuple) and len(state) == len(rows) and all(isinstance(m, _RowMemory) for m in state):
-            memories = [dataclasses.replace(memory) for memory in state]
+            memories = [copy.copy(memory) for memory in state]
         else:
             raise ValueError(
                 f"state must be the state MPC.predict returned for the same {len(rows)} row(s), got "
@@ -711,7 +713,7 @@ class MPC(Controller):
         p = self.problem_parameters(row, params)
         guess, lam_x, lam_g = self._warm_start(memory, row, params)
         lower_g, upper_g = self.constraint_bounds(p, params)
-        lower, upper = np.tile(self._low, self.horizon), np.tile(self._high, self.horizon)
+        lower, upper = self._input_bounds
         if memory.solver is None:
             memory.solver = build_solver(*self._settings)
         begin = time.perf_counter()
@@ -738,14 +740,20 @@ class MPC(Controller):
         """(lower, upper) of g, stage after stage in ``constraint_layout``'s order: a steering stop ±β_max [rad], a
         wheel rate ±1 (× φ̇_max), a castor axis's squared speed ≤ 1 (× (r φ̇_max)²), V_k ≥ min(0, V^d_k) [m/s]."""
         stop = self._stop(params)
-        bounds = {"stop": (-stop, stop), "rate": (-1.0, 1.0), "castor": (-math.inf, 1.0), "speed": (0.0, math.inf)}
-        lower = np.array([[bounds[kind][0] for kind in self._g_kinds]] * self.horizon)
-        upper = np.array([[bounds[kind][1] for kind in self._g_kinds]] * self.horizon)
+        held = self.__dict__.get("_g_bounds")
+        if held is None or held[0] != stop:  # the bounds but the speed column's, kept per stop
+            bounds = {"stop": (-stop, stop), "rate": (-1.0, 1.0), "castor": (-math.inf, 1.0), "speed": (0.0, math.inf)}
+            lower = np.array([[bounds[kind][0] for kind in self._g_kinds]] * self.horizon)
+            upper = np.array([[bounds[kind][1] for kind in self._g_kinds]] * self.horizon)
+            extra = np.ones(self._g_extra)
+            lower, upper = np.concatenate([lower.ravel(), -extra]), np.concatenate([upper.ravel(), extra])
+            held = self._g_bounds = (stop, lower, upper)
+        lower, upper = held[1].copy(), held[2]
         if "speed" in self._g_kinds:
             column = self._g_kinds.index("speed")
-            lower[:, column] = np.minimum(0.0, p[4 : 6 * self.horizon : 6])
-        extra = np.ones(self._g_extra)
-        return np.concatenate([lower.ravel(), -extra]), np.concatenate([upper.ravel(), extra])
+            width = len(self._g_kinds)
+            lower[column : width * self.horizon : width] = np.minimum(0.0, p[4 : 6 * self.horizon : 6])
+        return lower, upper
 
     def problem_parameters(self, row: Array, params: Any) -> Array:
         """The problem's p for one observation row (``_problem``): references, lengths, start angles (and φ̇_max)."""
@@ -818,8 +826,8 @@ class MPC(Controller):
         """The state's angles at the plan's start [rad]: the measured steering angles within the nominal stops,
         then the measured castor angles (the observation's ``angle_names`` entries)."""
         stop, n_s = self._stop(params), len(self.table.steerable)
-        values = [float(row[self.layout.index(name)]) for name in self.robot_model.angle_names]
-        return np.array([float(np.clip(v, -stop, stop)) if k < n_s else v for k, v in enumerate(values)])
+        values = row[self._angle_index].tolist()
+        return np.array([min(max(v, -stop), stop) if k < n_s else v for k, v in enumerate(values)])
 
     def _guess(self, row: Array, params: Any) -> Array:
         """The feed-forward inputs, repeated over the horizon: the generic IKM (``agents.table.drive_commands``)
