@@ -70,3 +70,19 @@ def dominant_frequency(t: np.ndarray, signal: np.ndarray) -> tuple[float, float]
     spectrum = np.abs(np.fft.rfft(tail))
     frequencies = np.fft.rfftfreq(window, d=DT)
     return float(frequencies[1 + np.argmax(spectrum[1:])]), float(frequencies[1])
+
+
+def closed_loop_observations(env_id: str, law: str, poses: np.ndarray, steps: int, observation_noise: float):
+    """(controller, observations (T, N, k)) of a closed-loop rollout driven by ``predict`` on a vector env of one
+    sub-env per start pose (model error +10 %, the reference preview on), to replay open loop."""
+    env = gym.make_vec(env_id, num_envs=len(poses), vectorization_mode="vector_entry_point", model_error=0.1,
+                       observation_noise=observation_noise, reference_preview=True)  # fmt: skip
+    controller = make_controller(law, env)
+    observation, _ = env.reset(seed=0, options={"pose": poses})
+    observations, state = [], None
+    for _ in range(steps):
+        observations.append(observation)
+        action, state = controller.predict(observation, state)
+        observation, *_ = env.step(action)
+    env.close()
+    return controller, np.array(observations)

@@ -21,7 +21,7 @@ import functools
 import gymnasium as gym
 import numpy as np
 import pytest
-from controller_runs import ENV_IDS
+from controller_runs import ENV_IDS, closed_loop_observations
 
 import mobile_envs  # noqa: F401
 from agents import DynamicDecoupling, controllers_for, make_controller
@@ -39,17 +39,7 @@ STEPS = 100  # 4 rows × 100 steps = 400 observations per (robot, law)
 @functools.cache
 def recorded(robot: str, law: str):
     """(controller, observations (T, N, k) float32) of a closed-loop rollout driven by ``predict``."""
-    env = gym.make_vec(ENV_IDS[robot], num_envs=len(POSES), vectorization_mode="vector_entry_point",
-                       model_error=0.1, observation_noise=0.01, reference_preview=True)
-    controller = make_controller(law, env)
-    observation, _ = env.reset(seed=0, options={"pose": POSES})
-    observations, state = [], None
-    for _ in range(STEPS):
-        observations.append(observation)
-        action, state = controller.predict(observation, state)
-        observation, *_ = env.step(action)
-    env.close()
-    return controller, np.array(observations)
+    return closed_loop_observations(ENV_IDS[robot], law, POSES, STEPS, observation_noise=0.01)
 
 
 @functools.cache

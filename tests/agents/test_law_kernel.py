@@ -24,9 +24,10 @@ import functools
 import gymnasium as gym
 import numpy as np
 import pytest
+from controller_runs import closed_loop_observations
 
 import mobile_envs  # noqa: F401
-from agents import StaticDecoupling, controllers_for, make_controller
+from agents import StaticDecoupling, controllers_for
 from agents.base import FLOAT_BATCH, tree_leaves
 from agents.law_kernel import LawKernel
 from mobile_envs.backend import scalar
@@ -41,20 +42,11 @@ STEPS = 40
 
 @functools.cache
 def recorded(robot: str, law: str):
-    """(controller, observations (T, N, k)) of a closed-loop rollout from spread poses, with model error and noise."""
-    env = gym.make_vec(ROBOT_ENV_IDS[robot], num_envs=ROWS, vectorization_mode="vector_entry_point", model_error=0.1,
-                       observation_noise=0.02, reference_preview=True)  # fmt: skip
-    controller = make_controller(law, env)
+    """(controller, observations (T, N, k) float64) of a closed-loop rollout from spread poses, with noise."""
     rng = np.random.default_rng(3)
     poses = np.column_stack([rng.uniform(1.5, 2.5, ROWS), rng.uniform(-0.5, 0.5, ROWS), rng.uniform(-3, 3, ROWS)])
-    observation, _ = env.reset(seed=0, options={"pose": poses})
-    observations, state = [], None
-    for _ in range(STEPS):
-        observations.append(observation)
-        action, state = controller.predict(observation, state)
-        observation, *_ = env.step(action)
-    env.close()
-    return controller, np.array(observations, dtype=np.float64)
+    controller, observations = closed_loop_observations(ROBOT_ENV_IDS[robot], law, poses, STEPS, 0.02)
+    return controller, observations.astype(np.float64)
 
 
 def test_the_batch_sizes_cover_both_batch_paths():
