@@ -366,65 +366,15 @@ class TracerNamespace:
     def is_static(self, value: Any) -> bool:
         return not isinstance(value, Expr) or not (value.inputs & self.state_inputs)
 
-    @staticmethod
-    def sin(x: Any) -> Any:
-        return _node("sin", x)
 
-    @staticmethod
-    def cos(x: Any) -> Any:
-        return _node("cos", x)
-
-    @staticmethod
-    def floor(x: Any) -> Any:
-        return _node("floor", x)
-
-    @staticmethod
-    def sqrt(x: Any) -> Any:
-        return _node("sqrt", x)
-
-    @staticmethod
-    def exp(x: Any) -> Any:
-        return _node("exp", x)
-
-    @staticmethod
-    def arctan2(y: Any, x: Any) -> Any:
-        return _node("atan2", y, x)
-
-    @staticmethod
-    def arctan(x: Any) -> Any:
-        return _node("atan", x)
-
-    @staticmethod
-    def abs(x: Any) -> Any:
-        return _node("abs", x)
-
-    @staticmethod
-    def sign(x: Any) -> Any:
-        return _node("sign", x)
-
-    @staticmethod
-    def logical_and(a: Any, b: Any) -> Any:
-        return _node("and", a, b)
-
-    @staticmethod
-    def logical_not(x: Any) -> Any:
-        return _node("not", x)
-
-    @staticmethod
-    def where(condition: Any, a: Any, b: Any) -> Any:
-        return _node("where", condition, a, b)
-
-    @staticmethod
-    def clip(x: Any, low: Any, high: Any) -> Any:
-        return _node("clip", x, low, high)
-
-    @staticmethod
-    def minimum(a: Any, b: Any) -> Any:
-        return _node("minimum", a, b)
-
-    @staticmethod
-    def maximum(a: Any, b: Any) -> Any:
-        return _node("maximum", a, b)
+# The namespace's functions: name -> the node's operation (``_CONSTANT_OPS``' keys); each builds that node.
+_TRACED_FUNCTIONS = {
+    "sin": "sin", "cos": "cos", "floor": "floor", "sqrt": "sqrt", "exp": "exp", "arctan": "atan", "abs": "abs",
+    "sign": "sign", "logical_not": "not", "arctan2": "atan2", "minimum": "minimum", "maximum": "maximum",
+    "logical_and": "and", "where": "where", "clip": "clip",
+}  # fmt: skip
+for _name, _op in _TRACED_FUNCTIONS.items():
+    setattr(TracerNamespace, _name, staticmethod(lambda *args, _op=_op: _node(_op, *args)))
 
 
 TRACER = TracerNamespace()
@@ -432,10 +382,7 @@ TRACER = TracerNamespace()
 _INFIX = {"add": "+", "sub": "-", "mul": "*", "div": "/", "eq": "==", "ne": "!=", "lt": "<", "gt": ">", "le": "<=",
           "ge": ">=",
           "or": "|"}  # fmt: skip
-_CALLS = {"sin": "xp.sin", "cos": "xp.cos", "floor": "xp.floor", "sqrt": "xp.sqrt", "exp": "xp.exp",
-          "atan2": "xp.arctan2", "atan": "xp.arctan", "abs": "xp.abs", "sign": "xp.sign",
-          "and": "xp.logical_and", "not": "xp.logical_not", "where": "xp.where", "clip": "xp.clip",
-          "minimum": "xp.minimum", "maximum": "xp.maximum"}  # fmt: skip
+_CALLS = {op: f"xp.{name}" for name, op in _TRACED_FUNCTIONS.items()}  # op -> the call the code makes
 
 
 def trace(
