@@ -28,8 +28,8 @@ Every type of wheeled robot whose posture model reduces to the unicycle's
 A robot (every robot is a wheel table, ``robot.table``) can move with O_m's
 unicycle twist ᵐξ̇ = (V, 0, ω) for every (V, ω) if every fixed wheel allows both e_x and e_θ:
 its no-slip row c = (−sin ψ, cos ψ, ℓ cos(β + γ)) has c_x = c_θ = 0, i.e. the wheel sits on
-the y_m axis with its plane along x_m (``lyapunov_applies`` checks this numerically, to
-``UNICYCLE_TOLERANCE``). Swedish wheels and castors add no condition (castors follow). Every
+the y_m axis with its plane along x_m (``lyapunov_applies`` checks this numerically,
+``agents.table.unicycle_problem``). Swedish wheels and castors add no condition (castors follow). Every
 steerable wheel (centre ℓ e(α)) is steered so that its axle passes through the instantaneous
 centre of rotation (0, V/ω) of that twist: with φ = β + γ,
 
@@ -50,18 +50,16 @@ when the (2,1)'s wheel is not yet at its target β = 0.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from typing import Any
 
 from agents.base import Controller, Value
 from agents.gains import GainRange, search_space
 from agents.steering import check_steering_gain, steering_rate
-from agents.table import STRUCTURE_TOLERANCE, NominalTable, icr_steering_angle, unicycle_obstacle
+from agents.table import NominalTable, icr_steering_angle, unicycle_problem
 from mobile_envs.kinematics import sinc
 from mobile_envs.validation import check_positive
 
-UNICYCLE_TOLERANCE = STRUCTURE_TOLERANCE
 """|c_x| and |c_θ| [1, m] of a fixed wheel's no-slip row below which it allows the unicycle twist."""
 
 # The report's gains (docs/math.md): K_x [1/s], K_y [1/m²], K_θ [1/s].
@@ -142,22 +140,8 @@ def lyapunov_applies(table: Any, raise_error: bool = False) -> bool:
 
     ``raise_error``: raise a ValueError naming the table and the wheel instead of returning False.
     """
-    obstacle = unicycle_obstacle(table)
-    if obstacle is not None:
-        if raise_error:
-            i, c_x, c_theta = obstacle
-            raise ValueError(
-                f"the Lyapunov law needs the unicycle twist (V, 0, ω) of O_m, but {table.label(i)} of {table.title} "
-                f"is not on the y_m axis with its plane along x_m (its no-slip row has c_x = {c_x:.3g}, "
-                f"c_θ = {c_theta:.3g} m); use the static law"
-            )
-        return False
-    for i in table.steerable:
-        if abs(math.cos(table.wheels[i].alpha)) < UNICYCLE_TOLERANCE:
-            if raise_error:
-                raise ValueError(
-                    f"the Lyapunov law's steering angle tan φ = (ω ℓ − V sin α) / (V cos α) needs cos α ≠ 0, but "
-                    f"{table.label(i)} of {table.title} has α = {table.wheels[i].alpha!r} rad; use the static law"
-                )
-            return False
-    return True
+    problem = unicycle_problem(table)
+    if problem is not None and raise_error:
+        raise ValueError(f"the Lyapunov law needs the unicycle twist (V, 0, ω) of O_m, but {problem}; use the "
+                         "static law")
+    return problem is None

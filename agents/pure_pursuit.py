@@ -79,7 +79,6 @@ The law has no state; it is written once, elementwise over ``xp`` (``agents.base
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -87,7 +86,7 @@ from agents.base import Controller, Value
 from agents.gains import GainRange, search_space
 from agents.preview import bracket, check_lookahead, reference_at, timing_speed
 from agents.steering import check_steering_gain, steering_rate
-from agents.table import STRUCTURE_TOLERANCE, NominalTable, curvature_steering_angle, unicycle_obstacle
+from agents.table import NominalTable, curvature_steering_angle, unicycle_problem
 from mobile_envs.validation import check_positive
 
 DEFAULT_LOOKAHEAD = 0.3  # τ_ℓ [s]: ℓ ≈ V^d τ_ℓ = 0.3 m on the seed circle
@@ -171,27 +170,13 @@ def geometric_applies(table: Any, law: str = "pure pursuit", raise_error: bool =
 
     ``raise_error``: a ValueError naming ``law``, the table and the wheel instead of False.
     """
-    obstacle = unicycle_obstacle(table)
-    if obstacle is not None:
-        if raise_error:
-            i, c_x, c_theta = obstacle
-            raise ValueError(
-                f"the {law} law follows an arc of O_m along its heading (the unicycle twist (V, 0, V κ)), but "
-                f"{table.label(i)} of {table.title} is not on the y_m axis with its plane along x_m (its no-slip row "
-                f"has c_x = {c_x:.3g}, c_θ = {c_theta:.3g} m); agents.controllers_for(robot) lists the laws that "
-                "drive it"
-            )
-        return False
-    for i in table.steerable:
-        if abs(math.cos(table.wheels[i].alpha)) < STRUCTURE_TOLERANCE:
-            if raise_error:
-                raise ValueError(
-                    f"the {law} law steers every steerable wheel through the arc's centre, tan φ = (κ ℓ − sin α) / "
-                    f"cos α, which needs cos α ≠ 0, but {table.label(i)} of {table.title} has "
-                    f"α = {table.wheels[i].alpha!r} rad; agents.controllers_for(robot) lists the laws that drive it"
-                )
-            return False
-    return True
+    problem = unicycle_problem(table)
+    if problem is not None and raise_error:
+        raise ValueError(
+            f"the {law} law follows an arc of O_m along its heading (the unicycle twist (V, 0, V κ)), but {problem}; "
+            "agents.controllers_for(robot) lists the laws that drive it"
+        )
+    return problem is None
 
 
 def follow_curvature(

@@ -247,6 +247,23 @@ def unicycle_obstacle(table: WheelTable) -> tuple[int, float, float] | None:
     return None
 
 
+def unicycle_problem(table: WheelTable) -> str | None:
+    """Why ``table``'s robot cannot drive O_m along its heading on a turn (the unicycle twist (V, 0, ω), every
+    steerable wheel's axle through the turn's centre), or None: a fixed wheel that forbids the twist
+    (``unicycle_obstacle``), or a steerable wheel whose ICR angle tan φ = (ω ℓ − V sin α) / (V cos α) does not
+    exist (cos α = 0). The laws that need the twist (Lyapunov, pure pursuit, Stanley) name it in their errors."""
+    obstacle = unicycle_obstacle(table)
+    if obstacle is not None:
+        i, c_x, c_theta = obstacle
+        return (f"{table.label(i)} of {table.title} is not on the y_m axis with its plane along x_m (its no-slip row "
+                f"has c_x = {c_x:.3g}, c_θ = {c_theta:.3g} m)")  # fmt: skip
+    for i in table.steerable:
+        if abs(math.cos(table.wheels[i].alpha)) < STRUCTURE_TOLERANCE:
+            return (f"{table.label(i)} of {table.title} has α = {table.wheels[i].alpha!r} rad, and its angle through "
+                    "a turn's centre, tan φ = (ω ℓ − V sin α) / (V cos α), needs cos α ≠ 0")  # fmt: skip
+    return None
+
+
 def allows_unicycle_twist(table: WheelTable) -> bool:
     """Whether every fixed wheel allows O_m's unicycle twist (V, 0, ω) (``unicycle_obstacle``)."""
     return unicycle_obstacle(table) is None
