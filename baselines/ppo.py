@@ -55,10 +55,12 @@ from baselines.ppo_agent import (
 from baselines.ppo_config import (
     LinearSchedule,  # noqa: F401
     TrainConfig,
+    check_run,
     default_config_path,
     load_config,
     make_env,
     ppo_kwargs,
+    read_run,
 )
 from mobile_envs import ROBOT_ENV_IDS
 
@@ -399,15 +401,10 @@ def _train(
     run_dir = Path(out_dir)
     run_file = run_dir / "run.json"
     if resume:
-        if not run_file.is_file():
-            raise FileNotFoundError(f"--resume {run_dir}: no run.json there (not a training run directory)")
-        run = json.loads(run_file.read_text())
-        if env_id is not None and env_id != run["env_id"]:
-            raise ValueError(f"--resume {run_dir} is a run of {run['env_id']!r}, not {env_id!r}")
+        run = read_run(run_dir)
+        check_run(run_dir, run, env_id=env_id, n_envs=n_envs)
         if config_path is not None:
             raise ValueError(f"--resume {run_dir} uses the run's own config.yml; do not pass --config")
-        if n_envs is not None and n_envs != run["n_envs"]:
-            raise ValueError(f"--resume {run_dir}: the run has n_envs={run['n_envs']}; do not pass n_envs={n_envs}")
         env_id, seed, n_envs = run["env_id"], run["seed"], run["n_envs"]
         timesteps = _check_timesteps(timesteps or run["timesteps"])
         checkpoint = latest_checkpoint(run_dir)

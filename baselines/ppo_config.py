@@ -14,6 +14,7 @@ valid ones.
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -86,6 +87,21 @@ class TrainConfig:
         section["normalize"] = self.normalize if self.normalize is not None else False
         section.update(self.ppo_kwargs)
         return {self.env_id: section}
+
+
+def read_run(run_dir: Path) -> dict[str, Any]:
+    """The ``run.json`` of a training run directory, for ``--resume`` (a FileNotFoundError if there is none)."""
+    run_file = Path(run_dir) / "run.json"
+    if not run_file.is_file():
+        raise FileNotFoundError(f"--resume {run_dir}: no run.json there (not a training run directory)")
+    return json.loads(run_file.read_text())
+
+
+def check_run(run_dir: Path, run: dict[str, Any], **given: Any) -> None:
+    """A ValueError for each ``given`` value (a command-line option; None: not given) that is not the run's own."""
+    for name, value in given.items():
+        if value is not None and value != run.get(name):
+            raise ValueError(f"--resume {run_dir}: the run has {name}={run.get(name)!r}; do not pass {name}={value!r}")
 
 
 def default_config_path(env_id: str) -> Path:

@@ -368,20 +368,16 @@ def train_jax(
     import yaml
 
     from baselines.ppo import _robot_of
-    from baselines.ppo_config import default_config_path, load_config
+    from baselines.ppo_config import check_run, default_config_path, load_config, read_run
 
     jax, jnp, _ = require_jax()
     run_dir = Path(out_dir)
     run_file = run_dir / "run.json"
     if resume:
-        if not run_file.is_file():
-            raise FileNotFoundError(f"--resume {run_dir}: no run.json there (not a training run directory)")
-        run = json.loads(run_file.read_text())
+        run = read_run(run_dir)
         if run.get("backend") != "jax":
             raise ValueError(f"--resume {run_dir} is not a JAX run (backend {run.get('backend', 'sb3')!r})")
-        for name, given in (("env_id", env_id), ("algo", None), ("n_envs", n_envs)):
-            if given is not None and given != run[name]:
-                raise ValueError(f"--resume {run_dir} is a run with {name}={run[name]!r}; do not pass {given!r}")
+        check_run(run_dir, run, env_id=env_id, n_envs=n_envs)
         if config_path is not None:
             raise ValueError(f"--resume {run_dir} uses the run's own config.yml; do not pass --config")
         env_id, algo, seed, seeds, n_envs = run["env_id"], run["algo"], run["seed"], run["seeds"], run["n_envs"]
@@ -615,14 +611,12 @@ def train_jax_distributed(
     import yaml
 
     from baselines.distributed import CellFailure, executor, gather
-    from baselines.ppo_config import default_config_path, load_config
+    from baselines.ppo_config import default_config_path, load_config, read_run
 
     run_dir = Path(out_dir)
     run_file = run_dir / "run.json"
     if resume:
-        if not run_file.is_file():
-            raise FileNotFoundError(f"--resume {run_dir}: no run.json there (not a training run directory)")
-        run = json.loads(run_file.read_text())
+        run = read_run(run_dir)
         if not run.get("groups"):
             raise ValueError(f"--resume {run_dir} is not a run of seed groups; resume it without --ray-address")
         env_id, algo, groups = run["env_id"], run["algo"], run["groups"]
