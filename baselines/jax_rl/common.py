@@ -22,6 +22,7 @@ exported policy (``baselines.jax_policy``) runs the same layers in numpy.
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Sequence
 from typing import Any, NamedTuple
 
@@ -31,6 +32,28 @@ JAXRL_PIP = 'pip install "mobile-envs[jaxrl]"'
 ACTIVATIONS = ("tanh", "relu", "elu")
 NORM_EPSILON = 1e-8  # VecNormalize's epsilon in sqrt(var + eps)
 COUNT_EPSILON = 1e-4  # VecNormalize's RunningMeanStd initial count
+
+
+def check_settings(
+    settings: Any, integers: Sequence[str] = (), positives: Sequence[str] = (), fractions: Sequence[str] = ()
+) -> None:
+    """A ValueError naming the first bad field of a settings dataclass: ``integers`` must be ints ≥ 1,
+    ``positives`` finite numbers > 0, ``fractions`` in [0, 1], and ``activation`` one of ``ACTIVATIONS`` (the
+    config's ``activation_fn``)."""
+    for name in integers:
+        value = getattr(settings, name)
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
+    for name in positives:
+        value = getattr(settings, name)
+        if not (math.isfinite(value) and value > 0):
+            raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+    for name in fractions:
+        value = getattr(settings, name)
+        if not 0.0 <= value <= 1.0:
+            raise ValueError(f"{name} must be in [0, 1], got {value!r}")
+    if settings.activation not in ACTIVATIONS:
+        raise ValueError(f"activation_fn must be one of {ACTIVATIONS}, got {settings.activation!r}")
 
 
 def require_jax() -> tuple[Any, Any, Any]:

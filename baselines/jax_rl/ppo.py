@@ -32,11 +32,11 @@ import math
 from typing import Any, NamedTuple
 
 from baselines.jax_rl.common import (
-    ACTIVATIONS,
     EpisodeStats,
     RunningStats,
     TrainingEnv,
     activation_function,
+    check_settings,
     init_mlp,
     mlp,
     require_jax,
@@ -73,24 +73,13 @@ class PPOSettings:
     resets_per_rollout: int = 4
 
     def __post_init__(self) -> None:
-        positive_ints = ("n_envs", "n_steps", "batch_size", "n_epochs", "resets_per_rollout")
-        for name in positive_ints:
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
+        integers = ("n_envs", "n_steps", "batch_size", "n_epochs", "resets_per_rollout")
+        positives = ("learning_rate", "clip_range", "max_grad_norm", "clip_obs")
+        check_settings(self, integers, positives, ("gamma", "gae_lambda"))
         if (self.n_steps * self.n_envs) % self.batch_size:
             raise ValueError(
                 f"batch_size must divide n_steps × n_envs = {self.n_steps * self.n_envs}, got {self.batch_size}"
             )
-        for name, low, high in (("gamma", 0.0, 1.0), ("gae_lambda", 0.0, 1.0)):
-            value = getattr(self, name)
-            if not low <= value <= high:
-                raise ValueError(f"{name} must be in [{low}, {high}], got {value!r}")
-        for name in ("learning_rate", "clip_range", "max_grad_norm", "clip_obs"):
-            if not (math.isfinite(getattr(self, name)) and getattr(self, name) > 0):
-                raise ValueError(f"{name} must be a finite number > 0, got {getattr(self, name)!r}")
-        if self.activation not in ACTIVATIONS:
-            raise ValueError(f"activation_fn must be one of {ACTIVATIONS}, got {self.activation!r}")
 
     @property
     def rollout_steps(self) -> int:

@@ -27,11 +27,11 @@ import math
 from typing import Any, NamedTuple
 
 from baselines.jax_rl.common import (
-    ACTIVATIONS,
     EpisodeStats,
     RunningStats,
     TrainingEnv,
     activation_function,
+    check_settings,
     init_mlp,
     mlp,
     require_jax,
@@ -59,19 +59,12 @@ class SACSettings:
     clip_obs: float = 10.0
 
     def __post_init__(self) -> None:
-        for name in ("n_envs", "buffer_size", "batch_size", "gradient_steps"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
+        check_settings(self, ("n_envs", "buffer_size", "batch_size", "gradient_steps"),
+                       ("learning_rate", "ent_coef_init", "clip_obs", "tau"), ("gamma",))  # fmt: skip
         if self.buffer_size < self.n_envs:
             raise ValueError(f"buffer_size must be >= n_envs = {self.n_envs}, got {self.buffer_size}")
-        if not 0.0 < self.tau <= 1.0 or not 0.0 <= self.gamma <= 1.0:
-            raise ValueError(f"tau must be in (0, 1] and gamma in [0, 1], got tau={self.tau}, gamma={self.gamma}")
-        for name in ("learning_rate", "ent_coef_init", "clip_obs"):
-            if not (math.isfinite(getattr(self, name)) and getattr(self, name) > 0):
-                raise ValueError(f"{name} must be a finite number > 0, got {getattr(self, name)!r}")
-        if self.activation not in ACTIVATIONS:
-            raise ValueError(f"activation must be one of {ACTIVATIONS}, got {self.activation!r}")
+        if self.tau > 1.0:
+            raise ValueError(f"tau must be in (0, 1], got {self.tau!r}")
 
     @classmethod
     def from_config(cls, config: Any, n_envs: int | None = None, **overrides: Any) -> SACSettings:
