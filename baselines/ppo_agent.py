@@ -85,11 +85,17 @@ class PPOAgent:
             batch = self.normalizer.normalize_obs(batch)
         import torch
 
-        # The policy's distribution directly (what PPO.predict calls, without its per-call
-        # checks and conversions: about 2.5x faster for the benchmark's small batches).
+        # The policy's layers directly (what PPO.predict calls, without its per-call checks and conversions:
+        # about 2.5x faster for the benchmark's small batches); the deterministic action is the Gaussian's mean,
+        # the action net's output (DiagGaussianDistribution.mode), so the distribution object is not built.
+        policy = self.model.policy
         with torch.no_grad():
             tensor = torch.as_tensor(np.asarray(batch, dtype=np.float32))
-            action = self.model.policy.get_distribution(tensor).get_actions(deterministic=deterministic).numpy()
+            if deterministic:
+                features = policy.extract_features(tensor, policy.pi_features_extractor)
+                action = policy.action_net(policy.mlp_extractor.forward_actor(features)).numpy()
+            else:
+                action = policy.get_distribution(tensor).get_actions(deterministic=False).numpy()
         physical = physical_action(action, self.action_scale).astype(np.float32)
         return (physical[0] if obs.ndim == 1 else physical), state
 
