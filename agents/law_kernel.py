@@ -18,6 +18,10 @@ the law's state leaves. Python floats (``mobile_envs.backend.scalar``) and numpy
 same generated code, in the same order, so the float path (one observation) and the numpy path
 (a batch) still give the same bits.
 
+The gains, the bounds and dt are constants of the kernel, read at the first ``predict``: a
+controller's gains are set at construction (``configure``), and new gains mean a new controller
+(as ``mobile-envs tune`` makes one per trial).
+
 The numbers are ``act``'s but for the exceptions ``mobile_envs.compile`` names (the sign of a
 zero that x + 0 would have set; a sine of a wrapped angle). A law the tracer cannot follow (a
 Python branch on a traced value, a function the tracer lacks) has no kernel (``build`` returns
