@@ -82,12 +82,12 @@ from baselines.cli import (
 )
 from baselines.distributed import add_ray_argument
 from baselines.markdown import markdown_table
-from baselines.robots import BENCHMARK_ROBOTS, TUNED_SUFFIX, drives
+from baselines.robots import BENCHMARK_ROBOTS, LEARNED_ROWS, TUNED_SUFFIX, drives, learned_seeds
 from baselines.scenarios import QUICK_SUITE, ROBOT_ENV_IDS, SEED, SUITE, SUITE_VERSION, Scenario
 from mobile_envs.plant import PLANT_KEYWORDS
 from mobile_envs.validation import check_choice
 
-CONTROLLERS = ("static", "dynamic", "hybrid", "lyapunov", "mpc", "pure_pursuit", "stanley", "ppo")
+CONTROLLERS = ("static", "dynamic", "hybrid", "lyapunov", "mpc", "pure_pursuit", "stanley", "ppo", *LEARNED_ROWS)
 GAINS = ("report", "tuned", "both")
 FIGURE_CASES = {"nominal": "seed-circle", "+10 %": "seed-circle+10%", "−10 %": "seed-circle-10%"}
 LEADERBOARD_METRICS = (
@@ -223,6 +223,10 @@ class ControllerMix:
     ``controlled_point`` gives each block its own policy's point (O_m for policies that
     control O_m itself), so the rollout records P' for the static law's rows only. ``sources``:
     per policy, the ``RowParams`` its model follows (None: the env's parameters, one for all rows).
+
+    A policy with ``row_blocks`` = S (``baselines.jax_policy.SeedSetPolicy``: S training seeds) drives S
+    consecutive blocks (S ``block`` sub-envs, seed-major) and gets all its rows in one call per step (its
+    numpy MLPs give a row the same bits in any batch).
     """
 
     def __init__(
@@ -230,6 +234,9 @@ class ControllerMix:
         sources: Sequence[RowParams | None] | None = None, starts: Sequence[int] | None = None,
     ) -> None:  # fmt: skip
         self.policies, self.block = list(policies), block
+        # Per policy, the first of its sub-envs: policy i drives row_blocks(i) blocks of ``block`` sub-envs.
+        widths = [int(getattr(policy, "row_blocks", 1)) for policy in self.policies]
+        self.offsets = [int(v) for v in np.cumsum([0, *widths]) * block]
         # Per policy, how many leading observation entries it reads (None: all of them).
         self.observation_sizes = list(observation_sizes or [None] * len(self.policies))
         self.sources = list(sources or [None] * len(self.policies))
@@ -237,9 +244,10 @@ class ControllerMix:
 
         # Per policy, its calls per step; MPC (a solver per row, its log one row per period: ``failures``) one.
         self.parts = [
+            [slice(0, width * block)] if width > 1 else
             _block_parts(block, None, 1) if hasattr(policy, "failures") else
             _block_parts(block, starts, 2 if isinstance(policy, Controller) else PPO_BATCH)
-            for policy in self.policies
+            for policy, width in zip(self.policies, widths, strict=True)
         ]  # fmt: skip
 
     def predict(
@@ -251,16 +259,16 @@ class ControllerMix:
         states = []
         for i, policy in enumerate(self.policies):
             columns = slice(None, self.observation_sizes[i])
+            first = self.offsets[i]
             source = self.sources[i]
             held = [None] * len(self.parts[i]) if state is None else state[i]
             mine = []
             for part, own_state in zip(self.parts[i], held, strict=True):
                 if isinstance(part, int):  # one row, passed as one observation (the float path of the laws)
-                    rows: Any = slice(i * self.block + part, i * self.block + part + 1)
-                    own = observation[i * self.block + part, columns]
+                    rows: Any = slice(first + part, first + part + 1)
+                    own = observation[first + part, columns]
                 else:
-                    rows = slice(i * self.block + part.start, i * self.block + part.stop) if isinstance(
-                        part, slice) else i * self.block + part  # fmt: skip
+                    rows = slice(first + part.start, first + part.stop) if isinstance(part, slice) else first + part
                     own = observation[rows, columns]
                 start = None if episode_start is None else episode_start[rows]
                 if source is not None:
@@ -279,8 +287,9 @@ class ControllerMix:
 
     def controlled_point(self, pose: Any, steering_angle: Any) -> Any:
         """P' per block; ``pose`` rows are time-major, so row j belongs to sub-env j mod N."""
-        sub_env = np.arange(len(pose)) % (self.block * len(self.policies))
-        owner, within = sub_env // self.block, sub_env % self.block
+        sub_env = np.arange(len(pose)) % self.offsets[-1]
+        owner = np.searchsorted(self.offsets, sub_env, side="right") - 1
+        within = sub_env - np.asarray(self.offsets)[owner]
         point = np.array(pose[:, :2], dtype=np.float64)
         for i, policy in enumerate(self.policies):
             mask = owner == i
@@ -364,11 +373,14 @@ def ordered_labels(labels: Sequence[str]) -> list[str]:
 
 
 def make_row_policy(label: str, env: Any) -> Any:
-    """The policy of a row label of ``controller_labels`` for ``env``."""
+    """The policy of a row label of ``controller_labels`` for ``env`` (a ``LEARNED_ROWS`` label: every shipped seed,
+    ``baselines.jax_policy.SeedSetPolicy``)."""
     from baselines.evaluate import make_policy
 
     if label == "ppo":
         return _shipped_ppo(env.unwrapped.task.robot.name)
+    if label in LEARNED_ROWS:
+        return _shipped_seed_set(label, env.unwrapped.task.robot.name)
     if label.endswith(TUNED_SUFFIX):  # the tuned gains as keywords (agents.gains parses the file once per version)
         import agents
 
@@ -500,7 +512,7 @@ def check_drives(controllers: Sequence[str] | None, robots: Sequence[str]) -> No
         if any(drives(robot, name) for robot in robots):
             continue
         drivers = sorted({c for robot in robots for c in CONTROLLERS if drives(robot, c)}, key=CONTROLLERS.index)
-        kind = "agent" if name == "ppo" else "law"
+        kind = "agent" if name == "ppo" or name in LEARNED_ROWS else "law"
         if len(robots) == 1:
             raise ValueError(f"the {name!r} {kind} does not drive the {robots[0]} robot; "
                              f"the controllers that do are {drivers}")  # fmt: skip
@@ -529,6 +541,60 @@ def _shipped_ppo(robot: str) -> Any:
         return make_policy("ppo", env)
     finally:
         env.close()
+
+
+@functools.cache
+def _shipped_seed_set(label: str, robot: str) -> Any:
+    """Every shipped seed of the learned row ``label`` on ``robot``, loaded once per process (numpy MLPs that read
+    only the env's spaces)."""
+    import gymnasium as gym
+
+    from baselines.jax_policy import load_seed_set
+
+    env = gym.make(ROBOT_ENV_IDS[robot], **learned_observation_kwargs(label, robot))
+    try:
+        return load_seed_set(label, env)
+    finally:
+        env.close()
+
+
+def learned_observation_kwargs(label: str, robot: str) -> dict[str, Any]:
+    """The observation options (env keywords) the shipped seeds of ``label`` on ``robot`` were trained with."""
+    from baselines.jax_policy import observation_kwargs, shipped_seed_paths
+
+    return observation_kwargs(shipped_seed_paths(label, robot)[0])
+
+
+def row_width(robot: str, label: str) -> int:
+    """Blocks of sub-envs the row ``label`` takes on ``robot``: its shipped seeds for a ``LEARNED_ROWS`` label, else 1."""
+    return max(1, len(learned_seeds(robot, label))) if label in LEARNED_ROWS else 1
+
+
+STATISTICS_METRICS = tuple(metric for metric, _, _ in LEADERBOARD_METRICS)
+"""The metrics a learned row reports with ``baselines.stats`` (IQM and interval) besides their mean."""
+
+
+def learned_statistics(per_episode: Sequence[dict[str, Any]], seeds: Sequence[int], count: int,
+                       metrics: Sequence[str] = STATISTICS_METRICS) -> dict[str, Any]:  # fmt: skip
+    """A learned row's statistics over its S training seeds × ``count`` episodes (``per_episode`` seed-major).
+
+    Per metric: ``<metric>_iqm`` (the IQM of the S·count scores), ``<metric>_low`` / ``<metric>_high`` (its 95 %
+    stratified bootstrap interval, ``baselines.stats.iqm_interval``, 2000 resamples, seed 0; the strata are the
+    episodes: episode j's S scores, one per seed, are resampled among themselves, so the interval is over training
+    seeds, each seeded episode (reference and start) keeping its weight), and ``per_seed[metric]``, each seed's
+    mean over its episodes. NaN fields if a score is not finite."""
+    from baselines import stats
+
+    out: dict[str, Any] = {"seeds": len(seeds), "training_seeds": list(seeds), "per_seed": {}}
+    for metric in metrics:
+        values = np.array([m[metric] for m in per_episode], dtype=np.float64).reshape(len(seeds), count)
+        out["per_seed"][metric] = {str(seed): float(v) for seed, v in zip(seeds, values.mean(axis=1), strict=True)}
+        if not np.all(np.isfinite(values)):
+            out.update({f"{metric}_iqm": math.nan, f"{metric}_low": math.nan, f"{metric}_high": math.nan})
+            continue
+        estimate = stats.iqm_interval({f"episode {j}": values[:, j] for j in range(count)})
+        out.update({f"{metric}_iqm": estimate.value, f"{metric}_low": estimate.low, f"{metric}_high": estimate.high})
+    return out
 
 
 MAX_ROWS = 1024
@@ -561,7 +627,7 @@ def scenario_groups(
     the model error, or in the values of the same plant effects, share one env, one row per (controller,
     scenario, episode). Scenarios whose keywords are equal (e.g. the zero point of every robustness axis) count
     once: they are the same episodes."""
-    width = max(1, len(controllers_for(robot, controllers)))
+    width = max(1, sum(row_width(robot, label) for label in controllers_for(robot, controllers)))
     by_key: dict[Any, list[Scenario]] = {}
     for item in items:
         key = share_key(item.kwargs_for(robot, episode_seconds))
@@ -586,8 +652,8 @@ def scenario_groups(
 
 
 def _task_rows(task: tuple[Any, ...]) -> int:
-    _, episodes, group, block = task[:4]
-    return sum(item.episodes(episodes) for item in group) * max(1, len(block))
+    robot, episodes, group, block = task[:4]
+    return sum(item.episodes(episodes) for item in group) * max(1, sum(row_width(robot, label) for label in block))
 
 
 class RowParams:
@@ -675,9 +741,13 @@ def _run_group(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tuple[
         from baselines.ppo_agent import observation_kwargs
 
         env_kwargs.update(observation_kwargs(None, robot))
+    for label in controllers:  # the JAX seeds' options too (the previous action: entries after the plain ones)
+        if label in LEARNED_ROWS:
+            env_kwargs.update(learned_observation_kwargs(label, robot))
+    widths = [row_width(robot, label) for label in controllers]  # blocks of sub-envs per row (seeds)
     env = gym.make_vec(
         ROBOT_ENV_IDS[robot],
-        num_envs=block * len(controllers),
+        num_envs=block * sum(widths),
         vectorization_mode="vector_entry_point",
         **env_kwargs,
         **({"reference_preview": True} if preview else {}),
@@ -687,9 +757,9 @@ def _run_group(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tuple[
         params = unwrapped.params
         changes: dict[str, Any] = {}
         if "model_error" in varied:
-            changes["model_error"] = np.tile(varied["model_error"], len(controllers))
+            changes["model_error"] = np.tile(varied["model_error"], sum(widths))
         if any(key in varied for key in PLANT_KEYWORDS):
-            plant = PlantDraws(*(np.tile(varied[key], len(controllers)) if key in varied else value
+            plant = PlantDraws(*(np.tile(varied[key], sum(widths)) if key in varied else value
                                  for key, value in zip(PLANT_KEYWORDS, params.plant, strict=True)))  # fmt: skip
             changes.update(plant=plant, plant_low=plant, plant_high=plant)
         unwrapped.params = params.replace(**changes)
@@ -697,16 +767,24 @@ def _run_group(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tuple[
     # PPO reads the observation it was trained on (with its options, e.g. the previous action):
     # the first entries of the env's, before any preview entries.
     policies = [make_row_policy(label, env) for label in controllers]
+    for label, policy, width in zip(controllers, policies, widths, strict=True):
+        if int(getattr(policy, "row_blocks", 1)) != width:
+            raise RuntimeError(f"{label} on {robot}: {getattr(policy, 'row_blocks', 1)} seeds loaded, {width} shipped")
+        if label in LEARNED_ROWS:  # the entries it reads must be the ones it was trained on, in order
+            names = list(unwrapped.task.layout.names[: policy.observation_size])
+            if names != list(policy.meta.get("observation_names", names)):
+                raise ValueError(f"{label} on {robot} was trained on observations {policy.meta['observation_names']}, "
+                                 f"the benchmark's env gives {names} first")  # fmt: skip
     sources: list[RowParams | None] = [None] * len(controllers)
     if "model_error" in varied:
         for i, (label, policy) in enumerate(zip(controllers, policies, strict=True)):
-            if label != "ppo":
+            if hasattr(policy, "follow"):  # the laws (PPO and the JAX seeds read no parameters)
                 sources[i] = RowParams(unwrapped, varied["model_error"])
                 policy.follow(sources[i])
     pairs = zip(controllers, policies, strict=True)
-    sizes = [policy.observation_size if label == "ppo" else None for label, policy in pairs]
+    sizes = [policy.observation_size if label == "ppo" or label in LEARNED_ROWS else None for label, policy in pairs]
     mix = ControllerMix(policies, block, sizes, sources, starts)
-    seeds = [SEED + j for _ in controllers for count in counts for j in range(count)]
+    seeds = [SEED + j for width in widths for _ in range(width) for count in counts for j in range(count)]
     if "ppo" in controllers:  # one torch thread per worker process (baselines.ppo_agent.one_torch_thread)
         from baselines.ppo_agent import one_torch_thread
 
@@ -717,7 +795,8 @@ def _run_group(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tuple[
     results: dict[tuple[str, str], tuple[dict[str, Any], Any]] = {}
     for i, controller in enumerate(controllers):
         for run, start, count in zip(runs, starts, counts, strict=False):
-            mine = recorded[i * block + start : i * block + start + count]
+            first_row = mix.offsets[i] + start  # seed k of a learned row: k block further
+            mine = [e for k in range(widths[i]) for e in recorded[first_row + k * block : first_row + k * block + count]]
             if not hasattr(mix.policies[i], "controlled_point"):
                 for episode in mine:  # the mix gave this block O_m itself: no controlled point of its own
                     episode.controlled_point_error = None
@@ -728,7 +807,18 @@ def _run_group(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tuple[
                     metrics["solver_failures"] = float(mix.policies[i].failures(start + j, episode.steps))
             keys = [key for key in per_episode[0] if key != "wrong_way"]
             mean = {key: float(np.mean([m[key] for m in per_episode])) for key in keys}
-            results[(run.name, controller)] = ({**mean, **row_flags(per_episode), "per_episode": per_episode}, mine[0])
+            shown = mine[0]
+            extra: dict[str, Any] = {}
+            if widths[i] > 1 or controller in LEARNED_ROWS:  # seed-major: seed k's episodes k count … (k+1) count − 1
+                policy = mix.policies[i]
+                for k, training_seed in enumerate(policy.seeds):
+                    for metrics in per_episode[k * count : (k + 1) * count]:
+                        metrics["training_seed"] = training_seed
+                extra = learned_statistics(per_episode, policy.seeds, count)
+                if policy.median_seed is not None:  # the figures show the shipped agent: the median seed
+                    shown = mine[policy.seeds.index(policy.median_seed) * count]
+            row = {**mean, **row_flags(per_episode), **extra, "per_episode": per_episode}
+            results[(run.name, controller)] = (row, shown)
     for item in items:
         for controller in controllers:
             found, first = results[(same_as[item.name], controller)]
@@ -751,6 +841,9 @@ def why_not_row(robot: str, label: str) -> str | None:
     law = label.removesuffix(TUNED_SUFFIX)
     if law == "ppo":
         return None if label != law or drives(robot, "ppo") else "no shipped PPO agent for this robot"
+    if label in LEARNED_ROWS:
+        return None if drives(robot, label) else (f"no shipped {label} seeds for this robot (baselines/pretrained/"
+                                                  f"{label}_{robot}/; tools/ship_jax_run.py RUN_DIR ships a run)")
     if law not in LAWS:
         return None
     reason = why_not(law, robot)

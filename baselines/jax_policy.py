@@ -16,8 +16,15 @@ activation, squash (SAC's tanh), normalize ({clip_obs, epsilon} or null), seed, 
 
 ``load_jax_policy(path, env)`` checks the robot, the observation size and options (the same
 messages as ``baselines.ppo_agent.load_agent``); ``make_jax_policy("ppo-jax", env, model)``
-is the hook for ``baselines.evaluate.make_policy`` / the benchmark's rows: ``model=None``
-loads the shipped file ``baselines/pretrained/<algo>-jax_<robot>.npz``.
+is the hook for ``baselines.evaluate.make_policy``: ``model=None`` loads the shipped file
+``baselines/pretrained/<algo>-jax_<robot>.npz`` (the median seed).
+
+Every seed of a shipped run (``tools/ship_jax_run.py``) is in
+``baselines/pretrained/<algo>-jax_<robot>/seed_<s>.npz`` (``shipped_seed_paths``), with the run's
+``record.json`` (``shipped_record``). The benchmark's ``ppo-jax`` / ``sac-jax`` rows run all of
+them: ``SeedSetPolicy`` is one policy over S seeds, seed k driving the k-th of S equal contiguous
+blocks of the batch, each block through that seed's own ``JaxPolicy.predict`` (the same actions,
+bit for bit).
 """
 
 from __future__ import annotations
@@ -186,6 +193,78 @@ def pretrained_jax_path(name: str, robot: str) -> Path:
     if name not in JAX_AGENTS:
         raise ValueError(f"name must be one of {JAX_AGENTS}, got {name!r}")
     return PRETRAINED_DIR / f"{name}_{robot}.npz"
+
+
+def shipped_seed_dir(name: str, robot: str) -> Path:
+    """The folder of every shipped seed of ``name`` (``JAX_AGENTS``) on ``robot``: ``pretrained/<name>_<robot>/``."""
+    return pretrained_jax_path(name, robot).with_suffix("")
+
+
+def shipped_seed_paths(name: str, robot: str) -> list[Path]:
+    """The shipped seeds' files ``seed_<s>.npz`` of ``name`` on ``robot``, by seed (empty if none is shipped)."""
+    folder = shipped_seed_dir(name, robot)
+    files = folder.glob("seed_*.npz") if folder.is_dir() else []
+    return sorted(files, key=lambda path: int(path.stem.removeprefix("seed_")))
+
+
+def shipped_record(name: str, robot: str) -> dict[str, Any]:
+    """The shipped run's ``record.json`` (``tools/ship_jax_run.py``); {} if there is none."""
+    path = shipped_seed_dir(name, robot) / "record.json"
+    return json.loads(path.read_text()) if path.is_file() else {}
+
+
+class SeedSetPolicy:
+    """Several seeds' ``JaxPolicy`` as one policy: for a batch of S·R observations, seed k (``seeds[k]``) acts
+    on rows k R … (k + 1) R − 1 through its own ``predict`` (a loop of S small MLPs per step).
+
+    ``row_blocks`` = S tells ``baselines.benchmark.ControllerMix`` how many blocks of sub-envs the row spans.
+    ``observation_size`` is the seeds' (all equal); ``median_seed`` the shipped one (None if unknown)."""
+
+    def __init__(self, policies: list[JaxPolicy], seeds: list[int], median_seed: int | None = None) -> None:
+        if not policies or len(policies) != len(seeds):
+            raise ValueError(f"a seed set needs one policy per seed, got {len(policies)} policies for seeds {seeds}")
+        sizes = {policy.observation_size for policy in policies}
+        if len(sizes) != 1:
+            raise ValueError(f"the seeds' policies read observations of different sizes {sorted(sizes)}")
+        if median_seed is not None and median_seed not in seeds:
+            raise ValueError(f"median_seed must be one of the seeds {seeds}, got {median_seed!r}")
+        self.policies, self.seeds, self.median_seed = list(policies), list(seeds), median_seed
+        self.observation_size = sizes.pop()
+        self.row_blocks = len(policies)
+        self.meta = policies[0].meta
+
+    def predict(
+        self,
+        observation: Array,
+        state: Any = None,
+        episode_start: Array | None = None,
+        deterministic: bool = True,
+    ) -> tuple[Array, Any]:
+        """Actions for (S R, k) observations, seed-major (class docstring); ``state`` passes through."""
+        obs = np.asarray(observation)
+        count = len(self.policies)
+        if obs.ndim != 2 or len(obs) % count:
+            raise ValueError(f"a seed set of {count} seeds needs a batch of a multiple of {count} observations, "
+                             f"got shape {obs.shape}")  # fmt: skip
+        rows = len(obs) // count
+        parts = [policy.predict(obs[k * rows : (k + 1) * rows], deterministic=deterministic)[0]
+                 for k, policy in enumerate(self.policies)]  # fmt: skip
+        return np.concatenate(parts), state
+
+
+def load_seed_set(name: str, env: Any) -> SeedSetPolicy:
+    """Every shipped seed of ``name`` (``JAX_AGENTS``) for ``env``'s robot as one ``SeedSetPolicy``;
+    FileNotFoundError naming the folder if none is shipped."""
+    robot = env.unwrapped.task.robot.name
+    paths = shipped_seed_paths(name, robot)
+    if not paths:
+        raise FileNotFoundError(f"no {name} seeds are shipped for robot {robot!r} (expected "
+                                f"{shipped_seed_dir(name, robot)}/seed_<s>.npz); ship a finished run with "
+                                "'python tools/ship_jax_run.py RUN_DIR'")  # fmt: skip
+    policies = [make_jax_policy(name, env, path) for path in paths]
+    seeds = [int(path.stem.removeprefix("seed_")) for path in paths]
+    median = shipped_record(name, robot).get("median_seed")
+    return SeedSetPolicy(policies, seeds, median if median in seeds else None)
 
 
 def make_jax_policy(name: str, env: Any, model: str | Path | None = None) -> JaxPolicy:
