@@ -164,7 +164,7 @@ def run(args: argparse.Namespace) -> int:
               file=sys.stderr)  # fmt: skip
         return INTERRUPTED_STATUS
     paths = write_outputs(result, out, figures=not args.no_figures, jobs=args.jobs) if result["rows"] else []
-    print(render_leaderboard(result["rows"]))
+    print(render_leaderboard(result["rows"], result.get("improvement")))
     print(f"wrote {len(paths)} files to {out}/ in {time.perf_counter() - start:.1f} s")
     for item in result["skipped"]:
         print(f"mobile-envs benchmark: {item['robot']} / {item['scenario']} skipped: {item['reason']}", file=sys.stderr)
@@ -856,12 +856,108 @@ def _cell(value: float, digits: int) -> str:
     return "—" if value is None or not math.isfinite(value) else f"{value:.{digits}f}"
 
 
-def render_leaderboard(rows: Sequence[dict[str, Any]]) -> str:
+def is_learned(row: dict[str, Any]) -> bool:
+    """Whether ``row`` is a learned row over several training seeds (it carries ``learned_statistics``)."""
+    return "training_seeds" in row
+
+
+def shown_value(row: dict[str, Any], metric: str) -> float:
+    """The value a table shows and ranks for ``row``: a learned row's IQM over seeds × episodes, else the mean."""
+    return row.get(f"{metric}_iqm", math.nan) if is_learned(row) else row.get(metric, math.nan)
+
+
+def statistic_cell(row: dict[str, Any], metric: str, digits: int = 4) -> str:
+    """A learned row's ``IQM [low, high]`` (``learned_statistics``), another row's mean."""
+    value = shown_value(row, metric)
+    if not is_learned(row) or not math.isfinite(value):
+        return _cell(value, digits)
+    return f"{value:.{digits}f} [{row[f'{metric}_low']:.{digits}f}, {row[f'{metric}_high']:.{digits}f}]"
+
+
+def best_law(rows: Sequence[dict[str, Any]], metric: str = "rms_position_error") -> dict[str, Any] | None:
+    """The ranked-best row of a scenario that is not learned (neither PPO nor a ``LEARNED_ROWS`` row) and not
+    flagged wrong way (``baselines.direction``): the lowest mean ``metric``; None if there is none."""
+    ranked = [r for r in rows if r["controller"] != "ppo" and not is_learned(r) and r["controller"] not in LEARNED_ROWS
+              and not r.get("wrong_way", False) and math.isfinite(r.get(metric, math.nan))]  # fmt: skip
+    return min(ranked, key=lambda r: r[metric], default=None)
+
+
+def improvements(rows: Sequence[dict[str, Any]], metric: str = "rms_position_error") -> list[dict[str, Any]]:
+    """Per robot, scenario and learned row: P(learned row better than the scenario's ``best_law``) on ``metric``.
+
+    The tasks are the scenario's seeded episodes: on episode j, each of the S seeds' scores against the law's
+    score of the same episode (the Mann–Whitney probability, a tie counting ½), averaged over the episodes
+    (``baselines.stats.improvement_interval``: its 95 % interval resamples the seeds within each episode, the
+    law's one score per episode being deterministic)."""
+    from baselines import stats
+
+    out = []
+    keys = list(dict.fromkeys((r["robot"], r["scenario"]) for r in rows))
+    for robot, scenario in keys:
+        mine = [r for r in rows if (r["robot"], r["scenario"]) == (robot, scenario)]
+        law = best_law(mine, metric)
+        for row in (r for r in mine if is_learned(r)):
+            if law is None:
+                continue
+            count = len(law["per_episode"])
+            values = np.array([m[metric] for m in row["per_episode"]], dtype=np.float64).reshape(-1, count)
+            own = np.array([m[metric] for m in law["per_episode"]], dtype=np.float64)
+            if not (np.all(np.isfinite(values)) and np.all(np.isfinite(own))):
+                continue
+            tasks = range(count)
+            estimate = stats.improvement_interval({j: values[:, j] for j in tasks}, {j: own[j : j + 1] for j in tasks})
+            out.append({"robot": robot, "scenario": scenario, "controller": row["controller"], "metric": metric,
+                        "best_law": law["controller"], "best_law_value": float(law[metric]),
+                        "probability": estimate.value, "low": estimate.low, "high": estimate.high,
+                        "seeds": len(values), "episodes": count})  # fmt: skip
+    return out
+
+
+def render_improvements(found: Sequence[dict[str, Any]], robot: str) -> list[str]:
+    """The markdown lines of ``robot``'s probability-of-improvement table (``improvements``); [] if it has none."""
+    mine = [item for item in found if item["robot"] == robot]
+    if not mine:
+        return []
+    learned = ordered_labels([item["controller"] for item in mine])
+    scenarios = list(dict.fromkeys(item["scenario"] for item in mine))
+    index = {(item["scenario"], item["controller"]): item for item in mine}
+    table = []
+    for scenario in scenarios:
+        some = next(item for item in mine if item["scenario"] == scenario)
+        cells = [scenario, f"{some['best_law']} {some['best_law_value']:.4f}"]
+        for label in learned:
+            item = index.get((scenario, label))
+            cells.append("—" if item is None else f"{item['probability']:.2f} [{item['low']:.2f}, {item['high']:.2f}]")
+        table.append(cells)
+    seeds = ", ".join(f"{label} {next(i['seeds'] for i in mine if i['controller'] == label)} seeds" for label in learned)
+    lines = [f"**{robot}**, probability of improvement over the best law of each scenario ({seeds}; RMS position "
+             "error of O_m)", ""]  # fmt: skip
+    lines += markdown_table(["scenario", "best law [m]", *(f"P({label} better)" for label in learned)], table)
+    lines += ["", "P(X better) = P(X's error < the law's) + ½ P(equal) over every (seed, episode), each scenario's "
+              "seeded episodes the strata; [95 % stratified bootstrap interval over seeds]; 0.5 is a tie, 0 means "
+              "no seed beats the law on any episode. The best law: the lowest mean among the laws (tuned rows and "
+              "MPC included, PPO and † rows not).", ""]  # fmt: skip
+    return lines
+
+
+LEARNED_NOTE = (
+    "Laws and PPO: the mean over the scenario's episodes (a deterministic scenario has one episode, so a law's "
+    "value there is that episode's, with no interval). Rows over training seeds ({learned}): the interquartile "
+    "mean (IQM) over seeds × episodes, [its 95 % stratified bootstrap interval], the episodes the strata (the "
+    "seeds are resampled within each episode): the interval says how much another set of training seeds could "
+    "move the IQM (docs/benchmark.md, 'Statistics')."
+)
+
+
+def render_leaderboard(rows: Sequence[dict[str, Any]], found: Sequence[dict[str, Any]] | None = None) -> str:
     """Markdown tables: controllers × scenarios, per robot and leaderboard metric; best in bold.
 
     A wrong-way row (``baselines.direction``: against the reference, or facing backwards) has
     its cells marked ``†``, explained under the table, and is never the bold best. A row that
-    does not drive the table's robot (``why_not_row``) says why in its first cell.
+    does not drive the table's robot (``why_not_row``) says why in its first cell. A learned row
+    over several seeds shows its IQM and interval (``statistic_cell``) and is ranked by its IQM;
+    after each robot's position table, the probability of improvement of its learned rows over
+    the best law of each scenario (``improvements``, computed here when ``found`` is None).
     """
     from baselines.direction import WRONG_WAY_MARK, WRONG_WAY_NOTE
 
@@ -870,13 +966,19 @@ def render_leaderboard(rows: Sequence[dict[str, Any]]) -> str:
     scenarios = list(dict.fromkeys(row["scenario"] for row in rows))
     controllers = ordered_labels([row["controller"] for row in rows])
     index = {(r["robot"], r["scenario"], r["controller"]): r for r in rows}
+    learned = [c for c in controllers if any(is_learned(r) for r in rows if r["controller"] == c)]
+    if found is None:
+        found = improvements(rows) if learned else []
     for metric, label, digits in LEADERBOARD_METRICS:
         for robot in robots:
-            lines += [f"**{robot}**, {label} (mean over episodes; lower is better)", ""]
+            mine = [r for r in rows if r["robot"] == robot]
+            kind = "mean over episodes" if not any(is_learned(r) for r in mine) else \
+                "mean over episodes; rows over training seeds: IQM [95 % interval]"  # fmt: skip
+            lines += [f"**{robot}**, {label} ({kind}; lower is better)", ""]
             best = {}
             for s in scenarios:
                 ranked = [index[(robot, s, c)] for c in controllers if (robot, s, c) in index]
-                values = [r.get(metric, math.nan) for r in ranked if not r.get("wrong_way", False)]
+                values = [shown_value(r, metric) for r in ranked if not r.get("wrong_way", False)]
                 finite = [v for v in values if math.isfinite(v)]
                 best[s] = min(finite) if finite else None
             table, flagged = [], False
@@ -888,10 +990,10 @@ def render_leaderboard(rows: Sequence[dict[str, Any]]) -> str:
                     continue
                 cells = [c]
                 for s in scenarios:
-                    found = index.get((robot, s, c), {})
-                    value = found.get(metric, math.nan)
-                    text = _cell(value, digits)
-                    if found.get("wrong_way", False):
+                    found_row = index.get((robot, s, c), {})
+                    value = shown_value(found_row, metric) if found_row else math.nan
+                    text = statistic_cell(found_row, metric, digits) if found_row else _cell(math.nan, digits)
+                    if found_row.get("wrong_way", False):
                         cells.append(f"{text} {WRONG_WAY_MARK}")
                         flagged = True
                     else:
@@ -899,6 +1001,13 @@ def render_leaderboard(rows: Sequence[dict[str, Any]]) -> str:
                 table.append(cells)
             lines += markdown_table(["controller", *scenarios], table)
             lines += ["", WRONG_WAY_NOTE, ""] if flagged else [""]
+            if any(is_learned(r) for r in mine):
+                mine_learned = [c for c in learned if any(r["controller"] == c and is_learned(r) for r in mine)]
+                seeds = ", ".join(f"{c}: {next(r['seeds'] for r in mine if r['controller'] == c)} seeds"
+                                  for c in mine_learned)  # fmt: skip
+                lines += [LEARNED_NOTE.format(learned=seeds), ""]
+            if metric == "rms_position_error":
+                lines += render_improvements(found, robot)
     return "\n".join(lines)
 
 
@@ -916,19 +1025,26 @@ def write_outputs(result: dict[str, Any], out: Path, figures: bool = True, jobs:
         done = f"{result['finished']} of {result['tasks']} runs finished"
         header += f"**Interrupted** (Ctrl-C): {done}, their rows only.\n\n"
     paths = [out / "leaderboard.md", out / "metrics.csv", out / "metrics.json"]
-    paths[0].write_text(header + render_leaderboard(rows))
-    keys = [k for k in rows[0] if k != "per_episode"]
-    extra = sorted({k for row in rows for k in row} - set(keys) - {"per_episode"})
+    if "improvement" not in result:  # computed once, for the table, the JSON and the printed leaderboard
+        result["improvement"] = improvements(rows) if any(is_learned(row) for row in rows) else []
+    paths[0].write_text(header + render_leaderboard(rows, result["improvement"]))
+    listed = ("per_episode", *LIST_FIELDS)  # the JSON's only (the CSV keeps one value per cell)
+    keys = [k for k in rows[0] if k not in listed]
+    extra = sorted({k for row in rows for k in row} - set(keys) - set(listed))
     with paths[1].open("w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=keys + extra, restval="")
         writer.writeheader()
         for row in rows:
-            writer.writerow({k: v for k, v in row.items() if k != "per_episode"})
+            writer.writerow({k: v for k, v in row.items() if k not in listed})
     bookkeeping = () if result.get("interrupted") else ("interrupted", "tasks", "finished")
     write_json(paths[2], {k: v for k, v in result.items() if k != "figures" and k not in bookkeeping})
     if figures:
         paths += write_figures(result, out / "figures", jobs)
     return paths
+
+
+LIST_FIELDS = ("training_seeds", "per_seed")
+"""Fields of a learned row that hold lists or mappings (``learned_statistics``): in metrics.json only."""
 
 
 def figure_slug(label: str) -> str:
@@ -958,7 +1074,40 @@ def write_figures(result: dict[str, Any], folder: Path, jobs: int = 1) -> list[P
             drawn[i] = outcome
     paths = [path for i in range(len(pairs)) for path in drawn[i]]
     paths.append(plot_rms_bars(result["rows"], folder / "rms_bars.png"))
+    if any(is_learned(row) for row in result["rows"]):
+        from baselines.figures import plot_performance_profiles
+
+        paths.append(plot_performance_profiles(profile_scores(result["rows"]), folder / "performance_profile.png"))
     return paths
+
+
+def profile_scores(rows: Sequence[dict[str, Any]], metric: str = "rms_position_error") -> dict[str, dict[str, Any]]:
+    """{robot: {row label: array}}: the per-run ``metric`` of the rows the performance profiles draw, for the robots
+    with a learned row: every learned row (PPO and those over seeds: all seeds × scenarios × episodes) and the
+    ``PROFILE_LAWS`` best laws (all their scenarios × episodes): those that are the ``best_law`` of the most
+    scenarios, then by their mean error over all runs; a row flagged wrong way in a scenario is no candidate."""
+    out: dict[str, dict[str, Any]] = {}
+    for robot in dict.fromkeys(row["robot"] for row in rows):
+        mine = [row for row in rows if row["robot"] == robot]
+        if not any(is_learned(row) for row in mine):
+            continue
+        scenarios = list(dict.fromkeys(row["scenario"] for row in mine))
+        winners = [best_law([r for r in mine if r["scenario"] == s], metric) for s in scenarios]
+        wins = [w["controller"] for w in winners if w is not None]
+        candidates = {r["controller"] for r in mine if r["controller"] != "ppo" and not is_learned(r)
+                      and r["controller"] not in LEARNED_ROWS and not r.get("wrong_way", False)}  # fmt: skip
+        mean = {c: np.mean([m[metric] for r in mine if r["controller"] == c for m in r["per_episode"]])
+                for c in candidates}  # fmt: skip
+        laws = sorted(candidates, key=lambda c: (-wins.count(c), mean[c], c))[:PROFILE_LAWS]
+        labels = ordered_labels([r["controller"] for r in mine if r["controller"] == "ppo" or is_learned(r)])
+        labels = laws + labels
+        out[robot] = {label: np.array([m[metric] for r in mine if r["controller"] == label
+                                       for m in r["per_episode"]], dtype=np.float64) for label in labels}  # fmt: skip
+    return out
+
+
+PROFILE_LAWS = 3
+"""The performance profiles draw this many laws per robot (``profile_scores``)."""
 
 
 def _draw_pair(pair: tuple[str, str, dict[str, Any], Path]) -> list[Path]:

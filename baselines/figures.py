@@ -11,6 +11,8 @@
 - ``plot_training_curve``: a PPO run's seed-circle evaluations against the analytic laws.
 - ``plot_degradation``: every controller's RMS error along one plant axis, with its
   worst-half band (``mobile-envs robustness``).
+- ``plot_performance_profiles``: per robot, the fraction of runs with RMS position error ≤ τ
+  of the learned rows (every seed) and the best laws, on a log τ axis.
 
 Every function writes a PNG at ``DPI`` (``FIGURE_SIZE`` inches unless it says otherwise) and
 returns its path. Legends sit outside the axes, so they never cover data. A row the benchmark
@@ -411,3 +413,61 @@ def plot_degradation(
 
 
 ZOOM_FACTOR = 4.0  # the zoom panel of plot_degradation: y up to 4 × the best controllers' typical worst-half mean
+
+
+PROFILE_PANEL = (10.0, 3.0)  # [in] width and height of one robot's panel of ``plot_performance_profiles``
+
+
+def profile_figure_size(robots: int) -> tuple[float, float]:
+    """The size [in] of ``plot_performance_profiles``'s figure: 10 in wide, 0.6 + 3 per robot panel high."""
+    return (PROFILE_PANEL[0], 0.6 + PROFILE_PANEL[1] * robots)
+
+
+def plot_performance_profiles(
+    scores: Mapping[str, Mapping[str, Sequence[float]]], path: str | Path, metric_label: str = "RMS position error τ [m]"
+) -> Path:
+    """Performance profiles (``baselines.stats.performance_profile``), one panel per robot: for each row of
+    ``scores`` ({robot: {row label: per-run errors}}), the fraction of its runs (scenario × episode, × seed for a
+    learned row) whose error is ≤ τ, against τ.
+
+    The τ axis is logarithmic: the errors span three decades (MPC's millimetres, a learned row's centimetres, a
+    lost track's metre), and on a linear axis every good row's curve would rise within the first few pixels. A
+    higher curve is better everywhere; where two curves cross, one row has more runs below that error. A learned
+    row is a solid line, a law dashed (its tuned row dotted), in the law's colour of every figure
+    (``law_colour``); the legend, right of each panel, gives each row's number of runs."""
+    from baselines import stats
+    from baselines.benchmark import TUNED_SUFFIX
+    from baselines.robots import robot_title
+
+    if not scores:
+        raise ValueError("scores must hold at least one robot")
+    robots = list(scores)
+    figure, axes = _figure(len(robots), 1, profile_figure_size(len(robots)))
+    every = [v for rows in scores.values() for values in rows.values() for v in np.asarray(values, float).ravel()]
+    positive = [v for v in every if np.isfinite(v) and v > 0]
+    low = 10.0 ** np.floor(np.log10(min(positive))) if positive else 1e-4
+    high = 10.0 ** np.ceil(np.log10(max(positive))) if positive else 1.0
+    taus = np.geomspace(low, high, 400)
+    for ax, robot in zip(axes[:, 0], robots, strict=True):
+        for label, values in scores[robot].items():
+            values = np.asarray(values, dtype=np.float64)
+            learned = not any(label.removesuffix(TUNED_SUFFIX) == law for law in _law_names())
+            style = "-" if learned else (":" if label.endswith(TUNED_SUFFIX) else "--")
+            ax.step(taus, stats.performance_profile(values, taus), where="post", color=law_colour(label),
+                    linestyle=style, linewidth=2.2 if learned else 1.5, label=f"{label} ({values.size} runs)")  # fmt: skip
+        ax.set_xscale("log")
+        ax.set_xlim(low, high)
+        ax.set_ylim(0.0, 1.02)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.set_ylabel("fraction of runs\nwith error ≤ τ")
+        ax.set_title(robot_title(robot), loc="left", fontsize=11)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, frameon=False, fontsize=9)
+    axes[-1, 0].set_xlabel(metric_label + " (log scale)")
+    figure.suptitle("Performance profiles: share of (scenario, episode[, seed]) runs at least this good; higher is better")
+    return _save(figure, path)
+
+
+def _law_names() -> tuple[str, ...]:
+    from agents import CONTROLLERS as LAWS
+
+    return tuple(LAWS)

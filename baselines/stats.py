@@ -151,23 +151,31 @@ def improvement_interval(
 ) -> Estimate:
     """``probability_of_improvement`` with a stratified bootstrap interval (X and Y resampled within each task).
 
-    Each task needs at least two scores of X and of Y; a law's scores are its episodes."""
+    A task's sample of one score (e.g. a deterministic law's one episode of that task) is a constant of every
+    resample, as in ``iqm_interval``; if no sample has two scores the interval is the point."""
     from scipy.stats import bootstrap
 
     _check_confidence(confidence)
     xs, ys = _paired_strata(x, y)
     value = probability_of_improvement(x, y, lower_is_better)
-    if any(s.size < 2 for s in (*xs, *ys)):
-        raise ValueError("every task needs at least 2 scores of x and of y for a bootstrap interval")
+    samples = [*xs, *ys]
+    varied = [i for i, s in enumerate(samples) if s.size >= 2]  # scipy needs >= 2 observations per sample
+    if not varied:
+        return Estimate(value, value, value, int(sum(a.size for a in xs)))
     k = len(xs)
 
-    def statistic(*samples: Array, axis: int = -1) -> Array:
-        return np.mean([_improvement(samples[i], samples[k + i], lower_is_better) for i in range(k)], axis=0)
+    def statistic(*drawn: Array, axis: int = -1) -> Array:
+        shape = drawn[0].shape[:-1]
+        full = [np.broadcast_to(s, (*shape, s.size)) for s in samples]
+        for i, d in zip(varied, drawn, strict=True):
+            full[i] = d
+        return np.mean([_improvement(full[i], full[k + i], lower_is_better) for i in range(k)], axis=0)
 
     largest = max(a.size * b.size for a, b in zip(xs, ys, strict=True))
     result = bootstrap(
-        (*xs, *ys), statistic, n_resamples=n_resamples, confidence_level=confidence, method="percentile",
-        vectorized=True, random_state=np.random.default_rng(seed), batch=max(1, 4_000_000 // largest),
+        tuple(samples[i] for i in varied), statistic, n_resamples=n_resamples, confidence_level=confidence,
+        method="percentile", vectorized=True, random_state=np.random.default_rng(seed),
+        batch=max(1, 4_000_000 // (largest * k)),
     )  # fmt: skip
     low, high = result.confidence_interval
     return Estimate(value, float(low), float(high), int(sum(a.size for a in xs)))
