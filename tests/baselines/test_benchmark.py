@@ -31,7 +31,7 @@ def test_every_promised_file_exists(quick_run):
         assert (quick_run / name).stat().st_size > 0, name
     labels = benchmark.controller_labels(benchmark.CONTROLLERS)  # the report's gains and the tuned ones
     assert labels == ["static", "static (tuned)", "dynamic", "dynamic (tuned)", "hybrid", "hybrid (tuned)",
-                      "lyapunov", "lyapunov (tuned)", "mpc", "pure_pursuit", "stanley", "ppo"]
+                      "lyapunov", "lyapunov (tuned)", "mpc", "pure_pursuit", "stanley", "ppo", "ppo-jax", "sac-jax"]
     for robot in BENCHMARK_ROBOTS:  # the five types, (3,0) to (1,2); "wheeled" (any table) is no row
         assert "ppo" in benchmark.controllers_for(robot, labels)
         for label in benchmark.controllers_for(robot, labels):
@@ -103,11 +103,13 @@ def test_figures_are_real_images_with_content(quick_run):
 def check_figures(out, robots):
     from matplotlib.image import imread
 
-    from baselines.figures import bar_figure_size
+    from baselines.figures import bar_figure_size, profile_figure_size
 
     bars = round(100 * bar_figure_size(robots)[1])  # 2 + 3 in per robot panel, 100 dpi
     assert bars == 100 * (2 + 3 * robots)
-    sizes = {"trajectory": (600, 800), "errors": (800, 800), "bars": (bars, 1000)}  # (height, width) [px]
+    learned = {r["robot"] for r in json.loads((out / "metrics.json").read_text())["rows"] if "training_seeds" in r}
+    profile = (round(100 * profile_figure_size(len(learned))[1]), 1000)  # a panel per robot with rows over seeds
+    sizes = {"trajectory": (600, 800), "errors": (800, 800), "bars": (bars, 1000), "profile": profile}  # (h, w) [px]
     for path in sorted((out / "figures").glob("*.png")):
         image = imread(path)
         assert image.shape[:2] == sizes[path.stem.split("_")[-1]], path.name
@@ -303,7 +305,8 @@ def test_a_small_run_writes_every_promised_file(small_run):
     assert "solver_failures" not in next(row for row in rows if row["controller"] == "lyapunov")
     header = (out / "metrics.csv").read_text().splitlines()[0].split(",")
     assert {"robot", "scenario", "controller", "rms_position_error", "rms_heading_error"} <= set(header)
-    assert "not run" not in (out / "leaderboard.md").read_text()  # every law drives both robots (agents.why_not)
+    board = (out / "leaderboard.md").read_text()  # every law drives both robots (agents.why_not); the rows over
+    assert all("not run: no shipped" in line for line in board.splitlines() if "not run" in line)  # seeds: if shipped
 
 
 @pytest.mark.parametrize(

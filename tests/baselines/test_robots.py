@@ -27,11 +27,13 @@ def test_every_row_drives_the_robots_it_is_made_for():
         assert "ppo" in mine  # a shipped agent for each of the five
         for label in mine:
             law = label.removesuffix(robots.TUNED_SUFFIX)
-            assert label == "ppo" or law in robots.laws_for(robot)
+            assert label == "ppo" or law in robots.laws_for(robot) or label in robots.LEARNED_ROWS
+            if label in robots.LEARNED_ROWS:  # rows over training seeds: where seeds are shipped
+                assert robots.learned_seeds(robot, label)
             if label.endswith(robots.TUNED_SUFFIX):
                 assert robots.has_tuned_gains(robot, law)
     for robot in robots.BENCHMARK_ROBOTS:  # every law drives every one of the five types (issue 20)
-        assert set(robots.laws_for(robot)) == set(CONTROLLERS) - {"ppo"}, robot
+        assert set(robots.laws_for(robot)) == set(CONTROLLERS) - {"ppo", *robots.LEARNED_ROWS}, robot
     assert not robots.drives("wheeled", "ppo")  # no shipped agent for the user's robot
     for robot in robots.HAND_WRITTEN_ROBOTS:  # every law of the report drives the hand-written two
         assert {"static", "dynamic", "hybrid", "lyapunov", "pure_pursuit"} <= set(robots.laws_for(robot))
