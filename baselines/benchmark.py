@@ -507,9 +507,14 @@ def available_controllers(requested: Sequence[str] | None, command: str) -> list
 
 def check_drives(controllers: Sequence[str] | None, robots: Sequence[str]) -> None:
     """ValueError if one of the ``controllers`` asked for by name (None: the default list) drives none of
-    ``robots`` (``baselines.robots.drives``): the run would have nothing to show for it."""
+    ``robots`` (``baselines.robots.drives``): the run would have nothing to show for it. A ``LEARNED_ROWS`` name
+    without shipped seeds on any of them is said on stderr instead (its seeds arrive robot by robot)."""
     for name in controllers or ():
         if any(drives(robot, name) for robot in robots):
+            continue
+        if name in LEARNED_ROWS:  # seeds are shipped robot by robot as their runs finish: said, not refused
+            print(f"mobile-envs: {name} not run: {why_not_row(robots[0], name)}"
+                  + (f" (nor for {', '.join(robots[1:])})" if len(robots) > 1 else ""), file=sys.stderr)  # fmt: skip
             continue
         drivers = sorted({c for robot in robots for c in CONTROLLERS if drives(robot, c)}, key=CONTROLLERS.index)
         kind = "agent" if name == "ppo" or name in LEARNED_ROWS else "law"

@@ -38,8 +38,6 @@ from typing import Any
 
 import numpy as np
 
-from baselines.sb3_vec_env import observation_batch, physical_action
-
 Array = np.ndarray
 
 FORMAT = "mobile-envs-jax-policy"
@@ -115,6 +113,20 @@ class JaxPolicy:
             action = out if deterministic else out + np.exp(self.log_std) * self.rng.standard_normal(out.shape)
         physical = physical_action(action, self.action_scale).astype(np.float32)
         return (physical[0] if obs.ndim == 1 else physical), state
+
+
+def observation_batch(observation: Any, size: int, dtype: Any) -> Array:
+    """``observation`` of shape (size,) or (N, size) as an (N, size) array (``baselines.sb3_vec_env``'s, here without
+    its SB3 import: this module needs numpy only); ValueError naming both shapes for any other shape."""
+    obs = np.asarray(observation, dtype=dtype)
+    if obs.shape[-1:] != (size,) or obs.ndim not in (1, 2):
+        raise ValueError(f"observation must have shape ({size},) or (N, {size}), got {obs.shape}")
+    return obs.reshape(-1, size)
+
+
+def physical_action(normalized_action: Array, action_scale: Array) -> Array:
+    """u = action_scale ⊙ clip(a, −1, 1) [rad/s] (``baselines.sb3_vec_env.physical_action``, the same formula)."""
+    return np.asarray(action_scale) * np.clip(normalized_action, -1.0, 1.0)
 
 
 # -- files ---------------------------------------------------------------------------------------
@@ -215,7 +227,9 @@ def shipped_record(name: str, robot: str) -> dict[str, Any]:
 
 class SeedSetPolicy:
     """Several seeds' ``JaxPolicy`` as one policy: for a batch of S·R observations, seed k (``seeds[k]``) acts
-    on rows k R … (k + 1) R − 1 through its own ``predict`` (a loop of S small MLPs per step).
+    on rows k R … (k + 1) R − 1 with its own MLP: the seeds' layers stacked, one batched matmul per layer for all
+    of them (``_stack``; a loop over the seeds' own ``predict`` when their architectures differ, or for sampled
+    actions), the same actions as seed k's own ``JaxPolicy.predict`` on its rows, bit for bit.
 
     ``row_blocks`` = S tells ``baselines.benchmark.ControllerMix`` how many blocks of sub-envs the row spans.
     ``observation_size`` is the seeds' (all equal); ``median_seed`` the shipped one (None if unknown)."""
@@ -232,6 +246,29 @@ class SeedSetPolicy:
         self.observation_size = sizes.pop()
         self.row_blocks = len(policies)
         self.meta = policies[0].meta
+        self.stacked = self._stack()
+
+    def _stack(self) -> dict[str, Any] | None:
+        """The seeds' arrays stacked along a leading seed axis, when they share one architecture (layer shapes,
+        activation, squash, normalisation, action scale): one batched matmul per layer for all seeds. None
+        otherwise (``predict`` then loops over the seeds)."""
+        first = self.policies[0]
+        same = all(
+            [w.shape for w, _ in p.layers] == [w.shape for w, _ in first.layers] and p.activation is first.activation
+            and p.squash == first.squash and p.normalize == first.normalize
+            and np.array_equal(p.action_scale, first.action_scale)
+            for p in self.policies
+        )  # fmt: skip
+        if not same:
+            return None
+        stacked: dict[str, Any] = {
+            "layers": [(np.stack([p.layers[i][0] for p in self.policies]),
+                        np.stack([p.layers[i][1] for p in self.policies])[:, None, :]) for i in range(len(first.layers))],
+        }  # fmt: skip
+        if first.normalize:
+            stacked["mean"] = np.stack([p.obs_mean for p in self.policies])[:, None, :]
+            stacked["scale"] = np.stack([p.obs_scale for p in self.policies])[:, None, :]
+        return stacked
 
     def predict(
         self,
@@ -247,9 +284,25 @@ class SeedSetPolicy:
             raise ValueError(f"a seed set of {count} seeds needs a batch of a multiple of {count} observations, "
                              f"got shape {obs.shape}")  # fmt: skip
         rows = len(obs) // count
-        parts = [policy.predict(obs[k * rows : (k + 1) * rows], deterministic=deterministic)[0]
-                 for k, policy in enumerate(self.policies)]  # fmt: skip
-        return np.concatenate(parts), state
+        if self.stacked is None or not deterministic:  # each seed's own predict (its own noise stream)
+            parts = [policy.predict(obs[k * rows : (k + 1) * rows], deterministic=deterministic)[0]
+                     for k, policy in enumerate(self.policies)]  # fmt: skip
+            return np.concatenate(parts), state
+        # JaxPolicy.forward and predict, step by step, on a (S, R, k) stack: the same operations on the same
+        # operands (np.matmul multiplies each seed's (R, k) slice as the 2-D product does; the tests check the bits)
+        first = self.policies[0]
+        x = observation_batch(obs, self.observation_size, np.float64).reshape(count, rows, self.observation_size)
+        if first.normalize:
+            clip = first.normalize["clip_obs"]
+            x = np.clip((x - self.stacked["mean"]) * self.stacked["scale"], -clip, clip)
+        layers = self.stacked["layers"]
+        for w, b in layers[:-1]:
+            x = first.activation(np.matmul(x, w) + b)
+        w, b = layers[-1]
+        out = np.matmul(x, w) + b
+        action = np.tanh(out[..., : first.action_scale.size]) if first.squash else out
+        physical = physical_action(action, first.action_scale).astype(np.float32)
+        return physical.reshape(count * rows, -1), state
 
 
 def load_seed_set(name: str, env: Any) -> SeedSetPolicy:

@@ -42,22 +42,26 @@ def _env(num_envs=None):
 
 @needs_seeds
 def test_the_seed_set_acts_as_each_seed_bit_for_bit():
-    """Seed k's rows of the batch get exactly what seed k's own JaxPolicy.predict gives on those rows."""
-    rows = 5
-    env = _env(rows * len(SHIPPED))
-    observation, _ = env.reset(seed=SEED)
-    observation = observation + np.random.default_rng(0).normal(0.0, 0.3, observation.shape)  # varied inputs
+    """Seed k's rows of the batch get exactly what seed k's own JaxPolicy.predict gives on those rows (the stacked
+    matmuls against each seed's own 2-D ones), for one row per seed up to the benchmark's sizes."""
+    env = _env(1)
     seed_set = load_seed_set("ppo-jax", env)
+    assert seed_set.stacked is not None  # the shipped seeds share one architecture: the batched path runs
     assert seed_set.seeds == sorted(int(p.stem.split("_")[1]) for p in SHIPPED)
     assert seed_set.row_blocks == len(SHIPPED) and seed_set.median_seed in seed_set.seeds
-    actions, state = seed_set.predict(observation, state="s")
-    assert state == "s" and actions.shape == (rows * len(SHIPPED), 2) and actions.dtype == np.float32
-    for k, path in enumerate(SHIPPED):
-        own, _ = load_jax_policy(path, env).predict(observation[k * rows : (k + 1) * rows])
-        assert np.array_equal(actions[k * rows : (k + 1) * rows], own), path.name
-    assert not np.array_equal(actions[:rows], actions[rows : 2 * rows])  # the seeds do differ
+    own_policies = [load_jax_policy(path, env) for path in SHIPPED]
+    observation, _ = env.reset(seed=SEED)
+    rng = np.random.default_rng(0)
+    for rows in (1, 2, 5, 25, 200):
+        batch = observation + rng.normal(0.0, 0.5, (rows * len(SHIPPED), observation.size))  # varied inputs
+        actions, state = seed_set.predict(batch, state="s")
+        assert state == "s" and actions.shape == (rows * len(SHIPPED), 2) and actions.dtype == np.float32
+        for k, own in enumerate(own_policies):
+            expected, _ = own.predict(batch[k * rows : (k + 1) * rows])
+            assert np.array_equal(actions[k * rows : (k + 1) * rows], expected), (rows, SHIPPED[k].name)
+        assert not np.array_equal(actions[:rows], actions[rows : 2 * rows])  # the seeds do differ
     with pytest.raises(ValueError, match="multiple of"):
-        seed_set.predict(observation[:-1])
+        seed_set.predict(batch[:-1])
 
 
 def test_a_seed_set_of_sac_policies_squashes_like_each_seed():
@@ -68,8 +72,14 @@ def test_a_seed_set_of_sac_policies_squashes_like_each_seed():
     seed_set = SeedSetPolicy(policies, [3, 4, 5], median_seed=4)
     batch = rng.normal(size=(6, 12))
     actions, _ = seed_set.predict(batch)
+    assert seed_set.stacked is not None
     for k, policy in enumerate(policies):
         assert np.array_equal(actions[2 * k : 2 * k + 2], policy.predict(batch[2 * k : 2 * k + 2])[0])
+    other = JaxPolicy({"w0": rng.normal(size=(12, 5)), "b0": rng.normal(size=5), "w1": rng.normal(size=(5, 4)),
+                       "b1": rng.normal(size=4)}, meta)  # another hidden width: the loop over the seeds
+    mixed = SeedSetPolicy([*policies[:2], other], [3, 4, 5])
+    assert mixed.stacked is None
+    assert np.array_equal(mixed.predict(batch)[0][4:], other.predict(batch[4:])[0])
     with pytest.raises(ValueError, match="median_seed"):
         SeedSetPolicy(policies, [3, 4, 5], median_seed=9)
 
