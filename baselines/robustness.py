@@ -29,7 +29,11 @@ The robots are the benchmark's five types (``baselines.robots.BENCHMARK_ROBOTS``
 controller runs on the robots it drives (``baselines.benchmark.controllers_for``: Stanley on the
 tricycle only, the analytic laws where ``agents.controllers_for`` names them, PPO on all five).
 On a robot where PPO is the only controller there is nothing to compare it with, so the target
-check has no row for it.
+check has no row for it. The rows over training seeds (``ppo-jax``, ``sac-jax``, on the robots with
+shipped seeds: ``baselines.robots.drives``) run every seed on every point's episodes; their mean,
+CVaR and failure rate are over seeds × episodes, and their table has one more column, the IQM
+over seeds × episodes with its 95 % stratified bootstrap interval (the episodes the strata:
+``baselines.benchmark.learned_statistics``); the target check compares PPO with the laws only.
 
 Per (robot, axis, point, controller), from the episodes' ``mobile_envs.metrics``:
 
@@ -95,7 +99,7 @@ from baselines.cli import (
     check_output_folder,
 )
 from baselines.markdown import markdown_table
-from baselines.robots import BENCHMARK_ROBOTS
+from baselines.robots import BENCHMARK_ROBOTS, LEARNED_ROWS
 from baselines.scenarios import SEED, Scenario, scenario
 
 DEFAULT_CONTROLLERS = tuple(name for name in CONTROLLERS if name != "mpc")  # MPC: its cost (module docstring)
@@ -191,11 +195,19 @@ def cvar(values: Sequence[float], alpha: float = CVAR_ALPHA) -> float:
     return float(np.mean(ordered[: math.ceil(alpha * ordered.size)]))
 
 
-def point_row(block: Block, per_episode: Sequence[dict[str, float]]) -> dict[str, Any]:
-    """The reported statistics of one block from its episodes' metrics (module docstring)."""
+def point_row(block: Block, per_episode: Sequence[dict[str, float]], found: dict[str, Any] | None = None
+              ) -> dict[str, Any]:  # fmt: skip
+    """The reported statistics of one block from its episodes' metrics (module docstring); a row over training
+    seeds (``found``, the benchmark's row, carries ``baselines.benchmark.learned_statistics``) keeps its IQM and
+    interval of the RMS position error over seeds × episodes, its seeds and each seed's mean."""
     from baselines.direction import row_flags
 
     rms = [m["rms_position_error"] for m in per_episode]
+    learned = {}
+    if found is not None and "training_seeds" in found:
+        learned = {key: found[key] for key in LEARNED_KEYS}
+        learned["per_seed"] = {"rms_position_error": found["per_seed"]["rms_position_error"]}
+    keys = EPISODE_KEYS + (("training_seed",) if learned else ())
     return {
         "robot": block.robot,
         "axis": block.axis,
@@ -207,8 +219,13 @@ def point_row(block: Block, per_episode: Sequence[dict[str, float]]) -> dict[str
         "failure_rate": float(np.mean([m["terminated"] for m in per_episode])),
         "rms_heading_error": float(np.mean([m["rms_heading_error"] for m in per_episode])),
         **row_flags(per_episode),
-        "per_episode": [{key: m[key] for key in EPISODE_KEYS} for m in per_episode],
+        **learned,
+        "per_episode": [{key: m[key] for key in keys} for m in per_episode],
     }
+
+
+LEARNED_KEYS = ("seeds", "training_seeds", "rms_position_error_iqm", "rms_position_error_low", "rms_position_error_high")
+"""What a point's row over training seeds keeps of ``baselines.benchmark.learned_statistics`` (with ``per_seed``)."""
 
 
 class SweepInterrupted(KeyboardInterrupt):
@@ -264,7 +281,7 @@ def run_blocks(
             result = run_benchmark(episodes, scenarios, controllers, robots, report, episode_seconds, jobs, light=True)
             for row in result["rows"]:
                 block = Block(row["robot"], *suite[row["scenario"]], row["controller"])
-                rows[block] = point_row(block, row["per_episode"])
+                rows[block] = point_row(block, row["per_episode"], row)
             if result["interrupted"]:
                 raise SweepInterrupted([rows[block] for block in work if block in rows])
     finally:
@@ -293,6 +310,7 @@ def render_tables(rows: Sequence[dict[str, Any]], requested: Sequence[str] = ())
     for robot in _ordered(rows, "robot"):
         for axis in _ordered([r for r in rows if r["robot"] == robot], "axis"):
             values = _ordered([r for r in rows if r["robot"] == robot and r["axis"] == axis], "value")
+            with_seeds = any("training_seeds" in r for r in rows if r["robot"] == robot and r["axis"] == axis)
             spec = AXES[axis]
             lines += [f"**{robot}**, {spec.label} [{spec.unit}]", ""]
             table, flagged = [], False
@@ -309,9 +327,11 @@ def render_tables(rows: Sequence[dict[str, Any]], requested: Sequence[str] = ())
                         f"{r['rms_position_error']:.4f}",
                         f"**{worst}**" if not wrong and r["cvar_rms_position_error"] == best else worst,
                         f"{r['failure_rate']:.0%}", f"{r['rms_heading_error']:.4f}",
-                    ])  # fmt: skip
+                    ] + ([iqm_cell(r)] if with_seeds else []))  # fmt: skip
             header = [spec.label, "controller", "RMS e mean [m]", "RMS e worst half (CVaR 0.5) [m]",
                       "failure rate", "RMS e_θ mean [rad]"]  # fmt: skip
+            if with_seeds:
+                header.append("RMS e IQM over seeds × episodes [95 % interval] [m]")
             lines += markdown_table(header, table)
             lines += ["", WRONG_WAY_NOTE, ""] if flagged else [""]
             absent = [(c, why_not_row(robot, c)) for c in controllers
@@ -322,6 +342,13 @@ def render_tables(rows: Sequence[dict[str, Any]], requested: Sequence[str] = ())
     return "\n".join(lines)
 
 
+def iqm_cell(row: dict[str, Any]) -> str:
+    """A row over training seeds' ``IQM [low, high]`` of the RMS position error [m]; "—" for a law or PPO."""
+    if "training_seeds" not in row or not math.isfinite(row["rms_position_error_iqm"]):
+        return "—"
+    return f"{row['rms_position_error_iqm']:.4f} [{row['rms_position_error_low']:.4f}, {row['rms_position_error_high']:.4f}]"
+
+
 def in_target_region(axis: str, value: float) -> bool:
     """Whether the point is one where the target applies (``TARGET_REGION``: |δ| ≤ 10 %, τ ≤ 0.05 s, k ≤ 1)."""
     return axis in TARGET_REGION and abs(value) <= TARGET_REGION[axis] + 1e-12
@@ -329,13 +356,14 @@ def in_target_region(axis: str, value: float) -> bool:
 
 def target_check(rows: Sequence[dict[str, Any]], learned: str = "ppo") -> list[dict[str, Any]]:
     """Per robot and point of the target region: ``learned``'s CVaR against the best other controller's
-    (a wrong-way row, ``baselines.direction``, is not a best to compare with)."""
+    (a wrong-way row, ``baselines.direction``, is not a best to compare with, nor a row over training seeds,
+    ``LEARNED_ROWS``: the target compares with the analytic laws)."""
     index, checks = _index(rows), []
     for robot, axis, value in dict.fromkeys((r["robot"], r["axis"], r["value"]) for r in rows):
         if not in_target_region(axis, value) or (robot, axis, value, learned) not in index:
             continue
-        others = [r for (rb, a, v, c), r in index.items()
-                  if (rb, a, v) == (robot, axis, value) and c != learned and not r.get("wrong_way", False)]  # fmt: skip
+        others = [r for (rb, a, v, c), r in index.items() if (rb, a, v) == (robot, axis, value) and c != learned
+                  and c not in LEARNED_ROWS and not r.get("wrong_way", False)]  # fmt: skip
         if not others:
             continue
         best = min(others, key=lambda r: r["cvar_rms_position_error"])
@@ -388,8 +416,11 @@ def write_outputs(
                   + render_target(checks) + "\n\n")  # fmt: skip
     paths[0].write_text(header + interrupted + target + "## Every point\n\n" + render_tables(rows, requested))
     keys = [key for key in rows[0] if key != "per_episode"]
+    keys += [key for key in LEARNED_KEYS if key != "training_seeds" and key not in keys
+             and any(key in row for row in rows)]  # fmt: skip
+    keys = [key for key in keys if key not in ("training_seeds", "per_seed")]  # lists: metrics.json only
     with paths[1].open("w", newline="") as handle:
-        writer = csv.DictWriter(handle, fieldnames=keys, extrasaction="ignore")
+        writer = csv.DictWriter(handle, fieldnames=keys, extrasaction="ignore", restval="")
         writer.writeheader()
         writer.writerows(rows)
     write_json(paths[2], {**result, "target": checks})

@@ -261,3 +261,27 @@ def test_the_shipping_tool_refuses_an_unfinished_run(tmp_path, capsys):
     assert not (tmp_path / "pretrained").exists()
     with pytest.raises(ValueError, match="summary.json"):
         ship.ship(run, tmp_path / "pretrained")
+
+
+def test_a_robustness_point_of_a_learned_row_keeps_its_iqm_and_the_target_compares_with_laws_only():
+    from baselines import robustness
+
+    learned = _learned_row("random", [[0.01, 0.02], [0.03, 0.04], [0.02, 0.02]])
+    for m in learned["per_episode"]:
+        m.update(terminated=0.0, reverse_fraction=0.0, wrong_way=False)
+    law = [{"rms_position_error": v, "rms_heading_error": 0.1, "terminated": 0.0, "reverse_fraction": 0.0,
+            "wrong_way": False} for v in (0.05, 0.06)]  # fmt: skip
+    rows = [robustness.point_row(robustness.Block(ROBOT, "plant_scale", 0.0, "ppo-jax"), learned["per_episode"],
+                                 learned),
+            robustness.point_row(robustness.Block(ROBOT, "plant_scale", 0.0, "lyapunov"), law, None),
+            robustness.point_row(robustness.Block(ROBOT, "plant_scale", 0.0, "ppo"), law, None)]  # fmt: skip
+    mine = rows[0]
+    assert mine["rms_position_error_iqm"] == learned["rms_position_error_iqm"] and mine["seeds"] == 3
+    assert [m["training_seed"] for m in mine["per_episode"]] == [0, 0, 1, 1, 2, 2]
+    assert mine["cvar_rms_position_error"] == pytest.approx(np.mean([0.04, 0.03, 0.02]))  # worst half of six
+    table = robustness.render_tables(rows)
+    cell = f"{mine['rms_position_error_iqm']:.4f} [{mine['rms_position_error_low']:.4f}, " \
+           f"{mine['rms_position_error_high']:.4f}]"  # fmt: skip
+    assert cell in table and "IQM over seeds × episodes" in table
+    (check,) = robustness.target_check(rows)
+    assert check["best_controller"] == "lyapunov"  # ppo-jax's lower CVaR is not a law's

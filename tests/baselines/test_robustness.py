@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from baselines import robustness
+from baselines import robots, robustness
 from baselines.benchmark import CONTROLLERS, controllers_for
 from baselines.cli import main
 from baselines.robots import BENCHMARK_ROBOTS
@@ -30,7 +30,8 @@ def test_the_grid_is_the_issues():
     per_robot = {robot: controllers_for(robot, robustness.DEFAULT_CONTROLLERS) for robot in BENCHMARK_ROBOTS}
     assert len(work) == 22 * sum(len(names) for names in per_robot.values())
     assert list(dict.fromkeys(b.robot for b in work)) == list(BENCHMARK_ROBOTS)
-    assert {b.controller for b in work} == set(CONTROLLERS) - {"mpc"}  # PPO included
+    driving = {c for c in CONTROLLERS if any(robots.drives(r, c) for r in BENCHMARK_ROBOTS)}  # rows over seeds:
+    assert {b.controller for b in work} == driving - {"mpc"}  # PPO included; where shipped
     assert {b.robot for b in work if b.controller == "stanley"} == set(BENCHMARK_ROBOTS)
     assert {b.robot for b in work if b.controller == "ppo"} == set(BENCHMARK_ROBOTS)
     assert robustness.EPISODES >= 16
