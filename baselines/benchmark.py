@@ -571,7 +571,7 @@ def learned_observation_kwargs(label: str, robot: str) -> dict[str, Any]:
 
 
 def row_width(robot: str, label: str) -> int:
-    """Blocks of sub-envs the row ``label`` takes on ``robot``: its shipped seeds for a ``LEARNED_ROWS`` label, else 1."""
+    """Blocks of sub-envs the row ``label`` takes on ``robot``: its shipped seeds (a ``LEARNED_ROWS`` label), else 1."""
     return max(1, len(learned_seeds(robot, label))) if label in LEARNED_ROWS else 1
 
 
@@ -782,7 +782,7 @@ def _run_group(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tuple[
                                  f"the benchmark's env gives {names} first")  # fmt: skip
     sources: list[RowParams | None] = [None] * len(controllers)
     if "model_error" in varied:
-        for i, (label, policy) in enumerate(zip(controllers, policies, strict=True)):
+        for i, policy in enumerate(policies):
             if hasattr(policy, "follow"):  # the laws (PPO and the JAX seeds read no parameters)
                 sources[i] = RowParams(unwrapped, varied["model_error"])
                 policy.follow(sources[i])
@@ -801,7 +801,9 @@ def _run_group(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tuple[
     for i, controller in enumerate(controllers):
         for run, start, count in zip(runs, starts, counts, strict=False):
             first_row = mix.offsets[i] + start  # seed k of a learned row: k block further
-            mine = [e for k in range(widths[i]) for e in recorded[first_row + k * block : first_row + k * block + count]]
+            mine = [
+                e for k in range(widths[i]) for e in recorded[first_row + k * block : first_row + k * block + count]
+            ]
             if not hasattr(mix.policies[i], "controlled_point"):
                 for episode in mine:  # the mix gave this block O_m itself: no controlled point of its own
                     episode.controlled_point_error = None
@@ -847,8 +849,14 @@ def why_not_row(robot: str, label: str) -> str | None:
     if law == "ppo":
         return None if label != law or drives(robot, "ppo") else "no shipped PPO agent for this robot"
     if label in LEARNED_ROWS:
-        return None if drives(robot, label) else (f"no shipped {label} seeds for this robot (baselines/pretrained/"
-                                                  f"{label}_{robot}/; tools/ship_jax_run.py RUN_DIR ships a run)")
+        return (
+            None
+            if drives(robot, label)
+            else (
+                f"no shipped {label} seeds for this robot (baselines/pretrained/"
+                f"{label}_{robot}/; tools/ship_jax_run.py RUN_DIR ships a run)"
+            )
+        )
     if law not in LAWS:
         return None
     reason = why_not(law, robot)
@@ -934,7 +942,9 @@ def render_improvements(found: Sequence[dict[str, Any]], robot: str) -> list[str
             item = index.get((scenario, label))
             cells.append("—" if item is None else f"{item['probability']:.2f} [{item['low']:.2f}, {item['high']:.2f}]")
         table.append(cells)
-    seeds = ", ".join(f"{label} {next(i['seeds'] for i in mine if i['controller'] == label)} seeds" for label in learned)
+    seeds = ", ".join(
+        f"{label} {next(i['seeds'] for i in mine if i['controller'] == label)} seeds" for label in learned
+    )
     lines = [f"**{robot}**, probability of improvement over the best law of each scenario ({seeds}; RMS position "
              "error of O_m)", ""]  # fmt: skip
     lines += markdown_table(["scenario", "best law [m]", *(f"P({label} better)" for label in learned)], table)

@@ -424,7 +424,9 @@ def profile_figure_size(robots: int) -> tuple[float, float]:
 
 
 def plot_performance_profiles(
-    scores: Mapping[str, Mapping[str, Sequence[float]]], path: str | Path, metric_label: str = "RMS position error τ [m]"
+    scores: Mapping[str, Mapping[str, Sequence[float]]],
+    path: str | Path,
+    metric_label: str = "RMS position error τ [m]",
 ) -> Path:
     """Performance profiles (``baselines.stats.performance_profile``), one panel per robot: for each row of
     ``scores`` ({robot: {row label: per-run errors}}), the fraction of its runs (scenario × episode, × seed for a
@@ -454,7 +456,8 @@ def plot_performance_profiles(
             learned = not any(label.removesuffix(TUNED_SUFFIX) == law for law in _law_names())
             style = "-" if learned else (":" if label.endswith(TUNED_SUFFIX) else "--")
             ax.step(taus, stats.performance_profile(values, taus), where="post", color=law_colour(label),
-                    linestyle=style, linewidth=2.2 if learned else 1.5, label=f"{label} ({values.size} runs)")  # fmt: skip
+                    linestyle=style, linewidth=2.2 if learned else 1.5,
+                    label=f"{label} ({values.size} runs)")  # fmt: skip
         ax.set_xscale("log")
         ax.set_xlim(low, high)
         ax.set_ylim(0.0, 1.02)
@@ -463,7 +466,9 @@ def plot_performance_profiles(
         ax.set_title(robot_title(robot), loc="left", fontsize=11)
         ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, frameon=False, fontsize=9)
     axes[-1, 0].set_xlabel(metric_label + " (log scale)")
-    figure.suptitle("Performance profiles: share of (scenario, episode[, seed]) runs at least this good; higher is better")
+    figure.suptitle(
+        "Performance profiles: share of (scenario, episode[, seed]) runs at least this good; higher is better"
+    )
     return _save(figure, path)
 
 

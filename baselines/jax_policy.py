@@ -263,7 +263,8 @@ class SeedSetPolicy:
             return None
         stacked: dict[str, Any] = {
             "layers": [(np.stack([p.layers[i][0] for p in self.policies]),
-                        np.stack([p.layers[i][1] for p in self.policies])[:, None, :]) for i in range(len(first.layers))],
+                        np.stack([p.layers[i][1] for p in self.policies])[:, None, :])
+                       for i in range(len(first.layers))],
         }  # fmt: skip
         if first.normalize:
             stacked["mean"] = np.stack([p.obs_mean for p in self.policies])[:, None, :]

@@ -224,7 +224,7 @@ def point_row(block: Block, per_episode: Sequence[dict[str, float]], found: dict
     }
 
 
-LEARNED_KEYS = ("seeds", "training_seeds", "rms_position_error_iqm", "rms_position_error_low", "rms_position_error_high")
+LEARNED_KEYS = ("seeds", "training_seeds", *(f"rms_position_error_{k}" for k in ("iqm", "low", "high")))
 """What a point's row over training seeds keeps of ``baselines.benchmark.learned_statistics`` (with ``per_seed``)."""
 
 
@@ -346,7 +346,8 @@ def iqm_cell(row: dict[str, Any]) -> str:
     """A row over training seeds' ``IQM [low, high]`` of the RMS position error [m]; "—" for a law or PPO."""
     if "training_seeds" not in row or not math.isfinite(row["rms_position_error_iqm"]):
         return "—"
-    return f"{row['rms_position_error_iqm']:.4f} [{row['rms_position_error_low']:.4f}, {row['rms_position_error_high']:.4f}]"
+    low, high = row["rms_position_error_low"], row["rms_position_error_high"]
+    return f"{row['rms_position_error_iqm']:.4f} [{low:.4f}, {high:.4f}]"
 
 
 def in_target_region(axis: str, value: float) -> bool:

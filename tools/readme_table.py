@@ -5,10 +5,15 @@
 (exit 1 if not; ``tests/test_readme.py`` runs the same comparison). The docs site's landing page
 gets the same table from ``tools/docs_hooks.py``, with links relative to the site.
 
-Per robot and scenario the table gives the best row other than PPO (lowest mean RMS position
-error of O_m [m], tuned rows included, rows flagged wrong way excluded) and PPO's error. A row
-the benchmark flags ``wrong_way`` (it drives against the reference, or ends heading ≈ π off)
-is never "best", and is marked † where it appears.
+Per robot and scenario the table gives the best row other than the learned ones (lowest mean RMS
+position error of O_m [m], tuned rows included, rows flagged wrong way excluded) and PPO's error.
+A row the benchmark flags ``wrong_way`` (it drives against the reference, or ends heading ≈ π
+off) is never "best", and is marked † where it appears.
+
+When the benchmark has rows over training seeds (``ppo-jax``, ``sac-jax``: every shipped seed,
+``baselines.benchmark.learned_statistics``), a second table gives, per robot and such row, its
+IQM over seeds × episodes with the 95 % stratified bootstrap interval and its probability of
+improvement over the scenario's best law (metrics.json's ``improvement``).
 """
 
 from __future__ import annotations
@@ -31,6 +36,7 @@ END = "<!-- end of the headline table -->"
 SCENARIOS = (("seed-circle", "seed circle"), ("random", "random"), ("plant-10%", "plant −10 %"),
              ("saturation", "saturation"))  # fmt: skip
 LEARNED = "ppo"
+LEARNED_ROWS = ("ppo-jax", "sac-jax")  # rows over training seeds (baselines.robots.LEARNED_ROWS)
 FLAG = "wrong_way"  # the benchmark's per-row flag (baselines.direction): True if an episode drove the wrong way
 METRIC = "rms_position_error"
 
@@ -58,7 +64,8 @@ def cell(row: Mapping[str, Any] | None, name: bool = True) -> str:
 
 def best(rows: Sequence[Mapping[str, Any]]) -> Mapping[str, Any] | None:
     """The ranked-best row: lowest ``METRIC`` among the rows that are not PPO and not flagged."""
-    ranked = [r for r in rows if r["controller"] != LEARNED and not wrong_way(r) and math.isfinite(float(r[METRIC]))]
+    ranked = [r for r in rows if r["controller"] != LEARNED and r["controller"] not in LEARNED_ROWS
+              and "training_seeds" not in r and not wrong_way(r) and math.isfinite(float(r[METRIC]))]  # fmt: skip
     return min(ranked, key=lambda r: float(r[METRIC]), default=None)
 
 
@@ -95,7 +102,49 @@ def headline_table(metrics: Mapping[str, Any], link: str = "docs/benchmark/leade
     )
     if flagged:
         caption += " † wrong way: the row drives against the reference or ends heading ≈ π off; never ranked."
-    return "\n".join(lines) + "\n\n" + caption + "\n"
+    return "\n".join(lines) + "\n\n" + caption + "\n" + learned_table(metrics, link)
+
+
+def learned_table(metrics: Mapping[str, Any], link: str = "docs/benchmark/leaderboard.md") -> str:
+    """The table of the rows over training seeds (module docstring), with its caption; "" if there are none."""
+    rows = [r for r in metrics["rows"] if "training_seeds" in r]
+    if not rows:
+        return ""
+    found = {(i["robot"], i["scenario"], i["controller"]): i for i in metrics.get("improvement", [])}
+    order = {name: k for k, name in enumerate(LEARNED_ROWS)}
+    pairs = sorted(
+        dict.fromkeys((r["robot"], r["controller"]) for r in rows),
+        key=lambda pair: ([r["robot"] for r in rows].index(pair[0]), order.get(pair[1], len(order))),
+    )
+    header = [
+        "robot",
+        "row (seeds)",
+        *(f"{title}: IQM [95 % interval]; P(better than best law)" for _, title in SCENARIOS),
+    ]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for robot, label in pairs:
+        mine = {r["scenario"]: r for r in rows if (r["robot"], r["controller"]) == (robot, label)}
+        count = next(iter(mine.values()))["seeds"]
+        cells = [f"[{robot_label(robot)}]({link})", f"{label} ({count})"]
+        for scenario, _ in SCENARIOS:
+            row = mine.get(scenario)
+            if row is None or not math.isfinite(float(row.get(f"{METRIC}_iqm", math.nan))):
+                cells.append("–")
+                continue
+            text = f"{row[f'{METRIC}_iqm']:.4f} [{row[f'{METRIC}_low']:.4f}, {row[f'{METRIC}_high']:.4f}]"
+            text += " †" if wrong_way(row) else ""
+            item = found.get((robot, scenario, label))
+            if item is not None:
+                text += f"; {item['probability']:.2f} vs {item['best_law']}"
+            cells.append(text)
+        lines.append("| " + " | ".join(cells) + " |")
+    caption = (
+        "Rows over training seeds: RMS position error of O_m [m], the interquartile mean over every shipped seed × "
+        "the scenario's episodes with its 95 % stratified bootstrap interval (seeds resampled within each episode), "
+        "and the probability that a seed's episode beats the best law's same episode (0.5: a tie; docs/benchmark.md, "
+        "'Statistics'). The shipped agent is the median seed."
+    )
+    return "\n" + "\n".join(lines) + "\n\n" + caption + "\n"
 
 
 def load_metrics(path: Path = METRICS) -> dict[str, Any]:

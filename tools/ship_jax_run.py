@@ -93,9 +93,10 @@ def ship(run_dir: str | Path, dest: str | Path = DEST) -> dict[str, Any]:
         "seeds": seeds,
         "median_seed": median,
         "shipped": f"{name}.npz is the median seed by seed-circle RMS position error (20 s, nominal plant), "
-                   "not the best; every seed is in this folder",
-        "seed_circle_rms_position_error_m": {str(s): round(float(evaluated[s]["rms_position_error"]), 6)
-                                             for s in seeds},  # fmt: skip
+        "not the best; every seed is in this folder",
+        "seed_circle_rms_position_error_m": {
+            str(s): round(float(evaluated[s]["rms_position_error"]), 6) for s in seeds
+        },
         "env_steps_per_second": round(float(summary.get("env_steps_per_second", 0.0))),
         "train_seconds": round(float(summary.get("train_seconds", 0.0)), 1),
     }

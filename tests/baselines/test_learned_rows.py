@@ -1,4 +1,5 @@
-"""The benchmark's rows over training seeds (ppo-jax, sac-jax): the seed-set policy, the statistics, the shipping tool."""
+"""The benchmark's rows over training seeds (ppo-jax, sac-jax): the seed-set policy, the statistics, the shipping
+tool."""
 
 from __future__ import annotations
 
@@ -75,8 +76,15 @@ def test_a_seed_set_of_sac_policies_squashes_like_each_seed():
     assert seed_set.stacked is not None
     for k, policy in enumerate(policies):
         assert np.array_equal(actions[2 * k : 2 * k + 2], policy.predict(batch[2 * k : 2 * k + 2])[0])
-    other = JaxPolicy({"w0": rng.normal(size=(12, 5)), "b0": rng.normal(size=5), "w1": rng.normal(size=(5, 4)),
-                       "b1": rng.normal(size=4)}, meta)  # another hidden width: the loop over the seeds
+    other = JaxPolicy(
+        {
+            "w0": rng.normal(size=(12, 5)),
+            "b0": rng.normal(size=5),
+            "w1": rng.normal(size=(5, 4)),
+            "b1": rng.normal(size=4),
+        },
+        meta,
+    )  # another hidden width: the loop over the seeds
     mixed = SeedSetPolicy([*policies[:2], other], [3, 4, 5])
     assert mixed.stacked is None
     assert np.array_equal(mixed.predict(batch)[0][4:], other.predict(batch[4:])[0])
@@ -91,14 +99,16 @@ def _learned_row(scenario, values, controller="ppo-jax"):
     per_episode = [{"rms_position_error": float(v), "rms_heading_error": 0.1, "training_seed": k}
                    for k in range(seeds) for v in values[k]]  # fmt: skip
     row = {"robot": ROBOT, "scenario": scenario, "controller": controller, "episodes": count,
-           "rms_position_error": float(values.mean()), "rms_heading_error": 0.1, "per_episode": per_episode}  # fmt: skip
+           "rms_position_error": float(values.mean()), "rms_heading_error": 0.1,
+           "per_episode": per_episode}  # fmt: skip
     return {**row, **benchmark.learned_statistics(per_episode, list(range(seeds)), count)}
 
 
 def _law_row(scenario, values, controller="lyapunov"):
     per_episode = [{"rms_position_error": float(v), "rms_heading_error": 0.2} for v in values]
     return {"robot": ROBOT, "scenario": scenario, "controller": controller, "episodes": len(values),
-            "rms_position_error": float(np.mean(values)), "rms_heading_error": 0.2, "per_episode": per_episode}  # fmt: skip
+            "rms_position_error": float(np.mean(values)), "rms_heading_error": 0.2,
+            "per_episode": per_episode}  # fmt: skip
 
 
 def test_a_learned_cell_is_the_iqm_and_interval_of_stats():
@@ -200,12 +210,15 @@ def test_grouped_scenarios_give_each_seed_the_episodes_it_gives_alone():
     (group,) = benchmark.scenario_groups(ROBOT, items, 2, labels, 0.5)
     grouped = benchmark._run_group((ROBOT, 2, group, labels, 0.5))[0]
     alone = [row for item in items for row in benchmark._run_scenario((ROBOT, 2, item, labels, 0.5))[0]]
+
     def _per_episode(rows):  # NaN (an undefined metric) as "nan", so that == compares it too
         return {(r["scenario"], r["controller"]): [{k: "nan" if v != v else v for k, v in m.items()}
                 for m in r["per_episode"]] for r in rows}  # fmt: skip
 
     assert _per_episode(grouped) == _per_episode(alone)
-    assert len(grouped) == 6 and all(len(r["per_episode"]) == len(SHIPPED) for r in grouped if r["controller"] != "static")
+    assert len(grouped) == 6 and all(
+        len(r["per_episode"]) == len(SHIPPED) for r in grouped if r["controller"] != "static"
+    )
 
 
 # -- the shipping tool ---------------------------------------------------------------------------
@@ -259,7 +272,7 @@ def test_the_shipping_tool_refuses_an_unfinished_run(tmp_path, capsys):
     assert ship.main([str(run), "--dest", str(tmp_path / "pretrained")]) == 1
     assert "not a finished run" in capsys.readouterr().err
     assert not (tmp_path / "pretrained").exists()
-    with pytest.raises(ValueError, match="summary.json"):
+    with pytest.raises(ValueError, match=r"summary\.json"):
         ship.ship(run, tmp_path / "pretrained")
 
 
@@ -285,3 +298,22 @@ def test_a_robustness_point_of_a_learned_row_keeps_its_iqm_and_the_target_compar
     assert cell in table and "IQM over seeds × episodes" in table
     (check,) = robustness.target_check(rows)
     assert check["best_controller"] == "lyapunov"  # ppo-jax's lower CVaR is not a law's
+
+
+def test_the_readme_table_shows_the_learned_rows_with_their_intervals():
+    spec = importlib.util.spec_from_file_location("readme_table", ROOT / "tools" / "readme_table.py")
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    learned = _learned_row("seed-circle", [[0.01], [0.02], [0.03], [0.04]])
+    law = {**_law_row("seed-circle", [0.005], controller="mpc"), "terminated": 0.0}
+    ppo = {**_law_row("seed-circle", [0.03], controller="ppo"), "terminated": 0.0}
+    metrics = {
+        "rows": [law, ppo, {**learned, "terminated": 0.0}],
+        "improvement": benchmark.improvements([law, learned]),
+    }
+    table = tool.headline_table(metrics)
+    assert "mpc 0.0050 / 0.0300" in table  # the rows over seeds are never the "best law"
+    cell = f"{learned['rms_position_error_iqm']:.4f} [{learned['rms_position_error_low']:.4f}, " \
+           f"{learned['rms_position_error_high']:.4f}]; 0.00 vs mpc"  # fmt: skip
+    assert f"| ppo-jax (4) | {cell} |" in table
+    assert tool.learned_table({"rows": [law, ppo]}) == ""  # no rows over seeds: the README's table is unchanged
