@@ -34,6 +34,16 @@ to ``--out`` (default ``benchmark_results/``):
   P') and the x, y, θ errors over time at nominal, +10 % and −10 % model error; and
   ``rms_bars.png``, the RMS error per controller and scenario.
 
+Rows over training seeds (``LEARNED_ROWS``: ``ppo-jax``, ``sac-jax``, agents trained by
+``mobile-envs train --backend jax``) run on the robots with shipped seeds
+(``baselines/pretrained/<name>_<robot>/seed_<s>.npz``, ``tools/ship_jax_run.py``): every seed
+on the same seeded episodes, seed k on the k-th of S blocks (``row_width``; one
+``baselines.jax_policy.SeedSetPolicy`` per row). Such a row is reported by the IQM over seeds ×
+episodes with its 95 % stratified bootstrap interval (``learned_statistics``; the episodes the
+strata), its probability of improvement over each scenario's best law (``improvements``: a table
+per robot, metrics.json's ``improvement``) and the performance profiles
+(``figures/performance_profile.png``, ``profile_scores``); docs/benchmark.md, "Statistics".
+
 Every run with the same arguments gives the same files (all seeds are fixed; the table
 carries no timestamps). Ctrl-C stops the run within seconds (the workers are terminated), writes
 the finished runs' tables (no figures) and exits with status 130.

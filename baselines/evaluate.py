@@ -141,11 +141,21 @@ def make_policy(name: str, env: Any, model: str | None = None, **gains: Any) -> 
     """The policy called ``name`` (one of ``CONTROLLERS``) for ``env`` (single or native vector env).
 
     Analytic controllers come from ``agents.make_controller(name, env, **gains)``; ``"ppo"``
-    loads ``baselines.ppo_agent.load_agent(model, env)`` (``model=None``: the shipped agent).
+    loads ``baselines.ppo_agent.load_agent(model, env)`` (``model=None``: the shipped agent);
+    ``"ppo-jax"`` / ``"sac-jax"`` (``baselines.jax_policy.JAX_AGENTS``) load
+    ``baselines.jax_policy.make_jax_policy(name, env, model)`` (``model=None``: the shipped median seed).
     ``model`` is refused for analytic controllers and ``gains`` for PPO, rather than ignored.
     """
+    from baselines.jax_policy import JAX_AGENTS
+
+    if name in JAX_AGENTS:  # a JAX-trained policy file (model=None: the shipped median seed)
+        if gains:
+            raise ValueError(f"the {name} controller takes no gains, got {sorted(gains)}")
+        from baselines.jax_policy import make_jax_policy
+
+        return make_jax_policy(name, env, model)
     if name not in CONTROLLERS:
-        raise ValueError(f"controller must be one of {list(CONTROLLERS)}, got {name!r}")
+        raise ValueError(f"controller must be one of {[*CONTROLLERS, *JAX_AGENTS]}, got {name!r}")
     if name == "ppo":
         if gains:
             raise ValueError(f"the ppo controller takes no gains, got {sorted(gains)}")
@@ -206,12 +216,23 @@ def evaluate(
         robots = {known: robot for robot, known in ROBOT_ENV_IDS.items()}
         if env_id in robots:
             env_kwargs = {**observation_kwargs(model, robots[env_id]), **env_kwargs}
+    from baselines.jax_policy import JAX_AGENTS
+
+    learned = controller == "ppo" or controller in JAX_AGENTS
+    if controller in JAX_AGENTS:  # the observation the policy file was trained on
+        from baselines.jax_policy import observation_kwargs, pretrained_jax_path
+        from mobile_envs import ROBOT_ENV_IDS
+
+        robot = {known: robot for robot, known in ROBOT_ENV_IDS.items()}.get(env_id)
+        path = Path(model) if model is not None else pretrained_jax_path(controller, robot) if robot else None
+        if path is not None and path.is_file():
+            env_kwargs = {**observation_kwargs(path), **env_kwargs}
     batch = min(episodes, VECTOR_BATCH) if vector else 1
     env = make_env(env_id, batch, vector, **env_kwargs)
     try:
-        if controller == "ppo" and gains != "report":
-            raise ValueError(f"--gains {gains} is for the analytic laws; the ppo controller has no gains")
-        policy = make_policy(controller, env, model, **({} if controller == "ppo" else {"gains": gains}))
+        if learned and gains != "report":
+            raise ValueError(f"--gains {gains} is for the analytic laws; the {controller} controller has no gains")
+        policy = make_policy(controller, env, model, **({} if learned else {"gains": gains}))
         recorded: list[Any] = []
         for start in range(0, episodes, batch):
             recorded += rollout(env, policy, episodes=min(batch, episodes - start), seed=seed + start)

@@ -317,3 +317,18 @@ def test_the_readme_table_shows_the_learned_rows_with_their_intervals():
            f"{learned['rms_position_error_high']:.4f}]; 0.00 vs mpc"  # fmt: skip
     assert f"| ppo-jax (4) | {cell} |" in table
     assert tool.learned_table({"rows": [law, ppo]}) == ""  # no rows over seeds: the README's table is unchanged
+
+
+@needs_seeds
+def test_the_shipped_median_seed_evaluates_to_its_training_record():
+    """``evaluate`` with ``ppo-jax`` loads the shipped median seed with its observation options; its 20 s nominal
+    seed-circle error is the one the training run measured for that seed (record.json, 6 digits)."""
+    from baselines.evaluate import evaluate
+    from baselines.jax_policy import shipped_record
+
+    record = shipped_record("ppo-jax", ROBOT)
+    _, metrics = evaluate("mobile_envs/DiffDrive-v0", "ppo-jax", episodes=1, seed=0, trajectory="seed-circle")
+    expected = record["seed_circle_rms_position_error_m"][str(record["median_seed"])]
+    assert metrics[0]["rms_position_error"] == pytest.approx(expected, abs=1e-6)
+    with pytest.raises(ValueError, match="no gains"):
+        evaluate("mobile_envs/DiffDrive-v0", "ppo-jax", episodes=1, gains="tuned", episode_seconds=0.1)
