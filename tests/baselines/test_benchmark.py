@@ -300,7 +300,9 @@ def test_a_small_run_writes_every_promised_file(small_run):
     rows = json.loads((out / "metrics.json").read_text())["rows"]
     expected = [(r, s.name, c) for r in SMALL_ROBOTS for s in SMALL_SUITE for c in benchmark.controllers_for(r, labels)]
     assert [(r["robot"], r["scenario"], r["controller"]) for r in rows] == expected  # suite order, whatever the groups
-    assert all(len(r["per_episode"]) == (2 if r["scenario"] == "random" else 1) for r in rows)
+    seeds = {(r["robot"], r["controller"]): r.get("seeds", 1) for r in rows}  # a row over seeds: each seed's
+    assert all(len(r["per_episode"]) == (2 if r["scenario"] == "random" else 1) * seeds[(r["robot"], r["controller"])]
+               for r in rows)  # episodes  # fmt: skip
     assert all(row["solver_failures"] >= 0 for row in rows if row["controller"] == "mpc")
     assert "solver_failures" not in next(row for row in rows if row["controller"] == "lyapunov")
     header = (out / "metrics.csv").read_text().splitlines()[0].split(",")
