@@ -447,8 +447,8 @@ def plot_performance_profiles(
     figure, axes = _figure(len(robots), 1, profile_figure_size(len(robots)))
     every = [v for rows in scores.values() for values in rows.values() for v in np.asarray(values, float).ravel()]
     positive = [v for v in every if np.isfinite(v) and v > 0]
-    low = 10.0 ** np.floor(np.log10(min(positive))) if positive else 1e-4
-    high = 10.0 ** np.ceil(np.log10(max(positive))) if positive else 1.0
+    low = min(positive) / 1.25 if positive else 1e-4  # the data's range and a margin (not whole decades:
+    high = max(positive) * 1.25 if positive else 1.0  # a decade of empty axis would squeeze the curves)
     taus = np.geomspace(low, high, 400)
     for ax, robot in zip(axes[:, 0], robots, strict=True):
         for label, values in scores[robot].items():
