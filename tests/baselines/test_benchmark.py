@@ -31,7 +31,8 @@ def test_every_promised_file_exists(quick_run):
         assert (quick_run / name).stat().st_size > 0, name
     labels = benchmark.controller_labels(benchmark.CONTROLLERS)  # the report's gains and the tuned ones
     assert labels == ["static", "static (tuned)", "dynamic", "dynamic (tuned)", "hybrid", "hybrid (tuned)",
-                      "lyapunov", "lyapunov (tuned)", "mpc", "pure_pursuit", "stanley", "ppo", "ppo-jax", "sac-jax"]
+                      "lyapunov", "lyapunov (tuned)", "mpc", "mpc (tuned)", "pure_pursuit", "pure_pursuit (tuned)",
+                      "stanley", "stanley (tuned)", "ppo", "ppo-jax", "sac-jax"]  # fmt: skip
     for robot in BENCHMARK_ROBOTS:  # the five types, (3,0) to (1,2); "wheeled" (any table) is no row
         assert "ppo" in benchmark.controllers_for(robot, labels)
         for label in benchmark.controllers_for(robot, labels):
