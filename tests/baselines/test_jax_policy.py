@@ -49,7 +49,7 @@ def test_sac_policy_squashes(tmp_path):
     np.testing.assert_allclose(policy.predict(obs)[0], 60.0 * np.tanh(out[:2]), rtol=1e-5)
 
 
-def test_the_loader_refuses_other_robots_options_and_files(tmp_path):
+def test_the_loader_refuses_other_robots_options_and_files(tmp_path, monkeypatch):
     path = save_policy(tmp_path / "p.npz", _arrays(k=14), _meta(observation_options={"previous_action": True}))
     with pytest.raises(ValueError, match="previous_action=True"):
         load_jax_policy(path, gym.make("mobile_envs/DiffDrive-v0"))
@@ -63,5 +63,6 @@ def test_the_loader_refuses_other_robots_options_and_files(tmp_path):
     (tmp_path / "bad.npz").write_bytes(b"not a zip")
     with pytest.raises(ValueError, match="not a readable"):
         read_policy(tmp_path / "bad.npz")
+    monkeypatch.setattr("baselines.jax_policy.PRETRAINED_DIR", tmp_path / "none")  # nothing shipped
     with pytest.raises(FileNotFoundError, match="no ppo-jax policy is shipped"):
         make_jax_policy("ppo-jax", gym.make("mobile_envs/Omni-v0"))

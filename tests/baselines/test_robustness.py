@@ -141,7 +141,7 @@ def test_the_quick_run_writes_tables_csv_json_and_one_figure_per_robot_and_axis(
         rows = list(csv.DictReader(handle))
     assert len(rows) == len(robustness.blocks(quick=True))
     document = json.loads((quick_run / "metrics.json").read_text())
-    assert all(len(row["per_episode"]) == robustness.QUICK_EPISODES for row in document["rows"])
+    assert all(len(row["per_episode"]) == robustness.QUICK_EPISODES * row.get("seeds", 1) for row in document["rows"])
     assert {c["axis"] for c in document["target"]} == {"plant_scale", "motor_time_constant", "action_delay"}
     for row in document["rows"]:
         assert 0.0 <= row["failure_rate"] <= 1.0 and row["cvar_rms_position_error"] >= row["rms_position_error"]
@@ -199,7 +199,7 @@ def test_a_small_sweep_writes_tables_csv_json_and_one_figure_per_axis(tmp_path):
     assert [(r["axis"], float(r["value"]), r["controller"]) for r in rows] == [(b.axis, b.value, b.controller)
                                                                                 for b in work]  # fmt: skip
     document = json.loads((out / "metrics.json").read_text())
-    assert all(len(row["per_episode"]) == 2 for row in document["rows"])
+    assert all(len(row["per_episode"]) == 2 * row.get("seeds", 1) for row in document["rows"])  # × seeds if learned
     assert {c["axis"] for c in document["target"]} == set(axes)
     for row in document["rows"]:
         assert 0.0 <= row["failure_rate"] <= 1.0 and row["cvar_rms_position_error"] >= row["rms_position_error"]
