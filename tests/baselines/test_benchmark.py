@@ -38,7 +38,9 @@ def test_every_promised_file_exists(quick_run):
         for label in benchmark.controllers_for(robot, labels):
             for kind in ("trajectory", "errors"):
                 assert (quick_run / "figures" / f"{robot}_{benchmark.figure_slug(label)}_{kind}.png").is_file()
-    assert not (quick_run / "figures" / "diff_drive_stanley_trajectory.png").exists()  # stanley: tricycle only
+    for robot in BENCHMARK_ROBOTS:  # a row that does not drive a robot (e.g. no shipped seeds) has no figure of it
+        for label in set(labels) - set(benchmark.controllers_for(robot, labels)):
+            assert not (quick_run / "figures" / f"{robot}_{benchmark.figure_slug(label)}_trajectory.png").exists()
     rows = json.loads((quick_run / "metrics.json").read_text())["rows"]
     cases = {(r["robot"], r["scenario"], r["controller"]) for r in rows}
     assert cases == {(r, s.name, c) for r in BENCHMARK_ROBOTS for s in QUICK_SUITE
