@@ -34,6 +34,16 @@ to ``--out`` (default ``benchmark_results/``):
   P') and the x, y, θ errors over time at nominal, +10 % and −10 % model error; and
   ``rms_bars.png``, the RMS error per controller and scenario.
 
+Rows over training seeds (``LEARNED_ROWS``: ``ppo-jax``, ``sac-jax``, agents trained by
+``mobile-envs train --backend jax``) run on the robots with shipped seeds
+(``baselines/pretrained/<name>_<robot>/seed_<s>.npz``, ``tools/ship_jax_run.py``): every seed
+on the same seeded episodes, seed k on the k-th of S blocks (``row_width``; one
+``baselines.jax_policy.SeedSetPolicy`` per row). Such a row is reported by the IQM over seeds ×
+episodes with its 95 % stratified bootstrap interval (``learned_statistics``; the episodes the
+strata), its probability of improvement over each scenario's best law (``improvements``: a table
+per robot, metrics.json's ``improvement``) and the performance profiles
+(``figures/performance_profile.png``, ``profile_scores``); docs/benchmark.md, "Statistics".
+
 Every run with the same arguments gives the same files (all seeds are fixed; the table
 carries no timestamps). Ctrl-C stops the run within seconds (the workers are terminated), writes
 the finished runs' tables (no figures) and exits with status 130.
@@ -82,12 +92,12 @@ from baselines.cli import (
 )
 from baselines.distributed import add_ray_argument
 from baselines.markdown import markdown_table
-from baselines.robots import BENCHMARK_ROBOTS, TUNED_SUFFIX, drives
+from baselines.robots import BENCHMARK_ROBOTS, LEARNED_ROWS, TUNED_SUFFIX, drives, learned_seeds
 from baselines.scenarios import QUICK_SUITE, ROBOT_ENV_IDS, SEED, SUITE, SUITE_VERSION, Scenario
 from mobile_envs.plant import PLANT_KEYWORDS
 from mobile_envs.validation import check_choice
 
-CONTROLLERS = ("static", "dynamic", "hybrid", "lyapunov", "mpc", "pure_pursuit", "stanley", "ppo")
+CONTROLLERS = ("static", "dynamic", "hybrid", "lyapunov", "mpc", "pure_pursuit", "stanley", "ppo", *LEARNED_ROWS)
 GAINS = ("report", "tuned", "both")
 FIGURE_CASES = {"nominal": "seed-circle", "+10 %": "seed-circle+10%", "−10 %": "seed-circle-10%"}
 LEADERBOARD_METRICS = (
@@ -164,7 +174,7 @@ def run(args: argparse.Namespace) -> int:
               file=sys.stderr)  # fmt: skip
         return INTERRUPTED_STATUS
     paths = write_outputs(result, out, figures=not args.no_figures, jobs=args.jobs) if result["rows"] else []
-    print(render_leaderboard(result["rows"]))
+    print(render_leaderboard(result["rows"], result.get("improvement")))
     print(f"wrote {len(paths)} files to {out}/ in {time.perf_counter() - start:.1f} s")
     for item in result["skipped"]:
         print(f"mobile-envs benchmark: {item['robot']} / {item['scenario']} skipped: {item['reason']}", file=sys.stderr)
@@ -223,6 +233,10 @@ class ControllerMix:
     ``controlled_point`` gives each block its own policy's point (O_m for policies that
     control O_m itself), so the rollout records P' for the static law's rows only. ``sources``:
     per policy, the ``RowParams`` its model follows (None: the env's parameters, one for all rows).
+
+    A policy with ``row_blocks`` = S (``baselines.jax_policy.SeedSetPolicy``: S training seeds) drives S
+    consecutive blocks (S ``block`` sub-envs, seed-major) and gets all its rows in one call per step (its
+    numpy MLPs give a row the same bits in any batch).
     """
 
     def __init__(
@@ -230,6 +244,9 @@ class ControllerMix:
         sources: Sequence[RowParams | None] | None = None, starts: Sequence[int] | None = None,
     ) -> None:  # fmt: skip
         self.policies, self.block = list(policies), block
+        # Per policy, the first of its sub-envs: policy i drives row_blocks(i) blocks of ``block`` sub-envs.
+        widths = [int(getattr(policy, "row_blocks", 1)) for policy in self.policies]
+        self.offsets = [int(v) for v in np.cumsum([0, *widths]) * block]
         # Per policy, how many leading observation entries it reads (None: all of them).
         self.observation_sizes = list(observation_sizes or [None] * len(self.policies))
         self.sources = list(sources or [None] * len(self.policies))
@@ -237,9 +254,10 @@ class ControllerMix:
 
         # Per policy, its calls per step; MPC (a solver per row, its log one row per period: ``failures``) one.
         self.parts = [
+            [slice(0, width * block)] if width > 1 else
             _block_parts(block, None, 1) if hasattr(policy, "failures") else
             _block_parts(block, starts, 2 if isinstance(policy, Controller) else PPO_BATCH)
-            for policy in self.policies
+            for policy, width in zip(self.policies, widths, strict=True)
         ]  # fmt: skip
 
     def predict(
@@ -251,16 +269,16 @@ class ControllerMix:
         states = []
         for i, policy in enumerate(self.policies):
             columns = slice(None, self.observation_sizes[i])
+            first = self.offsets[i]
             source = self.sources[i]
             held = [None] * len(self.parts[i]) if state is None else state[i]
             mine = []
             for part, own_state in zip(self.parts[i], held, strict=True):
                 if isinstance(part, int):  # one row, passed as one observation (the float path of the laws)
-                    rows: Any = slice(i * self.block + part, i * self.block + part + 1)
-                    own = observation[i * self.block + part, columns]
+                    rows: Any = slice(first + part, first + part + 1)
+                    own = observation[first + part, columns]
                 else:
-                    rows = slice(i * self.block + part.start, i * self.block + part.stop) if isinstance(
-                        part, slice) else i * self.block + part  # fmt: skip
+                    rows = slice(first + part.start, first + part.stop) if isinstance(part, slice) else first + part
                     own = observation[rows, columns]
                 start = None if episode_start is None else episode_start[rows]
                 if source is not None:
@@ -279,8 +297,9 @@ class ControllerMix:
 
     def controlled_point(self, pose: Any, steering_angle: Any) -> Any:
         """P' per block; ``pose`` rows are time-major, so row j belongs to sub-env j mod N."""
-        sub_env = np.arange(len(pose)) % (self.block * len(self.policies))
-        owner, within = sub_env // self.block, sub_env % self.block
+        sub_env = np.arange(len(pose)) % self.offsets[-1]
+        owner = np.searchsorted(self.offsets, sub_env, side="right") - 1
+        within = sub_env - np.asarray(self.offsets)[owner]
         point = np.array(pose[:, :2], dtype=np.float64)
         for i, policy in enumerate(self.policies):
             mask = owner == i
@@ -364,11 +383,14 @@ def ordered_labels(labels: Sequence[str]) -> list[str]:
 
 
 def make_row_policy(label: str, env: Any) -> Any:
-    """The policy of a row label of ``controller_labels`` for ``env``."""
+    """The policy of a row label of ``controller_labels`` for ``env`` (a ``LEARNED_ROWS`` label: every shipped seed,
+    ``baselines.jax_policy.SeedSetPolicy``)."""
     from baselines.evaluate import make_policy
 
     if label == "ppo":
         return _shipped_ppo(env.unwrapped.task.robot.name)
+    if label in LEARNED_ROWS:
+        return _shipped_seed_set(label, env.unwrapped.task.robot.name)
     if label.endswith(TUNED_SUFFIX):  # the tuned gains as keywords (agents.gains parses the file once per version)
         import agents
 
@@ -495,12 +517,17 @@ def available_controllers(requested: Sequence[str] | None, command: str) -> list
 
 def check_drives(controllers: Sequence[str] | None, robots: Sequence[str]) -> None:
     """ValueError if one of the ``controllers`` asked for by name (None: the default list) drives none of
-    ``robots`` (``baselines.robots.drives``): the run would have nothing to show for it."""
+    ``robots`` (``baselines.robots.drives``): the run would have nothing to show for it. A ``LEARNED_ROWS`` name
+    without shipped seeds on any of them is said on stderr instead (its seeds arrive robot by robot)."""
     for name in controllers or ():
         if any(drives(robot, name) for robot in robots):
             continue
+        if name in LEARNED_ROWS:  # seeds are shipped robot by robot as their runs finish: said, not refused
+            print(f"mobile-envs: {name} not run: {why_not_row(robots[0], name)}"
+                  + (f" (nor for {', '.join(robots[1:])})" if len(robots) > 1 else ""), file=sys.stderr)  # fmt: skip
+            continue
         drivers = sorted({c for robot in robots for c in CONTROLLERS if drives(robot, c)}, key=CONTROLLERS.index)
-        kind = "agent" if name == "ppo" else "law"
+        kind = "agent" if name == "ppo" or name in LEARNED_ROWS else "law"
         if len(robots) == 1:
             raise ValueError(f"the {name!r} {kind} does not drive the {robots[0]} robot; "
                              f"the controllers that do are {drivers}")  # fmt: skip
@@ -529,6 +556,60 @@ def _shipped_ppo(robot: str) -> Any:
         return make_policy("ppo", env)
     finally:
         env.close()
+
+
+@functools.cache
+def _shipped_seed_set(label: str, robot: str) -> Any:
+    """Every shipped seed of the learned row ``label`` on ``robot``, loaded once per process (numpy MLPs that read
+    only the env's spaces)."""
+    import gymnasium as gym
+
+    from baselines.jax_policy import load_seed_set
+
+    env = gym.make(ROBOT_ENV_IDS[robot], **learned_observation_kwargs(label, robot))
+    try:
+        return load_seed_set(label, env)
+    finally:
+        env.close()
+
+
+def learned_observation_kwargs(label: str, robot: str) -> dict[str, Any]:
+    """The observation options (env keywords) the shipped seeds of ``label`` on ``robot`` were trained with."""
+    from baselines.jax_policy import observation_kwargs, shipped_seed_paths
+
+    return observation_kwargs(shipped_seed_paths(label, robot)[0])
+
+
+def row_width(robot: str, label: str) -> int:
+    """Blocks of sub-envs the row ``label`` takes on ``robot``: its shipped seeds (a ``LEARNED_ROWS`` label), else 1."""
+    return max(1, len(learned_seeds(robot, label))) if label in LEARNED_ROWS else 1
+
+
+STATISTICS_METRICS = tuple(metric for metric, _, _ in LEADERBOARD_METRICS)
+"""The metrics a learned row reports with ``baselines.stats`` (IQM and interval) besides their mean."""
+
+
+def learned_statistics(per_episode: Sequence[dict[str, Any]], seeds: Sequence[int], count: int,
+                       metrics: Sequence[str] = STATISTICS_METRICS) -> dict[str, Any]:  # fmt: skip
+    """A learned row's statistics over its S training seeds × ``count`` episodes (``per_episode`` seed-major).
+
+    Per metric: ``<metric>_iqm`` (the IQM of the S·count scores), ``<metric>_low`` / ``<metric>_high`` (its 95 %
+    stratified bootstrap interval, ``baselines.stats.iqm_interval``, 2000 resamples, seed 0; the strata are the
+    episodes: episode j's S scores, one per seed, are resampled among themselves, so the interval is over training
+    seeds, each seeded episode (reference and start) keeping its weight), and ``per_seed[metric]``, each seed's
+    mean over its episodes. NaN fields if a score is not finite."""
+    from baselines import stats
+
+    out: dict[str, Any] = {"seeds": len(seeds), "training_seeds": list(seeds), "per_seed": {}}
+    for metric in metrics:
+        values = np.array([m[metric] for m in per_episode], dtype=np.float64).reshape(len(seeds), count)
+        out["per_seed"][metric] = {str(seed): float(v) for seed, v in zip(seeds, values.mean(axis=1), strict=True)}
+        if not np.all(np.isfinite(values)):
+            out.update({f"{metric}_iqm": math.nan, f"{metric}_low": math.nan, f"{metric}_high": math.nan})
+            continue
+        estimate = stats.iqm_interval({f"episode {j}": values[:, j] for j in range(count)})
+        out.update({f"{metric}_iqm": estimate.value, f"{metric}_low": estimate.low, f"{metric}_high": estimate.high})
+    return out
 
 
 MAX_ROWS = 1024
@@ -561,7 +642,7 @@ def scenario_groups(
     the model error, or in the values of the same plant effects, share one env, one row per (controller,
     scenario, episode). Scenarios whose keywords are equal (e.g. the zero point of every robustness axis) count
     once: they are the same episodes."""
-    width = max(1, len(controllers_for(robot, controllers)))
+    width = max(1, sum(row_width(robot, label) for label in controllers_for(robot, controllers)))
     by_key: dict[Any, list[Scenario]] = {}
     for item in items:
         key = share_key(item.kwargs_for(robot, episode_seconds))
@@ -586,8 +667,8 @@ def scenario_groups(
 
 
 def _task_rows(task: tuple[Any, ...]) -> int:
-    _, episodes, group, block = task[:4]
-    return sum(item.episodes(episodes) for item in group) * max(1, len(block))
+    robot, episodes, group, block = task[:4]
+    return sum(item.episodes(episodes) for item in group) * max(1, sum(row_width(robot, label) for label in block))
 
 
 class RowParams:
@@ -675,9 +756,13 @@ def _run_group(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tuple[
         from baselines.ppo_agent import observation_kwargs
 
         env_kwargs.update(observation_kwargs(None, robot))
+    for label in controllers:  # the JAX seeds' options too (the previous action: entries after the plain ones)
+        if label in LEARNED_ROWS:
+            env_kwargs.update(learned_observation_kwargs(label, robot))
+    widths = [row_width(robot, label) for label in controllers]  # blocks of sub-envs per row (seeds)
     env = gym.make_vec(
         ROBOT_ENV_IDS[robot],
-        num_envs=block * len(controllers),
+        num_envs=block * sum(widths),
         vectorization_mode="vector_entry_point",
         **env_kwargs,
         **({"reference_preview": True} if preview else {}),
@@ -687,9 +772,9 @@ def _run_group(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tuple[
         params = unwrapped.params
         changes: dict[str, Any] = {}
         if "model_error" in varied:
-            changes["model_error"] = np.tile(varied["model_error"], len(controllers))
+            changes["model_error"] = np.tile(varied["model_error"], sum(widths))
         if any(key in varied for key in PLANT_KEYWORDS):
-            plant = PlantDraws(*(np.tile(varied[key], len(controllers)) if key in varied else value
+            plant = PlantDraws(*(np.tile(varied[key], sum(widths)) if key in varied else value
                                  for key, value in zip(PLANT_KEYWORDS, params.plant, strict=True)))  # fmt: skip
             changes.update(plant=plant, plant_low=plant, plant_high=plant)
         unwrapped.params = params.replace(**changes)
@@ -697,16 +782,24 @@ def _run_group(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tuple[
     # PPO reads the observation it was trained on (with its options, e.g. the previous action):
     # the first entries of the env's, before any preview entries.
     policies = [make_row_policy(label, env) for label in controllers]
+    for label, policy, width in zip(controllers, policies, widths, strict=True):
+        if int(getattr(policy, "row_blocks", 1)) != width:
+            raise RuntimeError(f"{label} on {robot}: {getattr(policy, 'row_blocks', 1)} seeds loaded, {width} shipped")
+        if label in LEARNED_ROWS:  # the entries it reads must be the ones it was trained on, in order
+            names = list(unwrapped.task.layout.names[: policy.observation_size])
+            if names != list(policy.meta.get("observation_names", names)):
+                raise ValueError(f"{label} on {robot} was trained on observations {policy.meta['observation_names']}, "
+                                 f"the benchmark's env gives {names} first")  # fmt: skip
     sources: list[RowParams | None] = [None] * len(controllers)
     if "model_error" in varied:
-        for i, (label, policy) in enumerate(zip(controllers, policies, strict=True)):
-            if label != "ppo":
+        for i, policy in enumerate(policies):
+            if hasattr(policy, "follow"):  # the laws (PPO and the JAX seeds read no parameters)
                 sources[i] = RowParams(unwrapped, varied["model_error"])
                 policy.follow(sources[i])
     pairs = zip(controllers, policies, strict=True)
-    sizes = [policy.observation_size if label == "ppo" else None for label, policy in pairs]
+    sizes = [policy.observation_size if label == "ppo" or label in LEARNED_ROWS else None for label, policy in pairs]
     mix = ControllerMix(policies, block, sizes, sources, starts)
-    seeds = [SEED + j for _ in controllers for count in counts for j in range(count)]
+    seeds = [SEED + j for width in widths for _ in range(width) for count in counts for j in range(count)]
     if "ppo" in controllers:  # one torch thread per worker process (baselines.ppo_agent.one_torch_thread)
         from baselines.ppo_agent import one_torch_thread
 
@@ -717,7 +810,10 @@ def _run_group(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tuple[
     results: dict[tuple[str, str], tuple[dict[str, Any], Any]] = {}
     for i, controller in enumerate(controllers):
         for run, start, count in zip(runs, starts, counts, strict=False):
-            mine = recorded[i * block + start : i * block + start + count]
+            first_row = mix.offsets[i] + start  # seed k of a learned row: k block further
+            mine = [
+                e for k in range(widths[i]) for e in recorded[first_row + k * block : first_row + k * block + count]
+            ]
             if not hasattr(mix.policies[i], "controlled_point"):
                 for episode in mine:  # the mix gave this block O_m itself: no controlled point of its own
                     episode.controlled_point_error = None
@@ -728,7 +824,18 @@ def _run_group(task: tuple[Any, ...]) -> tuple[list[dict[str, Any]], dict[tuple[
                     metrics["solver_failures"] = float(mix.policies[i].failures(start + j, episode.steps))
             keys = [key for key in per_episode[0] if key != "wrong_way"]
             mean = {key: float(np.mean([m[key] for m in per_episode])) for key in keys}
-            results[(run.name, controller)] = ({**mean, **row_flags(per_episode), "per_episode": per_episode}, mine[0])
+            shown = mine[0]
+            extra: dict[str, Any] = {}
+            if widths[i] > 1 or controller in LEARNED_ROWS:  # seed-major: seed k's episodes k count … (k+1) count − 1
+                policy = mix.policies[i]
+                for k, training_seed in enumerate(policy.seeds):
+                    for metrics in per_episode[k * count : (k + 1) * count]:
+                        metrics["training_seed"] = training_seed
+                extra = learned_statistics(per_episode, policy.seeds, count)
+                if policy.median_seed is not None:  # the figures show the shipped agent: the median seed
+                    shown = mine[policy.seeds.index(policy.median_seed) * count]
+            row = {**mean, **row_flags(per_episode), **extra, "per_episode": per_episode}
+            results[(run.name, controller)] = (row, shown)
     for item in items:
         for controller in controllers:
             found, first = results[(same_as[item.name], controller)]
@@ -751,6 +858,15 @@ def why_not_row(robot: str, label: str) -> str | None:
     law = label.removesuffix(TUNED_SUFFIX)
     if law == "ppo":
         return None if label != law or drives(robot, "ppo") else "no shipped PPO agent for this robot"
+    if label in LEARNED_ROWS:
+        return (
+            None
+            if drives(robot, label)
+            else (
+                f"no shipped {label} seeds for this robot (baselines/pretrained/"
+                f"{label}_{robot}/; tools/ship_jax_run.py RUN_DIR ships a run)"
+            )
+        )
     if law not in LAWS:
         return None
     reason = why_not(law, robot)
@@ -763,12 +879,110 @@ def _cell(value: float, digits: int) -> str:
     return "—" if value is None or not math.isfinite(value) else f"{value:.{digits}f}"
 
 
-def render_leaderboard(rows: Sequence[dict[str, Any]]) -> str:
+def is_learned(row: dict[str, Any]) -> bool:
+    """Whether ``row`` is a learned row over several training seeds (it carries ``learned_statistics``)."""
+    return "training_seeds" in row
+
+
+def shown_value(row: dict[str, Any], metric: str) -> float:
+    """The value a table shows and ranks for ``row``: a learned row's IQM over seeds × episodes, else the mean."""
+    return row.get(f"{metric}_iqm", math.nan) if is_learned(row) else row.get(metric, math.nan)
+
+
+def statistic_cell(row: dict[str, Any], metric: str, digits: int = 4) -> str:
+    """A learned row's ``IQM [low, high]`` (``learned_statistics``), another row's mean."""
+    value = shown_value(row, metric)
+    if not is_learned(row) or not math.isfinite(value):
+        return _cell(value, digits)
+    return f"{value:.{digits}f} [{row[f'{metric}_low']:.{digits}f}, {row[f'{metric}_high']:.{digits}f}]"
+
+
+def best_law(rows: Sequence[dict[str, Any]], metric: str = "rms_position_error") -> dict[str, Any] | None:
+    """The ranked-best row of a scenario that is not learned (neither PPO nor a ``LEARNED_ROWS`` row) and not
+    flagged wrong way (``baselines.direction``): the lowest mean ``metric``; None if there is none."""
+    ranked = [r for r in rows if r["controller"] != "ppo" and not is_learned(r) and r["controller"] not in LEARNED_ROWS
+              and not r.get("wrong_way", False) and math.isfinite(r.get(metric, math.nan))]  # fmt: skip
+    return min(ranked, key=lambda r: r[metric], default=None)
+
+
+def improvements(rows: Sequence[dict[str, Any]], metric: str = "rms_position_error") -> list[dict[str, Any]]:
+    """Per robot, scenario and learned row: P(learned row better than the scenario's ``best_law``) on ``metric``.
+
+    The tasks are the scenario's seeded episodes: on episode j, each of the S seeds' scores against the law's
+    score of the same episode (the Mann–Whitney probability, a tie counting ½), averaged over the episodes
+    (``baselines.stats.improvement_interval``: its 95 % interval resamples the seeds within each episode, the
+    law's one score per episode being deterministic)."""
+    from baselines import stats
+
+    out = []
+    keys = list(dict.fromkeys((r["robot"], r["scenario"]) for r in rows))
+    for robot, scenario in keys:
+        mine = [r for r in rows if (r["robot"], r["scenario"]) == (robot, scenario)]
+        law = best_law(mine, metric)
+        for row in (r for r in mine if is_learned(r)):
+            if law is None:
+                continue
+            count = len(law["per_episode"])
+            values = np.array([m[metric] for m in row["per_episode"]], dtype=np.float64).reshape(-1, count)
+            own = np.array([m[metric] for m in law["per_episode"]], dtype=np.float64)
+            if not (np.all(np.isfinite(values)) and np.all(np.isfinite(own))):
+                continue
+            tasks = range(count)
+            estimate = stats.improvement_interval({j: values[:, j] for j in tasks}, {j: own[j : j + 1] for j in tasks})
+            out.append({"robot": robot, "scenario": scenario, "controller": row["controller"], "metric": metric,
+                        "best_law": law["controller"], "best_law_value": float(law[metric]),
+                        "probability": estimate.value, "low": estimate.low, "high": estimate.high,
+                        "seeds": len(values), "episodes": count})  # fmt: skip
+    return out
+
+
+def render_improvements(found: Sequence[dict[str, Any]], robot: str) -> list[str]:
+    """The markdown lines of ``robot``'s probability-of-improvement table (``improvements``); [] if it has none."""
+    mine = [item for item in found if item["robot"] == robot]
+    if not mine:
+        return []
+    learned = ordered_labels([item["controller"] for item in mine])
+    scenarios = list(dict.fromkeys(item["scenario"] for item in mine))
+    index = {(item["scenario"], item["controller"]): item for item in mine}
+    table = []
+    for scenario in scenarios:
+        some = next(item for item in mine if item["scenario"] == scenario)
+        cells = [scenario, f"{some['best_law']} {some['best_law_value']:.4f}"]
+        for label in learned:
+            item = index.get((scenario, label))
+            cells.append("—" if item is None else f"{item['probability']:.2f} [{item['low']:.2f}, {item['high']:.2f}]")
+        table.append(cells)
+    seeds = ", ".join(
+        f"{label} {next(i['seeds'] for i in mine if i['controller'] == label)} seeds" for label in learned
+    )
+    lines = [f"**{robot}**, probability of improvement over the best law of each scenario ({seeds}; RMS position "
+             "error of O_m)", ""]  # fmt: skip
+    lines += markdown_table(["scenario", "best law [m]", *(f"P({label} better)" for label in learned)], table)
+    lines += ["", "P(X better) = P(X's error < the law's) + ½ P(equal) over every (seed, episode), each scenario's "
+              "seeded episodes the strata; [95 % stratified bootstrap interval over seeds]; 0.5 is a tie, 0 means "
+              "no seed beats the law on any episode. The best law: the lowest mean among the laws (tuned rows and "
+              "MPC included, PPO and † rows not).", ""]  # fmt: skip
+    return lines
+
+
+LEARNED_NOTE = (
+    "Laws and PPO: the mean over the scenario's episodes (a deterministic scenario has one episode, so a law's "
+    "value there is that episode's, with no interval). Rows over training seeds ({learned}): the interquartile "
+    "mean (IQM) over seeds × episodes, [its 95 % stratified bootstrap interval], the episodes the strata (the "
+    "seeds are resampled within each episode): the interval says how much another set of training seeds could "
+    "move the IQM (docs/benchmark.md, 'Statistics')."
+)
+
+
+def render_leaderboard(rows: Sequence[dict[str, Any]], found: Sequence[dict[str, Any]] | None = None) -> str:
     """Markdown tables: controllers × scenarios, per robot and leaderboard metric; best in bold.
 
     A wrong-way row (``baselines.direction``: against the reference, or facing backwards) has
     its cells marked ``†``, explained under the table, and is never the bold best. A row that
-    does not drive the table's robot (``why_not_row``) says why in its first cell.
+    does not drive the table's robot (``why_not_row``) says why in its first cell. A learned row
+    over several seeds shows its IQM and interval (``statistic_cell``) and is ranked by its IQM;
+    after each robot's position table, the probability of improvement of its learned rows over
+    the best law of each scenario (``improvements``, computed here when ``found`` is None).
     """
     from baselines.direction import WRONG_WAY_MARK, WRONG_WAY_NOTE
 
@@ -777,13 +991,19 @@ def render_leaderboard(rows: Sequence[dict[str, Any]]) -> str:
     scenarios = list(dict.fromkeys(row["scenario"] for row in rows))
     controllers = ordered_labels([row["controller"] for row in rows])
     index = {(r["robot"], r["scenario"], r["controller"]): r for r in rows}
+    learned = [c for c in controllers if any(is_learned(r) for r in rows if r["controller"] == c)]
+    if found is None:
+        found = improvements(rows) if learned else []
     for metric, label, digits in LEADERBOARD_METRICS:
         for robot in robots:
-            lines += [f"**{robot}**, {label} (mean over episodes; lower is better)", ""]
+            mine = [r for r in rows if r["robot"] == robot]
+            kind = "mean over episodes" if not any(is_learned(r) for r in mine) else \
+                "mean over episodes; rows over training seeds: IQM [95 % interval]"  # fmt: skip
+            lines += [f"**{robot}**, {label} ({kind}; lower is better)", ""]
             best = {}
             for s in scenarios:
                 ranked = [index[(robot, s, c)] for c in controllers if (robot, s, c) in index]
-                values = [r.get(metric, math.nan) for r in ranked if not r.get("wrong_way", False)]
+                values = [shown_value(r, metric) for r in ranked if not r.get("wrong_way", False)]
                 finite = [v for v in values if math.isfinite(v)]
                 best[s] = min(finite) if finite else None
             table, flagged = [], False
@@ -795,10 +1015,10 @@ def render_leaderboard(rows: Sequence[dict[str, Any]]) -> str:
                     continue
                 cells = [c]
                 for s in scenarios:
-                    found = index.get((robot, s, c), {})
-                    value = found.get(metric, math.nan)
-                    text = _cell(value, digits)
-                    if found.get("wrong_way", False):
+                    found_row = index.get((robot, s, c), {})
+                    value = shown_value(found_row, metric) if found_row else math.nan
+                    text = statistic_cell(found_row, metric, digits) if found_row else _cell(math.nan, digits)
+                    if found_row.get("wrong_way", False):
                         cells.append(f"{text} {WRONG_WAY_MARK}")
                         flagged = True
                     else:
@@ -806,6 +1026,13 @@ def render_leaderboard(rows: Sequence[dict[str, Any]]) -> str:
                 table.append(cells)
             lines += markdown_table(["controller", *scenarios], table)
             lines += ["", WRONG_WAY_NOTE, ""] if flagged else [""]
+            if any(is_learned(r) for r in mine):
+                mine_learned = [c for c in learned if any(r["controller"] == c and is_learned(r) for r in mine)]
+                seeds = ", ".join(f"{c}: {next(r['seeds'] for r in mine if r['controller'] == c)} seeds"
+                                  for c in mine_learned)  # fmt: skip
+                lines += [LEARNED_NOTE.format(learned=seeds), ""]
+            if metric == "rms_position_error":
+                lines += render_improvements(found, robot)
     return "\n".join(lines)
 
 
@@ -823,19 +1050,26 @@ def write_outputs(result: dict[str, Any], out: Path, figures: bool = True, jobs:
         done = f"{result['finished']} of {result['tasks']} runs finished"
         header += f"**Interrupted** (Ctrl-C): {done}, their rows only.\n\n"
     paths = [out / "leaderboard.md", out / "metrics.csv", out / "metrics.json"]
-    paths[0].write_text(header + render_leaderboard(rows))
-    keys = [k for k in rows[0] if k != "per_episode"]
-    extra = sorted({k for row in rows for k in row} - set(keys) - {"per_episode"})
+    if "improvement" not in result:  # computed once, for the table, the JSON and the printed leaderboard
+        result["improvement"] = improvements(rows) if any(is_learned(row) for row in rows) else []
+    paths[0].write_text(header + render_leaderboard(rows, result["improvement"]))
+    listed = ("per_episode", *LIST_FIELDS)  # the JSON's only (the CSV keeps one value per cell)
+    keys = [k for k in rows[0] if k not in listed]
+    extra = sorted({k for row in rows for k in row} - set(keys) - set(listed))
     with paths[1].open("w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=keys + extra, restval="")
         writer.writeheader()
         for row in rows:
-            writer.writerow({k: v for k, v in row.items() if k != "per_episode"})
+            writer.writerow({k: v for k, v in row.items() if k not in listed})
     bookkeeping = () if result.get("interrupted") else ("interrupted", "tasks", "finished")
     write_json(paths[2], {k: v for k, v in result.items() if k != "figures" and k not in bookkeeping})
     if figures:
         paths += write_figures(result, out / "figures", jobs)
     return paths
+
+
+LIST_FIELDS = ("training_seeds", "per_seed")
+"""Fields of a learned row that hold lists or mappings (``learned_statistics``): in metrics.json only."""
 
 
 def figure_slug(label: str) -> str:
@@ -865,7 +1099,40 @@ def write_figures(result: dict[str, Any], folder: Path, jobs: int = 1) -> list[P
             drawn[i] = outcome
     paths = [path for i in range(len(pairs)) for path in drawn[i]]
     paths.append(plot_rms_bars(result["rows"], folder / "rms_bars.png"))
+    if any(is_learned(row) for row in result["rows"]):
+        from baselines.figures import plot_performance_profiles
+
+        paths.append(plot_performance_profiles(profile_scores(result["rows"]), folder / "performance_profile.png"))
     return paths
+
+
+def profile_scores(rows: Sequence[dict[str, Any]], metric: str = "rms_position_error") -> dict[str, dict[str, Any]]:
+    """{robot: {row label: array}}: the per-run ``metric`` of the rows the performance profiles draw, for the robots
+    with a learned row: every learned row (PPO and those over seeds: all seeds × scenarios × episodes) and the
+    ``PROFILE_LAWS`` best laws (all their scenarios × episodes): those that are the ``best_law`` of the most
+    scenarios, then by their mean error over all runs; a row flagged wrong way in a scenario is no candidate."""
+    out: dict[str, dict[str, Any]] = {}
+    for robot in dict.fromkeys(row["robot"] for row in rows):
+        mine = [row for row in rows if row["robot"] == robot]
+        if not any(is_learned(row) for row in mine):
+            continue
+        scenarios = list(dict.fromkeys(row["scenario"] for row in mine))
+        winners = [best_law([r for r in mine if r["scenario"] == s], metric) for s in scenarios]
+        wins = [w["controller"] for w in winners if w is not None]
+        candidates = {r["controller"] for r in mine if r["controller"] != "ppo" and not is_learned(r)
+                      and r["controller"] not in LEARNED_ROWS and not r.get("wrong_way", False)}  # fmt: skip
+        mean = {c: np.mean([m[metric] for r in mine if r["controller"] == c for m in r["per_episode"]])
+                for c in candidates}  # fmt: skip
+        laws = sorted(candidates, key=lambda c: (-wins.count(c), mean[c], c))[:PROFILE_LAWS]
+        labels = ordered_labels([r["controller"] for r in mine if r["controller"] == "ppo" or is_learned(r)])
+        labels = laws + labels
+        out[robot] = {label: np.array([m[metric] for r in mine if r["controller"] == label
+                                       for m in r["per_episode"]], dtype=np.float64) for label in labels}  # fmt: skip
+    return out
+
+
+PROFILE_LAWS = 3
+"""The performance profiles draw this many laws per robot (``profile_scores``)."""
 
 
 def _draw_pair(pair: tuple[str, str, dict[str, Any], Path]) -> list[Path]:

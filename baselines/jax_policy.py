@@ -16,8 +16,15 @@ activation, squash (SAC's tanh), normalize ({clip_obs, epsilon} or null), seed, 
 
 ``load_jax_policy(path, env)`` checks the robot, the observation size and options (the same
 messages as ``baselines.ppo_agent.load_agent``); ``make_jax_policy("ppo-jax", env, model)``
-is the hook for ``baselines.evaluate.make_policy`` / the benchmark's rows: ``model=None``
-loads the shipped file ``baselines/pretrained/<algo>-jax_<robot>.npz``.
+is the hook for ``baselines.evaluate.make_policy``: ``model=None`` loads the shipped file
+``baselines/pretrained/<algo>-jax_<robot>.npz`` (the median seed).
+
+Every seed of a shipped run (``tools/ship_jax_run.py``) is in
+``baselines/pretrained/<algo>-jax_<robot>/seed_<s>.npz`` (``shipped_seed_paths``), with the run's
+``record.json`` (``shipped_record``). The benchmark's ``ppo-jax`` / ``sac-jax`` rows run all of
+them: ``SeedSetPolicy`` is one policy over S seeds, seed k driving the k-th of S equal contiguous
+blocks of the batch, each block through that seed's own ``JaxPolicy.predict`` (the same actions,
+bit for bit).
 """
 
 from __future__ import annotations
@@ -30,8 +37,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-
-from baselines.sb3_vec_env import observation_batch, physical_action
 
 Array = np.ndarray
 
@@ -110,6 +115,20 @@ class JaxPolicy:
         return (physical[0] if obs.ndim == 1 else physical), state
 
 
+def observation_batch(observation: Any, size: int, dtype: Any) -> Array:
+    """``observation`` of shape (size,) or (N, size) as an (N, size) array (``baselines.sb3_vec_env``'s, here without
+    its SB3 import: this module needs numpy only); ValueError naming both shapes for any other shape."""
+    obs = np.asarray(observation, dtype=dtype)
+    if obs.shape[-1:] != (size,) or obs.ndim not in (1, 2):
+        raise ValueError(f"observation must have shape ({size},) or (N, {size}), got {obs.shape}")
+    return obs.reshape(-1, size)
+
+
+def physical_action(normalized_action: Array, action_scale: Array) -> Array:
+    """u = action_scale ⊙ clip(a, −1, 1) [rad/s] (``baselines.sb3_vec_env.physical_action``, the same formula)."""
+    return np.asarray(action_scale) * np.clip(normalized_action, -1.0, 1.0)
+
+
 # -- files ---------------------------------------------------------------------------------------
 def save_policy(path: str | Path, arrays: Mapping[str, Array], meta: dict[str, Any]) -> Path:
     """Write the policy file atomically (``<path>.tmp`` + ``os.replace``)."""
@@ -186,6 +205,120 @@ def pretrained_jax_path(name: str, robot: str) -> Path:
     if name not in JAX_AGENTS:
         raise ValueError(f"name must be one of {JAX_AGENTS}, got {name!r}")
     return PRETRAINED_DIR / f"{name}_{robot}.npz"
+
+
+def shipped_seed_dir(name: str, robot: str) -> Path:
+    """The folder of every shipped seed of ``name`` (``JAX_AGENTS``) on ``robot``: ``pretrained/<name>_<robot>/``."""
+    return pretrained_jax_path(name, robot).with_suffix("")
+
+
+def shipped_seed_paths(name: str, robot: str) -> list[Path]:
+    """The shipped seeds' files ``seed_<s>.npz`` of ``name`` on ``robot``, by seed (empty if none is shipped)."""
+    folder = shipped_seed_dir(name, robot)
+    files = folder.glob("seed_*.npz") if folder.is_dir() else []
+    return sorted(files, key=lambda path: int(path.stem.removeprefix("seed_")))
+
+
+def shipped_record(name: str, robot: str) -> dict[str, Any]:
+    """The shipped run's ``record.json`` (``tools/ship_jax_run.py``); {} if there is none."""
+    path = shipped_seed_dir(name, robot) / "record.json"
+    return json.loads(path.read_text()) if path.is_file() else {}
+
+
+class SeedSetPolicy:
+    """Several seeds' ``JaxPolicy`` as one policy: for a batch of S·R observations, seed k (``seeds[k]``) acts
+    on rows k R … (k + 1) R − 1 with its own MLP: the seeds' layers stacked, one batched matmul per layer for all
+    of them (``_stack``; a loop over the seeds' own ``predict`` when their architectures differ, or for sampled
+    actions), the same actions as seed k's own ``JaxPolicy.predict`` on its rows, bit for bit.
+
+    ``row_blocks`` = S tells ``baselines.benchmark.ControllerMix`` how many blocks of sub-envs the row spans.
+    ``observation_size`` is the seeds' (all equal); ``median_seed`` the shipped one (None if unknown)."""
+
+    def __init__(self, policies: list[JaxPolicy], seeds: list[int], median_seed: int | None = None) -> None:
+        if not policies or len(policies) != len(seeds):
+            raise ValueError(f"a seed set needs one policy per seed, got {len(policies)} policies for seeds {seeds}")
+        sizes = {policy.observation_size for policy in policies}
+        if len(sizes) != 1:
+            raise ValueError(f"the seeds' policies read observations of different sizes {sorted(sizes)}")
+        if median_seed is not None and median_seed not in seeds:
+            raise ValueError(f"median_seed must be one of the seeds {seeds}, got {median_seed!r}")
+        self.policies, self.seeds, self.median_seed = list(policies), list(seeds), median_seed
+        self.observation_size = sizes.pop()
+        self.row_blocks = len(policies)
+        self.meta = policies[0].meta
+        self.stacked = self._stack()
+
+    def _stack(self) -> dict[str, Any] | None:
+        """The seeds' arrays stacked along a leading seed axis, when they share one architecture (layer shapes,
+        activation, squash, normalisation, action scale): one batched matmul per layer for all seeds. None
+        otherwise (``predict`` then loops over the seeds)."""
+        first = self.policies[0]
+        same = all(
+            [w.shape for w, _ in p.layers] == [w.shape for w, _ in first.layers] and p.activation is first.activation
+            and p.squash == first.squash and p.normalize == first.normalize
+            and np.array_equal(p.action_scale, first.action_scale)
+            for p in self.policies
+        )  # fmt: skip
+        if not same:
+            return None
+        stacked: dict[str, Any] = {
+            "layers": [(np.stack([p.layers[i][0] for p in self.policies]),
+                        np.stack([p.layers[i][1] for p in self.policies])[:, None, :])
+                       for i in range(len(first.layers))],
+        }  # fmt: skip
+        if first.normalize:
+            stacked["mean"] = np.stack([p.obs_mean for p in self.policies])[:, None, :]
+            stacked["scale"] = np.stack([p.obs_scale for p in self.policies])[:, None, :]
+        return stacked
+
+    def predict(
+        self,
+        observation: Array,
+        state: Any = None,
+        episode_start: Array | None = None,
+        deterministic: bool = True,
+    ) -> tuple[Array, Any]:
+        """Actions for (S R, k) observations, seed-major (class docstring); ``state`` passes through."""
+        obs = np.asarray(observation)
+        count = len(self.policies)
+        if obs.ndim != 2 or len(obs) % count:
+            raise ValueError(f"a seed set of {count} seeds needs a batch of a multiple of {count} observations, "
+                             f"got shape {obs.shape}")  # fmt: skip
+        rows = len(obs) // count
+        if self.stacked is None or not deterministic:  # each seed's own predict (its own noise stream)
+            parts = [policy.predict(obs[k * rows : (k + 1) * rows], deterministic=deterministic)[0]
+                     for k, policy in enumerate(self.policies)]  # fmt: skip
+            return np.concatenate(parts), state
+        # JaxPolicy.forward and predict, step by step, on a (S, R, k) stack: the same operations on the same
+        # operands (np.matmul multiplies each seed's (R, k) slice as the 2-D product does; the tests check the bits)
+        first = self.policies[0]
+        x = observation_batch(obs, self.observation_size, np.float64).reshape(count, rows, self.observation_size)
+        if first.normalize:
+            clip = first.normalize["clip_obs"]
+            x = np.clip((x - self.stacked["mean"]) * self.stacked["scale"], -clip, clip)
+        layers = self.stacked["layers"]
+        for w, b in layers[:-1]:
+            x = first.activation(np.matmul(x, w) + b)
+        w, b = layers[-1]
+        out = np.matmul(x, w) + b
+        action = np.tanh(out[..., : first.action_scale.size]) if first.squash else out
+        physical = physical_action(action, first.action_scale).astype(np.float32)
+        return physical.reshape(count * rows, -1), state
+
+
+def load_seed_set(name: str, env: Any) -> SeedSetPolicy:
+    """Every shipped seed of ``name`` (``JAX_AGENTS``) for ``env``'s robot as one ``SeedSetPolicy``;
+    FileNotFoundError naming the folder if none is shipped."""
+    robot = env.unwrapped.task.robot.name
+    paths = shipped_seed_paths(name, robot)
+    if not paths:
+        raise FileNotFoundError(f"no {name} seeds are shipped for robot {robot!r} (expected "
+                                f"{shipped_seed_dir(name, robot)}/seed_<s>.npz); ship a finished run with "
+                                "'python tools/ship_jax_run.py RUN_DIR'")  # fmt: skip
+    policies = [make_jax_policy(name, env, path) for path in paths]
+    seeds = [int(path.stem.removeprefix("seed_")) for path in paths]
+    median = shipped_record(name, robot).get("median_seed")
+    return SeedSetPolicy(policies, seeds, median if median in seeds else None)
 
 
 def make_jax_policy(name: str, env: Any, model: str | Path | None = None) -> JaxPolicy:

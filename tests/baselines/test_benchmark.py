@@ -31,13 +31,16 @@ def test_every_promised_file_exists(quick_run):
         assert (quick_run / name).stat().st_size > 0, name
     labels = benchmark.controller_labels(benchmark.CONTROLLERS)  # the report's gains and the tuned ones
     assert labels == ["static", "static (tuned)", "dynamic", "dynamic (tuned)", "hybrid", "hybrid (tuned)",
-                      "lyapunov", "lyapunov (tuned)", "mpc", "pure_pursuit", "stanley", "ppo"]
+                      "lyapunov", "lyapunov (tuned)", "mpc", "mpc (tuned)", "pure_pursuit", "pure_pursuit (tuned)",
+                      "stanley", "stanley (tuned)", "ppo", "ppo-jax", "sac-jax"]  # fmt: skip
     for robot in BENCHMARK_ROBOTS:  # the five types, (3,0) to (1,2); "wheeled" (any table) is no row
         assert "ppo" in benchmark.controllers_for(robot, labels)
         for label in benchmark.controllers_for(robot, labels):
             for kind in ("trajectory", "errors"):
                 assert (quick_run / "figures" / f"{robot}_{benchmark.figure_slug(label)}_{kind}.png").is_file()
-    assert not (quick_run / "figures" / "diff_drive_stanley_trajectory.png").exists()  # stanley: tricycle only
+    for robot in BENCHMARK_ROBOTS:  # a row that does not drive a robot (e.g. no shipped seeds) has no figure of it
+        for label in set(labels) - set(benchmark.controllers_for(robot, labels)):
+            assert not (quick_run / "figures" / f"{robot}_{benchmark.figure_slug(label)}_trajectory.png").exists()
     rows = json.loads((quick_run / "metrics.json").read_text())["rows"]
     cases = {(r["robot"], r["scenario"], r["controller"]) for r in rows}
     assert cases == {(r, s.name, c) for r in BENCHMARK_ROBOTS for s in QUICK_SUITE
@@ -103,11 +106,13 @@ def test_figures_are_real_images_with_content(quick_run):
 def check_figures(out, robots):
     from matplotlib.image import imread
 
-    from baselines.figures import bar_figure_size
+    from baselines.figures import bar_figure_size, profile_figure_size
 
     bars = round(100 * bar_figure_size(robots)[1])  # 2 + 3 in per robot panel, 100 dpi
     assert bars == 100 * (2 + 3 * robots)
-    sizes = {"trajectory": (600, 800), "errors": (800, 800), "bars": (bars, 1000)}  # (height, width) [px]
+    learned = {r["robot"] for r in json.loads((out / "metrics.json").read_text())["rows"] if "training_seeds" in r}
+    profile = (round(100 * profile_figure_size(len(learned))[1]), 1000)  # a panel per robot with rows over seeds
+    sizes = {"trajectory": (600, 800), "errors": (800, 800), "bars": (bars, 1000), "profile": profile}  # (h, w) [px]
     for path in sorted((out / "figures").glob("*.png")):
         image = imread(path)
         assert image.shape[:2] == sizes[path.stem.split("_")[-1]], path.name
@@ -298,12 +303,15 @@ def test_a_small_run_writes_every_promised_file(small_run):
     rows = json.loads((out / "metrics.json").read_text())["rows"]
     expected = [(r, s.name, c) for r in SMALL_ROBOTS for s in SMALL_SUITE for c in benchmark.controllers_for(r, labels)]
     assert [(r["robot"], r["scenario"], r["controller"]) for r in rows] == expected  # suite order, whatever the groups
-    assert all(len(r["per_episode"]) == (2 if r["scenario"] == "random" else 1) for r in rows)
+    seeds = {(r["robot"], r["controller"]): r.get("seeds", 1) for r in rows}  # a row over seeds: each seed's
+    assert all(len(r["per_episode"]) == (2 if r["scenario"] == "random" else 1) * seeds[(r["robot"], r["controller"])]
+               for r in rows)  # episodes  # fmt: skip
     assert all(row["solver_failures"] >= 0 for row in rows if row["controller"] == "mpc")
     assert "solver_failures" not in next(row for row in rows if row["controller"] == "lyapunov")
     header = (out / "metrics.csv").read_text().splitlines()[0].split(",")
     assert {"robot", "scenario", "controller", "rms_position_error", "rms_heading_error"} <= set(header)
-    assert "not run" not in (out / "leaderboard.md").read_text()  # every law drives both robots (agents.why_not)
+    board = (out / "leaderboard.md").read_text()  # every law drives both robots (agents.why_not); the rows over
+    assert all("not run: no shipped" in line for line in board.splitlines() if "not run" in line)  # seeds: if shipped
 
 
 @pytest.mark.parametrize(

@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from baselines import robustness
+from baselines import robots, robustness
 from baselines.benchmark import CONTROLLERS, controllers_for
 from baselines.cli import main
 from baselines.robots import BENCHMARK_ROBOTS
@@ -30,7 +30,8 @@ def test_the_grid_is_the_issues():
     per_robot = {robot: controllers_for(robot, robustness.DEFAULT_CONTROLLERS) for robot in BENCHMARK_ROBOTS}
     assert len(work) == 22 * sum(len(names) for names in per_robot.values())
     assert list(dict.fromkeys(b.robot for b in work)) == list(BENCHMARK_ROBOTS)
-    assert {b.controller for b in work} == set(CONTROLLERS) - {"mpc"}  # PPO included
+    driving = {c for c in CONTROLLERS if any(robots.drives(r, c) for r in BENCHMARK_ROBOTS)}  # rows over seeds:
+    assert {b.controller for b in work} == driving - {"mpc"}  # PPO included; where shipped
     assert {b.robot for b in work if b.controller == "stanley"} == set(BENCHMARK_ROBOTS)
     assert {b.robot for b in work if b.controller == "ppo"} == set(BENCHMARK_ROBOTS)
     assert robustness.EPISODES >= 16
@@ -140,7 +141,7 @@ def test_the_quick_run_writes_tables_csv_json_and_one_figure_per_robot_and_axis(
         rows = list(csv.DictReader(handle))
     assert len(rows) == len(robustness.blocks(quick=True))
     document = json.loads((quick_run / "metrics.json").read_text())
-    assert all(len(row["per_episode"]) == robustness.QUICK_EPISODES for row in document["rows"])
+    assert all(len(row["per_episode"]) == robustness.QUICK_EPISODES * row.get("seeds", 1) for row in document["rows"])
     assert {c["axis"] for c in document["target"]} == {"plant_scale", "motor_time_constant", "action_delay"}
     for row in document["rows"]:
         assert 0.0 <= row["failure_rate"] <= 1.0 and row["cvar_rms_position_error"] >= row["rms_position_error"]
@@ -198,7 +199,7 @@ def test_a_small_sweep_writes_tables_csv_json_and_one_figure_per_axis(tmp_path):
     assert [(r["axis"], float(r["value"]), r["controller"]) for r in rows] == [(b.axis, b.value, b.controller)
                                                                                 for b in work]  # fmt: skip
     document = json.loads((out / "metrics.json").read_text())
-    assert all(len(row["per_episode"]) == 2 for row in document["rows"])
+    assert all(len(row["per_episode"]) == 2 * row.get("seeds", 1) for row in document["rows"])  # × seeds if learned
     assert {c["axis"] for c in document["target"]} == set(axes)
     for row in document["rows"]:
         assert 0.0 <= row["failure_rate"] <= 1.0 and row["cvar_rms_position_error"] >= row["rms_position_error"]
