@@ -12,7 +12,7 @@ activation, squash (SAC's tanh), normalize ({clip_obs, epsilon} or null), seed, 
 * o_n = clip((o − μ) / sqrt(σ² + ε), −c, c) if normalised;
 * PPO: a = μ_φ(o_n) (deterministic) or a ~ N(μ_φ(o_n), exp(log σ)²); SAC: the actor's output
   is [μ, log σ] (log σ clipped to [−20, 2]) and a = tanh(μ) or tanh of a sample;
-* u = action_scale ⊙ clip(a, −1, 1) [rad/s] (``baselines.sb3_vec_env.physical_action``).
+* u = action_scale ⊙ clip(a, −1, 1) [rad/s] (``baselines.policy_io.physical_action``).
 
 ``load_jax_policy(path, env)`` checks the robot, the observation size and options (the same
 messages as ``baselines.ppo_agent.load_agent``); ``make_jax_policy("ppo-jax", env, model)``
@@ -37,6 +37,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from baselines.policy_io import observation_batch, physical_action
 
 Array = np.ndarray
 
@@ -113,20 +115,6 @@ class JaxPolicy:
             action = out if deterministic else out + np.exp(self.log_std) * self.rng.standard_normal(out.shape)
         physical = physical_action(action, self.action_scale).astype(np.float32)
         return (physical[0] if obs.ndim == 1 else physical), state
-
-
-def observation_batch(observation: Any, size: int, dtype: Any) -> Array:
-    """``observation`` of shape (size,) or (N, size) as an (N, size) array (``baselines.sb3_vec_env``'s, here without
-    its SB3 import: this module needs numpy only); ValueError naming both shapes for any other shape."""
-    obs = np.asarray(observation, dtype=dtype)
-    if obs.shape[-1:] != (size,) or obs.ndim not in (1, 2):
-        raise ValueError(f"observation must have shape ({size},) or (N, {size}), got {obs.shape}")
-    return obs.reshape(-1, size)
-
-
-def physical_action(normalized_action: Array, action_scale: Array) -> Array:
-    """u = action_scale ⊙ clip(a, −1, 1) [rad/s] (``baselines.sb3_vec_env.physical_action``, the same formula)."""
-    return np.asarray(action_scale) * np.clip(normalized_action, -1.0, 1.0)
 
 
 # -- files ---------------------------------------------------------------------------------------

@@ -29,7 +29,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from baselines.sb3_vec_env import observation_batch, physical_action
+from baselines.policy_io import observation_batch, physical_action
 from mobile_envs import ROBOT_ENV_IDS
 
 Array = np.ndarray

@@ -49,6 +49,8 @@ from gymnasium import spaces
 from stable_baselines3.common.vec_env import VecEnv
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvIndices, VecEnvObs, VecEnvStepReturn
 
+from baselines.policy_io import physical_action
+
 Array = np.ndarray
 
 
@@ -62,11 +64,6 @@ def check_action_scale(action_scale: Sequence[float], action_space: spaces.Box) 
             f"{high.tolist()}, got {np.asarray(action_scale).tolist()}"
         )
     return scale
-
-
-def physical_action(normalized_action: Array, action_scale: Array) -> Array:
-    """u = action_scale ⊙ clip(a, −1, 1): the policy's action a in [−1, 1] in physical units [rad/s]."""
-    return np.asarray(action_scale) * np.clip(normalized_action, -1.0, 1.0)
 
 
 def unit_box(size: int) -> spaces.Box:
@@ -214,13 +211,3 @@ class SB3VecEnv(VecEnv):
 
     def get_images(self) -> Sequence[Array | None]:
         return [None for _ in range(self.num_envs)]
-
-
-def observation_batch(observation: Any, size: int, dtype: Any) -> np.ndarray:
-    """``observation`` of shape (size,) or (N, size) as an (N, size) array of ``dtype`` (a policy's ``predict`` input).
-
-    ValueError naming both shapes for any other shape."""
-    obs = np.asarray(observation, dtype=dtype)
-    if obs.shape[-1:] != (size,) or obs.ndim not in (1, 2):
-        raise ValueError(f"observation must have shape ({size},) or (N, {size}), got {obs.shape}")
-    return obs.reshape(-1, size)
