@@ -376,6 +376,36 @@ def target_check(rows: Sequence[dict[str, Any]], learned: str = "ppo") -> list[d
     return checks
 
 
+def seed_targets(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The target per training seed of each row over seeds (``LEARNED_ROWS``): for robot, row and seed, at how many
+    points of the target region that seed alone (its CVaR over its own episodes) is at most the best analytic law's
+    CVaR (``target_check``; neither PPO nor another row over seeds counts as a law)."""
+    laws = [r for r in rows if r["controller"] != "ppo" and r["controller"] not in LEARNED_ROWS]
+    out = []
+    for (robot, label), learned in _group(r for r in rows if "training_seeds" in r):
+        for seed in learned[0]["training_seeds"]:
+            own = [{**r, "controller": f"{label} seed {seed}",
+                    "cvar_rms_position_error": cvar([m["rms_position_error"] for m in r["per_episode"]
+                                                     if m["training_seed"] == seed])} for r in learned]  # fmt: skip
+            checks = target_check([*laws, *own], learned=f"{label} seed {seed}")
+            out.append({"robot": robot, "controller": label, "seed": seed, "met": sum(c["met"] for c in checks),
+                        "points": len(checks)})  # fmt: skip
+    return out
+
+
+def _group(rows: Any) -> list[tuple[tuple[str, str], list[dict[str, Any]]]]:
+    groups: dict[tuple[str, str], list[dict[str, Any]]] = {}
+    for row in rows:
+        groups.setdefault((row["robot"], row["controller"]), []).append(row)
+    return list(groups.items())
+
+
+def render_seed_targets(found: Sequence[dict[str, Any]]) -> str:
+    """``seed_targets`` as a markdown table: per robot and row over seeds, each seed's points met."""
+    table = [[f["robot"], f["controller"], str(f["seed"]), f"{f['met']} of {f['points']}"] for f in found]
+    return "\n".join(markdown_table(["robot", "row", "training seed", "target met at"], table))
+
+
 def render_target(checks: Sequence[dict[str, Any]], learned: str = "ppo") -> str:
     """The target check as a markdown table and a one-line count per robot."""
     table = [
@@ -415,6 +445,11 @@ def write_outputs(
     if checks:
         target = ("## Target: PPO's CVaR at most the best analytic law's (|δ| ≤ 10 %, τ ≤ 0.05 s, k ≤ 1)\n\n"
                   + render_target(checks) + "\n\n")  # fmt: skip
+    per_seed = seed_targets(rows)
+    if per_seed:
+        target += ("## The same target per training seed of the rows over seeds\n\nEach seed's CVaR over its own "
+                   "episodes against the best analytic law's, at the same points.\n\n" + render_seed_targets(per_seed)
+                   + "\n\n")  # fmt: skip
     paths[0].write_text(header + interrupted + target + "## Every point\n\n" + render_tables(rows, requested))
     keys = [key for key in rows[0] if key != "per_episode"]
     keys += [key for key in LEARNED_KEYS if key != "training_seeds" and key not in keys

@@ -209,3 +209,21 @@ def test_a_small_sweep_writes_tables_csv_json_and_one_figure_per_axis(tmp_path):
     absent = [c for c in robustness.DEFAULT_CONTROLLERS if c not in controllers_for("omni", CONTROLLERS)]
     if absent:  # a law that does not drive the robot says why (agents.why_not)
         assert "Not run on omni: " in text
+
+
+def test_the_target_per_training_seed_counts_each_seeds_own_episodes():
+    """Two target points; the law's CVaR 0.10 m at both. Seed 0's episodes (0.05, 0.07) beat it at both points,
+    seed 1's (0.2, 0.3) at neither; a worse PPO row and a wrong-way law do not count as the law to beat."""
+
+    def row(controller, value, cvar, **extra):
+        return {"robot": "diff_drive", "axis": "plant_scale", "value": value, "controller": controller,
+                "cvar_rms_position_error": cvar, "wrong_way": False, **extra}  # fmt: skip
+
+    episodes = [{"rms_position_error": e, "training_seed": s} for s, e in ((0, 0.05), (0, 0.07), (1, 0.2), (1, 0.3))]
+    rows = []
+    for value in (0.0, 0.05):
+        rows += [row("static", value, 0.10), row("ppo", value, 0.01), row("lyapunov", value, 0.001, wrong_way=True),
+                 row("ppo-jax", value, 0.25, training_seeds=[0, 1], per_episode=episodes)]  # fmt: skip
+    found = robustness.seed_targets(rows)
+    assert [(f["seed"], f["met"], f["points"]) for f in found] == [(0, 2, 2), (1, 0, 2)]
+    assert "0 of 2" in robustness.render_seed_targets(found)
