@@ -19,8 +19,11 @@ all points and controllers meet the same references and starts (common random nu
 curve's changes come from the plant, not from other draws). The controllers' nominal model
 stays the default robot's, and the controller list is the benchmark's
 (``baselines.benchmark.CONTROLLERS``), PPO included, except MPC by default
-(``DEFAULT_CONTROLLERS``): its solves (about 0.7 ms every five periods, one row at a time)
-would take the sweep to about four minutes on a 2-core machine; ``--controllers mpc …`` adds it.
+and the rows over training seeds (``DEFAULT_CONTROLLERS``): MPC's solves (about 0.7 ms every five periods, one
+row at a time) would take the sweep to about four minutes on a 2-core machine, and a row over S training seeds
+(``ppo-jax``, ``sac-jax``) runs S times a law's episodes (the sweep: 96 s without them, 263 s with ``ppo-jax``'s
+5–8 seeds per robot, measured on 2026-12-18); ``--controllers mpc …`` or ``--controllers … ppo-jax`` adds them
+(docs/robustness was made with ``ppo-jax``).
 ``--gains both`` (or ``tuned``) adds the analytic laws with the tuned gains of
 ``agents/tuned_gains.yml`` as rows ``NAME (tuned)`` (the benchmark's labels; dashed in the
 figures, in their law's colour); the default is the report's gains, which keeps the full sweep
@@ -102,7 +105,9 @@ from baselines.markdown import markdown_table
 from baselines.robots import BENCHMARK_ROBOTS, LEARNED_ROWS
 from baselines.scenarios import SEED, Scenario, scenario
 
-DEFAULT_CONTROLLERS = tuple(name for name in CONTROLLERS if name != "mpc")  # MPC: its cost (module docstring)
+DEFAULT_CONTROLLERS = tuple(name for name in CONTROLLERS if name != "mpc" and name not in LEARNED_ROWS)  # their cost
+"""The sweep's controllers unless ``--controllers`` names others: the benchmark's but MPC and the rows over training
+seeds (module docstring)."""
 
 EPISODES = 16
 QUICK_EPISODES = 2
@@ -331,7 +336,7 @@ def render_tables(rows: Sequence[dict[str, Any]], requested: Sequence[str] = ())
             header = [spec.label, "controller", "RMS e mean [m]", "RMS e worst half (CVaR 0.5) [m]",
                       "failure rate", "RMS e_θ mean [rad]"]  # fmt: skip
             if with_seeds:
-                header.append("RMS e IQM over seeds × episodes [95 % interval] [m]")
+                header.append("RMS e IQM over seeds × episodes (95 % interval) [m]")
             lines += markdown_table(header, table)
             lines += ["", WRONG_WAY_NOTE, ""] if flagged else [""]
             absent = [(c, why_not_row(robot, c)) for c in controllers
@@ -501,7 +506,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
         default=None,
         choices=CONTROLLERS,
         metavar="NAME",
-        help=f"controllers to run (default: {', '.join(DEFAULT_CONTROLLERS)}: the benchmark's but MPC)",
+        help=f"controllers to run (default: {', '.join(DEFAULT_CONTROLLERS)}: the benchmark's but MPC and the "
+        "rows over training seeds, ppo-jax and sac-jax)",
     )
     parser.add_argument(
         "--gains",

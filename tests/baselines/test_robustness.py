@@ -25,13 +25,13 @@ def test_the_grid_is_the_issues():
     assert AXES["action_delay"].values == (0, 1, 2, 4)
     assert AXES["wheel_slip"].values == (0.0, 0.02, 0.05, 0.1)
     work = robustness.blocks()
-    # robots × points × controllers: the benchmark's list but MPC, each on the robots it drives
+    # robots × points × controllers: the benchmark's list but MPC and the rows over seeds, each where it drives
     # (baselines.robots.drives: every law and PPO on all five types)
     per_robot = {robot: controllers_for(robot, robustness.DEFAULT_CONTROLLERS) for robot in BENCHMARK_ROBOTS}
     assert len(work) == 22 * sum(len(names) for names in per_robot.values())
     assert list(dict.fromkeys(b.robot for b in work)) == list(BENCHMARK_ROBOTS)
     driving = {c for c in CONTROLLERS if any(robots.drives(r, c) for r in BENCHMARK_ROBOTS)}  # rows over seeds:
-    assert {b.controller for b in work} == driving - {"mpc"}  # PPO included; where shipped
+    assert {b.controller for b in work} == driving - {"mpc", *robots.LEARNED_ROWS}  # PPO included, not by default
     assert {b.robot for b in work if b.controller == "stanley"} == set(BENCHMARK_ROBOTS)
     assert {b.robot for b in work if b.controller == "ppo"} == set(BENCHMARK_ROBOTS)
     assert robustness.EPISODES >= 16
