@@ -15,11 +15,13 @@ import pytest
 psutil = pytest.importorskip("psutil")
 
 ROOT = Path(__file__).resolve().parents[2]
+# Enough work that no run ends within the test's wait (about 30 s each on the 2-core machine, stopped after ~2 s;
+# the laws, compiled, run a small suite in a few seconds).
 COMMANDS = {
-    "benchmark": ["benchmark", "--robots", "diff_drive", "--controllers", "static", "lyapunov", "--gains", "report",
-                  "--episodes", "32"],
-    "robustness": ["robustness", "--robots", "diff_drive", "--controllers", "static", "lyapunov", "--axes",
-                   "plant_scale", "--episodes", "32"],
+    "benchmark": ["benchmark", "--robots", "diff_drive", "tricycle", "--controllers", "static", "dynamic", "hybrid",
+                  "lyapunov", "--gains", "both", "--episodes", "64"],
+    "robustness": ["robustness", "--robots", "diff_drive", "tricycle", "--controllers", "static", "dynamic",
+                   "hybrid", "lyapunov", "--axes", "plant_scale", "--episodes", "64"],
 }  # fmt: skip
 STOP_WITHIN = 5.0  # [s]
 
