@@ -68,7 +68,7 @@ def _strata(scores: Scores, name: str = "scores") -> list[Array]:
 
 def iqm(scores: Scores) -> float:
     """The interquartile mean of all scores (every task pooled): ``trim_mean(x, 0.25)``."""
-    from scipy.stats import trim_mean
+    trim_mean = _scipy_stats("trim_mean")
 
     return float(trim_mean(np.concatenate(_strata(scores)), TRIM))
 
@@ -88,7 +88,7 @@ def iqm_interval(
     """The IQM with a stratified bootstrap interval (module docstring); ``scores`` one array or {task: array}.
 
     A task with one score only contributes it to every resample (it cannot vary)."""
-    from scipy.stats import bootstrap, trim_mean
+    bootstrap, trim_mean = _scipy_stats("bootstrap", "trim_mean")
 
     _check_confidence(confidence)
     strata = _strata(scores)
@@ -153,7 +153,7 @@ def improvement_interval(
 
     A task's sample of one score (e.g. a deterministic law's one episode of that task) is a constant of every
     resample, as in ``iqm_interval``; if no sample has two scores the interval is the point."""
-    from scipy.stats import bootstrap
+    bootstrap = _scipy_stats("bootstrap")
 
     _check_confidence(confidence)
     xs, ys = _paired_strata(x, y)
@@ -245,3 +245,15 @@ def summarize(
                 estimate = improvement_interval(values, scores[other], seed=seed, n_resamples=n_resamples)
                 out[name]["improvement"][other] = estimate
     return out
+
+
+def _scipy_stats(*names: str) -> Any:
+    """``scipy.stats``' functions ``names`` (one, or a tuple), or DependencyNotInstalled with the pip command."""
+    try:
+        import scipy.stats
+    except ImportError as error:
+        from gymnasium.error import DependencyNotInstalled
+
+        raise DependencyNotInstalled('the statistics need scipy: pip install "mobile-envs[rl]"') from error
+    found = tuple(getattr(scipy.stats, name) for name in names)
+    return found[0] if len(found) == 1 else found
