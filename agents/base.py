@@ -319,7 +319,7 @@ class Controller:
             if not all(map(math.isfinite, values)):
                 raise ValueError(f"observation must be finite, got {values}")
             law_state = self.begin_state(scalar, 1, state, episode_start)
-            kernel = self._law_kernel(params, law_state)
+            kernel = self._law_kernel(params)
             if kernel is not None:
                 actions, law_state = kernel(scalar, values, params, law_state)
             else:  # the entries the law reads, saturated as act does (the same numbers), made on demand
@@ -329,7 +329,7 @@ class Controller:
             raise ValueError(f"observation must be finite, got {obs.tolist()}")
         columns = np.ascontiguousarray(np.atleast_2d(obs).T, dtype=np.float64)
         law_state = self.begin_state(np, columns.shape[1], state, episode_start)
-        kernel = self._law_kernel(params, law_state)
+        kernel = self._law_kernel(params)
         if kernel is not None and columns.shape[1] <= FLOAT_BATCH and self._has_float_fields(params):
             action, law_state = kernel.over_rows(np.atleast_2d(obs).tolist(), params, law_state)
             action = action.astype(np.float32)
@@ -364,10 +364,10 @@ class Controller:
         return start
 
     # -- helpers ----------------------------------------------------------------------------------
-    def _law_kernel(self, params: Any, state: Any) -> LawKernel | None:
-        """``act`` compiled for parameters and states of these structures (``agents.law_kernel``), built at the first
-        call and kept per structure; None for a law the tracer cannot follow."""
-        key = (type(params), getattr(params, "table", None), state == (), type(state))
+    def _law_kernel(self, params: Any) -> LawKernel | None:
+        """``act`` compiled for parameters of this structure (``agents.law_kernel``; the state's is the law's own),
+        built at the first call and kept per structure; None for a law the tracer cannot follow."""
+        key = (type(params), getattr(params, "table", None))
         kernels = self.__dict__.setdefault("_kernels", {})
         if key not in kernels:
             kernels[key] = LawKernel.build(self, params, self.initial_state(scalar, 0.0))

@@ -3,7 +3,7 @@
 ``Controller.act`` (``agents.base``) stays the definition of every law, and the code that runs
 under ``jax.jit``. Interpreted at every call it costs a few hundred Python operations (the
 nominal table's view, the IKM's rows per wheel, the law's named tuples): on one observation
-~100–200 µs, several times the env's step. ``LawKernel`` traces it **once** per controller
+several times the env's step. ``LawKernel`` traces it **once** per controller
 and parameter structure with ``mobile_envs.compile.compile_groups`` (the tracer of the robot
 models: constants folded, the gains and the table's angles among them, common subexpressions
 shared, trivial operations dropped) into
@@ -84,20 +84,22 @@ class LawKernel:
     def __call__(self, xp: Any, fields: Any, params: Any, state: Any, rows: int | None = None) -> tuple[list, Any]:
         """(actions, state) of one call: ``fields`` the observation's entries in layout order (floats, or the
         rows of a (k, N) array), ``rows`` N for the numpy path (constant state leaves are broadcast to it)."""
-        if self._params_leaves[0] is not params:  # the same object from call to call, as a rule
-            self._params_leaves = (params, self._params_code.flatten(params))
-        actions, leaves = self.function(xp, fields, self._params_leaves[1], self._state_code.flatten(state))
+        actions, leaves = self.function(xp, fields, self._leaves_of(params), self._state_code.flatten(state))
         if rows is not None:
             leaves = [np.full(rows, leaf) if constant else leaf
                       for leaf, constant in zip(leaves, self.constant_state, strict=True)]  # fmt: skip
         return actions, self._state_code.unflatten(leaves)
 
+    def _leaves_of(self, params: Any) -> list[Any]:
+        """``params``' leaves, kept while the object is the same (as a rule from call to call)."""
+        if self._params_leaves[0] is not params:
+            self._params_leaves = (params, self._params_code.flatten(params))
+        return self._params_leaves[1]
+
     def over_rows(self, rows: list[list[float]], params: Any, state: Any) -> tuple[Any, Any]:
         """(actions (N, m) float64, state) of a small batch, each row on Python floats (the numpy path's bits:
         ``mobile_envs.backend.scalar``), for ``params`` of float fields and a state of (N,) arrays."""
-        if self._params_leaves[0] is not params:
-            self._params_leaves = (params, self._params_code.flatten(params))
-        param_leaves, n = self._params_leaves[1], len(rows)
+        param_leaves, n = self._leaves_of(params), len(rows)
         columns = [np.broadcast_to(leaf, (n,)).tolist() for leaf in self._state_code.flatten(state)]
         actions, after = [], []
         for j, values in enumerate(rows):

@@ -856,14 +856,11 @@ class MPC(Controller):
         (``_twist_actions``, compiled once)."""
         if self.mode == "actions":
             return np.asarray(inputs, dtype=np.float64)
-        kernel = self.__dict__.get("_twist_kernel")
-        if kernel is None or kernel[0] is not type(params):
-            kernel = self._twist_kernel = (type(params), _compile_twist_actions(self, params), [None, []])
-        _, function, held = kernel
-        if held[0] is not params:  # the parameters' leaves, kept while the object is the same
-            held[0], held[1] = params, flatten(params)
+        function = self.__dict__.get("_twist_function")
+        if function is None:  # the nominal parameters' structure is the robot's: one trace per controller
+            function = self._twist_function = _compile_twist_actions(self, params)
         angles = self._start_angles(row, params).tolist()
-        rates = function(scalar, [float(v) for v in inputs], angles, held[1])[0]
+        rates = function(scalar, [float(v) for v in inputs], angles, flatten(params))[0]
         return np.nan_to_num(np.asarray(rates, dtype=np.float64), nan=0.0, posinf=0.0, neginf=0.0)
 
     def _twist_actions(self, xp: Any, inputs: list[Any], angles: list[Any], params: Any) -> list[Any]:

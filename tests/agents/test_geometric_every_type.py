@@ -94,18 +94,24 @@ def _fields(controller, path, speed: float = REFERENCE_SPEED, measured_speed: fl
     reference's speed, the measured speed, every steering angle 0 and every castor at its table angle (trailing)."""
     layout = controller.layout
     fields = {name: 0.0 for name in layout.names}
-    samples = [(0.0, ("position_error_x", "position_error_y", "heading_error_sin", "heading_error_cos"))]
-    samples += [(t, (f"preview_x_{t:g}s", f"preview_y_{t:g}s", f"preview_heading_sin_{t:g}s",
-                     f"preview_heading_cos_{t:g}s")) for t in layout.preview_times]  # fmt: skip
-    for t, names in samples:
-        x, y, heading = path(t)
-        fields.update(zip(names, (x, y, math.sin(heading), math.cos(heading)), strict=True))
+    _put_path(fields, layout, path, math)
     fields["reference_speed"] = speed
     fields["speed"] = measured_speed
     geometry = controller.geometry
     for i, name in zip(geometry.castors, geometry.castor_fields, strict=True):
         fields[name] = controller.table.wheels[i].beta
     return fields
+
+
+def _put_path(fields, layout, path, xp):
+    """The current sample (t = 0) and the preview's of ``path(t) -> (x, y, heading)`` into ``fields``: position and
+    heading's sine and cosine, in the robot frame (``xp``: math for floats, numpy for arrays)."""
+    samples = [(0.0, ("position_error_x", "position_error_y", "heading_error_sin", "heading_error_cos"))]
+    samples += [(t, (f"preview_x_{t:g}s", f"preview_y_{t:g}s", f"preview_heading_sin_{t:g}s",
+                     f"preview_heading_cos_{t:g}s")) for t in layout.preview_times]  # fmt: skip
+    for t, names in samples:
+        x, y, heading = path(t)
+        fields.update(zip(names, (x, y, xp.sin(heading), xp.cos(heading)), strict=True))
 
 
 def _law(controller, fields):
@@ -274,12 +280,7 @@ def _random_arcs(controller, rows: int, seed: int = 0) -> dict[str, np.ndarray]:
         c, si = np.cos(psi0), np.sin(psi0)
         return x0 + c * chord_x - si * chord_y, y0 + si * chord_x + c * chord_y, psi0 + turn
 
-    samples = [(0.0, ("position_error_x", "position_error_y", "heading_error_sin", "heading_error_cos"))]
-    samples += [(t, (f"preview_x_{t:g}s", f"preview_y_{t:g}s", f"preview_heading_sin_{t:g}s",
-                     f"preview_heading_cos_{t:g}s")) for t in layout.preview_times]  # fmt: skip
-    for t, names in samples:
-        x, y, heading = arc(t)
-        fields.update(zip(names, (x, y, np.sin(heading), np.cos(heading)), strict=True))
+    _put_path(fields, layout, arc, np)
     fields["reference_speed"] = speed
     for name in layout.names:
         if "angle" in name:

@@ -56,7 +56,7 @@ def test_the_batch_sizes_cover_both_batch_paths():
 @pytest.mark.parametrize(("robot", "law"), PAIRS)
 def test_every_law_on_every_type_has_a_kernel(robot, law):
     controller, _ = recorded(robot, law)
-    assert controller._law_kernel(controller.nominal_params, controller.initial_state(scalar, 0.0)) is not None
+    assert controller._law_kernel(controller.nominal_params) is not None
 
 
 @pytest.mark.parametrize(("robot", "law"), PAIRS)
@@ -112,7 +112,7 @@ def test_a_law_the_tracer_cannot_follow_runs_interpreted():
     env = gym.make("mobile_envs/DiffDrive-v0")
     controller = BranchingStatic.from_env(env)
     observation, _ = env.reset(seed=0)
-    assert controller._law_kernel(controller.nominal_params, ()) is None
+    assert controller._law_kernel(controller.nominal_params) is None
     action, _ = controller.predict(observation)
     *expected, _ = controller.act(scalar, controller.nominal_params, list(map(float, observation)), ())
     np.testing.assert_array_equal(action, np.array(expected, dtype=np.float32))
