@@ -544,23 +544,12 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
             self._refresh_rows(restart, observation, info)
             reward[restart] = 0.0
             terminated[restart] = truncated[restart] = False
-        done = terminated | truncated
-        if self.autoreset_mode == AutoresetMode.SAME_STEP and done.any():
-            rows = np.flatnonzero(done)
-            final_obs = np.full(self.num_envs, None, dtype=object)
-            for row in rows:
-                final_obs[row] = observation[row].copy()
-            final_info = _masked(info, done)
-            self._reset_rows(rows)
+
+        def refresh(rows: np.ndarray) -> dict[str, Any]:
             self._refresh_rows(rows, observation, info)
-            info["final_obs"], info["_final_obs"] = final_obs, done.copy()
-            info["final_info"], info["_final_info"] = final_info, done.copy()
-        else:
-            self._needs_reset = done
-        self._observation = observation
-        for renderer in self._renderers.values():
-            renderer.record()
-        return observation, reward, terminated, truncated, info
+            return info
+
+        return self._end_step(observation, reward, terminated, truncated, info, refresh)
 
     def _refresh_rows(self, rows: np.ndarray, observation: np.ndarray, info: dict[str, Any]) -> None:
         """The observation and info of ``rows`` just reset, written into ``observation`` and ``info``
@@ -612,6 +601,19 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
             reward[restart] = 0.0
             terminated[restart] = truncated[restart] = False
         info = self._info()
+
+        def refresh(rows: np.ndarray) -> dict[str, Any]:
+            observation[rows] = self._observe_rows(rows)
+            self._tracking = task.track(np, params, self.state)
+            return self._info()
+
+        return self._end_step(observation, reward, terminated, truncated, info, refresh)
+
+    def _end_step(self, observation: np.ndarray, reward: np.ndarray, terminated: np.ndarray, truncated: np.ndarray,
+                  info: dict[str, Any], refresh: Any) -> tuple:  # fmt: skip
+        """What both step paths end with: under SameStep the finished rows reset now (``refresh(rows)`` writes their
+        new observation and returns the info), their last observation and info kept as ``final_obs`` /
+        ``final_info``; under NextStep they are marked to reset at the next step; the renderers record."""
         done = terminated | truncated
         if self.autoreset_mode == AutoresetMode.SAME_STEP and done.any():
             rows = np.flatnonzero(done)
@@ -620,9 +622,7 @@ class TrackingVectorEnv(_TaskView, VectorEnv):
                 final_obs[row] = observation[row].copy()
             final_info = _masked(info, done)
             self._reset_rows(rows)
-            observation[rows] = self._observe_rows(rows)
-            self._tracking = task.track(np, params, self.state)
-            info = self._info()
+            info = refresh(rows)
             info["final_obs"], info["_final_obs"] = final_obs, done.copy()
             info["final_info"], info["_final_info"] = final_info, done.copy()
         else:
