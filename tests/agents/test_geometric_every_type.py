@@ -15,6 +15,7 @@ import math
 import gymnasium as gym
 import numpy as np
 import pytest
+from test_geometric_trackers import pursuit_fixed_point
 
 import mobile_envs  # noqa: F401  (registers the envs)
 from agents import NOT_DRIVEN, PurePursuit, Stanley, controllers_for, make_controller, why_not
@@ -411,35 +412,12 @@ def test_never_drives_backwards(key, law):
     assert np.max(np.abs(run["heading"][100:])) < 1.0
 
 
-def _pursuit_fixed_point(model_error: float, lookahead: float, gain: float = SPEED_GAIN) -> tuple[float, float]:
-    """(ρ, δ): the steady radius and lag angle of pure pursuit with the executed curvature (1 + ε) κ and speed
-    V_c / (1 + ε): (1 + ε) ρ ω^d = V^d + k_v ρ sin δ cos δ, 2 (1 + ε) ρ (ρ − R cos Δ) = R² + ρ² − 2 R ρ cos Δ,
-    Δ = δ + ω^d τ_ℓ (agents.pure_pursuit), by Newton's method from (R, 0)."""
-    eps, radius, rate = model_error, RADIUS, ANGULAR_SPEED
-
-    def equations(z: np.ndarray) -> np.ndarray:
-        rho, lag = z
-        ahead = lag + rate * lookahead
-        return np.array([
-            (1 + eps) * rho * rate - radius * rate - gain * rho * np.sin(lag) * np.cos(lag),
-            2 * (1 + eps) * rho * (rho - radius * np.cos(ahead))
-            - (radius**2 + rho**2 - 2 * radius * rho * np.cos(ahead)),
-        ])  # fmt: skip
-
-    z = np.array([radius, 0.0])
-    for _ in range(50):
-        jacobian = np.column_stack([(equations(z + h) - equations(z - h)) / 2e-7 for h in np.eye(2) * 1e-7])
-        z = z - np.linalg.solve(jacobian, equations(z))
-    assert np.max(np.abs(equations(z))) < 1e-12
-    return float(z[0]), float(z[1])
-
-
 @pytest.mark.parametrize("key", ["omni", "steer_castor", "double_steer", "wheeled_2_0", "wheeled_1_1"])
 def test_pure_pursuit_model_error_offset_on_the_table_robots_is_the_closed_form(key):
     """ε = +10 % scales every nominal length of a table robot: the twist types execute ω = ω_c at V_c / (1 + ε),
     the steered ones tan β = (1 + ε) ℓ κ on the true arm ℓ; both make the curvature (1 + ε) κ at the speed
     V_c / (1 + ε), as on the (2,0) robot, so ρ is the (2,0)'s closed form (2.76 mm inside at τ_ℓ = 0.3 s)."""
-    rho, lag = _pursuit_fixed_point(0.1, 0.3)
+    rho, lag = pursuit_fixed_point(0.1, 0.3)  # the (2,0) robot's, test_geometric_trackers
     assert RADIUS - rho == pytest.approx(0.00276, abs=1e-5)
     run = _circle(key, "pure_pursuit", model_error=0.1)
     np.testing.assert_allclose(run["radius"][LAST], rho, atol=1e-5)
