@@ -166,7 +166,7 @@ class Controller:
         unit_entries = ("heading_error_sin", "heading_error_cos")
         self._bounds = tuple(1.0 if name in unit_entries else OBSERVATION_LIMIT for name in self.layout.names)
         self._action_bounds = tuple(zip(self.action_low.tolist(), self.action_high.tolist(), strict=True))
-        self._float_params: tuple[Any, bool] = (None, False)  # (params, all its fields are floats)
+        self._float_params: tuple[Any, Any] = (None, (False, set()))  # (params, _field_kinds(params))
         # The observation entries the law read at its last predict (BoundedFields), their indices and bounds.
         self._read: list[str] = []
         self._read_plan: tuple[int, list[int], Array, Array, list[float]] | None = None
@@ -330,7 +330,7 @@ class Controller:
         columns = np.ascontiguousarray(np.atleast_2d(obs).T, dtype=np.float64)
         law_state = self.begin_state(np, columns.shape[1], state, episode_start)
         kernel = self._law_kernel(params)
-        if kernel is not None and columns.shape[1] <= FLOAT_BATCH and self._has_float_fields(params):
+        if kernel is not None and columns.shape[1] <= FLOAT_BATCH and self._has_row_fields(params, columns.shape[1]):
             action, law_state = kernel.over_rows(np.atleast_2d(obs).tolist(), params, law_state)
             action = action.astype(np.float32)
             return (action[0] if obs.ndim == 1 else action), (None if law_state == () else law_state)
@@ -375,9 +375,23 @@ class Controller:
 
     def _has_float_fields(self, params: Any) -> bool:
         """Whether every field of ``params`` is a Python float (the float path needs it); cached per object."""
+        return self._field_kinds(params)[0]
+
+    def _has_row_fields(self, params: Any, rows: int) -> bool:
+        """Whether every field of ``params`` is a Python float or a float64 array of shape (``rows``,) (the float
+        loop over a batch, ``LawKernel.over_rows``, takes each row's values); cached per object."""
+        floats, shapes = self._field_kinds(params)
+        return floats or shapes <= {(rows,)}
+
+    def _field_kinds(self, params: Any) -> tuple[bool, set]:
+        """(every field a Python float, the shapes of the float64 array fields: {} if another kind is among them)."""
         if self._float_params[0] is not params:
             fields = [value for name, value in vars(params).items() if name != "table"]
-            self._float_params = (params, all(type(value) is float for value in fields))
+            floats = all(type(value) is float for value in fields)
+            arrays = [value for value in fields if type(value) is not float]
+            ok = all(isinstance(v, np.ndarray) and v.dtype == np.float64 and v.ndim == 1 for v in arrays)
+            shapes = {value.shape for value in arrays} if ok else {("other",)}
+            self._float_params = (params, (floats, shapes))
         return self._float_params[1]
 
     def begin_state(self, xp: Any, rows: int, state: Any, episode_start: Array | None) -> Any:

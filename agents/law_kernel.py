@@ -98,12 +98,20 @@ class LawKernel:
 
     def over_rows(self, rows: list[list[float]], params: Any, state: Any) -> tuple[Any, Any]:
         """(actions (N, m) float64, state) of a small batch, each row on Python floats (the numpy path's bits:
-        ``mobile_envs.backend.scalar``), for ``params`` of float fields and a state of (N,) arrays."""
+        ``mobile_envs.backend.scalar``), for ``params`` whose fields are floats or (N,) arrays (one value per row:
+        the benchmark's ε per row) and a state of (N,) arrays."""
         param_leaves, n = self._leaves_of(params), len(rows)
+        per_row = [j for j, leaf in enumerate(param_leaves) if type(leaf) is not float]
+        param_columns = [np.broadcast_to(param_leaves[j], (n,)).tolist() for j in per_row]
         columns = [np.broadcast_to(leaf, (n,)).tolist() for leaf in self._state_code.flatten(state)]
         actions, after = [], []
         for j, values in enumerate(rows):
-            action, leaves = self.function(scalar, values, param_leaves, [column[j] for column in columns])
+            row_params = param_leaves
+            if per_row:
+                row_params = list(param_leaves)
+                for k, column in zip(per_row, param_columns, strict=True):
+                    row_params[k] = column[j]
+            action, leaves = self.function(scalar, values, row_params, [column[j] for column in columns])
             actions.append(action)
             after.append(leaves)
         stacked = [np.array(column) for column in zip(*after, strict=True)] if columns else []

@@ -226,10 +226,12 @@ class Progress:
 class ControllerMix:
     """Several policies, each driving its own block of ``block`` consecutive sub-envs.
 
-    ``predict`` splits the batch by block and calls each policy on its rows: a block of
-    several scenarios (``starts``: where each scenario's rows begin) passes each one-episode
-    scenario's row alone (one observation: the analytic laws run on Python floats and PPO on a
-    batch of one, as that scenario alone in its env would) and the others' rows as one batch.
+    ``predict`` splits the batch by block and calls each policy on its rows: an analytic law or MPC
+    gets its whole block in one call (the laws' rows run on Python floats, one after the other, or on
+    numpy past ``agents.base.FLOAT_BATCH`` rows: the same bits as each row alone in its env); for PPO,
+    a block of several scenarios (``starts``: where each scenario's rows begin) passes each scenario of
+    fewer than ``PPO_BATCH`` rows alone (as that scenario alone in its env would) and the others' rows
+    as one batch.
     ``controlled_point`` gives each block its own policy's point (O_m for policies that
     control O_m itself), so the rollout records P' for the static law's rows only. ``sources``:
     per policy, the ``RowParams`` its model follows (None: the env's parameters, one for all rows).
@@ -252,11 +254,12 @@ class ControllerMix:
         self.sources = list(sources or [None] * len(self.policies))
         from agents.base import Controller
 
-        # Per policy, its calls per step; MPC (a solver per row, its log one row per period: ``failures``) one.
+        # Per policy, its calls per step: one for its whole block (an analytic law's rows on floats, or on numpy
+        # past FLOAT_BATCH rows: the same bits; MPC's solver per row, its log one row per period: ``failures``),
+        # PPO's rows as they would be alone in their env (``PPO_BATCH``).
         self.parts = [
-            [slice(0, width * block)] if width > 1 else
-            _block_parts(block, None, 1) if hasattr(policy, "failures") else
-            _block_parts(block, starts, 2 if isinstance(policy, Controller) else PPO_BATCH)
+            _block_parts(block, starts, PPO_BATCH) if width == 1 and not isinstance(policy, Controller)
+            and not hasattr(policy, "failures") else [slice(0, width * block)]
             for policy, width in zip(self.policies, widths, strict=True)
         ]  # fmt: skip
 
@@ -330,8 +333,8 @@ rows go to PPO as they would alone in their env."""
 def _block_parts(block: int, starts: Sequence[int] | None, merge: int) -> list[Any]:
     """The calls of one policy per step (``ControllerMix``): a scenario (rows ``starts[k]`` to ``starts[k+1]``) of
     fewer than ``merge`` rows alone (one row as an int: one observation, the float path of the laws), the rows
-    of the others together (a slice if they are contiguous, else an index array). The analytic laws are
-    elementwise (``merge`` 2), PPO is not below ``PPO_BATCH`` rows, MPC solves row by row (one call)."""
+    of the others together (a slice if they are contiguous, else an index array): PPO's, whose rows are not
+    elementwise below ``PPO_BATCH`` rows (``merge``)."""
     if starts is None:
         starts = [0, block]
     bounds = [int(value) for value in starts]

@@ -268,6 +268,8 @@ def _run_vector(
     for t in range(horizon):
         action, state = policy.predict(observation, state=state, episode_start=episode_start, deterministic=True)
         action = np.asarray(action, dtype=np.float64).reshape(num, high.size)
+        if not running.all():  # an ended row's next episodes are not returned: held still (0 is in every
+            action[~running] = 0.0  # action box, ±high), it costs the least to step (a castor at rest)
         observation, reward, term, trunc, info = env.step(action)
         # Rows that have ended keep being written, but only [: steps + 1] is returned.
         recorder.record_step(t, action, reward, info)
