@@ -49,6 +49,7 @@ compiled function's text (docs/math.md prints some).
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -462,6 +463,33 @@ def _emit(outputs: Sequence[Any], names: Sequence[str]) -> list[str]:
     return lines
 
 
+_TEMPORARY = re.compile(r"\bt\d+\b")
+
+
+def _free_dead(lines: Sequence[str], returned: Sequence[str]) -> list[str]:
+    """``lines`` (assignments ``    tN = code``) with ``del`` of each temporary after the line that reads it last,
+    those the return reads (``returned``) kept. On numpy the arrays are then freed as soon as they are dead, so
+    their memory is reused by the next ones instead of a new array per line (at N = 4096 rows a step's
+    temporaries are megabytes, and fresh pages cost more than the arithmetic); the values are the same."""
+    kept = {name for code in returned for name in _TEMPORARY.findall(code)}
+    last: dict[str, int] = {}
+    for i, line in enumerate(lines):
+        target, _, code = line.partition(" = ")
+        for name in _TEMPORARY.findall(code):
+            last[name] = i
+        last.setdefault(target.strip(), i)
+    dead: dict[int, list[str]] = {}
+    for name, i in last.items():
+        if name not in kept:
+            dead.setdefault(i, []).append(name)
+    out: list[str] = []
+    for i, line in enumerate(lines):
+        out.append(line)
+        if i in dead:
+            out.append(f"    del {', '.join(sorted(dead[i], key=lambda n: int(n[1:])))}")
+    return out
+
+
 def _negated_constant_factor(value: Any, uses: dict[int, int], arg: Callable[[Any], str]) -> str | None:
     """−(c x) or −(x / c) written as (−c) x or x / (−c) (the same number, one operation less), when the
     product is used only there; else None. The graph keeps the sign outside (``_fold``) for its cancellations."""
@@ -485,6 +513,7 @@ def compiled(key: Any, function: Callable[..., Sequence[Any]], names: Sequence[s
     if key in _CACHE:
         return _CACHE[key][0]
     _, body = trace(function, names, state_names)
+    body = [*_free_dead(body[:-1], body[-1:]), body[-1]]
     name = "compiled_model"
     source = f"def {name}(xp, {', '.join(names)}):\n" + "\n".join(body) + "\n"
     namespace: dict[str, Any] = {}
@@ -550,6 +579,7 @@ def compile_groups(
         returned.append("[" + ", ".join(values[start : start + len(group)]) + "]")
         start += len(group)
     args = ", ".join(f"G{g}" for g in range(len(sizes)))
+    lines = _free_dead(lines, returned)
     source = f"def {name}(xp, {args}):\n" + "\n".join([*prologue, *lines, f"    return [{', '.join(returned)}]"])
     source += "\n"
     namespace: dict[str, Any] = {}
@@ -578,6 +608,4 @@ def _split_return(line: str) -> list[str]:
 
 
 def _input_names(code: str) -> set[str]:
-    import re
-
     return set(re.findall(r"\bg\d+_\d+\b", code))

@@ -151,16 +151,33 @@ def test_vector_env_keeps_each_episode_until_its_first_end_and_flags_episode_sta
     assert lost.terminated and lost.steps < 100
     assert np.linalg.norm(lost.position_error[-1]) > 0.5  # the step that ended it is recorded
     assert np.all(np.linalg.norm(lost.position_error[:-1], axis=1) <= 0.5)
-    # episode_start: True for both at the first call; for sub-env 1 again two calls after each end
+    # episode_start: True for both at the first call; for sub-env 1 again two calls after its end
     # (NextStep: the call after the end gets the final observation, its action is ignored and the
-    # env resets; the next call sees the new episode's first observation). Sub-env 1 keeps losing
-    # track every L = lost.steps steps, so its episodes start at calls 0, L + 1, 2 (L + 1), ...
+    # env resets; the next call sees the new episode's first observation), L = lost.steps.
     starts = np.array([start for _, start in policy.calls])
     assert starts.shape == (300, 2) and starts[0].all()
     assert np.flatnonzero(starts[:, 0]).tolist() == [0]
-    assert np.flatnonzero(starts[:, 1]).tolist() == list(range(0, 300, lost.steps + 1))
-    for call in range(lost.steps + 1, 300, lost.steps + 1):
-        np.testing.assert_allclose(policy.calls[call][0][1], lost.observations[0], atol=1e-7)
+    assert np.flatnonzero(starts[:, 1]).tolist()[:2] == [0, lost.steps + 1]
+    np.testing.assert_allclose(policy.calls[lost.steps + 1][0][1], lost.observations[0], atol=1e-7)
+
+
+def test_vector_env_holds_an_ended_row_still():
+    """After its first end a row's next episodes are not returned: the rollout steps it with the stop command 0
+    (in every action box), whatever the policy says, and the other rows are unchanged."""
+    env = make(num_envs=2, episode_seconds=3.0, max_position_error=0.5)
+    applied = []
+    step = env.step
+
+    def recording(action):
+        applied.append(np.array(action))
+        return step(action)
+
+    env.step = recording
+    tracked, lost = rollout(env, RunAway(env))
+    actions = np.array(applied)
+    assert actions.shape == (300, 2, 2)
+    assert np.all(actions[lost.steps :, 1] == 0.0) and np.any(actions[: lost.steps, 1] != 0.0)
+    np.testing.assert_array_equal(actions[:, 0], tracked.actions)
 
 
 def test_single_env_episode_start_only_at_the_first_step():
