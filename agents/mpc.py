@@ -78,7 +78,6 @@ action bounds.
 from __future__ import annotations
 
 import contextlib
-import copy
 import functools
 import math
 import os
@@ -140,7 +139,7 @@ def import_casadi() -> Any:
     return casadi
 
 
-@dataclass
+@dataclass(frozen=True)
 class SolveReport:
     """One row's control period: what the solver did and what was applied."""
 
@@ -149,6 +148,10 @@ class SolveReport:
     iterations: int  # SQP iterations (0 when held)
     solve_time: float  # wall time of the solver call [s] (0 when held)
     fallback: bool  # the shifted previous plan (or the feed-forward guess) was applied after a failure
+
+
+HELD_REPORT = SolveReport("held", False, 0, 0.0, False)
+"""The report of a period without a solve (the plan held): one object, never modified."""
 
 
 @dataclass
@@ -162,6 +165,13 @@ class _RowMemory:
     warm_age: int = 0  # control periods since ``warm`` was computed
     since_solve: int = 0  # control periods since the last solve attempt
     started: bool = False  # a solve has been attempted in this episode
+
+    def copy(self) -> _RowMemory:
+        """A new memory with the same fields (the solver, plan and warm start shared: the next solve replaces
+        them)."""
+        new = _RowMemory.__new__(_RowMemory)
+        new.__dict__.update(self.__dict__)
+        return new
 
 
 class CasadiNamespace:
@@ -617,7 +627,8 @@ class MPC(Controller):
         self._angle_index = [self.layout.index(name) for name in self.robot_model.angle_names]
         # Diagnostics of the calls to predict since the last one with state=None (the law's state is predict's):
         self.diagnostics: list[SolveReport] = []
-        self._log: list[tuple[Array, Array, Array]] = []  # per period: status codes, solve times [s], iterations
+        self._log: list[list[SolveReport]] = []  # per period, each row's report
+        self._log_arrays: dict[str, Array] | None = None  # solver_log()'s arrays of them, made on demand
 
     # -- what the base class's functional interface would do ----------------------------------------
     def act(self, xp: Any, params: Any, fields: Any, state: Any) -> Any:
@@ -642,37 +653,43 @@ class MPC(Controller):
         pass a state on once, as the rollout goes.
         """
         obs = self.check_observation(observation)
-        if not np.all(np.isfinite(obs)):
+        if not math.isfinite(np.add.reduce(obs, axis=None)) and not np.all(np.isfinite(obs)):
             raise ValueError(f"observation must be finite, got {obs.tolist()}")
-        rows = np.atleast_2d(obs).astype(np.float64)
+        rows = np.clip(np.atleast_2d(obs).astype(np.float64), -OBSERVATION_LIMIT, OBSERVATION_LIMIT)
         start = self.start_flags(len(rows), episode_start)
         if state is None:
             self.clear_log()
             memories = [_RowMemory() for _ in rows]
-        elif isinstance(state, tuple) and len(state) == len(rows) and all(isinstance(m, _RowMemory) for m in state):
-            memories = [copy.copy(memory) for memory in state]
+        elif isinstance(state, tuple) and len(state) == len(rows) and all(type(m) is _RowMemory for m in state):
+            memories = [memory.copy() for memory in state]
         else:
             raise ValueError(
                 f"state must be the state MPC.predict returned for the same {len(rows)} row(s), got "
                 f"{type(state).__name__}; pass state=None to start new episodes"
             )
-        params = self.nominal_params
+        row_params = self._rows_params(self.nominal_params, len(rows))
         reports, actions = [], np.empty((len(rows), self.n_actions))
         for i, row in enumerate(rows):
             if start is not None and start[i]:
                 memories[i] = _RowMemory()
-            actions[i], report = self._control(memories[i], np.clip(row, -OBSERVATION_LIMIT, OBSERVATION_LIMIT),
-                                               _row_params(params, i))  # fmt: skip
+            actions[i], report = self._control(memories[i], row, row_params[i])
             reports.append(report)
         self.diagnostics = reports
-        self._log.append((np.array([_code(r) for r in reports]), np.array([r.solve_time for r in reports]),
-                          np.array([r.iterations for r in reports])))  # fmt: skip
+        self._log.append(reports)
+        self._log_arrays = None
         action = actions.astype(np.float32)
         return (action[0] if obs.ndim == 1 else action), tuple(memories)
 
+    def _rows_params(self, params: Any, rows: int) -> list[Any]:
+        """Per batch row, its nominal parameters (``_row_params``), kept while ``params`` is the same object."""
+        held = self.__dict__.get("_row_params_of")
+        if held is None or held[0] is not params or len(held[1]) != rows:
+            held = self._row_params_of = (params, [_row_params(params, i) for i in range(rows)])
+        return held[1]
+
     def clear_log(self) -> None:
         """Forget the solver log and ``diagnostics`` (done by every ``predict`` with ``state=None``)."""
-        self.diagnostics, self._log = [], []
+        self.diagnostics, self._log, self._log_arrays = [], [], None
 
     def solver_log(self) -> dict[str, Array]:
         """(T, N) arrays since the last ``predict`` with ``state=None``: ``status`` (SOLVED, FAILED, HELD),
@@ -680,8 +697,12 @@ class MPC(Controller):
         if not self._log:
             empty = np.zeros((0, 0), dtype=int)
             return {"status": empty, "solve_time": np.zeros((0, 0)), "iterations": empty}
-        status, times, iterations = (np.stack(column) for column in zip(*self._log, strict=True))
-        return {"status": status, "solve_time": times, "iterations": iterations}
+        if self._log_arrays is None:  # made from the periods' reports when asked for, then kept until the next call
+            status = np.array([[_code(r) for r in reports] for reports in self._log])
+            times = np.array([[r.solve_time for r in reports] for reports in self._log])
+            iterations = np.array([[r.iterations for r in reports] for reports in self._log])
+            self._log_arrays = {"status": status, "solve_time": times, "iterations": iterations}
+        return dict(self._log_arrays)
 
     def failures(self, row: int = 0, steps: int | None = None) -> int:
         """Failed solves (fallbacks) of batch row ``row`` in its first ``steps`` periods (all by default)."""
@@ -692,7 +713,7 @@ class MPC(Controller):
     def _control(self, memory: _RowMemory, row: Array, params: Any) -> tuple[Array, SolveReport]:
         """The action of one row for this period, and its report; updates ``memory``."""
         due = not memory.started or memory.since_solve >= self.solve_every
-        report = SolveReport("held", False, 0, 0.0, False)
+        report = HELD_REPORT
         if due:
             memory.started, memory.since_solve = True, 0
             report = self._solve(memory, row, params)

@@ -178,7 +178,11 @@ def rollout(
         episodes: how many episodes; default 1 for a single env and ``num_envs`` for a
             vector env. A vector env runs them in batches of ``num_envs`` (batch b reset
             with seed ``seed + b num_envs``, so episode j is always seeded ``seed + j``);
-            the last batch's surplus sub-envs run but are not returned.
+            the last batch's surplus sub-envs run but are not returned. A sub-env whose
+            episode has ended is stepped with the action 0 (the robot held still: in every
+            action box, and the cheapest step, a castor at rest) until the batch's last
+            episode ends; the policy is still called on all rows, and what it returns for
+            an ended row is not applied.
         seed: seed of the first episode; or, for a vector env, one seed per sub-env (a list of
             ``num_envs`` ints, one batch), so that several policies mixed in one vector env
             can meet the same episodes.
