@@ -384,7 +384,8 @@ class Controller:
         return floats or shapes <= {(rows,)}
 
     def _field_kinds(self, params: Any) -> tuple[bool, set]:
-        """(every field a Python float, the shapes of the float64 array fields: {} if another kind is among them)."""
+        """(every field a Python float, the shapes of the 1-D float64 array fields; {("other",)}, which matches no
+        row count, if a field of another kind is among them)."""
         if self._float_params[0] is not params:
             fields = [value for name, value in vars(params).items() if name != "table"]
             floats = all(type(value) is float for value in fields)
