@@ -166,7 +166,7 @@ class Controller:
         unit_entries = ("heading_error_sin", "heading_error_cos")
         self._bounds = tuple(1.0 if name in unit_entries else OBSERVATION_LIMIT for name in self.layout.names)
         self._action_bounds = tuple(zip(self.action_low.tolist(), self.action_high.tolist(), strict=True))
-        self._float_params: tuple[Any, Any] = (None, (False, set()))  # (params, _field_kinds(params))
+        self._param_kinds: tuple[Any, Any] = (None, (False, set()))  # (params, _field_kinds(params))
         # The observation entries the law read at its last predict (BoundedFields), their indices and bounds.
         self._read: list[str] = []
         self._read_plan: tuple[int, list[int], Array, Array, list[float]] | None = None
@@ -386,14 +386,14 @@ class Controller:
     def _field_kinds(self, params: Any) -> tuple[bool, set]:
         """(every field a Python float, the shapes of the 1-D float64 array fields; {("other",)}, which matches no
         row count, if a field of another kind is among them)."""
-        if self._float_params[0] is not params:
+        if self._param_kinds[0] is not params:
             fields = [value for name, value in vars(params).items() if name != "table"]
             floats = all(type(value) is float for value in fields)
             arrays = [value for value in fields if type(value) is not float]
             ok = all(isinstance(v, np.ndarray) and v.dtype == np.float64 and v.ndim == 1 for v in arrays)
             shapes = {value.shape for value in arrays} if ok else {("other",)}
-            self._float_params = (params, (floats, shapes))
-        return self._float_params[1]
+            self._param_kinds = (params, (floats, shapes))
+        return self._param_kinds[1]
 
     def begin_state(self, xp: Any, rows: int, state: Any, episode_start: Array | None) -> Any:
         """The law's state for ``rows`` rows on ``xp`` (``scalar`` or numpy): ``state`` (None: new episodes) with

@@ -60,8 +60,6 @@ from agents.table import NominalTable, icr_steering_angle, unicycle_problem
 from mobile_envs.kinematics import sinc
 from mobile_envs.validation import check_positive
 
-"""|c_x| and |c_θ| [1, m] of a fixed wheel's no-slip row below which it allows the unicycle twist."""
-
 # The report's gains (docs/math.md): K_x [1/s], K_y [1/m²], K_θ [1/s].
 LYAPUNOV_GAINS = {"kx": 5.4, "ky": 11.3, "ktheta": 44.8}
 

@@ -21,8 +21,8 @@ stays the default robot's, and the controller list is the benchmark's
 (``baselines.benchmark.CONTROLLERS``), PPO included, except MPC by default
 and the rows over training seeds (``DEFAULT_CONTROLLERS``): MPC's solves (about 0.7 ms every five periods, one
 row at a time) would take the sweep to about four minutes on a 2-core machine, and a row over S training seeds
-(``ppo-jax``, ``sac-jax``) runs S times a law's episodes (the sweep: 96 s without them, 263 s with ``ppo-jax``'s
-5–8 seeds per robot, measured on 2026-12-18); ``--controllers mpc …`` or ``--controllers … ppo-jax`` adds them
+(``ppo-jax``, ``sac-jax``) runs S times a law's episodes (the sweep: 92.9 s without them, 167.4 s with ``ppo-jax``'s
+5–8 seeds per robot, measured on 2026-12-18, night); ``--controllers mpc …`` or ``--controllers … ppo-jax`` adds them
 (docs/robustness was made with ``ppo-jax``).
 ``--gains both`` (or ``tuned``) adds the analytic laws with the tuned gains of
 ``agents/tuned_gains.yml`` as rows ``NAME (tuned)`` (the benchmark's labels; dashed in the

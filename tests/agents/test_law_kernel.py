@@ -116,3 +116,24 @@ def test_a_law_the_tracer_cannot_follow_runs_interpreted():
     action, _ = controller.predict(observation)
     *expected, _ = controller.act(scalar, controller.nominal_params, list(map(float, observation)), ())
     np.testing.assert_array_equal(action, np.array(expected, dtype=np.float32))
+
+
+@pytest.mark.parametrize(("robot", "law"), [("diff_drive", "dynamic"), ("tricycle", "lyapunov")])
+def test_over_rows_takes_each_rows_own_parameters(robot, law):
+    """Parameters with one value per row (the benchmark's ε per row, ``robot.nominal_params`` of an array): each row
+    of ``over_rows`` gets the actions and state of that row alone with its own float parameters, bit for bit."""
+    controller, observations = recorded(robot, law)
+    errors = np.linspace(-0.1, 0.1, 6)
+    task = gym.make(ROBOT_ENV_IDS[robot]).unwrapped.task
+    per_row = task.nominal_params(errors)
+    alone = [task.nominal_params(float(e)) for e in errors]
+    assert any(np.ndim(v) == 1 for k, v in vars(per_row).items() if k != "table")
+    kernel = LawKernel(controller, alone[0], controller.initial_state(scalar, 0.0))
+    state = controller.initial_state(np, np.zeros(len(errors)))
+    states = [controller.initial_state(scalar, 0.0)] * len(errors)
+    for observation in observations[:10]:
+        rows = observation[: len(errors)].tolist()
+        actions, state = kernel.over_rows(rows, per_row, state)
+        for j, params in enumerate(alone):
+            own, states[j] = kernel(scalar, rows[j], params, states[j])
+            assert actions[j].tolist() == [float(a) for a in own]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -310,3 +311,32 @@ def test_the_gauss_legendre_tableau_is_the_known_one():
         assert [sum(row) for row in a] == pytest.approx(c, abs=1e-14)
         for power in range(2 * stages):
             assert sum(w * x**power for w, x in zip(b, c, strict=True)) == pytest.approx(1 / (power + 1), abs=1e-14)
+
+
+def test_compiled_functions_delete_each_temporary_after_its_last_read():
+    """``compile_groups`` emits ``del`` of every shared temporary right after the line that reads it last, never of
+    one the return reads, and the function's values are those of the traced body (numpy and floats)."""
+    from mobile_envs.compile import compile_groups
+
+    def body(xp, inputs, _):
+        a, b = inputs
+        s = xp.sin(a) * b  # shared: read by u and v
+        u = s + xp.cos(s)
+        v = s * s + u * u  # u shared: read here and returned
+        return [[v, u]]
+
+    kernel = compile_groups(body, [2, 0], [True, False], name="free_dead_example")
+    lines = [line.strip() for line in kernel.source.splitlines()]
+    deleted = [name for line in lines if line.startswith("del ") for name in line[4:].split(", ")]
+    assigned = [line.split(" = ")[0] for line in lines if line.startswith("t") and " = " in line]
+    assert deleted and set(deleted) <= set(assigned)
+    for name in deleted:
+        delete_at = next(i for i, line in enumerate(lines) if line.startswith("del ") and name in line[4:].split(", "))
+        assert not any(re.search(rf"\b{name}\b", line) for line in lines[delete_at + 1 :]), name
+        assert re.search(rf"\b{name}\b", "\n".join(lines[:delete_at]))
+    a, b = np.array([0.3, -1.2]), np.array([2.0, 0.5])
+    v, u = kernel.function(np, [a, b], [])[0]
+    s = np.sin(a) * b
+    np.testing.assert_array_equal(u, s + np.cos(s))
+    np.testing.assert_array_equal(v, s * s + (s + np.cos(s)) * (s + np.cos(s)))
+    assert kernel.function(scalar, [0.3, 2.0], [])[0] == [float(v[0]), float(u[0])]
